@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.18)
+project(advpr VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+option(ADVPR_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ADVPR_BUILD_BENCH "Build the benchmarks" ON)
+
+# The build tree mirrors the install layout (bin/, lib/, lib/advpr/plugins/) so
+# that one rule -- plugins live in <exe>/../lib/advpr/plugins -- finds plugins
+# both in a build tree and in an installed prefix.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(ADVPR_PLUGIN_SUBDIR ${CMAKE_INSTALL_LIBDIR}/advpr/plugins)
+set(ADVPR_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/advpr/plugins)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs objdetect dnn)
+find_package(Boost 1.70 REQUIRED COMPONENTS filesystem)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  OUTPUT_VARIABLE ADVPR_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT ADVPR_GIT_HASH)
+  set(ADVPR_GIT_HASH "unknown")
+endif()
+
+include(cmake/advprPlugin.cmake)
+
+add_subdirectory(core)
+add_subdirectory(apps)
+add_subdirectory(plugins)
+
+if(ADVPR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ADVPR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# --- install: headers, core library, CLI, plugins, tools, CMake package ---
+include(CMakePackageConfigHelpers)
+install(DIRECTORY core/include/advpr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS advpr_core EXPORT advprTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT advprTargets NAMESPACE advpr:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/advpr)
+configure_package_config_file(cmake/advprConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/advprConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/advpr)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/advprConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/advprConfig.cmake
+              ${PROJECT_BINARY_DIR}/advprConfigVersion.cmake
+              cmake/advprPlugin.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/advpr)
+install(PROGRAMS tools/report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/advpr/tools)

@@ -1,0 +1,166 @@
+// The advpr command line: run / validate / plugins / report / generate-route.
+#include <advpr/error.hpp>
+#include <advpr/experiment.hpp>
+#include <advpr/registry.hpp>
+#include <advpr/synthetic.hpp>
+
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+const char* kUsage = R"(advpr -- adversarial attacks and detection in visual place recognition
+
+usage: advpr <command> [arguments]
+
+commands:
+  run MANIFEST [key=value ...] [--force]   run an experiment (every sweep point)
+  validate MANIFEST [key=value ...]        check a manifest, its plugins, parameters and data
+  plugins                                  list loaded plugins, their parameters and origin
+  report RESULTS_DIR                       render figures, tables and report.html
+  generate-route DIR [frames=N] [seed=S]   write the synthetic route of the default experiment
+
+'advpr <command> --help' describes one command. Plugins are loaded from
+<prefix>/lib/advpr/plugins, $ADVPR_PLUGIN_PATH (':'-separated) and the
+manifest's plugin_path.
+)";
+
+const char* kRunHelp = R"(usage: advpr run MANIFEST [key.path=value ...] [--force]
+
+Runs the experiment a manifest declares, once per point of its sweep block,
+writing results (CSV, JSON, Markdown tables, record.json with seed, version,
+host and timing) into its output folder, then the report. Overrides replace
+manifest values, Hydra-style: trials=10 seed=3
+methods.aad_75.detector.params.tp=0.8 (list items by index or name).
+A run whose record.json says it finished with the same resolved manifest is
+skipped; --force runs it again.
+)";
+
+const char* kValidateHelp = R"(usage: advpr validate MANIFEST [key.path=value ...]
+
+Parses the manifest (and every sweep point), checks each plugin exists and
+its parameters are valid, and that the data set loads. Computes nothing.
+)";
+
+const char* kPluginsHelp = R"(usage: advpr plugins
+
+Lists every plugin found on the plugin path: kind, name, summary, each
+parameter with its type, default and range, and the library it came from.
+)";
+
+const char* kReportHelp = R"(usage: advpr report RESULTS_DIR
+
+Renders Fig. 3-6 style figures (PNG and SVG), Tables I/II (Markdown, CSV)
+and report.html from a results folder, with /usr/bin/python3 and matplotlib
+(override with ADVPR_PYTHON). Missing results are listed, not fatal.
+)";
+
+const char* kGenerateHelp = R"(usage: advpr generate-route DIR [frames=N] [seed=S]
+
+Writes a deterministic synthetic route (reference and query images) used by
+the bundled default experiment, so it runs without external data.
+)";
+
+bool wantsHelp(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i)
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) return true;
+  return false;
+}
+
+int listPlugins() {
+  advpr::Registry registry;
+  registry.loadDefault();
+  const auto plugins = registry.all();
+  if (plugins.empty()) {
+    std::cout << "no plugins found; build them, or set ADVPR_PLUGIN_PATH\n";
+    return 1;
+  }
+  for (const auto* p : plugins) {
+    std::cout << fmt::format("{:<10} {:<16} {}\n", advpr::toString(p->info.kind), p->info.name, p->info.summary);
+    std::cout << fmt::format("           from {}\n", p->library.string());
+    for (const auto& s : p->info.params) {
+      std::string range;
+      if (s.min || s.max)
+        range = fmt::format(" in [{}, {}]", s.min ? fmt::format("{}", *s.min) : "-inf", s.max ? fmt::format("{}", *s.max) : "inf");
+      if (!s.choices.empty()) {
+        range = " one of {";
+        for (std::size_t i = 0; i < s.choices.size(); ++i) range += (i ? ", " : "") + s.choices[i];
+        range += "}";
+      }
+      std::cout << fmt::format("           - {} ({}, default {}{}): {}\n", s.name, advpr::toString(s.type),
+                               advpr::toString(s.default_value), range, s.doc);
+    }
+  }
+  return 0;
+}
+
+int generateRoute(int argc, char** argv) {
+  if (argc < 3) {
+    std::cerr << kGenerateHelp;
+    return 2;
+  }
+  advpr::SyntheticRouteSpec spec;
+  for (int i = 3; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg.rfind("frames=", 0) == 0) spec.frames = std::stoi(arg.substr(7));
+    else if (arg.rfind("seed=", 0) == 0) spec.seed = std::stoull(arg.substr(5));
+    else advpr::fail("generate-route: unknown argument '{}' (expected frames=N or seed=S)", arg);
+  }
+  advpr::generateSyntheticRoute(argv[2], spec);
+  std::cout << fmt::format("synthetic route of {} frames in {}\n", spec.frames, argv[2]);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    std::cout << kUsage;
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  try {
+    if (command == "run" || command == "validate") {
+      if (wantsHelp(argc, argv) || argc < 3) {
+        std::cout << (command == "run" ? kRunHelp : kValidateHelp);
+        return argc < 3 ? 2 : 0;
+      }
+      advpr::RunOptions options;
+      for (int i = 3; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--force")) options.force = true;
+        else options.overrides.push_back(argv[i]);
+      }
+      advpr::Registry registry;
+      if (command == "validate") {
+        const int runs = advpr::validateManifestFile(argv[2], registry, options.overrides);
+        std::cout << fmt::format("{}: valid ({} run{})\n", argv[2], runs, runs == 1 ? "" : "s");
+        return 0;
+      }
+      options.log = &std::cerr;
+      for (const auto& out : advpr::runManifestFile(argv[2], registry, options)) std::cout << out.string() << "\n";
+      return 0;
+    }
+    if (command == "plugins") {
+      if (wantsHelp(argc, argv)) return std::cout << kPluginsHelp, 0;
+      return listPlugins();
+    }
+    if (command == "report") {
+      if (wantsHelp(argc, argv) || argc < 3) return std::cout << kReportHelp, argc < 3 ? 2 : 0;
+      return advpr::renderReport(argv[2], std::cerr) ? 0 : 1;
+    }
+    if (command == "generate-route") {
+      if (wantsHelp(argc, argv)) return std::cout << kGenerateHelp, 0;
+      return generateRoute(argc, argv);
+    }
+    std::cerr << fmt::format("advpr: unknown command '{}'\n\n{}", command, kUsage);
+    return 2;
+  } catch (const advpr::Error& e) {
+    std::cerr << "advpr: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "advpr: unexpected error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,10 @@
+// Results are written to a temporary file in the target's directory and
+// renamed over it, so a reader (or an interrupted run) never sees half a file.
+#pragma once
+#include <filesystem>
+#include <string>
+
+namespace advpr {
+void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
+std::string readFile(const std::filesystem::path& path);
+}  // namespace advpr

@@ -1,0 +1,50 @@
+// Attack plugins perturb the query's representation: its feature vector,
+// its image, or both (space()).
+//
+// May: replace values at the locations it selects in the query copy it is
+// handed; read (never write) the reference features/images and the previous
+// queries. May not: write the reference database (it is handed const), touch
+// any location it does not report, or look at ground truth.
+#pragma once
+#include <advpr/features.hpp>
+#include <advpr/plugin.hpp>
+#include <advpr/rng.hpp>
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace advpr {
+
+enum class AttackSpace { Feature = 1, Image = 2, Both = 3 };
+bool supports(AttackSpace declared, AttackSpace wanted);
+
+struct FeatureAttackContext {
+  const FeatureMatrix& reference;  // read-only reference database (N x D)
+  const FeatureMatrix& query;      // clean query traverse; rows < query_index are "previous"
+  int query_index = 0;
+  double fraction = 0.1;           // share of the D locations to attack, (0, 1]
+  float value_min = 0.f;           // range of plausible feature values (from the reference)
+  float value_max = 1.f;
+};
+
+struct ImageAttackContext {
+  const std::vector<cv::Mat>& reference;  // read-only reference images
+  const std::vector<cv::Mat>& query;      // clean query images; < query_index are "previous"
+  int query_index = 0;
+  double fraction = 0.1;                  // share of the pixels to attack
+};
+
+class Attack : public PluginBase {
+ public:
+  virtual AttackSpace space() const = 0;
+  // Overwrites selected locations of `q` (a copy of the clean query); returns
+  // the selected locations, sorted and unique (the kernel re-scores only them).
+  virtual std::vector<int> attackFeatures(Eigen::Ref<FeatureRow> q, const FeatureAttackContext& ctx,
+                                          Rng& rng) const;
+  // Overwrites selected pixels of `image` (8-bit, same size as the query's);
+  // returns the selected pixel indices (row * cols + col), sorted and unique.
+  virtual std::vector<int> attackImage(cv::Mat& image, const ImageAttackContext& ctx,
+                                       Rng& rng) const;
+};
+
+}  // namespace advpr

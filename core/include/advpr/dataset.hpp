@@ -1,0 +1,51 @@
+// Datasets: a reference and a query traverse plus where each frame is along
+// the route. Positions come from frame numbers in the file names (Nordland,
+// Corridor), from the row index, or from a CSV of name,x,y[,t] whose path
+// length gives the along-track distance.
+#include <advpr/descriptor.hpp>
+
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+struct TraverseSpec {
+  std::filesystem::path images;    // folder of images, or empty
+  std::string glob = "*";          // file-name pattern inside `images`
+  std::filesystem::path features;  // .npy/.csv feature file, or empty
+  std::filesystem::path positions; // CSV name,x,y[,t] when positions.from == csv
+  std::string where;               // manifest location, for error messages
+};
+
+struct DatasetSpec {
+  std::string name;
+  TraverseSpec reference, query;
+  std::string positions_from = "frame_number";  // frame_number | index | csv
+  std::string frame_pattern = "(\\d+)";         // regex; first group is the frame number
+  double scale = 1.0;                           // units per frame number / index step
+  std::string unit = "frames";                  // unit of along-track distance
+  double tolerance = 1.0;                       // correct-match tolerance, in `unit`
+  int stride = 1;                               // keep every stride-th frame
+  std::string where;
+};
+
+struct Dataset {
+  std::string name;
+  Traverse reference, query;
+  std::vector<double> reference_position;  // along-track distance of each reference frame
+  std::vector<double> query_position;      // along-track distance of each query frame
+  std::string unit;
+  double tolerance = 1.0;
+  // Index of the reference nearest (along track) to each query: ground truth.
+  std::vector<int> trueMatches() const;
+};
+
+Dataset loadDataset(const DatasetSpec& spec);
+
+// Frame names matching `glob` (*, ? wildcards) in `dir`, sorted.
+std::vector<std::filesystem::path> listImages(const std::filesystem::path& dir, const std::string& glob,
+                                             const std::string& where);
+
+}  // namespace advpr

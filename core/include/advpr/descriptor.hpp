@@ -1,0 +1,60 @@
+// Descriptor plugins turn a traverse (images or stored features) into one
+// feature vector per frame.
+//
+// May: read the traverse's files, learn from the reference traverse in fit()
+// (e.g. a vocabulary). May not: see the query traverse in fit(), keep state
+// that makes describe() depend on call order, or see attacks or ground truth.
+#pragma once
+#include <advpr/features.hpp>
+#include <advpr/plugin.hpp>
+
+#include <filesystem>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+struct Traverse {
+  std::string role;                          // "reference" or "query"
+  std::vector<std::string> names;            // frame names, in traverse order
+  std::vector<std::filesystem::path> images;  // one per frame, empty for feature files
+  std::filesystem::path features;            // .npy/.csv with one row per frame, or empty
+  std::size_t size() const { return names.size(); }
+};
+
+using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
+
+class Descriptor : public PluginBase {
+ public:
+  // Length of the vectors describe() returns (valid after fit()).
+  virtual int dim() const = 0;
+  // Learns from the reference traverse; default: nothing to learn.
+  virtual void fit(const Traverse& reference) { (void)reference; }
+  // True when fit() learns something, so cached query features also depend on
+  // the reference traverse.
+  virtual bool fitsOnReference() const { return false; }
+  // One row per frame of `traverse`.
+  virtual FeatureMatrix describe(const Traverse& traverse, const ProgressFn& progress) const = 0;
+};
+
+// Base for descriptors computed image by image (everything but stored
+// features): loads images with clear errors and batches them.
+class ImageDescriptor : public Descriptor {
+ public:
+  FeatureMatrix describe(const Traverse& traverse, const ProgressFn& progress) const override;
+  // Features of decoded images (BGR, 8-bit). Also used for image-space attacks.
+  virtual FeatureMatrix describeImages(const std::vector<cv::Mat>& images) const = 0;
+
+ protected:
+  int batch_size_ = 64;
+};
+
+// Grey copy of a BGR or grey image, area-resized to `size` (8-bit).
+cv::Mat greyResized(const cv::Mat& image, cv::Size size);
+
+// Reads an image or throws an advpr::Error naming the file and the fix.
+cv::Mat readImage(const std::filesystem::path& path);
+
+}  // namespace advpr

@@ -1,0 +1,18 @@
+// Feature files: NumPy .npy (float32/float64, 2-D, C or Fortran order) and
+// CSV (one row per frame, comma-separated numbers, optional header line).
+#pragma once
+#include <advpr/features.hpp>
+
+#include <filesystem>
+
+namespace advpr {
+
+FeatureMatrix readNpy(const std::filesystem::path& path);
+void writeNpy(const std::filesystem::path& path, const FeatureMatrix& m);  // float32, atomic
+FeatureMatrix readFeatureCsv(const std::filesystem::path& path);
+// By extension (.npy or .csv); anything else is an error naming the file.
+FeatureMatrix readFeatureFile(const std::filesystem::path& path);
+// Throws naming `what`, the row and column of the first NaN/Inf.
+void checkFinite(const FeatureMatrix& m, const std::string& what);
+
+}  // namespace advpr

@@ -1,0 +1,97 @@
+// Manifests: YAML files declaring an experiment. parseManifest() checks every
+// key: unknown keys, wrong types and out-of-range values are errors naming the
+// file, line and key. Plugin parameters are checked against the plugins'
+// declared specs when the experiment is built (see experiment.hpp).
+#pragma once
+#include <advpr/dataset.hpp>
+#include <advpr/params.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+struct PluginUse {
+  std::string plugin;  // registered plugin name
+  std::string label;   // name in results (defaults to the plugin name)
+  std::map<std::string, ParamValue> params;
+  std::string where;   // "file:line key" for error messages
+};
+
+struct StateSpec {
+  std::string name;
+  int advance = 1;  // query frames advanced per step in this state
+};
+
+struct ScenarioSpec {
+  int zones = 10;
+  std::vector<StateSpec> states{{"slow", 1}, {"fast", 2}};
+  std::string initial_state = "fast";
+  double attack_probability_safe = 0.1;
+  double attack_probability_unsafe = 0.7;
+  std::string rejected_estimate = "dead_reckoning";  // dead_reckoning | hold_last | accept
+};
+
+struct AttackSpec {
+  std::string space = "feature";  // feature | image
+  double fraction_min = 0.1, fraction_max = 0.5;
+  std::vector<PluginUse> list;
+};
+
+struct MethodSpec {
+  std::string name;
+  std::optional<PluginUse> detector;
+  PluginUse navigator;
+};
+
+struct AblationSpec {
+  std::vector<double> fractions{0.4};
+  std::string choose = "each";  // each: one group per attack; random: attack drawn per query
+};
+
+struct Manifest {
+  std::filesystem::path file;
+  std::string name;
+  std::string kind = "paradigm";  // paradigm | attack_ablation
+  std::uint64_t seed = 1;
+  int trials = 100;
+  int threads = 0;  // 0 = all cores
+  std::filesystem::path output;
+  std::filesystem::path cache_dir;
+  std::vector<std::filesystem::path> plugin_path;
+  bool report = true;
+  DatasetSpec dataset;
+  std::string matching = "euclidean";
+  std::vector<PluginUse> descriptors;
+  AttackSpec attacks;
+  ScenarioSpec scenario;
+  std::vector<MethodSpec> methods;
+  double lov_threshold = 0.5;
+  AblationSpec ablation;
+  YAML::Node sweep;  // null when absent
+};
+
+// Loads a manifest file, applies `overrides` ("a.b.c=value", list items by
+// index or by their `name`) and parses it. Does not expand sweeps.
+YAML::Node loadManifestYaml(const std::filesystem::path& file, const std::vector<std::string>& overrides);
+Manifest parseManifest(const YAML::Node& root, const std::filesystem::path& file);
+// The manifest as YAML with every default filled in (stored with each run).
+std::string resolvedManifestYaml(const Manifest& m);
+
+struct SweepPoint {
+  std::string label;                   // e.g. "attacks.fraction=[0.1, 0.2]"
+  std::vector<std::string> overrides;  // applied on top of the base manifest
+};
+// Cartesian product of the sweep block; one point with no overrides if absent.
+std::vector<SweepPoint> expandSweep(const YAML::Node& root, const std::filesystem::path& file);
+
+// Replaces ${VAR} and ${VAR:-default} with environment values.
+std::string expandEnv(const std::string& text);
+
+}  // namespace advpr

@@ -1,0 +1,47 @@
+// Nearest-reference matching over Eigen. The matcher keeps the clean query x
+// reference dot products, so re-scoring a query whose values changed at k
+// locations costs k passes over one reference row each (k x N), never a full
+// D x N pass.
+#pragma once
+#include <advpr/features.hpp>
+
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+enum class MatchMetric { Euclidean, Cosine };
+MatchMetric parseMatchMetric(const std::string& text);
+
+struct Match {
+  int index = -1;            // best reference
+  float distance = 0.f;      // its distance (Euclidean, or 1 - cosine similarity)
+  float second_distance = 0.f;
+};
+
+class Matcher {
+ public:
+  // `reference` and `query` must have the same number of columns.
+  Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric);
+  int referenceCount() const { return static_cast<int>(ref_sqnorm_.size()); }
+  int dim() const { return static_cast<int>(ref_t_.rows()); }
+  // Best reference for clean query i (precomputed).
+  const Match& clean(int query_index) const { return clean_[query_index]; }
+  // Best reference for query i after its values at `locations` became
+  // `perturbed[locations]` (perturbed is the whole attacked vector).
+  Match perturbed(int query_index, const float* perturbed, const std::vector<int>& locations) const;
+  // Best reference for an arbitrary query vector (one full pass).
+  Match match(const float* query) const;
+
+ private:
+  Match best(const Eigen::VectorXf& dots, float query_sqnorm) const;
+  MatchMetric metric_;
+  FeatureMatrix ref_t_;       // D x N: row d holds dimension d of every reference
+  Eigen::VectorXf ref_sqnorm_;
+  FeatureMatrix query_;       // clean queries
+  FeatureMatrix dots_;        // Nq x N clean dot products
+  Eigen::VectorXf query_sqnorm_;
+  std::vector<Match> clean_;
+};
+
+}  // namespace advpr

@@ -1,0 +1,95 @@
+// The experiment paradigm of the paper (IV-A/B): a robot drives the query
+// traverse through zones whose safe operating state it does not know; an
+// adversary attacks with a probability that depends on whether the robot is
+// in the safe state; a detector and a navigator try to keep it safe.
+//
+// Common random numbers: every draw is keyed by (seed, trial, stream, query
+// index), so every method and descriptor sees the same zones, the same attack
+// decisions at the same places and the same detector draws.
+#pragma once
+#include <advpr/attack.hpp>
+#include <advpr/detector.hpp>
+#include <advpr/manifest.hpp>
+#include <advpr/matching.hpp>
+#include <advpr/navigator.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace advpr {
+
+// Result properties as key/value pairs (OMPL style): a new metric needs no schema change.
+using Properties = std::vector<std::pair<std::string, double>>;
+
+struct DescriptorData {
+  std::string label;
+  FeatureMatrix reference, query;
+  std::unique_ptr<Matcher> matcher;
+  float value_min = 0.f, value_max = 1.f;  // range of the reference's values (for flat/random)
+};
+
+struct AttackEntry {
+  std::string label;
+  std::shared_ptr<const Attack> attack;
+};
+
+struct MethodFactory {
+  std::string name;
+  std::function<std::unique_ptr<Detector>()> detector;  // empty: no detector
+  std::function<std::unique_ptr<Navigator>()> navigator;
+};
+
+struct ParadigmInputs {
+  const std::vector<DescriptorData>* descriptors = nullptr;
+  std::vector<double> reference_position, query_position;
+  double tolerance = 1.0;
+  std::vector<AttackEntry> attacks;
+  std::vector<MethodFactory> methods;
+  ScenarioSpec scenario;
+  double fraction_min = 0.1, fraction_max = 0.5;
+  double lov_threshold = 0.5;
+  std::uint64_t seed = 1;
+  int trials = 100;
+  int threads = 0;
+};
+
+struct CellResult {                  // one descriptor x method
+  std::vector<Properties> trials;    // per-trial metrics
+  std::vector<float> errors;         // every step's along-track error, all trials
+};
+
+struct ParadigmResult {
+  std::vector<std::string> descriptors, methods;
+  std::vector<std::vector<CellResult>> cells;  // [descriptor][method]
+  long long steps = 0;                          // query steps simulated
+};
+
+// Zone of every query frame and the safe state of every zone for one trial.
+struct ZonePlan {
+  std::vector<int> zone_of_query;
+  std::vector<int> safe_state;
+};
+ZonePlan planZones(const std::vector<double>& query_position, int zones, int states,
+                   std::uint64_t seed, int trial);
+
+ParadigmResult runParadigm(const ParadigmInputs& in,
+                           const std::function<void(int done, int total)>& progress = {});
+
+// Runs `work(i)` for i in [0, n) on `threads` threads (0 = all cores);
+// results must be stored by index so they do not depend on the thread count.
+void parallelFor(int n, int threads, const std::function<void(int)>& work);
+
+// Stream identifiers for Rng::forEvent.
+enum Stream : std::uint64_t {
+  kStreamZones = 1,
+  kStreamAttackDraw = 2,
+  kStreamAttackContent = 3,
+  kStreamDetector = 4,
+  kStreamNavigator = 5,
+  kStreamAblation = 6,
+};
+
+}  // namespace advpr

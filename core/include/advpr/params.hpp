@@ -1,0 +1,63 @@
+// Plugin parameters: each plugin declares ParamSpecs (type, default, range,
+// choices, doc); the kernel validates manifest values against them before a
+// plugin is constructed, so plugins receive only well-typed, in-range values.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace advpr {
+
+enum class ParamType { Bool, Int, Double, String };
+using ParamValue = std::variant<bool, std::int64_t, double, std::string>;
+
+const char* toString(ParamType type);
+std::string toString(const ParamValue& value);
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::Double;
+  ParamValue default_value = 0.0;
+  std::optional<double> min;  // inclusive, numeric types only
+  std::optional<double> max;  // inclusive, numeric types only
+  std::vector<std::string> choices;  // allowed values, String only
+  std::string doc;
+};
+
+// Convenience constructors used by plugins' spec tables.
+ParamSpec doubleParam(std::string name, double def, std::optional<double> min,
+                      std::optional<double> max, std::string doc);
+ParamSpec intParam(std::string name, std::int64_t def, std::optional<double> min,
+                   std::optional<double> max, std::string doc);
+ParamSpec boolParam(std::string name, bool def, std::string doc);
+ParamSpec stringParam(std::string name, std::string def, std::vector<std::string> choices,
+                      std::string doc);
+
+// Why `value` does not satisfy `spec`, or nothing when it does.
+std::optional<std::string> checkParam(const ParamSpec& spec, const ParamValue& value);
+
+class Params {
+ public:
+  Params() = default;
+  // Fills defaults, rejects unknown names and invalid values. `where` prefixes
+  // every message (e.g. "experiments/x.yaml:12 attacks[0].params").
+  static Params resolve(const std::vector<ParamSpec>& specs,
+                        const std::map<std::string, ParamValue>& given, const std::string& where);
+
+  bool getBool(const std::string& name) const;
+  std::int64_t getInt(const std::string& name) const;
+  double getDouble(const std::string& name) const;
+  const std::string& getString(const std::string& name) const;
+  const std::map<std::string, ParamValue>& values() const { return values_; }
+  // Stable text used in cache keys and run records: name=value;...
+  std::string canonical() const;
+
+ private:
+  const ParamValue& at(const std::string& name) const;
+  std::map<std::string, ParamValue> values_;
+};
+
+}  // namespace advpr

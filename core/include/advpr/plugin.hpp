@@ -1,0 +1,66 @@
+// The kernel/plugin boundary. A plugin is a shared library that exports two C
+// symbols: advpr_plugin_abi_version() and advpr_register_plugins(). The latter
+// adds one PluginInfo per component it provides. Use ADVPR_EXPORT_PLUGINS to
+// define both.
+#pragma once
+#include <advpr/params.hpp>
+#include <advpr/version.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+enum class PluginKind { Descriptor, Attack, Detector, Navigator };
+const char* toString(PluginKind kind);
+
+class PluginBase {
+ public:
+  virtual ~PluginBase() = default;
+};
+
+struct PluginInfo {
+  PluginKind kind = PluginKind::Attack;
+  std::string name;     // unique across all loaded plugins, used in manifests
+  std::string summary;  // one line for `advpr plugins`
+  std::vector<ParamSpec> params;
+  // Builds an instance from validated parameters; may throw advpr::Error for
+  // constraints across parameters (ART-style: checked on construction).
+  std::function<std::unique_ptr<PluginBase>(const Params&)> create;
+};
+
+class PluginRegistrar {
+ public:
+  virtual ~PluginRegistrar() = default;
+  virtual void add(PluginInfo info) = 0;
+};
+
+// Helper for the common case: one concrete class constructed from Params.
+template <typename Concrete>
+PluginInfo makePluginInfo(PluginKind kind, std::string name, std::string summary,
+                          std::vector<ParamSpec> params) {
+  PluginInfo info;
+  info.kind = kind;
+  info.name = std::move(name);
+  info.summary = std::move(summary);
+  info.params = std::move(params);
+  info.create = [](const Params& p) -> std::unique_ptr<PluginBase> {
+    return std::make_unique<Concrete>(p);
+  };
+  return info;
+}
+
+}  // namespace advpr
+
+#define ADVPR_PLUGIN_SYMBOL_ABI "advpr_plugin_abi_version"
+#define ADVPR_PLUGIN_SYMBOL_REGISTER "advpr_register_plugins"
+
+// Defines the two exported entry points. The body receives `registrar`.
+#define ADVPR_EXPORT_PLUGINS(registrar)                                                  \
+  extern "C" __attribute__((visibility("default"))) int advpr_plugin_abi_version() {     \
+    return ::advpr::kAbiVersion;                                                          \
+  }                                                                                       \
+  extern "C" __attribute__((visibility("default"))) void advpr_register_plugins(         \
+      ::advpr::PluginRegistrar& registrar)

@@ -1,0 +1,64 @@
+// The registry: every plugin the kernel knows, loaded from shared libraries
+// at run time with Boost.DLL. Nothing in core links a plugin.
+#pragma once
+#include <advpr/plugin.hpp>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+struct LoadedPlugin {
+  PluginInfo info;
+  std::filesystem::path library;  // where it was loaded from
+};
+
+class Registry {
+ public:
+  Registry();
+  ~Registry();
+  Registry(const Registry&) = delete;
+  Registry& operator=(const Registry&) = delete;
+
+  // Loads one plugin library. Throws advpr::Error when the file is not an
+  // advpr plugin, was built for another ABI, or claims a name already taken.
+  void loadLibrary(const std::filesystem::path& library);
+  // Loads every lib*.so in `dir` (not recursive); a missing dir is skipped.
+  void loadDirectory(const std::filesystem::path& dir);
+  // Loads the default search path: <exe>/../lib/advpr/plugins, then every
+  // directory of $ADVPR_PLUGIN_PATH (':'-separated), then `extra`.
+  void loadDefault(const std::vector<std::filesystem::path>& extra = {});
+  // Adds a plugin compiled into the caller (tests).
+  void add(PluginInfo info, const std::filesystem::path& origin = "<built-in>");
+
+  const LoadedPlugin* find(PluginKind kind, const std::string& name) const;
+  std::vector<const LoadedPlugin*> list(PluginKind kind) const;
+  std::vector<const LoadedPlugin*> all() const;
+
+  // Validates params and builds an instance of the expected interface.
+  template <typename Interface>
+  std::unique_ptr<Interface> create(PluginKind kind, const std::string& name,
+                                    const Params& params) const {
+    auto base = createBase(kind, name, params);
+    auto* typed = dynamic_cast<Interface*>(base.get());
+    if (!typed) fail("plugin '{}' does not implement the {} interface", name, toString(kind));
+    base.release();
+    return std::unique_ptr<Interface>(typed);
+  }
+
+ private:
+  std::unique_ptr<PluginBase> createBase(PluginKind kind, const std::string& name,
+                                         const Params& params) const;
+  void ensureNameFree(const PluginInfo& info, const std::filesystem::path& origin) const;
+  struct Libraries;
+  std::unique_ptr<Libraries> libraries_;  // kept loaded for the registry's lifetime
+  std::map<std::pair<PluginKind, std::string>, LoadedPlugin> plugins_;
+};
+
+// Directory of the running executable (for locating plugins and tools).
+std::filesystem::path executableDir();
+
+}  // namespace advpr

@@ -1,0 +1,33 @@
+// Result files: CSV in long (key/value) form, JSON and the paper's tables.
+// Everything is written through writeFileAtomic.
+#pragma once
+#include <advpr/paradigm.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+std::string jsonEscape(const std::string& text);
+std::string jsonNumber(double value);  // NaN/Inf become null
+
+// Writes trials.csv, summary.csv, lov_curve.csv, table2.md/.csv, results.json.
+// Returns the Table II text (Markdown).
+std::string writeParadigmResults(const std::filesystem::path& dir, const ParadigmResult& result,
+                                 const std::string& unit, const std::string& dataset_name);
+
+struct AblationSample {
+  int descriptor, group, fraction_index, trial, query;
+  float error;
+};
+struct AblationResult {
+  std::vector<std::string> descriptors, groups;
+  std::vector<double> fractions;
+  std::vector<AblationSample> samples;
+};
+// Writes ablation.csv and ablation_summary.csv; returns a Markdown summary.
+std::string writeAblationResults(const std::filesystem::path& dir, const AblationResult& result,
+                                 const std::string& unit, double tolerance);
+
+}  // namespace advpr

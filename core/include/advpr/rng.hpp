@@ -1,0 +1,62 @@
+// Counter-based random numbers. A stream is identified by (seed, trial,
+// stream, index), so the draw for "attack at query 17 of trial 3" is the same
+// for every compared method (common random numbers) and for any thread count.
+#pragma once
+#include <cstdint>
+
+namespace advpr {
+
+inline std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+// xoshiro256** seeded through splitmix64. Own distributions (not <random>'s)
+// keep results identical across standard libraries.
+class Rng {
+ public:
+  using result_type = std::uint64_t;
+  explicit Rng(std::uint64_t seed = 0) {
+    for (auto& word : state_) word = seed = splitmix64(seed);
+  }
+  static Rng forEvent(std::uint64_t seed, std::uint64_t trial, std::uint64_t stream,
+                      std::uint64_t index) {
+    std::uint64_t h = splitmix64(seed);
+    h = splitmix64(h ^ trial);
+    h = splitmix64(h ^ (stream * 0x100000001B3ULL));
+    h = splitmix64(h ^ index);
+    return Rng(h);
+  }
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  result_type operator()() {
+    const std::uint64_t result = rotl(state_[1] * 5, 7) * 9;
+    const std::uint64_t t = state_[1] << 17;
+    state_[2] ^= state_[0];
+    state_[3] ^= state_[1];
+    state_[1] ^= state_[2];
+    state_[0] ^= state_[3];
+    state_[2] ^= t;
+    state_[3] = rotl(state_[3], 45);
+    return result;
+  }
+  // Uniform in [0, 1).
+  double uniform() { return static_cast<double>((*this)() >> 11) * 0x1.0p-53; }
+  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+  // Uniform integer in [0, n); n > 0. Rejection sampling: no modulo bias.
+  std::uint64_t below(std::uint64_t n) {
+    const std::uint64_t limit = max() - max() % n;
+    std::uint64_t x;
+    do x = (*this)(); while (x >= limit);
+    return x % n;
+  }
+  bool bernoulli(double p) { return uniform() < p; }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t state_[4];
+};
+
+}  // namespace advpr

@@ -1,0 +1,18 @@
+// A small synthetic route for the bundled default experiment: a procedural
+// panorama seen by a camera sliding along it, driven twice (the query pass
+// with other lighting, sensor noise and jitter). Deterministic in `seed`.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+
+namespace advpr {
+struct SyntheticRouteSpec {
+  int frames = 300;
+  int width = 64, height = 48;
+  int step = 6;  // panorama pixels between consecutive frames
+  std::uint64_t seed = 7;
+};
+// Writes <dir>/reference/frame-NNNNN.png and <dir>/query/frame-NNNNN.png
+// (skips the work when they already exist with the same spec).
+void generateSyntheticRoute(const std::filesystem::path& dir, const SyntheticRouteSpec& spec);
+}  // namespace advpr

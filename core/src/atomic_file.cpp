@@ -1,0 +1,36 @@
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
+
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+void writeFileAtomic(const fs::path& path, const std::string& content) {
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  fs::path tmp = path;
+  tmp += fmt::format(".tmp{}", ::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) fail("cannot write '{}': check that the output directory is writable", tmp.string());
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) fail("writing '{}' failed (disk full?)", tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) fail("cannot move '{}' to '{}': {}", tmp.string(), path.string(), ec.message());
+}
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("cannot read '{}': the file is missing or unreadable", path.string());
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+}  // namespace advpr

@@ -1,0 +1,192 @@
+#include <advpr/atomic_file.hpp>
+#include <advpr/dataset.hpp>
+#include <advpr/error.hpp>
+#include <advpr/feature_io.hpp>
+
+#include <fnmatch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <regex>
+#include <sstream>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+std::vector<fs::path> listImages(const fs::path& dir, const std::string& glob, const std::string& where) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    fail("{}: image folder '{}' does not exist; fix the path (relative paths are relative to the "
+         "manifest) or set ADVPR_DATA",
+         where, dir.string());
+  std::vector<fs::path> out;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && fnmatch(glob.c_str(), entry.path().filename().c_str(), 0) == 0)
+      out.push_back(entry.path());
+  std::sort(out.begin(), out.end());
+  if (out.empty()) fail("{}: no file in '{}' matches '{}'", where, dir.string(), glob);
+  return out;
+}
+
+namespace {
+
+struct PositionRow {
+  double x, y;
+};
+
+std::map<std::string, PositionRow> readPositionCsv(const fs::path& path) {
+  std::stringstream in(readFile(path));
+  std::map<std::string, PositionRow> rows;
+  std::string line;
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    if (line_no == 1 && cells.size() >= 1 && cells[0] == "name") continue;
+    if (cells.size() < 3)
+      fail("{}:{}: expected name,x,y[,t], got '{}'", path.string(), line_no, line);
+    try {
+      rows[cells[0]] = {std::stod(cells[1]), std::stod(cells[2])};
+    } catch (const std::exception&) {
+      fail("{}:{}: x and y must be numbers, got '{}'", path.string(), line_no, line);
+    }
+  }
+  return rows;
+}
+
+Traverse makeTraverse(const std::string& role, const TraverseSpec& spec) {
+  Traverse t;
+  t.role = role;
+  if (!spec.images.empty() == !spec.features.empty())
+    fail("{}: give exactly one of 'images' (a folder) or 'features' (a .npy/.csv file)", spec.where);
+  if (!spec.images.empty()) {
+    t.images = listImages(spec.images, spec.glob, spec.where);
+    for (const auto& p : t.images) t.names.push_back(p.stem().string());
+  } else {
+    std::error_code ec;
+    if (!fs::is_regular_file(spec.features, ec))
+      fail("{}: feature file '{}' does not exist", spec.where, spec.features.string());
+    t.features = spec.features;
+  }
+  return t;
+}
+
+// Feature-file traverses have no file names: rows are named by index.
+void nameRowsByIndex(Traverse& t, std::size_t rows) {
+  for (std::size_t i = 0; i < rows; ++i) t.names.push_back(std::to_string(i));
+}
+
+void applyStride(Traverse& t, int stride) {
+  if (stride <= 1) return;
+  Traverse kept = t;
+  kept.names.clear();
+  kept.images.clear();
+  for (std::size_t i = 0; i < t.names.size(); i += stride) {
+    kept.names.push_back(t.names[i]);
+    if (!t.images.empty()) kept.images.push_back(t.images[i]);
+  }
+  t = std::move(kept);
+}
+
+std::vector<double> framePositions(const Traverse& t, const DatasetSpec& spec, const std::string& where) {
+  std::regex pattern;
+  try {
+    pattern = std::regex(spec.frame_pattern);
+  } catch (const std::regex_error& e) {
+    fail("{}: positions.pattern '{}' is not a valid regular expression ({})", spec.where,
+         spec.frame_pattern, e.what());
+  }
+  std::vector<double> out;
+  for (const auto& name : t.names) {
+    std::smatch m;
+    if (!std::regex_search(name, m, pattern) || m.size() < 2)
+      fail("{}: frame name '{}' does not match positions.pattern '{}' (its first group must be "
+           "the frame number)",
+           where, name, spec.frame_pattern);
+    out.push_back(std::stod(m[1].str()) * spec.scale);
+  }
+  return out;
+}
+
+std::vector<double> pathLength(const std::vector<PositionRow>& xy) {
+  std::vector<double> s(xy.size(), 0.0);
+  for (std::size_t i = 1; i < xy.size(); ++i)
+    s[i] = s[i - 1] + std::hypot(xy[i].x - xy[i - 1].x, xy[i].y - xy[i - 1].y);
+  return s;
+}
+
+std::vector<PositionRow> lookupRows(const Traverse& t, const TraverseSpec& spec) {
+  if (spec.positions.empty())
+    fail("{}: positions.from is csv but this traverse has no 'positions' file", spec.where);
+  auto rows = readPositionCsv(spec.positions);
+  std::vector<PositionRow> out;
+  for (const auto& name : t.names) {
+    auto it = rows.find(name);
+    if (it == rows.end())
+      fail("{}: frame '{}' has no row in positions file '{}'; every frame needs name,x,y",
+           spec.where, name, spec.positions.string());
+    out.push_back(it->second);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<int> Dataset::trueMatches() const {
+  std::vector<int> out;
+  for (double q : query_position) {
+    int best = 0;
+    for (std::size_t r = 1; r < reference_position.size(); ++r)
+      if (std::abs(reference_position[r] - q) < std::abs(reference_position[best] - q)) best = static_cast<int>(r);
+    out.push_back(best);
+  }
+  return out;
+}
+
+Dataset loadDataset(const DatasetSpec& spec) {
+  Dataset d;
+  d.name = spec.name;
+  d.unit = spec.unit;
+  d.tolerance = spec.tolerance;
+  d.reference = makeTraverse("reference", spec.reference);
+  d.query = makeTraverse("query", spec.query);
+  // Feature-file traverses: the row count names the frames.
+  for (auto* t : {&d.reference, &d.query})
+    if (t->names.empty()) {
+      if (spec.stride > 1)
+        fail("{}: stride applies to image traverses only; subsample the feature file instead", spec.where);
+      nameRowsByIndex(*t, static_cast<std::size_t>(readFeatureFile(t->features).rows()));
+    }
+  applyStride(d.reference, spec.stride);
+  applyStride(d.query, spec.stride);
+
+  if (spec.positions_from == "frame_number") {
+    d.reference_position = framePositions(d.reference, spec, spec.reference.where);
+    d.query_position = framePositions(d.query, spec, spec.query.where);
+  } else if (spec.positions_from == "index") {
+    for (std::size_t i = 0; i < d.reference.size(); ++i) d.reference_position.push_back(i * spec.scale * spec.stride);
+    for (std::size_t i = 0; i < d.query.size(); ++i) d.query_position.push_back(i * spec.scale * spec.stride);
+  } else if (spec.positions_from == "csv") {
+    const auto ref_xy = lookupRows(d.reference, spec.reference);
+    const auto query_xy = lookupRows(d.query, spec.query);
+    d.reference_position = pathLength(ref_xy);
+    // A query is where its nearest reference point is along the reference path.
+    for (const auto& q : query_xy) {
+      std::size_t best = 0;
+      double best_d = INFINITY;
+      for (std::size_t r = 0; r < ref_xy.size(); ++r) {
+        const double dist = std::hypot(ref_xy[r].x - q.x, ref_xy[r].y - q.y);
+        if (dist < best_d) best_d = dist, best = r;
+      }
+      d.query_position.push_back(d.reference_position[best]);
+    }
+  } else {
+    fail("{}: positions.from '{}' is not one of: frame_number, index, csv", spec.where, spec.positions_from);
+  }
+  return d;
+}
+
+}  // namespace advpr

@@ -1,0 +1,138 @@
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
+#include <advpr/feature_io.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <regex>
+#include <sstream>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+namespace {
+template <typename T>
+void fillFrom(FeatureMatrix& m, const char* data, bool fortran) {
+  const Eigen::Index rows = m.rows(), cols = m.cols();
+  for (Eigen::Index r = 0; r < rows; ++r)
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      T v;
+      std::memcpy(&v, data + sizeof(T) * (fortran ? c * rows + r : r * cols + c), sizeof(T));
+      m(r, c) = static_cast<float>(v);
+    }
+}
+}  // namespace
+
+FeatureMatrix readNpy(const fs::path& path) {
+  const std::string bytes = readFile(path);
+  if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0)
+    fail("'{}' is not a NumPy .npy file (bad magic); save features with numpy.save", path.string());
+  const int major = static_cast<unsigned char>(bytes[6]);
+  std::size_t header_len, offset;
+  if (major == 1) {
+    header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
+    offset = 10;
+  } else {
+    if (bytes.size() < 12) fail("'{}': truncated .npy header", path.string());
+    header_len = 0;
+    for (int i = 0; i < 4; ++i) header_len |= std::size_t(static_cast<unsigned char>(bytes[8 + i])) << (8 * i);
+    offset = 12;
+  }
+  if (offset + header_len > bytes.size()) fail("'{}': truncated .npy header", path.string());
+  const std::string header = bytes.substr(offset, header_len);
+  std::smatch m;
+  if (!std::regex_search(header, m, std::regex("'descr':\\s*'([^']+)'")))
+    fail("'{}': .npy header has no dtype", path.string());
+  const std::string descr = m[1];
+  const bool fortran = header.find("'fortran_order': True") != std::string::npos;
+  if (!std::regex_search(header, m, std::regex("'shape':\\s*\\(([^)]*)\\)")))
+    fail("'{}': .npy header has no shape", path.string());
+  std::vector<long long> shape;
+  std::stringstream dims(m[1].str());
+  for (std::string part; std::getline(dims, part, ',');)
+    if (part.find_first_of("0123456789") != std::string::npos) shape.push_back(std::stoll(part));
+  if (shape.size() != 2)
+    fail("'{}' holds a {}-D array; features must be 2-D (frames x dimensions): reshape to (N, D)",
+         path.string(), shape.size());
+  std::size_t item;
+  if (descr == "<f4") item = 4;
+  else if (descr == "<f8") item = 8;
+  else
+    fail("'{}' has dtype '{}'; features must be little-endian float32 or float64 "
+         "(array.astype('float32'))", path.string(), descr);
+  const std::size_t data_offset = offset + header_len;
+  const std::size_t need = static_cast<std::size_t>(shape[0] * shape[1]) * item;
+  if (bytes.size() - data_offset < need)
+    fail("'{}' is truncated: shape ({}, {}) needs {} bytes of data, found {}", path.string(),
+         shape[0], shape[1], need, bytes.size() - data_offset);
+  FeatureMatrix out(shape[0], shape[1]);
+  if (item == 4) fillFrom<float>(out, bytes.data() + data_offset, fortran);
+  else fillFrom<double>(out, bytes.data() + data_offset, fortran);
+  return out;
+}
+
+void writeNpy(const fs::path& path, const FeatureMatrix& m) {
+  std::string header = fmt::format("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, {}), }}",
+                                   m.rows(), m.cols());
+  const std::size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  std::string bytes = "\x93NUMPY";
+  bytes += '\x01';
+  bytes += '\x00';
+  bytes += static_cast<char>(header.size() & 0xff);
+  bytes += static_cast<char>(header.size() >> 8);
+  bytes += header;
+  bytes.append(reinterpret_cast<const char*>(m.data()), sizeof(float) * m.size());
+  writeFileAtomic(path, bytes);
+}
+
+FeatureMatrix readFeatureCsv(const fs::path& path) {
+  std::stringstream in(readFile(path));
+  std::vector<std::vector<float>> rows;
+  std::string line;
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<float> row;
+    std::stringstream cells(line);
+    bool numeric = true;
+    for (std::string cell; std::getline(cells, cell, ',');) {
+      char* end = nullptr;
+      const float v = std::strtof(cell.c_str(), &end);
+      if (end == cell.c_str()) numeric = false;
+      row.push_back(v);
+    }
+    if (!numeric) {
+      if (rows.empty() && line_no == 1) continue;  // header line
+      fail("{}:{}: non-numeric value in feature CSV", path.string(), line_no);
+    }
+    if (!rows.empty() && row.size() != rows.front().size())
+      fail("{}:{}: row has {} values, earlier rows have {}", path.string(), line_no, row.size(),
+           rows.front().size());
+    rows.push_back(std::move(row));
+  }
+  if (rows.empty()) fail("'{}' holds no feature rows", path.string());
+  FeatureMatrix out(rows.size(), rows.front().size());
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (std::size_t c = 0; c < rows[r].size(); ++c) out(r, c) = rows[r][c];
+  return out;
+}
+
+FeatureMatrix readFeatureFile(const fs::path& path) {
+  const auto ext = path.extension();
+  if (ext == ".npy") return readNpy(path);
+  if (ext == ".csv") return readFeatureCsv(path);
+  fail("feature file '{}' must end in .npy or .csv", path.string());
+}
+
+void checkFinite(const FeatureMatrix& m, const std::string& what) {
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+      if (!std::isfinite(m(r, c)))
+        fail("{}: non-finite value {} at row {} column {}; clean the features (NaN/Inf) or fix "
+             "the descriptor",
+             what, m(r, c), r, c);
+}
+
+}  // namespace advpr

@@ -1,0 +1,357 @@
+#include "yaml_reader.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/manifest.hpp>
+
+#include <cstdlib>
+#include <regex>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+std::string expandEnv(const std::string& text) {
+  static const std::regex var(R"(\$\{([A-Za-z_][A-Za-z0-9_]*)(:-([^}]*))?\})");
+  std::string out;
+  auto begin = std::sregex_iterator(text.begin(), text.end(), var);
+  std::size_t last = 0;
+  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    out += text.substr(last, m.position() - last);
+    const char* value = std::getenv(m[1].str().c_str());
+    out += (value && *value) ? std::string(value) : m[3].str();
+    last = m.position() + m.length();
+  }
+  return out + text.substr(last);
+}
+
+namespace {
+
+// Rebinds `cur` to the child `part` (a key, a list index, or the `name` of a
+// list item), creating mappings as needed.
+YAML::Node descend(YAML::Node cur, const std::string& part, const std::string& override_text) {
+  if (cur.IsSequence()) {
+    for (std::size_t i = 0; i < cur.size(); ++i)
+      if (std::to_string(i) == part || (cur[i].IsMap() && cur[i]["name"] && cur[i]["name"].Scalar() == part))
+        return cur[i];
+    fail("override '{}': no list item '{}' (use an index or an item's name)", override_text, part);
+  }
+  if (cur.IsScalar()) fail("override '{}': '{}' is inside a scalar value", override_text, part);
+  return cur[part];
+}
+
+void applyOverride(YAML::Node& root, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    fail("override '{}' must look like key.path=value (e.g. trials=10)", text);
+  const std::string path = text.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    fail("override '{}': value is not valid YAML ({})", text, e.msg);
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  YAML::Node cur = root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = descend(cur, parts[i], text);
+    cur.reset(next);
+  }
+  if (cur.IsSequence()) {
+    YAML::Node item = descend(cur, parts.back(), text);
+    item = value;
+  } else {
+    cur[parts.back()] = value;
+  }
+}
+
+PluginUse parsePluginUse(YamlReader r) {
+  PluginUse use;
+  use.where = r.where();
+  use.plugin = r.requireString("plugin");
+  use.label = r.getString("name", use.plugin);
+  YamlReader params = r.child("params");
+  for (const auto& kv : params.node()) {
+    const auto key = kv.first.as<std::string>();
+    if (!kv.second.IsScalar())
+      fail("{}: parameter '{}' must be a single value", locationOf(kv.second, r.file()), key);
+    use.params[key] = toParamValue(kv.second);
+    params.raw(key);
+  }
+  use.where = fmt::format("{} ({} '{}')", params.where(), use.plugin, use.label);
+  r.finish();
+  return use;
+}
+
+std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key) {
+  YAML::Node list = parent.raw(key);
+  std::vector<PluginUse> out;
+  if (!list || list.IsNull()) return out;
+  if (!list.IsSequence()) fail("{} must be a list of {{plugin: ..., params: ...}} entries", parent.where(key));
+  for (std::size_t i = 0; i < list.size(); ++i)
+    out.push_back(parsePluginUse(YamlReader(list[i], fmt::format("{}.{}[{}]", parent.path(), key, i).substr(parent.path().empty() ? 1 : 0), parent.file())));
+  return out;
+}
+
+fs::path resolvePath(const std::string& text, const fs::path& base) {
+  if (text.empty()) return {};
+  fs::path p = expandEnv(text);
+  return p.is_absolute() ? p : (base / p).lexically_normal();
+}
+
+TraverseSpec parseTraverse(YamlReader r, const fs::path& base) {
+  TraverseSpec t;
+  t.where = r.where();
+  t.images = resolvePath(r.getString("images", ""), base);
+  t.glob = r.getString("glob", "*");
+  t.features = resolvePath(r.getString("features", ""), base);
+  t.positions = resolvePath(r.getString("positions", ""), base);
+  r.finish();
+  return t;
+}
+
+DatasetSpec parseDataset(YamlReader r, const fs::path& base) {
+  DatasetSpec d;
+  d.where = r.where();
+  d.name = r.getString("name", "dataset");
+  d.reference = parseTraverse(r.child("reference"), base);
+  d.query = parseTraverse(r.child("query"), base);
+  YamlReader pos = r.child("positions");
+  d.positions_from = pos.getChoice("from", "frame_number", {"frame_number", "index", "csv"});
+  d.frame_pattern = pos.getString("pattern", d.frame_pattern);
+  d.scale = pos.getDouble("scale", 1.0, 1e-12, 1e12);
+  d.unit = pos.getString("unit", "frames");
+  pos.finish();
+  d.tolerance = r.getDouble("tolerance", 1.0, 0.0, 1e12);
+  d.stride = static_cast<int>(r.getInt("stride", 1, 1, 1000000));
+  r.finish();
+  return d;
+}
+
+ScenarioSpec parseScenario(YamlReader r) {
+  ScenarioSpec s;
+  s.zones = static_cast<int>(r.getInt("zones", s.zones, 1, 1000000));
+  YAML::Node states = r.raw("states");
+  if (states && !states.IsNull()) {
+    if (!states.IsSequence() || states.size() < 1)
+      fail("{} must be a list of {{name: ..., advance: ...}}", r.where("states"));
+    s.states.clear();
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      YamlReader st(states[i], fmt::format("scenario.states[{}]", i), r.file());
+      s.states.push_back({st.requireString("name"), static_cast<int>(st.getInt("advance", 1, 1, 1000000))});
+      st.finish();
+    }
+  }
+  s.initial_state = r.getString("initial_state", s.states.back().name);
+  bool known = false;
+  for (const auto& st : s.states) known = known || st.name == s.initial_state;
+  if (!known) fail("{}: initial_state '{}' is not one of scenario.states", r.where("initial_state"), s.initial_state);
+  YamlReader p = r.child("attack_probability");
+  s.attack_probability_safe = p.getDouble("safe", s.attack_probability_safe, 0, 1);
+  s.attack_probability_unsafe = p.getDouble("unsafe", s.attack_probability_unsafe, 0, 1);
+  p.finish();
+  s.rejected_estimate = r.getChoice("rejected_estimate", s.rejected_estimate, {"dead_reckoning", "hold_last", "accept"});
+  r.finish();
+  return s;
+}
+
+}  // namespace
+
+YAML::Node loadManifestYaml(const fs::path& file, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) fail("manifest '{}' does not exist", file.string());
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    fail("{}:{}:{}: YAML syntax error: {}", file.string(), e.mark.line + 1, e.mark.column + 1, e.msg);
+  }
+  if (!root.IsMap()) fail("{}: a manifest must be a YAML mapping (key: value lines)", file.string());
+  for (const auto& o : overrides) applyOverride(root, o);
+  return root;
+}
+
+Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
+  Manifest m;
+  m.file = file;
+  const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  YamlReader r(root, "", file);
+  m.name = r.getString("name", file.stem().string());
+  m.kind = r.getChoice("kind", m.kind, {"paradigm", "attack_ablation"});
+  m.seed = static_cast<std::uint64_t>(r.getInt("seed", 1, 0, INT64_MAX));
+  m.trials = static_cast<int>(r.getInt("trials", m.kind == "paradigm" ? 100 : 1, 1, 1000000));
+  m.threads = static_cast<int>(r.getInt("threads", 0, 0, 1024));
+  m.output = expandEnv(r.getString("output", "results/" + m.name));
+  const char* home = std::getenv("HOME");
+  m.cache_dir = expandEnv(r.getString("cache_dir", std::string(home ? home : ".") + "/.cache/advpr"));
+  for (const auto& p : r.getStringList("plugin_path")) m.plugin_path.push_back(resolvePath(p, base));
+  m.report = r.getBool("report", true);
+  m.dataset = parseDataset(r.child("dataset"), base);
+  m.matching = r.getChoice("matching", m.matching, {"euclidean", "cosine"});
+  m.descriptors = parsePluginList(r, "descriptors");
+  if (m.descriptors.empty()) fail("{}: 'descriptors' must list at least one descriptor", file.string());
+
+  YamlReader attacks = r.child("attacks");
+  m.attacks.space = attacks.getChoice("space", m.attacks.space, {"feature", "image"});
+  auto fraction = attacks.getDoubleList("fraction", {m.attacks.fraction_min, m.attacks.fraction_max}, 0.0, 1.0);
+  if (fraction.size() != 2 || fraction[0] > fraction[1] || fraction[0] <= 0.0)
+    fail("{} must be [min, max] with 0 < min <= max <= 1", attacks.where("fraction"));
+  m.attacks.fraction_min = fraction[0];
+  m.attacks.fraction_max = fraction[1];
+  m.attacks.list = parsePluginList(attacks, "list");
+  attacks.finish();
+  if (m.attacks.list.empty()) fail("{}: attacks.list must name at least one attack", file.string());
+
+  m.scenario = parseScenario(r.child("scenario"));
+
+  YAML::Node methods = r.raw("methods");
+  if (methods && methods.IsSequence()) {
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+      YamlReader mr(methods[i], fmt::format("methods[{}]", i), file);
+      MethodSpec method;
+      method.name = mr.requireString("name");
+      if (mr.has("detector")) method.detector = parsePluginUse(mr.child("detector"));
+      if (!mr.has("navigator")) fail("{}: method '{}' needs a navigator", mr.where(), method.name);
+      method.navigator = parsePluginUse(mr.child("navigator"));
+      mr.finish();
+      for (const auto& other : m.methods)
+        if (other.name == method.name) fail("{}: two methods are named '{}'", mr.where("name"), method.name);
+      m.methods.push_back(std::move(method));
+    }
+  } else if (methods && !methods.IsNull()) {
+    fail("{} must be a list of methods", r.where("methods"));
+  }
+  if (m.kind == "paradigm" && m.methods.empty())
+    fail("{}: a paradigm manifest needs at least one entry in 'methods'", file.string());
+
+  YamlReader metrics = r.child("metrics");
+  m.lov_threshold = metrics.getDouble("lov_threshold", m.lov_threshold, 0.0, 1.0);
+  metrics.finish();
+
+  YamlReader ablation = r.child("ablation");
+  m.ablation.fractions = ablation.getDoubleList("fractions", m.ablation.fractions, 1e-9, 1.0);
+  m.ablation.choose = ablation.getChoice("choose", m.ablation.choose, {"each", "random"});
+  ablation.finish();
+
+  m.sweep = r.raw("sweep");
+  r.finish();
+  return m;
+}
+
+namespace {
+void emitPluginUse(YAML::Emitter& out, const PluginUse& use) {
+  out << YAML::BeginMap << YAML::Key << "plugin" << YAML::Value << use.plugin << YAML::Key << "name"
+      << YAML::Value << use.label << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : use.params) out << YAML::Key << k << YAML::Value << toString(v);
+  out << YAML::EndMap << YAML::EndMap;
+}
+
+void emitTraverse(YAML::Emitter& out, const char* key, const TraverseSpec& t) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "images" << YAML::Value << t.images.string() << YAML::Key << "glob" << YAML::Value << t.glob;
+  out << YAML::Key << "features" << YAML::Value << t.features.string();
+  out << YAML::Key << "positions" << YAML::Value << t.positions.string() << YAML::EndMap;
+}
+}  // namespace
+
+std::string resolvedManifestYaml(const Manifest& m) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << m.name << YAML::Key << "kind" << YAML::Value << m.kind;
+  out << YAML::Key << "seed" << YAML::Value << m.seed << YAML::Key << "trials" << YAML::Value << m.trials;
+  out << YAML::Key << "threads" << YAML::Value << m.threads;
+  out << YAML::Key << "output" << YAML::Value << m.output.string();
+  out << YAML::Key << "cache_dir" << YAML::Value << m.cache_dir.string();
+  out << YAML::Key << "dataset" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << m.dataset.name;
+  emitTraverse(out, "reference", m.dataset.reference);
+  emitTraverse(out, "query", m.dataset.query);
+  out << YAML::Key << "positions" << YAML::Value << YAML::BeginMap << YAML::Key << "from" << YAML::Value
+      << m.dataset.positions_from << YAML::Key << "pattern" << YAML::Value << m.dataset.frame_pattern
+      << YAML::Key << "scale" << YAML::Value << m.dataset.scale << YAML::Key << "unit" << YAML::Value
+      << m.dataset.unit << YAML::EndMap;
+  out << YAML::Key << "tolerance" << YAML::Value << m.dataset.tolerance << YAML::Key << "stride"
+      << YAML::Value << m.dataset.stride << YAML::EndMap;
+  out << YAML::Key << "matching" << YAML::Value << m.matching;
+  out << YAML::Key << "descriptors" << YAML::Value << YAML::BeginSeq;
+  for (const auto& d : m.descriptors) emitPluginUse(out, d);
+  out << YAML::EndSeq;
+  out << YAML::Key << "attacks" << YAML::Value << YAML::BeginMap << YAML::Key << "space" << YAML::Value
+      << m.attacks.space << YAML::Key << "fraction" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << m.attacks.fraction_min << m.attacks.fraction_max << YAML::EndSeq << YAML::Key << "list"
+      << YAML::Value << YAML::BeginSeq;
+  for (const auto& a : m.attacks.list) emitPluginUse(out, a);
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "scenario" << YAML::Value << YAML::BeginMap << YAML::Key << "zones" << YAML::Value
+      << m.scenario.zones << YAML::Key << "states" << YAML::Value << YAML::BeginSeq;
+  for (const auto& s : m.scenario.states)
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name << YAML::Key
+        << "advance" << YAML::Value << s.advance << YAML::EndMap;
+  out << YAML::EndSeq << YAML::Key << "initial_state" << YAML::Value << m.scenario.initial_state;
+  out << YAML::Key << "attack_probability" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+      << "safe" << YAML::Value << m.scenario.attack_probability_safe << YAML::Key << "unsafe"
+      << YAML::Value << m.scenario.attack_probability_unsafe << YAML::EndMap;
+  out << YAML::Key << "rejected_estimate" << YAML::Value << m.scenario.rejected_estimate << YAML::EndMap;
+  out << YAML::Key << "methods" << YAML::Value << YAML::BeginSeq;
+  for (const auto& method : m.methods) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << method.name;
+    if (method.detector) {
+      out << YAML::Key << "detector" << YAML::Value;
+      emitPluginUse(out, *method.detector);
+    }
+    out << YAML::Key << "navigator" << YAML::Value;
+    emitPluginUse(out, method.navigator);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "metrics" << YAML::Value << YAML::BeginMap << YAML::Key << "lov_threshold"
+      << YAML::Value << m.lov_threshold << YAML::EndMap;
+  out << YAML::Key << "ablation" << YAML::Value << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value
+      << YAML::Flow << m.ablation.fractions << YAML::Key << "choose" << YAML::Value << m.ablation.choose
+      << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::vector<SweepPoint> expandSweep(const YAML::Node& root, const fs::path& file) {
+  std::vector<SweepPoint> points{{"", {}}};
+  YAML::Node sweep = root["sweep"];
+  if (!sweep || sweep.IsNull()) return points;
+  if (!sweep.IsMap()) fail("{}: 'sweep' must map key paths to lists of values", locationOf(sweep, file));
+  for (const auto& kv : sweep) {
+    const std::string key = kv.first.as<std::string>();
+    std::vector<std::string> values;
+    if (kv.second.IsSequence()) {
+      for (const auto& v : kv.second) {
+        YAML::Emitter e;
+        e << YAML::Flow << v;
+        values.push_back(e.c_str());
+      }
+    } else if (kv.second.IsMap() && kv.second["range"]) {
+      const auto range = kv.second["range"];
+      if (!range.IsSequence() || range.size() != 3)
+        fail("{}: sweep '{}' range must be [start, stop, step]", locationOf(range, file), key);
+      const double start = range[0].as<double>(), stop = range[1].as<double>(), step = range[2].as<double>();
+      if (!(step > 0) || stop < start)
+        fail("{}: sweep '{}' range needs step > 0 and stop >= start", locationOf(range, file), key);
+      for (int i = 0; start + i * step <= stop + 1e-9 * step; ++i) values.push_back(fmt::format("{}", start + i * step));
+    } else {
+      fail("{}: sweep '{}' must be a list of values or {{range: [start, stop, step]}}", locationOf(kv.second, file), key);
+    }
+    if (values.empty()) fail("{}: sweep '{}' has no values", locationOf(kv.second, file), key);
+    std::vector<SweepPoint> next;
+    for (const auto& p : points)
+      for (const auto& v : values) {
+        SweepPoint q = p;
+        q.label += (q.label.empty() ? "" : ",") + key + "=" + v;
+        q.overrides.push_back(key + "=" + v);
+        next.push_back(std::move(q));
+      }
+    points = std::move(next);
+  }
+  return points;
+}
+
+}  // namespace advpr

@@ -1,0 +1,79 @@
+#include <advpr/error.hpp>
+#include <advpr/matching.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace advpr {
+
+MatchMetric parseMatchMetric(const std::string& text) {
+  if (text == "euclidean") return MatchMetric::Euclidean;
+  if (text == "cosine") return MatchMetric::Cosine;
+  fail("matching metric '{}' is not one of: euclidean, cosine", text);
+}
+
+Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric)
+    : metric_(metric) {
+  if (reference.cols() != query.cols())
+    fail("reference features have {} dimensions, query features {}: both traverses must use "
+         "the same descriptor",
+         reference.cols(), query.cols());
+  if (reference.rows() < 2) fail("matching needs at least 2 reference frames, got {}", reference.rows());
+  ref_t_ = reference.transpose();
+  ref_sqnorm_ = reference.rowwise().squaredNorm();
+  query_ = query;
+  query_sqnorm_ = query.rowwise().squaredNorm();
+  dots_ = query * reference.transpose();
+  clean_.resize(query.rows());
+  for (Eigen::Index i = 0; i < query.rows(); ++i)
+    clean_[i] = best(dots_.row(i).transpose(), query_sqnorm_[i]);
+}
+
+Match Matcher::best(const Eigen::VectorXf& dots, float query_sqnorm) const {
+  // Ranking key per reference; converted to the metric's distance at the end.
+  float best_key = std::numeric_limits<float>::infinity(), second_key = best_key;
+  int best_index = -1;
+  const float qnorm = std::sqrt(std::max(query_sqnorm, 0.f));
+  const Eigen::Index n = dots.size();
+  for (Eigen::Index r = 0; r < n; ++r) {
+    float key;
+    if (metric_ == MatchMetric::Euclidean) {
+      key = query_sqnorm - 2.f * dots[r] + ref_sqnorm_[r];
+    } else {
+      const float denom = qnorm * std::sqrt(ref_sqnorm_[r]);
+      key = 1.f - (denom > 0.f ? dots[r] / denom : 0.f);
+    }
+    if (key < best_key) {
+      second_key = best_key;
+      best_key = key;
+      best_index = static_cast<int>(r);
+    } else if (key < second_key) {
+      second_key = key;
+    }
+  }
+  auto distance = [&](float key) {
+    return metric_ == MatchMetric::Euclidean ? std::sqrt(std::max(key, 0.f)) : key;
+  };
+  return {best_index, distance(best_key), distance(second_key)};
+}
+
+Match Matcher::perturbed(int query_index, const float* perturbed, const std::vector<int>& locations) const {
+  Eigen::VectorXf dots = dots_.row(query_index).transpose();
+  float sqnorm = query_sqnorm_[query_index];
+  const float* clean = query_.row(query_index).data();
+  for (int loc : locations) {
+    const float delta = perturbed[loc] - clean[loc];
+    if (delta == 0.f) continue;
+    sqnorm += perturbed[loc] * perturbed[loc] - clean[loc] * clean[loc];
+    dots += delta * ref_t_.row(loc).transpose();
+  }
+  return best(dots, sqnorm);
+}
+
+Match Matcher::match(const float* query) const {
+  Eigen::Map<const Eigen::VectorXf> q(query, ref_t_.rows());
+  Eigen::VectorXf dots = ref_t_.transpose() * q;
+  return best(dots, q.squaredNorm());
+}
+
+}  // namespace advpr

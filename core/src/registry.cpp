@@ -1,0 +1,160 @@
+#include <advpr/error.hpp>
+#include <advpr/registry.hpp>
+
+#include <boost/dll/runtime_symbol_info.hpp>
+#include <boost/dll/shared_library.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <set>
+#include <sstream>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+struct Registry::Libraries {
+  std::vector<boost::dll::shared_library> handles;
+  std::set<fs::path> loaded;  // canonical paths, so a directory listed twice is harmless
+};
+
+Registry::Registry() : libraries_(std::make_unique<Libraries>()) {}
+
+// Plugins' code lives in the libraries: drop the infos (and their std::function
+// targets) before unloading.
+Registry::~Registry() {
+  plugins_.clear();
+  libraries_.reset();
+}
+
+const char* toString(PluginKind kind) {
+  switch (kind) {
+    case PluginKind::Descriptor: return "descriptor";
+    case PluginKind::Attack: return "attack";
+    case PluginKind::Detector: return "detector";
+    case PluginKind::Navigator: return "navigator";
+  }
+  return "?";
+}
+
+namespace {
+class CollectingRegistrar : public PluginRegistrar {
+ public:
+  void add(PluginInfo info) override { infos.push_back(std::move(info)); }
+  std::vector<PluginInfo> infos;
+};
+}  // namespace
+
+void Registry::ensureNameFree(const PluginInfo& info, const fs::path& origin) const {
+  auto it = plugins_.find({info.kind, info.name});
+  if (it != plugins_.end())
+    fail("two plugins claim the {} name '{}': {} and {}; remove one library from the plugin "
+         "path or rename the plugin",
+         toString(info.kind), info.name, it->second.library.string(), origin.string());
+}
+
+void Registry::add(PluginInfo info, const fs::path& origin) {
+  if (info.name.empty() || !info.create)
+    fail("{}: a plugin registered without a name or factory; fill PluginInfo::name and ::create",
+         origin.string());
+  ensureNameFree(info, origin);
+  auto key = std::make_pair(info.kind, info.name);
+  plugins_.emplace(key, LoadedPlugin{std::move(info), origin});
+}
+
+void Registry::loadLibrary(const fs::path& library) {
+  std::error_code ec;
+  const fs::path canonical = fs::canonical(library, ec);
+  if (ec) fail("plugin library '{}' does not exist", library.string());
+  if (libraries_->loaded.count(canonical)) return;
+
+  boost::dll::shared_library lib;
+  boost::system::error_code load_error;
+  lib.load(canonical.string(), load_error, boost::dll::load_mode::rtld_lazy);
+  if (load_error)
+    fail("cannot load plugin library '{}': {}. Rebuild it against this advpr, or remove it from "
+         "the plugin path",
+         canonical.string(), load_error.message());
+  if (!lib.has(ADVPR_PLUGIN_SYMBOL_ABI) || !lib.has(ADVPR_PLUGIN_SYMBOL_REGISTER))
+    fail("'{}' is not an advpr plugin: it exports no {}()/{}(); define them with "
+         "ADVPR_EXPORT_PLUGINS (see docs/writing-a-plugin.md)",
+         canonical.string(), ADVPR_PLUGIN_SYMBOL_ABI, ADVPR_PLUGIN_SYMBOL_REGISTER);
+  const int abi = lib.get<int()>(ADVPR_PLUGIN_SYMBOL_ABI)();
+  if (abi != kAbiVersion)
+    fail("plugin '{}' was built for advpr ABI version {}, this advpr has ABI version {}; rebuild "
+         "the plugin against the installed advpr",
+         canonical.string(), abi, kAbiVersion);
+
+  CollectingRegistrar registrar;
+  lib.get<void(PluginRegistrar&)>(ADVPR_PLUGIN_SYMBOL_REGISTER)(registrar);
+  if (registrar.infos.empty()) fail("plugin library '{}' registered no plugins", canonical.string());
+  // Check every name before adding any, so a failed load leaves no half state.
+  for (const auto& info : registrar.infos) ensureNameFree(info, canonical);
+  libraries_->handles.push_back(std::move(lib));
+  libraries_->loaded.insert(canonical);
+  for (auto& info : registrar.infos) add(std::move(info), canonical);
+}
+
+void Registry::loadDirectory(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  std::vector<fs::path> libs;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const auto name = entry.path().filename().string();
+    if (entry.is_regular_file() && name.rfind("lib", 0) == 0 && entry.path().extension() == ".so")
+      libs.push_back(entry.path());
+  }
+  std::sort(libs.begin(), libs.end());  // deterministic order, deterministic errors
+  for (const auto& lib : libs) loadLibrary(lib);
+}
+
+fs::path executableDir() { return fs::path(boost::dll::program_location().parent_path().string()); }
+
+void Registry::loadDefault(const std::vector<fs::path>& extra) {
+  loadDirectory(executableDir() / ".." / "lib" / "advpr" / "plugins");
+  if (const char* env = std::getenv("ADVPR_PLUGIN_PATH")) {
+    std::stringstream stream(env);
+    std::string dir;
+    while (std::getline(stream, dir, ':'))
+      if (!dir.empty()) loadDirectory(dir);
+  }
+  for (const auto& dir : extra) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+      fail("plugin directory '{}' (from the manifest's plugin_path) does not exist", dir.string());
+    loadDirectory(dir);
+  }
+}
+
+const LoadedPlugin* Registry::find(PluginKind kind, const std::string& name) const {
+  auto it = plugins_.find({kind, name});
+  return it == plugins_.end() ? nullptr : &it->second;
+}
+
+std::vector<const LoadedPlugin*> Registry::list(PluginKind kind) const {
+  std::vector<const LoadedPlugin*> out;
+  for (const auto& [key, plugin] : plugins_)
+    if (key.first == kind) out.push_back(&plugin);
+  return out;
+}
+
+std::vector<const LoadedPlugin*> Registry::all() const {
+  std::vector<const LoadedPlugin*> out;
+  for (const auto& [key, plugin] : plugins_) out.push_back(&plugin);
+  return out;
+}
+
+std::unique_ptr<PluginBase> Registry::createBase(PluginKind kind, const std::string& name,
+                                                 const Params& params) const {
+  const LoadedPlugin* plugin = find(kind, name);
+  if (!plugin) {
+    std::string known;
+    for (const auto* p : list(kind)) known += (known.empty() ? "" : ", ") + p->info.name;
+    fail("no {} plugin named '{}' is loaded (known: {}); check the name, or add its directory "
+         "to ADVPR_PLUGIN_PATH",
+         toString(kind), name, known.empty() ? "none" : known);
+  }
+  return plugin->info.create(params);
+}
+
+}  // namespace advpr

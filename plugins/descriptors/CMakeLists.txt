@@ -1,0 +1,4 @@
+advpr_add_plugin(descriptor_thumbnail thumbnail.cpp)
+advpr_add_plugin(descriptor_hog hog.cpp)
+target_link_libraries(advpr_descriptor_hog PRIVATE opencv_objdetect)
+advpr_add_plugin(descriptor_precomputed precomputed.cpp)

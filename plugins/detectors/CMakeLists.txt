@@ -1,0 +1,2 @@
+advpr_add_plugin(detector_simulated_aad simulated_aad.cpp)
+advpr_add_plugin(detector_match_ratio match_ratio.cpp)

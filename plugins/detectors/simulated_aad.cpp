@@ -1,0 +1,34 @@
+// Simulated adversarial attack detector (paper IV-C): flags an attacked query
+// with probability tp and a clean one with probability fp, from one uniform
+// draw per step. The paper pairs them as fp = 1 - tp.
+#include <advpr/detector.hpp>
+#include <advpr/error.hpp>
+
+namespace advpr {
+namespace {
+class SimulatedAad : public Detector {
+ public:
+  explicit SimulatedAad(const Params& p) : tp_(p.getDouble("tp")), fp_(p.getDouble("fp")) {}
+  bool usesGroundTruth() const override { return true; }
+  DetectionReport detect(const DetectionInput& input, Rng& rng) override {
+    if (!input.attacked) fail("simulated_aad needs the ground-truth attack label; the kernel did not pass it");
+    const double u = rng.uniform();
+    const bool flagged = *input.attacked ? u < tp_ : u < fp_;
+    // Score: how far inside the flagging region the draw fell (1 = surely flagged).
+    const double rate = *input.attacked ? tp_ : fp_;
+    return {flagged, rate > 0 ? std::max(0.0, 1.0 - u / rate) : 0.0};
+  }
+
+ private:
+  double tp_, fp_;
+};
+}  // namespace
+}  // namespace advpr
+
+ADVPR_EXPORT_PLUGINS(registrar) {
+  registrar.add(advpr::makePluginInfo<advpr::SimulatedAad>(
+      advpr::PluginKind::Detector, "simulated_aad",
+      "simulated AAD: detects attacked queries with probability tp, flags clean ones with probability fp",
+      {advpr::doubleParam("tp", 0.75, 0.0, 1.0, "true-positive rate"),
+       advpr::doubleParam("fp", 0.25, 0.0, 1.0, "false-positive rate")}));
+}

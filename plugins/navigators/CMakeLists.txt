@@ -1,0 +1,3 @@
+advpr_add_plugin(navigator_fixed fixed.cpp)
+advpr_add_plugin(navigator_random_per_zone random_per_zone.cpp)
+advpr_add_plugin(navigator_probing probing.cpp)
