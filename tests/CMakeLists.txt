@@ -1,1 +1,41 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Deliberately bad plugin libraries for the loader and conformance tests.
+set(FIXTURE_DIR ${PROJECT_BINARY_DIR}/lib/test-fixtures)
+foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator)
+  add_library(fixture_${fixture} MODULE fixtures/${fixture}.cpp)
+  target_link_libraries(fixture_${fixture} PRIVATE advpr::core)
+  set_target_properties(fixture_${fixture} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FIXTURE_DIR}
+    OUTPUT_NAME ${fixture} PREFIX "lib")
+endforeach()
+
+add_executable(advpr_tests
+  conformance.cpp
+  conformance_test.cpp
+  dataset_test.cpp
+  feature_io_test.cpp
+  manifest_test.cpp
+  matching_test.cpp
+  metrics_test.cpp
+  paradigm_test.cpp
+  registry_test.cpp
+  attack_source_test.cpp)
+target_link_libraries(advpr_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTest::gtest_main)
+target_compile_definitions(advpr_tests PRIVATE
+  ADVPR_FIXTURE_DIR="${FIXTURE_DIR}"
+  ADVPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+add_dependencies(advpr_tests advpr)
+foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator)
+  add_dependencies(advpr_tests fixture_${fixture})
+endforeach()
+gtest_discover_tests(advpr_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+add_test(NAME cli_end_to_end
+  COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_end_to_end.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+add_test(NAME out_of_tree_plugin
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_plugin.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(out_of_tree_plugin PROPERTIES RUN_SERIAL TRUE)
+add_test(NAME report_fixture
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_fixture.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -76,9 +76,18 @@ struct DescriptorRecord {
 
 class ProgressBar {
  public:
-  ProgressBar(std::ostream* log, std::string what) : log_(log), what_(std::move(what)) {}
+  ProgressBar(std::ostream* log, std::string what)
+      : log_(log), what_(std::move(what)), tty_(log == &std::cerr && ::isatty(2)) {}
+  // On a terminal: one line redrawn in place; in a log file: every 10%.
   void operator()(std::size_t done, std::size_t total) {
     if (!log_) return;
+    if (!tty_) {
+      const std::size_t decile = total ? 10 * done / total : 10;
+      if (decile == last_decile_ && done < total) return;
+      last_decile_ = decile;
+      *log_ << fmt::format("  {} {}/{}\n", what_, done, total) << std::flush;
+      return;
+    }
     const auto now = Clock::now();
     if (done < total && now - last_ < std::chrono::milliseconds(500)) return;
     last_ = now;
@@ -89,6 +98,8 @@ class ProgressBar {
  private:
   std::ostream* log_;
   std::string what_;
+  bool tty_;
+  std::size_t last_decile_ = 99;
   Clock::time_point last_{};
 };
 

@@ -91,7 +91,7 @@ std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& ke
   if (!list || list.IsNull()) return out;
   if (!list.IsSequence()) fail("{} must be a list of {{plugin: ..., params: ...}} entries", parent.where(key));
   for (std::size_t i = 0; i < list.size(); ++i)
-    out.push_back(parsePluginUse(YamlReader(list[i], fmt::format("{}.{}[{}]", parent.path(), key, i).substr(parent.path().empty() ? 1 : 0), parent.file())));
+    out.push_back(parsePluginUse(parent.item(list[i], fmt::format("{}{}.{}", parent.path().empty() ? "" : parent.path() + ".", key, i))));
   return out;
 }
 
@@ -139,7 +139,7 @@ ScenarioSpec parseScenario(YamlReader r) {
       fail("{} must be a list of {{name: ..., advance: ...}}", r.where("states"));
     s.states.clear();
     for (std::size_t i = 0; i < states.size(); ++i) {
-      YamlReader st(states[i], fmt::format("scenario.states[{}]", i), r.file());
+      YamlReader st = r.item(states[i], fmt::format("scenario.states.{}", i));
       s.states.push_back({st.requireString("name"), static_cast<int>(st.getInt("advance", 1, 1, 1000000))});
       st.finish();
     }
@@ -159,9 +159,22 @@ ScenarioSpec parseScenario(YamlReader r) {
 
 }  // namespace
 
-YAML::Node loadManifestYaml(const fs::path& file, const std::vector<std::string>& overrides) {
+namespace {
+// `over` laid on `base`: mappings merge key by key, anything else replaces.
+YAML::Node deepMerge(YAML::Node base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return over;
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& kv : over) {
+    const auto key = kv.first.as<std::string>();
+    out[key] = out[key] ? deepMerge(out[key], kv.second) : kv.second;
+  }
+  return out;
+}
+
+YAML::Node loadYamlFile(const fs::path& file, int depth) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) fail("manifest '{}' does not exist", file.string());
+  if (depth > 8) fail("{}: 'base' manifests nest more than 8 deep (a cycle?)", file.string());
   YAML::Node root;
   try {
     root = YAML::LoadFile(file.string());
@@ -169,7 +182,28 @@ YAML::Node loadManifestYaml(const fs::path& file, const std::vector<std::string>
     fail("{}:{}:{}: YAML syntax error: {}", file.string(), e.mark.line + 1, e.mark.column + 1, e.msg);
   }
   if (!root.IsMap()) fail("{}: a manifest must be a YAML mapping (key: value lines)", file.string());
-  for (const auto& o : overrides) applyOverride(root, o);
+  if (YAML::Node bases = root["base"]) {
+    // Shared settings: the base files' keys (later bases win), then this file's.
+    // Paths inside them are resolved relative to the top-level manifest.
+    std::vector<std::string> list;
+    if (bases.IsScalar()) list.push_back(bases.Scalar());
+    else if (bases.IsSequence()) for (const auto& b : bases) list.push_back(b.as<std::string>());
+    else fail("{}: 'base' must be a file name or a list of them", locationOf(bases, file));
+    YAML::Node merged(YAML::NodeType::Map);
+    for (const auto& b : list) merged = deepMerge(merged, loadYamlFile(resolvePath(b, file.parent_path()), depth + 1));
+    root.remove("base");
+    root = deepMerge(merged, root);
+  }
+  return root;
+}
+}  // namespace
+
+YAML::Node loadManifestYaml(const fs::path& file, const std::vector<std::string>& overrides) {
+  YAML::Node root = loadYamlFile(file, 0);
+  for (const auto& o : overrides) {
+    applyOverride(root, o);
+    root[kOverriddenKey].push_back(o.substr(0, o.find('=')));
+  }
   return root;
 }
 
@@ -178,6 +212,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.file = file;
   const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
   YamlReader r(root, "", file);
+  for (const auto& path : r.getStringList(kOverriddenKey)) r.markOverridden(path);
   m.name = r.getString("name", file.stem().string());
   m.kind = r.getChoice("kind", m.kind, {"paradigm", "attack_ablation"});
   m.seed = static_cast<std::uint64_t>(r.getInt("seed", 1, 0, INT64_MAX));
@@ -209,7 +244,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   YAML::Node methods = r.raw("methods");
   if (methods && methods.IsSequence()) {
     for (std::size_t i = 0; i < methods.size(); ++i) {
-      YamlReader mr(methods[i], fmt::format("methods[{}]", i), file);
+      YamlReader mr = r.item(methods[i], fmt::format("methods.{}", i));
       MethodSpec method;
       method.name = mr.requireString("name");
       if (mr.has("detector")) method.detector = parsePluginUse(mr.child("detector"));
@@ -336,7 +371,7 @@ std::vector<SweepPoint> expandSweep(const YAML::Node& root, const fs::path& file
       const double start = range[0].as<double>(), stop = range[1].as<double>(), step = range[2].as<double>();
       if (!(step > 0) || stop < start)
         fail("{}: sweep '{}' range needs step > 0 and stop >= start", locationOf(range, file), key);
-      for (int i = 0; start + i * step <= stop + 1e-9 * step; ++i) values.push_back(fmt::format("{}", start + i * step));
+      for (int i = 0; start + i * step <= stop + 1e-9 * step; ++i) values.push_back(fmt::format("{:.10g}", start + i * step));
     } else {
       fail("{}: sweep '{}' must be a list of values or {{range: [start, stop, step]}}", locationOf(kv.second, file), key);
     }

@@ -46,7 +46,9 @@ ZonePlan planZones(const std::vector<double>& query_position, int zones, int sta
   }
   // Balanced allocation (counts differ by at most one), shuffled per trial.
   Rng rng = Rng::forEvent(seed, trial, kStreamZones, 0);
-  for (int z = 0; z < zones; ++z) plan.safe_state.push_back(z % states);
+  // A random offset decides which states get the extra zone when zones % states != 0.
+  const int offset = static_cast<int>(rng.below(states));
+  for (int z = 0; z < zones; ++z) plan.safe_state.push_back((z + offset) % states);
   for (int z = zones - 1; z > 0; --z) std::swap(plan.safe_state[z], plan.safe_state[rng.below(z + 1)]);
   return plan;
 }

@@ -22,7 +22,11 @@ std::string YamlReader::keyPath(const std::string& key) const {
 }
 
 std::string YamlReader::locate(const YAML::Node& n, const std::string& key) const {
-  return fmt::format("{}: key '{}'", locationOf(n ? n : node_, file_), keyPath(key));
+  const std::string path = keyPath(key);
+  for (const auto& o : *overridden_)
+    if (path == o || path.rfind(o + ".", 0) == 0)
+      return fmt::format("{} (command-line override {}): key '{}'", file_.string(), o, path);
+  return fmt::format("{}: key '{}'", locationOf(n ? n : node_, file_), path);
 }
 
 std::string YamlReader::where(const std::string& key) const {
@@ -39,9 +43,17 @@ YAML::Node YamlReader::raw(const std::string& key) {
   return n;
 }
 
+YamlReader YamlReader::item(YAML::Node node, std::string path) const {
+  YamlReader out(std::move(node), std::move(path), file_);
+  out.overridden_ = overridden_;
+  return out;
+}
+
 YamlReader YamlReader::child(const std::string& key) {
   YAML::Node n = raw(key);
-  return YamlReader(n ? n : YAML::Node(YAML::NodeType::Map), keyPath(key), file_);
+  YamlReader out(n ? n : YAML::Node(YAML::NodeType::Map), keyPath(key), file_);
+  out.overridden_ = overridden_;
+  return out;
 }
 
 namespace {

@@ -7,14 +7,20 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
 
 namespace advpr {
 
+// Root key where loadManifestYaml lists the key paths set on the command line.
+inline constexpr const char* kOverriddenKey = "__overridden__";
+
 class YamlReader {
  public:
+  // Errors about this key path (or below it) blame the command line.
+  void markOverridden(const std::string& key_path) { overridden_->insert(key_path); }
   YamlReader(YAML::Node node, std::string path, std::filesystem::path file);
 
   // "file:line: key 'path.key'" for the given child (or this node).
@@ -22,6 +28,8 @@ class YamlReader {
   bool has(const std::string& key) const;
   YAML::Node raw(const std::string& key);  // marks used; may be null
   YamlReader child(const std::string& key);  // must be a mapping
+  // A reader for a list item (or any node) under this one, same file and overrides.
+  YamlReader item(YAML::Node node, std::string path) const;
   std::string getString(const std::string& key, const std::string& def);
   std::string requireString(const std::string& key);
   std::int64_t getInt(const std::string& key, std::int64_t def, std::int64_t min, std::int64_t max);
@@ -44,6 +52,7 @@ class YamlReader {
   std::string path_;
   std::filesystem::path file_;
   std::set<std::string> used_;
+  std::shared_ptr<std::set<std::string>> overridden_ = std::make_shared<std::set<std::string>>();
 };
 
 // A scalar converted to a ParamValue (bool, int, double or string).

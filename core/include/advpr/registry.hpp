@@ -1,6 +1,7 @@
 // The registry: every plugin the kernel knows, loaded from shared libraries
 // at run time with Boost.DLL. Nothing in core links a plugin.
 #pragma once
+#include <advpr/error.hpp>
 #include <advpr/plugin.hpp>
 
 #include <filesystem>

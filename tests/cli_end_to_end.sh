@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# End to end through the CLI on the synthetic route: run, resume (skip), same
+# seed -> identical files, validate catches a bad override, plugins lists .so files.
+set -euo pipefail
+advpr=$1; src=$2
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+"$advpr" generate-route "$work/route" frames=120 >/dev/null
+export ADVPR_ROUTE="$work/route"
+args=(trials=8 report=false "cache_dir=$work/cache")
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" "output=$work/a" 2>"$work/log_a" >/dev/null
+grep -q "Table II layout" "$work/log_a"
+for f in trials.csv summary.csv lov_curve.csv table2.md table2.csv results.json record.json manifest.resolved.yaml; do
+  test -s "$work/a/$f" || { echo "missing $f"; exit 1; }
+done
+grep -q '"seed": 2025' "$work/a/record.json"
+grep -q '"complete": true' "$work/a/record.json"
+# Same seed, fresh folder (features from the cache): identical results.
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" "output=$work/b" 2>/dev/null >/dev/null
+for f in trials.csv summary.csv table2.md lov_curve.csv; do cmp "$work/a/$f" "$work/b/$f"; done
+# Two threads give the same numbers as one.
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" threads=1 "output=$work/c" 2>/dev/null >/dev/null
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" threads=2 "output=$work/d" 2>/dev/null >/dev/null
+cmp "$work/c/trials.csv" "$work/d/trials.csv"
+# A finished run is skipped on restart.
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" "output=$work/a" 2>"$work/log_skip" >/dev/null
+grep -q "skipping finished run" "$work/log_skip"
+# Bad override: clear error, non-zero exit.
+if "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.params.tp=2 2>"$work/err"; then exit 1; fi
+grep -q "parameter 'tp' = 2 is out of range" "$work/err"
+"$advpr" plugins | grep -q "libadvpr_attack_reference.so"
+# The CLI and the core library link no plugin.
+! ldd "$advpr" | grep -q "advpr_attack\|advpr_descriptor\|advpr_detector\|advpr_navigator"
+! ldd "$(dirname "$advpr")/../lib/libadvpr_core.so" | grep -q "advpr_attack\|advpr_descriptor\|advpr_detector\|advpr_navigator"
+echo "cli end to end: ok"

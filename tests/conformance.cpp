@@ -1,0 +1,255 @@
+#include "conformance.hpp"
+
+#include <advpr/attack.hpp>
+#include <advpr/descriptor.hpp>
+#include <advpr/detector.hpp>
+#include <advpr/error.hpp>
+#include <advpr/feature_io.hpp>
+#include <advpr/navigator.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+
+namespace conformance {
+
+using namespace advpr;
+
+namespace {
+
+std::unique_ptr<PluginBase> make(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given = {}) {
+  return p.info.create(Params::resolve(p.info.params, given, "conformance"));
+}
+
+template <typename T>
+std::unique_ptr<T> makeAs(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given = {}) {
+  auto base = make(p, given);
+  auto* typed = dynamic_cast<T*>(base.get());
+  if (!typed) return nullptr;
+  base.release();
+  return std::unique_ptr<T>(typed);
+}
+
+FeatureMatrix randomMatrix(int rows, int cols, std::uint64_t seed) {
+  Rng rng(seed);
+  FeatureMatrix m(rows, cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) m(r, c) = static_cast<float>(rng.uniform(-1, 1));
+  return m;
+}
+
+cv::Mat randomImage(int rows, int cols, std::uint64_t seed) {
+  Rng rng(seed);
+  cv::Mat m(rows, cols, CV_8UC3);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols * 3; ++c) m.ptr(r)[c] = static_cast<uchar>(rng.below(256));
+  return m;
+}
+
+bool sortedUnique(const std::vector<int>& v) {
+  for (std::size_t i = 1; i < v.size(); ++i)
+    if (v[i] <= v[i - 1]) return false;
+  return true;
+}
+
+// Variants to exercise: defaults, and each choice of a string parameter.
+std::vector<std::map<std::string, ParamValue>> variants(const LoadedPlugin& p) {
+  std::vector<std::map<std::string, ParamValue>> out{{}};
+  for (const auto& s : p.info.params)
+    for (const auto& c : s.choices) out.push_back({{s.name, c}});
+  return out;
+}
+
+void checkFeatureAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v) {
+  auto attack = makeAs<Attack>(p, given);
+  const int dim = 40;
+  const FeatureMatrix reference = randomMatrix(12, dim, 1), query = randomMatrix(8, dim, 2);
+  const FeatureMatrix reference_copy = reference;
+  const bool patch = given.count("placement") && std::get<std::string>(given.at("placement")) == "patch";
+  for (double fraction : {0.1, 0.25, 0.5, 1.0}) {
+    FeatureAttackContext ctx{reference, query, 5, fraction, -1.f, 1.f};
+    FeatureRow q = query.row(5), again = query.row(5);
+    Rng rng(77), rng2(77);
+    auto locations = attack->attackFeatures(q, ctx, rng);
+    auto locations2 = attack->attackFeatures(again, ctx, rng2);
+    const std::string tag = fmt::format("{} {} fraction {}", p.info.name, Params::resolve(p.info.params, given, "").canonical(), fraction);
+    if (locations != locations2 || q != again) v.push_back(tag + ": not deterministic for one seed");
+    const auto expected = static_cast<std::size_t>(std::max<long>(1, std::lround(fraction * dim)));
+    if (locations.size() != expected)
+      v.push_back(fmt::format("{}: reported {} locations, expected round(fraction*D) = {}", tag, locations.size(), expected));
+    if (!sortedUnique(locations)) v.push_back(tag + ": locations not sorted and unique");
+    std::set<int> reported(locations.begin(), locations.end());
+    for (int i = 0; i < dim; ++i)
+      if (!reported.count(i) && q[i] != query(5, i)) v.push_back(fmt::format("{}: changed unreported location {}", tag, i));
+    for (int loc : locations)
+      if (loc < 0 || loc >= dim) v.push_back(fmt::format("{}: location {} out of range", tag, loc));
+    if (patch && !locations.empty() && locations.back() - locations.front() + 1 != static_cast<int>(locations.size()))
+      v.push_back(tag + ": patch locations are not contiguous");
+    if (reference != reference_copy) v.push_back(tag + ": wrote the reference database");
+  }
+}
+
+void checkImageAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v) {
+  auto attack = makeAs<Attack>(p, given);
+  const int rows = 24, cols = 32;
+  std::vector<cv::Mat> reference{randomImage(rows, cols, 3), randomImage(rows, cols, 4)};
+  std::vector<cv::Mat> query{randomImage(rows, cols, 5), randomImage(rows, cols, 6), randomImage(rows, cols, 7)};
+  std::vector<cv::Mat> reference_copy;
+  for (const auto& r : reference) reference_copy.push_back(r.clone());
+  const bool patch = given.count("placement") && std::get<std::string>(given.at("placement")) == "patch";
+  for (double fraction : {0.1, 0.4}) {
+    ImageAttackContext ctx{reference, query, 2, fraction};
+    cv::Mat image = query[2].clone();
+    Rng rng(5);
+    auto locations = attack->attackImage(image, ctx, rng);
+    const std::string tag = fmt::format("{} image fraction {}", p.info.name, fraction);
+    if (!sortedUnique(locations)) v.push_back(tag + ": pixel locations not sorted and unique");
+    std::set<int> reported(locations.begin(), locations.end());
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        if (!reported.count(r * cols + c) && image.at<cv::Vec3b>(r, c) != query[2].at<cv::Vec3b>(r, c))
+          v.push_back(fmt::format("{}: changed unreported pixel ({}, {})", tag, r, c));
+    const double share = static_cast<double>(locations.size()) / (rows * cols);
+    if (std::abs(share - fraction) > 0.05) v.push_back(fmt::format("{}: attacked {:.3f} of pixels, asked {}", tag, share, fraction));
+    if (patch && !locations.empty()) {
+      int top = rows, bottom = -1, left = cols, right = -1;
+      for (int loc : locations) {
+        top = std::min(top, loc / cols), bottom = std::max(bottom, loc / cols);
+        left = std::min(left, loc % cols), right = std::max(right, loc % cols);
+      }
+      if ((bottom - top + 1) * (right - left + 1) != static_cast<int>(locations.size()))
+        v.push_back(tag + ": patch pixels are not one rectangle");
+    }
+    for (std::size_t i = 0; i < reference.size(); ++i)
+      if (cv::norm(reference[i], reference_copy[i], cv::NORM_INF) != 0) v.push_back(tag + ": wrote a reference image");
+  }
+}
+
+}  // namespace
+
+Violations checkParameters(const LoadedPlugin& p) {
+  Violations v;
+  try {
+    make(p);
+  } catch (const std::exception& e) {
+    v.push_back(fmt::format("{}: cannot be built from its declared defaults: {}", p.info.name, e.what()));
+  }
+  auto expectRejected = [&](const std::map<std::string, ParamValue>& given, const std::string& what) {
+    try {
+      make(p, given);
+      v.push_back(fmt::format("{}: accepted {}", p.info.name, what));
+    } catch (const Error& e) {
+      if (std::string(e.what()).empty()) v.push_back(p.info.name + ": rejected " + what + " without a message");
+    }
+  };
+  expectRejected({{"no_such_parameter", 1.0}}, "an unknown parameter");
+  for (const auto& s : p.info.params) {
+    if (s.min) expectRejected({{s.name, *s.min - 1.0}}, s.name + " below its minimum");
+    if (s.max) expectRejected({{s.name, *s.max + 1.0}}, s.name + " above its maximum");
+    if (!s.choices.empty()) expectRejected({{s.name, std::string("not-a-choice")}}, s.name + " outside its choices");
+    if (s.type != ParamType::String) expectRejected({{s.name, std::string("text")}}, s.name + " with a string value");
+  }
+  return v;
+}
+
+Violations checkAttack(const LoadedPlugin& p) {
+  Violations v;
+  for (const auto& given : variants(p)) {
+    auto attack = makeAs<Attack>(p, given);
+    if (!attack) return {p.info.name + ": does not implement advpr::Attack"};
+    if (supports(attack->space(), AttackSpace::Feature)) checkFeatureAttack(p, given, v);
+    if (supports(attack->space(), AttackSpace::Image)) checkImageAttack(p, given, v);
+  }
+  return v;
+}
+
+Violations checkDetector(const LoadedPlugin& p) {
+  auto a = makeAs<Detector>(p), b = makeAs<Detector>(p);
+  if (!a) return {p.info.name + ": does not implement advpr::Detector"};
+  Violations v;
+  const FeatureMatrix q = randomMatrix(1, 16, 9);
+  for (int step = 0; step < 200; ++step) {
+    DetectionInput input{step, q.data(), 16, 1.0f + step % 3, 1.5f, std::nullopt};
+    if (a->usesGroundTruth()) input.attacked = step % 2 == 0;
+    Rng r1(step), r2(step);
+    const auto x = a->detect(input, r1), y = b->detect(input, r2);
+    if (!std::isfinite(x.score)) v.push_back(fmt::format("{}: non-finite score at step {}", p.info.name, step));
+    if (x.attacked != y.attacked || x.score != y.score)
+      v.push_back(fmt::format("{}: not deterministic at step {}", p.info.name, step));
+  }
+  return v;
+}
+
+Violations checkNavigator(const LoadedPlugin& p) {
+  auto nav = makeAs<Navigator>(p);
+  if (!nav) return {p.info.name + ": does not implement advpr::Navigator"};
+  Violations v;
+  const NavigatorSetup setup{{"slow", "medium", "fast"}, 2};
+  std::vector<int> first;
+  for (int pass = 0; pass < 2; ++pass) {
+    nav->reset(setup);
+    int state = setup.initial_state;
+    std::optional<DetectionReport> last;
+    for (int step = 0; step < 300; ++step) {
+      NavigatorObservation obs{step, state, last, std::nullopt};
+      if (nav->needsZoneOracle()) obs.zone = step / 40;
+      Rng rng(step);
+      state = nav->decide(obs, rng);
+      if (state < 0 || state >= 3) {
+        v.push_back(fmt::format("{}: chose undeclared state {} at step {}", p.info.name, state, step));
+        return v;
+      }
+      if (pass == 0) first.push_back(state);
+      else if (first[step] != state) v.push_back(fmt::format("{}: not deterministic after reset at step {}", p.info.name, step));
+      last = DetectionReport{(step * 7) % 5 < 2, 0.5};
+    }
+  }
+  return v;
+}
+
+Violations checkDescriptor(const LoadedPlugin& p) {
+  auto desc = makeAs<Descriptor>(p);
+  if (!desc) return {p.info.name + ": does not implement advpr::Descriptor"};
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / fmt::format("advpr-conformance-{}", p.info.name);
+  fs::create_directories(dir);
+  Traverse ref{"reference", {}, {}, {}}, query{"query", {}, {}, {}};
+  for (int i = 0; i < 4; ++i) {
+    for (auto* t : {&ref, &query}) {
+      const fs::path img = dir / fmt::format("{}-{}.png", t->role, i);
+      cv::imwrite(img.string(), randomImage(48, 64, i + (t == &ref ? 0 : 10)));
+      t->names.push_back(img.stem().string());
+      t->images.push_back(img);
+    }
+  }
+  ref.features = dir / "reference.npy";
+  query.features = dir / "query.npy";
+  writeNpy(ref.features, randomMatrix(4, 24, 1));
+  writeNpy(query.features, randomMatrix(4, 24, 2));
+  Violations v;
+  desc->fit(ref);
+  const FeatureMatrix a = desc->describe(query, {}), b = desc->describe(query, {});
+  if (a.rows() != 4) v.push_back(fmt::format("{}: {} rows for 4 frames", p.info.name, a.rows()));
+  if (a.cols() != desc->dim()) v.push_back(fmt::format("{}: {} columns but dim() = {}", p.info.name, a.cols(), desc->dim()));
+  if (!a.allFinite()) v.push_back(p.info.name + ": non-finite features");
+  if (a != b) v.push_back(p.info.name + ": describe() is not deterministic");
+  fs::remove_all(dir);
+  return v;
+}
+
+Violations checkPlugin(const LoadedPlugin& p) {
+  Violations v = checkParameters(p);
+  Violations kind;
+  switch (p.info.kind) {
+    case PluginKind::Attack: kind = checkAttack(p); break;
+    case PluginKind::Detector: kind = checkDetector(p); break;
+    case PluginKind::Navigator: kind = checkNavigator(p); break;
+    case PluginKind::Descriptor: kind = checkDescriptor(p); break;
+  }
+  v.insert(v.end(), kind.begin(), kind.end());
+  return v;
+}
+
+}  // namespace conformance

@@ -1,0 +1,80 @@
+#include <advpr/atomic_file.hpp>
+#include <advpr/dataset.hpp>
+#include <advpr/error.hpp>
+#include <advpr/feature_io.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kShared = ADVPR_SHARED_DIR;
+
+advpr::DatasetSpec imageSpec(const fs::path& ref, const fs::path& query, const std::string& glob,
+                             const std::string& pattern) {
+  advpr::DatasetSpec s;
+  s.reference.images = ref;
+  s.reference.glob = glob;
+  s.query.images = query;
+  s.query.glob = glob;
+  s.frame_pattern = pattern;
+  return s;
+}
+
+TEST(Dataset, LoadsCorridorWithFrameCorrespondence) {
+  const fs::path dir = kShared / "data" / "corridor";
+  if (!fs::exists(dir)) GTEST_SKIP() << "../shared/data/corridor is absent: skipping the real-data test";
+  const auto d = advpr::loadDataset(imageSpec(dir / "ref", dir / "query", "*.jpg", "(\\d+)"));
+  EXPECT_EQ(d.reference.size(), 111u);
+  EXPECT_EQ(d.query.size(), 111u);
+  EXPECT_DOUBLE_EQ(d.query_position[57], 57.0);
+  EXPECT_EQ(d.trueMatches()[57], 57);
+}
+
+TEST(Dataset, LoadsNordlandFrameNumbers) {
+  const fs::path dir = kShared / "data" / "nordland64";
+  if (!fs::exists(dir)) GTEST_SKIP() << "../shared/data/nordland64 is absent: skipping the real-data test";
+  auto spec = imageSpec(dir / "summer", dir / "winter", "*.png", "images-(\\d+)");
+  spec.stride = 3;
+  const auto d = advpr::loadDataset(spec);
+  EXPECT_EQ(d.reference.size(), 1192u);
+  EXPECT_DOUBLE_EQ(d.reference_position[0], 10.0);
+  EXPECT_DOUBLE_EQ(d.reference_position[1], 40.0) << "distances are original frame numbers";
+}
+
+TEST(Dataset, PositionsFromCsvUsePathLength) {
+  const fs::path dir = fs::temp_directory_path() / "advpr-dataset-csv";
+  fs::create_directories(dir);
+  advpr::FeatureMatrix f = advpr::FeatureMatrix::Zero(3, 2);
+  advpr::writeNpy(dir / "r.npy", f);
+  advpr::writeNpy(dir / "q.npy", f);
+  advpr::writeFileAtomic(dir / "r.csv", "name,x,y\n0,0,0\n1,3,4\n2,3,10\n");
+  advpr::writeFileAtomic(dir / "q.csv", "name,x,y\n0,0,1\n1,3,9\n2,3,4.5\n");
+  advpr::DatasetSpec s;
+  s.reference = {"", "*", dir / "r.npy", dir / "r.csv", "ref"};
+  s.query = {"", "*", dir / "q.npy", dir / "q.csv", "query"};
+  s.positions_from = "csv";
+  s.unit = "m";
+  const auto d = advpr::loadDataset(s);
+  EXPECT_EQ(d.reference_position, (std::vector<double>{0, 5, 11}));
+  EXPECT_EQ(d.query_position, (std::vector<double>{0, 11, 5}));
+  advpr::writeFileAtomic(dir / "q.csv", "name,x,y\n0,0,1\n");
+  EXPECT_THROW(advpr::loadDataset(s), advpr::Error) << "a frame without a position row";
+}
+
+TEST(Dataset, MissingFoldersAndBadPatternsAreClearErrors) {
+  try {
+    advpr::loadDataset(imageSpec("/no/such/dir", "/no/such/dir", "*.png", "(\\d+)"));
+    FAIL();
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("image folder '/no/such/dir' does not exist"), std::string::npos) << e.what();
+  }
+  advpr::DatasetSpec both;
+  both.reference = {"/tmp", "*", "/tmp/x.npy", "", "dataset.reference"};
+  EXPECT_THROW(advpr::loadDataset(both), advpr::Error);
+}
+
+}  // namespace

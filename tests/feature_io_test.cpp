@@ -1,0 +1,67 @@
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
+#include <advpr/feature_io.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+namespace {
+fs::path tmp(const std::string& name) { return fs::temp_directory_path() / ("advpr-io-" + name); }
+}  // namespace
+
+TEST(FeatureIo, NpyRoundTrip) {
+  advpr::FeatureMatrix m(3, 4);
+  m << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12.5;
+  advpr::writeNpy(tmp("a.npy"), m);
+  EXPECT_EQ(advpr::readNpy(tmp("a.npy")), m);
+}
+
+TEST(FeatureIo, ReadsFloat64AndFortranOrderNpy) {
+  // numpy.save(np.array([[1., 2.], [3., 4.], [5., 6.]], order='F')) by hand.
+  std::string header = "{'descr': '<f8', 'fortran_order': True, 'shape': (3, 2), }";
+  header.append(64 - (10 + header.size() + 1) % 64, ' ');
+  header += '\n';
+  std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + char(header.size()) + char(0) + header;
+  for (double v : {1.0, 3.0, 5.0, 2.0, 4.0, 6.0}) bytes.append(reinterpret_cast<const char*>(&v), 8);
+  advpr::writeFileAtomic(tmp("f.npy"), bytes);
+  const auto m = advpr::readNpy(tmp("f.npy"));
+  ASSERT_EQ(m.rows(), 3);
+  EXPECT_FLOAT_EQ(m(0, 1), 2.0f);
+  EXPECT_FLOAT_EQ(m(2, 0), 5.0f);
+}
+
+TEST(FeatureIo, BadFilesGiveClearErrors) {
+  advpr::writeFileAtomic(tmp("bad.npy"), "not numpy at all");
+  try {
+    advpr::readNpy(tmp("bad.npy"));
+    FAIL();
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a NumPy .npy file"), std::string::npos);
+  }
+  EXPECT_THROW(advpr::readFeatureFile(tmp("x.txt")), advpr::Error);
+  EXPECT_THROW(advpr::readNpy(tmp("missing.npy")), advpr::Error);
+}
+
+TEST(FeatureIo, CsvWithHeaderAndRaggedRows) {
+  advpr::writeFileAtomic(tmp("a.csv"), "f0,f1\n1,2\n3,4\n");
+  const auto m = advpr::readFeatureCsv(tmp("a.csv"));
+  EXPECT_EQ(m.rows(), 2);
+  EXPECT_FLOAT_EQ(m(1, 1), 4.0f);
+  advpr::writeFileAtomic(tmp("r.csv"), "1,2\n3\n");
+  EXPECT_THROW(advpr::readFeatureCsv(tmp("r.csv")), advpr::Error);
+}
+
+TEST(FeatureIo, NonFiniteFeaturesAreNamed) {
+  advpr::FeatureMatrix m = advpr::FeatureMatrix::Zero(2, 3);
+  m(1, 2) = NAN;
+  try {
+    advpr::checkFinite(m, "descriptor 'x' on the query traverse");
+    FAIL();
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("row 1 column 2"), std::string::npos) << e.what();
+  }
+}

@@ -1,0 +1,146 @@
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
+#include <advpr/experiment.hpp>
+#include <advpr/manifest.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kMinimal = R"(name: tiny
+trials: 3
+dataset:
+  reference: {features: ref.npy}
+  query: {features: query.npy}
+  positions: {from: index}
+descriptors:
+  - {plugin: precomputed}
+attacks:
+  list:
+    - {plugin: flat, name: flat-noise}
+methods:
+  - {name: baseline, navigator: {plugin: fixed}}
+  - name: aad
+    detector: {plugin: simulated_aad, params: {tp: 0.9, fp: 0.1}}
+    navigator: {plugin: probing}
+)";
+
+fs::path writeManifest(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / "advpr-manifest-test";
+  fs::create_directories(dir);
+  advpr::writeFileAtomic(dir / name, text);
+  return dir / name;
+}
+
+std::string parseError(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  const auto file = writeManifest("bad.yaml", text);
+  try {
+    advpr::parseManifest(advpr::loadManifestYaml(file, overrides), file);
+  } catch (const advpr::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Manifest, ParsesAndFillsDefaults) {
+  const auto file = writeManifest("ok.yaml", kMinimal);
+  const auto m = advpr::parseManifest(advpr::loadManifestYaml(file, {}), file);
+  EXPECT_EQ(m.trials, 3);
+  EXPECT_EQ(m.scenario.zones, 10);
+  EXPECT_EQ(m.scenario.states.size(), 2u);
+  EXPECT_EQ(m.methods[1].detector->params.at("tp"), advpr::ParamValue(0.9));
+  EXPECT_EQ(m.dataset.reference.features, file.parent_path() / "ref.npy") << "paths are relative to the manifest";
+  EXPECT_NE(advpr::resolvedManifestYaml(m).find("rejected_estimate: dead_reckoning"), std::string::npos);
+}
+
+TEST(Manifest, UnknownKeyNamesFileLineAndKey) {
+  const auto message = parseError(std::string(kMinimal) + "scenario:\n  zonez: 4\n");
+  EXPECT_NE(message.find("bad.yaml:18"), std::string::npos) << message;
+  EXPECT_NE(message.find("unknown key 'scenario.zonez'"), std::string::npos) << message;
+}
+
+TEST(Manifest, WrongTypeAndOutOfRangeAreErrors) {
+  auto message = parseError(std::string(kMinimal) + "seed: many\n");
+  EXPECT_NE(message.find("key 'seed' must be a integer"), std::string::npos) << message;
+  message = parseError(std::string(kMinimal) + "scenario:\n  attack_probability: {safe: 1.5}\n");
+  EXPECT_NE(message.find("scenario.attack_probability.safe' = 1.5 is out of range [0, 1]"), std::string::npos) << message;
+  message = parseError(kMinimal, {"attacks.fraction=[0.6, 0.2]"});
+  EXPECT_NE(message.find("attacks.fraction"), std::string::npos) << message;
+}
+
+TEST(Manifest, MalformedYamlNamesTheLine) {
+  const auto message = parseError("name: x\ndataset: {reference: [\n");
+  EXPECT_NE(message.find("YAML syntax error"), std::string::npos) << message;
+  EXPECT_NE(message.find("bad.yaml:"), std::string::npos) << message;
+}
+
+TEST(Manifest, OverridesByPathIndexAndName) {
+  const auto file = writeManifest("ok.yaml", kMinimal);
+  const auto m = advpr::parseManifest(
+      advpr::loadManifestYaml(file, {"trials=10", "methods.aad.detector.params.tp=0.85", "descriptors.0.name=feat",
+                                     "scenario.zones=4"}),
+      file);
+  EXPECT_EQ(m.trials, 10);
+  EXPECT_EQ(m.methods[1].detector->params.at("tp"), advpr::ParamValue(0.85));
+  EXPECT_EQ(m.descriptors[0].label, "feat");
+  EXPECT_EQ(m.scenario.zones, 4);
+  EXPECT_NE(parseError(kMinimal, {"methods.nope.name=x"}).find("no list item 'nope'"), std::string::npos);
+  EXPECT_NE(parseError(kMinimal, {"trials"}).find("must look like key.path=value"), std::string::npos);
+  EXPECT_NE(parseError(kMinimal, {"trials=-1"}).find("(command-line override trials)"), std::string::npos);
+}
+
+TEST(Manifest, SweepIsACartesianProduct) {
+  const auto file = writeManifest("sweep.yaml", std::string(kMinimal) +
+                                                    "sweep:\n  scenario.zones: [2, 4]\n  attacks.fraction: {range: [0.1, 0.3, 0.1]}\n");
+  const auto points = advpr::expandSweep(advpr::loadManifestYaml(file, {}), file);
+  ASSERT_EQ(points.size(), 6u);
+  EXPECT_EQ(points[0].overrides, (std::vector<std::string>{"scenario.zones=2", "attacks.fraction=0.1"}));
+  EXPECT_EQ(points[5].label, "scenario.zones=4,attacks.fraction=0.3");
+}
+
+TEST(Manifest, BaseFilesMergeUnderTheManifest) {
+  writeManifest("base.yaml", std::string(kMinimal) + "seed: 11\n");
+  const auto file = writeManifest("child.yaml", "base: base.yaml\ntrials: 7\n");
+  const auto m = advpr::parseManifest(advpr::loadManifestYaml(file, {}), file);
+  EXPECT_EQ(m.trials, 7);
+  EXPECT_EQ(m.seed, 11u);
+  EXPECT_EQ(m.methods.size(), 2u);
+}
+
+TEST(Manifest, PluginParametersAreCheckedAgainstTheirSpecs) {
+  advpr::Registry registry;
+  registry.loadDefault();
+  const auto file = writeManifest("ok.yaml", kMinimal);
+  const auto m = advpr::parseManifest(advpr::loadManifestYaml(file, {"methods.aad.detector.params.tp=1.3"}), file);
+  try {
+    advpr::resolvePluginParams(registry, advpr::PluginKind::Detector, *m.methods[1].detector);
+    FAIL();
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("parameter 'tp' = 1.3 is out of range [0, 1]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ok.yaml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Manifest, EveryBundledExperimentValidates) {
+  advpr::Registry registry;
+  registry.loadDefault();
+  for (const auto& entry : fs::directory_iterator(fs::path(ADVPR_SOURCE_DIR) / "experiments")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const auto root = advpr::loadManifestYaml(entry.path(), {});
+    for (const auto& point : advpr::expandSweep(root, entry.path()))
+      EXPECT_NO_THROW(advpr::parseManifest(advpr::loadManifestYaml(entry.path(), point.overrides), entry.path()));
+  }
+}
+
+TEST(ExpandEnv, DefaultsAndValues) {
+  setenv("ADVPR_TEST_VAR", "/data", 1);
+  EXPECT_EQ(advpr::expandEnv("${ADVPR_TEST_VAR}/x"), "/data/x");
+  EXPECT_EQ(advpr::expandEnv("${ADVPR_UNSET_VAR:-../shared}/x"), "../shared/x");
+}
+
+}  // namespace

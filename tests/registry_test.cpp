@@ -1,0 +1,84 @@
+#include <advpr/error.hpp>
+#include <advpr/attack.hpp>
+#include <advpr/registry.hpp>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const advpr::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Registry, LoadsEveryBuiltPluginFromSharedLibraries) {
+  advpr::Registry registry;
+  registry.loadDefault();
+  const auto* thumbnail = registry.find(advpr::PluginKind::Descriptor, "thumbnail");
+  ASSERT_NE(thumbnail, nullptr);
+  EXPECT_EQ(thumbnail->library.extension(), ".so");
+  for (const char* name : {"flat", "random", "query", "reference"})
+    EXPECT_NE(registry.find(advpr::PluginKind::Attack, name), nullptr) << name;
+  EXPECT_NE(registry.find(advpr::PluginKind::Detector, "simulated_aad"), nullptr);
+  for (const char* name : {"fixed", "random_per_zone", "probing"})
+    EXPECT_NE(registry.find(advpr::PluginKind::Navigator, name), nullptr) << name;
+}
+
+TEST(Registry, LoadingTheSameDirectoryTwiceIsHarmless) {
+  advpr::Registry registry;
+  registry.loadDefault();
+  const auto count = registry.all().size();
+  registry.loadDefault();
+  EXPECT_EQ(registry.all().size(), count);
+}
+
+TEST(Registry, RefusesAPluginBuiltForAnotherAbi) {
+  advpr::Registry registry;
+  const auto message = errorOf([&] { registry.loadLibrary(ADVPR_FIXTURE_DIR "/libwrong_abi.so"); });
+  EXPECT_NE(message.find("ABI version 999"), std::string::npos) << message;
+  EXPECT_NE(message.find("rebuild"), std::string::npos) << message;
+}
+
+TEST(Registry, RefusesALibraryThatIsNotAPlugin) {
+  advpr::Registry registry;
+  const auto message = errorOf([&] { registry.loadLibrary(ADVPR_FIXTURE_DIR "/libnot_a_plugin.so"); });
+  EXPECT_NE(message.find("is not an advpr plugin"), std::string::npos) << message;
+}
+
+TEST(Registry, RefusesTwoPluginsClaimingOneName) {
+  advpr::Registry registry;
+  registry.loadLibrary(ADVPR_FIXTURE_DIR "/libduplicate_a.so");
+  const auto message = errorOf([&] { registry.loadLibrary(ADVPR_FIXTURE_DIR "/libduplicate_b.so"); });
+  EXPECT_NE(message.find("two plugins claim the detector name 'duplicate'"), std::string::npos) << message;
+  EXPECT_NE(message.find("libduplicate_a.so"), std::string::npos) << message;
+}
+
+TEST(Registry, MissingLibraryAndUnknownNameAreClearErrors) {
+  advpr::Registry registry;
+  EXPECT_NE(errorOf([&] { registry.loadLibrary("/nonexistent/libx.so"); }).find("does not exist"), std::string::npos);
+  registry.loadDefault();
+  const auto message = errorOf([&] { registry.create<advpr::Attack>(advpr::PluginKind::Attack, "nope", {}); });
+  EXPECT_NE(message.find("no attack plugin named 'nope'"), std::string::npos) << message;
+  EXPECT_NE(message.find("reference"), std::string::npos) << "lists the known ones: " << message;
+}
+
+TEST(Params, ResolveFillsDefaultsAndRejectsBadValues) {
+  const std::vector<advpr::ParamSpec> specs{advpr::doubleParam("tp", 0.75, 0.0, 1.0, ""),
+                                            advpr::stringParam("mode", "noise", {"noise", "patch"}, ""),
+                                            advpr::intParam("n", 3, 1, 10, "")};
+  auto p = advpr::Params::resolve(specs, {{"tp", std::int64_t{1}}}, "here");
+  EXPECT_DOUBLE_EQ(p.getDouble("tp"), 1.0);
+  EXPECT_EQ(p.getString("mode"), "noise");
+  EXPECT_EQ(p.getInt("n"), 3);
+  EXPECT_EQ(p.canonical(), "mode=noise;n=3;tp=1");
+  EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"tp", 1.5}}, "m.yaml:3"); }).find("m.yaml:3: parameter 'tp' = 1.5 is out of range [0, 1]"), std::string::npos);
+  EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"mode", std::string("blob")}}, "x"); }).find("not one of: noise, patch"), std::string::npos);
+  EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"n", 2.5}}, "x"); }).find("must be a int"), std::string::npos);
+  EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"typo", 1.0}}, "x"); }).find("unknown parameter 'typo'"), std::string::npos);
+}
+
+}  // namespace
