@@ -17,7 +17,10 @@ option(ADVPR_BUILD_BENCH "Build the benchmarks" ON)
 # both in a build tree and in an installed prefix.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
-set(ADVPR_PLUGIN_SUBDIR ${CMAKE_INSTALL_LIBDIR}/advpr/plugins)
+# Plugins always live in <prefix>/lib/advpr/plugins (the loader's rule), and
+# installed binaries find libadvpr_core through a relative RPATH.
+set(ADVPR_PLUGIN_SUBDIR lib/advpr/plugins)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 set(ADVPR_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/advpr/plugins)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -24,6 +24,8 @@ struct Case {
   Source source;
 };
 
+void PrintTo(const Case& c, std::ostream* os) { *os << c.plugin << "/" << c.placement; }
+
 class AttackSource : public ::testing::TestWithParam<Case> {};
 
 TEST_P(AttackSource, NewValuesComeFromTheDeclaredSource) {

@@ -27,8 +27,13 @@ grep -q "skipping finished run" "$work/log_skip"
 # Bad override: clear error, non-zero exit.
 if "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.params.tp=2 2>"$work/err"; then exit 1; fi
 grep -q "parameter 'tp' = 2 is out of range" "$work/err"
-"$advpr" plugins | grep -q "libadvpr_attack_reference.so"
+listing=$("$advpr" plugins)
+grep -q "libadvpr_attack_reference.so" <<<"$listing"
 # The CLI and the core library link no plugin.
-! ldd "$advpr" | grep -q "advpr_attack\|advpr_descriptor\|advpr_detector\|advpr_navigator"
-! ldd "$(dirname "$advpr")/../lib/libadvpr_core.so" | grep -q "advpr_attack\|advpr_descriptor\|advpr_detector\|advpr_navigator"
+for binary in "$advpr" "$(dirname "$advpr")/../lib/libadvpr_core.so"; do
+  linked=$(ldd "$binary")
+  if grep -q "advpr_attack\|advpr_descriptor\|advpr_detector\|advpr_navigator" <<<"$linked"; then
+    echo "$binary links a plugin"; exit 1
+  fi
+done
 echo "cli end to end: ok"

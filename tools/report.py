@@ -1,0 +1,278 @@
+#!/usr/bin/env python3
+"""Render an advpr results folder as the paper's figures and tables.
+
+usage: report.py RESULTS_DIR
+
+Reads what the run wrote (trials.csv, lov_curve.csv, table2.md, ablation.csv,
+record.json, manifest.resolved.yaml) and writes RESULTS_DIR/report/:
+  fig3_attack_types.{png,svg}   along-track error per attack type, noise vs patch
+  fig4_attack_fraction.{png,svg} along-track error vs share of the query attacked
+  fig5_attack_metrics.{png,svg} % attacked, % unsafe state, longest attack per method
+  fig6_lov.{png,svg}            traverses completed vs Loss-of-Vehicle threshold
+  table1.{md,csv}               original vs attacked (Table I layout)
+  table2.{md,csv}               the paradigm's Table II
+  report.html                   everything above, the manifest and the run record
+Missing inputs are reported in the page, never fatal. Needs matplotlib
+(Debian: python3-matplotlib) and runs under /usr/bin/python3.
+"""
+import csv
+import html
+import json
+import os
+import shutil
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+FIGURES = {
+    "fig3_attack_types": "Fig. 3 - along-track error per attack type (noise vs patch)",
+    "fig4_attack_fraction": "Fig. 4 - along-track error vs share of the query attacked",
+    "fig5_attack_metrics": "Fig. 5 - attack-based metrics over trials",
+    "fig6_lov": "Fig. 6 - traverses completed vs Loss-of-Vehicle threshold",
+}
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def save(fig, out, name):
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+
+def unit_of(record):
+    return (record or {}).get("dataset", {}).get("unit", "units")
+
+
+def split_axis(ax, values):
+    """The paper's split linear/logarithmic axis: linear near zero, log above."""
+    top = max([v for v in values if v > 0] or [1.0])
+    ax.set_yscale("symlog", linthresh=max(1.0, top / 100.0))
+    ax.set_ylim(bottom=0)
+
+
+def fig3(rows, out, unit):
+    fractions = sorted({float(r["fraction"]) for r in rows if r["attack"] != "clean"})
+    if not fractions:
+        return "ablation.csv has no attacked groups"
+    target = min(fractions, key=lambda f: abs(f - 0.4))
+    descriptors = sorted({r["descriptor"] for r in rows})
+    fig, axes = plt.subplots(1, len(descriptors), figsize=(6 * len(descriptors), 4.5), squeeze=False)
+    for ax, d in zip(axes[0], descriptors):
+        groups = defaultdict(list)
+        for r in rows:
+            if r["descriptor"] == d and (r["attack"] == "clean" or abs(float(r["fraction"]) - target) < 1e-9):
+                groups[r["attack"]].append(float(r["error"]))
+        names = ["clean"] + sorted(g for g in groups if g != "clean")
+        data = [groups[n] for n in names]
+        colours = ["#bbbbbb" if n == "clean" else ("#d95f02" if "patch" in n else "#1b9e77") for n in names]
+        box = ax.boxplot(data, patch_artist=True, showfliers=True, flierprops={"markersize": 2})
+        for patch, c in zip(box["boxes"], colours):
+            patch.set_facecolor(c)
+        ax.set_xticks(range(1, len(names) + 1), names, rotation=45, ha="right")
+        split_axis(ax, [v for g in data for v in g])
+        ax.set_title(f"{d} ({100 * target:.0f}% attacked)")
+        ax.set_ylabel(f"along-track error ({unit})")
+        ax.grid(axis="y", alpha=0.3)
+    save(fig, out, "fig3_attack_types")
+    return None
+
+
+def fig4(rows, out, unit):
+    descriptors = sorted({r["descriptor"] for r in rows})
+    fig, axes = plt.subplots(1, len(descriptors), figsize=(6 * len(descriptors), 4.5), squeeze=False)
+    for ax, d in zip(axes[0], descriptors):
+        by_fraction = defaultdict(list)  # pooled over attack types = type drawn uniformly per query
+        for r in rows:
+            if r["descriptor"] == d and r["attack"] != "clean":
+                by_fraction[float(r["fraction"])].append(float(r["error"]))
+        fr = sorted(by_fraction)
+        ax.boxplot([by_fraction[f] for f in fr], showfliers=True, flierprops={"markersize": 2})
+        ax.set_xticks(range(1, len(fr) + 1), [f"{100 * f:.0f}%" for f in fr])
+        split_axis(ax, [v for f in fr for v in by_fraction[f]])
+        ax.set_title(d)
+        ax.set_xlabel("share of the query representation attacked")
+        ax.set_ylabel(f"along-track error ({unit})")
+        ax.grid(axis="y", alpha=0.3)
+    save(fig, out, "fig4_attack_fraction")
+    return None
+
+
+def fig5(rows, out):
+    descriptor = rows[0]["descriptor"]
+    methods, values = [], defaultdict(lambda: defaultdict(list))
+    for r in rows:
+        if r["descriptor"] != descriptor:
+            continue
+        if r["method"] not in methods:
+            methods.append(r["method"])
+        values[r["metric"]][r["method"]].append(float(r["value"]))
+    panels = [("attacked_share", "% of queries attacked", 100), ("unsafe_share", "% of queries at the unsafe state", 100),
+              ("longest_attack", "longest continuous attack (queries)", 1)]
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
+    for ax, (key, label, scale) in zip(axes, panels):
+        ax.boxplot([[scale * v for v in values[key][m]] for m in methods], showfliers=True, flierprops={"markersize": 2})
+        ax.set_xticks(range(1, len(methods) + 1), methods, rotation=45, ha="right")
+        ax.set_ylabel(label)
+        ax.grid(axis="y", alpha=0.3)
+    fig.suptitle(f"over trials ({descriptor}; the attack metrics do not depend on the descriptor)")
+    save(fig, out, "fig5_attack_metrics")
+    return None
+
+
+def fig6(rows, out):
+    descriptors = sorted({r["descriptor"] for r in rows})
+    fig, axes = plt.subplots(1, len(descriptors), figsize=(6 * len(descriptors), 4.5), squeeze=False)
+    for ax, d in zip(axes[0], descriptors):
+        curves = defaultdict(list)
+        for r in rows:
+            if r["descriptor"] == d:
+                curves[r["method"]].append((100 * float(r["threshold"]), 100 * float(r["completed_share"])))
+        for method, pts in curves.items():
+            pts.sort()
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], label=method)
+        ax.set_xlabel("LoV threshold: % of the traverse attacked")
+        ax.set_ylabel("% of traverses completed")
+        ax.set_title(d)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    save(fig, out, "fig6_lov")
+    return None
+
+
+def median(values):
+    s = sorted(values)
+    n = len(s)
+    return s[n // 2] if n % 2 else 0.5 * (s[n // 2 - 1] + s[n // 2])
+
+
+def table1(rows, out, unit, tolerance):
+    """Table I layout: original vs attacked, one column per descriptor."""
+    attacked_fraction = min({float(r["fraction"]) for r in rows if r["attack"] != "clean"}, key=lambda f: abs(f - 0.4))
+    descriptors = sorted({r["descriptor"] for r in rows})
+    groups = {"Original": lambda r: r["attack"] == "clean",
+              f"Attacked ({100 * attacked_fraction:.0f}%, all attack types)":
+                  lambda r: r["attack"] != "clean" and abs(float(r["fraction"]) - attacked_fraction) < 1e-9}
+    md = ["| Method -> | " + " | ".join(descriptors) + " |", "|---|" + "---:|" * len(descriptors)]
+    lines = [["group", "statistic"] + descriptors]
+    for title, keep in groups.items():
+        md.append(f"| **{title}** |" + " |" * len(descriptors))
+        errs = {d: [float(r["error"]) for r in rows if r["descriptor"] == d and keep(r)] for d in descriptors}
+        for stat, fn, suffix in (("Mean ATE", lambda e: sum(e) / len(e), unit), ("Median ATE", median, unit),
+                                 ("Max ATE", max, unit),
+                                 ("Recall@1", lambda e: 100 * sum(x <= tolerance for x in e) / len(e), "%")):
+            vals = [fn(errs[d]) if errs[d] else float("nan") for d in descriptors]
+            md.append(f"| {stat} | " + " | ".join(f"{v:.2f} {suffix}" for v in vals) + " |")
+            lines.append([title, stat] + [f"{v}" for v in vals])
+    with open(os.path.join(out, "table1.md"), "w") as f:
+        f.write(f"## Table I layout (along-track error in {unit}, Recall@1 within {tolerance} {unit})\n\n")
+        f.write("\n".join(md) + "\n")
+    with open(os.path.join(out, "table1.csv"), "w", newline="") as f:
+        csv.writer(f).writerows(lines)
+
+
+def md_to_html(text):
+    """Just enough Markdown for advpr's tables and headings."""
+    out, in_table = [], False
+    for line in text.splitlines():
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if all(set(c) <= set("-:") for c in cells):
+                continue
+            if not in_table:
+                out.append("<table>")
+                in_table = True
+            out.append("<tr>" + "".join(f"<td>{html.escape(c).replace('**', '')}</td>" for c in cells) + "</tr>")
+            continue
+        if in_table:
+            out.append("</table>")
+            in_table = False
+        if line.startswith("#"):
+            out.append(f"<h3>{html.escape(line.lstrip('# '))}</h3>")
+        elif line.strip():
+            out.append(f"<p>{html.escape(line)}</p>")
+    if in_table:
+        out.append("</table>")
+    return "\n".join(out)
+
+
+def main(argv):
+    if len(argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    results = argv[1]
+    if not os.path.isdir(results):
+        print(f"report: results folder '{results}' does not exist", file=sys.stderr)
+        return 1
+    out = os.path.join(results, "report")
+    os.makedirs(out, exist_ok=True)
+    path = lambda name: os.path.join(results, name)  # noqa: E731
+    record = json.load(open(path("record.json"))) if os.path.exists(path("record.json")) else None
+    unit = unit_of(record)
+    tolerance = (record or {}).get("dataset", {}).get("tolerance", 1)
+    missing, made = [], []
+
+    def attempt(name, needs, fn):
+        if not os.path.exists(path(needs)):
+            missing.append(f"{FIGURES.get(name, name)}: needs {needs} (run a manifest that writes it)")
+            return
+        rows = read_csv(path(needs))
+        problem = fn(rows) if rows else f"{needs} is empty"
+        if problem:
+            missing.append(f"{FIGURES.get(name, name)}: {problem}")
+        else:
+            made.append(name)
+
+    attempt("fig3_attack_types", "ablation.csv", lambda rows: fig3(rows, out, unit))
+    attempt("fig4_attack_fraction", "ablation.csv", lambda rows: fig4(rows, out, unit))
+    attempt("fig5_attack_metrics", "trials.csv", lambda rows: fig5(rows, out))
+    attempt("fig6_lov", "lov_curve.csv", lambda rows: fig6(rows, out))
+    attempt("table1", "ablation.csv", lambda rows: table1(rows, out, unit, tolerance))
+    for name in ("table2.md", "table2.csv"):
+        if os.path.exists(path(name)):
+            shutil.copyfile(path(name), os.path.join(out, name))
+    if not os.path.exists(path("table2.md")):
+        missing.append("Table II: needs table2.md (a paradigm run)")
+
+    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>advpr report</title><style>",
+             "body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}",
+             "table{border-collapse:collapse;margin:1em 0}td{border:1px solid #ccc;padding:3px 8px;text-align:right}",
+             "tr:first-child td{font-weight:bold;background:#f3f3f3}img{max-width:100%;border:1px solid #ddd}",
+             "pre{background:#f7f7f7;padding:1em;overflow-x:auto;font-size:12px}.missing{color:#a00}</style></head><body>",
+             f"<h1>advpr report: {html.escape((record or {}).get('sweep_point') or os.path.basename(os.path.abspath(results)))}</h1>"]
+    if record:
+        parts.append("<p>" + html.escape(
+            f"advpr {record.get('advpr_version')} ({record.get('git_hash')}), host {record.get('host')}, "
+            f"seed {record.get('seed')}, {record.get('trials')} trials, finished {record.get('finished')}, "
+            f"{record.get('seconds', 0):.1f} s, {record.get('steps_per_second', 0):.0f} steps/s") + "</p>")
+    if missing:
+        parts.append("<h2>Missing</h2><ul>" + "".join(f"<li class='missing'>{html.escape(m)}</li>" for m in missing) + "</ul>")
+    for name in ("table2.md", "table1.md"):
+        if os.path.exists(os.path.join(out, name)):
+            parts.append(md_to_html(open(os.path.join(out, name)).read()))
+    for name, title in FIGURES.items():
+        if name in made:
+            parts.append(f"<h2>{html.escape(title)}</h2><img src='{name}.png' alt='{html.escape(title)}'>"
+                         f"<p><a href='{name}.svg'>SVG</a></p>")
+    if os.path.exists(path("manifest.resolved.yaml")):
+        parts.append("<h2>Resolved manifest</h2><pre>" + html.escape(open(path("manifest.resolved.yaml")).read()) + "</pre>")
+    if record:
+        shown = {k: v for k, v in record.items() if k != "resolved_manifest"}
+        parts.append("<h2>Run record</h2><pre>" + html.escape(json.dumps(shown, indent=2)) + "</pre>")
+    parts.append("</body></html>")
+    with open(os.path.join(out, "report.html.tmp"), "w") as f:
+        f.write("\n".join(parts))
+    os.replace(os.path.join(out, "report.html.tmp"), os.path.join(out, "report.html"))
+    print(f"report: {os.path.join(out, 'report.html')} ({len(made)} figures/tables, {len(missing)} missing)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -194,10 +194,11 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
   const int ng = static_cast<int>(r.groups.size()), nf = static_cast<int>(r.fractions.size());
   // One job per (descriptor, trial); samples stored by job index, so the
   // result does not depend on the thread count.
-  const int jobs = static_cast<int>(descs.size()) * m.trials;
+  const int trials = m.ablation.trials;
+  const int jobs = static_cast<int>(descs.size()) * trials;
   std::vector<std::vector<AblationSample>> per_job(jobs);
   parallelFor(jobs, m.threads, [&](int job) {
-    const int d = job / m.trials, trial = job % m.trials;
+    const int d = job / trials, trial = job % trials;
     const auto& desc = descs[d];
     FeatureRow buffer(desc.query.cols());
     auto& out = per_job[job];
@@ -301,10 +302,12 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
     const auto result = runParadigm(in, [&](int done, int total) { bar(done, total); });
     steps = result.steps;
     table = writeParadigmResults(m.output, result, data.unit, data.name);
-  } else {
+  }
+  if (m.kind == "attack_ablation" || m.ablation.with_paradigm) {
     const auto result = runAblation(m, data, descs, attacks);
-    steps = static_cast<long long>(result.samples.size());
-    table = writeAblationResults(m.output, result, data.unit, data.tolerance);
+    if (m.kind == "attack_ablation") steps = static_cast<long long>(result.samples.size());
+    table += "\n## Attack ablation (every query attacked)\n\n" +
+             writeAblationResults(m.output, result, data.unit, data.tolerance);
   }
   const double sim_seconds = std::chrono::duration<double>(Clock::now() - sim_start).count();
   if (log) *log << "\n" << table << "\n";

@@ -216,7 +216,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.name = r.getString("name", file.stem().string());
   m.kind = r.getChoice("kind", m.kind, {"paradigm", "attack_ablation"});
   m.seed = static_cast<std::uint64_t>(r.getInt("seed", 1, 0, INT64_MAX));
-  m.trials = static_cast<int>(r.getInt("trials", m.kind == "paradigm" ? 100 : 1, 1, 1000000));
+  m.trials = static_cast<int>(r.getInt("trials", 100, 1, 1000000));
   m.threads = static_cast<int>(r.getInt("threads", 0, 0, 1024));
   m.output = expandEnv(r.getString("output", "results/" + m.name));
   const char* home = std::getenv("HOME");
@@ -266,6 +266,8 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   metrics.finish();
 
   YamlReader ablation = r.child("ablation");
+  m.ablation.with_paradigm = ablation.getBool("with_paradigm", m.ablation.with_paradigm);
+  m.ablation.trials = static_cast<int>(ablation.getInt("trials", m.ablation.trials, 1, 100000));
   m.ablation.fractions = ablation.getDoubleList("fractions", m.ablation.fractions, 1e-9, 1.0);
   m.ablation.choose = ablation.getChoice("choose", m.ablation.choose, {"each", "random"});
   ablation.finish();
@@ -343,7 +345,9 @@ std::string resolvedManifestYaml(const Manifest& m) {
   out << YAML::EndSeq;
   out << YAML::Key << "metrics" << YAML::Value << YAML::BeginMap << YAML::Key << "lov_threshold"
       << YAML::Value << m.lov_threshold << YAML::EndMap;
-  out << YAML::Key << "ablation" << YAML::Value << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value
+  out << YAML::Key << "ablation" << YAML::Value << YAML::BeginMap << YAML::Key << "with_paradigm" << YAML::Value
+      << m.ablation.with_paradigm << YAML::Key << "trials" << YAML::Value << m.ablation.trials
+      << YAML::Key << "fractions" << YAML::Value
       << YAML::Flow << m.ablation.fractions << YAML::Key << "choose" << YAML::Value << m.ablation.choose
       << YAML::EndMap;
   out << YAML::EndMap;

@@ -51,7 +51,9 @@ struct MethodSpec {
 };
 
 struct AblationSpec {
-  std::vector<double> fractions{0.4};
+  bool with_paradigm = false;  // a paradigm run also writes the ablation (Fig. 3/4 data)
+  int trials = 1;              // passes over the query traverse (new attack draws each)
+  std::vector<double> fractions{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
   std::string choose = "each";  // each: one group per attack; random: attack drawn per query
 };
 
