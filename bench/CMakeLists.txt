@@ -1,1 +1,7 @@
-
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(advpr_bench_matching matching_bench.cpp)
+  target_link_libraries(advpr_bench_matching PRIVATE advpr::core benchmark::benchmark benchmark::benchmark_main)
+else()
+  message(STATUS "Google Benchmark not found: bench/matching_bench.cpp is not built (apt-get install libbenchmark-dev)")
+endif()

@@ -72,24 +72,28 @@ AttackDraw drawAttack(const ParadigmInputs& in, int trial, int query) {
   return d;
 }
 
-// Attacked matches computed on first use in a trial, then reused by every method.
+// Attacked vectors and matches, computed on first use in a trial and then
+// shared by every method (common random numbers make them identical).
 class AttackedMatchCache {
  public:
   AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial)
-      : in_(in), desc_(desc), trial_(trial), done_(desc.query.rows(), 0), matches_(desc.query.rows()) {}
+      : in_(in), desc_(desc), trial_(trial), done_(desc.query.rows(), 0), matches_(desc.query.rows()),
+        vectors_(desc.query.rows(), desc.query.cols()) {}
 
-  // The attacked vector of query i (into `buffer`) and its match.
-  const Match& get(int i, const AttackDraw& draw, FeatureRow& buffer) {
-    buffer = desc_.query.row(i);
-    FeatureAttackContext ctx{desc_.reference, desc_.query, i, draw.fraction, desc_.value_min, desc_.value_max};
-    Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-    auto locations = in_.attacks[draw.attack].attack->attackFeatures(buffer, ctx, rng);
+  const Match& match(int i, const AttackDraw& draw) {
     if (!done_[i]) {
-      matches_[i] = desc_.matcher->perturbed(i, buffer.data(), locations);
+      auto row = vectors_.row(i);
+      row = desc_.query.row(i);
+      FeatureAttackContext ctx{desc_.reference, desc_.query, i, draw.fraction, desc_.value_min, desc_.value_max};
+      Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
+      const auto locations = in_.attacks[draw.attack].attack->attackFeatures(row, ctx, rng);
+      matches_[i] = desc_.matcher->perturbed(i, row.data(), locations);
       done_[i] = 1;
     }
     return matches_[i];
   }
+  // The attacked vector of query i (valid after match(i, ...)).
+  const float* vector(int i) const { return vectors_.row(i).data(); }
 
  private:
   const ParadigmInputs& in_;
@@ -97,6 +101,7 @@ class AttackedMatchCache {
   int trial_;
   std::vector<char> done_;
   std::vector<Match> matches_;
+  FeatureMatrix vectors_;
 };
 
 struct TrialOutcome {
@@ -124,7 +129,6 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, cons
   const int nq = static_cast<int>(desc.query.rows());
   std::vector<bool> attacked, unsafe, rejected;
   std::vector<double> estimate, truth_pos;
-  FeatureRow buffer(desc.query.cols());
   int state = initial;
   std::optional<DetectionReport> last_detection;
   double last_accepted = in.query_position.front();  // the robot knows where it starts
@@ -149,8 +153,8 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, cons
     const Match* match = &desc.matcher->clean(i);
     const float* seen = desc.query.row(i).data();
     if (is_attacked) {
-      match = &cache.get(i, draw, buffer);
-      seen = buffer.data();
+      match = &cache.match(i, draw);
+      seen = cache.vector(i);
     }
     double position = in.reference_position[match->index];
     bool is_rejected = false;
