@@ -155,21 +155,24 @@ std::string writeAblationResults(const std::filesystem::path& dir, const Ablatio
   std::string samples = "descriptor,attack,fraction,trial,query,error\n";
   std::map<std::tuple<int, int, int>, std::vector<double>> groups;
   for (const auto& s : r.samples) {
-    samples += fmt::format("{},{},{},{},{},{}\n", r.descriptors[s.descriptor], r.groups[s.group],
-                           r.fractions[s.fraction_index], s.trial, s.query, s.error);
+    // The clean group (index 0) is unattacked: its fraction is 0.
+    const double fraction = s.group == 0 ? 0.0 : r.fractions[s.fraction_index];
+    samples += fmt::format("{},{},{},{},{},{}\n", r.descriptors[s.descriptor], r.groups[s.group], fraction, s.trial,
+                           s.query, s.error);
     groups[{s.descriptor, s.group, s.fraction_index}].push_back(s.error);
   }
   std::string summary = "descriptor,attack,fraction,metric,value\n";
   std::string md = fmt::format("| Descriptor | Attack | Fraction | Mean ({0}) | Median ({0}) | Max ({0}) | Recall@1 % |\n|---|---|---:|---:|---:|---:|---:|\n", unit);
   for (const auto& [key, errors] : groups) {
     const auto& [d, g, f] = key;
-    const auto prefix = fmt::format("{},{},{},", r.descriptors[d], r.groups[g], r.fractions[f]);
+    const double fraction = g == 0 ? 0.0 : r.fractions[f];
+    const auto prefix = fmt::format("{},{},{},", r.descriptors[d], r.groups[g], fraction);
     const double mean = metrics::mean(errors), median = metrics::median(errors), max = metrics::max(errors);
     const double recall = metrics::recallAt(errors, tolerance);
     summary += fmt::format("{}mean_error,{}\n{}median_error,{}\n{}max_error,{}\n{}recall_at_1,{}\n", prefix, mean,
                            prefix, median, prefix, max, prefix, recall);
     md += fmt::format("| {} | {} | {:.0f}% | {:.2f} | {:.2f} | {:.2f} | {:.1f} |\n", r.descriptors[d], r.groups[g],
-                      100 * r.fractions[f], mean, median, max, 100 * recall);
+                      100 * fraction, mean, median, max, 100 * recall);
   }
   writeFileAtomic(dir / "ablation.csv", samples);
   writeFileAtomic(dir / "ablation_summary.csv", summary);
