@@ -5,6 +5,7 @@
 #include <advpr/detector.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
+#include <advpr/manifest.hpp>
 #include <advpr/navigator.hpp>
 
 #include <algorithm>
@@ -19,8 +20,23 @@ using namespace advpr;
 
 namespace {
 
+bool needsExample(const LoadedPlugin& p) {
+  for (const auto& s : p.info.params)
+    if (s.is_path && std::get<std::string>(s.default_value).empty() && p.info.example.count(s.name)) return true;
+  return false;
+}
+
+// The plugin's example parameters (paths expanded) under `given`.
+std::map<std::string, ParamValue> withExample(const LoadedPlugin& p, std::map<std::string, ParamValue> given) {
+  for (const auto& [k, v] : p.info.example) {
+    if (given.count(k)) continue;
+    given[k] = v.index() == 3 ? ParamValue(expandEnv(std::get<std::string>(v))) : v;
+  }
+  return given;
+}
+
 std::unique_ptr<PluginBase> make(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given = {}) {
-  return p.info.create(Params::resolve(p.info.params, given, "conformance"));
+  return p.info.create(Params::resolve(p.info.params, withExample(p, given), "conformance"));
 }
 
 template <typename T>
@@ -129,12 +145,30 @@ void checkImageAttack(const LoadedPlugin& p, const std::map<std::string, ParamVa
 
 }  // namespace
 
+std::optional<std::string> missingExampleFile(const LoadedPlugin& p) {
+  for (const auto& s : p.info.params) {
+    if (!s.is_path) continue;
+    const auto params = withExample(p, {});
+    auto it = params.find(s.name);
+    if (it == params.end()) continue;
+    const std::string path = std::get<std::string>(it->second);
+    if (!path.empty() && !std::filesystem::exists(path))
+      return fmt::format("{}: example file '{}' is absent (set ADVPR_MODELS or provide ../shared)", p.info.name, path);
+  }
+  return std::nullopt;
+}
+
 Violations checkParameters(const LoadedPlugin& p) {
   Violations v;
   try {
-    make(p);
+    // Defaults must build, except where a required file has no default: then
+    // building from defaults must fail with a clear advpr::Error.
+    auto plain = p.info.create(Params::resolve(p.info.params, {}, "conformance"));
+    if (needsExample(p)) v.push_back(p.info.name + ": built without its required file");
+  } catch (const Error& e) {
+    if (!needsExample(p)) v.push_back(fmt::format("{}: cannot be built from its declared defaults: {}", p.info.name, e.what()));
   } catch (const std::exception& e) {
-    v.push_back(fmt::format("{}: cannot be built from its declared defaults: {}", p.info.name, e.what()));
+    v.push_back(fmt::format("{}: building from defaults threw a non-advpr error: {}", p.info.name, e.what()));
   }
   auto expectRejected = [&](const std::map<std::string, ParamValue>& given, const std::string& what) {
     try {

@@ -4,6 +4,7 @@
 #pragma once
 #include <advpr/registry.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,4 +16,6 @@ Violations checkDetector(const advpr::LoadedPlugin& plugin);
 Violations checkNavigator(const advpr::LoadedPlugin& plugin);
 Violations checkDescriptor(const advpr::LoadedPlugin& plugin);
 Violations checkPlugin(const advpr::LoadedPlugin& plugin);  // parameters + the kind's contract
+// Why the plugin cannot be checked here (its example file is absent), or nothing.
+std::optional<std::string> missingExampleFile(const advpr::LoadedPlugin& plugin);
 }  // namespace conformance

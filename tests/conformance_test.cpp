@@ -25,6 +25,7 @@ class Conformance : public ::testing::TestWithParam<std::string> {};
 TEST_P(Conformance, PluginHonoursItsContract) {
   for (const auto* p : installedPlugins().all())
     if (std::string(advpr::toString(p->info.kind)) + "_" + p->info.name == GetParam()) {
+      if (auto missing = conformance::missingExampleFile(*p)) GTEST_SKIP() << *missing;
       const auto violations = conformance::checkPlugin(*p);
       for (const auto& v : violations) ADD_FAILURE() << v;
       return;

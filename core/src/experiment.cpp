@@ -31,7 +31,15 @@ Params resolvePluginParams(const Registry& registry, PluginKind kind, const Plug
          "plugin_path / ADVPR_PLUGIN_PATH",
          use.where, toString(kind), use.plugin, known.empty() ? "none" : known);
   }
-  return Params::resolve(plugin->info.params, use.params, use.where);
+  auto given = use.params;
+  for (const auto& spec : plugin->info.params) {
+    auto it = given.find(spec.name);
+    if (!spec.is_path || it == given.end() || it->second.index() != 3) continue;
+    fs::path p = expandEnv(std::get<std::string>(it->second));
+    if (!p.empty() && p.is_relative()) p = (use.base_dir / p).lexically_normal();
+    it->second = p.string();
+  }
+  return Params::resolve(plugin->info.params, given, use.where);
 }
 
 namespace {

@@ -81,6 +81,7 @@ PluginUse parsePluginUse(YamlReader r) {
     params.raw(key);
   }
   use.where = fmt::format("{} ({} '{}')", params.where(), use.plugin, use.label);
+  use.base_dir = r.file().has_parent_path() ? r.file().parent_path() : fs::path(".");
   r.finish();
   return use;
 }

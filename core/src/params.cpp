@@ -42,6 +42,12 @@ ParamSpec stringParam(std::string name, std::string def, std::vector<std::string
           std::move(doc)};
 }
 
+ParamSpec pathParam(std::string name, std::string def, std::string doc) {
+  ParamSpec spec = stringParam(std::move(name), std::move(def), {}, std::move(doc));
+  spec.is_path = true;
+  return spec;
+}
+
 namespace {
 ParamType typeOf(const ParamValue& v) {
   switch (v.index()) {

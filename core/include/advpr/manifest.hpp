@@ -22,6 +22,7 @@ struct PluginUse {
   std::string label;   // name in results (defaults to the plugin name)
   std::map<std::string, ParamValue> params;
   std::string where;   // "file:line key" for error messages
+  std::filesystem::path base_dir;  // the manifest's folder, for path parameters
 };
 
 struct StateSpec {

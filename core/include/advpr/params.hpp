@@ -25,6 +25,7 @@ struct ParamSpec {
   std::optional<double> max;  // inclusive, numeric types only
   std::vector<std::string> choices;  // allowed values, String only
   std::string doc;
+  bool is_path = false;  // String only: relative values resolve against the manifest's folder
 };
 
 // Convenience constructors used by plugins' spec tables.
@@ -35,6 +36,8 @@ ParamSpec intParam(std::string name, std::int64_t def, std::optional<double> min
 ParamSpec boolParam(std::string name, bool def, std::string doc);
 ParamSpec stringParam(std::string name, std::string def, std::vector<std::string> choices,
                       std::string doc);
+// A file path; in manifests, relative paths are relative to the manifest and ${VAR} expands.
+ParamSpec pathParam(std::string name, std::string def, std::string doc);
 
 // Why `value` does not satisfy `spec`, or nothing when it does.
 std::optional<std::string> checkParam(const ParamSpec& spec, const ParamValue& value);

@@ -7,6 +7,7 @@
 #include <advpr/version.hpp>
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,10 @@ struct PluginInfo {
   // Builds an instance from validated parameters; may throw advpr::Error for
   // constraints across parameters (ART-style: checked on construction).
   std::function<std::unique_ptr<PluginBase>(const Params&)> create;
+  // Parameters that make a working instance when the defaults cannot (a
+  // required model file, say); path values may use ${VAR:-default}. Used by
+  // the conformance suite, which skips the plugin when a file is missing.
+  std::map<std::string, ParamValue> example;
 };
 
 class PluginRegistrar {

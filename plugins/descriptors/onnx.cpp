@@ -1,0 +1,223 @@
+// Any ONNX network through OpenCV DNN as a VPR descriptor: preprocessing
+// (size, colour order, scale, mean, std) and the pooling of its feature map
+// (none, mean, max, GeM, NetVLAD) are parameters, so ImageNet backbones
+// become place descriptors and exported VPR models run as they are.
+#include <advpr/descriptor.hpp>
+#include <advpr/error.hpp>
+#include <advpr/feature_io.hpp>
+
+#include <opencv2/core.hpp>
+#include <opencv2/dnn.hpp>
+
+#include <cmath>
+#include <mutex>
+
+namespace advpr {
+namespace {
+
+class OnnxDescriptor : public ImageDescriptor {
+ public:
+  explicit OnnxDescriptor(const Params& p)
+      : model_(p.getString("model")),
+        output_(p.getString("output")),
+        size_(static_cast<int>(p.getInt("width")), static_cast<int>(p.getInt("height"))),
+        swap_rb_(p.getBool("swap_rb")),
+        scale_(p.getDouble("scale")),
+        mean_(p.getDouble("mean_0"), p.getDouble("mean_1"), p.getDouble("mean_2")),
+        std_{p.getDouble("std_0"), p.getDouble("std_1"), p.getDouble("std_2")},
+        pooling_(p.getString("pooling")),
+        gem_p_(p.getDouble("gem_p")),
+        l2_(p.getBool("l2_normalise")),
+        clusters_(static_cast<int>(p.getInt("clusters"))),
+        alpha_(p.getDouble("netvlad_alpha")),
+        fit_images_(static_cast<int>(p.getInt("fit_images"))) {
+    batch_size_ = static_cast<int>(p.getInt("batch"));
+    if (model_.empty()) fail("onnx: parameter 'model' must name an .onnx file");
+    try {
+      net_ = cv::dnn::readNetFromONNX(model_);
+    } catch (const cv::Exception& e) {
+      fail("onnx: OpenCV DNN cannot load '{}': {}. Export the model with tools/export (graphs OpenCV 4.6 "
+           "accepts) or check the file",
+           model_, e.what());
+    }
+    if (net_.empty()) fail("onnx: '{}' loaded as an empty network", model_);
+    net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+    net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+    const std::string centroids = p.getString("centroids");
+    if (!centroids.empty()) setCentroids(readNpy(centroids), centroids);
+  }
+
+  bool fitsOnReference() const override { return pooling_ == "netvlad" && centroids_.rows() == 0; }
+
+  void fit(const Traverse& reference) override {
+    if (pooling_ != "netvlad" || centroids_.rows() > 0) return;
+    // NetVLAD's own initialisation: k-means of local features of reference images.
+    const std::size_t n = reference.images.size();
+    const std::size_t step = std::max<std::size_t>(1, n / std::max(1, fit_images_));
+    cv::Mat samples;
+    for (std::size_t i = 0; i < n; i += step) {
+      cv::Mat map = forward({readImage(reference.images[i])});
+      const int channels = map.size[1], cells = map.size[2] * map.size[3];
+      cv::Mat local(channels, cells, CV_32F, map.ptr<float>(0));
+      cv::Mat rows = local.t();
+      for (int r = 0; r < rows.rows; ++r) cv::normalize(rows.row(r), rows.row(r));
+      samples.push_back(rows);
+    }
+    if (samples.rows < clusters_)
+      fail("onnx: NetVLAD needs at least {} local features to cluster, the reference gave {}", clusters_, samples.rows);
+    cv::theRNG().state = 0x5EED;  // deterministic k-means++ seeding
+    cv::Mat labels, centres;
+    cv::kmeans(samples, clusters_, labels, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-4),
+               3, cv::KMEANS_PP_CENTERS, centres);
+    FeatureMatrix c(centres.rows, centres.cols);
+    for (int r = 0; r < centres.rows; ++r)
+      for (int k = 0; k < centres.cols; ++k) c(r, k) = centres.at<float>(r, k);
+    setCentroids(c, "k-means of the reference");
+  }
+
+  int dim() const override {
+    if (dim_ < 0) fail("onnx: dim() is known after the first image; describe an image first");
+    return dim_;
+  }
+
+  FeatureMatrix describeImages(const std::vector<cv::Mat>& images) const override {
+    const cv::Mat maps = forward(images);
+    const int channels = maps.size[1], cells = maps.dims == 4 ? maps.size[2] * maps.size[3] : 1;
+    FeatureMatrix out;
+    for (int b = 0; b < maps.size[0]; ++b) {
+      Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> map(
+          maps.ptr<float>(b), channels, cells);
+      FeatureRow v = pool(map);
+      if (l2_ && v.norm() > 0) v.normalize();
+      if (out.size() == 0) out.resize(maps.size[0], v.size());
+      out.row(b) = v;
+    }
+    dim_ = static_cast<int>(out.cols());
+    return out;
+  }
+
+ private:
+  void setCentroids(const FeatureMatrix& c, const std::string& origin) {
+    centroids_ = c;
+    centroids_.rowwise().normalize();
+    if (!centroids_.allFinite()) fail("onnx: NetVLAD centroids from {} contain NaN/Inf", origin);
+  }
+
+  cv::Mat forward(const std::vector<cv::Mat>& images) const {
+    cv::Mat blob = cv::dnn::blobFromImages(images, scale_, size_, mean_, swap_rb_, false, CV_32F);
+    for (int c = 0; c < 3 && blob.size[1] == 3; ++c)
+      if (std_[c] != 1.0)
+        for (int b = 0; b < blob.size[0]; ++b) {
+          cv::Mat plane(blob.size[2], blob.size[3], CV_32F, blob.ptr<float>(b, c));
+          plane /= std_[c];
+        }
+    std::lock_guard<std::mutex> lock(mutex_);  // cv::dnn::Net is not re-entrant
+    cv::Mat out;
+    try {
+      net_.setInput(blob);
+      out = output_.empty() ? net_.forward() : net_.forward(output_);
+    } catch (const cv::Exception& e) {
+      fail("onnx: '{}' failed on a {}x{} input: {}", model_, size_.width, size_.height, e.what());
+    }
+    if (out.dims != 4 && out.dims != 2)
+      fail("onnx: '{}' output '{}' has {} dimensions; expected N x C x H x W (or N x D with pooling: none)", model_,
+           output_.empty() ? "default" : output_, out.dims);
+    if (out.dims == 2 && pooling_ != "none")
+      fail("onnx: '{}' gives N x D vectors: set pooling: none", model_);
+    return out.clone();
+  }
+
+  template <typename Map>
+  FeatureRow pool(const Map& map) const {
+    const Eigen::Index channels = map.rows();
+    FeatureRow v;
+    if (pooling_ == "none") {
+      v = Eigen::Map<const FeatureRow>(map.data(), map.size());
+    } else if (pooling_ == "mean") {
+      v = map.rowwise().mean().transpose();
+    } else if (pooling_ == "max") {
+      v = map.rowwise().maxCoeff().transpose();
+    } else if (pooling_ == "gem") {
+      v.resize(channels);
+      for (Eigen::Index c = 0; c < channels; ++c)
+        v[c] = static_cast<float>(std::pow(map.row(c).array().max(1e-6f).pow(static_cast<float>(gem_p_)).mean(), 1.0 / gem_p_));
+    } else {
+      v = netvlad(map);
+    }
+    return v;
+  }
+
+  template <typename Map>
+  FeatureRow netvlad(const Map& map) const {
+    if (centroids_.rows() == 0) fail("onnx: NetVLAD pooling has no centroids (give 'centroids' or let fit() cluster)");
+    if (centroids_.cols() != map.rows())
+      fail("onnx: NetVLAD centroids have {} dimensions, the feature map {} channels", centroids_.cols(), map.rows());
+    const Eigen::Index k_count = centroids_.rows(), channels = map.rows();
+    FeatureMatrix vlad = FeatureMatrix::Zero(k_count, channels);
+    Eigen::VectorXf logits(k_count);
+    for (Eigen::Index i = 0; i < map.cols(); ++i) {
+      Eigen::VectorXf x = map.col(i);
+      if (x.norm() > 0) x.normalize();
+      for (Eigen::Index k = 0; k < k_count; ++k) logits[k] = -static_cast<float>(alpha_) * (x.transpose() - centroids_.row(k)).squaredNorm();
+      const float top = logits.maxCoeff();
+      Eigen::VectorXf a = (logits.array() - top).exp();
+      a /= a.sum();
+      for (Eigen::Index k = 0; k < k_count; ++k) vlad.row(k) += a[k] * (x.transpose() - centroids_.row(k));
+    }
+    for (Eigen::Index k = 0; k < k_count; ++k)
+      if (vlad.row(k).norm() > 0) vlad.row(k).normalize();  // intra-normalisation
+    return Eigen::Map<const FeatureRow>(vlad.data(), vlad.size());
+  }
+
+  std::string model_, output_;
+  cv::Size size_;
+  bool swap_rb_;
+  double scale_;
+  cv::Scalar mean_;
+  double std_[3];
+  std::string pooling_;
+  double gem_p_;
+  bool l2_;
+  int clusters_;
+  double alpha_;
+  int fit_images_;
+  FeatureMatrix centroids_;
+  mutable cv::dnn::Net net_;
+  mutable std::mutex mutex_;
+  mutable int dim_ = -1;
+};
+
+}  // namespace
+}  // namespace advpr
+
+ADVPR_EXPORT_PLUGINS(registrar) {
+  using namespace advpr;
+  auto info = makePluginInfo<OnnxDescriptor>(
+      PluginKind::Descriptor, "onnx",
+      "an ONNX network run by OpenCV DNN, its feature map pooled (none, mean, max, GeM, NetVLAD) and L2-normalised",
+      {pathParam("model", "", "the .onnx file"),
+       stringParam("output", "", {}, "output layer name; empty = the network's output"),
+       intParam("width", 224, 8, 8192, "input width"),
+       intParam("height", 224, 8, 8192, "input height"),
+       boolParam("swap_rb", true, "feed RGB (true) or BGR (false)"),
+       doubleParam("scale", 1.0 / 127.5, 0.0, 1e6, "pixel scale, applied after mean subtraction (OpenCV blobFromImage)"),
+       doubleParam("mean_0", 127.5, -1e6, 1e6, "mean of input channel 0 (in the fed colour order), in 0-255 units"),
+       doubleParam("mean_1", 127.5, -1e6, 1e6, "mean of input channel 1"),
+       doubleParam("mean_2", 127.5, -1e6, 1e6, "mean of input channel 2"),
+       doubleParam("std_0", 1.0, 1e-9, 1e6, "divides channel 0 after scaling (ImageNet style: 0.229)"),
+       doubleParam("std_1", 1.0, 1e-9, 1e6, "divides channel 1 after scaling"),
+       doubleParam("std_2", 1.0, 1e-9, 1e6, "divides channel 2 after scaling"),
+       stringParam("pooling", "gem", {"none", "mean", "max", "gem", "netvlad"}, "pooling of the C x H x W output"),
+       doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
+       boolParam("l2_normalise", true, "L2-normalise the descriptor"),
+       pathParam("centroids", "", "NetVLAD centroids (.npy, K x C); empty = k-means on the reference"),
+       intParam("clusters", 16, 2, 1024, "NetVLAD clusters when centroids are learnt"),
+       doubleParam("netvlad_alpha", 100.0, 0.0, 1e6, "NetVLAD soft-assignment sharpness"),
+       intParam("fit_images", 200, 1, 1000000, "reference images sampled for k-means"),
+       intParam("batch", 16, 1, 4096, "images per forward pass")});
+  // For the conformance suite: a real model where ../shared/models exists.
+  info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.onnx")},
+                  {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},
+                  {"width", std::int64_t{64}}, {"height", std::int64_t{48}}};
+  registrar.add(std::move(info));
+}
