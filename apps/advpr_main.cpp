@@ -21,6 +21,8 @@ commands:
   plugins                                  list loaded plugins, their parameters and origin
   report RESULTS_DIR                       render figures, tables and report.html
   generate-route DIR [frames=N] [seed=S]   write the synthetic route of the default experiment
+  attack-grid MANIFEST OUT.png [query=N] [fraction=F] [key=value ...]
+                                           Fig. 2: a query image under every image attack
 
 'advpr <command> --help' describes one command. Plugins are loaded from
 <prefix>/lib/advpr/plugins, $ADVPR_PLUGIN_PATH (':'-separated) and the
@@ -55,6 +57,13 @@ const char* kReportHelp = R"(usage: advpr report RESULTS_DIR
 Renders Fig. 3-6 style figures (PNG and SVG), Tables I/II (Markdown, CSV)
 and report.html from a results folder, with /usr/bin/python3 and matplotlib
 (override with ADVPR_PYTHON). Missing results are listed, not fatal.
+)";
+
+const char* kGridHelp = R"(usage: advpr attack-grid MANIFEST OUT.png [query=N] [fraction=F] [key=value ...]
+
+Writes a Fig. 2-style grid: query N of the manifest's dataset (default 0),
+then the image under every attack of attacks.list at share F (default 0.4),
+each tile labelled with the attack's name. Other key=value are overrides.
 )";
 
 const char* kGenerateHelp = R"(usage: advpr generate-route DIR [frames=N] [seed=S]
@@ -149,6 +158,22 @@ int main(int argc, char** argv) {
     if (command == "report") {
       if (wantsHelp(argc, argv) || argc < 3) return std::cout << kReportHelp, argc < 3 ? 2 : 0;
       return advpr::renderReport(argv[2], std::cerr) ? 0 : 1;
+    }
+    if (command == "attack-grid") {
+      if (wantsHelp(argc, argv) || argc < 4) return std::cout << kGridHelp, argc < 4 ? 2 : 0;
+      int query = 0;
+      double fraction = 0.4;
+      std::vector<std::string> overrides;
+      for (int i = 4; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg.rfind("query=", 0) == 0) query = std::stoi(arg.substr(6));
+        else if (arg.rfind("fraction=", 0) == 0) fraction = std::stod(arg.substr(9));
+        else overrides.push_back(arg);
+      }
+      advpr::Registry registry;
+      advpr::writeAttackGrid(argv[2], registry, overrides, query, fraction, argv[3]);
+      std::cout << argv[3] << "\n";
+      return 0;
     }
     if (command == "generate-route") {
       if (wantsHelp(argc, argv)) return std::cout << kGenerateHelp, 0;

@@ -5,6 +5,7 @@ configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/
 add_library(advpr_core SHARED
   src/atomic_file.cpp
   src/attack.cpp
+  src/attack_grid.cpp
   src/dataset.cpp
   src/descriptor.cpp
   src/experiment.cpp

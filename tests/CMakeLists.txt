@@ -20,7 +20,8 @@ add_executable(advpr_tests
   metrics_test.cpp
   paradigm_test.cpp
   registry_test.cpp
-  attack_source_test.cpp)
+  attack_source_test.cpp
+  onnx_descriptor_test.cpp)
 target_link_libraries(advpr_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTest::gtest_main)
 target_compile_definitions(advpr_tests PRIVATE
   ADVPR_FIXTURE_DIR="${FIXTURE_DIR}"

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <optional>
 #include <ctime>
 #include <iostream>
 #include <thread>
@@ -112,7 +113,8 @@ class ProgressBar {
 };
 
 DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
-                               const Manifest& m, MatchMetric metric, DescriptorRecord& record, std::ostream* log) {
+                               const Manifest& m, MatchMetric metric, DescriptorRecord& record, std::ostream* log,
+                               bool image_space) {
   auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use);
   const auto start = Clock::now();
   const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
@@ -153,6 +155,13 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
     writeNpy(query_cache, out.query);
   }
   out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric);
+  if (auto* image = dynamic_cast<ImageDescriptor*>(descriptor.get()); image && image_space) {
+    // Image-space attacks describe attacked images with the fitted descriptor
+    // (a cached run skipped fit(), so fit now).
+    if (record.cached) image->fit(data.reference);
+    descriptor.release();
+    out.image_descriptor.reset(image);
+  }
   out.value_min = out.reference.minCoeff();
   out.value_max = out.reference.maxCoeff();
   record.dim = static_cast<int>(out.reference.cols());
@@ -189,7 +198,7 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
 }
 
 AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
-                           const std::vector<AttackEntry>& attacks) {
+                           const std::vector<AttackEntry>& attacks, const ImageData* images) {
   AblationResult r;
   for (const auto& d : descs) r.descriptors.push_back(d.label);
   r.groups.push_back("clean");
@@ -220,15 +229,25 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
           Rng rng = Rng::forEvent(m.seed, trial, kStreamAblation, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
           const int a = m.ablation.choose == "each" ? g - 1 : static_cast<int>(rng.below(attacks.size()));
           buffer = desc.query.row(i);
-          FeatureAttackContext ctx{desc.reference, desc.query, i, r.fractions[f], desc.value_min, desc.value_max};
-          auto locations = attacks[a].attack->attackFeatures(buffer, ctx, rng);
-          const Match match = desc.matcher->perturbed(i, buffer.data(), locations);
+          const Match match = attackAndMatch(desc, images, *attacks[a].attack, i, r.fractions[f], rng, buffer);
           out.push_back({d, g, f, trial, i,
                          static_cast<float>(std::abs(data.reference_position[match.index] - data.query_position[i]))});
         }
   });
   for (auto& job : per_job) r.samples.insert(r.samples.end(), job.begin(), job.end());
   return r;
+}
+
+ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const Manifest& m) {
+  if (data.reference.images.empty() || data.query.images.empty())
+    fail("{}: attacks.space 'image' needs image traverses, the dataset gives feature files", m.file.string());
+  for (const auto& d : descs)
+    if (!d.image_descriptor)
+      fail("{}: descriptor '{}' does not work on images; attacks.space 'image' needs image descriptors", m.file.string(), d.label);
+  ImageData images;
+  for (const auto& p : data.reference.images) images.reference.push_back(readImage(p));
+  for (const auto& p : data.query.images) images.query.push_back(readImage(p));
+  return images;
 }
 
 struct PreparedRun {
@@ -260,10 +279,6 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
   const auto started = timestamp();
   const auto t0 = Clock::now();
   registry.loadDefault(m.plugin_path);
-  if (m.attacks.space == "image")
-    fail("{}: attacks.space 'image' is not available in this version of the {} pipeline; use "
-         "attacks.space: feature",
-         m.file.string(), m.kind);
   if (log) *log << fmt::format("advpr run {}{}\n", m.name, sweep_label.empty() ? "" : " [" + sweep_label + "]");
   const Dataset data = loadDataset(m.dataset);
   if (log)
@@ -274,7 +289,7 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
   std::vector<DescriptorRecord> desc_records;
   for (const auto& use : m.descriptors) {
     DescriptorRecord record;
-    descs.push_back(describeDataset(registry, use, data, m, metric, record, log));
+    descs.push_back(describeDataset(registry, use, data, m, metric, record, log, m.attacks.space == "image"));
     desc_records.push_back(record);
     if (log)
       *log << fmt::format("  descriptor {}: {} dimensions{}, clean Recall@1 {:.1f}% (within {} {})\n", use.label,
@@ -287,6 +302,9 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
                           }(), data.tolerance, data.unit);
   }
   const auto attacks = buildAttacks(registry, m);
+  std::optional<ImageData> images;
+  if (m.attacks.space == "image") images = loadImages(data, descs, m);
+  const ImageData* image_data = images ? &*images : nullptr;
   fs::create_directories(m.output);
   std::string table;
   long long steps = 0;
@@ -294,6 +312,7 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
   if (m.kind == "paradigm") {
     ParadigmInputs in;
     in.descriptors = &descs;
+    in.images = image_data;
     in.reference_position = data.reference_position;
     in.query_position = data.query_position;
     in.tolerance = data.tolerance;
@@ -312,7 +331,7 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
     table = writeParadigmResults(m.output, result, data.unit, data.name);
   }
   if (m.kind == "attack_ablation" || m.ablation.with_paradigm) {
-    const auto result = runAblation(m, data, descs, attacks);
+    const auto result = runAblation(m, data, descs, attacks, image_data);
     if (m.kind == "attack_ablation") steps = static_cast<long long>(result.samples.size());
     table += "\n## Attack ablation (every query attacked)\n\n" +
              writeAblationResults(m.output, result, data.unit, data.tolerance);

@@ -53,6 +53,26 @@ ZonePlan planZones(const std::vector<double>& query_position, int zones, int sta
   return plan;
 }
 
+Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int i,
+                     double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector) {
+  if (!images) {
+    FeatureAttackContext ctx{desc.reference, desc.query, i, fraction, desc.value_min, desc.value_max};
+    const auto locations = attack.attackFeatures(vector, ctx, rng);
+    return desc.matcher->perturbed(i, vector.data(), locations);
+  }
+  if (!desc.image_descriptor)
+    fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
+  cv::Mat image = images->query.at(i).clone();
+  ImageAttackContext ctx{images->reference, images->query, i, fraction};
+  attack.attackImage(image, ctx, rng);
+  const FeatureMatrix described = desc.image_descriptor->describeImages({image});
+  if (described.cols() != vector.size())
+    fail("descriptor '{}' gave {} dimensions for an attacked image, {} for the traverse", desc.label,
+         described.cols(), vector.size());
+  vector = described.row(0);
+  return desc.matcher->match(vector.data());
+}
+
 namespace {
 
 // Everything one trial needs about the attack at query i, drawn once and
@@ -84,10 +104,8 @@ class AttackedMatchCache {
     if (!done_[i]) {
       auto row = vectors_.row(i);
       row = desc_.query.row(i);
-      FeatureAttackContext ctx{desc_.reference, desc_.query, i, draw.fraction, desc_.value_min, desc_.value_max};
       Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-      const auto locations = in_.attacks[draw.attack].attack->attackFeatures(row, ctx, rng);
-      matches_[i] = desc_.matcher->perturbed(i, row.data(), locations);
+      matches_[i] = attackAndMatch(desc_, in_.images, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row);
       done_[i] = 1;
     }
     return matches_[i];

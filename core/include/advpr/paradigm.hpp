@@ -8,6 +8,7 @@
 // decisions at the same places and the same detector draws.
 #pragma once
 #include <advpr/attack.hpp>
+#include <advpr/descriptor.hpp>
 #include <advpr/detector.hpp>
 #include <advpr/manifest.hpp>
 #include <advpr/matching.hpp>
@@ -29,7 +30,22 @@ struct DescriptorData {
   FeatureMatrix reference, query;
   std::unique_ptr<Matcher> matcher;
   float value_min = 0.f, value_max = 1.f;  // range of the reference's values (for flat/random)
+  // For image-space attacks: the descriptor that re-describes attacked images.
+  std::shared_ptr<const ImageDescriptor> image_descriptor;
 };
+
+// Decoded images of both traverses, for attacks in image space.
+struct ImageData {
+  std::vector<cv::Mat> reference, query;
+};
+
+// Attacks query i of `desc` with `attack` at `fraction` and matches the result.
+// Feature space (images == nullptr): `vector` (pre-filled with the clean
+// query) is attacked in place and only the changed dimensions are re-scored.
+// Image space: a copy of the query image is attacked, described again by
+// desc.image_descriptor into `vector`, and matched with one full pass.
+Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int query_index,
+                     double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector);
 
 struct AttackEntry {
   std::string label;
@@ -44,6 +60,7 @@ struct MethodFactory {
 
 struct ParadigmInputs {
   const std::vector<DescriptorData>* descriptors = nullptr;
+  const ImageData* images = nullptr;  // set: attacks run in image space
   std::vector<double> reference_position, query_position;
   double tolerance = 1.0;
   std::vector<AttackEntry> attacks;
