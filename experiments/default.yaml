@@ -27,6 +27,3 @@ methods:
   - {name: aad_75, detector: {plugin: simulated_aad, params: {tp: 0.75, fp: 0.25}}, navigator: *probing}
   - {name: aad_85, detector: {plugin: simulated_aad, params: {tp: 0.85, fp: 0.15}}, navigator: *probing}
   - {name: aad_95, detector: {plugin: simulated_aad, params: {tp: 0.95, fp: 0.05}}, navigator: *probing}
-# Also attack every query with each attack at 10..100% (Fig. 3 and 4 data).
-ablation:
-  with_paradigm: true

@@ -120,7 +120,16 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
   const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
   record = {use.label, use.plugin, params.canonical()};
   const std::string ref_hash = traverseHash(data.reference);
-  const std::string key_base = fmt::format("{}|{}|abi{}", use.plugin, params.canonical(), kAbiVersion);
+  // The key covers the content of files the descriptor reads (a model, centroids), not only their names.
+  Hasher files;
+  const LoadedPlugin* plugin = registry.find(PluginKind::Descriptor, use.plugin);
+  for (const auto& spec : plugin->info.params) {
+    if (!spec.is_path) continue;
+    const std::string path = params.getString(spec.name);
+    std::error_code ec;
+    if (!path.empty() && fs::is_regular_file(path, ec)) files.add(readFile(path));
+  }
+  const std::string key_base = fmt::format("{}|{}|abi{}|{}", use.plugin, params.canonical(), kAbiVersion, files.hex());
   auto cachePath = [&](const Traverse& t, const std::string& content) {
     Hasher h;
     h.add(key_base).add(t.role).add(content);

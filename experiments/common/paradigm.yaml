@@ -35,3 +35,8 @@ methods:
   - {name: aad_75, detector: {plugin: simulated_aad, params: {tp: 0.75, fp: 0.25}}, navigator: *probing}
   - {name: aad_85, detector: {plugin: simulated_aad, params: {tp: 0.85, fp: 0.15}}, navigator: *probing}
   - {name: aad_95, detector: {plugin: simulated_aad, params: {tp: 0.95, fp: 0.05}}, navigator: *probing}
+# Every paradigm run also attacks every query with each attack at 10..100%
+# (one pass), so its report holds Fig. 3 and Fig. 4 as well.
+ablation:
+  with_paradigm: true
+  trials: 1
