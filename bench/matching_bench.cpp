@@ -1,6 +1,8 @@
 // Cost of re-scoring one attacked query against a Nordland-sized reference
 // (3,576 x 512): the incremental path (only attacked dimensions) versus a
 // full pass. Run: build/bin/advpr_bench_matching
+#include "../tests/test_support.hpp"
+
 #include <advpr/matching.hpp>
 #include <advpr/rng.hpp>
 
@@ -9,15 +11,10 @@
 #include <algorithm>
 #include <numeric>
 
-namespace {
-advpr::FeatureMatrix randomMatrix(int rows, int cols, std::uint64_t seed) {
-  advpr::Rng rng(seed);
-  advpr::FeatureMatrix m(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) m(r, c) = static_cast<float>(rng.uniform(-1, 1));
-  return m;
-}
+using test_support::randomImage;
+using test_support::randomMatrix;
 
+namespace {
 struct Fixture {
   advpr::FeatureMatrix ref = randomMatrix(3576, 512, 1), query = randomMatrix(64, 512, 2);
   advpr::Matcher matcher{ref, query, advpr::MatchMetric::Euclidean};

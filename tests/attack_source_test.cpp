@@ -1,5 +1,7 @@
 // Table-driven (Foolbox style): each attack x placement, checking that the new
 // values come from the source the attack declares.
+#include "test_support.hpp"
+
 #include <advpr/attack.hpp>
 #include <advpr/registry.hpp>
 
@@ -7,15 +9,10 @@
 
 #include <set>
 
-namespace {
+using test_support::randomImage;
+using test_support::randomMatrix;
 
-advpr::FeatureMatrix randomMatrix(int rows, int cols, std::uint64_t seed) {
-  advpr::Rng rng(seed);
-  advpr::FeatureMatrix m(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) m(r, c) = static_cast<float>(rng.uniform(-1, 1));
-  return m;
-}
+namespace {
 
 enum class Source { OneRandomValue, RandomValues, PreviousQuery, Reference };
 struct Case {

@@ -1,3 +1,5 @@
+#include "test_support.hpp"
+
 #include "conformance.hpp"
 
 #include <advpr/attack.hpp>
@@ -13,6 +15,9 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
+
+using test_support::randomImage;
+using test_support::randomMatrix;
 
 namespace conformance {
 
@@ -46,22 +51,6 @@ std::unique_ptr<T> makeAs(const LoadedPlugin& p, const std::map<std::string, Par
   if (!typed) return nullptr;
   base.release();
   return std::unique_ptr<T>(typed);
-}
-
-FeatureMatrix randomMatrix(int rows, int cols, std::uint64_t seed) {
-  Rng rng(seed);
-  FeatureMatrix m(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) m(r, c) = static_cast<float>(rng.uniform(-1, 1));
-  return m;
-}
-
-cv::Mat randomImage(int rows, int cols, std::uint64_t seed) {
-  Rng rng(seed);
-  cv::Mat m(rows, cols, CV_8UC3);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols * 3; ++c) m.ptr(r)[c] = static_cast<uchar>(rng.below(256));
-  return m;
 }
 
 bool sortedUnique(const std::vector<int>& v) {

@@ -1,17 +1,13 @@
+#include "test_support.hpp"
+
 #include <advpr/matching.hpp>
 #include <advpr/rng.hpp>
 
 #include <gtest/gtest.h>
 
-namespace {
-advpr::FeatureMatrix randomMatrix(int rows, int cols, std::uint64_t seed) {
-  advpr::Rng rng(seed);
-  advpr::FeatureMatrix m(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) m(r, c) = static_cast<float>(rng.uniform(-1, 1));
-  return m;
-}
-}  // namespace
+using test_support::randomImage;
+using test_support::randomMatrix;
+
 
 TEST(Matching, CleanMatchIsTheNearestReference) {
   const auto ref = randomMatrix(50, 16, 1);
