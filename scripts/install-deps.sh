@@ -2,7 +2,8 @@
 # Installs advpr's build and run dependencies from Debian packages.
 set -euo pipefail
 packages=(cmake g++ make pkg-config git libeigen3-dev libopencv-dev libboost-dev libboost-filesystem-dev
-          libyaml-cpp-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy)
+          libyaml-cpp-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
+          libtorch-dev)  # LibTorch is optional for the build (fgsm plugin); CI tests it
 missing=()
 for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if ((${#missing[@]})); then

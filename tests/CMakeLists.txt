@@ -40,3 +40,12 @@ add_test(NAME out_of_tree_plugin
 set_tests_properties(out_of_tree_plugin PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME report_fixture
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_fixture.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+
+if(ADVPR_HAVE_TORCH)
+  find_package(Torch REQUIRED)
+  add_executable(advpr_fgsm_tests fgsm_test.cpp)
+  target_link_libraries(advpr_fgsm_tests PRIVATE advpr::core ${TORCH_LIBRARIES} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(advpr_fgsm_tests PRIVATE ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  add_dependencies(advpr_fgsm_tests advpr_attack_fgsm)
+  gtest_discover_tests(advpr_fgsm_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+endif()

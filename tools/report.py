@@ -157,8 +157,9 @@ def table1(rows, out, unit, tolerance):
     """Table I layout: original vs attacked, one column per descriptor."""
     attacked_fraction = min({float(r["fraction"]) for r in rows if r["attack"] != "clean"}, key=lambda f: abs(f - 0.4))
     descriptors = sorted({r["descriptor"] for r in rows})
+    names = sorted({r["attack"] for r in rows if r["attack"] != "clean"})
     groups = {"Original": lambda r: r["attack"] == "clean",
-              f"Attacked ({100 * attacked_fraction:.0f}%, all attack types)":
+              f"Attacked ({', '.join(names) if len(names) <= 2 else 'all attack types'}, {100 * attacked_fraction:.0f}%)":
                   lambda r: r["attack"] != "clean" and abs(float(r["fraction"]) - attacked_fraction) < 1e-9}
     md = ["| Method -> | " + " | ".join(descriptors) + " |", "|---|" + "---:|" * len(descriptors)]
     lines = [["group", "statistic"] + descriptors]

@@ -53,6 +53,25 @@ ZonePlan planZones(const std::vector<double>& query_position, int zones, int sta
   return plan;
 }
 
+cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, double fraction, Rng& rng) {
+  cv::Mat image = images.query.at(i).clone();
+  ImageAttackContext ctx{images.reference, images.query, i, fraction};
+  if (attack.usesGroundTruth()) ctx.true_reference = images.true_match.at(i);
+  attack.attackImage(image, ctx, rng);
+  return image;
+}
+
+Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector) {
+  if (!desc.image_descriptor)
+    fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
+  const FeatureMatrix described = desc.image_descriptor->describeImages({image});
+  if (described.cols() != vector.size())
+    fail("descriptor '{}' gave {} dimensions for an attacked image, {} for the traverse", desc.label,
+         described.cols(), vector.size());
+  vector = described.row(0);
+  return desc.matcher->match(vector.data());
+}
+
 Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int i,
                      double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector) {
   if (!images) {
@@ -60,17 +79,7 @@ Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const 
     const auto locations = attack.attackFeatures(vector, ctx, rng);
     return desc.matcher->perturbed(i, vector.data(), locations);
   }
-  if (!desc.image_descriptor)
-    fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
-  cv::Mat image = images->query.at(i).clone();
-  ImageAttackContext ctx{images->reference, images->query, i, fraction};
-  attack.attackImage(image, ctx, rng);
-  const FeatureMatrix described = desc.image_descriptor->describeImages({image});
-  if (described.cols() != vector.size())
-    fail("descriptor '{}' gave {} dimensions for an attacked image, {} for the traverse", desc.label,
-         described.cols(), vector.size());
-  vector = described.row(0);
-  return desc.matcher->match(vector.data());
+  return matchImage(desc, attackQueryImage(*images, attack, i, fraction, rng), vector);
 }
 
 namespace {

@@ -4,7 +4,8 @@
 // May: replace values at the locations it selects in the query copy it is
 // handed; read (never write) the reference features/images and the previous
 // queries. May not: write the reference database (it is handed const), touch
-// any location it does not report, or look at ground truth.
+// any location it does not report, or look at ground truth unless it
+// declares usesGroundTruth() (a white-box upper bound, as in the paper's FGSM study).
 #pragma once
 #include <advpr/features.hpp>
 #include <advpr/plugin.hpp>
@@ -32,11 +33,15 @@ struct ImageAttackContext {
   const std::vector<cv::Mat>& query;      // clean query images; < query_index are "previous"
   int query_index = 0;
   double fraction = 0.1;                  // share of the pixels to attack
+  int true_reference = -1;                // ground-truth match; set only for usesGroundTruth() attacks
 };
 
 class Attack : public PluginBase {
  public:
   virtual AttackSpace space() const = 0;
+  // An attack that needs the query's true reference (e.g. FGSM's maximum-
+  // effect mode) says so; only then does the kernel fill true_reference.
+  virtual bool usesGroundTruth() const { return false; }
   // Overwrites selected locations of `q` (a copy of the clean query); returns
   // the selected locations, sorted and unique (the kernel re-scores only them).
   virtual std::vector<int> attackFeatures(Eigen::Ref<FeatureRow> q, const FeatureAttackContext& ctx,

@@ -37,6 +37,7 @@ struct DescriptorData {
 // Decoded images of both traverses, for attacks in image space.
 struct ImageData {
   std::vector<cv::Mat> reference, query;
+  std::vector<int> true_match;  // per query, for attacks that use ground truth
 };
 
 // Attacks query i of `desc` with `attack` at `fraction` and matches the result.
@@ -46,6 +47,10 @@ struct ImageData {
 // desc.image_descriptor into `vector`, and matched with one full pass.
 Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int query_index,
                      double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector);
+// The two halves of the image-space path, for callers that attack an image
+// once and describe it with several descriptors.
+cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int query_index, double fraction, Rng& rng);
+Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector);
 
 struct AttackEntry {
   std::string label;

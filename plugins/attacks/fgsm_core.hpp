@@ -1,0 +1,95 @@
+// FGSM / PGD on an image for a VPR descriptor network, in LibTorch.
+// The preprocessing (colour order, resize, mean, scale, std) and the pooling
+// (GeM or mean, then L2) are differentiable torch ops, so the gradient reaches
+// the original 0-255 pixels and epsilon means the same for every model.
+// Header-only so the tests can drive it with small networks of their own.
+#pragma once
+#include <torch/torch.h>
+
+#include <functional>
+#include <opencv2/core.hpp>
+
+namespace advpr::fgsm {
+
+using Network = std::function<torch::Tensor(const torch::Tensor&)>;  // 1x3xHxW -> 1xCxhxw
+
+struct Preprocessing {
+  int width = 224, height = 224;  // network input size
+  bool swap_rb = true;            // feed RGB
+  double scale = 1.0 / 127.5;
+  double mean[3] = {127.5, 127.5, 127.5};  // in the fed channel order, 0-255 units
+  double std[3] = {1.0, 1.0, 1.0};
+  std::string pooling = "gem";  // gem | mean
+  double gem_p = 3.0;
+};
+
+// H x W x 3 float tensor (BGR, 0-255) of an 8-bit image.
+inline torch::Tensor toTensor(const cv::Mat& image) {
+  cv::Mat f;
+  image.convertTo(f, CV_32FC3);
+  return torch::from_blob(f.data, {f.rows, f.cols, 3}, torch::kFloat32).clone();
+}
+
+inline cv::Mat toImage(const torch::Tensor& pixels) {
+  torch::Tensor t = pixels.detach().round().clamp(0, 255).to(torch::kUInt8).contiguous();
+  cv::Mat out(static_cast<int>(t.size(0)), static_cast<int>(t.size(1)), CV_8UC3);
+  std::memcpy(out.data, t.data_ptr(), out.total() * 3);
+  return out;
+}
+
+// L2-normalised descriptor (1 x C) of an H x W x 3 BGR 0-255 tensor.
+inline torch::Tensor describe(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels) {
+  torch::Tensor x = pixels.permute({2, 0, 1}).unsqueeze(0);
+  if (pre.swap_rb) x = x.flip(1);
+  if (x.size(2) != pre.height || x.size(3) != pre.width)
+    x = torch::nn::functional::interpolate(
+        x, torch::nn::functional::InterpolateFuncOptions()
+               .size(std::vector<int64_t>{pre.height, pre.width})
+               .mode(torch::kBilinear)
+               .align_corners(false));
+  const auto mean = torch::tensor({pre.mean[0], pre.mean[1], pre.mean[2]}, torch::kFloat32).view({1, 3, 1, 1});
+  const auto stdev = torch::tensor({pre.std[0], pre.std[1], pre.std[2]}, torch::kFloat32).view({1, 3, 1, 1});
+  x = (x - mean) * pre.scale / stdev;
+  torch::Tensor map = net(x);
+  torch::Tensor pooled = pre.pooling == "gem"
+                             ? map.clamp_min(1e-6).pow(pre.gem_p).mean({2, 3}).pow(1.0 / pre.gem_p)
+                             : map.mean({2, 3});
+  return torch::nn::functional::normalize(pooled, torch::nn::functional::NormalizeFuncOptions().dim(1));
+}
+
+// Triplet loss the attack maximises: relu(d(q, positive) - d(q, negative) + margin).
+inline torch::Tensor tripletLoss(const torch::Tensor& q, const torch::Tensor& positive, const torch::Tensor& negative,
+                                 double margin) {
+  return torch::relu((q - positive).norm() - (q - negative).norm() + margin);
+}
+
+inline torch::Tensor lossOf(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
+                            const torch::Tensor& positive, const torch::Tensor& negative, double margin) {
+  return tripletLoss(describe(net, pre, pixels), positive, negative, margin);
+}
+
+// d loss / d pixels.
+inline torch::Tensor gradient(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
+                              const torch::Tensor& positive, const torch::Tensor& negative, double margin) {
+  torch::Tensor x = pixels.detach().clone().requires_grad_(true);
+  lossOf(net, pre, x, positive, negative, margin).backward();
+  return x.grad().detach();
+}
+
+// steps == 1: FGSM, x + epsilon * sign(grad). steps > 1: PGD with step alpha,
+// projected back into the L-infinity ball of radius epsilon. Always clipped to
+// [0, 255]. `mask` (H x W x 1, 0/1) limits the pixels that may change.
+inline torch::Tensor attack(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
+                            const torch::Tensor& positive, const torch::Tensor& negative, double margin,
+                            double epsilon, int steps, double alpha, const torch::Tensor& mask) {
+  torch::Tensor x = pixels.detach().clone();
+  if (epsilon <= 0) return x;
+  const double step = steps == 1 ? epsilon : alpha;
+  for (int s = 0; s < steps; ++s) {
+    x = x + step * gradient(net, pre, x, positive, negative, margin).sign() * mask;
+    x = torch::min(torch::max(x, pixels - epsilon), pixels + epsilon).clamp(0, 255);
+  }
+  return x;
+}
+
+}  // namespace advpr::fgsm

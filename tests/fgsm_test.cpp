@@ -1,0 +1,122 @@
+// FGSM/PGD maths (plugins/attacks/fgsm_core.hpp) on a small smooth network,
+// and the fgsm plugin on the real SqueezeNet TorchScript model.
+#include "../plugins/attacks/fgsm_core.hpp"
+
+#include <advpr/attack.hpp>
+#include <advpr/descriptor.hpp>
+#include <advpr/registry.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace {
+
+using namespace advpr;
+
+struct SmallNet {
+  torch::nn::Sequential seq;
+  SmallNet() {
+    torch::manual_seed(7);
+    seq = torch::nn::Sequential(torch::nn::Conv2d(torch::nn::Conv2dOptions(3, 8, 3).padding(1)), torch::nn::Tanh(),
+                                torch::nn::Conv2d(torch::nn::Conv2dOptions(8, 6, 3).padding(1)), torch::nn::Sigmoid());
+    seq->to(torch::kDouble);
+  }
+  fgsm::Network network() {
+    return [this](const torch::Tensor& x) { return seq->forward(x.to(torch::kDouble)); };
+  }
+};
+
+struct TripletSetup {
+  SmallNet net;
+  fgsm::Preprocessing pre;
+  torch::Tensor pixels, positive, negative;
+  TripletSetup() {
+    pre.width = 12;
+    pre.height = 10;
+    torch::manual_seed(3);
+    pixels = 60 + 120 * torch::rand({10, 12, 3}, torch::kDouble);  // away from 0 and 255: no clipping
+    torch::NoGradGuard no_grad;
+    positive = fgsm::describe(net.network(), pre, pixels + 5);
+    negative = fgsm::describe(net.network(), pre, 255 - pixels);
+  }
+  torch::Tensor loss(const torch::Tensor& x) {
+    return fgsm::lossOf(net.network(), pre, x, positive, negative, 2.0);
+  }
+};
+
+TEST(Fgsm, GradientMatchesFiniteDifferences) {
+  TripletSetup s;
+  const auto grad = fgsm::gradient(s.net.network(), s.pre, s.pixels, s.positive, s.negative, 2.0);
+  torch::manual_seed(11);
+  for (int k = 0; k < 3; ++k) {
+    const auto direction = torch::randn_like(s.pixels);
+    const double h = 1e-3;
+    torch::NoGradGuard no_grad;
+    const double numeric = (s.loss(s.pixels + h * direction) - s.loss(s.pixels - h * direction)).item<double>() / (2 * h);
+    const double analytic = (grad * direction).sum().item<double>();
+    EXPECT_NEAR(analytic, numeric, 1e-6 + 1e-4 * std::abs(numeric));
+  }
+}
+
+TEST(Fgsm, ZeroEpsilonLeavesTheImageUnchanged) {
+  TripletSetup s;
+  const auto mask = torch::ones({10, 12, 1}, torch::kDouble);
+  const auto out = fgsm::attack(s.net.network(), s.pre, s.pixels, s.positive, s.negative, 2.0, 0.0, 1, 1.0, mask);
+  EXPECT_TRUE(torch::equal(out, s.pixels));
+}
+
+TEST(Fgsm, PerturbationHasLInfinityNormEpsilonAndRaisesTheLoss) {
+  TripletSetup s;
+  const auto mask = torch::ones({10, 12, 1}, torch::kDouble);
+  for (double eps : {1.0, 4.0, 8.0}) {
+    const auto out = fgsm::attack(s.net.network(), s.pre, s.pixels, s.positive, s.negative, 2.0, eps, 1, 1.0, mask);
+    EXPECT_NEAR((out - s.pixels).abs().max().item<double>(), eps, 1e-9);
+    torch::NoGradGuard no_grad;
+    EXPECT_GT(s.loss(out).item<double>(), s.loss(s.pixels).item<double>()) << "epsilon " << eps;
+  }
+  // PGD stays inside the epsilon ball and raises the loss at least as much as one step here.
+  const auto pgd = fgsm::attack(s.net.network(), s.pre, s.pixels, s.positive, s.negative, 2.0, 4.0, 10, 1.0, mask);
+  EXPECT_LE((pgd - s.pixels).abs().max().item<double>(), 4.0 + 1e-9);
+  torch::NoGradGuard no_grad;
+  EXPECT_GT(s.loss(pgd).item<double>(), s.loss(s.pixels).item<double>());
+}
+
+TEST(Fgsm, MaskConfinesThePerturbation) {
+  TripletSetup s;
+  auto mask = torch::zeros({10, 12, 1}, torch::kDouble);
+  mask.index_put_({torch::indexing::Slice(2, 5), torch::indexing::Slice(3, 7)}, 1.0);
+  const auto out = fgsm::attack(s.net.network(), s.pre, s.pixels, s.positive, s.negative, 2.0, 6.0, 1, 1.0, mask);
+  const auto changed = ((out - s.pixels).abs().sum(2) > 0).to(torch::kDouble);
+  EXPECT_TRUE(torch::equal(changed * (1 - mask.squeeze(2)), torch::zeros_like(changed)));
+}
+
+TEST(FgsmPlugin, WhiteBoxAttackMovesTheSqueezeNetMatch) {
+  namespace fs = std::filesystem;
+  const fs::path model = fs::path(ADVPR_SHARED_DIR) / "models" / "squeezenet1_0_features.ts.pt";
+  const fs::path corridor = fs::path(ADVPR_SHARED_DIR) / "data" / "corridor";
+  if (!fs::exists(model) || !fs::exists(corridor)) GTEST_SKIP() << "../shared models or corridor data are absent";
+  Registry registry;
+  registry.loadDefault();
+  const auto* plugin = registry.find(PluginKind::Attack, "fgsm");
+  ASSERT_NE(plugin, nullptr) << "built with LibTorch, the fgsm plugin must be present";
+  auto attack = registry.create<Attack>(PluginKind::Attack, "fgsm", Params::resolve(plugin->info.params,
+      {{"model", model.string()}, {"width", std::int64_t{320}}, {"height", std::int64_t{240}}, {"swap_rb", false},
+       {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0}, {"epsilon", 8.0},
+       {"placement", std::string("noise")}}, "test"));
+  std::vector<cv::Mat> reference, query;
+  for (int i = 0; i < 111; i += 3) {
+    reference.push_back(readImage(corridor / "ref" / fmt::format("{:07d}.jpg", i)));
+    query.push_back(readImage(corridor / "query" / fmt::format("{:07d}.jpg", i)));
+  }
+  cv::Mat image = query[10].clone();
+  ImageAttackContext ctx{reference, query, 10, 1.0};
+  ctx.true_reference = 10;
+  Rng rng(1);
+  const auto locations = attack->attackImage(image, ctx, rng);
+  EXPECT_EQ(locations.size(), static_cast<std::size_t>(image.rows * image.cols));
+  EXPECT_LE(cv::norm(image, query[10], cv::NORM_INF), 8.0);
+  EXPECT_GT(cv::norm(image, query[10], cv::NORM_L1), 0.0);
+}
+
+}  // namespace
