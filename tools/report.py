@@ -204,6 +204,61 @@ def md_to_html(text):
     return "\n".join(out)
 
 
+def sweep_report(results, runs):
+    """A sweep folder (run000, run001, ...): Recall@1 of attacked queries vs the swept value."""
+    out = os.path.join(results, "report")
+    os.makedirs(out, exist_ok=True)
+    points = []
+    for run in runs:
+        record = json.load(open(os.path.join(results, run, "record.json")))
+        label = record.get("sweep_point", run)
+        value = label.split("=", 1)[1] if label.count("=") == 1 else label
+        points.append((run, label, value, record))
+    recall = defaultdict(dict)  # descriptor -> value -> recall of attacked queries
+    for run, label, value, record in points:
+        path = os.path.join(results, run, "ablation_summary.csv")
+        if not os.path.exists(path):
+            continue
+        by_desc = defaultdict(list)
+        for r in read_csv(path):
+            if r["metric"] == "recall_at_1" and r["attack"] != "clean":
+                by_desc[r["descriptor"]].append(float(r["value"]))
+        for d, vals in by_desc.items():
+            recall[d][value] = 100 * sum(vals) / len(vals)
+    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>advpr sweep</title></head>"
+             "<body style='font-family:sans-serif;max-width:1100px;margin:2em auto'>",
+             f"<h1>advpr sweep: {html.escape(os.path.basename(os.path.abspath(results)))}</h1><ul>"]
+    for run, label, value, record in points:
+        parts.append(f"<li><a href='../{run}/report/report.html'>{html.escape(run)}</a>: {html.escape(label)}</li>")
+    parts.append("</ul>")
+    if recall:
+        values = [p[2] for p in points]
+        numeric = all(v.replace(".", "", 1).isdigit() for v in values)
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        md = ["| descriptor | " + " | ".join(values) + " |", "|---|" + "---:|" * len(values)]
+        for d in sorted(recall):
+            ys = [recall[d].get(v, float("nan")) for v in values]
+            xs = [float(v) for v in values] if numeric else list(range(len(values)))
+            ax.plot(xs, ys, marker="o", label=d)
+            md.append(f"| {d} | " + " | ".join(f"{y:.1f}" for y in ys) + " |")
+        if not numeric:
+            ax.set_xticks(range(len(values)), values, rotation=30, ha="right")
+        ax.set_xlabel(points[0][1].split("=", 1)[0] if points[0][1].count("=") == 1 else "sweep point")
+        ax.set_ylabel("Recall@1 of attacked queries (%)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        save(fig, out, "sweep_recall")
+        with open(os.path.join(out, "sweep_recall.md"), "w") as f:
+            f.write("Recall@1 (%) of attacked queries per swept value\n\n" + "\n".join(md) + "\n")
+        parts.append("<h2>Recall@1 vs swept value</h2><img src='sweep_recall.png' style='max-width:100%'>")
+        parts.append(md_to_html("\n".join(md)))
+    parts.append("</body></html>")
+    with open(os.path.join(out, "report.html"), "w") as f:
+        f.write("\n".join(parts))
+    print(f"report: {os.path.join(out, 'report.html')} (sweep of {len(points)} runs)", file=sys.stderr)
+    return 0
+
+
 def main(argv):
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
@@ -212,6 +267,9 @@ def main(argv):
     if not os.path.isdir(results):
         print(f"report: results folder '{results}' does not exist", file=sys.stderr)
         return 1
+    runs = sorted(d for d in os.listdir(results) if os.path.exists(os.path.join(results, d, "record.json")))
+    if not os.path.exists(os.path.join(results, "record.json")) and runs:
+        return sweep_report(results, runs)
     out = os.path.join(results, "report")
     os.makedirs(out, exist_ok=True)
     path = lambda name: os.path.join(results, name)  # noqa: E731

@@ -422,6 +422,8 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
     }
     outputs.push_back(out);
   }
+  // A sweep also gets an overview page (metric vs swept value) in its base folder.
+  if (points.size() > 1 && parseManifest(root, file).report && options.log) renderReport(base_output, *options.log);
   return outputs;
 }
 
