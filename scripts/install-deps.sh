@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(cmake g++ make pkg-config git libeigen3-dev libopencv-dev libboost-dev libboost-filesystem-dev
           libyaml-cpp-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
-          libtorch-dev)  # LibTorch is optional for the build (fgsm plugin); CI tests it
+          libtorch-dev python3-torch python3-torchvision python3-onnx python3-opencv)
+# LibTorch is optional for the build (fgsm plugin) and python3-torch for tools/export; CI tests both.
 missing=()
 for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if ((${#missing[@]})); then

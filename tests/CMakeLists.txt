@@ -49,3 +49,6 @@ if(ADVPR_HAVE_TORCH)
   add_dependencies(advpr_fgsm_tests advpr_attack_fgsm)
   gtest_discover_tests(advpr_fgsm_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()
+
+add_test(NAME export_parity COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_parity.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(export_parity PROPERTIES SKIP_RETURN_CODE 77)

@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Export a VPR network to an ONNX graph that OpenCV 4.6 loads.
+
+usage (Debian's /usr/bin/python3 with python3-torch, python3-torchvision, python3-onnx):
+  export_onnx.py ARCH OUT.onnx [--checkpoint FILE] [--height H --width W] [--small] [--seed S]
+
+ARCH: apgem | netvlad | mixvpr. Without --checkpoint the weights are random
+(seeded) -- for tests. Official checkpoints (download them yourself):
+  apgem    Resnet101-AP-GeM.pt            github.com/naver/deep-image-retrieval
+  netvlad  vgg16_netvlad_checkpoint        github.com/Nanne/pytorch-NetVlad (pittsburgh, WPCA 4096)
+  mixvpr   resnet50_MixVPR_4096_channels(1024)_rows(4).ckpt   github.com/amaralibey/MixVPR
+The graph is exported with opset 11 and static shapes, then cleaned: Identity
+nodes are removed (OpenCV 4.6 rejects Identity on initializers).
+"""
+import argparse
+import sys
+
+import onnx
+import torch
+
+import vpr_models
+
+
+def build(arch, height, width, small):
+    if arch == "apgem":
+        return vpr_models.APGeM(depth=18 if small else 101, input_hw=(height, width), dim=64 if small else 2048)
+    if arch == "netvlad":
+        return vpr_models.NetVLAD(clusters=8 if small else 64, input_hw=(height, width), wpca_dim=32 if small else 0)
+    if arch == "mixvpr":
+        return vpr_models.MixVPR(input_hw=(height, width), depth=18 if small else 50, mix_depth=2 if small else 4,
+                                 out_channels=32 if small else 1024, out_rows=2 if small else 4)
+    raise SystemExit(f"unknown architecture '{arch}' (apgem, netvlad, mixvpr)")
+
+
+def remove_identities(model):
+    """Rewire every Identity node's consumers to its input and drop it."""
+    graph = model.graph
+    outputs = {o.name for o in graph.output}
+    for node in [n for n in graph.node if n.op_type == "Identity"]:
+        src, dst = node.input[0], node.output[0]
+        if dst in outputs:
+            continue
+        for other in graph.node:
+            for i, name in enumerate(other.input):
+                if name == dst:
+                    other.input[i] = src
+        graph.node.remove(node)
+    return model
+
+
+def export(model, path, height, width):
+    model.eval()
+    dummy = torch.zeros(1, 3, height, width)
+    torch.onnx.export(model, dummy, path, opset_version=11, do_constant_folding=True,
+                      input_names=["input"], output_names=["descriptor"])
+    cleaned = remove_identities(onnx.load(path))
+    onnx.checker.check_model(cleaned)
+    onnx.save(cleaned, path)
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("arch")
+    ap.add_argument("out")
+    ap.add_argument("--checkpoint")
+    ap.add_argument("--height", type=int, default=224)
+    ap.add_argument("--width", type=int, default=224)
+    ap.add_argument("--small", action="store_true", help="reduced widths/depths, for tests")
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args(argv[1:])
+    torch.manual_seed(a.seed)
+    model = build(a.arch, a.height, a.width, a.small)
+    if a.checkpoint:
+        model.load_official(torch.load(a.checkpoint, map_location="cpu"))
+    export(model, a.out, a.height, a.width)
+    print(f"wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
