@@ -15,6 +15,7 @@ add_library(advpr_core SHARED
   src/metrics.cpp
   src/paradigm.cpp
   src/params.cpp
+  src/preprocessing.cpp
   src/registry.cpp
   src/report.cpp
   src/results.cpp

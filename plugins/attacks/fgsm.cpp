@@ -27,14 +27,7 @@ class FgsmAttack : public Attack {
         margin_(p.getDouble("margin")),
         gap_(static_cast<int>(p.getInt("negative_gap"))),
         placement_(parsePlacement(p.getString("placement"))) {
-    pre_.width = static_cast<int>(p.getInt("width"));
-    pre_.height = static_cast<int>(p.getInt("height"));
-    pre_.swap_rb = p.getBool("swap_rb");
-    pre_.scale = p.getDouble("scale");
-    for (int c = 0; c < 3; ++c) {
-      pre_.mean[c] = p.getDouble(fmt::format("mean_{}", c));
-      pre_.std[c] = p.getDouble(fmt::format("std_{}", c));
-    }
+    static_cast<ImagePreprocessing&>(pre_) = ImagePreprocessing::fromParams(p);
     pre_.pooling = p.getString("pooling");
     pre_.gem_p = p.getDouble("gem_p");
     if (model_path_.empty()) fail("fgsm: parameter 'model' must name a TorchScript (.pt) descriptor network");
@@ -133,19 +126,10 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        stringParam("negative", "hard", {"hard", "random"}, "negative: the closest far reference, or a random far one"),
        intParam("negative_gap", 10, 0, 1000000, "a negative is more than this many frames from the positive"),
        doubleParam("margin", 2.0, 0.0, 10.0, "triplet margin (2 never clips L2-normalised descriptors)"),
-       intParam("width", 224, 8, 8192, "network input width"),
-       intParam("height", 224, 8, 8192, "network input height"),
-       boolParam("swap_rb", true, "feed RGB (true) or BGR (false)"),
-       doubleParam("scale", 1.0 / 127.5, 0.0, 1e6, "pixel scale after mean subtraction"),
-       doubleParam("mean_0", 127.5, -1e6, 1e6, "mean of fed channel 0 (0-255 units)"),
-       doubleParam("mean_1", 127.5, -1e6, 1e6, "mean of fed channel 1"),
-       doubleParam("mean_2", 127.5, -1e6, 1e6, "mean of fed channel 2"),
-       doubleParam("std_0", 1.0, 1e-9, 1e6, "std of fed channel 0 (after scaling)"),
-       doubleParam("std_1", 1.0, 1e-9, 1e6, "std of fed channel 1"),
-       doubleParam("std_2", 1.0, 1e-9, 1e6, "std of fed channel 2"),
        stringParam("pooling", "gem", {"gem", "mean"}, "pooling of the feature map"),
        doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
        placementParam()});
+  for (auto& spec : imagePreprocessingParams()) info.params.push_back(std::move(spec));
   info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.ts.pt")},
                   {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},
                   {"width", std::int64_t{64}}, {"height", std::int64_t{48}}, {"negative_gap", std::int64_t{0}}};

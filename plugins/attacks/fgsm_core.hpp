@@ -4,6 +4,7 @@
 // the original 0-255 pixels and epsilon means the same for every model.
 // Header-only so the tests can drive it with small networks of their own.
 #pragma once
+#include <advpr/preprocessing.hpp>
 #include <torch/torch.h>
 
 #include <functional>
@@ -13,12 +14,8 @@ namespace advpr::fgsm {
 
 using Network = std::function<torch::Tensor(const torch::Tensor&)>;  // 1x3xHxW -> 1xCxhxw
 
-struct Preprocessing {
-  int width = 224, height = 224;  // network input size
-  bool swap_rb = true;            // feed RGB
-  double scale = 1.0 / 127.5;
-  double mean[3] = {127.5, 127.5, 127.5};  // in the fed channel order, 0-255 units
-  double std[3] = {1.0, 1.0, 1.0};
+// The kernel's input preprocessing plus the pooling of the feature map.
+struct Preprocessing : ImagePreprocessing {
   std::string pooling = "gem";  // gem | mean
   double gem_p = 3.0;
 };

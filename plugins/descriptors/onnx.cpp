@@ -5,6 +5,7 @@
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
+#include <advpr/preprocessing.hpp>
 
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
@@ -20,11 +21,7 @@ class OnnxDescriptor : public ImageDescriptor {
   explicit OnnxDescriptor(const Params& p)
       : model_(p.getString("model")),
         output_(p.getString("output")),
-        size_(static_cast<int>(p.getInt("width")), static_cast<int>(p.getInt("height"))),
-        swap_rb_(p.getBool("swap_rb")),
-        scale_(p.getDouble("scale")),
-        mean_(p.getDouble("mean_0"), p.getDouble("mean_1"), p.getDouble("mean_2")),
-        std_{p.getDouble("std_0"), p.getDouble("std_1"), p.getDouble("std_2")},
+        pre_(ImagePreprocessing::fromParams(p)),
         pooling_(p.getString("pooling")),
         gem_p_(p.getDouble("gem_p")),
         l2_(p.getBool("l2_normalise")),
@@ -104,12 +101,14 @@ class OnnxDescriptor : public ImageDescriptor {
   }
 
   cv::Mat forward(const std::vector<cv::Mat>& images) const {
-    cv::Mat blob = cv::dnn::blobFromImages(images, scale_, size_, mean_, swap_rb_, false, CV_32F);
+    cv::Mat blob = cv::dnn::blobFromImages(images, pre_.scale, cv::Size(pre_.width, pre_.height),
+                                           cv::Scalar(pre_.mean[0], pre_.mean[1], pre_.mean[2]), pre_.swap_rb, false,
+                                           CV_32F);
     for (int c = 0; c < 3 && blob.size[1] == 3; ++c)
-      if (std_[c] != 1.0)
+      if (pre_.std[c] != 1.0)
         for (int b = 0; b < blob.size[0]; ++b) {
           cv::Mat plane(blob.size[2], blob.size[3], CV_32F, blob.ptr<float>(b, c));
-          plane /= std_[c];
+          plane /= pre_.std[c];
         }
     std::lock_guard<std::mutex> lock(mutex_);  // cv::dnn::Net is not re-entrant
     cv::Mat out;
@@ -117,7 +116,7 @@ class OnnxDescriptor : public ImageDescriptor {
       net_.setInput(blob);
       out = output_.empty() ? net_.forward() : net_.forward(output_);
     } catch (const cv::Exception& e) {
-      fail("onnx: '{}' failed on a {}x{} input: {}", model_, size_.width, size_.height, e.what());
+      fail("onnx: '{}' failed on a {}x{} input: {}", model_, pre_.width, pre_.height, e.what());
     }
     if (out.dims != 4 && out.dims != 2)
       fail("onnx: '{}' output '{}' has {} dimensions; expected N x C x H x W (or N x D with pooling: none)", model_,
@@ -170,11 +169,7 @@ class OnnxDescriptor : public ImageDescriptor {
   }
 
   std::string model_, output_;
-  cv::Size size_;
-  bool swap_rb_;
-  double scale_;
-  cv::Scalar mean_;
-  double std_[3];
+  ImagePreprocessing pre_;
   std::string pooling_;
   double gem_p_;
   bool l2_;
@@ -195,18 +190,11 @@ ADVPR_EXPORT_PLUGINS(registrar) {
   auto info = makePluginInfo<OnnxDescriptor>(
       PluginKind::Descriptor, "onnx",
       "an ONNX network run by OpenCV DNN, its feature map pooled (none, mean, max, GeM, NetVLAD) and L2-normalised",
-      {pathParam("model", "", "the .onnx file"),
-       stringParam("output", "", {}, "output layer name; empty = the network's output"),
-       intParam("width", 224, 8, 8192, "input width"),
-       intParam("height", 224, 8, 8192, "input height"),
-       boolParam("swap_rb", true, "feed RGB (true) or BGR (false)"),
-       doubleParam("scale", 1.0 / 127.5, 0.0, 1e6, "pixel scale, applied after mean subtraction (OpenCV blobFromImage)"),
-       doubleParam("mean_0", 127.5, -1e6, 1e6, "mean of input channel 0 (in the fed colour order), in 0-255 units"),
-       doubleParam("mean_1", 127.5, -1e6, 1e6, "mean of input channel 1"),
-       doubleParam("mean_2", 127.5, -1e6, 1e6, "mean of input channel 2"),
-       doubleParam("std_0", 1.0, 1e-9, 1e6, "divides channel 0 after scaling (ImageNet style: 0.229)"),
-       doubleParam("std_1", 1.0, 1e-9, 1e6, "divides channel 1 after scaling"),
-       doubleParam("std_2", 1.0, 1e-9, 1e6, "divides channel 2 after scaling"),
+      [] {
+        std::vector<ParamSpec> specs{pathParam("model", "", "the .onnx file"),
+                                     stringParam("output", "", {}, "output layer name; empty = the network's output")};
+        for (auto& spec : imagePreprocessingParams()) specs.push_back(std::move(spec));
+        for (auto& spec : std::vector<ParamSpec>{
        stringParam("pooling", "gem", {"none", "mean", "max", "gem", "netvlad"}, "pooling of the C x H x W output"),
        doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
        boolParam("l2_normalise", true, "L2-normalise the descriptor"),
@@ -214,7 +202,10 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        intParam("clusters", 16, 2, 1024, "NetVLAD clusters when centroids are learnt"),
        doubleParam("netvlad_alpha", 100.0, 0.0, 1e6, "NetVLAD soft-assignment sharpness"),
        intParam("fit_images", 200, 1, 1000000, "reference images sampled for k-means"),
-       intParam("batch", 16, 1, 4096, "images per forward pass")});
+       intParam("batch", 16, 1, 4096, "images per forward pass")})
+          specs.push_back(std::move(spec));
+        return specs;
+      }());
   // For the conformance suite: a real model where ../shared/models exists.
   info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.onnx")},
                   {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},
