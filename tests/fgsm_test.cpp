@@ -91,7 +91,7 @@ TEST(Fgsm, MaskConfinesThePerturbation) {
   EXPECT_TRUE(torch::equal(changed * (1 - mask.squeeze(2)), torch::zeros_like(changed)));
 }
 
-TEST(FgsmPlugin, WhiteBoxAttackMovesTheSqueezeNetMatch) {
+TEST(FgsmPlugin, AttacksARealImageWithinEpsilonInBothModes) {
   namespace fs = std::filesystem;
   const fs::path model = fs::path(ADVPR_SHARED_DIR) / "models" / "squeezenet1_0_features.ts.pt";
   const fs::path corridor = fs::path(ADVPR_SHARED_DIR) / "data" / "corridor";
@@ -100,23 +100,27 @@ TEST(FgsmPlugin, WhiteBoxAttackMovesTheSqueezeNetMatch) {
   registry.loadDefault();
   const auto* plugin = registry.find(PluginKind::Attack, "fgsm");
   ASSERT_NE(plugin, nullptr) << "built with LibTorch, the fgsm plugin must be present";
-  auto attack = registry.create<Attack>(PluginKind::Attack, "fgsm", Params::resolve(plugin->info.params,
-      {{"model", model.string()}, {"width", std::int64_t{320}}, {"height", std::int64_t{240}}, {"swap_rb", false},
-       {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0}, {"epsilon", 8.0},
-       {"placement", std::string("noise")}}, "test"));
   std::vector<cv::Mat> reference, query;
   for (int i = 0; i < 111; i += 3) {
     reference.push_back(readImage(corridor / "ref" / fmt::format("{:07d}.jpg", i)));
     query.push_back(readImage(corridor / "query" / fmt::format("{:07d}.jpg", i)));
   }
-  cv::Mat image = query[10].clone();
-  ImageAttackContext ctx{reference, query, 10, 1.0};
-  ctx.true_reference = 10;
-  Rng rng(1);
-  const auto locations = attack->attackImage(image, ctx, rng);
-  EXPECT_EQ(locations.size(), static_cast<std::size_t>(image.rows * image.cols));
-  EXPECT_LE(cv::norm(image, query[10], cv::NORM_INF), 8.0);
-  EXPECT_GT(cv::norm(image, query[10], cv::NORM_L1), 0.0);
+  // Both sample modes: the true match as positive, and the network's own estimate (no ground truth).
+  for (const char* mode : {"ground_truth", "estimate"}) {
+    auto attack = registry.create<Attack>(PluginKind::Attack, "fgsm", Params::resolve(plugin->info.params,
+        {{"model", model.string()}, {"width", std::int64_t{320}}, {"height", std::int64_t{240}}, {"swap_rb", false},
+         {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0}, {"epsilon", 8.0},
+         {"placement", std::string("noise")}, {"mode", std::string(mode)}}, "test"));
+    EXPECT_EQ(attack->usesGroundTruth(), std::string(mode) == "ground_truth");
+    cv::Mat image = query[10].clone();
+    ImageAttackContext ctx{reference, query, 10, 1.0};
+    if (attack->usesGroundTruth()) ctx.true_reference = 10;
+    Rng rng(1);
+    const auto locations = attack->attackImage(image, ctx, rng);
+    EXPECT_EQ(locations.size(), static_cast<std::size_t>(image.rows * image.cols)) << mode;
+    EXPECT_LE(cv::norm(image, query[10], cv::NORM_INF), 8.0) << mode;
+    EXPECT_GT(cv::norm(image, query[10], cv::NORM_L1), 0.0) << mode;
+  }
 }
 
 }  // namespace
