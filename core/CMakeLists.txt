@@ -3,6 +3,7 @@ set(ADVPR_ABI_VERSION 1)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 add_library(advpr_core SHARED
+  src/ablation.cpp
   src/atomic_file.cpp
   src/attack.cpp
   src/attack_grid.cpp

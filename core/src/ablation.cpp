@@ -1,0 +1,85 @@
+#include "ablation.hpp"
+
+#include <advpr/error.hpp>
+
+#include <cmath>
+
+namespace advpr {
+
+AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
+                           const std::vector<AttackEntry>& attacks, const ImageData* images) {
+  AblationResult r;
+  for (const auto& d : descs) r.descriptors.push_back(d.label);
+  r.groups.push_back("clean");
+  if (m.ablation.choose == "each")
+    for (const auto& a : attacks) r.groups.push_back(a.label);
+  else
+    r.groups.push_back("random");
+  r.fractions = m.ablation.fractions;
+  const int nq = static_cast<int>(data.query.size());
+  const int ng = static_cast<int>(r.groups.size()), nf = static_cast<int>(r.fractions.size());
+  // Samples are stored by job index, so the result does not depend on the
+  // thread count. The draw for (trial, group, fraction, query) is the same for
+  // every descriptor.
+  const int trials = m.ablation.trials;
+  auto draw = [&](int trial, int g, int f, int i) {
+    return Rng::forEvent(m.seed, trial, kStreamAblation, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
+  };
+  auto attackFor = [&](int g, Rng& rng) -> const Attack& {
+    return *attacks[m.ablation.choose == "each" ? g - 1 : static_cast<int>(rng.below(attacks.size()))].attack;
+  };
+  auto errorOf = [&](const Match& match, int i) {
+    return static_cast<float>(std::abs(data.reference_position[match.index] - data.query_position[i]));
+  };
+  const int nd = static_cast<int>(descs.size());
+  // Feature space: one job per (descriptor, trial). Image space: one job per
+  // (trial, query), each attacked image described by every descriptor.
+  const int jobs = images ? trials * nq : nd * trials;
+  std::vector<std::vector<AblationSample>> per_job(jobs);
+  parallelFor(jobs, m.threads, [&](int job) {
+    auto& out = per_job[job];
+    if (images) {
+      const int trial = job / nq, i = job % nq;
+      for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].matcher->clean(i), i)});
+      for (int g = 1; g < ng; ++g)
+        for (int f = 0; f < nf; ++f) {
+          Rng rng = draw(trial, g, f, i);
+          const cv::Mat attacked = attackQueryImage(*images, attackFor(g, rng), i, r.fractions[f], rng);
+          for (int d = 0; d < nd; ++d) {
+            FeatureRow vector(descs[d].query.cols());
+            out.push_back({d, g, f, trial, i, errorOf(matchImage(descs[d], attacked, vector), i)});
+          }
+        }
+      return;
+    }
+    const int d = job / trials, trial = job % trials;
+    const auto& desc = descs[d];
+    FeatureRow buffer(desc.query.cols());
+    for (int i = 0; i < nq; ++i) out.push_back({d, 0, 0, trial, i, errorOf(desc.matcher->clean(i), i)});
+    for (int g = 1; g < ng; ++g)
+      for (int f = 0; f < nf; ++f)
+        for (int i = 0; i < nq; ++i) {
+          Rng rng = draw(trial, g, f, i);
+          const Attack& attack = attackFor(g, rng);
+          buffer = desc.query.row(i);
+          out.push_back({d, g, f, trial, i, errorOf(attackAndMatch(desc, nullptr, attack, i, r.fractions[f], rng, buffer), i)});
+        }
+  });
+  for (auto& job : per_job) r.samples.insert(r.samples.end(), job.begin(), job.end());
+  return r;
+}
+
+ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const Manifest& m) {
+  if (data.reference.images.empty() || data.query.images.empty())
+    fail("{}: attacks.space 'image' needs image traverses, the dataset gives feature files", m.file.string());
+  for (const auto& d : descs)
+    if (!d.image_descriptor)
+      fail("{}: descriptor '{}' does not work on images; attacks.space 'image' needs image descriptors", m.file.string(), d.label);
+  ImageData images;
+  for (const auto& p : data.reference.images) images.reference.push_back(readImage(p));
+  for (const auto& p : data.query.images) images.query.push_back(readImage(p));
+  images.true_match = data.trueMatches();
+  return images;
+}
+
+}  // namespace advpr

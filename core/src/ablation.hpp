@@ -1,0 +1,21 @@
+// Kernel stages behind runManifestFile: the every-query attack ablation and
+// loading images for image-space attacks (internal to libadvpr_core).
+#pragma once
+#include <advpr/dataset.hpp>
+#include <advpr/manifest.hpp>
+#include <advpr/paradigm.hpp>
+#include <advpr/results.hpp>
+
+#include <vector>
+
+namespace advpr {
+
+// Attacks every query of the traverse (Fig. 3/4 data): each attack (or a
+// uniformly drawn one) at each share of m.ablation, plus the clean group.
+AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
+                           const std::vector<AttackEntry>& attacks, const ImageData* images);
+
+// Decoded images of both traverses and the true matches, for attacks.space: image.
+ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const Manifest& m);
+
+}  // namespace advpr
