@@ -36,4 +36,12 @@ for binary in "$advpr" "$(dirname "$advpr")/../lib/libadvpr_core.so"; do
     echo "$binary links a plugin"; exit 1
   fi
 done
+# Attacks in image space: paradigm and ablation run, and repeat identically.
+for out in img1 img2; do
+  "$advpr" run "$src/experiments/default.yaml" trials=3 report=false "cache_dir=$work/cache" attacks.space=image \
+    'ablation.fractions=[0.4]' "output=$work/$out" 2>/dev/null >/dev/null
+done
+cmp "$work/img1/trials.csv" "$work/img2/trials.csv"
+cmp "$work/img1/ablation.csv" "$work/img2/ablation.csv"
+grep -q '"space"\|space: image' "$work/img1/manifest.resolved.yaml"
 echo "cli end to end: ok"

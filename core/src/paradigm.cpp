@@ -103,18 +103,41 @@ AttackDraw drawAttack(const ParadigmInputs& in, int trial, int query) {
 
 // Attacked vectors and matches, computed on first use in a trial and then
 // shared by every method (common random numbers make them identical).
+// Image space: the attacked image of query i in a trial, computed on first
+// use and shared by every descriptor (the draw does not depend on it).
+class AttackedImageCache {
+ public:
+  AttackedImageCache(const ParadigmInputs& in, int trial) : in_(in), trial_(trial), images_(in.query_position.size()) {}
+  const cv::Mat& image(int i, const AttackDraw& draw) {
+    if (images_[i].empty()) {
+      Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
+      images_[i] = attackQueryImage(*in_.images, *in_.attacks[draw.attack].attack, i, draw.fraction, rng);
+    }
+    return images_[i];
+  }
+
+ private:
+  const ParadigmInputs& in_;
+  int trial_;
+  std::vector<cv::Mat> images_;
+};
+
 class AttackedMatchCache {
  public:
-  AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial)
-      : in_(in), desc_(desc), trial_(trial), done_(desc.query.rows(), 0), matches_(desc.query.rows()),
-        vectors_(desc.query.rows(), desc.query.cols()) {}
+  AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial, AttackedImageCache* images)
+      : in_(in), desc_(desc), trial_(trial), images_(images), done_(desc.query.rows(), 0),
+        matches_(desc.query.rows()), vectors_(desc.query.rows(), desc.query.cols()) {}
 
   const Match& match(int i, const AttackDraw& draw) {
     if (!done_[i]) {
       auto row = vectors_.row(i);
       row = desc_.query.row(i);
-      Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-      matches_[i] = attackAndMatch(desc_, in_.images, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row);
+      if (images_) {
+        matches_[i] = matchImage(desc_, images_->image(i, draw), row);
+      } else {
+        Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
+        matches_[i] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row);
+      }
       done_[i] = 1;
     }
     return matches_[i];
@@ -126,6 +149,7 @@ class AttackedMatchCache {
   const ParadigmInputs& in_;
   const DescriptorData& desc_;
   int trial_;
+  AttackedImageCache* images_;  // null in feature space
   std::vector<char> done_;
   std::vector<Match> matches_;
   FeatureMatrix vectors_;
@@ -260,8 +284,9 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
                                      static_cast<int>(in.scenario.states.size()), in.seed, trial);
     std::vector<AttackDraw> draws;
     for (int i = 0; i < nq; ++i) draws.push_back(drawAttack(in, trial, i));
+    AttackedImageCache image_cache(in, trial);
     for (std::size_t d = 0; d < descs.size(); ++d) {
-      AttackedMatchCache cache(in, descs[d], trial);
+      AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr);
       for (std::size_t m = 0; m < in.methods.size(); ++m)
         per_trial[trial][d][m] = simulate(in, descs[d], in.methods[m], zones, draws, cache, trial);
     }
