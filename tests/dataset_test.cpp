@@ -78,3 +78,35 @@ TEST(Dataset, MissingFoldersAndBadPatternsAreClearErrors) {
 }
 
 }  // namespace
+
+TEST(Dataset, MissingOrBrokenImagesNameTheFile) {
+  const fs::path dir = fs::temp_directory_path() / "advpr-broken-image";
+  fs::create_directories(dir);
+  advpr::writeFileAtomic(dir / "0001.png", "this is not a png");
+  for (const fs::path& p : {dir / "0001.png", dir / "0002.png"}) {
+    try {
+      advpr::readImage(p);
+      FAIL() << p;
+    } catch (const advpr::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Dataset, FeatureFileRowsMustMatchFrames) {
+  const fs::path dir = fs::temp_directory_path() / "advpr-rows";
+  fs::create_directories(dir);
+  advpr::writeNpy(dir / "r.npy", advpr::FeatureMatrix::Zero(4, 3));
+  advpr::writeNpy(dir / "q.npy", advpr::FeatureMatrix::Zero(4, 3));
+  advpr::writeFileAtomic(dir / "r.csv", "name,x,y\n0,0,0\n1,1,0\n2,2,0\n");  // 3 positions for 4 rows
+  advpr::DatasetSpec s;
+  s.reference = {"", "*", dir / "r.npy", dir / "r.csv", "dataset.reference"};
+  s.query = {"", "*", dir / "q.npy", dir / "r.csv", "dataset.query"};
+  s.positions_from = "csv";
+  try {
+    advpr::loadDataset(s);
+    FAIL();
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame '3' has no row"), std::string::npos) << e.what();
+  }
+}
