@@ -277,12 +277,15 @@ def main(argv):
     unit = unit_of(record)
     tolerance = (record or {}).get("dataset", {}).get("tolerance", 1)
     missing, made = [], []
+    tables = {}  # each CSV is read once (ablation.csv feeds three outputs and can be large)
 
     def attempt(name, needs, fn):
         if not os.path.exists(path(needs)):
             missing.append(f"{FIGURES.get(name, name)}: needs {needs} (run a manifest that writes it)")
             return
-        rows = read_csv(path(needs))
+        if needs not in tables:
+            tables[needs] = read_csv(path(needs))
+        rows = tables[needs]
         problem = fn(rows) if rows else f"{needs} is empty"
         if problem:
             missing.append(f"{FIGURES.get(name, name)}: {problem}")

@@ -5,6 +5,7 @@
 #include <advpr/experiment.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>
+#include <advpr/metrics.hpp>
 #include <advpr/paradigm.hpp>
 #include <advpr/results.hpp>
 
@@ -48,13 +49,18 @@ Params resolvePluginParams(const Registry& registry, PluginKind kind, const Plug
 namespace {
 
 template <typename Interface>
-std::unique_ptr<Interface> build(const Registry& registry, PluginKind kind, const PluginUse& use) {
-  const Params params = resolvePluginParams(registry, kind, use);
+std::unique_ptr<Interface> build(const Registry& registry, PluginKind kind, const PluginUse& use,
+                                 const Params& params) {
   try {
     return registry.create<Interface>(kind, use.plugin, params);
   } catch (const Error& e) {
     fail("{}: {}", use.where, e.what());
   }
+}
+
+template <typename Interface>
+std::unique_ptr<Interface> build(const Registry& registry, PluginKind kind, const PluginUse& use) {
+  return build<Interface>(registry, kind, use, resolvePluginParams(registry, kind, use));
 }
 
 std::string timestamp() {
@@ -117,9 +123,9 @@ class ProgressBar {
 DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
                                const Manifest& m, MatchMetric metric, DescriptorRecord& record, std::ostream* log,
                                bool image_space) {
-  auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use);
   const auto start = Clock::now();
   const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
+  auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use, params);
   record = {use.label, use.plugin, params.canonical()};
   const std::string ref_hash = traverseHash(data.reference);
   // The key covers the content of files the descriptor reads (a model, centroids), not only their names.
@@ -249,15 +255,15 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
     DescriptorRecord record;
     descs.push_back(describeDataset(registry, use, data, m, metric, record, log, m.attacks.space == "image"));
     desc_records.push_back(record);
-    if (log)
+    if (log) {
+      // Clean single-image VPR, with the same metric functions as the results.
+      std::vector<double> estimated;
+      for (std::size_t i = 0; i < data.query.size(); ++i)
+        estimated.push_back(data.reference_position[descs.back().matcher->clean(static_cast<int>(i)).index]);
+      const double recall = metrics::recallAt(metrics::alongTrackErrors(estimated, data.query_position), data.tolerance);
       *log << fmt::format("  descriptor {}: {} dimensions{}, clean Recall@1 {:.1f}% (within {} {})\n", use.label,
-                          record.dim, record.cached ? " (cached)" : "", [&] {
-                            int hits = 0;
-                            for (std::size_t i = 0; i < data.query.size(); ++i)
-                              hits += std::abs(data.reference_position[descs.back().matcher->clean(int(i)).index] -
-                                               data.query_position[i]) <= data.tolerance;
-                            return 100.0 * hits / std::max<std::size_t>(1, data.query.size());
-                          }(), data.tolerance, data.unit);
+                          record.dim, record.cached ? " (cached)" : "", 100.0 * recall, data.tolerance, data.unit);
+    }
   }
   const auto attacks = buildAttacks(registry, m);
   std::optional<ImageData> images;
@@ -331,7 +337,8 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
   YAML::Node root = loadManifestYaml(file, options.overrides);
   const auto points = expandSweep(root, file);
   std::vector<fs::path> outputs;
-  const fs::path base_output = parseManifest(root, file).output;
+  const Manifest base = parseManifest(root, file);
+  const fs::path& base_output = base.output;
   for (std::size_t i = 0; i < points.size(); ++i) {
     auto overrides = options.overrides;
     overrides.insert(overrides.end(), points[i].overrides.begin(), points[i].overrides.end());
@@ -349,7 +356,7 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
     outputs.push_back(out);
   }
   // A sweep also gets an overview page (metric vs swept value) in its base folder.
-  if (points.size() > 1 && parseManifest(root, file).report && options.log) renderReport(base_output, *options.log);
+  if (points.size() > 1 && base.report && options.log) renderReport(base_output, *options.log);
   return outputs;
 }
 
