@@ -7,5 +7,5 @@ if ! /usr/bin/python3 -c "import torch, torchvision, onnx, cv2" 2>/dev/null; the
   echo "skip: /usr/bin/python3 lacks torch/torchvision/onnx/cv2 (apt-get install python3-torch python3-torchvision python3-onnx python3-opencv)"
   exit 77
 fi
-/usr/bin/python3 "$src/tools/export/parity_test.py" 2>&1 | grep -vE "Warning|_C\._jit|^\s*$|warnings.warn|p = float"
+/usr/bin/python3 "$src/tools/export/parity_test.py" 2>&1 | grep -vE "Warning|_C\._jit|^\s*$|warnings.warn"
 exit "${PIPESTATUS[0]}"

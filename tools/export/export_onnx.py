@@ -4,20 +4,23 @@
 usage (Debian's /usr/bin/python3 with python3-torch, python3-torchvision, python3-onnx):
   export_onnx.py ARCH OUT.onnx [--checkpoint FILE] [--height H --width W] [--small] [--seed S]
 
-ARCH: apgem | netvlad | mixvpr. Without --checkpoint the weights are random
+ARCH: apgem | netvlad | mixvpr | salad. Without --checkpoint the weights are random
 (seeded) -- for tests. Official checkpoints (download them yourself):
   apgem    Resnet101-AP-GeM.pt            github.com/naver/deep-image-retrieval
   netvlad  vgg16_netvlad_checkpoint        github.com/Nanne/pytorch-NetVlad (pittsburgh, WPCA 4096)
   mixvpr   resnet50_MixVPR_4096_channels(1024)_rows(4).ckpt   github.com/amaralibey/MixVPR
+  salad    dino_salad.ckpt (DINOv2 ViT-B/14, input 322x322)   github.com/serizba/salad (releases v1.0.0)
 The graph is exported with opset 11 and static shapes, then cleaned: Identity
 nodes are removed (OpenCV 4.6 rejects Identity on initializers).
 """
 import argparse
 import sys
+import warnings
 
 import onnx
 import torch
 
+import salad
 import vpr_models
 
 
@@ -29,7 +32,12 @@ def build(arch, height, width, small):
     if arch == "mixvpr":
         return vpr_models.MixVPR(input_hw=(height, width), depth=18 if small else 50, mix_depth=2 if small else 4,
                                  out_channels=32 if small else 1024, out_rows=2 if small else 4)
-    raise SystemExit(f"unknown architecture '{arch}' (apgem, netvlad, mixvpr)")
+    if arch == "salad":
+        if small:  # 3x3 position grid: the interpolation to the input's grid is exercised too
+            return salad.DinoSALAD(input_hw=(height, width), dim=64, depth=2, heads=4, grid=3,
+                                   clusters=8, cluster_dim=16, token_dim=32, hidden=64)
+        return salad.DinoSALAD(input_hw=(height, width))
+    raise SystemExit(f"unknown architecture '{arch}' (apgem, netvlad, mixvpr, salad)")
 
 
 def remove_identities(model):
@@ -51,8 +59,13 @@ def remove_identities(model):
 def export(model, path, height, width):
     model.eval()
     dummy = torch.zeros(1, 3, height, width)
-    torch.onnx.export(model, dummy, path, opset_version=11, do_constant_folding=True,
-                      input_names=["input"], output_names=["descriptor"])
+    with warnings.catch_warnings():
+        # The tracer warns where a model turns a weight-derived value into a
+        # constant (GeM's p, SALAD's position table): that is intended, the
+        # input size of an exported graph is fixed.
+        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+        torch.onnx.export(model, dummy, path, opset_version=11, do_constant_folding=True,
+                          input_names=["input"], output_names=["descriptor"])
     cleaned = remove_identities(onnx.load(path))
     onnx.checker.check_model(cleaned)
     onnx.save(cleaned, path)

@@ -2,7 +2,9 @@
 """Export each architecture with small random weights and a reduced input,
 load the graph with OpenCV 4.6 DNN and compare with PyTorch: max |diff| of the
 L2-normalised descriptors must be <= 1e-4. Also checks that the official
-checkpoint key layout loads (a state dict saved with the official names)."""
+checkpoint key layout loads (a state dict saved with the official names), and
+for SALAD, whose export rewrites the algorithm most, that the export-friendly
+module equals a textbook computation of it (salad_reference.py)."""
 import os
 import sys
 import tempfile
@@ -13,9 +15,11 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import export_onnx  # noqa: E402
+import salad_reference  # noqa: E402
 import vpr_models  # noqa: E402
 
-CASES = [("apgem", 64, 96), ("netvlad", 64, 64), ("mixvpr", 64, 80)]
+CASES = [("apgem", 64, 96), ("netvlad", 64, 64), ("mixvpr", 64, 80), ("salad", 56, 70)]
+TOLERANCE = 1e-4
 
 
 def official_keys(arch, model):
@@ -26,6 +30,10 @@ def official_keys(arch, model):
                                for k, v in sd.items()}}
     if arch == "netvlad":
         return {"state_dict": {k.replace("wpca.", "WPCA.0."): v for k, v in sd.items()}}
+    if arch == "salad":  # a plain state dict, as torch.hub loads it, with DINOv2's unused mask token
+        out = {k.replace("backbone.", "backbone.model.", 1): v for k, v in sd.items()}
+        out["backbone.model.mask_token"] = torch.zeros(1, sd["backbone.cls_token"].shape[-1])
+        return out
     names = ["conv1", "bn1", "relu", "maxpool", "layer1", "layer2", "layer3"]
     out = {}
     for k, v in sd.items():
@@ -40,6 +48,19 @@ def official_keys(arch, model):
     return {"state_dict": out}
 
 
+def transport_plan_difference(aggregator):
+    """max |plan| difference between the rewritten Sinkhorn and the textbook one
+    on widely spread scores. The descriptor alone is a weak check: with a small
+    random network the scores are nearly uniform and one Sinkhorn iteration
+    more or less changes it by ~1e-6; the plan itself changes by ~1e-2."""
+    m, n = aggregator.m, aggregator.n
+    scores = torch.from_numpy(np.random.RandomState(2).randn(1, m, n).astype(np.float32) * 3.0)
+    with torch.no_grad():
+        rewritten = aggregator.transport_plan(scores.reshape(1, m, n, 1)).reshape(1, m, n)
+        textbook = salad_reference.sinkhorn_plan(scores, aggregator.dust_bin, aggregator.iterations)
+    return float((rewritten - textbook).abs().max())
+
+
 def main():
     torch.set_num_threads(2)
     failures = 0
@@ -47,6 +68,9 @@ def main():
         for arch, h, w in CASES:
             torch.manual_seed(1)
             model = export_onnx.build(arch, h, w, small=True).eval()
+            if arch == "salad":  # away from the zero / one initialisation of tokens, positions, LayerScale, dustbin
+                for p in model.parameters():
+                    torch.nn.init.normal_(p, std=0.3)
             # Official key layout round trip: a fresh model loads the renamed weights.
             fresh = export_onnx.build(arch, h, w, small=True)
             fresh.load_official(official_keys(arch, model))
@@ -59,9 +83,17 @@ def main():
             net.setInput(x)
             got = net.forward().reshape(expected.shape)
             diff = float(np.abs(got - expected).max())
-            ok = diff <= 1e-4
+            ok = diff <= TOLERANCE
+            note = ""
+            if arch == "salad":
+                textbook = salad_reference.reference_descriptor(fresh, torch.from_numpy(x)).numpy()
+                rewrite_diff = float(np.abs(textbook - expected).max())
+                plan_diff = transport_plan_difference(fresh.aggregator)
+                ok = ok and rewrite_diff <= TOLERANCE and plan_diff <= 1e-5
+                note = f", rewrite vs textbook: descriptor {rewrite_diff:.2e}, transport plan {plan_diff:.2e}"
             failures += not ok
-            print(f"{arch}: {expected.shape[1]}-d descriptor, OpenCV vs PyTorch max |diff| = {diff:.2e} {'ok' if ok else 'FAIL'}")
+            print(f"{arch}: {expected.shape[1]}-d descriptor, OpenCV vs PyTorch max |diff| = {diff:.2e}{note} "
+                  f"{'ok' if ok else 'FAIL'}")
     print(f"{len(CASES) - failures} passed, {failures} failed")
     return 1 if failures else 0
 

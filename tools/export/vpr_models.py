@@ -11,26 +11,7 @@ import torch
 import torch.nn as nn
 import torchvision
 
-
-def _l2n_channels(t):
-    """Normalise a 1 x C x H x W tensor along C. OpenCV 4.6 broadcasts the
-    divisor (1 x 1 x H x W) only when H x W > 1 -- callers ensure that."""
-    return t / torch.sqrt((t * t).sum(dim=1, keepdim=True) + 1e-12)
-
-
-def l2n(x, dim):
-    """L2 normalisation from ops OpenCV 4.6 loads (F.normalize exports a
-    3-input Clip and Expand it rejects; a vector's broadcast Div fails too)."""
-    if x.dim() == 4 and dim == 1:
-        return _l2n_channels(x)
-    if x.dim() == 2 and dim == 1:
-        t = x.reshape(1, x.shape[1], 1, 1)
-        t = _l2n_channels(torch.cat([t, t], dim=2))  # two equal rows: H x W = 2
-        return t[:, :, 0:1, :].reshape(1, x.shape[1])
-    if x.dim() == 3 and dim == 2:
-        t = x.permute(0, 2, 1).reshape(1, x.shape[2], x.shape[1], 1)
-        return _l2n_channels(t).reshape(1, x.shape[2], x.shape[1]).permute(0, 2, 1)
-    raise ValueError(f"l2n: unsupported shape {tuple(x.shape)} / dim {dim}")
+from opencv_ops import l2n, linear_over_channels
 
 
 def _resnet(depth):
@@ -123,12 +104,6 @@ class NetVLAD(nn.Module):
         self.load_state_dict(mapped, strict=self.wpca is not None or not any(k.startswith("wpca") for k in mapped))
 
 
-def _linear_over_channels(x, linear):
-    """nn.Linear applied along dim 1 of a (1, F, P, 1) tensor, as a 1x1
-    convolution (OpenCV 4.6 handles 4-D convolutions, not 3-D broadcasts)."""
-    return torch.nn.functional.conv2d(x, linear.weight[:, :, None, None], linear.bias)
-
-
 class FeatureMixerLayer(nn.Module):
     """x + MLP(LayerNorm(x)) over the flattened spatial dimension (dim 1 here)."""
 
@@ -148,7 +123,7 @@ class FeatureMixerLayer(nn.Module):
         var = (centred * centred).sum(dim=1, keepdim=True) * self.inv_n  # a constant, not a shape-derived Reciprocal
         h = centred / torch.sqrt(var + self.norm.eps)
         h = h * self.norm.weight.reshape(1, -1, 1, 1) + self.norm.bias.reshape(1, -1, 1, 1)
-        h = _linear_over_channels(torch.relu(_linear_over_channels(h, self.fc1)), self.fc2)
+        h = linear_over_channels(torch.relu(linear_over_channels(h, self.fc1)), self.fc2)
         return x + h
 
 
@@ -170,8 +145,8 @@ class MixVPR(nn.Module):
         c, hw = self.channels, self.hw
         x = self.backbone(x).reshape(1, c, hw, 1).permute(0, 2, 1, 3)        # (1, hw, C, 1)
         x = self.mix(x)
-        x = _linear_over_channels(x.permute(0, 2, 1, 3), self.channel_proj)  # (1, out_c, hw, 1)
-        x = _linear_over_channels(x.permute(0, 2, 1, 3), self.row_proj)      # (1, out_rows, out_c, 1)
+        x = linear_over_channels(x.permute(0, 2, 1, 3), self.channel_proj)  # (1, out_c, hw, 1)
+        x = linear_over_channels(x.permute(0, 2, 1, 3), self.row_proj)      # (1, out_rows, out_c, 1)
         x = x.permute(0, 2, 1, 3).reshape(1, self.out_channels * self.out_rows)  # out_c-major, as the original
         return l2n(x, 1)
 
@@ -192,5 +167,3 @@ class MixVPR(nn.Module):
                 mapped[k[len("aggregator."):]] = v
         self.load_state_dict(mapped)
 
-
-ARCHITECTURES = {"apgem": APGeM, "netvlad": NetVLAD, "mixvpr": MixVPR}
