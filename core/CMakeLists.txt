@@ -8,6 +8,7 @@ add_library(advpr_core SHARED
   src/attack.cpp
   src/attack_grid.cpp
   src/dataset.cpp
+  src/error.cpp
   src/descriptor.cpp
   src/experiment.cpp
   src/feature_io.cpp

@@ -10,6 +10,13 @@ foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack bro
     OUTPUT_NAME ${fixture} PREFIX "lib")
 endforeach()
 
+# A plugin that loads fine and fails while running, alone in its folder so a
+# manifest can put it on plugin_path.
+add_library(fixture_failing_descriptor MODULE fixtures/failing_descriptor.cpp)
+target_link_libraries(fixture_failing_descriptor PRIVATE advpr::core)
+set_target_properties(fixture_failing_descriptor PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-runtime
+  OUTPUT_NAME failing_descriptor PREFIX "lib")
+
 add_executable(advpr_tests
   conformance.cpp
   conformance_test.cpp
@@ -27,7 +34,7 @@ target_compile_definitions(advpr_tests PRIVATE
   ADVPR_FIXTURE_DIR="${FIXTURE_DIR}"
   ADVPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-add_dependencies(advpr_tests advpr)
+add_dependencies(advpr_tests advpr fixture_failing_descriptor)
 foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator)
   add_dependencies(advpr_tests fixture_${fixture})
 endforeach()
@@ -52,3 +59,6 @@ endif()
 
 add_test(NAME export_parity COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_parity.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(export_parity PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME exported_descriptors
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exported_descriptors.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+set_tests_properties(exported_descriptors PROPERTIES SKIP_RETURN_CODE 77)

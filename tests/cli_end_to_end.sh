@@ -27,6 +27,17 @@ grep -q "skipping finished run" "$work/log_skip"
 # Bad override: clear error, non-zero exit.
 if "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.params.tp=2 2>"$work/err"; then exit 1; fi
 grep -q "parameter 'tp' = 2 is out of range" "$work/err"
+# A plugin's error at run time (its library is unloaded while the error
+# unwinds to main) prints and exits 1 -- it crashed before Error's vtable
+# moved into libadvpr_core.
+runtime_fixtures=$(cd "$(dirname "$advpr")/../lib/test-fixtures-runtime" && pwd)
+set +e
+"$advpr" run "$src/experiments/default.yaml" "plugin_path=[$runtime_fixtures]" "descriptors=[{plugin: failing_descriptor}]" \
+  trials=1 report=false "cache_dir=$work/cache" "output=$work/failing" >/dev/null 2>"$work/err"
+status=$?
+set -e
+[ "$status" -eq 1 ] || { echo "failing plugin: exit status $status, expected 1"; cat "$work/err"; exit 1; }
+grep -q "failing_descriptor: refuses to describe the reference traverse" "$work/err"
 listing=$("$advpr" plugins)
 grep -q "libadvpr_attack_reference.so" <<<"$listing"
 # The CLI and the core library link no plugin.

@@ -86,6 +86,7 @@ std::string traverseHash(const Traverse& t) {
 
 struct DescriptorRecord {
   std::string label, plugin, params;
+  fs::path reference_features, query_features;  // the cached .npy files, reusable with the precomputed plugin
   int dim = 0;
   double seconds = 0;
   bool cached = false;
@@ -146,6 +147,8 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
   };
   const fs::path ref_cache = cachePath(data.reference, ref_hash);
   const fs::path query_cache = cachePath(data.query, traverseHash(data.query));
+  record.reference_features = ref_cache;
+  record.query_features = query_cache;
 
   DescriptorData out;
   out.label = use.label;
@@ -305,9 +308,12 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
 
   std::string descriptors_json;
   for (const auto& r : desc_records)
-    descriptors_json += fmt::format("{}    {{\"name\": {}, \"plugin\": {}, \"params\": {}, \"dim\": {}, \"seconds\": {}, \"cached\": {}}}",
-                                    descriptors_json.empty() ? "" : ",\n", jsonEscape(r.label), jsonEscape(r.plugin),
-                                    jsonEscape(r.params), r.dim, jsonNumber(r.seconds), r.cached ? "true" : "false");
+    descriptors_json += fmt::format(
+        "{}    {{\"name\": {}, \"plugin\": {}, \"params\": {}, \"dim\": {}, \"seconds\": {}, \"cached\": {}, "
+        "\"reference_features\": {}, \"query_features\": {}}}",
+        descriptors_json.empty() ? "" : ",\n", jsonEscape(r.label), jsonEscape(r.plugin), jsonEscape(r.params), r.dim,
+        jsonNumber(r.seconds), r.cached ? "true" : "false", jsonEscape(r.reference_features.string()),
+        jsonEscape(r.query_features.string()));
   std::string overrides_json;
   for (const auto& o : overrides) overrides_json += (overrides_json.empty() ? "" : ", ") + jsonEscape(o);
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -116,8 +116,12 @@ class OnnxDescriptor : public ImageDescriptor {
       net_.setInput(blob);
       out = output_.empty() ? net_.forward() : net_.forward(output_);
     } catch (const cv::Exception& e) {
-      fail("onnx: '{}' failed on a {}x{} input: {}", model_, pre_.width, pre_.height, e.what());
+      fail("onnx: '{}' failed on {} {}x{} image(s): {}{}", model_, images.size(), pre_.width, pre_.height, e.what(),
+           images.size() > 1 ? " -- if the graph has a fixed batch of 1 (tools/export graphs do), set batch: 1" : "");
     }
+    if (out.dims >= 2 && out.size[0] != static_cast<int>(images.size()))
+      fail("onnx: '{}' returned {} output(s) for a batch of {} images: the graph has a fixed batch size; set batch: {}",
+           model_, out.size[0], images.size(), out.size[0]);
     if (out.dims != 4 && out.dims != 2)
       fail("onnx: '{}' output '{}' has {} dimensions; expected N x C x H x W (or N x D with pooling: none)", model_,
            output_.empty() ? "default" : output_, out.dims);
@@ -202,7 +206,7 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        intParam("clusters", 16, 2, 1024, "NetVLAD clusters when centroids are learnt"),
        doubleParam("netvlad_alpha", 100.0, 0.0, 1e6, "NetVLAD soft-assignment sharpness"),
        intParam("fit_images", 200, 1, 1000000, "reference images sampled for k-means"),
-       intParam("batch", 16, 1, 4096, "images per forward pass")})
+       intParam("batch", 16, 1, 4096, "images per forward pass (1 for graphs exported by tools/export)")})
           specs.push_back(std::move(spec));
         return specs;
       }());

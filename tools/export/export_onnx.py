@@ -24,11 +24,12 @@ import salad
 import vpr_models
 
 
-def build(arch, height, width, small):
+def build(arch, height, width, small, wpca_dim=0):
     if arch == "apgem":
         return vpr_models.APGeM(depth=18 if small else 101, input_hw=(height, width), dim=64 if small else 2048)
     if arch == "netvlad":
-        return vpr_models.NetVLAD(clusters=8 if small else 64, input_hw=(height, width), wpca_dim=32 if small else 0)
+        return vpr_models.NetVLAD(clusters=8 if small else 64, input_hw=(height, width),
+                                  wpca_dim=32 if small else wpca_dim)
     if arch == "mixvpr":
         return vpr_models.MixVPR(input_hw=(height, width), depth=18 if small else 50, mix_depth=2 if small else 4,
                                  out_channels=32 if small else 1024, out_rows=2 if small else 4)
@@ -38,6 +39,15 @@ def build(arch, height, width, small):
                                    clusters=8, cluster_dim=16, token_dim=32, hidden=64)
         return salad.DinoSALAD(input_hw=(height, width))
     raise SystemExit(f"unknown architecture '{arch}' (apgem, netvlad, mixvpr, salad)")
+
+
+def checkpoint_wpca_dim(state):
+    """The PCA-whitening output size of a NetVLAD checkpoint (Pittsburgh ones carry
+    WPCA 4096), or 0 when it has none."""
+    if state is None:
+        return 0
+    weight = state.get("state_dict", state).get("WPCA.0.weight")
+    return int(weight.shape[0]) if weight is not None else 0
 
 
 def remove_identities(model):
@@ -82,9 +92,10 @@ def main(argv):
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args(argv[1:])
     torch.manual_seed(a.seed)
-    model = build(a.arch, a.height, a.width, a.small)
-    if a.checkpoint:
-        model.load_official(torch.load(a.checkpoint, map_location="cpu"))
+    state = torch.load(a.checkpoint, map_location="cpu") if a.checkpoint else None
+    model = build(a.arch, a.height, a.width, a.small, wpca_dim=checkpoint_wpca_dim(state))
+    if state is not None:
+        model.load_official(state)
     export(model, a.out, a.height, a.width)
     print(f"wrote {a.out}")
     return 0

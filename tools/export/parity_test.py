@@ -19,6 +19,9 @@ import salad_reference  # noqa: E402
 import vpr_models  # noqa: E402
 
 CASES = [("apgem", 64, 96), ("netvlad", 64, 64), ("mixvpr", 64, 80), ("salad", 56, 70)]
+# --full: the published sizes (ResNet-101, VGG16 + 64 clusters, ResNet-50 + 4096-d mixer,
+# ViT-B/14 + 64 x 128 clusters) at the input sizes the papers use; minutes, not for CI.
+FULL_CASES = [("apgem", 224, 224), ("netvlad", 224, 224), ("mixvpr", 320, 320), ("salad", 322, 322)]
 TOLERANCE = 1e-4
 
 
@@ -29,7 +32,8 @@ def official_keys(arch, model):
         return {"state_dict": {"module." + (k.replace("whiten.", "fc.", 1) if k.startswith("whiten.") else k): v
                                for k, v in sd.items()}}
     if arch == "netvlad":
-        return {"state_dict": {k.replace("wpca.", "WPCA.0."): v for k, v in sd.items()}}
+        return {"state_dict": {k.replace("wpca.", "WPCA.0."): (v[:, :, None, None] if k == "wpca.weight" else v)
+                               for k, v in sd.items()}}
     if arch == "salad":  # a plain state dict, as torch.hub loads it, with DINOv2's unused mask token
         out = {k.replace("backbone.", "backbone.model.", 1): v for k, v in sd.items()}
         out["backbone.model.mask_token"] = torch.zeros(1, sd["backbone.cls_token"].shape[-1])
@@ -61,18 +65,20 @@ def transport_plan_difference(aggregator):
     return float((rewritten - textbook).abs().max())
 
 
-def main():
+def main(argv):
+    full = "--full" in argv[1:]
+    cases = FULL_CASES if full else CASES
     torch.set_num_threads(2)
     failures = 0
     with tempfile.TemporaryDirectory() as tmp:
-        for arch, h, w in CASES:
+        for arch, h, w in cases:
             torch.manual_seed(1)
-            model = export_onnx.build(arch, h, w, small=True).eval()
+            model = export_onnx.build(arch, h, w, small=not full).eval()
             if arch == "salad":  # away from the zero / one initialisation of tokens, positions, LayerScale, dustbin
                 for p in model.parameters():
-                    torch.nn.init.normal_(p, std=0.3)
+                    torch.nn.init.normal_(p, std=0.02 if full else 0.3)
             # Official key layout round trip: a fresh model loads the renamed weights.
-            fresh = export_onnx.build(arch, h, w, small=True)
+            fresh = export_onnx.build(arch, h, w, small=not full)
             fresh.load_official(official_keys(arch, model))
             path = os.path.join(tmp, f"{arch}.onnx")
             export_onnx.export(fresh, path, h, w)
@@ -94,9 +100,9 @@ def main():
             failures += not ok
             print(f"{arch}: {expected.shape[1]}-d descriptor, OpenCV vs PyTorch max |diff| = {diff:.2e}{note} "
                   f"{'ok' if ok else 'FAIL'}")
-    print(f"{len(CASES) - failures} passed, {failures} failed")
+    print(f"{len(cases) - failures} passed, {failures} failed")
     return 1 if failures else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv))

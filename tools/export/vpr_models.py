@@ -98,9 +98,12 @@ class NetVLAD(nn.Module):
         return l2n(self.wpca(v), 1) if self.wpca is not None else v
 
     def load_official(self, state):
-        """Nanne/pytorch-NetVlad: 'encoder.N.weight', 'pool.conv.weight', 'pool.centroids', 'WPCA.0.weight/bias'."""
+        """Nanne/pytorch-NetVlad: 'encoder.N.weight', 'pool.conv.weight', 'pool.centroids', and with
+        PCA-whitening 'WPCA.0.weight/bias' -- a 1x1 Conv2d there (out, in, 1, 1), a Linear here."""
         state = state.get("state_dict", state)
         mapped = {k.replace("WPCA.0.", "wpca.").replace("module.", ""): v for k, v in state.items()}
+        if "wpca.weight" in mapped and mapped["wpca.weight"].dim() == 4:
+            mapped["wpca.weight"] = mapped["wpca.weight"].flatten(1)
         self.load_state_dict(mapped, strict=self.wpca is not None or not any(k.startswith("wpca") for k in mapped))
 
 

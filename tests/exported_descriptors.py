@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""Helper of exported_descriptors.sh: the paper's four exported networks,
+small and with random weights, through advpr's onnx descriptor plugin.
+
+  exported_descriptors.py export DIR
+      writes DIR/<arch>.onnx and DIR/<arch>.pt (weights) for apgem, netvlad,
+      salad, mixvpr, and prints the command-line overrides that give the
+      descriptors-paper.yaml entries these graphs' input sizes
+  exported_descriptors.py check DIR RECORD_JSON QUERY_IMAGE_DIR
+      for each of them in the run's record.json: the query features advpr
+      wrote equal PyTorch's descriptors of the same images, preprocessed as the
+      plugin documents ((pixel - mean) * scale / std, RGB, resized) -- to 1e-4
+"""
+import glob
+import json
+import os
+import sys
+
+import cv2
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "export"))
+import export_onnx  # noqa: E402
+
+SIZES = {"apgem": (64, 96), "netvlad": (64, 64), "salad": (56, 70), "mixvpr": (64, 80)}  # (height, width)
+MEAN, STD = (123.675, 116.28, 103.53), (0.229, 0.224, 0.225)
+
+
+def export(out_dir):
+    os.makedirs(out_dir, exist_ok=True)
+    overrides = []
+    for arch, (h, w) in SIZES.items():
+        torch.manual_seed(3)
+        model = export_onnx.build(arch, h, w, small=True).eval()
+        if arch == "salad":  # away from the zero / one initialisation
+            for p in model.parameters():
+                torch.nn.init.normal_(p, std=0.3)
+        torch.save(model.state_dict(), os.path.join(out_dir, arch + ".pt"))
+        export_onnx.export(model, os.path.join(out_dir, arch + ".onnx"), h, w)
+        overrides += [f"descriptors.{arch}.params.height={h}", f"descriptors.{arch}.params.width={w}"]
+    print(" ".join(overrides))
+
+
+def blob(path, h, w):
+    image = cv2.imread(path, cv2.IMREAD_COLOR)
+    x = cv2.dnn.blobFromImage(image, 1.0 / 255.0, (w, h), MEAN, swapRB=True, crop=False)
+    return x / np.array(STD, dtype=np.float32).reshape(1, 3, 1, 1)
+
+
+def check(model_dir, record_path, image_dir):
+    with open(record_path) as f:
+        record = json.load(f)
+    images = sorted(glob.glob(os.path.join(image_dir, "*.png")))
+    failures = 0
+    for arch, (h, w) in SIZES.items():
+        entry = next(d for d in record["descriptors"] if d["name"] == arch)
+        got = np.load(entry["query_features"])
+        model = export_onnx.build(arch, h, w, small=True).eval()
+        model.load_state_dict(torch.load(os.path.join(model_dir, arch + ".pt")))
+        with torch.no_grad():
+            expected = np.concatenate([model(torch.from_numpy(blob(p, h, w).astype(np.float32))).numpy()
+                                       for p in images])
+        diff = float(np.abs(got - expected).max()) if got.shape == expected.shape else float("inf")
+        ok = diff <= 1e-4
+        failures += not ok
+        print(f"{arch}: advpr {got.shape} vs PyTorch {expected.shape}, max |diff| = {diff:.2e} {'ok' if ok else 'FAIL'}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "export":
+        sys.exit(export(sys.argv[2]))
+    if len(sys.argv) == 5 and sys.argv[1] == "check":
+        sys.exit(check(*sys.argv[2:]))
+    sys.exit(__doc__)

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The paper's four networks (AP-GeM, NetVLAD, SALAD, MixVPR), exported small
+# with random weights, run through the onnx plugin from
+# experiments/common/descriptors-paper.yaml on the synthetic route (and with
+# table2-paper-corridor.yaml when ../shared/data/corridor is there): the run
+# completes and advpr's query features equal PyTorch's to 1e-4.
+set -uo pipefail
+advpr=$1; src=$(cd "$2" && pwd)
+if ! /usr/bin/python3 -c "import torch, torchvision, onnx, cv2" 2>/dev/null; then
+  echo "skip: /usr/bin/python3 lacks torch/torchvision/onnx/cv2 (apt-get install python3-torch python3-torchvision python3-onnx python3-opencv)"
+  exit 77
+fi
+set -e
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+helper=("/usr/bin/python3" "$src/tests/exported_descriptors.py")
+read -r -a sizes <<<"$("${helper[@]}" export "$work/exported" 2>/dev/null)"
+export ADVPR_EXPORTED="$work/exported"
+"$advpr" generate-route "$work/route" frames=40 >/dev/null
+export ADVPR_ROUTE="$work/route"
+cat >"$work/exported.yaml" <<YAML
+name: exported-descriptors
+base: ["$src/experiments/default.yaml", "$src/experiments/common/descriptors-paper.yaml"]
+YAML
+"$advpr" run "$work/exported.yaml" "${sizes[@]}" trials=2 report=false "cache_dir=$work/cache" \
+  "output=$work/route-run" >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
+grep -q '"name": "salad"' "$work/route-run/record.json"
+grep -q "salad" "$work/route-run/table2.md"
+"${helper[@]}" check "$work/exported" "$work/route-run/record.json" "$work/route/query" 2>/dev/null
+# A batch larger than the graph's fixed batch of 1: an error that names the fix.
+if "$advpr" run "$work/exported.yaml" "${sizes[@]}" descriptors.salad.params.batch=4 trials=1 report=false \
+  "cache_dir=$work/cache-batch" "output=$work/batch-run" >/dev/null 2>"$work/err"; then
+  echo "batch 4 on a batch-1 graph was accepted"; exit 1
+fi
+grep -q "set batch: 1" "$work/err" || { cat "$work/err"; exit 1; }
+corridor="$src/../shared/data/corridor"
+if [ -d "$corridor" ]; then
+  "$advpr" run "$src/experiments/table2-paper-corridor.yaml" "${sizes[@]}" trials=2 report=false \
+    "cache_dir=$work/cache" "output=$work/corridor-run" >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
+  grep -q "salad" "$work/corridor-run/table2.md"
+else
+  echo "note: $corridor is absent, table2-paper-corridor.yaml not run"
+fi
+echo "exported descriptors: ok"
