@@ -3,8 +3,10 @@
 load the graph with OpenCV 4.6 DNN and compare with PyTorch: max |diff| of the
 L2-normalised descriptors must be <= 1e-4. Also checks that the official
 checkpoint key layout loads (a state dict saved with the official names), and
-for SALAD, whose export rewrites the algorithm most, that the export-friendly
-module equals a textbook computation of it (salad_reference.py)."""
+that each export-friendly module equals a textbook computation of the same
+descriptor (textbook.py) -- for SALAD also its transport plan.
+
+  parity_test.py [--full]   (--full: the published sizes, minutes)"""
 import os
 import sys
 import tempfile
@@ -15,7 +17,7 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import export_onnx  # noqa: E402
-import salad_reference  # noqa: E402
+import textbook  # noqa: E402
 import vpr_models  # noqa: E402
 
 CASES = [("apgem", 64, 96), ("netvlad", 64, 64), ("mixvpr", 64, 80), ("salad", 56, 70)]
@@ -61,8 +63,8 @@ def transport_plan_difference(aggregator):
     scores = torch.from_numpy(np.random.RandomState(2).randn(1, m, n).astype(np.float32) * 3.0)
     with torch.no_grad():
         rewritten = aggregator.transport_plan(scores.reshape(1, m, n, 1)).reshape(1, m, n)
-        textbook = salad_reference.sinkhorn_plan(scores, aggregator.dust_bin, aggregator.iterations)
-    return float((rewritten - textbook).abs().max())
+        published = textbook.sinkhorn_plan(scores, aggregator.dust_bin, aggregator.iterations)
+    return float((rewritten - published).abs().max())
 
 
 def main(argv):
@@ -90,13 +92,14 @@ def main(argv):
             got = net.forward().reshape(expected.shape)
             diff = float(np.abs(got - expected).max())
             ok = diff <= TOLERANCE
-            note = ""
+            reference = textbook.descriptor(arch, fresh, torch.from_numpy(x)).numpy()
+            rewrite_diff = float(np.abs(reference - expected).max())
+            ok = ok and rewrite_diff <= TOLERANCE
+            note = f", rewrite vs textbook {rewrite_diff:.2e}"
             if arch == "salad":
-                textbook = salad_reference.reference_descriptor(fresh, torch.from_numpy(x)).numpy()
-                rewrite_diff = float(np.abs(textbook - expected).max())
                 plan_diff = transport_plan_difference(fresh.aggregator)
-                ok = ok and rewrite_diff <= TOLERANCE and plan_diff <= 1e-5
-                note = f", rewrite vs textbook: descriptor {rewrite_diff:.2e}, transport plan {plan_diff:.2e}"
+                ok = ok and plan_diff <= 1e-5
+                note += f" (transport plan {plan_diff:.2e})"
             failures += not ok
             print(f"{arch}: {expected.shape[1]}-d descriptor, OpenCV vs PyTorch max |diff| = {diff:.2e}{note} "
                   f"{'ok' if ok else 'FAIL'}")

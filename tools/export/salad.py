@@ -5,7 +5,7 @@ SALAD aggregator whose Sinkhorn iterations use only per-channel broadcasts.
 
 Parameter names follow the official checkpoint (serizba/salad, dino_salad.ckpt:
 'backbone.model.blocks.N.attn.qkv.weight', 'aggregator.score.3.bias', ...),
-so load_official() only strips prefixes. salad_reference.py computes the same
+so load_official() only strips prefixes. textbook.py computes the same
 network the textbook way; parity_test.py checks the two and OpenCV agree.
 """
 import math
