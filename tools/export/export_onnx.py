@@ -28,7 +28,9 @@ def build(arch, height, width, small, wpca_dim=0):
     if arch == "apgem":
         return vpr_models.APGeM(depth=18 if small else 101, input_hw=(height, width), dim=64 if small else 2048)
     if arch == "netvlad":
-        return vpr_models.NetVLAD(clusters=8 if small else 64, input_hw=(height, width),
+        # small: 32 clusters for the 16 local features of a 64x64 input, so some get
+        # almost no mass -- the case where L2-normalisation conventions differ
+        return vpr_models.NetVLAD(clusters=32 if small else 64, input_hw=(height, width),
                                   wpca_dim=32 if small else wpca_dim)
     if arch == "mixvpr":
         return vpr_models.MixVPR(input_hw=(height, width), depth=18 if small else 50, mix_depth=2 if small else 4,

@@ -14,9 +14,14 @@ import torch
 
 
 def _l2n_channels(t):
-    """Normalise a 1 x C x H x W tensor along C. OpenCV 4.6 broadcasts the
-    divisor (1 x 1 x H x W) only when H x W > 1 -- callers ensure that."""
-    return t / torch.sqrt((t * t).sum(dim=1, keepdim=True) + 1e-12)
+    """Normalise a 1 x C x H x W tensor along C as F.normalize does, dividing
+    by max(norm, 1e-12) -- written relu(norm - eps) + eps, as OpenCV 4.6 has
+    no 2-input Clip. (sqrt(sum + eps) would differ for NetVLAD clusters with
+    almost no assigned mass, whose residuals F.normalize still scales to unit
+    length.) OpenCV 4.6 broadcasts the divisor (1 x 1 x H x W) only when
+    H x W > 1 -- callers ensure that."""
+    norm = torch.sqrt((t * t).sum(dim=1, keepdim=True))
+    return t / (torch.relu(norm - 1e-12) + 1e-12)
 
 
 def l2n(x, dim):
