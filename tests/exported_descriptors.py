@@ -4,13 +4,15 @@ small and with random weights, through advpr's onnx descriptor plugin.
 
   exported_descriptors.py export DIR
       writes DIR/<arch>.onnx and DIR/<arch>.pt (weights) for apgem, netvlad,
-      salad, mixvpr, and prints the command-line overrides that give the
-      descriptors-paper.yaml entries these graphs' input sizes
+      salad, mixvpr, and DIR/mixvpr.ts.pt (TorchScript, for the fgsm attack);
+      prints the command-line overrides that give the descriptors-paper.yaml
+      entries (line 1) and the fgsm attack (line 2) these graphs' input sizes
   exported_descriptors.py check DIR RECORD_JSON QUERY_IMAGE_DIR
       for each of them in the run's record.json: the query features advpr
       wrote equal PyTorch's descriptors of the same images, preprocessed as the
       plugin documents ((pixel - mean) * scale / std, RGB, resized) -- to 1e-4
 """
+import csv
 import glob
 import json
 import os
@@ -29,7 +31,7 @@ MEAN, STD = (123.675, 116.28, 103.53), (0.229, 0.224, 0.225)
 
 def export(out_dir):
     os.makedirs(out_dir, exist_ok=True)
-    overrides = []
+    overrides, attack_overrides = [], []
     for arch, (h, w) in SIZES.items():
         torch.manual_seed(3)
         model = export_onnx.build(arch, h, w, small=True).eval()
@@ -39,7 +41,12 @@ def export(out_dir):
         torch.save(model.state_dict(), os.path.join(out_dir, arch + ".pt"))
         export_onnx.export(model, os.path.join(out_dir, arch + ".onnx"), h, w)
         overrides += [f"descriptors.{arch}.params.height={h}", f"descriptors.{arch}.params.width={w}"]
+        if arch == "mixvpr":
+            export_onnx.export_torchscript(model, os.path.join(out_dir, "mixvpr.ts.pt"), h, w)
+            attack_overrides = [f"attacks.list.fgsm-mixvpr.params.height={h}",
+                                f"attacks.list.fgsm-mixvpr.params.width={w}"]
     print(" ".join(overrides))
+    print(" ".join(attack_overrides))
 
 
 def blob(path, h, w):
@@ -68,9 +75,21 @@ def check(model_dir, record_path, image_dir):
     return 1 if failures else 0
 
 
+def fgsm(summary_path, descriptor):
+    with open(summary_path) as f:
+        recall = {row["attack"]: float(row["value"]) for row in csv.DictReader(f)
+                  if row["descriptor"] == descriptor and row["metric"] == "recall_at_1"}
+    attacked = {k: v for k, v in recall.items() if k != "clean"}
+    print(f"{descriptor}: Recall@1 clean {recall.get('clean')}, attacked {attacked}")
+    ok = "clean" in recall and attacked and all(v < recall["clean"] for v in attacked.values())
+    return 0 if ok else 1
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "export":
         sys.exit(export(sys.argv[2]))
     if len(sys.argv) == 5 and sys.argv[1] == "check":
         sys.exit(check(*sys.argv[2:]))
+    if len(sys.argv) == 4 and sys.argv[1] == "fgsm":
+        sys.exit(fgsm(*sys.argv[2:]))
     sys.exit(__doc__)

@@ -13,7 +13,8 @@ fi
 set -e
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 helper=("/usr/bin/python3" "$src/tests/exported_descriptors.py")
-read -r -a sizes <<<"$("${helper[@]}" export "$work/exported" 2>/dev/null)"
+"${helper[@]}" export "$work/exported" >"$work/overrides" 2>/dev/null
+{ read -r -a sizes; read -r -a attack_sizes; } <"$work/overrides"
 export ADVPR_EXPORTED="$work/exported"
 "$advpr" generate-route "$work/route" frames=40 >/dev/null
 export ADVPR_ROUTE="$work/route"
@@ -26,6 +27,16 @@ YAML
 grep -q '"name": "salad"' "$work/route-run/record.json"
 grep -q "salad" "$work/route-run/table2.md"
 "${helper[@]}" check "$work/exported" "$work/route-run/record.json" "$work/route/query" 2>/dev/null
+# Table I's FGSM through the traced MixVPR (common/attack-fgsm-mixvpr.yaml):
+# white box for mixvpr, so its attacked Recall@1 is below its clean one.
+cat >"$work/fgsm.yaml" <<YAML
+name: exported-fgsm
+base: ["$src/experiments/default.yaml", "$src/experiments/common/descriptors-paper.yaml",
+       "$src/experiments/common/attack-fgsm-mixvpr.yaml"]
+YAML
+"$advpr" run "$work/fgsm.yaml" "${sizes[@]}" "${attack_sizes[@]}" report=false "cache_dir=$work/cache" \
+  "output=$work/fgsm-run" >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
+"${helper[@]}" fgsm "$work/fgsm-run/ablation_summary.csv" mixvpr
 # A batch larger than the graph's fixed batch of 1: an error that names the fix.
 if "$advpr" run "$work/exported.yaml" "${sizes[@]}" descriptors.salad.params.batch=4 trials=1 report=false \
   "cache_dir=$work/cache-batch" "output=$work/batch-run" >/dev/null 2>"$work/err"; then

@@ -82,6 +82,39 @@ TEST(Fgsm, PerturbationHasLInfinityNormEpsilonAndRaisesTheLoss) {
   EXPECT_GT(s.loss(pgd).item<double>(), s.loss(s.pixels).item<double>());
 }
 
+TEST(Fgsm, PoolingNoneAttacksNetworksThatOutputDescriptors) {
+  // A network with its own pooling (as tools/export --torchscript writes): 1 x D out.
+  SmallNet inner;
+  const fgsm::Network net = [&inner](const torch::Tensor& x) { return inner.network()(x).flatten(1); };
+  fgsm::Preprocessing pre;
+  pre.width = 12;
+  pre.height = 10;
+  pre.pooling = "none";
+  torch::manual_seed(3);
+  const auto pixels = 60 + 120 * torch::rand({10, 12, 3}, torch::kDouble);
+  torch::Tensor positive, negative;
+  {
+    torch::NoGradGuard no_grad;
+    positive = fgsm::describe(net, pre, pixels + 5);
+    negative = fgsm::describe(net, pre, 255 - pixels);
+  }
+  EXPECT_EQ(positive.size(1), 6 * 10 * 12);
+  EXPECT_NEAR(positive.norm().item<double>(), 1.0, 1e-9);
+  const auto mask = torch::ones({10, 12, 1}, torch::kDouble);
+  const auto out = fgsm::attack(net, pre, pixels, positive, negative, 2.0, 4.0, 1, 1.0, mask);
+  torch::NoGradGuard no_grad;
+  EXPECT_GT(fgsm::lossOf(net, pre, out, positive, negative, 2.0).item<double>(),
+            fgsm::lossOf(net, pre, pixels, positive, negative, 2.0).item<double>());
+  // GeM pooling of a 1 x D output is a clear error that names the fix.
+  pre.pooling = "gem";
+  try {
+    fgsm::describe(net, pre, pixels);
+    FAIL() << "gem pooling of a 2-D output was accepted";
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("set pooling: none"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Fgsm, MaskConfinesThePerturbation) {
   TripletSetup s;
   auto mask = torch::zeros({10, 12, 1}, torch::kDouble);

@@ -117,7 +117,7 @@ ADVPR_EXPORT_PLUGINS(registrar) {
   auto info = makePluginInfo<FgsmAttack>(
       PluginKind::Attack, "fgsm",
       "FGSM/PGD on a TorchScript descriptor: epsilon * sign(grad) of a triplet loss, in pixel units",
-      {pathParam("model", "", "TorchScript feature network (.pt): 1x3xHxW -> 1xCxhxw"),
+      {pathParam("model", "", "TorchScript network (.pt): 1x3xHxW -> 1xCxhxw, or 1xD with pooling: none"),
        doubleParam("epsilon", 4.0, 0.0, 255.0, "L-infinity budget in pixel units (0-255)"),
        intParam("steps", 1, 1, 1000, "1 = FGSM; more = PGD iterations"),
        doubleParam("alpha", 1.0, 0.0, 255.0, "PGD step in pixel units (ignored by FGSM)"),
@@ -126,7 +126,8 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        stringParam("negative", "hard", {"hard", "random"}, "negative: the closest far reference, or a random far one"),
        intParam("negative_gap", 10, 0, 1000000, "a negative is more than this many frames from the positive"),
        doubleParam("margin", 2.0, 0.0, 10.0, "triplet margin (2 never clips L2-normalised descriptors)"),
-       stringParam("pooling", "gem", {"gem", "mean"}, "pooling of the feature map"),
+       stringParam("pooling", "gem", {"gem", "mean", "none"},
+                   "pooling of the feature map; none: the network outputs the descriptor"),
        doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
        placementParam()});
   for (auto& spec : imagePreprocessingParams()) info.params.push_back(std::move(spec));

@@ -1,9 +1,11 @@
 // FGSM / PGD on an image for a VPR descriptor network, in LibTorch.
 // The preprocessing (colour order, resize, mean, scale, std) and the pooling
-// (GeM or mean, then L2) are differentiable torch ops, so the gradient reaches
+// (GeM, mean, or none for networks that output descriptors; then L2) are
+// differentiable torch ops, so the gradient reaches
 // the original 0-255 pixels and epsilon means the same for every model.
 // Header-only so the tests can drive it with small networks of their own.
 #pragma once
+#include <advpr/error.hpp>
 #include <advpr/preprocessing.hpp>
 #include <torch/torch.h>
 
@@ -12,11 +14,11 @@
 
 namespace advpr::fgsm {
 
-using Network = std::function<torch::Tensor(const torch::Tensor&)>;  // 1x3xHxW -> 1xCxhxw
+using Network = std::function<torch::Tensor(const torch::Tensor&)>;  // 1x3xHxW -> 1xCxhxw (or 1xD)
 
 // The kernel's input preprocessing plus the pooling of the feature map.
 struct Preprocessing : ImagePreprocessing {
-  std::string pooling = "gem";  // gem | mean
+  std::string pooling = "gem";  // gem | mean | none
   double gem_p = 3.0;
 };
 
@@ -48,9 +50,17 @@ inline torch::Tensor describe(const Network& net, const Preprocessing& pre, cons
   const auto stdev = torch::tensor({pre.std[0], pre.std[1], pre.std[2]}, torch::kFloat32).view({1, 3, 1, 1});
   x = (x - mean) * pre.scale / stdev;
   torch::Tensor map = net(x);
-  torch::Tensor pooled = pre.pooling == "gem"
-                             ? map.clamp_min(1e-6).pow(pre.gem_p).mean({2, 3}).pow(1.0 / pre.gem_p)
-                             : map.mean({2, 3});
+  if (pre.pooling != "none" && map.dim() != 4)
+    fail("fgsm: the network returns a {}-D tensor, pooling '{}' needs 1 x C x h x w; set pooling: none for "
+         "networks that output the descriptor (tools/export --torchscript graphs)",
+         map.dim(), pre.pooling);
+  torch::Tensor pooled;
+  if (pre.pooling == "none")
+    pooled = map.flatten(1);
+  else if (pre.pooling == "gem")
+    pooled = map.clamp_min(1e-6).pow(pre.gem_p).mean({2, 3}).pow(1.0 / pre.gem_p);
+  else
+    pooled = map.mean({2, 3});
   return torch::nn::functional::normalize(pooled, torch::nn::functional::NormalizeFuncOptions().dim(1));
 }
 

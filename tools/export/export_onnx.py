@@ -3,6 +3,10 @@
 
 usage (Debian's /usr/bin/python3 with python3-torch, python3-torchvision, python3-onnx):
   export_onnx.py ARCH OUT.onnx [--checkpoint FILE] [--height H --width W] [--small] [--seed S]
+                 [--torchscript OUT.ts.pt]
+
+--torchscript also writes the traced network for the fgsm attack (LibTorch
+needs the gradient, OpenCV cannot give it); use it there with pooling: none.
 
 ARCH: apgem | netvlad | mixvpr | salad. Without --checkpoint the weights are random
 (seeded) -- for tests. Official checkpoints (download them yourself):
@@ -83,6 +87,15 @@ def export(model, path, height, width):
     onnx.save(cleaned, path)
 
 
+def export_torchscript(model, path, height, width):
+    """The same network traced for LibTorch (the fgsm attack's white-box model)."""
+    model.eval()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+        traced = torch.jit.trace(model, torch.zeros(1, 3, height, width), check_trace=False)
+    traced.save(path)
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("arch")
@@ -92,6 +105,7 @@ def main(argv):
     ap.add_argument("--width", type=int, default=224)
     ap.add_argument("--small", action="store_true", help="reduced widths/depths, for tests")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--torchscript", help="also write the traced network here (for the fgsm attack)")
     a = ap.parse_args(argv[1:])
     torch.manual_seed(a.seed)
     state = torch.load(a.checkpoint, map_location="cpu") if a.checkpoint else None
@@ -100,6 +114,9 @@ def main(argv):
         model.load_official(state)
     export(model, a.out, a.height, a.width)
     print(f"wrote {a.out}")
+    if a.torchscript:
+        export_torchscript(model, a.torchscript, a.height, a.width)
+        print(f"wrote {a.torchscript}")
     return 0
 
 
