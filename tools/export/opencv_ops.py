@@ -11,6 +11,7 @@ with d read from x.shape inside forward is traced into a Pow of a Shape
 node, which the importer rejects.
 """
 import torch
+import torch.nn as nn
 
 
 def _l2n_channels(t):
@@ -43,5 +44,22 @@ def l2n(x, dim):
 
 def linear_over_channels(x, linear):
     """nn.Linear applied along dim 1 of a (1, F, P, 1) tensor, as a 1x1
-    convolution (OpenCV 4.6 handles 4-D convolutions, not 3-D broadcasts)."""
+    convolution (OpenCV 4.6 handles 4-D convolutions, not 3-D broadcasts;
+    and it records a 2-D Transpose's output shape unpermuted at import, so a
+    Gemm after one gets a wrong shape)."""
     return torch.nn.functional.conv2d(x, linear.weight[:, :, None, None], linear.bias)
+
+
+class TokenLayerNorm(nn.LayerNorm):
+    """LayerNorm over the features of (N, C) rows (ViT tokens, MixVPR's
+    flattened channels). The rows become the channels of a (1, N, C, 1)
+    tensor, so mean and variance broadcast per channel: OpenCV 4.6 rejects
+    the (N, 1) broadcast nn.LayerNorm exports, and runs other broadcasts
+    (a (1, 1, C, 1) divisor) through a slow path -- 55 ms per MixVPR mixer."""
+
+    def forward(self, x):
+        c = self.normalized_shape[0]
+        t = x.reshape(1, -1, c, 1)
+        t = t - t.mean(dim=2, keepdim=True)
+        t = t / torch.sqrt((t * t).mean(dim=2, keepdim=True) + self.eps)
+        return t.reshape(-1, c) * self.weight + self.bias

@@ -13,22 +13,9 @@ import math
 import torch
 import torch.nn as nn
 
-from opencv_ops import l2n
+from opencv_ops import TokenLayerNorm, l2n
 
 PATCH = 14
-
-
-class TokenLayerNorm(nn.LayerNorm):
-    """LayerNorm over the channels of (N, C) tokens. The tokens become the
-    channels of a (1, N, C, 1) tensor, so mean and variance broadcast per
-    channel (OpenCV 4.6 rejects the (N, 1) broadcast nn.LayerNorm exports)."""
-
-    def forward(self, x):
-        c = self.normalized_shape[0]
-        t = x.reshape(1, -1, c, 1)
-        t = t - t.mean(dim=2, keepdim=True)
-        t = t / torch.sqrt((t * t).mean(dim=2, keepdim=True) + self.eps)
-        return t.reshape(-1, c) * self.weight + self.bias
 
 
 class Attention(nn.Module):

@@ -6,9 +6,9 @@ written as the papers and official repositories state the algorithms
 flattened map, SALAD's log-space Sinkhorn with log_mu / log_nu marginals and
 plan = exp(M + u + v - norm)). They share no code with the rewrites beyond
 the backbone trunks, so agreement checks the rewrites' algebra (L2 layouts,
-depthwise mass x centroid, LayerNorm as a centring convolution or per-channel
-ops, the transposed Sinkhorn cost matrix, the plan as a softmax), and
-agreement with OpenCV checks the export.
+depthwise mass x centroid, LayerNorm as per-channel ops on 2-D rows, the
+transposed Sinkhorn cost matrix, the plan as a softmax), and agreement with
+OpenCV checks the export.
 """
 import math
 
@@ -90,7 +90,9 @@ def netvlad(model, x):
 def mixvpr(model, x):
     tokens = model.backbone(x).flatten(2)                                         # (B, C, hw): mix over hw
     for layer in model.mix:
-        tokens = tokens + layer.fc2(F.relu(layer.fc1(layer.norm(tokens))))
+        norm = layer.norm
+        y = F.layer_norm(tokens, norm.normalized_shape, norm.weight, norm.bias, norm.eps)
+        tokens = tokens + layer.fc2(F.relu(layer.fc1(y)))
     tokens = model.channel_proj(tokens.permute(0, 2, 1))                          # (B, hw, out_c)
     tokens = model.row_proj(tokens.permute(0, 2, 1))                              # (B, out_c, out_rows)
     return F.normalize(tokens.flatten(1), dim=-1)

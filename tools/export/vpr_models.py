@@ -11,7 +11,7 @@ import torch
 import torch.nn as nn
 import torchvision
 
-from opencv_ops import l2n, linear_over_channels
+from opencv_ops import TokenLayerNorm, l2n, linear_over_channels
 
 
 def _resnet(depth):
@@ -108,26 +108,18 @@ class NetVLAD(nn.Module):
 
 
 class FeatureMixerLayer(nn.Module):
-    """x + MLP(LayerNorm(x)) over the flattened spatial dimension (dim 1 here)."""
+    """x + MLP(LayerNorm(x)) over the flattened spatial dimension. x is (C, hw):
+    one row per feature-map channel, so LayerNorm normalises rows (per-channel
+    statistics in OpenCV) and both Linear layers are plain Gemms."""
 
     def __init__(self, n, ratio=1):
         super().__init__()
-        self.norm = nn.LayerNorm(n)
+        self.norm = TokenLayerNorm(n)
         self.fc1 = nn.Linear(n, int(n * ratio))
         self.fc2 = nn.Linear(int(n * ratio), n)
-        self.inv_n = 1.0 / n
-        self.register_buffer("centring", (torch.eye(n) - torch.full((n, n), 1.0 / n)).reshape(n, n, 1, 1),
-                             persistent=False)
 
-    def forward(self, x):  # (1, hw, C, 1)
-        # Centring as one 1x1 convolution with I - 11^T/n: OpenCV 4.6 rejects
-        # the broadcast subtraction of the mean.
-        centred = torch.nn.functional.conv2d(x, self.centring)
-        var = (centred * centred).sum(dim=1, keepdim=True) * self.inv_n  # a constant, not a shape-derived Reciprocal
-        h = centred / torch.sqrt(var + self.norm.eps)
-        h = h * self.norm.weight.reshape(1, -1, 1, 1) + self.norm.bias.reshape(1, -1, 1, 1)
-        h = linear_over_channels(torch.relu(linear_over_channels(h, self.fc1)), self.fc2)
-        return x + h
+    def forward(self, x):  # (C, hw)
+        return x + self.fc2(torch.relu(self.fc1(self.norm(x))))
 
 
 class MixVPR(nn.Module):
@@ -146,10 +138,9 @@ class MixVPR(nn.Module):
 
     def forward(self, x):
         c, hw = self.channels, self.hw
-        x = self.backbone(x).reshape(1, c, hw, 1).permute(0, 2, 1, 3)        # (1, hw, C, 1)
-        x = self.mix(x)
-        x = linear_over_channels(x.permute(0, 2, 1, 3), self.channel_proj)  # (1, out_c, hw, 1)
-        x = linear_over_channels(x.permute(0, 2, 1, 3), self.row_proj)      # (1, out_rows, out_c, 1)
+        x = self.mix(self.backbone(x).reshape(c, hw)).reshape(1, c, hw, 1)  # mixed rows, one per channel
+        x = linear_over_channels(x, self.channel_proj)                       # (1, out_c, hw, 1)
+        x = linear_over_channels(x.permute(0, 2, 1, 3), self.row_proj)       # (1, out_rows, out_c, 1)
         x = x.permute(0, 2, 1, 3).reshape(1, self.out_channels * self.out_rows)  # out_c-major, as the original
         return l2n(x, 1)
 
