@@ -34,10 +34,7 @@ def export(out_dir):
     overrides, attack_overrides = [], []
     for arch, (h, w) in SIZES.items():
         torch.manual_seed(3)
-        model = export_onnx.build(arch, h, w, small=True).eval()
-        if arch == "salad":  # away from the zero / one initialisation
-            for p in model.parameters():
-                torch.nn.init.normal_(p, std=0.3)
+        model = export_onnx.spread_test_weights(arch, export_onnx.build(arch, h, w, small=True).eval(), std=0.3)
         torch.save(model.state_dict(), os.path.join(out_dir, arch + ".pt"))
         export_onnx.export(model, os.path.join(out_dir, arch + ".onnx"), h, w)
         overrides += [f"descriptors.{arch}.params.height={h}", f"descriptors.{arch}.params.width={w}"]

@@ -18,6 +18,7 @@ The graph is exported with opset 11 and static shapes, then cleaned: Identity
 nodes are removed (OpenCV 4.6 rejects Identity on initializers).
 """
 import argparse
+import contextlib
 import sys
 import warnings
 
@@ -47,6 +48,17 @@ def build(arch, height, width, small, wpca_dim=0):
     raise SystemExit(f"unknown architecture '{arch}' (apgem, netvlad, mixvpr, salad)")
 
 
+def spread_test_weights(arch, model, std):
+    """Random test weights away from SALAD's zero / one initialisation of the
+    class token, positions, LayerScale and dustbin, which would leave the
+    position interpolation and those products unexercised. Other
+    architectures' default initialisations are random already."""
+    if arch == "salad":
+        for p in model.parameters():
+            torch.nn.init.normal_(p, std=std)
+    return model
+
+
 def checkpoint_wpca_dim(state):
     """The PCA-whitening output size of a NetVLAD checkpoint (Pittsburgh ones carry
     WPCA 4096), or 0 when it has none."""
@@ -72,14 +84,20 @@ def remove_identities(model):
     return model
 
 
+@contextlib.contextmanager
+def quiet_tracer():
+    """The tracer warns where a model turns a weight-derived value into a
+    constant (GeM's p, SALAD's position table): that is intended, the input
+    size of an exported graph is fixed."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+        yield
+
+
 def export(model, path, height, width):
     model.eval()
     dummy = torch.zeros(1, 3, height, width)
-    with warnings.catch_warnings():
-        # The tracer warns where a model turns a weight-derived value into a
-        # constant (GeM's p, SALAD's position table): that is intended, the
-        # input size of an exported graph is fixed.
-        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+    with quiet_tracer():
         torch.onnx.export(model, dummy, path, opset_version=11, do_constant_folding=True,
                           input_names=["input"], output_names=["descriptor"])
     cleaned = remove_identities(onnx.load(path))
@@ -90,8 +108,7 @@ def export(model, path, height, width):
 def export_torchscript(model, path, height, width):
     """The same network traced for LibTorch (the fgsm attack's white-box model)."""
     model.eval()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+    with quiet_tracer():
         traced = torch.jit.trace(model, torch.zeros(1, 3, height, width), check_trace=False)
     traced.save(path)
 

@@ -18,7 +18,6 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import export_onnx  # noqa: E402
 import textbook  # noqa: E402
-import vpr_models  # noqa: E402
 
 CASES = [("apgem", 64, 96), ("netvlad", 64, 64), ("mixvpr", 64, 80), ("salad", 56, 70)]
 # --full: the published sizes (ResNet-101, VGG16 + 64 clusters, ResNet-50 + 4096-d mixer,
@@ -75,10 +74,8 @@ def main(argv):
     with tempfile.TemporaryDirectory() as tmp:
         for arch, h, w in cases:
             torch.manual_seed(1)
-            model = export_onnx.build(arch, h, w, small=not full).eval()
-            if arch == "salad":  # away from the zero / one initialisation of tokens, positions, LayerScale, dustbin
-                for p in model.parameters():
-                    torch.nn.init.normal_(p, std=0.02 if full else 0.3)
+            model = export_onnx.spread_test_weights(arch, export_onnx.build(arch, h, w, small=not full).eval(),
+                                                    std=0.02 if full else 0.3)
             # Official key layout round trip: a fresh model loads the renamed weights.
             fresh = export_onnx.build(arch, h, w, small=not full)
             fresh.load_official(official_keys(arch, model))
