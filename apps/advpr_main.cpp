@@ -18,6 +18,7 @@ usage: advpr <command> [arguments]
 commands:
   run MANIFEST [key=value ...] [--force]   run an experiment (every sweep point)
   validate MANIFEST [key=value ...]        check a manifest, its plugins, parameters and data
+  train-detector MANIFEST [key=value ...]  train the manifest's learned detectors on its calibration split
   plugins                                  list loaded plugins, their parameters and origin
   report RESULTS_DIR                       render figures, tables and report.html
   generate-route DIR [frames=N] [seed=S]   write the synthetic route of the default experiment
@@ -44,6 +45,17 @@ const char* kValidateHelp = R"(usage: advpr validate MANIFEST [key.path=value ..
 
 Parses the manifest (and every sweep point), checks each plugin exists and
 its parameters are valid, and that the data set loads. Computes nothing.
+)";
+
+const char* kTrainHelp = R"(usage: advpr train-detector MANIFEST [key.path=value ...]
+
+Trains every learned detector (integrity_monitor, image_statistics, ...)
+that the manifest's methods use, once per descriptor, on clean and attacked
+examples of the calibration split (calibration: share, block, passes) made
+by the manifest's attacks. Each model is written to the detector's `model`
+parameter, or to <output>/detectors/<method>--<descriptor>.yml, and records
+its training data, split and seed. `advpr run` trains missing or outdated
+models by itself; this command retrains them.
 )";
 
 const char* kPluginsHelp = R"(usage: advpr plugins
@@ -149,6 +161,14 @@ int main(int argc, char** argv) {
       }
       options.log = &std::cerr;
       for (const auto& out : advpr::runManifestFile(argv[2], registry, options)) std::cout << out.string() << "\n";
+      return 0;
+    }
+    if (command == "train-detector") {
+      if (wantsHelp(argc, argv) || argc < 3) return std::cout << kTrainHelp, argc < 3 ? 2 : 0;
+      std::vector<std::string> overrides(argv + 3, argv + argc);
+      advpr::Registry registry;
+      for (const auto& f : advpr::trainDetectorsFromManifest(argv[2], registry, overrides, &std::cerr))
+        std::cout << f.string() << "\n";
       return 0;
     }
     if (command == "plugins") {

@@ -1,5 +1,6 @@
-set(ADVPR_ABI_VERSION 1 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 1)
+# 2: detector interface v2 (fit/clone, distance rows, odometry, state, image); navigator advances
+set(ADVPR_ABI_VERSION 2 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 2)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 add_library(advpr_core SHARED
@@ -9,7 +10,10 @@ add_library(advpr_core SHARED
   src/attack_grid.cpp
   src/dataset.cpp
   src/error.cpp
+  src/learned_detector.cpp
   src/descriptor.cpp
+  src/detector_stage.cpp
+  src/detector_evaluation.cpp
   src/experiment.cpp
   src/feature_io.cpp
   src/manifest.cpp
@@ -21,6 +25,8 @@ add_library(advpr_core SHARED
   src/registry.cpp
   src/report.cpp
   src/results.cpp
+  src/roc.cpp
+  src/run_inputs.cpp
   src/synthetic.cpp
   src/yaml_reader.cpp)
 add_library(advpr::core ALIAS advpr_core)
@@ -32,7 +38,7 @@ target_include_directories(advpr_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(advpr_core PRIVATE ADVPR_GIT_HASH="${ADVPR_GIT_HASH}")
 target_link_libraries(advpr_core
-  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs fmt::fmt
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ml fmt::fmt
   PRIVATE yaml-cpp Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads)
 # yaml-cpp types appear in manifest.hpp; users of that header link it themselves.
 target_include_directories(advpr_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -25,6 +25,8 @@ add_executable(advpr_tests
   manifest_test.cpp
   matching_test.cpp
   metrics_test.cpp
+  roc_test.cpp
+  detectors_test.cpp
   paradigm_test.cpp
   registry_test.cpp
   attack_source_test.cpp

@@ -7,6 +7,7 @@
 #include <advpr/detector.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
+#include <advpr/learned_detector.hpp>
 #include <advpr/manifest.hpp>
 #include <advpr/navigator.hpp>
 
@@ -188,19 +189,109 @@ Violations checkAttack(const LoadedPlugin& p) {
   return v;
 }
 
+// A small map and query stream for detectors: distances, positions,
+// odometry and images as the loop would give them.
+struct DetectorWorld {
+  static constexpr int kRefs = 30, kDim = 16;
+  FeatureMatrix reference = randomMatrix(kRefs, kDim, 5), query = randomMatrix(1, kDim, 9);
+  std::vector<double> positions;
+  std::vector<cv::Mat> images;
+  std::vector<float> distances = std::vector<float>(kRefs);
+  cv::Mat query_image = randomImage(24, 32, 11);
+  DetectorWorld() {
+    for (int r = 0; r < kRefs; ++r) positions.push_back(r);
+    for (int r = 0; r < kRefs; ++r) images.push_back(randomImage(24, 32, 100 + r));
+  }
+  DetectorSetup setup() const {
+    DetectorSetup s;
+    s.reference = &reference;
+    s.reference_position = &positions;
+    s.reference_images = &images;
+    s.descriptor = "conformance";
+    return s;
+  }
+  // Input of step `step`; odd steps get a query far from every reference.
+  DetectionInput input(int step, bool truth) {
+    FeatureRow q = reference.row(step % kRefs) + (step % 2 ? 3.0f : 0.05f) * randomMatrix(1, kDim, 50 + step);
+    query.row(0) = q;
+    int best = 0;
+    for (int r = 0; r < kRefs; ++r) {
+      distances[r] = (reference.row(r) - q).norm();
+      if (distances[r] < distances[best]) best = r;
+    }
+    std::vector<float> sorted(distances);
+    std::sort(sorted.begin(), sorted.end());
+    DetectionInput in;
+    in.step = in.query_index = step;
+    in.query = query.data();
+    in.dim = kDim;
+    in.distances = distances.data();
+    in.reference_count = kRefs;
+    in.matched_reference = best;
+    in.matched_position = positions[best];
+    in.best_distance = sorted[0];
+    in.second_distance = sorted[1];
+    if (step > 0) in.previous_estimate = (step - 1) % kRefs;
+    in.odometry = 1.0;
+    in.advance = 1;
+    in.image = &query_image;
+    if (truth) in.attacked = step % 2 == 1;
+    return in;
+  }
+};
+
 Violations checkDetector(const LoadedPlugin& p) {
-  auto a = makeAs<Detector>(p), b = makeAs<Detector>(p);
+  auto a = makeAs<Detector>(p);
   if (!a) return {p.info.name + ": does not implement advpr::Detector"};
   Violations v;
-  const FeatureMatrix q = randomMatrix(1, 16, 9);
-  for (int step = 0; step < 200; ++step) {
-    DetectionInput input{step, q.data(), 16, 1.0f + step % 3, 1.5f, std::nullopt};
-    if (a->usesGroundTruth()) input.attacked = step % 2 == 0;
-    Rng r1(step), r2(step);
-    const auto x = a->detect(input, r1), y = b->detect(input, r2);
-    if (!std::isfinite(x.score)) v.push_back(fmt::format("{}: non-finite score at step {}", p.info.name, step));
-    if (x.attacked != y.attacked || x.score != y.score)
-      v.push_back(fmt::format("{}: not deterministic at step {}", p.info.name, step));
+  DetectorWorld world;
+  const FeatureMatrix reference_copy = world.reference;
+  a->fit(world.setup());
+  if (auto* learned = dynamic_cast<LearnedDetector*>(a.get()); learned && !learned->hasModel()) {
+    // A learned detector is checked with a model trained on the world's inputs.
+    const auto names = learned->featureNames();
+    FeatureMatrix x(40, static_cast<Eigen::Index>(names.size()));
+    std::vector<int> labels;
+    for (int step = 0; step < 40; ++step) {
+      const auto f = learned->features(world.input(step, false));
+      if (f.size() != names.size()) return {fmt::format("{}: {} features for {} names", p.info.name, f.size(), names.size())};
+      for (std::size_t k = 0; k < f.size(); ++k) x(step, static_cast<Eigen::Index>(k)) = f[k];
+      labels.push_back(step % 2);
+    }
+    const auto model = std::filesystem::temp_directory_path() / fmt::format("advpr-conformance-{}.yml", p.info.name);
+    learned->train(x, labels, 1, {{"key", "conformance"}}, model);
+    auto reloaded = makeAs<Detector>(p, {{"model", model.string()}});
+    reloaded->fit(world.setup());
+    for (int step = 0; step < 20; ++step) {
+      Rng r1(step), r2(step);
+      if (a->detect(world.input(step, false), r1).score != reloaded->detect(world.input(step, false), r2).score)
+        v.push_back(fmt::format("{}: a reloaded model scores step {} differently", p.info.name, step));
+    }
+    std::filesystem::remove(model);
+  }
+  if (world.reference != reference_copy) v.push_back(p.info.name + ": fit() wrote the reference");
+  auto b = a->clone();
+  const bool truth = a->usesGroundTruth();
+  for (int pass = 0; pass < 2; ++pass) {
+    a->reset();
+    b->reset();
+    for (int step = 0; step < 200; ++step) {
+      const DetectionInput input = world.input(step, truth);
+      Rng r1(step), r2(step);
+      const auto x = a->detect(input, r1), y = b->detect(input, r2);
+      if (!std::isfinite(x.score)) v.push_back(fmt::format("{}: non-finite score at step {}", p.info.name, step));
+      if (x.attacked != y.attacked || x.score != y.score)
+        v.push_back(fmt::format("{}: a clone is not deterministic at step {} (pass {})", p.info.name, step, pass));
+    }
+  }
+  if (truth) {
+    // Without the label a simulated detector must refuse, not guess.
+    Rng rng(1);
+    try {
+      a->detect(world.input(1, false), rng);
+      v.push_back(p.info.name + ": uses ground truth but ran without the label");
+    } catch (const Error&) {
+    }
   }
   return v;
 }
@@ -209,7 +300,7 @@ Violations checkNavigator(const LoadedPlugin& p) {
   auto nav = makeAs<Navigator>(p);
   if (!nav) return {p.info.name + ": does not implement advpr::Navigator"};
   Violations v;
-  const NavigatorSetup setup{{"slow", "medium", "fast"}, 2};
+  const NavigatorSetup setup{{"slow", "medium", "fast"}, 2, {1, 2, 3}};
   std::vector<int> first;
   for (int pass = 0; pass < 2; ++pass) {
     nav->reset(setup);

@@ -23,8 +23,10 @@ TEST(SimulatedAad, DetectsAtItsDeclaredRates) {
   const int n = 20000;
   int tp = 0, fp = 0;
   for (int i = 0; i < n; ++i) {
-    advpr::Rng rng = advpr::Rng::forEvent(3, 0, 4, i);
-    advpr::DetectionInput in{i, nullptr, 0, 0, 0, i % 2 == 0};
+    advpr::Rng rng = advpr::Rng::forEvent(3, 0, advpr::kStreamDetector, i);
+    advpr::DetectionInput in;
+    in.step = i;
+    in.attacked = i % 2 == 0;
     const bool flagged = aad->detect(in, rng).attacked;
     (i % 2 == 0 ? tp : fp) += flagged;
   }
@@ -36,13 +38,13 @@ TEST(SimulatedAad, DetectsAtItsDeclaredRates) {
 TEST(SimulatedAad, RefusesToRunWithoutGroundTruth) {
   auto aad = make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad");
   advpr::Rng rng(1);
-  EXPECT_THROW(aad->detect({0, nullptr, 0, 0, 0, std::nullopt}, rng), advpr::Error);
+  EXPECT_THROW(aad->detect(advpr::DetectionInput{}, rng), advpr::Error);
 }
 
 // Scripted detections drive the probing state machine.
 TEST(ProbingNavigator, ProbesEachStateAndKeepsTheQuietOne) {
   auto nav = make<advpr::Navigator>(advpr::PluginKind::Navigator, "probing", {{"threshold", std::int64_t{2}}, {"probe_length", std::int64_t{3}}});
-  nav->reset({{"slow", "fast"}, 1});
+  nav->reset({{"slow", "fast"}, 1, {1, 2}});
   // Detections while cruising fast: the third one (count 3 > threshold 2) starts probing.
   // While probing: slow sees no detections, fast sees them all -> continue slow.
   std::vector<int> states;
@@ -60,7 +62,7 @@ TEST(ProbingNavigator, ProbesEachStateAndKeepsTheQuietOne) {
 
 TEST(ProbingNavigator, TiesKeepTheCruiseState) {
   auto nav = make<advpr::Navigator>(advpr::PluginKind::Navigator, "probing", {{"threshold", std::int64_t{0}}, {"probe_length", std::int64_t{1}}});
-  nav->reset({{"slow", "fast"}, 1});
+  nav->reset({{"slow", "fast"}, 1, {1, 2}});
   advpr::Rng rng(0);
   EXPECT_EQ(nav->decide({0, 1, std::nullopt, std::nullopt}, rng), 1);
   EXPECT_EQ(nav->decide({1, 1, advpr::DetectionReport{true, 1}, std::nullopt}, rng), 0);   // probe slow
@@ -71,13 +73,48 @@ TEST(ProbingNavigator, TiesKeepTheCruiseState) {
 TEST(Zones, BalancedSafeStatesAndUniformZones) {
   std::vector<double> pos;
   for (int i = 0; i < 100; ++i) pos.push_back(i);
-  const auto plan = advpr::planZones(pos, 10, 2, 1, 0);
+  const auto balanced = advpr::ZoneAllocation::Balanced;
+  const auto plan = advpr::planZones(pos, 10, 2, balanced, 1, 0);
   EXPECT_EQ(plan.zone_of_query.front(), 0);
   EXPECT_EQ(plan.zone_of_query.back(), 9);
   EXPECT_EQ(plan.zone_of_query[55], 5);
   EXPECT_EQ(std::count(plan.safe_state.begin(), plan.safe_state.end(), 0), 5);
-  const auto other = advpr::planZones(pos, 10, 2, 1, 1);
+  const auto other = advpr::planZones(pos, 10, 2, balanced, 1, 1);
   EXPECT_NE(plan.safe_state, other.safe_state) << "each trial draws new zones";
+}
+
+// The paper's allocation: counts only roughly equal, so some trials have a
+// clear majority of one safe state (what makes the baseline lose vehicles).
+TEST(Zones, IndependentAllocationVariesTheCounts) {
+  std::vector<double> pos;
+  for (int i = 0; i < 100; ++i) pos.push_back(i);
+  int lopsided = 0, slow = 0;
+  const int trials = 400;
+  for (int t = 0; t < trials; ++t) {
+    const auto plan = advpr::planZones(pos, 10, 2, advpr::ZoneAllocation::Independent, 1, t);
+    const auto c = std::count(plan.safe_state.begin(), plan.safe_state.end(), 0);
+    slow += static_cast<int>(c);
+    lopsided += c >= 7;
+  }
+  // P(>= 7 of 10) = 176/1024 = 17%; the mean share is 1/2.
+  EXPECT_NEAR(lopsided / static_cast<double>(trials), 0.172, 0.06);
+  EXPECT_NEAR(slow / (10.0 * trials), 0.5, 0.03);
+}
+
+TEST(Odometry, ExactWithoutDriftAndDriftingLinearlyWithDistance) {
+  std::vector<double> pos;
+  for (int i = 0; i < 201; ++i) pos.push_back(2.0 * i);
+  EXPECT_EQ(advpr::odometerReadings(pos, {0.0, 0.0}, 1, 0), std::vector<double>(pos.begin(), pos.end()));
+  const advpr::OdometrySpec model{0.05, 0.1};
+  EXPECT_EQ(advpr::odometerReadings(pos, model, 1, 3), advpr::odometerReadings(pos, model, 1, 3)) << "common random numbers";
+  // Error after 400 units: sd = sqrt((0.05 * 400)^2 + 0.1^2 * 2 * 400) = 20.2.
+  double sq = 0;
+  const int trials = 2000;
+  for (int t = 0; t < trials; ++t) {
+    const double e = advpr::odometerReadings(pos, model, 1, t).back() - pos.back();
+    sq += e * e;
+  }
+  EXPECT_NEAR(std::sqrt(sq / trials), 20.2, 1.5);
 }
 
 // A small paradigm: identical results at 1 and 2 threads, and the AAD
@@ -101,8 +138,9 @@ TEST(Paradigm, DeterministicAcrossThreadsAndDetectorsHelp) {
     return [nav, p] { return make<advpr::Navigator>(advpr::PluginKind::Navigator, nav, p); };
   };
   in.methods.push_back({"baseline", {}, factory("fixed", {{"state", std::string("fast")}})});
-  in.methods.push_back({"aad_95", [] { return make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad", {{"tp", 0.95}, {"fp", 0.05}}); },
-                        factory("probing", {{"threshold", std::int64_t{5}}, {"probe_length", std::int64_t{5}}})});
+  std::shared_ptr<const advpr::Detector> aad =
+      make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad", {{"tp", 0.95}, {"fp", 0.05}});
+  in.methods.push_back({"aad_95", {aad}, factory("probing", {{"threshold", std::int64_t{5}}, {"probe_length", std::int64_t{5}}})});
   in.scenario.zones = 4;
   in.trials = 20;
   in.threads = 1;

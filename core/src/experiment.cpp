@@ -1,4 +1,4 @@
-#include "ablation.hpp"
+#include "detector_evaluation.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
@@ -24,7 +24,6 @@
 namespace advpr {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use) {
   const LoadedPlugin* plugin = registry.find(kind, use.plugin);
@@ -48,21 +47,6 @@ Params resolvePluginParams(const Registry& registry, PluginKind kind, const Plug
 
 namespace {
 
-template <typename Interface>
-std::unique_ptr<Interface> build(const Registry& registry, PluginKind kind, const PluginUse& use,
-                                 const Params& params) {
-  try {
-    return registry.create<Interface>(kind, use.plugin, params);
-  } catch (const Error& e) {
-    fail("{}: {}", use.where, e.what());
-  }
-}
-
-template <typename Interface>
-std::unique_ptr<Interface> build(const Registry& registry, PluginKind kind, const PluginUse& use) {
-  return build<Interface>(registry, kind, use, resolvePluginParams(registry, kind, use));
-}
-
 std::string timestamp() {
   std::time_t now = std::time(nullptr);
   char buf[32];
@@ -76,145 +60,72 @@ std::string hostName() {
   return buf;
 }
 
-// Hash of everything a traverse's features depend on: the bytes of its files.
-std::string traverseHash(const Traverse& t) {
-  Hasher h;
-  if (!t.features.empty()) h.add(readFile(t.features));
-  for (const auto& p : t.images) h.add(p.filename().string()).add(readFile(p));
-  return h.hex();
+ParadigmInputs paradigmInputs(const Manifest& m, const RunInputs& inputs, const std::vector<MethodFactory>& methods) {
+  ParadigmInputs in;
+  in.descriptors = &inputs.descriptors;
+  in.images = inputs.imageData();
+  in.reference_position = inputs.data.reference_position;
+  in.query_position = inputs.data.query_position;
+  in.tolerance = inputs.data.tolerance;
+  in.unit = inputs.data.unit;
+  in.attacks = inputs.attacks;
+  in.methods = methods;
+  in.scenario = m.scenario;
+  in.fraction_min = m.attacks.fraction_min;
+  in.fraction_max = m.attacks.fraction_max;
+  in.lov_threshold = m.lov_threshold;
+  in.seed = m.seed;
+  in.trials = m.trials;
+  in.threads = m.threads;
+  return in;
 }
 
-struct DescriptorRecord {
-  std::string label, plugin, params;
-  fs::path reference_features, query_features;  // the cached .npy files, reusable with the precomputed plugin
-  int dim = 0;
-  double seconds = 0;
-  bool cached = false;
-};
-
-class ProgressBar {
- public:
-  ProgressBar(std::ostream* log, std::string what)
-      : log_(log), what_(std::move(what)), tty_(log == &std::cerr && ::isatty(2)) {}
-  // On a terminal: one line redrawn in place; in a log file: every 10%.
-  void operator()(std::size_t done, std::size_t total) {
-    if (!log_) return;
-    if (!tty_) {
-      const std::size_t decile = total ? 10 * done / total : 10;
-      if (decile == last_decile_ && done < total) return;
-      last_decile_ = decile;
-      *log_ << fmt::format("  {} {}/{}\n", what_, done, total) << std::flush;
-      return;
-    }
-    const auto now = Clock::now();
-    if (done < total && now - last_ < std::chrono::milliseconds(500)) return;
-    last_ = now;
-    *log_ << fmt::format("\r  {} {}/{} ({:.0f}%)", what_, done, total, 100.0 * done / std::max<std::size_t>(total, 1))
-          << (done >= total ? "\n" : "") << std::flush;
-  }
-
- private:
-  std::ostream* log_;
-  std::string what_;
-  bool tty_;
-  std::size_t last_decile_ = 99;
-  Clock::time_point last_{};
-};
-
-DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
-                               const Manifest& m, MatchMetric metric, DescriptorRecord& record, std::ostream* log,
-                               bool image_space) {
-  const auto start = Clock::now();
-  const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
-  auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use, params);
-  record = {use.label, use.plugin, params.canonical()};
-  const std::string ref_hash = traverseHash(data.reference);
-  // The key covers the content of files the descriptor reads (a model, centroids), not only their names.
-  Hasher files;
-  const LoadedPlugin* plugin = registry.find(PluginKind::Descriptor, use.plugin);
-  for (const auto& spec : plugin->info.params) {
-    if (!spec.is_path) continue;
-    const std::string path = params.getString(spec.name);
-    std::error_code ec;
-    if (!path.empty() && fs::is_regular_file(path, ec)) files.add(readFile(path));
-  }
-  const std::string key_base = fmt::format("{}|{}|abi{}|{}", use.plugin, params.canonical(), kAbiVersion, files.hex());
-  auto cachePath = [&](const Traverse& t, const std::string& content) {
-    Hasher h;
-    h.add(key_base).add(t.role).add(content);
-    if (t.role == "query" && descriptor->fitsOnReference()) h.add(ref_hash);
-    return m.cache_dir / fmt::format("{}-{}-{}.npy", use.plugin, t.role, h.hex());
-  };
-  const fs::path ref_cache = cachePath(data.reference, ref_hash);
-  const fs::path query_cache = cachePath(data.query, traverseHash(data.query));
-  record.reference_features = ref_cache;
-  record.query_features = query_cache;
-
-  DescriptorData out;
-  out.label = use.label;
-  std::error_code ec;
-  if (fs::exists(ref_cache, ec) && fs::exists(query_cache, ec)) {
-    out.reference = readNpy(ref_cache);
-    out.query = readNpy(query_cache);
-    record.cached = true;
-  } else {
-    descriptor->fit(data.reference);
-    ProgressBar ref_bar(log, use.label + " reference");
-    out.reference = descriptor->describe(data.reference, std::ref(ref_bar));
-    ProgressBar query_bar(log, use.label + " query");
-    out.query = descriptor->describe(data.query, std::ref(query_bar));
-  }
-  checkFinite(out.reference, fmt::format("descriptor '{}' on the reference traverse", use.label));
-  checkFinite(out.query, fmt::format("descriptor '{}' on the query traverse", use.label));
-  if (static_cast<std::size_t>(out.reference.rows()) != data.reference.size() ||
-      static_cast<std::size_t>(out.query.rows()) != data.query.size())
-    fail("descriptor '{}' returned {}/{} rows for {}/{} frames", use.label, out.reference.rows(),
-         out.query.rows(), data.reference.size(), data.query.size());
-  if (!record.cached) {
-    writeNpy(ref_cache, out.reference);
-    writeNpy(query_cache, out.query);
-  }
-  out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric);
-  if (auto* image = dynamic_cast<ImageDescriptor*>(descriptor.get()); image && image_space) {
-    // Image-space attacks describe attacked images with the fitted descriptor
-    // (a cached run skipped fit(), so fit now).
-    if (record.cached) image->fit(data.reference);
-    descriptor.release();
-    out.image_descriptor.reset(image);
-  }
-  out.value_min = out.reference.minCoeff();
-  out.value_max = out.reference.maxCoeff();
-  record.dim = static_cast<int>(out.reference.cols());
-  record.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  return out;
+// Sum of a property over a cell's trials.
+double total(const CellResult& cell, const std::string& key) {
+  double sum = 0;
+  for (const auto& t : cell.trials)
+    for (const auto& [k, v] : t)
+      if (k == key) sum += v;
+  return sum;
 }
 
-std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m) {
-  std::vector<AttackEntry> out;
-  const AttackSpace wanted = m.attacks.space == "image" ? AttackSpace::Image : AttackSpace::Feature;
-  for (const auto& use : m.attacks.list) {
-    std::shared_ptr<const Attack> attack = build<Attack>(registry, PluginKind::Attack, use);
-    if (!supports(attack->space(), wanted))
-      fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, m.attacks.space);
-    out.push_back({use.label, attack});
-  }
-  return out;
-}
-
-std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest& m) {
-  std::vector<MethodFactory> out;
-  for (const auto& method : m.methods) {
+// For each method with matched_simulation: the simulated AAD at the TP/FP
+// rates its real detector reached in this loop (per descriptor), with the same
+// navigator, run on the same trials (common random numbers) and placed next to it.
+void addMatchedSimulations(const Registry& registry, const Manifest& m, const ParadigmInputs& in,
+                           ParadigmResult& result, std::ostream* log) {
+  ParadigmInputs sim = in;
+  sim.methods.clear();
+  std::vector<std::size_t> after;  // index of the real method each simulation follows
+  for (std::size_t k = 0; k < m.methods.size(); ++k) {
+    if (!m.methods[k].matched_simulation) continue;
     MethodFactory f;
-    f.name = method.name;
-    if (method.detector) {
-      build<Detector>(registry, PluginKind::Detector, *method.detector);  // fail early on bad params
-      f.detector = [&registry, use = *method.detector] { return build<Detector>(registry, PluginKind::Detector, use); };
+    f.name = m.methods[k].name + "_sim";
+    f.navigator = in.methods[k].navigator;
+    for (std::size_t d = 0; d < result.descriptors.size(); ++d) {
+      const auto& cell = result.cells[d][k];
+      const double attacked = total(cell, "attacked_steps"), clean = total(cell, "clean_steps");
+      const double tp = attacked > 0 ? total(cell, "flags_on_attacked") / attacked : 0.0;
+      const double fp = clean > 0 ? total(cell, "flags_on_clean") / clean : 0.0;
+      PluginUse use{"simulated_aad", "simulated_aad", {{"tp", tp}, {"fp", fp}}, m.methods[k].detector->where, {}};
+      f.detectors.push_back(build<Detector>(registry, PluginKind::Detector, use));
+      if (log)
+        *log << fmt::format("  {} on {}: measured TP {:.1f}% / FP {:.1f}% -> {}\n", m.methods[k].name,
+                            result.descriptors[d], 100 * tp, 100 * fp, f.name);
     }
-    build<Navigator>(registry, PluginKind::Navigator, method.navigator);
-    f.navigator = [&registry, use = method.navigator] { return build<Navigator>(registry, PluginKind::Navigator, use); };
-    out.push_back(std::move(f));
+    sim.methods.push_back(std::move(f));
+    after.push_back(k);
   }
-  return out;
+  if (sim.methods.empty()) return;
+  const auto extra = runParadigm(sim);
+  result.steps += extra.steps;
+  // Insert from the back so earlier indices stay valid.
+  for (std::size_t j = after.size(); j-- > 0;) {
+    const std::size_t at = after[j] + 1;
+    result.methods.insert(result.methods.begin() + static_cast<long>(at), extra.methods[j]);
+    for (std::size_t d = 0; d < result.descriptors.size(); ++d)
+      result.cells[d].insert(result.cells[d].begin() + static_cast<long>(at), extra.cells[d][j]);
+  }
 }
 
 struct PreparedRun {
@@ -247,58 +158,25 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
   const auto t0 = Clock::now();
   registry.loadDefault(m.plugin_path);
   if (log) *log << fmt::format("advpr run {}{}\n", m.name, sweep_label.empty() ? "" : " [" + sweep_label + "]");
-  const Dataset data = loadDataset(m.dataset);
-  if (log)
-    *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
-                        data.reference.size(), data.query.size(), data.unit);
-  const MatchMetric metric = parseMatchMetric(m.matching);
-  std::vector<DescriptorData> descs;
-  std::vector<DescriptorRecord> desc_records;
-  for (const auto& use : m.descriptors) {
-    DescriptorRecord record;
-    descs.push_back(describeDataset(registry, use, data, m, metric, record, log, m.attacks.space == "image"));
-    desc_records.push_back(record);
-    if (log) {
-      // Clean single-image VPR, with the same metric functions as the results.
-      std::vector<double> estimated;
-      for (std::size_t i = 0; i < data.query.size(); ++i)
-        estimated.push_back(data.reference_position[descs.back().matcher->clean(static_cast<int>(i)).index]);
-      const double recall = metrics::recallAt(metrics::alongTrackErrors(estimated, data.query_position), data.tolerance);
-      *log << fmt::format("  descriptor {}: {} dimensions{}, clean Recall@1 {:.1f}% (within {} {})\n", use.label,
-                          record.dim, record.cached ? " (cached)" : "", 100.0 * recall, data.tolerance, data.unit);
-    }
-  }
-  const auto attacks = buildAttacks(registry, m);
-  std::optional<ImageData> images;
-  if (m.attacks.space == "image") images = loadImages(data, descs, m);
-  const ImageData* image_data = images ? &*images : nullptr;
+  const RunInputs inputs = loadRunInputs(registry, m, log);
+  const Dataset& data = inputs.data;
+  const auto& desc_records = inputs.records;
   fs::create_directories(m.output);
   std::string table;
   long long steps = 0;
+  const auto methods = buildMethods(registry, m, inputs, log);
   const auto sim_start = Clock::now();
   if (m.kind == "paradigm") {
-    ParadigmInputs in;
-    in.descriptors = &descs;
-    in.images = image_data;
-    in.reference_position = data.reference_position;
-    in.query_position = data.query_position;
-    in.tolerance = data.tolerance;
-    in.attacks = attacks;
-    in.methods = buildMethods(registry, m);
-    in.scenario = m.scenario;
-    in.fraction_min = m.attacks.fraction_min;
-    in.fraction_max = m.attacks.fraction_max;
-    in.lov_threshold = m.lov_threshold;
-    in.seed = m.seed;
-    in.trials = m.trials;
-    in.threads = m.threads;
+    const ParadigmInputs in = paradigmInputs(m, inputs, methods);
     ProgressBar bar(log, "trials");
-    const auto result = runParadigm(in, [&](int done, int total) { bar(done, total); });
+    auto result = runParadigm(in, [&](int done, int total) { bar(done, total); });
+    addMatchedSimulations(registry, m, in, result, log);
     steps = result.steps;
     table = writeParadigmResults(m.output, result, data.unit, data.name);
   }
+  if (m.kind == "detector_evaluation") table = runDetectorEvaluation(m, inputs, methods, steps, log);
   if (m.kind == "attack_ablation" || m.ablation.with_paradigm) {
-    const auto result = runAblation(m, data, descs, attacks, image_data);
+    const auto result = runAblation(m, data, inputs.descriptors, inputs.attacks, inputs.imageData());
     if (m.kind == "attack_ablation") steps = static_cast<long long>(result.samples.size());
     table += "\n## Attack ablation (every query attacked)\n\n" +
              writeAblationResults(m.output, result, data.unit, data.tolerance);
@@ -366,6 +244,15 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
   return outputs;
 }
 
+std::vector<fs::path> trainDetectorsFromManifest(const fs::path& file, Registry& registry,
+                                                 const std::vector<std::string>& overrides, std::ostream* log) {
+  const Manifest m = parseManifest(loadManifestYaml(file, overrides), file);
+  registry.loadDefault(m.plugin_path);
+  if (log) *log << fmt::format("advpr train-detector {}\n", m.name);
+  const RunInputs inputs = loadRunInputs(registry, m, log);
+  return trainDetectors(registry, m, inputs, log);
+}
+
 int validateManifestFile(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides) {
   YAML::Node root = loadManifestYaml(file, overrides);
   const auto points = expandSweep(root, file);
@@ -376,7 +263,7 @@ int validateManifestFile(const fs::path& file, Registry& registry, const std::ve
     registry.loadDefault(m.plugin_path);
     for (const auto& d : m.descriptors) build<Descriptor>(registry, PluginKind::Descriptor, d);
     buildAttacks(registry, m);
-    buildMethods(registry, m);
+    checkMethods(registry, m);
     loadDataset(m.dataset);
   }
   return static_cast<int>(points.size());

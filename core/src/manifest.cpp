@@ -3,6 +3,7 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/manifest.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <regex>
 
@@ -153,9 +154,39 @@ ScenarioSpec parseScenario(YamlReader r) {
   s.attack_probability_safe = p.getDouble("safe", s.attack_probability_safe, 0, 1);
   s.attack_probability_unsafe = p.getDouble("unsafe", s.attack_probability_unsafe, 0, 1);
   p.finish();
-  s.rejected_estimate = r.getChoice("rejected_estimate", s.rejected_estimate, {"dead_reckoning", "hold_last", "accept"});
+  const std::string rejected = r.getChoice("rejected_estimate", toString(s.rejected_estimate),
+                                           {"dead_reckoning", "hold_last", "accept", "exclude"});
+  for (auto mode : {RejectedEstimate::DeadReckoning, RejectedEstimate::HoldLast, RejectedEstimate::Accept,
+                    RejectedEstimate::Exclude})
+    if (rejected == toString(mode)) s.rejected_estimate = mode;
+  const std::string allocation =
+      r.getChoice("zone_allocation", toString(s.zone_allocation), {"independent", "balanced"});
+  s.zone_allocation = allocation == "balanced" ? ZoneAllocation::Balanced : ZoneAllocation::Independent;
+  YamlReader odo = r.child("odometry");
+  s.odometry.drift = odo.getDouble("drift", s.odometry.drift, 0.0, 1.0);
+  s.odometry.jitter = odo.getDouble("jitter", s.odometry.jitter, 0.0, 1.0);
+  odo.finish();
+  s.start_known = r.getChoice("start", s.start_known ? "known" : "unknown", {"known", "unknown"}) == "known";
   r.finish();
   return s;
+}
+
+CalibrationSpec parseCalibration(YamlReader r) {
+  CalibrationSpec c;
+  c.share = r.getDouble("share", c.share, 0.01, 0.99);
+  c.block = static_cast<int>(r.getInt("block", c.block, 1, 1000000));
+  c.passes = static_cast<int>(r.getInt("passes", c.passes, 1, 1000));
+  r.finish();
+  return c;
+}
+
+DetectorEvaluationSpec parseEvaluation(YamlReader r) {
+  DetectorEvaluationSpec e;
+  e.fractions = r.getDoubleList("fractions", e.fractions, 1e-9, 1.0);
+  e.target_fpr = r.getDoubleList("target_fpr", e.target_fpr, 1e-9, 1.0);
+  e.bootstrap = static_cast<int>(r.getInt("bootstrap", e.bootstrap, 0, 1000000));
+  r.finish();
+  return e;
 }
 
 }  // namespace
@@ -215,7 +246,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   YamlReader r(root, "", file);
   for (const auto& path : r.getStringList(kOverriddenKey)) r.markOverridden(path);
   m.name = r.getString("name", file.stem().string());
-  m.kind = r.getChoice("kind", m.kind, {"paradigm", "attack_ablation"});
+  m.kind = r.getChoice("kind", m.kind, {"paradigm", "attack_ablation", "detector_evaluation"});
   m.seed = static_cast<std::uint64_t>(r.getInt("seed", 1, 0, INT64_MAX));
   m.trials = static_cast<int>(r.getInt("trials", 100, 1, 1000000));
   m.threads = static_cast<int>(r.getInt("threads", 0, 0, 1024));
@@ -251,6 +282,10 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
       if (mr.has("detector")) method.detector = parsePluginUse(mr.child("detector"));
       if (!mr.has("navigator")) fail("{}: method '{}' needs a navigator", mr.where(), method.name);
       method.navigator = parsePluginUse(mr.child("navigator"));
+      method.matched_simulation = mr.getBool("matched_simulation", false);
+      if (method.matched_simulation && !method.detector)
+        fail("{}: method '{}' has matched_simulation but no detector to match", mr.where("matched_simulation"),
+             method.name);
       mr.finish();
       for (const auto& other : m.methods)
         if (other.name == method.name) fail("{}: two methods are named '{}'", mr.where("name"), method.name);
@@ -261,6 +296,11 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   }
   if (m.kind == "paradigm" && m.methods.empty())
     fail("{}: a paradigm manifest needs at least one entry in 'methods'", file.string());
+  if (m.kind == "detector_evaluation") {
+    bool any = false;
+    for (const auto& method : m.methods) any = any || method.detector.has_value();
+    if (!any) fail("{}: a detector_evaluation manifest needs at least one method with a detector", file.string());
+  }
 
   YamlReader metrics = r.child("metrics");
   m.lov_threshold = metrics.getDouble("lov_threshold", m.lov_threshold, 0.0, 1.0);
@@ -272,6 +312,8 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.ablation.fractions = ablation.getDoubleList("fractions", m.ablation.fractions, 1e-9, 1.0);
   m.ablation.choose = ablation.getChoice("choose", m.ablation.choose, {"each", "random"});
   ablation.finish();
+  m.calibration = parseCalibration(r.child("calibration"));
+  m.evaluation = parseEvaluation(r.child("evaluation"));
 
   m.sweep = r.raw("sweep");
   r.finish();
@@ -331,7 +373,12 @@ std::string resolvedManifestYaml(const Manifest& m) {
   out << YAML::Key << "attack_probability" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
       << "safe" << YAML::Value << m.scenario.attack_probability_safe << YAML::Key << "unsafe"
       << YAML::Value << m.scenario.attack_probability_unsafe << YAML::EndMap;
-  out << YAML::Key << "rejected_estimate" << YAML::Value << m.scenario.rejected_estimate << YAML::EndMap;
+  out << YAML::Key << "rejected_estimate" << YAML::Value << toString(m.scenario.rejected_estimate);
+  out << YAML::Key << "zone_allocation" << YAML::Value << toString(m.scenario.zone_allocation);
+  out << YAML::Key << "odometry" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "drift"
+      << YAML::Value << m.scenario.odometry.drift << YAML::Key << "jitter" << YAML::Value
+      << m.scenario.odometry.jitter << YAML::EndMap;
+  out << YAML::Key << "start" << YAML::Value << (m.scenario.start_known ? "known" : "unknown") << YAML::EndMap;
   out << YAML::Key << "methods" << YAML::Value << YAML::BeginSeq;
   for (const auto& method : m.methods) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << method.name;
@@ -341,6 +388,7 @@ std::string resolvedManifestYaml(const Manifest& m) {
     }
     out << YAML::Key << "navigator" << YAML::Value;
     emitPluginUse(out, method.navigator);
+    if (method.matched_simulation) out << YAML::Key << "matched_simulation" << YAML::Value << true;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
@@ -351,8 +399,36 @@ std::string resolvedManifestYaml(const Manifest& m) {
       << YAML::Key << "fractions" << YAML::Value
       << YAML::Flow << m.ablation.fractions << YAML::Key << "choose" << YAML::Value << m.ablation.choose
       << YAML::EndMap;
+  out << YAML::Key << "calibration" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "share"
+      << YAML::Value << m.calibration.share << YAML::Key << "block" << YAML::Value << m.calibration.block
+      << YAML::Key << "passes" << YAML::Value << m.calibration.passes << YAML::EndMap;
+  out << YAML::Key << "evaluation" << YAML::Value << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value
+      << YAML::Flow << m.evaluation.fractions << YAML::Key << "target_fpr" << YAML::Value << YAML::Flow
+      << m.evaluation.target_fpr << YAML::Key << "bootstrap" << YAML::Value << m.evaluation.bootstrap
+      << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+const char* toString(RejectedEstimate mode) {
+  switch (mode) {
+    case RejectedEstimate::DeadReckoning: return "dead_reckoning";
+    case RejectedEstimate::HoldLast: return "hold_last";
+    case RejectedEstimate::Accept: return "accept";
+    case RejectedEstimate::Exclude: return "exclude";
+  }
+  return "?";
+}
+
+const char* toString(ZoneAllocation mode) {
+  return mode == ZoneAllocation::Balanced ? "balanced" : "independent";
+}
+
+bool CalibrationSpec::isCalibration(int query_index) const {
+  // Block b is calibration when floor((b + 1) * share) steps up: `share` of the
+  // blocks, spread evenly along the route.
+  const long long b = query_index / block;
+  return std::floor((b + 1) * share) > std::floor(b * share);
 }
 
 std::vector<SweepPoint> expandSweep(const YAML::Node& root, const fs::path& file) {

@@ -25,11 +25,12 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   query_sqnorm_ = query.rowwise().squaredNorm();
   dots_ = query * reference.transpose();
   clean_.resize(query.rows());
+  distances_.resize(query.rows(), reference.rows());
   for (Eigen::Index i = 0; i < query.rows(); ++i)
-    clean_[i] = best(dots_.row(i).transpose(), query_sqnorm_[i]);
+    clean_[i] = best(dots_.row(i).transpose(), query_sqnorm_[i], distances_.row(i).data());
 }
 
-Match Matcher::best(const Eigen::VectorXf& dots, float query_sqnorm) const {
+Match Matcher::best(const Eigen::VectorXf& dots, float query_sqnorm, float* distances) const {
   // Ranking key per reference; converted to the metric's distance at the end.
   float best_key = std::numeric_limits<float>::infinity(), second_key = best_key;
   int best_index = -1;
@@ -54,10 +55,19 @@ Match Matcher::best(const Eigen::VectorXf& dots, float query_sqnorm) const {
   auto distance = [&](float key) {
     return metric_ == MatchMetric::Euclidean ? std::sqrt(std::max(key, 0.f)) : key;
   };
+  if (distances) {
+    // The same keys as the ranking above, so a detector's row agrees with the match.
+    for (Eigen::Index r = 0; r < n; ++r) {
+      const float denom = qnorm * std::sqrt(ref_sqnorm_[r]);
+      distances[r] = metric_ == MatchMetric::Euclidean ? distance(query_sqnorm - 2.f * dots[r] + ref_sqnorm_[r])
+                                                       : 1.f - (denom > 0.f ? dots[r] / denom : 0.f);
+    }
+  }
   return {best_index, distance(best_key), distance(second_key)};
 }
 
-Match Matcher::perturbed(int query_index, const float* perturbed, const std::vector<int>& locations) const {
+Match Matcher::perturbed(int query_index, const float* perturbed, const std::vector<int>& locations,
+                         float* distances) const {
   Eigen::VectorXf dots = dots_.row(query_index).transpose();
   float sqnorm = query_sqnorm_[query_index];
   const float* clean = query_.row(query_index).data();
@@ -67,13 +77,13 @@ Match Matcher::perturbed(int query_index, const float* perturbed, const std::vec
     sqnorm += perturbed[loc] * perturbed[loc] - clean[loc] * clean[loc];
     dots += delta * ref_t_.row(loc).transpose();
   }
-  return best(dots, sqnorm);
+  return best(dots, sqnorm, distances);
 }
 
-Match Matcher::match(const float* query) const {
+Match Matcher::match(const float* query, float* distances) const {
   Eigen::Map<const Eigen::VectorXf> q(query, ref_t_.rows());
   Eigen::VectorXf dots = ref_t_.transpose() * q;
-  return best(dots, q.squaredNorm());
+  return best(dots, q.squaredNorm(), distances);
 }
 
 }  // namespace advpr

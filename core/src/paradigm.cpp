@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -35,7 +36,7 @@ void parallelFor(int n, int threads, const std::function<void(int)>& work) {
   if (error) std::rethrow_exception(error);
 }
 
-ZonePlan planZones(const std::vector<double>& query_position, int zones, int states,
+ZonePlan planZones(const std::vector<double>& query_position, int zones, int states, ZoneAllocation allocation,
                    std::uint64_t seed, int trial) {
   if (query_position.empty()) fail("the query traverse is empty");
   ZonePlan plan;
@@ -44,13 +45,46 @@ ZonePlan planZones(const std::vector<double>& query_position, int zones, int sta
     int z = length > 0 ? static_cast<int>(std::floor((p - start) / length * zones)) : 0;
     plan.zone_of_query.push_back(std::clamp(z, 0, zones - 1));
   }
-  // Balanced allocation (counts differ by at most one), shuffled per trial.
   Rng rng = Rng::forEvent(seed, trial, kStreamZones, 0);
+  if (allocation == ZoneAllocation::Independent) {
+    // The paper: each zone's safe state drawn at random, counts only roughly equal.
+    for (int z = 0; z < zones; ++z) plan.safe_state.push_back(static_cast<int>(rng.below(states)));
+    return plan;
+  }
+  // Balanced allocation (counts differ by at most one), shuffled per trial.
   // A random offset decides which states get the extra zone when zones % states != 0.
   const int offset = static_cast<int>(rng.below(states));
   for (int z = 0; z < zones; ++z) plan.safe_state.push_back((z + offset) % states);
   for (int z = zones - 1; z > 0; --z) std::swap(plan.safe_state[z], plan.safe_state[rng.below(z + 1)]);
   return plan;
+}
+
+std::vector<double> odometerReadings(const std::vector<double>& query_position, const OdometrySpec& odometry,
+                                     std::uint64_t seed, int trial) {
+  const std::size_t n = query_position.size();
+  std::vector<double> reading(n, 0.0);
+  // The scale error is drawn once per trial (index n: no frame uses it), the
+  // jitter once per frame-to-frame segment, so every method sees the same odometer.
+  Rng scale_rng = Rng::forEvent(seed, trial, kStreamOdometry, n);
+  const double scale = odometry.drift * scale_rng.normal();
+  for (std::size_t f = 1; f < n; ++f) {
+    Rng rng = Rng::forEvent(seed, trial, kStreamOdometry, f - 1);
+    const double jitter = odometry.jitter * rng.normal();
+    const double driven = query_position[f] - query_position[f - 1];
+    reading[f] = reading[f - 1] + driven * (1.0 + scale + jitter);
+  }
+  return reading;
+}
+
+DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
+                            const std::vector<double>& reference_position, const std::string& unit) {
+  DetectorSetup setup;
+  setup.reference = &desc.reference;
+  setup.reference_position = &reference_position;
+  setup.reference_images = images ? &images->reference : nullptr;
+  setup.unit = unit;
+  setup.descriptor = desc.label;
+  return setup;
 }
 
 cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, double fraction, Rng& rng) {
@@ -61,7 +95,7 @@ cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, d
   return image;
 }
 
-Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector) {
+Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, float* distances) {
   if (!desc.image_descriptor)
     fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
   const FeatureMatrix described = desc.image_descriptor->describeImages({image});
@@ -69,17 +103,17 @@ Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<Fe
     fail("descriptor '{}' gave {} dimensions for an attacked image, {} for the traverse", desc.label,
          described.cols(), vector.size());
   vector = described.row(0);
-  return desc.matcher->match(vector.data());
+  return desc.matcher->match(vector.data(), distances);
 }
 
 Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int i,
-                     double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector) {
+                     double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector, float* distances) {
   if (!images) {
     FeatureAttackContext ctx{desc.reference, desc.query, i, fraction, desc.value_min, desc.value_max};
     const auto locations = attack.attackFeatures(vector, ctx, rng);
-    return desc.matcher->perturbed(i, vector.data(), locations);
+    return desc.matcher->perturbed(i, vector.data(), locations, distances);
   }
-  return matchImage(desc, attackQueryImage(*images, attack, i, fraction, rng), vector);
+  return matchImage(desc, attackQueryImage(*images, attack, i, fraction, rng), vector, distances);
 }
 
 namespace {
@@ -101,8 +135,6 @@ AttackDraw drawAttack(const ParadigmInputs& in, int trial, int query) {
   return d;
 }
 
-// Attacked vectors and matches, computed on first use in a trial and then
-// shared by every method (common random numbers make them identical).
 // Image space: the attacked image of query i in a trial, computed on first
 // use and shared by every descriptor (the draw does not depend on it).
 class AttackedImageCache {
@@ -122,28 +154,37 @@ class AttackedImageCache {
   std::vector<cv::Mat> images_;
 };
 
+// Attacked vectors, matches and (when a detector reads them) distance rows,
+// computed on first use in a trial and then shared by every method (common
+// random numbers make them identical).
 class AttackedMatchCache {
  public:
-  AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial, AttackedImageCache* images)
+  AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial, AttackedImageCache* images,
+                     bool keep_distances)
       : in_(in), desc_(desc), trial_(trial), images_(images), done_(desc.query.rows(), 0),
-        matches_(desc.query.rows()), vectors_(desc.query.rows(), desc.query.cols()) {}
+        matches_(desc.query.rows()), vectors_(desc.query.rows(), desc.query.cols()) {
+    if (keep_distances) distances_.resize(desc.query.rows(), desc.reference.rows());
+  }
 
   const Match& match(int i, const AttackDraw& draw) {
     if (!done_[i]) {
       auto row = vectors_.row(i);
       row = desc_.query.row(i);
+      float* distances = distances_.size() ? distances_.row(i).data() : nullptr;
       if (images_) {
-        matches_[i] = matchImage(desc_, images_->image(i, draw), row);
+        matches_[i] = matchImage(desc_, images_->image(i, draw), row, distances);
       } else {
         Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-        matches_[i] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row);
+        matches_[i] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row,
+                                     distances);
       }
       done_[i] = 1;
     }
     return matches_[i];
   }
-  // The attacked vector of query i (valid after match(i, ...)).
+  // The attacked vector and distance row of query i (valid after match(i, ...)).
   const float* vector(int i) const { return vectors_.row(i).data(); }
+  const float* distances(int i) const { return distances_.size() ? distances_.row(i).data() : nullptr; }
 
  private:
   const ParadigmInputs& in_;
@@ -153,6 +194,14 @@ class AttackedMatchCache {
   std::vector<char> done_;
   std::vector<Match> matches_;
   FeatureMatrix vectors_;
+  FeatureMatrix distances_;  // empty unless a detector reads distance rows
+};
+
+// What is shared by every descriptor and method of one trial.
+struct TrialPlan {
+  ZonePlan zones;
+  std::vector<AttackDraw> draws;
+  std::vector<double> odometer;
 };
 
 struct TrialOutcome {
@@ -160,31 +209,94 @@ struct TrialOutcome {
   std::vector<float> errors;
 };
 
-TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, const MethodFactory& method,
-                      const ZonePlan& zones, const std::vector<AttackDraw>& draws, AttackedMatchCache& cache,
-                      int trial) {
-  const ScenarioSpec& sc = in.scenario;
-  std::vector<std::string> state_names;
-  int initial = 0;
-  for (std::size_t s = 0; s < sc.states.size(); ++s) {
-    state_names.push_back(sc.states[s].name);
-    if (sc.states[s].name == sc.initial_state) initial = static_cast<int>(s);
+// The robot's position estimate: the last accepted fix moved on by the
+// (drifting) odometer, or -- before any fix, when the start is unknown -- the
+// median of a uniform prior over the part of the route it can still be on.
+class PositionTracker {
+ public:
+  PositionTracker(const ParadigmInputs& in, const std::vector<double>& odometer)
+      : odometer_(odometer), route_start_(*std::min_element(in.reference_position.begin(), in.reference_position.end())),
+        route_end_(*std::max_element(in.reference_position.begin(), in.reference_position.end())) {
+    if (in.scenario.start_known) fix_ = in.query_position.front();
   }
-  auto detector = method.detector ? method.detector() : nullptr;
+  const std::optional<double>& lastFix() const { return fix_; }
+  double odometrySinceFix(int frame) const { return odometer_[frame] - odometer_[fix_frame_]; }
+  void accept(double position, int frame) {
+    fix_ = position;
+    fix_frame_ = frame;
+  }
+  double deadReckoning(int frame) const {
+    const double driven = odometrySinceFix(frame);
+    if (fix_) return *fix_ + driven;
+    return std::min(route_end_, 0.5 * (route_start_ + std::max(0.0, driven) + route_end_));
+  }
+  double hold() const { return fix_ ? *fix_ : 0.5 * (route_start_ + route_end_); }
+
+ private:
+  const std::vector<double>& odometer_;
+  double route_start_, route_end_;
+  std::optional<double> fix_;
+  int fix_frame_ = 0;
+};
+
+// Detections against ground truth, for the measured TP/FP rates (metrics only:
+// nothing here reaches the robot).
+struct DetectionCounts {
+  std::vector<double> attacked_steps, attacked_flags;  // per attack
+  double clean_steps = 0, clean_flags = 0;
+  void add(bool attacked, int attack, bool flagged) {
+    if (!attacked) {
+      clean_steps += 1;
+      clean_flags += flagged;
+      return;
+    }
+    attacked_steps[attack] += 1;
+    attacked_flags[attack] += flagged;
+  }
+  void appendTo(Properties& out, const std::vector<AttackEntry>& attacks) const {
+    double steps = 0, flags = 0;
+    for (std::size_t a = 0; a < attacks.size(); ++a) {
+      steps += attacked_steps[a];
+      flags += attacked_flags[a];
+    }
+    out.emplace_back("attacked_steps", steps);
+    out.emplace_back("flags_on_attacked", flags);
+    out.emplace_back("clean_steps", clean_steps);
+    out.emplace_back("flags_on_clean", clean_flags);
+    for (std::size_t a = 0; a < attacks.size(); ++a) {
+      out.emplace_back("attacked_steps:" + attacks[a].label, attacked_steps[a]);
+      out.emplace_back("flags_on_attacked:" + attacks[a].label, attacked_flags[a]);
+    }
+  }
+};
+
+TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, std::size_t desc_index,
+                      const MethodFactory& method, const TrialPlan& plan, AttackedMatchCache& cache,
+                      AttackedImageCache& image_cache, int trial) {
+  const ScenarioSpec& sc = in.scenario;
+  NavigatorSetup setup;
+  for (std::size_t s = 0; s < sc.states.size(); ++s) {
+    setup.states.push_back(sc.states[s].name);
+    setup.advances.push_back(sc.states[s].advance);
+    if (sc.states[s].name == sc.initial_state) setup.initial_state = static_cast<int>(s);
+  }
+  auto detector = method.detectors.empty() ? nullptr : method.detectors.at(desc_index)->clone();
   auto navigator = method.navigator();
   if (detector) detector->reset();
-  navigator->reset({state_names, initial});
+  navigator->reset(setup);
   const bool oracle = navigator->needsZoneOracle();
   const bool truth = detector && detector->usesGroundTruth();
+  const bool wants_distances = detector && detector->needsDistances();
+  const ZonePlan& zones = plan.zones;
 
   const int nq = static_cast<int>(desc.query.rows());
   std::vector<bool> attacked, unsafe, rejected;
   std::vector<double> estimate, truth_pos;
-  int state = initial;
+  int state = setup.initial_state;
   std::optional<DetectionReport> last_detection;
-  double last_accepted = in.query_position.front();  // the robot knows where it starts
-  int last_accepted_query = 0;
-  int detections = 0, state_changes = 0;
+  PositionTracker tracker(in, plan.odometer);
+  int detections = 0, state_changes = 0, steps = 0, excluded = 0;
+  DetectionCounts counts{std::vector<double>(in.attacks.size()), std::vector<double>(in.attacks.size())};
 
   for (int i = 0, step = 0; i < nq; ++step) {
     NavigatorObservation obs{step, state, last_detection, std::nullopt};
@@ -199,19 +311,35 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, cons
 
     const bool is_unsafe = state != zones.safe_state[zones.zone_of_query[i]];
     const double p = is_unsafe ? sc.attack_probability_unsafe : sc.attack_probability_safe;
-    const AttackDraw& draw = draws[i];
+    const AttackDraw& draw = plan.draws[i];
     const bool is_attacked = draw.u < p;
     const Match* match = &desc.matcher->clean(i);
     const float* seen = desc.query.row(i).data();
+    const float* distances = wants_distances ? desc.matcher->cleanDistances(i) : nullptr;
     if (is_attacked) {
       match = &cache.match(i, draw);
       seen = cache.vector(i);
+      if (wants_distances) distances = cache.distances(i);
     }
-    double position = in.reference_position[match->index];
+    const double vpr_position = in.reference_position[match->index];
     bool is_rejected = false;
     if (detector) {
-      DetectionInput input{step, seen, static_cast<int>(desc.query.cols()), match->distance,
-                           match->second_distance, std::nullopt};
+      DetectionInput input;
+      input.step = step;
+      input.query_index = i;
+      input.query = seen;
+      input.dim = static_cast<int>(desc.query.cols());
+      input.distances = distances;
+      input.reference_count = static_cast<int>(desc.reference.rows());
+      input.matched_reference = match->index;
+      input.matched_position = vpr_position;
+      input.best_distance = match->distance;
+      input.second_distance = match->second_distance;
+      input.previous_estimate = tracker.lastFix();
+      input.odometry = tracker.odometrySinceFix(i);
+      input.state = state;
+      input.advance = sc.states[state].advance;
+      if (in.images) input.image = is_attacked ? &image_cache.image(i, draw) : &in.images->query[i];
       if (truth) input.attacked = is_attacked;
       Rng det_rng = Rng::forEvent(in.seed, trial, kStreamDetector, i);
       last_detection = detector->detect(input, det_rng);
@@ -219,21 +347,27 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, cons
         fail("detector of method '{}' returned a non-finite score", method.name);
       is_rejected = last_detection->attacked;
       detections += is_rejected;
+      counts.add(is_attacked, draw.attack, is_rejected);
     }
-    if (is_rejected && sc.rejected_estimate != "accept") {
-      position = last_accepted;
-      // Odometry: the along-track distance driven since the last accepted fix.
-      if (sc.rejected_estimate == "dead_reckoning")
-        position += in.query_position[i] - in.query_position[last_accepted_query];
-    } else {
-      last_accepted = position;
-      last_accepted_query = i;
+    std::optional<double> position;
+    if (!is_rejected || sc.rejected_estimate == RejectedEstimate::Accept) {
+      position = vpr_position;
+      tracker.accept(vpr_position, i);
+    } else if (sc.rejected_estimate == RejectedEstimate::DeadReckoning) {
+      position = tracker.deadReckoning(i);
+    } else if (sc.rejected_estimate == RejectedEstimate::HoldLast) {
+      position = tracker.hold();
     }
     attacked.push_back(is_attacked);
     unsafe.push_back(is_unsafe);
     rejected.push_back(is_rejected);
-    estimate.push_back(position);
-    truth_pos.push_back(in.query_position[i]);
+    if (position) {
+      estimate.push_back(*position);
+      truth_pos.push_back(in.query_position[i]);
+    } else {
+      ++excluded;
+    }
+    ++steps;
     i += sc.states[state].advance;
   }
 
@@ -241,20 +375,24 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, cons
   const auto errors = metrics::alongTrackErrors(estimate, truth_pos);
   out.errors.assign(errors.begin(), errors.end());
   const double attacked_share = metrics::share(attacked);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool none = errors.empty();  // every step excluded
   out.metrics = {
-      {"steps", static_cast<double>(errors.size())},
-      {"mean_error", metrics::mean(errors)},
-      {"median_error", metrics::median(errors)},
-      {"max_error", metrics::max(errors)},
-      {"recall_at_1", metrics::recallAt(errors, in.tolerance)},
+      {"steps", static_cast<double>(steps)},
+      {"mean_error", none ? nan : metrics::mean(errors)},
+      {"median_error", none ? nan : metrics::median(errors)},
+      {"max_error", none ? nan : metrics::max(errors)},
+      {"recall_at_1", none ? nan : metrics::recallAt(errors, in.tolerance)},
       {"attacked_share", attacked_share},
       {"unsafe_share", metrics::share(unsafe)},
       {"longest_attack", static_cast<double>(metrics::longestRun(attacked))},
       {"rejected_share", metrics::share(rejected)},
+      {"excluded_share", static_cast<double>(excluded) / steps},
       {"detections", static_cast<double>(detections)},
       {"state_changes", static_cast<double>(state_changes)},
       {"loss_of_vehicle", metrics::lossOfVehicle(attacked_share, in.lov_threshold) ? 1.0 : 0.0},
   };
+  if (detector) counts.appendTo(out.metrics, in.attacks);
   return out;
 }
 
@@ -271,6 +409,17 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
       fail("descriptor '{}' has {}/{} rows for {}/{} reference/query frames", d.label, d.reference.rows(),
            d.query.rows(), in.reference_position.size(), nq);
 
+  std::vector<char> keep_distances(descs.size(), 0);
+  for (const auto& m : in.methods) {
+    if (!m.detectors.empty() && m.detectors.size() != descs.size())
+      fail("internal: method '{}' has {} detectors for {} descriptors", m.name, m.detectors.size(), descs.size());
+    for (std::size_t d = 0; d < m.detectors.size(); ++d) {
+      if (m.detectors[d]->needsDistances()) keep_distances[d] = 1;
+      if (m.detectors[d]->needsImages() && !in.images)
+        fail("the detector of method '{}' looks at query images, so it needs attacks.space: image", m.name);
+    }
+  }
+
   ParadigmResult result;
   for (const auto& d : descs) result.descriptors.push_back(d.label);
   for (const auto& m : in.methods) result.methods.push_back(m.name);
@@ -280,15 +429,16 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   std::atomic<int> finished{0};
   std::mutex progress_mutex;
   parallelFor(in.trials, in.threads, [&](int trial) {
-    const ZonePlan zones = planZones(in.query_position, in.scenario.zones,
-                                     static_cast<int>(in.scenario.states.size()), in.seed, trial);
-    std::vector<AttackDraw> draws;
-    for (int i = 0; i < nq; ++i) draws.push_back(drawAttack(in, trial, i));
+    TrialPlan plan;
+    plan.zones = planZones(in.query_position, in.scenario.zones, static_cast<int>(in.scenario.states.size()),
+                           in.scenario.zone_allocation, in.seed, trial);
+    for (int i = 0; i < nq; ++i) plan.draws.push_back(drawAttack(in, trial, i));
+    plan.odometer = odometerReadings(in.query_position, in.scenario.odometry, in.seed, trial);
     AttackedImageCache image_cache(in, trial);
     for (std::size_t d = 0; d < descs.size(); ++d) {
-      AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr);
+      AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr, keep_distances[d]);
       for (std::size_t m = 0; m < in.methods.size(); ++m)
-        per_trial[trial][d][m] = simulate(in, descs[d], in.methods[m], zones, draws, cache, trial);
+        per_trial[trial][d][m] = simulate(in, descs[d], d, in.methods[m], plan, cache, image_cache, trial);
     }
     const int done = ++finished;
     if (progress) {

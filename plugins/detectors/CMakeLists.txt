@@ -1,2 +1,6 @@
 advpr_add_plugin(detector_simulated_aad simulated_aad.cpp)
 advpr_add_plugin(detector_match_ratio match_ratio.cpp)
+advpr_add_plugin(detector_temporal_consistency temporal_consistency.cpp)
+advpr_add_plugin(detector_feature_statistics feature_statistics.cpp)
+advpr_add_plugin(detector_integrity_monitor integrity_monitor.cpp)
+advpr_add_plugin(detector_image_statistics image_statistics.cpp)

@@ -8,9 +8,10 @@
 
 namespace advpr {
 namespace {
-class MatchRatioDetector : public Detector {
+class MatchRatioDetector : public ClonableDetector<MatchRatioDetector> {
  public:
   explicit MatchRatioDetector(const Params& p) : threshold_(p.getDouble("threshold")) {}
+  bool needsDistances() const override { return false; }
   DetectionReport detect(const DetectionInput& input, Rng&) override {
     const double ratio = input.second_distance > 0
                              ? static_cast<double>(input.best_distance) / input.second_distance

@@ -6,10 +6,11 @@
 
 namespace advpr {
 namespace {
-class SimulatedAad : public Detector {
+class SimulatedAad : public ClonableDetector<SimulatedAad> {
  public:
   explicit SimulatedAad(const Params& p) : tp_(p.getDouble("tp")), fp_(p.getDouble("fp")) {}
   bool usesGroundTruth() const override { return true; }
+  bool needsDistances() const override { return false; }
   DetectionReport detect(const DetectionInput& input, Rng& rng) override {
     if (!input.attacked) fail("simulated_aad needs the ground-truth attack label; the kernel did not pass it");
     const double u = rng.uniform();

@@ -27,6 +27,12 @@ std::vector<std::filesystem::path> runManifestFile(const std::filesystem::path& 
 int validateManifestFile(const std::filesystem::path& file, Registry& registry,
                          const std::vector<std::string>& overrides);
 
+// Trains the learned detectors of a manifest (first sweep point's settings
+// with `overrides`); returns the model files written.
+std::vector<std::filesystem::path> trainDetectorsFromManifest(const std::filesystem::path& file, Registry& registry,
+                                                              const std::vector<std::string>& overrides,
+                                                              std::ostream* log);
+
 // Validated parameters of one plugin use (errors name the manifest location).
 Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use);
 

@@ -30,13 +30,45 @@ struct StateSpec {
   int advance = 1;  // query frames advanced per step in this state
 };
 
+// What the robot uses as its position when the detector rejects the VPR estimate.
+enum class RejectedEstimate {
+  DeadReckoning,  // last accepted estimate + odometry driven since (drifting, see OdometrySpec)
+  HoldLast,       // last accepted estimate, no odometry
+  Accept,         // ignore the detector: use the VPR estimate anyway
+  Exclude,        // no estimate: the step is left out of the errors (excluded_share reports how many)
+};
+const char* toString(RejectedEstimate mode);
+// How each zone's safe state is drawn per trial (docs/paradigm.md).
+enum class ZoneAllocation {
+  Independent,  // each zone's safe state uniformly at random: counts only roughly equal (the paper)
+  Balanced,     // counts differ by at most one, shuffled
+};
+const char* toString(ZoneAllocation mode);
+
+// Dead-reckoning error model. The measured advance of a step of true length d
+// is d * (1 + scale_error + jitter_k): scale_error ~ N(0, drift^2) once per
+// trial (wheel-radius / calibration error: the error's standard deviation
+// grows linearly with the distance driven, `drift` of it), jitter_k ~
+// N(0, jitter^2) per step (slip; grows with the square root). Both are common
+// random numbers: every method of a trial sees the same odometry at a place.
+struct OdometrySpec {
+  double drift = 0.05;
+  double jitter = 0.1;
+};
+
 struct ScenarioSpec {
   int zones = 10;
   std::vector<StateSpec> states{{"slow", 1}, {"fast", 2}};
   std::string initial_state = "fast";
   double attack_probability_safe = 0.1;
   double attack_probability_unsafe = 0.7;
-  std::string rejected_estimate = "dead_reckoning";  // dead_reckoning | hold_last | accept
+  RejectedEstimate rejected_estimate = RejectedEstimate::DeadReckoning;
+  ZoneAllocation zone_allocation = ZoneAllocation::Independent;
+  OdometrySpec odometry;
+  // Does the robot know where on the route it starts? If not (the default:
+  // VPR is its only absolute fix), its position before the first accepted
+  // estimate is the median of a uniform prior over the rest of the route.
+  bool start_known = false;
 };
 
 struct AttackSpec {
@@ -49,6 +81,26 @@ struct MethodSpec {
   std::string name;
   std::optional<PluginUse> detector;
   PluginUse navigator;
+  // Also run, next to this method, the simulated AAD at the TP/FP rates this
+  // method's detector reached in the loop ("<name>_sim", same navigator).
+  bool matched_simulation = false;
+};
+
+// Frames used to train and calibrate detectors; the rest is for evaluation.
+// Query frames are cut into blocks of `block`; the first `share` of every
+// `period` blocks (by count) is calibration. Disjoint by construction.
+struct CalibrationSpec {
+  double share = 0.3;
+  int block = 10;
+  int passes = 4;  // attacked examples per calibration query when training (random attack and share each)
+  bool isCalibration(int query_index) const;
+};
+
+// kind: detector_evaluation -- ROC/AUC per detector x attack x share attacked.
+struct DetectorEvaluationSpec {
+  std::vector<double> fractions{0.1, 0.2, 0.3, 0.4, 0.5};
+  std::vector<double> target_fpr{0.05, 0.15, 0.25, 0.40, 0.50};
+  int bootstrap = 1000;  // resamples for the AUC's 95% interval
 };
 
 struct AblationSpec {
@@ -61,7 +113,7 @@ struct AblationSpec {
 struct Manifest {
   std::filesystem::path file;
   std::string name;
-  std::string kind = "paradigm";  // paradigm | attack_ablation
+  std::string kind = "paradigm";  // paradigm | attack_ablation | detector_evaluation
   std::uint64_t seed = 1;
   int trials = 100;
   int threads = 0;  // 0 = all cores
@@ -77,6 +129,8 @@ struct Manifest {
   std::vector<MethodSpec> methods;
   double lov_threshold = 0.5;
   AblationSpec ablation;
+  CalibrationSpec calibration;
+  DetectorEvaluationSpec evaluation;
   YAML::Node sweep;  // null when absent
 };
 

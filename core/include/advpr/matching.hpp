@@ -27,19 +27,24 @@ class Matcher {
   int dim() const { return static_cast<int>(ref_t_.rows()); }
   // Best reference for clean query i (precomputed).
   const Match& clean(int query_index) const { return clean_[query_index]; }
+  // Distances of clean query i to every reference (precomputed; referenceCount() values).
+  const float* cleanDistances(int query_index) const { return distances_.row(query_index).data(); }
   // Best reference for query i after its values at `locations` became
-  // `perturbed[locations]` (perturbed is the whole attacked vector).
-  Match perturbed(int query_index, const float* perturbed, const std::vector<int>& locations) const;
+  // `perturbed[locations]` (perturbed is the whole attacked vector). With
+  // `distances` set, also writes the distance to every reference there.
+  Match perturbed(int query_index, const float* perturbed, const std::vector<int>& locations,
+                  float* distances = nullptr) const;
   // Best reference for an arbitrary query vector (one full pass).
-  Match match(const float* query) const;
+  Match match(const float* query, float* distances = nullptr) const;
 
  private:
-  Match best(const Eigen::VectorXf& dots, float query_sqnorm) const;
+  Match best(const Eigen::VectorXf& dots, float query_sqnorm, float* distances = nullptr) const;
   MatchMetric metric_;
   FeatureMatrix ref_t_;       // D x N: row d holds dimension d of every reference
   Eigen::VectorXf ref_sqnorm_;
   FeatureMatrix query_;       // clean queries
   FeatureMatrix dots_;        // Nq x N clean dot products
+  FeatureMatrix distances_;   // Nq x N clean distances (what detectors read)
   Eigen::VectorXf query_sqnorm_;
   std::vector<Match> clean_;
 };

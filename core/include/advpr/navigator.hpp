@@ -19,6 +19,7 @@ namespace advpr {
 struct NavigatorSetup {
   std::vector<std::string> states;  // declared operating states, by index
   int initial_state = 0;
+  std::vector<int> advances;        // query frames each state advances per step (same order as states)
 };
 
 // What the navigator knows before choosing the state of step `step`.

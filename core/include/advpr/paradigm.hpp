@@ -45,12 +45,14 @@ struct ImageData {
 // query) is attacked in place and only the changed dimensions are re-scored.
 // Image space: a copy of the query image is attacked, described again by
 // desc.image_descriptor into `vector`, and matched with one full pass.
+// With `distances` set, the distance to every reference is written there too.
 Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int query_index,
-                     double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector);
+                     double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector, float* distances = nullptr);
 // The two halves of the image-space path, for callers that attack an image
 // once and describe it with several descriptors.
 cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int query_index, double fraction, Rng& rng);
-Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector);
+Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector,
+                 float* distances = nullptr);
 
 struct AttackEntry {
   std::string label;
@@ -59,7 +61,9 @@ struct AttackEntry {
 
 struct MethodFactory {
   std::string name;
-  std::function<std::unique_ptr<Detector>()> detector;  // empty: no detector
+  // One fitted detector per descriptor (same order as ParadigmInputs::descriptors),
+  // cloned for every traverse; empty: the method has no detector.
+  std::vector<std::shared_ptr<const Detector>> detectors;
   std::function<std::unique_ptr<Navigator>()> navigator;
 };
 
@@ -68,6 +72,7 @@ struct ParadigmInputs {
   const ImageData* images = nullptr;  // set: attacks run in image space
   std::vector<double> reference_position, query_position;
   double tolerance = 1.0;
+  std::string unit = "frames";
   std::vector<AttackEntry> attacks;
   std::vector<MethodFactory> methods;
   ScenarioSpec scenario;
@@ -94,8 +99,18 @@ struct ZonePlan {
   std::vector<int> zone_of_query;
   std::vector<int> safe_state;
 };
-ZonePlan planZones(const std::vector<double>& query_position, int zones, int states,
+ZonePlan planZones(const std::vector<double>& query_position, int zones, int states, ZoneAllocation allocation,
                    std::uint64_t seed, int trial);
+
+// What the odometer reads at every query frame of one trial (reading[0] = 0),
+// from the true positions and the OdometrySpec's drift model; shared by every
+// method of the trial (common random numbers).
+std::vector<double> odometerReadings(const std::vector<double>& query_position, const OdometrySpec& odometry,
+                                     std::uint64_t seed, int trial);
+
+// The robot's map for a descriptor's detectors.
+DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
+                            const std::vector<double>& reference_position, const std::string& unit);
 
 ParadigmResult runParadigm(const ParadigmInputs& in,
                            const std::function<void(int done, int total)>& progress = {});
@@ -112,6 +127,9 @@ enum Stream : std::uint64_t {
   kStreamDetector = 4,
   kStreamNavigator = 5,
   kStreamAblation = 6,
+  kStreamOdometry = 7,
+  kStreamCalibration = 8,
+  kStreamBootstrap = 9,
 };
 
 }  // namespace advpr

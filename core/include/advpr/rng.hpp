@@ -2,6 +2,7 @@
 // stream, index), so the draw for "attack at query 17 of trial 3" is the same
 // for every compared method (common random numbers) and for any thread count.
 #pragma once
+#include <cmath>
 #include <cstdint>
 
 namespace advpr {
@@ -53,6 +54,11 @@ class Rng {
     return x % n;
   }
   bool bernoulli(double p) { return uniform() < p; }
+  // Standard normal (Box-Muller, two uniforms per draw: the same on every platform).
+  double normal() {
+    const double u1 = 1.0 - uniform(), u2 = uniform();  // u1 in (0, 1]
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+  }
 
  private:
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }

@@ -1,0 +1,26 @@
+// Detector metrics as pure functions (VPR_Tutorial style: checked inputs, no
+// state). Scores: larger = more likely attacked; `clean` holds the scores of
+// negatives, `attacked` of positives. A detector flags a score > threshold.
+#pragma once
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace advpr::metrics {
+
+struct RocPoint {
+  double threshold, fpr, tpr;
+};
+// Every distinct operating point, from "flag nothing" (0, 0) to "flag all" (1, 1).
+std::vector<RocPoint> rocCurve(const std::vector<double>& clean, const std::vector<double>& attacked);
+// Area under the ROC curve = P(attacked score > clean score) + 0.5 P(tie).
+double auc(const std::vector<double>& clean, const std::vector<double>& attacked);
+// Percentile bootstrap 95% interval of the AUC, resampling each class separately.
+std::pair<double, double> aucInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
+                                      int resamples, std::uint64_t seed);
+// The lowest threshold at which at most `fpr` of `clean` scores are flagged.
+double thresholdForFpr(const std::vector<double>& clean, double fpr);
+// Share of `scores` above `threshold`.
+double shareAbove(const std::vector<double>& scores, double threshold);
+
+}  // namespace advpr::metrics

@@ -1,0 +1,212 @@
+#include "detector_stage.hpp"
+
+#include <advpr/hash.hpp>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+std::vector<int> calibrationFrames(const Manifest& m, int queries, bool calibration) {
+  std::vector<int> out;
+  for (int i = 0; i < queries; ++i)
+    if (m.calibration.isCalibration(i) == calibration) out.push_back(i);
+  if (out.empty())
+    fail("{}: the {} split of calibration (share {}, block {}) is empty for {} query frames; change "
+         "calibration.share or calibration.block",
+         m.file.string(), calibration ? "calibration" : "evaluation", m.calibration.share, m.calibration.block,
+         queries);
+  return out;
+}
+
+ExampleBuilder::ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc)
+    : m_(m), in_(in), desc_(in.descriptors.at(desc)),
+      odometer_(odometerReadings(in.data.query_position, m.scenario.odometry, m.seed, 0)),
+      vector_(desc_.query.cols()), distances_(desc_.reference.rows()) {}
+
+const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double fraction, Rng& rng,
+                                            bool ground_truth) {
+  const ImageData* images = in_.imageData();
+  vector_ = desc_.query.row(i);
+  Match match;
+  if (!attack) {
+    match = desc_.matcher->clean(i);
+    std::copy_n(desc_.matcher->cleanDistances(i), distances_.size(), distances_.begin());
+    if (images) image_ = images->query.at(i);
+  } else if (images) {
+    image_ = attackQueryImage(*images, *attack, i, fraction, rng);
+    match = matchImage(desc_, image_, vector_, distances_.data());
+  } else {
+    match = attackAndMatch(desc_, nullptr, *attack, i, fraction, rng, vector_, distances_.data());
+  }
+  const auto& sc = m_.scenario;
+  int initial = 0;
+  for (std::size_t s = 0; s < sc.states.size(); ++s)
+    if (sc.states[s].name == sc.initial_state) initial = static_cast<int>(s);
+  input_ = DetectionInput{};
+  input_.step = i;
+  input_.query_index = i;
+  input_.query = vector_.data();
+  input_.dim = static_cast<int>(vector_.size());
+  input_.distances = distances_.data();
+  input_.reference_count = static_cast<int>(distances_.size());
+  input_.matched_reference = match.index;
+  input_.matched_position = in_.data.reference_position[match.index];
+  input_.best_distance = match.distance;
+  input_.second_distance = match.second_distance;
+  if (i > 0) {
+    input_.previous_estimate = in_.data.reference_position[desc_.matcher->clean(i - 1).index];
+    input_.odometry = odometer_[i] - odometer_[i - 1];
+  }
+  input_.state = initial;
+  input_.advance = sc.states[initial].advance;
+  input_.image = images ? &image_ : nullptr;
+  if (ground_truth) input_.attacked = attack != nullptr;
+  return input_;
+}
+
+std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use) {
+  return [&registry, use] { return build<Navigator>(registry, PluginKind::Navigator, use); };
+}
+
+void checkMethods(const Registry& registry, const Manifest& m) {
+  for (const auto& method : m.methods) {
+    if (method.detector) build<Detector>(registry, PluginKind::Detector, *method.detector);
+    build<Navigator>(registry, PluginKind::Navigator, method.navigator);
+  }
+}
+
+namespace {
+
+// What a learned detector's model depends on: if any of it changes, retrain.
+std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, const PluginUse& use,
+                        const Params& params) {
+  Hasher h;
+  h.add(in.records[d].reference_features.string()).add(in.records[d].query_features.string());
+  h.add(use.plugin).add(params.canonical()).add(m.attacks.space);
+  for (const auto& a : m.attacks.list) {
+    h.add(a.plugin).add(a.label);
+    for (const auto& [k, v] : a.params) h.add(k).add(toString(v));
+  }
+  h.add(fmt::format("{}|{}|{}|{}|{}|{}|{}", m.attacks.fraction_min, m.attacks.fraction_max, m.calibration.share,
+                    m.calibration.block, m.calibration.passes, m.seed, kAbiVersion));
+  return h.hex();
+}
+
+fs::path modelPath(const Manifest& m, const std::string& method, const std::string& descriptor,
+                   const LearnedDetector& learned) {
+  if (!learned.modelParam().empty()) return learned.modelParam();
+  return m.output / "detectors" / fmt::format("{}--{}.yml", method, descriptor);
+}
+
+void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::string& method,
+              LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
+  ExampleBuilder builder(m, in, d);
+  const auto frames = calibrationFrames(m, static_cast<int>(in.data.query.size()), true);
+  std::vector<std::vector<float>> rows;
+  std::vector<int> labels;
+  const auto names = learned.featureNames();
+  for (int i : frames)
+    for (int pass = 0; pass < m.calibration.passes; ++pass) {
+      Rng rng = Rng::forEvent(m.seed, pass, kStreamCalibration, i);
+      rows.push_back(learned.features(builder.build(i, nullptr, 0.0, rng, false)));
+      labels.push_back(0);
+      const auto& attack = in.attacks[rng.below(in.attacks.size())];
+      const double fraction = rng.uniform(m.attacks.fraction_min, m.attacks.fraction_max);
+      rows.push_back(learned.features(builder.build(i, attack.attack.get(), fraction, rng, false)));
+      labels.push_back(1);
+    }
+  FeatureMatrix x(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(names.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (rows[r].size() != names.size())
+      fail("detector of method '{}' returned {} features, it declares {}", method, rows[r].size(), names.size());
+    for (std::size_t k = 0; k < names.size(); ++k) x(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) = rows[r][k];
+  }
+  std::string attacks;
+  for (const auto& a : in.attacks) attacks += (attacks.empty() ? "" : ",") + a.label;
+  const LearnedDetector::Provenance provenance{
+      {"key", key},
+      {"manifest", m.file.string()},
+      {"method", method},
+      {"dataset", in.data.name},
+      {"descriptor", in.descriptors[d].label},
+      {"reference_features", in.records[d].reference_features.string()},
+      {"query_features", in.records[d].query_features.string()},
+      {"calibration", fmt::format("share {} of blocks of {} query frames ({} frames, first {})", m.calibration.share,
+                                  m.calibration.block, frames.size(), frames.front())},
+      {"calibration_frames", fmt::format("{}", fmt::join(frames, " "))},
+      {"attacks", attacks},
+      {"attack_space", m.attacks.space},
+      {"fraction", fmt::format("[{}, {}]", m.attacks.fraction_min, m.attacks.fraction_max)},
+      {"passes", std::to_string(m.calibration.passes)},
+      {"advpr_version", std::string(kVersion)}};
+  fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path());
+  learned.train(x, labels, m.seed, provenance, out);
+  if (log)
+    *log << fmt::format("  trained {} for {} on {} calibration examples ({} attacked) -> {}\n", method,
+                        in.descriptors[d].label, labels.size(), labels.size() / 2, out.string());
+}
+
+// Fits a method's detector on descriptor d; trains or loads a learned one.
+std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const Manifest& m, const RunInputs& in,
+                                               std::size_t d, const MethodSpec& method, bool force_train,
+                                               std::ostream* log, fs::path* trained) {
+  const Params params = resolvePluginParams(registry, PluginKind::Detector, *method.detector);
+  std::shared_ptr<Detector> detector = build<Detector>(registry, PluginKind::Detector, *method.detector, params);
+  if (detector->needsImages() && !in.images)
+    fail("{}: detector '{}' looks at query images, so it needs attacks.space: image", method.detector->where,
+         method.detector->plugin);
+  detector->fit(detectorSetup(in.descriptors[d], in.imageData(), in.data.reference_position, in.data.unit));
+  if (auto* learned = dynamic_cast<LearnedDetector*>(detector.get())) {
+    const std::string key = trainingKey(m, in, d, *method.detector, params);
+    const fs::path file = modelPath(m, method.name, in.descriptors[d].label, *learned);
+    const bool explicit_model = !learned->modelParam().empty();
+    std::error_code ec;
+    if (explicit_model && fs::exists(file, ec) && !force_train) {
+      // fit() loaded it: a model the user names is used as it is.
+    } else if (!force_train && LearnedDetector::trainingKeyOf(file) == key) {
+      learned->loadModel(file);
+      if (log) *log << fmt::format("  {} for {}: trained model {} (up to date)\n", method.name, in.descriptors[d].label, file.string());
+    } else {
+      trainOne(m, in, d, method.name, *learned, key, file, log);
+      if (trained) *trained = file;
+    }
+  }
+  return detector;
+}
+
+}  // namespace
+
+std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest& m, const RunInputs& in,
+                                        std::ostream* log) {
+  std::vector<MethodFactory> out;
+  for (const auto& method : m.methods) {
+    MethodFactory f;
+    f.name = method.name;
+    if (method.detector)
+      for (std::size_t d = 0; d < in.descriptors.size(); ++d)
+        f.detectors.push_back(fittedDetector(registry, m, in, d, method, false, log, nullptr));
+    build<Navigator>(registry, PluginKind::Navigator, method.navigator);  // fail early on bad params
+    f.navigator = navigatorFactory(registry, method.navigator);
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<fs::path> trainDetectors(const Registry& registry, const Manifest& m, const RunInputs& in,
+                                     std::ostream* log) {
+  std::vector<fs::path> files;
+  for (const auto& method : m.methods) {
+    if (!method.detector) continue;
+    for (std::size_t d = 0; d < in.descriptors.size(); ++d) {
+      fs::path trained;
+      fittedDetector(registry, m, in, d, method, true, log, &trained);
+      if (!trained.empty()) files.push_back(trained);
+    }
+  }
+  if (files.empty())
+    fail("{}: no method uses a learned detector (integrity_monitor, image_statistics, ...): nothing to train",
+         m.file.string());
+  return files;
+}
+
+}  // namespace advpr

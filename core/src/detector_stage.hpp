@@ -1,0 +1,49 @@
+// Internal to libadvpr_core: the detector stage of a run. Builds every
+// method's detector once per descriptor, fits it on the map and, for learned
+// detectors, trains (or loads) its classifier on the calibration split; and
+// builds detector inputs outside the loop, for training and evaluation.
+#pragma once
+#include "run_inputs.hpp"
+
+#include <advpr/learned_detector.hpp>
+
+namespace advpr {
+
+// One detector input for query i of descriptor `desc`, clean or attacked,
+// built as the loop would see it with the robot's previous fix taken as the
+// clean VPR estimate of query i - 1 (no ground truth reaches the detector).
+class ExampleBuilder {
+ public:
+  ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc);
+  // attack == nullptr: the clean query. `rng` draws the attack's content.
+  const DetectionInput& build(int query, const Attack* attack, double fraction, Rng& rng, bool ground_truth);
+
+ private:
+  const Manifest& m_;
+  const RunInputs& in_;
+  const DescriptorData& desc_;
+  std::vector<double> odometer_;
+  FeatureRow vector_;
+  std::vector<float> distances_;
+  cv::Mat image_;
+  DetectionInput input_;
+};
+
+// Methods with their detectors fitted (and trained) for every descriptor.
+std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest& m, const RunInputs& in,
+                                        std::ostream* log);
+// Checks plugin names and parameters of every method (validate: nothing fitted).
+void checkMethods(const Registry& registry, const Manifest& m);
+
+// Trains every learned detector of the manifest (per descriptor) into its
+// model file; returns the files written.
+std::vector<std::filesystem::path> trainDetectors(const Registry& registry, const Manifest& m, const RunInputs& in,
+                                                  std::ostream* log);
+
+// The navigator factory of a method.
+std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use);
+
+// Indices of the query frames in the calibration split / the evaluation split.
+std::vector<int> calibrationFrames(const Manifest& m, int queries, bool calibration);
+
+}  // namespace advpr

@@ -1,0 +1,191 @@
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
+#include <advpr/learned_detector.hpp>
+
+#include <opencv2/core.hpp>
+#include <opencv2/ml.hpp>
+
+#include <cmath>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+// Standardisation (mean/scale from the training rows) + an OpenCV ml model.
+class BinaryClassifier {
+ public:
+  std::string kind;
+  std::vector<std::string> feature_names;
+  cv::Mat mean, scale;  // 1 x F, CV_32F
+  cv::Ptr<cv::ml::StatModel> model;
+
+  cv::Mat standardise(const cv::Mat& rows) const {
+    cv::Mat out(rows.size(), CV_32F);
+    for (int r = 0; r < rows.rows; ++r) out.row(r) = (rows.row(r) - mean) / scale;
+    return out;
+  }
+  double probability(const std::vector<float>& x) const {
+    const cv::Mat row = standardise(cv::Mat(1, static_cast<int>(x.size()), CV_32F, const_cast<float*>(x.data())));
+    if (kind == "random_trees") {
+      // Share of trees voting "attacked".
+      cv::Mat votes;
+      model.dynamicCast<cv::ml::RTrees>()->getVotes(row, votes, 0);
+      // Row 0 holds the class labels, row 1 the vote counts.
+      double attacked = 0, total = 0;
+      for (int c = 0; c < votes.cols; ++c) {
+        const int count = votes.at<int>(1, c);
+        total += count;
+        if (votes.at<int>(0, c) == 1) attacked += count;
+      }
+      return total > 0 ? attacked / total : 0.0;
+    }
+    cv::Mat out;
+    model->predict(row, out, cv::ml::StatModel::RAW_OUTPUT);
+    return std::clamp(static_cast<double>(out.at<float>(0, 0)), 0.0, 1.0);
+  }
+};
+
+std::vector<ParamSpec> learnedDetectorParams() {
+  return {pathParam("model", "", "trained model file; empty: trained by the run into <output>/detectors/"),
+          stringParam("classifier", "logistic_regression", {"logistic_regression", "random_trees"},
+                      "OpenCV ml classifier trained by advpr train-detector"),
+          doubleParam("threshold", 0.5, 0.0, 1.0, "P(attacked) above which a query is flagged")};
+}
+
+LearnedDetector::LearnedDetector(const Params& p)
+    : model_param_(p.getString("model")), classifier_kind_(p.getString("classifier")),
+      threshold_(p.getDouble("threshold")) {}
+
+void LearnedDetector::fit(const DetectorSetup& setup) {
+  fitFeatures(setup);
+  std::error_code ec;
+  if (!model_param_.empty() && fs::is_regular_file(model_param_, ec)) loadModel(model_param_);
+}
+LearnedDetector::~LearnedDetector() = default;
+LearnedDetector::LearnedDetector(const LearnedDetector&) = default;
+
+double LearnedDetector::probability(const DetectionInput& input) const {
+  if (!classifier_)
+    fail("learned detector has no trained model: run `advpr train-detector MANIFEST`, or leave `model` empty so "
+         "the run trains one");
+  const auto x = features(input);
+  if (x.size() != classifier_->feature_names.size())
+    fail("learned detector produced {} features, its model was trained on {}", x.size(),
+         classifier_->feature_names.size());
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (!std::isfinite(x[k])) fail("learned detector feature '{}' is not finite", classifier_->feature_names[k]);
+  return classifier_->probability(x);
+}
+
+DetectionReport LearnedDetector::detect(const DetectionInput& input, Rng&) {
+  const double p = probability(input);
+  return {p > threshold_, p};
+}
+
+void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int>& labels, std::uint64_t seed,
+                            const Provenance& provenance, const fs::path& out) {
+  const auto names = featureNames();
+  if (examples.cols() != static_cast<Eigen::Index>(names.size()))
+    fail("training rows have {} features, the detector declares {}", examples.cols(), names.size());
+  if (examples.rows() != static_cast<Eigen::Index>(labels.size()) || examples.rows() < 4)
+    fail("training needs at least 4 labelled examples, got {} rows and {} labels", examples.rows(), labels.size());
+  int positives = 0;
+  for (int y : labels) positives += y == 1;
+  if (positives == 0 || positives == static_cast<int>(labels.size()))
+    fail("training needs both clean and attacked examples ({} of {} attacked)", positives, labels.size());
+  if (!examples.allFinite()) fail("training rows contain NaN or infinite features");
+
+  auto c = std::make_shared<BinaryClassifier>();
+  c->kind = classifier_kind_;
+  c->feature_names = names;
+  cv::Mat rows(static_cast<int>(examples.rows()), static_cast<int>(examples.cols()), CV_32F);
+  for (int r = 0; r < rows.rows; ++r)
+    for (int k = 0; k < rows.cols; ++k) rows.at<float>(r, k) = examples(r, k);
+  cv::Mat mean, sd;
+  cv::reduce(rows, mean, 0, cv::REDUCE_AVG);
+  cv::Mat centred = rows - cv::repeat(mean, rows.rows, 1);
+  cv::reduce(centred.mul(centred), sd, 0, cv::REDUCE_AVG);
+  cv::sqrt(sd, sd);
+  sd.setTo(1.0f, sd < 1e-12f);  // a constant feature stays at 0 after standardising
+  c->mean = mean;
+  c->scale = sd;
+  const cv::Mat x = c->standardise(rows);
+  cv::Mat y(static_cast<int>(labels.size()), 1, CV_32F);
+  for (int r = 0; r < y.rows; ++r) y.at<float>(r, 0) = static_cast<float>(labels[r]);
+  cv::setRNGSeed(static_cast<int>(seed & 0x7fffffff));  // random trees draw from OpenCV's RNG
+  if (c->kind == "random_trees") {
+    auto rt = cv::ml::RTrees::create();
+    rt->setMaxDepth(8);
+    rt->setMinSampleCount(4);
+    rt->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, 100, 0));
+    cv::Mat yi;
+    y.convertTo(yi, CV_32S);
+    rt->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, yi));
+    c->model = rt;
+  } else {
+    auto lr = cv::ml::LogisticRegression::create();
+    lr->setLearningRate(0.1);
+    lr->setIterations(2000);
+    lr->setRegularization(cv::ml::LogisticRegression::REG_L2);
+    lr->setTrainMethod(cv::ml::LogisticRegression::BATCH);
+    lr->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y));
+    c->model = lr;
+  }
+  if (!c->model->isTrained()) fail("the {} classifier did not train", c->kind);
+
+  cv::FileStorage fsw(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fsw << "advpr_model" << 1 << "classifier" << c->kind << "seed" << std::to_string(seed);
+  fsw << "features" << "[";
+  for (const auto& n : names) fsw << n;
+  fsw << "]";
+  fsw << "mean" << c->mean << "scale" << c->scale;
+  fsw << "examples" << static_cast<int>(labels.size()) << "attacked_examples" << positives;
+  fsw << "training" << "{";
+  for (const auto& [k, v] : provenance) fsw << k << v;
+  fsw << "}";
+  fsw << "model" << "{";
+  c->model->write(fsw);
+  fsw << "}";
+  writeFileAtomic(out, fsw.releaseAndGetString());
+  classifier_ = std::move(c);
+}
+
+void LearnedDetector::loadModel(const fs::path& file) {
+  cv::FileStorage fsr;
+  try {
+    fsr.open(file.string(), cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    fail("{}: not a readable detector model ({}); train one with `advpr train-detector`", file.string(), e.what());
+  }
+  if (!fsr.isOpened() || fsr["advpr_model"].empty())
+    fail("{}: not an advpr detector model; train one with `advpr train-detector`", file.string());
+  auto c = std::make_shared<BinaryClassifier>();
+  fsr["classifier"] >> c->kind;
+  for (const auto& n : fsr["features"]) c->feature_names.push_back(static_cast<std::string>(n));
+  fsr["mean"] >> c->mean;
+  fsr["scale"] >> c->scale;
+  if (c->kind == "random_trees") c->model = cv::ml::RTrees::create();
+  else if (c->kind == "logistic_regression") c->model = cv::ml::LogisticRegression::create();
+  else fail("{}: unknown classifier '{}'", file.string(), c->kind);
+  c->model->read(fsr["model"]);
+  const auto names = featureNames();
+  if (c->feature_names != names || c->mean.cols != static_cast<int>(names.size()) || !c->model->isTrained())
+    fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
+         file.string(), c->feature_names.size(), names.size());
+  classifier_ = std::move(c);
+}
+
+std::string LearnedDetector::trainingKeyOf(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return "";
+  try {
+    cv::FileStorage fsr(file.string(), cv::FileStorage::READ);
+    std::string key;
+    if (fsr.isOpened() && !fsr["training"]["key"].empty()) fsr["training"]["key"] >> key;
+    return key;
+  } catch (const cv::Exception&) {
+    return "";
+  }
+}
+
+}  // namespace advpr

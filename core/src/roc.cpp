@@ -1,0 +1,84 @@
+#include <advpr/error.hpp>
+#include <advpr/rng.hpp>
+#include <advpr/roc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace advpr::metrics {
+
+namespace {
+void check(const std::vector<double>& clean, const std::vector<double>& attacked, const char* what) {
+  if (clean.empty() || attacked.empty())
+    fail("{} needs clean and attacked scores (got {} clean, {} attacked)", what, clean.size(), attacked.size());
+  for (const auto* v : {&clean, &attacked})
+    for (double s : *v)
+      if (!std::isfinite(s)) fail("{}: a detector score is not finite", what);
+}
+}  // namespace
+
+std::vector<RocPoint> rocCurve(const std::vector<double>& clean, const std::vector<double>& attacked) {
+  check(clean, attacked, "rocCurve");
+  std::vector<double> thresholds(clean);
+  thresholds.insert(thresholds.end(), attacked.begin(), attacked.end());
+  std::sort(thresholds.begin(), thresholds.end(), std::greater<>());
+  thresholds.erase(std::unique(thresholds.begin(), thresholds.end()), thresholds.end());
+  std::vector<RocPoint> curve{{thresholds.front(), 0.0, 0.0}};
+  for (double t : thresholds) {
+    // Flag scores >= t: the point just below each distinct score.
+    const double next = std::nextafter(t, -INFINITY);
+    curve.push_back({next, shareAbove(clean, next), shareAbove(attacked, next)});
+  }
+  return curve;
+}
+
+double auc(const std::vector<double>& clean, const std::vector<double>& attacked) {
+  check(clean, attacked, "auc");
+  std::vector<double> c(clean);
+  std::sort(c.begin(), c.end());
+  double sum = 0;
+  for (double a : attacked) {
+    const auto lo = std::lower_bound(c.begin(), c.end(), a), hi = std::upper_bound(c.begin(), c.end(), a);
+    sum += static_cast<double>(lo - c.begin()) + 0.5 * static_cast<double>(hi - lo);
+  }
+  return sum / (static_cast<double>(c.size()) * static_cast<double>(attacked.size()));
+}
+
+std::pair<double, double> aucInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
+                                      int resamples, std::uint64_t seed) {
+  check(clean, attacked, "aucInterval");
+  if (resamples < 1) {
+    const double a = auc(clean, attacked);
+    return {a, a};
+  }
+  std::vector<double> values;
+  std::vector<double> c(clean.size()), p(attacked.size());
+  for (int r = 0; r < resamples; ++r) {
+    Rng rng = Rng::forEvent(seed, 0, 9, static_cast<std::uint64_t>(r));
+    for (auto& x : c) x = clean[rng.below(clean.size())];
+    for (auto& x : p) x = attacked[rng.below(attacked.size())];
+    values.push_back(auc(c, p));
+  }
+  std::sort(values.begin(), values.end());
+  auto at = [&](double q) { return values[static_cast<std::size_t>(std::floor(q * (values.size() - 1)))]; };
+  return {at(0.025), at(0.975)};
+}
+
+double thresholdForFpr(const std::vector<double>& clean, double fpr) {
+  if (clean.empty()) fail("thresholdForFpr needs clean scores");
+  if (!(fpr >= 0 && fpr <= 1)) fail("thresholdForFpr: target FPR {} is not in [0, 1]", fpr);
+  std::vector<double> c(clean);
+  std::sort(c.begin(), c.end(), std::greater<>());
+  // Flagging the k highest clean scores (s > t with t = the (k+1)-th) keeps FPR <= fpr.
+  const auto k = static_cast<std::size_t>(std::floor(fpr * c.size() + 1e-9));
+  if (k >= c.size()) return std::nextafter(c.back(), -INFINITY);
+  return c[k];
+}
+
+double shareAbove(const std::vector<double>& scores, double threshold) {
+  if (scores.empty()) fail("shareAbove of no scores");
+  return static_cast<double>(std::count_if(scores.begin(), scores.end(), [&](double s) { return s > threshold; })) /
+         static_cast<double>(scores.size());
+}
+
+}  // namespace advpr::metrics

@@ -1,0 +1,131 @@
+#include "run_inputs.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/feature_io.hpp>
+#include <advpr/hash.hpp>
+#include <advpr/metrics.hpp>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+namespace {
+// Hash of everything a traverse's features depend on: the bytes of its files.
+std::string traverseHash(const Traverse& t) {
+  Hasher h;
+  if (!t.features.empty()) h.add(readFile(t.features));
+  for (const auto& p : t.images) h.add(p.filename().string()).add(readFile(p));
+  return h.hex();
+}
+
+}  // namespace
+
+DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
+                               const Manifest& m, MatchMetric metric, DescriptorRecord& record, std::ostream* log,
+                               bool image_space) {
+  const auto start = Clock::now();
+  const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
+  auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use, params);
+  record = {use.label, use.plugin, params.canonical()};
+  const std::string ref_hash = traverseHash(data.reference);
+  // The key covers the content of files the descriptor reads (a model, centroids), not only their names.
+  Hasher files;
+  const LoadedPlugin* plugin = registry.find(PluginKind::Descriptor, use.plugin);
+  for (const auto& spec : plugin->info.params) {
+    if (!spec.is_path) continue;
+    const std::string path = params.getString(spec.name);
+    std::error_code ec;
+    if (!path.empty() && fs::is_regular_file(path, ec)) files.add(readFile(path));
+  }
+  const std::string key_base = fmt::format("{}|{}|abi{}|{}", use.plugin, params.canonical(), kAbiVersion, files.hex());
+  auto cachePath = [&](const Traverse& t, const std::string& content) {
+    Hasher h;
+    h.add(key_base).add(t.role).add(content);
+    if (t.role == "query" && descriptor->fitsOnReference()) h.add(ref_hash);
+    return m.cache_dir / fmt::format("{}-{}-{}.npy", use.plugin, t.role, h.hex());
+  };
+  const fs::path ref_cache = cachePath(data.reference, ref_hash);
+  const fs::path query_cache = cachePath(data.query, traverseHash(data.query));
+  record.reference_features = ref_cache;
+  record.query_features = query_cache;
+
+  DescriptorData out;
+  out.label = use.label;
+  std::error_code ec;
+  if (fs::exists(ref_cache, ec) && fs::exists(query_cache, ec)) {
+    out.reference = readNpy(ref_cache);
+    out.query = readNpy(query_cache);
+    record.cached = true;
+  } else {
+    descriptor->fit(data.reference);
+    ProgressBar ref_bar(log, use.label + " reference");
+    out.reference = descriptor->describe(data.reference, std::ref(ref_bar));
+    ProgressBar query_bar(log, use.label + " query");
+    out.query = descriptor->describe(data.query, std::ref(query_bar));
+  }
+  checkFinite(out.reference, fmt::format("descriptor '{}' on the reference traverse", use.label));
+  checkFinite(out.query, fmt::format("descriptor '{}' on the query traverse", use.label));
+  if (static_cast<std::size_t>(out.reference.rows()) != data.reference.size() ||
+      static_cast<std::size_t>(out.query.rows()) != data.query.size())
+    fail("descriptor '{}' returned {}/{} rows for {}/{} frames", use.label, out.reference.rows(),
+         out.query.rows(), data.reference.size(), data.query.size());
+  if (!record.cached) {
+    writeNpy(ref_cache, out.reference);
+    writeNpy(query_cache, out.query);
+  }
+  out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric);
+  if (auto* image = dynamic_cast<ImageDescriptor*>(descriptor.get()); image && image_space) {
+    // Image-space attacks describe attacked images with the fitted descriptor
+    // (a cached run skipped fit(), so fit now).
+    if (record.cached) image->fit(data.reference);
+    descriptor.release();
+    out.image_descriptor.reset(image);
+  }
+  out.value_min = out.reference.minCoeff();
+  out.value_max = out.reference.maxCoeff();
+  record.dim = static_cast<int>(out.reference.cols());
+  record.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return out;
+}
+
+std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m) {
+  std::vector<AttackEntry> out;
+  const AttackSpace wanted = m.attacks.space == "image" ? AttackSpace::Image : AttackSpace::Feature;
+  for (const auto& use : m.attacks.list) {
+    std::shared_ptr<const Attack> attack = build<Attack>(registry, PluginKind::Attack, use);
+    if (!supports(attack->space(), wanted))
+      fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, m.attacks.space);
+    out.push_back({use.label, attack});
+  }
+  return out;
+}
+
+
+RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log) {
+  RunInputs in;
+  in.data = loadDataset(m.dataset);
+  const Dataset& data = in.data;
+  if (log)
+    *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
+                        data.reference.size(), data.query.size(), data.unit);
+  const MatchMetric metric = parseMatchMetric(m.matching);
+  for (const auto& use : m.descriptors) {
+    DescriptorRecord record;
+    in.descriptors.push_back(describeDataset(registry, use, data, m, metric, record, log, m.attacks.space == "image"));
+    in.records.push_back(record);
+    if (log) {
+      // Clean single-image VPR, with the same metric functions as the results.
+      std::vector<double> estimated;
+      for (std::size_t i = 0; i < data.query.size(); ++i)
+        estimated.push_back(data.reference_position[in.descriptors.back().matcher->clean(static_cast<int>(i)).index]);
+      const double recall = metrics::recallAt(metrics::alongTrackErrors(estimated, data.query_position), data.tolerance);
+      *log << fmt::format("  descriptor {}: {} dimensions{}, clean Recall@1 {:.1f}% (within {} {})\n", use.label,
+                          record.dim, record.cached ? " (cached)" : "", 100.0 * recall, data.tolerance, data.unit);
+    }
+  }
+  in.attacks = buildAttacks(registry, m);
+  if (m.attacks.space == "image") in.images = loadImages(data, in.descriptors, m);
+  return in;
+}
+
+}  // namespace advpr

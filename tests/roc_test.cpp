@@ -1,0 +1,55 @@
+// Detector metrics: hand-computed cases and the operating-point rule.
+#include <advpr/error.hpp>
+#include <advpr/roc.hpp>
+
+#include <gtest/gtest.h>
+
+namespace m = advpr::metrics;
+
+TEST(Roc, AucCountsPairsAndHalfTies) {
+  EXPECT_DOUBLE_EQ(m::auc({0, 1}, {2, 3}), 1.0);
+  EXPECT_DOUBLE_EQ(m::auc({2, 3}, {0, 1}), 0.0);
+  // Pairs (a > c): 3 > {1, 2} = 2, 2 > 1 = 1, 2 = 2 tie = 0.5 -> 3.5 / 4.
+  EXPECT_DOUBLE_EQ(m::auc({1, 2}, {2, 3}), 3.5 / 4);
+  EXPECT_THROW(m::auc({}, {1}), advpr::Error);
+  EXPECT_THROW(m::auc({NAN}, {1}), advpr::Error);
+}
+
+TEST(Roc, CurveRunsFromNothingFlaggedToEverythingAndMatchesAuc) {
+  const std::vector<double> clean{0.1, 0.4, 0.35, 0.8}, attacked{0.9, 0.4, 0.7, 0.2, 0.6};
+  const auto curve = m::rocCurve(clean, attacked);
+  EXPECT_DOUBLE_EQ(curve.front().fpr, 0.0);
+  EXPECT_DOUBLE_EQ(curve.front().tpr, 0.0);
+  EXPECT_DOUBLE_EQ(curve.back().fpr, 1.0);
+  EXPECT_DOUBLE_EQ(curve.back().tpr, 1.0);
+  double area = 0;  // trapezoids
+  for (std::size_t i = 1; i < curve.size(); ++i) {
+    EXPECT_GE(curve[i].fpr, curve[i - 1].fpr);
+    EXPECT_GE(curve[i].tpr, curve[i - 1].tpr);
+    area += (curve[i].fpr - curve[i - 1].fpr) * 0.5 * (curve[i].tpr + curve[i - 1].tpr);
+  }
+  EXPECT_NEAR(area, m::auc(clean, attacked), 1e-12);
+}
+
+TEST(Roc, ThresholdForFprNeverExceedsTheTarget) {
+  std::vector<double> clean;
+  for (int i = 0; i < 100; ++i) clean.push_back(i % 37);  // with ties
+  for (double target : {0.0, 0.05, 0.15, 0.25, 0.5, 1.0}) {
+    const double t = m::thresholdForFpr(clean, target);
+    EXPECT_LE(m::shareAbove(clean, t), target + 1e-12) << target;
+  }
+  EXPECT_DOUBLE_EQ(m::shareAbove(clean, m::thresholdForFpr(clean, 1.0)), 1.0);
+}
+
+TEST(Roc, BootstrapIntervalHoldsTheAucAndNarrowsWithData) {
+  std::vector<double> clean, attacked, clean4, attacked4;
+  for (int i = 0; i < 50; ++i) clean.push_back(i % 10), attacked.push_back(i % 10 + 3);
+  for (int k = 0; k < 4; ++k) clean4.insert(clean4.end(), clean.begin(), clean.end()), attacked4.insert(attacked4.end(), attacked.begin(), attacked.end());
+  const double a = m::auc(clean, attacked);
+  const auto [lo, hi] = m::aucInterval(clean, attacked, 500, 7);
+  EXPECT_LE(lo, a);
+  EXPECT_GE(hi, a);
+  const auto [lo4, hi4] = m::aucInterval(clean4, attacked4, 500, 7);
+  EXPECT_LT(hi4 - lo4, hi - lo);
+  EXPECT_EQ(m::aucInterval(clean, attacked, 500, 7), m::aucInterval(clean, attacked, 500, 7));
+}
