@@ -136,7 +136,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       {"calibration_frames", fmt::format("{}", fmt::join(frames, " "))},
       {"attacks", attacks},
       {"attack_space", m.attacks.space},
-      {"fraction", fmt::format("[{}, {}]", m.attacks.fraction_min, m.attacks.fraction_max)},
+      {"fraction", fmt::format("{} to {}", m.attacks.fraction_min, m.attacks.fraction_max)},
       {"passes", std::to_string(m.calibration.passes)},
       {"advpr_version", std::string(kVersion)}};
   fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path());

@@ -141,7 +141,8 @@ void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int
   fsw << "mean" << c->mean << "scale" << c->scale;
   fsw << "examples" << static_cast<int>(labels.size()) << "attacked_examples" << positives;
   fsw << "training" << "{";
-  for (const auto& [k, v] : provenance) fsw << k << v;
+  // FileStorage reads a string opening with '[' or '{' as a structure: quote those.
+  for (const auto& [k, v] : provenance) fsw << k << (!v.empty() && (v[0] == '[' || v[0] == '{') ? "'" + v + "'" : v);
   fsw << "}";
   fsw << "model" << "{";
   c->model->write(fsw);

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <map>
 
+#include <algorithm>
+#include <limits>
+
 namespace advpr {
 
 std::string Hasher::hex() const { return fmt::format("{:016x}", state_); }
@@ -37,12 +40,40 @@ double property(const Properties& p, const std::string& key) {
   fail("internal: no property '{}'", key);
 }
 
+bool hasProperty(const Properties& p, const std::string& key) {
+  for (const auto& [k, v] : p)
+    if (k == key) return true;
+  return false;
+}
+
+constexpr const char* kFlagsPrefix = "flags_on_attacked:";
+
+// Detection rates measured against ground truth, pooled over all trials
+// (ratios of the per-trial means of the counts).
+void addDetectionRates(Properties& out) {
+  if (!hasProperty(out, "attacked_steps")) return;
+  auto rate = [&](const std::string& flags, const std::string& steps) {
+    const double n = property(out, steps);
+    return n > 0 ? property(out, flags) / n : std::numeric_limits<double>::quiet_NaN();
+  };
+  Properties rates{{"detector_tpr", rate("flags_on_attacked", "attacked_steps")},
+                   {"detector_fpr", rate("flags_on_clean", "clean_steps")}};
+  for (const auto& [k, v] : out)
+    if (k.rfind(kFlagsPrefix, 0) == 0) {
+      const std::string attack = k.substr(std::string(kFlagsPrefix).size());
+      rates.emplace_back("detector_tpr:" + attack, rate(k, "attacked_steps:" + attack));
+    }
+  out.insert(out.end(), rates.begin(), rates.end());
+}
+
 // Pooled over all steps of all trials for errors; mean over trials otherwise.
 Properties summarise(const CellResult& cell) {
   std::vector<double> errors(cell.errors.begin(), cell.errors.end());
-  Properties out{{"mean_error", metrics::mean(errors)},
-                 {"median_error", metrics::median(errors)},
-                 {"max_error", metrics::max(errors)}};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool none = errors.empty();  // every step excluded (rejected_estimate: exclude)
+  Properties out{{"mean_error", none ? nan : metrics::mean(errors)},
+                 {"median_error", none ? nan : metrics::median(errors)},
+                 {"max_error", none ? nan : metrics::max(errors)}};
   for (const auto& [key, unused] : cell.trials.front()) {
     if (key == "mean_error" || key == "median_error" || key == "max_error") continue;
     double sum = 0;
@@ -50,6 +81,7 @@ Properties summarise(const CellResult& cell) {
     out.emplace_back(key, sum / cell.trials.size());
   }
   out.emplace_back("completed_share", 1.0 - property(out, "loss_of_vehicle"));
+  addDetectionRates(out);
   return out;
 }
 
@@ -134,12 +166,45 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
                                                         {"rejected %", "rejected_share"},
                                                         {"traverses completed %", "completed_share"},
                                                         {"Recall@1 %", "recall_at_1"}};
-  for (std::size_t d = 0; d < r.descriptors.size(); ++d)
+  const std::pair<const char*, const char*> detection[] = {{"excluded %", "excluded_share"},
+                                                           {"detector TPR % (measured)", "detector_tpr"},
+                                                           {"detector FPR % (measured)", "detector_fpr"}};
+  auto cellText = [](const Properties& p, const std::string& key) {
+    return hasProperty(p, key) && std::isfinite(property(p, key)) ? fmt::format(" {:.1f} |", 100 * property(p, key))
+                                                                  : std::string(" - |");
+  };
+  for (std::size_t d = 0; d < r.descriptors.size(); ++d) {
     for (const auto& [label, key] : shares) {
       md += fmt::format("| {} | {} |", label == shares[0].first ? r.descriptors[d] : "", label);
-      for (std::size_t m = 0; m < r.methods.size(); ++m) md += fmt::format(" {:.1f} |", 100 * property(summaries[d][m], key));
+      for (std::size_t m = 0; m < r.methods.size(); ++m) md += cellText(summaries[d][m], key);
       md += "\n";
     }
+    for (const auto& [label, key] : detection) {
+      md += fmt::format("|  | {} |", label);
+      for (std::size_t m = 0; m < r.methods.size(); ++m) md += cellText(summaries[d][m], key);
+      md += "\n";
+    }
+  }
+  // Where each detector's misses fall: its measured TPR per attack type.
+  std::vector<std::string> attack_keys;
+  for (const auto& row : summaries)
+    for (const auto& cell : row)
+      for (const auto& [k, v] : cell)
+        if (k.rfind("detector_tpr:", 0) == 0 && std::find(attack_keys.begin(), attack_keys.end(), k) == attack_keys.end())
+          attack_keys.push_back(k);
+  if (!attack_keys.empty()) {
+    md += "\n| Descriptor | Detector TPR % by attack |";
+    for (const auto& m : r.methods) md += " " + m + " |";
+    md += "\n|---|---|";
+    for (std::size_t m = 0; m < r.methods.size(); ++m) md += "---:|";
+    md += "\n";
+    for (std::size_t d = 0; d < r.descriptors.size(); ++d)
+      for (std::size_t a = 0; a < attack_keys.size(); ++a) {
+        md += fmt::format("| {} | {} |", a == 0 ? r.descriptors[d] : "", attack_keys[a].substr(13));
+        for (std::size_t m = 0; m < r.methods.size(); ++m) md += cellText(summaries[d][m], attack_keys[a]);
+        md += "\n";
+      }
+  }
 
   writeFileAtomic(dir / "trials.csv", trials);
   writeFileAtomic(dir / "summary.csv", summary);
