@@ -10,13 +10,16 @@ cp -r "$src/templates/plugin" "$work/plugin"
 cmake -S "$work/plugin" -B "$work/plugin/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$work/plugin/build" >/dev/null
 test -f "$work/plugin/build/libadvpr_attack_gaussian.so"
+test -f "$work/plugin/build/libadvpr_detector_route_prior.so"
 export ADVPR_PLUGIN_PATH="$work/plugin/build"
 listing=$("$work/prefix/bin/advpr" plugins)
 grep -q "gaussian" <<<"$listing"
+grep -q "route_prior" <<<"$listing"
 grep -q "$work/prefix/lib/advpr/plugins/libadvpr_attack_flat.so" <<<"$listing"
 "$work/prefix/bin/advpr" generate-route "$work/route" frames=100 >/dev/null
 cd "$work/plugin"
 ADVPR_ROUTE="$work/route" "$work/prefix/bin/advpr" run manifest.yaml "cache_dir=$work/cache" 2>"$work/log" >/dev/null
 grep -q "Table II layout" "$work/log"
+grep -q "route_prior" results/gaussian-template/summary.csv
 test -s results/gaussian-template/record.json
 echo "out-of-tree plugin: ok"

@@ -3,10 +3,11 @@
 #   cmake --build build
 #   ADVPR_PLUGIN_PATH=$PWD/build advpr plugins
 cmake_minimum_required(VERSION 3.18)
-project(advpr_gaussian_attack LANGUAGES CXX)
+project(advpr_template_plugins LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 find_package(advpr REQUIRED)
 
 # advpr_add_plugin comes with the advpr package: a MODULE library linked to advpr::core.
 set(ADVPR_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR})
 advpr_add_plugin(attack_gaussian gaussian_attack.cpp)
+advpr_add_plugin(detector_route_prior route_prior_detector.cpp)

@@ -1,4 +1,4 @@
-# Runs the out-of-tree 'gaussian' attack in the paradigm on the synthetic route:
+# Runs the out-of-tree 'gaussian' attack and 'route_prior' detector in the paradigm on the synthetic route:
 #   advpr generate-route route && ADVPR_ROUTE=$PWD/route ADVPR_PLUGIN_PATH=$PWD/build advpr run manifest.yaml
 name: gaussian-template
 kind: paradigm
@@ -21,4 +21,7 @@ methods:
   - {name: baseline, navigator: {plugin: fixed}}
   - name: aad_85
     detector: {plugin: simulated_aad, params: {tp: 0.85, fp: 0.15}}
+    navigator: {plugin: probing, params: {threshold: 5, probe_length: 5}}
+  - name: route_prior
+    detector: {plugin: route_prior, params: {window: 5, margin: 0.05}}
     navigator: {plugin: probing, params: {threshold: 5, probe_length: 5}}
