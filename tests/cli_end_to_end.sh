@@ -56,3 +56,22 @@ cmp "$work/img1/trials.csv" "$work/img2/trials.csv"
 cmp "$work/img1/ablation.csv" "$work/img2/ablation.csv"
 grep -q '"space"\|space: image' "$work/img1/manifest.resolved.yaml"
 echo "cli end to end: ok"
+# Real detectors: train-detector writes models that record their training;
+# a detector evaluation writes ROC/AUC; matched simulations join Table II.
+"$advpr" train-detector "$src/experiments/detector-evaluation-default.yaml" "cache_dir=$work/cache" \
+  "output=$work/detectors" >"$work/models" 2>/dev/null
+grep -q "integrity--thumbnail-32x24.yml" "$work/models"
+grep -q "calibration_frames" "$work/detectors/detectors/integrity--thumbnail-32x24.yml"
+"$advpr" run "$src/experiments/detector-evaluation-default.yaml" report=false "cache_dir=$work/cache" \
+  "output=$work/detectors" 2>"$work/log_eval" >/dev/null
+grep -q "up to date" "$work/log_eval"  # the models just trained are reused
+for f in roc.csv detector_evaluation.csv detector_evaluation.md detector_scores.csv record.json; do
+  test -s "$work/detectors/$f" || { echo "missing $f"; exit 1; }
+done
+grep -q "integrity,all,all,auc" "$work/detectors/detector_evaluation.csv"
+"$advpr" run "$src/experiments/default.yaml" trials=4 report=false "cache_dir=$work/cache" "output=$work/matched" \
+  'methods=[{name: temporal, detector: {plugin: temporal_consistency}, navigator: {plugin: probing}, matched_simulation: true}]' \
+  2>"$work/log_matched" >/dev/null
+grep -q "temporal_sim" "$work/matched/table2.md"
+grep -q "detector TPR % (measured)" "$work/matched/table2.md"
+echo "cli detectors: ok"
