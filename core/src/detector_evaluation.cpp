@@ -29,15 +29,17 @@ std::string percent(double v) { return fmt::format("{:.1f}", 100 * v); }
 std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const std::vector<MethodFactory>& methods,
                                   long long& scored, std::ostream* log) {
   const int nq = static_cast<int>(in.data.query.size());
-  const auto calibration = calibrationFrames(m, nq, true), evaluation = calibrationFrames(m, nq, false);
+  // Thresholds come from the tuning half of the calibration split, which the
+  // learned detectors did not train on (their training scores are overconfident).
+  const auto calibration = splitFrames(m, nq, Split::Tune), evaluation = splitFrames(m, nq, Split::Evaluation);
   const auto& fractions = m.evaluation.fractions;
   std::string scores_csv = "descriptor,detector,attack,fraction,query,split,attacked,score\n";
   std::string roc_csv = "descriptor,detector,attack,fraction,threshold,fpr,tpr\n";
   std::string eval_csv = "descriptor,detector,attack,fraction,metric,value\n";
   std::string md = fmt::format(
-      "## Detector evaluation -- {} ({} evaluation / {} calibration queries)\n\nAUC with its bootstrap 95% "
-      "interval; TPR / FPR measured on the evaluation split at the threshold chosen on the clean calibration "
-      "split for each target FPR. Shares attacked pooled.\n\n| Descriptor | Detector | Attack | AUC [95% CI] |",
+      "## Detector evaluation -- {} ({} evaluation / {} threshold-tuning queries)\n\nAUC with its bootstrap 95% "
+      "interval; TPR / FPR measured on the evaluation split at the threshold chosen on the clean tuning "
+      "half of the calibration split (held out from training) for each target FPR. Shares attacked pooled.\n\n| Descriptor | Detector | Attack | AUC [95% CI] |",
       in.data.name, evaluation.size(), calibration.size());
   for (double f : m.evaluation.target_fpr) md += fmt::format(" TPR / FPR @ {:.0f}% |", 100 * f);
   md += "\n|---|---|---|---:|";

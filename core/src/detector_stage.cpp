@@ -6,15 +6,15 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-std::vector<int> calibrationFrames(const Manifest& m, int queries, bool calibration) {
+std::vector<int> splitFrames(const Manifest& m, int queries, Split split) {
   std::vector<int> out;
   for (int i = 0; i < queries; ++i)
-    if (m.calibration.isCalibration(i) == calibration) out.push_back(i);
+    if (m.calibration.splitOf(i) == split) out.push_back(i);
+  const char* names[] = {"training", "threshold-tuning", "evaluation"};
   if (out.empty())
-    fail("{}: the {} split of calibration (share {}, block {}) is empty for {} query frames; change "
+    fail("{}: the {} split (calibration share {}, block {}) is empty for {} query frames; change "
          "calibration.share or calibration.block",
-         m.file.string(), calibration ? "calibration" : "evaluation", m.calibration.share, m.calibration.block,
-         queries);
+         m.file.string(), names[static_cast<int>(split)], m.calibration.share, m.calibration.block, queries);
   return out;
 }
 
@@ -101,7 +101,7 @@ fs::path modelPath(const Manifest& m, const std::string& method, const std::stri
 void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::string& method,
               LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
   ExampleBuilder builder(m, in, d);
-  const auto frames = calibrationFrames(m, static_cast<int>(in.data.query.size()), true);
+  const auto frames = splitFrames(m, static_cast<int>(in.data.query.size()), Split::Train);
   std::vector<std::vector<float>> rows;
   std::vector<int> labels;
   const auto names = learned.featureNames();
@@ -131,8 +131,8 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       {"descriptor", in.descriptors[d].label},
       {"reference_features", in.records[d].reference_features.string()},
       {"query_features", in.records[d].query_features.string()},
-      {"calibration", fmt::format("share {} of blocks of {} query frames ({} frames, first {})", m.calibration.share,
-                                  m.calibration.block, frames.size(), frames.front())},
+      {"calibration", fmt::format("training half of share {} of blocks of {} query frames ({} frames)",
+                                  m.calibration.share, m.calibration.block, frames.size())},
       {"calibration_frames", fmt::format("{}", fmt::join(frames, " "))},
       {"attacks", attacks},
       {"attack_space", m.attacks.space},

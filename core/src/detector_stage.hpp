@@ -43,7 +43,7 @@ std::vector<std::filesystem::path> trainDetectors(const Registry& registry, cons
 // The navigator factory of a method.
 std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use);
 
-// Indices of the query frames in the calibration split / the evaluation split.
-std::vector<int> calibrationFrames(const Manifest& m, int queries, bool calibration);
+// Indices of the query frames in one split (docs/detectors.md); an empty split is an error.
+std::vector<int> splitFrames(const Manifest& m, int queries, Split split);
 
 }  // namespace advpr

@@ -424,11 +424,13 @@ const char* toString(ZoneAllocation mode) {
   return mode == ZoneAllocation::Balanced ? "balanced" : "independent";
 }
 
-bool CalibrationSpec::isCalibration(int query_index) const {
-  // Block b is calibration when floor((b + 1) * share) steps up: `share` of the
-  // blocks, spread evenly along the route.
+Split CalibrationSpec::splitOf(int query_index) const {
+  // Block b is a calibration block when floor((b + 1) * share) steps up:
+  // `share` of the blocks, spread evenly; the k-th of them is Train for even k.
   const long long b = query_index / block;
-  return std::floor((b + 1) * share) > std::floor(b * share);
+  const double k = std::floor((b + 1) * share);
+  if (k == std::floor(b * share)) return Split::Evaluation;
+  return static_cast<long long>(k) % 2 == 1 ? Split::Train : Split::Tune;
 }
 
 std::vector<SweepPoint> expandSweep(const YAML::Node& root, const fs::path& file) {

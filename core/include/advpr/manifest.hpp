@@ -86,14 +86,21 @@ struct MethodSpec {
   bool matched_simulation = false;
 };
 
-// Frames used to train and calibrate detectors; the rest is for evaluation.
-// Query frames are cut into blocks of `block`; the first `share` of every
-// `period` blocks (by count) is calibration. Disjoint by construction.
+// Which part of the query traverse a frame belongs to, for detectors.
+enum class Split {
+  Train,       // learned detectors fit their classifier here
+  Tune,        // thresholds for target FPRs are chosen here (held out from training)
+  Evaluation,  // detector_evaluation measures here
+};
+
+// Query frames are cut into blocks of `block`; `share` of the blocks, spread
+// evenly along the route, are calibration blocks, alternately Train and Tune;
+// the rest is Evaluation. Disjoint by construction.
 struct CalibrationSpec {
-  double share = 0.3;
-  int block = 10;
+  double share = 0.4;
+  int block = 5;
   int passes = 4;  // attacked examples per calibration query when training (random attack and share each)
-  bool isCalibration(int query_index) const;
+  Split splitOf(int query_index) const;
 };
 
 // kind: detector_evaluation -- ROC/AUC per detector x attack x share attacked.
