@@ -65,6 +65,37 @@ TEST(Dataset, PositionsFromCsvUsePathLength) {
   EXPECT_THROW(advpr::loadDataset(s), advpr::Error) << "a frame without a position row";
 }
 
+// Issue 14: positions that would give silently wrong numbers are errors, and
+// a spreadsheet's byte-order mark is simply skipped.
+TEST(Dataset, PositionCsvRejectsNonFiniteAndDuplicateRowsAndSkipsABom) {
+  const fs::path dir = fs::temp_directory_path() / "advpr-dataset-csv-strict";
+  fs::create_directories(dir);
+  advpr::FeatureMatrix f = advpr::FeatureMatrix::Zero(3, 2);
+  advpr::writeNpy(dir / "r.npy", f);
+  advpr::writeNpy(dir / "q.npy", f);
+  advpr::writeFileAtomic(dir / "r.csv", "\xEF\xBB\xBFname,x,y\r\n0,0,0\r\n1,3,4\r\n2,3,10\r\n");
+  advpr::DatasetSpec s;
+  s.reference = {"", "*", dir / "r.npy", dir / "r.csv", "ref"};
+  s.query = {"", "*", dir / "q.npy", dir / "q.csv", "query"};
+  s.positions_from = "csv";
+  auto errorWith = [&](const std::string& q) {
+    advpr::writeFileAtomic(dir / "q.csv", q);
+    try {
+      advpr::loadDataset(s);
+    } catch (const advpr::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(errorWith("name,x,y\n0,0,1\n1,3,9\n2,3,4.5\n"), "") << "BOM and CRLF in the reference file";
+  for (const char* bad : {"nan", "inf", "-inf"}) {
+    const auto e = errorWith(std::string("name,x,y\n0,0,1\n1,") + bad + ",9\n2,3,4.5\n");
+    EXPECT_NE(e.find("q.csv:3: x and y must be finite"), std::string::npos) << bad << ": " << e;
+  }
+  const auto e = errorWith("name,x,y\n0,0,1\n1,3,9\n1,3,4.5\n2,3,4.5\n");
+  EXPECT_NE(e.find("q.csv:4: frame '1' is listed twice (first on line 3)"), std::string::npos) << e;
+}
+
 TEST(Dataset, MissingFoldersAndBadPatternsAreClearErrors) {
   try {
     advpr::loadDataset(imageSpec("/no/such/dir", "/no/such/dir", "*.png", "(\\d+)"));

@@ -57,6 +57,23 @@ TEST(Manifest, ParsesAndFillsDefaults) {
   EXPECT_NE(advpr::resolvedManifestYaml(m).find("rejected_estimate: dead_reckoning"), std::string::npos);
 }
 
+// Issue 14 regressions: inputs yaml-cpp accepts that a manifest must not.
+TEST(Manifest, EmptyParameterNameIsAnErrorNotMemoryCorruption) {
+  std::string text = kMinimal;
+  text.replace(text.find("  - {plugin: precomputed}"), 25, "  - {plugin: thumbnail, name: t, params: {: 24, patch: 4}}");
+  const auto message = parseError(text);
+  EXPECT_NE(message.find("has an empty name"), std::string::npos) << message;
+}
+
+TEST(Manifest, DuplicateKeysAndUnterminatedQuotesAreErrors) {
+  auto message = parseError(std::string(kMinimal) + "trials: 5\n");
+  EXPECT_NE(message.find("bad.yaml:17: key 'trials' appears twice in one mapping (first on line 2)"), std::string::npos)
+      << message;
+  message = parseError(std::string(kMinimal) + "output: \"results/x\n");
+  EXPECT_NE(message.find("bad.yaml:17: a quoted string opened here is never closed"), std::string::npos) << message;
+  EXPECT_EQ(parseError(std::string(kMinimal) + "output: 'it''s \\ \"fine\"'\n"), "");
+}
+
 TEST(Manifest, UnknownKeyNamesFileLineAndKey) {
   const auto message = parseError(std::string(kMinimal) + "scenario:\n  zonez: 4\n");
   EXPECT_NE(message.find("bad.yaml:18"), std::string::npos) << message;

@@ -33,4 +33,9 @@ std::string readFile(const fs::path& path) {
   return buffer.str();
 }
 
+std::string withoutBom(std::string text) {
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
+  return text;
+}
+
 }  // namespace advpr

@@ -37,10 +37,12 @@ struct PositionRow {
 };
 
 std::map<std::string, PositionRow> readPositionCsv(const fs::path& path) {
-  std::stringstream in(readFile(path));
+  std::stringstream in(withoutBom(readFile(path)));
   std::map<std::string, PositionRow> rows;
+  std::map<std::string, int> first_line;
   std::string line;
   for (int line_no = 1; std::getline(in, line); ++line_no) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> cells;
     std::stringstream ss(line);
@@ -48,11 +50,18 @@ std::map<std::string, PositionRow> readPositionCsv(const fs::path& path) {
     if (line_no == 1 && cells.size() >= 1 && cells[0] == "name") continue;
     if (cells.size() < 3)
       fail("{}:{}: expected name,x,y[,t], got '{}'", path.string(), line_no, line);
+    PositionRow row{};
     try {
-      rows[cells[0]] = {std::stod(cells[1]), std::stod(cells[2])};
+      row = {std::stod(cells[1]), std::stod(cells[2])};
     } catch (const std::exception&) {
       fail("{}:{}: x and y must be numbers, got '{}'", path.string(), line_no, line);
     }
+    if (!std::isfinite(row.x) || !std::isfinite(row.y))
+      fail("{}:{}: x and y must be finite numbers, got '{}'; fix or drop the row", path.string(), line_no, line);
+    if (auto [it, fresh] = first_line.emplace(cells[0], line_no); !fresh)
+      fail("{}:{}: frame '{}' is listed twice (first on line {}); keep one row per frame", path.string(), line_no,
+           cells[0], it->second);
+    rows[cells[0]] = row;
   }
   return rows;
 }

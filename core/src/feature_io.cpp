@@ -89,7 +89,7 @@ void writeNpy(const fs::path& path, const FeatureMatrix& m) {
 }
 
 FeatureMatrix readFeatureCsv(const fs::path& path) {
-  std::stringstream in(readFile(path));
+  std::stringstream in(withoutBom(readFile(path)));
   std::vector<std::vector<float>> rows;
   std::string line;
   for (int line_no = 1; std::getline(in, line); ++line_no) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <regex>
 
 namespace advpr {
@@ -75,7 +76,10 @@ PluginUse parsePluginUse(YamlReader r) {
   use.label = r.getString("name", use.plugin);
   YamlReader params = r.child("params");
   for (const auto& kv : params.node()) {
-    const auto key = kv.first.as<std::string>();
+    const auto key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+    if (key.empty())
+      fail("{}: a parameter of plugin '{}' has an empty name; write `name: value`", locationOf(kv.first, r.file()),
+           use.plugin);
     if (!kv.second.IsScalar())
       fail("{}: parameter '{}' must be a single value", locationOf(kv.second, r.file()), key);
     use.params[key] = toParamValue(kv.second);
@@ -203,18 +207,55 @@ YAML::Node deepMerge(YAML::Node base, const YAML::Node& over) {
   return out;
 }
 
+// Where yaml-cpp is lenient, a manifest must not be: a key written twice in
+// one mapping (yaml-cpp keeps the first) and a quoted string never closed
+// (yaml-cpp reads to the end of the file) are errors.
+void checkStrictYaml(const YAML::Node& node, const std::string& text, const fs::path& file) {
+  if (node.IsMap()) {
+    std::map<std::string, int> seen;
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "";
+      const int line = kv.first.Mark().line + 1;
+      if (auto [it, fresh] = seen.emplace(key, line); !fresh)
+        fail("{}:{}: key '{}' appears twice in one mapping (first on line {}); keep one", file.string(), line, key,
+             it->second);
+      checkStrictYaml(kv.first, text, file);
+      checkStrictYaml(kv.second, text, file);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) checkStrictYaml(item, text, file);
+  } else if (node.IsScalar() && node.Tag() == "!") {
+    // A quoted scalar: its closing quote must exist before the end of the file.
+    const auto at = static_cast<std::size_t>(std::max(0, node.Mark().pos));
+    if (at >= text.size() || (text[at] != '"' && text[at] != '\'')) return;
+    const char quote = text[at];
+    for (std::size_t i = at + 1; i < text.size(); ++i) {
+      if (quote == '"' && text[i] == '\\') {
+        ++i;
+      } else if (text[i] == quote) {
+        if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') ++i;  // '' is an escaped quote
+        else return;
+      }
+    }
+    fail("{}:{}: a quoted string opened here is never closed; add the closing {}", file.string(),
+         node.Mark().line + 1, quote);
+  }
+}
+
 YAML::Node loadYamlFile(const fs::path& file, int depth) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) fail("manifest '{}' does not exist", file.string());
   if (depth > 8) fail("{}: 'base' manifests nest more than 8 deep (a cycle?)", file.string());
   YAML::Node root;
   try {
-    root = YAML::LoadFile(file.string());
+    const std::string text = readFile(file);
+    root = YAML::Load(text);
+    checkStrictYaml(root, text, file);
   } catch (const YAML::Exception& e) {
     fail("{}:{}:{}: YAML syntax error: {}", file.string(), e.mark.line + 1, e.mark.column + 1, e.msg);
   }
   if (!root.IsMap()) fail("{}: a manifest must be a YAML mapping (key: value lines)", file.string());
-  if (YAML::Node bases = root["base"]) {
+  if (YAML::Node bases = static_cast<const YAML::Node&>(root)["base"]) {
     // Shared settings: the base files' keys (later bases win), then this file's.
     // Paths inside them are resolved relative to the top-level manifest.
     std::vector<std::string> list;

@@ -39,8 +39,11 @@ bool YamlReader::has(const std::string& key) const { return node_.IsMap() && nod
 YAML::Node YamlReader::raw(const std::string& key) {
   used_.insert(key);
   if (!node_.IsMap()) return YAML::Node();
-  YAML::Node n = node_[key];
-  return n;
+  // A const lookup: yaml-cpp's non-const operator[] inserts a missing key,
+  // which corrupts a map that a caller is iterating (found by fuzzing).
+  const YAML::Node& self = node_;
+  YAML::Node n = self[key];
+  return n.IsDefined() ? n : YAML::Node();
 }
 
 YamlReader YamlReader::item(YAML::Node node, std::string path) const {

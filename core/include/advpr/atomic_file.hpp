@@ -7,4 +7,6 @@
 namespace advpr {
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
 std::string readFile(const std::filesystem::path& path);
+// `text` without a leading UTF-8 byte-order mark (spreadsheets write one).
+std::string withoutBom(std::string text);
 }  // namespace advpr
