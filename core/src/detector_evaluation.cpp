@@ -4,7 +4,6 @@
 #include <advpr/hash.hpp>
 #include <advpr/roc.hpp>
 
-#include <map>
 
 namespace advpr {
 
@@ -51,85 +50,105 @@ std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const 
   for (std::size_t k = 0; k < fractions.size(); ++k) share_md += "---:|";
   share_md += "\n";
   ProgressBar bar(log, "detector evaluation");
-  std::size_t done = 0, total = 0;
-  for (const auto& method : methods) total += method.detectors.size();
+  std::size_t done = 0;
+  const std::size_t total = in.descriptors.size() * in.attacks.size() * fractions.size();
 
   for (std::size_t d = 0; d < in.descriptors.size(); ++d) {
     const std::string& dlabel = in.descriptors[d].label;
     ExampleBuilder builder(m, in, d);
-    for (const auto& method : methods) {
-      if (method.detectors.empty()) continue;
-      auto detector = method.detectors[d]->clone();
-      const bool truth = detector->usesGroundTruth();
-      // Clean scores: calibration (thresholds) and evaluation (FPR, ROC negatives).
-      std::vector<double> calibration_clean;
-      Scores all;
-      for (int i : calibration) {
-        Rng rng(0);
-        calibration_clean.push_back(scoreOf(*detector, builder.build(i, nullptr, 0.0, rng, truth), m, 0, i));
+    // Every example (an attacked image is a CNN pass) is built once and
+    // scored by every detector: the detector loop is innermost.
+    std::vector<const MethodFactory*> scored_methods;
+    std::vector<std::unique_ptr<Detector>> detectors;
+    for (const auto& method : methods)
+      if (!method.detectors.empty()) {
+        scored_methods.push_back(&method);
+        detectors.push_back(method.detectors[d]->clone());
       }
-      std::vector<double> clean;
-      for (int i : evaluation) {
-        Rng rng(0);
-        clean.push_back(scoreOf(*detector, builder.build(i, nullptr, 0.0, rng, truth), m, 0, i));
-        scores_csv += fmt::format("{},{},clean,0,{},evaluation,0,{}\n", dlabel, method.name, i, clean.back());
+    const std::size_t nd = detectors.size();
+    // scores[k]: tuning clean, evaluation clean, and attacked by [attack][fraction].
+    std::vector<std::vector<double>> tune_clean(nd), clean(nd);
+    std::vector<std::vector<std::vector<std::vector<double>>>> attacked(
+        nd, std::vector<std::vector<std::vector<double>>>(in.attacks.size(), std::vector<std::vector<double>>(fractions.size())));
+    auto scoreAll = [&](int i, const Attack* attack, double fraction, Rng& rng, int trial, auto&& store) {
+      // Ground truth only for detectors that simulate; the example is the same for all.
+      const DetectionInput& input = builder.build(i, attack, fraction, rng, true);
+      DetectionInput blind = input;
+      blind.attacked.reset();
+      for (std::size_t k = 0; k < nd; ++k)
+        store(k, scoreOf(*detectors[k], detectors[k]->usesGroundTruth() ? input : blind, m, trial, i));
+    };
+    for (int i : calibration) {
+      Rng rng(0);
+      scoreAll(i, nullptr, 0.0, rng, 0, [&](std::size_t k, double s) { tune_clean[k].push_back(s); });
+    }
+    for (int i : evaluation) {
+      Rng rng(0);
+      scoreAll(i, nullptr, 0.0, rng, 0, [&](std::size_t k, double s) {
+        clean[k].push_back(s);
+        scores_csv += fmt::format("{},{},clean,0,{},evaluation,0,{}\n", dlabel, scored_methods[k]->name, i, s);
+      });
+    }
+    for (std::size_t a = 0; a < in.attacks.size(); ++a)
+      for (std::size_t fi = 0; fi < fractions.size(); ++fi) {
+        for (int i : evaluation) {
+          // Attack content keyed by (attack, share, query): the same for every detector.
+          const int trial = static_cast<int>(a * 1000 + fi + 1);
+          Rng rng = Rng::forEvent(m.seed, static_cast<std::uint64_t>(trial), kStreamAttackContent, i);
+          scoreAll(i, in.attacks[a].attack.get(), fractions[fi], rng, trial, [&](std::size_t k, double s) {
+            attacked[k][a][fi].push_back(s);
+            scores_csv += fmt::format("{},{},{},{},{},evaluation,1,{}\n", dlabel, scored_methods[k]->name,
+                                      in.attacks[a].label, fractions[fi], i, s);
+          });
+          ++scored;
+        }
+        bar(++done, total);
       }
-      all.clean = clean;
-      std::map<double, Scores> by_fraction;
+
+    for (std::size_t k = 0; k < nd; ++k) {
+      const std::string& name = scored_methods[k]->name;
       std::vector<double> thresholds;
-      for (double f : m.evaluation.target_fpr) thresholds.push_back(metrics::thresholdForFpr(calibration_clean, f));
+      for (double f : m.evaluation.target_fpr) thresholds.push_back(metrics::thresholdForFpr(tune_clean[k], f));
       // One group: its ROC, AUC and operating points.
       auto report = [&](const std::string& attack, const std::string& fraction, const Scores& s, bool table) {
-        const auto curve = metrics::rocCurve(s.clean, s.attacked);
-        for (const auto& p : curve)
-          roc_csv += fmt::format("{},{},{},{},{},{},{}\n", dlabel, method.name, attack, fraction, p.threshold, p.fpr, p.tpr);
+        for (const auto& p : metrics::rocCurve(s.clean, s.attacked))
+          roc_csv += fmt::format("{},{},{},{},{},{},{}\n", dlabel, name, attack, fraction, p.threshold, p.fpr, p.tpr);
         const double area = metrics::auc(s.clean, s.attacked);
         const auto [lo, hi] = metrics::aucInterval(s.clean, s.attacked, m.evaluation.bootstrap,
-                                                   Hasher().add(dlabel + method.name + attack + fraction).value() ^ m.seed);
-        const auto prefix = fmt::format("{},{},{},{},", dlabel, method.name, attack, fraction);
+                                                   Hasher().add(dlabel + name + attack + fraction).value() ^ m.seed);
+        const auto prefix = fmt::format("{},{},{},{},", dlabel, name, attack, fraction);
         eval_csv += fmt::format("{}auc,{}\n{}auc_low,{}\n{}auc_high,{}\n{}clean_examples,{}\n{}attacked_examples,{}\n",
                                 prefix, area, prefix, lo, prefix, hi, prefix, s.clean.size(), prefix, s.attacked.size());
         std::string cells;
-        for (std::size_t k = 0; k < thresholds.size(); ++k) {
-          const double target = m.evaluation.target_fpr[k];
-          const double tpr = metrics::shareAbove(s.attacked, thresholds[k]), fpr = metrics::shareAbove(s.clean, thresholds[k]);
-          eval_csv += fmt::format("{}threshold@{},{}\n{}tpr@{},{}\n{}fpr@{},{}\n", prefix, target, thresholds[k], prefix,
+        for (std::size_t t = 0; t < thresholds.size(); ++t) {
+          const double target = m.evaluation.target_fpr[t];
+          const double tpr = metrics::shareAbove(s.attacked, thresholds[t]), fpr = metrics::shareAbove(s.clean, thresholds[t]);
+          eval_csv += fmt::format("{}threshold@{},{}\n{}tpr@{},{}\n{}fpr@{},{}\n", prefix, target, thresholds[t], prefix,
                                   target, tpr, prefix, target, fpr);
           cells += fmt::format(" {} / {} |", percent(tpr), percent(fpr));
         }
         if (table)
-          md += fmt::format("| {} | {} | {} | {:.3f} [{:.3f}, {:.3f}] |{}\n", dlabel, method.name, attack, area, lo, hi, cells);
+          md += fmt::format("| {} | {} | {} | {:.3f} [{:.3f}, {:.3f}] |{}\n", dlabel, name, attack, area, lo, hi, cells);
         return area;
       };
+      Scores all{clean[k], {}};
+      std::vector<Scores> by_fraction(fractions.size(), Scores{clean[k], {}});
       for (std::size_t a = 0; a < in.attacks.size(); ++a) {
-        Scores pooled{clean, {}};
+        Scores pooled{clean[k], {}};
         for (std::size_t fi = 0; fi < fractions.size(); ++fi) {
-          Scores s{clean, {}};
-          for (int i : evaluation) {
-            // Attack content keyed by (attack, share, query): the same for every detector.
-            Rng rng = Rng::forEvent(m.seed, a * 1000 + fi + 1, kStreamAttackContent, i);
-            const auto& input = builder.build(i, in.attacks[a].attack.get(), fractions[fi], rng, truth);
-            s.attacked.push_back(scoreOf(*detector, input, m, static_cast<int>(a * 1000 + fi + 1), i));
-            scores_csv += fmt::format("{},{},{},{},{},evaluation,1,{}\n", dlabel, method.name, in.attacks[a].label,
-                                      fractions[fi], i, s.attacked.back());
-            ++scored;
-          }
-          report(in.attacks[a].label, fmt::format("{}", fractions[fi]), s, false);
-          pooled.attacked.insert(pooled.attacked.end(), s.attacked.begin(), s.attacked.end());
-          auto& f = by_fraction[fractions[fi]];
-          f.attacked.insert(f.attacked.end(), s.attacked.begin(), s.attacked.end());
+          const auto& s = attacked[k][a][fi];
+          report(in.attacks[a].label, fmt::format("{}", fractions[fi]), Scores{clean[k], s}, false);
+          pooled.attacked.insert(pooled.attacked.end(), s.begin(), s.end());
+          by_fraction[fi].attacked.insert(by_fraction[fi].attacked.end(), s.begin(), s.end());
         }
         report(in.attacks[a].label, "all", pooled, true);
         all.attacked.insert(all.attacked.end(), pooled.attacked.begin(), pooled.attacked.end());
       }
-      share_md += fmt::format("| {} | {} |", dlabel, method.name);
-      for (auto& [f, s] : by_fraction) {
-        s.clean = clean;
-        share_md += fmt::format(" {:.3f} |", report("all", fmt::format("{}", f), s, false));
-      }
+      share_md += fmt::format("| {} | {} |", dlabel, name);
+      for (std::size_t fi = 0; fi < fractions.size(); ++fi)
+        share_md += fmt::format(" {:.3f} |", report("all", fmt::format("{}", fractions[fi]), by_fraction[fi], false));
       share_md += "\n";
       report("all", "all", all, true);
-      bar(++done, total);
     }
   }
   writeFileAtomic(m.output / "detector_scores.csv", scores_csv);
