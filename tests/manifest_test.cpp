@@ -119,6 +119,24 @@ TEST(Manifest, SweepIsACartesianProduct) {
   EXPECT_EQ(points[5].label, "scenario.zones=4,attacks.fraction=0.3");
 }
 
+// Issue 14: an unbounded or huge sweep is refused at once, not expanded.
+TEST(Manifest, UnboundedAndHugeSweepsAreRefused) {
+  auto sweepError = [](const std::string& sweep) {
+    const auto file = writeManifest("sweep-bad.yaml", std::string(kMinimal) + "sweep:\n" + sweep);
+    try {
+      advpr::expandSweep(advpr::loadManifestYaml(file, {}), file);
+    } catch (const advpr::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(sweepError("  seed: {range: [0, .inf, 0.1]}\n").find("finite numbers"), std::string::npos);
+  EXPECT_NE(sweepError("  seed: {range: [0, 10000000, 1]}\n").find("10000001 values; at most 10000"), std::string::npos);
+  std::string list = "[";
+  for (int i = 0; i < 200; ++i) list += std::to_string(i) + (i < 199 ? ", " : "]");
+  EXPECT_NE(sweepError("  seed: " + list + "\n  trials: " + list + "\n").find("200 x 200 runs"), std::string::npos);
+}
+
 TEST(Manifest, BaseFilesMergeUnderTheManifest) {
   writeManifest("base.yaml", std::string(kMinimal) + "seed: 11\n");
   const auto file = writeManifest("child.yaml", "base: base.yaml\ntrials: 7\n");

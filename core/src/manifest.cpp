@@ -475,6 +475,7 @@ Split CalibrationSpec::splitOf(int query_index) const {
 }
 
 std::vector<SweepPoint> expandSweep(const YAML::Node& root, const fs::path& file) {
+  constexpr int kMaxSweepPoints = 10000;
   std::vector<SweepPoint> points{{"", {}}};
   YAML::Node sweep = root["sweep"];
   if (!sweep || sweep.IsNull()) return points;
@@ -492,14 +493,27 @@ std::vector<SweepPoint> expandSweep(const YAML::Node& root, const fs::path& file
       const auto range = kv.second["range"];
       if (!range.IsSequence() || range.size() != 3)
         fail("{}: sweep '{}' range must be [start, stop, step]", locationOf(range, file), key);
-      const double start = range[0].as<double>(), stop = range[1].as<double>(), step = range[2].as<double>();
-      if (!(step > 0) || stop < start)
-        fail("{}: sweep '{}' range needs step > 0 and stop >= start", locationOf(range, file), key);
-      for (int i = 0; start + i * step <= stop + 1e-9 * step; ++i) values.push_back(fmt::format("{:.10g}", start + i * step));
+      double start = 0, stop = 0, step = 0;
+      try {
+        start = range[0].as<double>(), stop = range[1].as<double>(), step = range[2].as<double>();
+      } catch (const YAML::Exception&) {
+        fail("{}: sweep '{}' range must be three numbers [start, stop, step]", locationOf(range, file), key);
+      }
+      if (!std::isfinite(start) || !std::isfinite(stop) || !std::isfinite(step) || !(step > 0) || stop < start)
+        fail("{}: sweep '{}' range needs finite numbers with step > 0 and stop >= start", locationOf(range, file), key);
+      const double count = std::floor((stop - start) / step + 1e-9) + 1;
+      if (count > kMaxSweepPoints)
+        fail("{}: sweep '{}' range has {:.0f} values; at most {} runs are allowed -- use a larger step",
+             locationOf(range, file), key, count, kMaxSweepPoints);
+      for (int i = 0; i < static_cast<int>(count); ++i) values.push_back(fmt::format("{:.10g}", start + i * step));
     } else {
       fail("{}: sweep '{}' must be a list of values or {{range: [start, stop, step]}}", locationOf(kv.second, file), key);
     }
     if (values.empty()) fail("{}: sweep '{}' has no values", locationOf(kv.second, file), key);
+    if (static_cast<double>(points.size()) * static_cast<double>(values.size()) > kMaxSweepPoints)
+      fail("{}: the sweep grid reaches {} x {} runs at '{}'; at most {} are allowed -- split the study into "
+           "several manifests",
+           locationOf(kv.second, file), points.size(), values.size(), key, kMaxSweepPoints);
     std::vector<SweepPoint> next;
     for (const auto& p : points)
       for (const auto& v : values) {
