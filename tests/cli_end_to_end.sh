@@ -75,3 +75,14 @@ grep -q "integrity,all,all,auc" "$work/detectors/detector_evaluation.csv"
 grep -q "temporal_sim" "$work/matched/table2.md"
 grep -q "detector TPR % (measured)" "$work/matched/table2.md"
 echo "cli detectors: ok"
+# Issue 14: another configuration into a finished run's folder is refused;
+# a finished run whose data changed is re-run, not skipped.
+if "$advpr" run "$src/experiments/default.yaml" "${args[@]}" trials=9 "output=$work/a" 2>"$work/err" >/dev/null; then
+  echo "a different configuration replaced finished results"; exit 1
+fi
+grep -q "already holds the finished results of a different configuration" "$work/err"
+first=$(ls "$work/route/query" | head -1); second=$(ls "$work/route/query" | sed -n 2p)
+cp "$work/route/query/$second" "$work/route/query/$first"
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" "output=$work/a" 2>"$work/log_stale" >/dev/null
+grep -q "re-running .*: its data or plugin files changed" "$work/log_stale"
+echo "cli resume keys: ok"

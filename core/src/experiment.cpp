@@ -132,23 +132,74 @@ struct PreparedRun {
   Manifest manifest;
   std::string resolved_yaml;
   std::string manifest_hash;
+  std::string inputs_hash;  // content of the data and of the plugin libraries and files it uses
 };
 
-PreparedRun prepare(const fs::path& file, const std::vector<std::string>& overrides) {
+// What a finished run depends on besides its resolved manifest: the bytes of
+// every data file, of every plugin library it loads and of every file a
+// plugin parameter names (models). A change to any of them re-runs it.
+std::string inputsHash(const Registry& registry, const Manifest& m) {
+  Hasher h;
+  const Dataset data = loadDataset(m.dataset);
+  for (const Traverse* t : {&data.reference, &data.query}) {
+    h.add(t->role);
+    if (!t->features.empty()) h.add(readFile(t->features));
+    for (const auto& p : t->images) h.add(p.filename().string()).add(readFile(p));
+  }
+  for (const fs::path& p : {m.dataset.reference.positions, m.dataset.query.positions}) {
+    std::error_code ec;
+    if (!p.empty() && fs::is_regular_file(p, ec)) h.add(readFile(p));
+  }
+  auto addUse = [&](PluginKind kind, const PluginUse& use) {
+    const LoadedPlugin* plugin = registry.find(kind, use.plugin);
+    if (!plugin) return;  // reported when the run builds it
+    std::error_code ec;
+    if (fs::is_regular_file(plugin->library, ec)) h.add(readFile(plugin->library));
+    const Params params = resolvePluginParams(registry, kind, use);
+    for (const auto& spec : plugin->info.params) {
+      if (!spec.is_path) continue;
+      const std::string& path = params.getString(spec.name);
+      if (!path.empty() && fs::is_regular_file(path, ec)) h.add(readFile(path));
+    }
+  };
+  for (const auto& d : m.descriptors) addUse(PluginKind::Descriptor, d);
+  for (const auto& a : m.attacks.list) addUse(PluginKind::Attack, a);
+  for (const auto& method : m.methods) {
+    if (method.detector) addUse(PluginKind::Detector, *method.detector);
+    addUse(PluginKind::Navigator, method.navigator);
+  }
+  return h.hex();
+}
+
+PreparedRun prepare(const fs::path& file, const std::vector<std::string>& overrides, Registry& registry) {
   PreparedRun p;
   YAML::Node root = loadManifestYaml(file, overrides);
   p.manifest = parseManifest(root, file);
   p.resolved_yaml = resolvedManifestYaml(p.manifest);
   p.manifest_hash = Hasher().add(p.resolved_yaml).hex();
+  registry.loadDefault(p.manifest.plugin_path);
+  p.inputs_hash = inputsHash(registry, p.manifest);
   return p;
 }
 
-bool alreadyComplete(const fs::path& dir, const std::string& manifest_hash) {
+// The value of a "key": "..." string field of record.json ("" if absent).
+std::string recordField(const std::string& record, const std::string& key) {
+  const std::string tag = "\"" + key + "\": \"";
+  const auto at = record.find(tag);
+  if (at == std::string::npos) return "";
+  const auto end = record.find('"', at + tag.size());
+  return end == std::string::npos ? "" : record.substr(at + tag.size(), end - at - tag.size());
+}
+
+enum class Finished { No, Same, StaleInputs, OtherConfiguration };
+
+Finished finishedRun(const fs::path& dir, const PreparedRun& run) {
   std::error_code ec;
-  if (!fs::exists(dir / "record.json", ec)) return false;
+  if (!fs::exists(dir / "record.json", ec)) return Finished::No;
   const std::string record = readFile(dir / "record.json");
-  return record.find("\"complete\": true") != std::string::npos &&
-         record.find("\"manifest_hash\": \"" + manifest_hash + "\"") != std::string::npos;
+  if (record.find("\"complete\": true") == std::string::npos) return Finished::No;
+  if (recordField(record, "manifest_hash") != run.manifest_hash) return Finished::OtherConfiguration;
+  return recordField(record, "inputs_hash") == run.inputs_hash ? Finished::Same : Finished::StaleInputs;
 }
 
 void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrides, const std::string& sweep_label,
@@ -202,12 +253,13 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
       "  \"sweep_point\": {},\n  \"kind\": {},\n  \"dataset\": {{\"name\": {}, \"reference_frames\": {}, "
       "\"query_frames\": {}, \"unit\": {}, \"tolerance\": {}}},\n  \"descriptors\": [\n{}\n  ],\n"
       "  \"steps\": {},\n  \"simulation_seconds\": {},\n  \"steps_per_second\": {},\n"
-      "  \"manifest_hash\": \"{}\",\n  \"resolved_manifest\": {},\n  \"complete\": true\n}}\n",
+      "  \"manifest_hash\": \"{}\",\n  \"inputs_hash\": \"{}\",\n  \"resolved_manifest\": {},\n  \"complete\": true\n}}\n",
       jsonEscape(kVersion), jsonEscape(ADVPR_GIT_HASH), kAbiVersion, jsonEscape(hostName()), jsonEscape(started),
       jsonEscape(timestamp()), jsonNumber(seconds), m.seed, m.trials, m.threads, std::thread::hardware_concurrency(),
       jsonEscape(m.file.string()), overrides_json, jsonEscape(sweep_label), jsonEscape(m.kind), jsonEscape(data.name),
       data.reference.size(), data.query.size(), jsonEscape(data.unit), jsonNumber(data.tolerance), descriptors_json,
       steps, jsonNumber(sim_seconds), jsonNumber(sim_seconds > 0 ? steps / sim_seconds : 0), prepared.manifest_hash,
+      prepared.inputs_hash,
       jsonEscape(prepared.resolved_yaml));
   writeFileAtomic(m.output / "manifest.resolved.yaml", prepared.resolved_yaml);
   // Written last: its presence marks the run as finished.
@@ -227,10 +279,20 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
     auto overrides = options.overrides;
     overrides.insert(overrides.end(), points[i].overrides.begin(), points[i].overrides.end());
     if (points.size() > 1) overrides.push_back(fmt::format("output={}/run{:03d}", base_output.string(), i));
-    PreparedRun prepared = prepare(file, overrides);
+    PreparedRun prepared = prepare(file, overrides, registry);
     const fs::path out = prepared.manifest.output;
-    if (!options.force && alreadyComplete(out, prepared.manifest_hash)) {
+    const Finished finished = finishedRun(out, prepared);
+    if (finished == Finished::OtherConfiguration && !options.force)
+      fail("{} already holds the finished results of a different configuration (its record.json has another "
+           "manifest_hash); choose another output=..., or pass --force to replace them",
+           out.string());
+    if (finished == Finished::StaleInputs && options.log)
+      *options.log << fmt::format("re-running {}: its data or plugin files changed since it finished\n", out.string());
+    if (!options.force && finished == Finished::Same) {
       if (options.log) *options.log << fmt::format("skipping finished run {} ({})\n", out.string(), points[i].label);
+      std::error_code ec;
+      if (prepared.manifest.report && options.log && !fs::exists(out / "report" / "report.html", ec))
+        renderReport(out, *options.log);  // an interrupted report is rebuilt
     } else {
       if (options.log && points.size() > 1)
         *options.log << fmt::format("[sweep {}/{}] {}\n", i + 1, points.size(), points[i].label);

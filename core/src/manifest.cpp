@@ -385,6 +385,9 @@ std::string resolvedManifestYaml(const Manifest& m) {
   out << YAML::Key << "threads" << YAML::Value << m.threads;
   out << YAML::Key << "output" << YAML::Value << m.output.string();
   out << YAML::Key << "cache_dir" << YAML::Value << m.cache_dir.string();
+  out << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const auto& p : m.plugin_path) out << p.string();
+  out << YAML::EndSeq << YAML::Key << "report" << YAML::Value << m.report;
   out << YAML::Key << "dataset" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << m.dataset.name;
   emitTraverse(out, "reference", m.dataset.reference);
