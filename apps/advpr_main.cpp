@@ -1,6 +1,7 @@
 // The advpr command line: run / validate / plugins / report / generate-route.
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
+#include <advpr/interrupt.hpp>
 #include <advpr/registry.hpp>
 #include <advpr/synthetic.hpp>
 
@@ -142,6 +143,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
+  advpr::installInterruptHandlers();
   try {
     if (command == "run" || command == "validate") {
       if (wantsHelp(argc, argv) || argc < 3) {
@@ -201,6 +203,9 @@ int main(int argc, char** argv) {
     }
     std::cerr << fmt::format("advpr: unknown command '{}'\n\n{}", command, kUsage);
     return 2;
+  } catch (const advpr::Interrupted& e) {
+    std::cerr << "\nadvpr: " << e.what() << "\n";
+    return 128 + e.signal();
   } catch (const advpr::Error& e) {
     std::cerr << "advpr: error: " << e.what() << "\n";
     return 1;

@@ -10,6 +10,7 @@ add_library(advpr_core SHARED
   src/attack_grid.cpp
   src/dataset.cpp
   src/error.cpp
+  src/interrupt.cpp
   src/learned_detector.cpp
   src/descriptor.cpp
   src/detector_stage.cpp

@@ -20,10 +20,25 @@ import html
 import json
 import os
 import shutil
+import signal
 import sys
 from collections import defaultdict
 
-import matplotlib
+
+def _interrupted(signum, frame):
+    # No traceback: report.html is only ever replaced whole, so nothing is half-written.
+    print("report: interrupted", file=sys.stderr)
+    sys.exit(128 + signum)
+
+
+signal.signal(signal.SIGINT, _interrupted)
+signal.signal(signal.SIGTERM, _interrupted)
+
+try:
+    import matplotlib
+except ImportError:
+    print("report: matplotlib is not installed for this Python", file=sys.stderr)
+    sys.exit(3)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

@@ -5,6 +5,7 @@
 #include <advpr/experiment.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>
+#include <advpr/interrupt.hpp>
 #include <advpr/metrics.hpp>
 #include <advpr/paradigm.hpp>
 #include <advpr/results.hpp>
@@ -298,6 +299,7 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
         *options.log << fmt::format("[sweep {}/{}] {}\n", i + 1, points.size(), points[i].label);
       runOne(prepared, overrides, points[i].label, registry, options.log);
       if (prepared.manifest.report && options.log) renderReport(out, *options.log);
+      checkInterrupt();  // a signal during the report: this run's results are complete, stop before the next
     }
     outputs.push_back(out);
   }

@@ -1,4 +1,5 @@
 #include <advpr/error.hpp>
+#include <advpr/interrupt.hpp>
 #include <advpr/metrics.hpp>
 #include <advpr/paradigm.hpp>
 
@@ -21,6 +22,7 @@ void parallelFor(int n, int threads, const std::function<void(int)>& work) {
   auto worker = [&] {
     for (int i; (i = next++) < n;) {
       try {
+        checkInterrupt();  // a signal stops the work between items
         work(i);
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);

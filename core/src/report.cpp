@@ -1,7 +1,11 @@
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
+#include <advpr/interrupt.hpp>
 #include <advpr/registry.hpp>
 
+#include <sys/wait.h>
+
+#include <csignal>
 #include <cstdlib>
 
 namespace advpr {
@@ -32,13 +36,22 @@ bool renderReport(const fs::path& results_dir, std::ostream& log) {
   const std::string command = fmt::format("{} {} {}", shellQuote(python ? python : "/usr/bin/python3"),
                                           shellQuote(script.string()), shellQuote(results_dir.string()));
   const int rc = std::system(command.c_str());
-  if (rc != 0) {
-    log << fmt::format("report: '{}' failed (exit {}); install python3-matplotlib (apt-get install "
-                       "python3-matplotlib) or set ADVPR_PYTHON\n",
-                       command, rc);
-    return false;
+  if (rc == 0) return true;
+  // system() ignores SIGINT/SIGTERM in this process while the child runs; the
+  // child exits 130/143 from its own handler (or dies by the signal).
+  const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  const int signal = WIFSIGNALED(rc) ? WTERMSIG(rc) : code == 130 ? SIGINT : code == 143 ? SIGTERM : 0;
+  if (signal == SIGINT || signal == SIGTERM) {
+    noteInterrupt(signal);
+    log << fmt::format("report: rendering {} was interrupted; the next run (or `advpr report {}`) rebuilds it\n",
+                       results_dir.string(), results_dir.string());
+  } else if (code == 3) {
+    log << "report: matplotlib is missing: install python3-matplotlib (apt-get install python3-matplotlib) or "
+           "point ADVPR_PYTHON at a Python that has it\n";
+  } else {
+    log << fmt::format("report: '{}' failed (exit {}); its message is above\n", command, code);
   }
-  return true;
+  return false;
 }
 
 }  // namespace advpr

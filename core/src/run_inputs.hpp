@@ -5,6 +5,7 @@
 #include "ablation.hpp"
 
 #include <advpr/error.hpp>
+#include <advpr/interrupt.hpp>
 #include <advpr/experiment.hpp>
 #include <advpr/paradigm.hpp>
 
@@ -51,6 +52,7 @@ class ProgressBar {
   ProgressBar(std::ostream* log, std::string what)
       : log_(log), what_(std::move(what)), tty_(log == &std::cerr && ::isatty(2)) {}
   void operator()(std::size_t done, std::size_t total) {
+    checkInterrupt();  // every long stage reports progress: a signal stops it here
     if (!log_) return;
     if (!tty_) {
       const std::size_t decile = total ? 10 * done / total : 10;

@@ -1,0 +1,29 @@
+// SIGINT / SIGTERM as a request to stop at the next safe point. The handler
+// only records the signal; long stages poll checkInterrupt() (between trials,
+// images, ablation jobs, examples) and unwind with Interrupted, so no result
+// file is left half-written: a run writes its results only after computing
+// them, and record.json last. A second signal ends the process at once.
+#pragma once
+#include <advpr/error.hpp>
+
+namespace advpr {
+
+class Interrupted : public Error {
+ public:
+  explicit Interrupted(int signal);
+  ~Interrupted() override;
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
+void installInterruptHandlers();
+// The signal received (0 if none).
+int interruptSignal();
+// Records a signal seen by a child process (the report renderer).
+void noteInterrupt(int signal);
+// Throws Interrupted once a signal has been received.
+void checkInterrupt();
+
+}  // namespace advpr

@@ -1,0 +1,44 @@
+#include <advpr/interrupt.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstring>
+
+namespace advpr {
+
+namespace {
+std::atomic<int> received{0};
+
+extern "C" void onSignal(int signal) {
+  if (received.exchange(signal) != 0) {
+    // Second signal: the user insists; stop now with the default action.
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+  }
+}
+}  // namespace
+
+Interrupted::Interrupted(int signal)
+    : Error(fmt::format("interrupted by {}: the run stopped before it finished; results of finished runs are kept, "
+                        "nothing of this one was written -- run the same command again to resume",
+                        signal == SIGTERM ? "SIGTERM" : "SIGINT")),
+      signal_(signal) {}
+Interrupted::~Interrupted() = default;
+
+void installInterruptHandlers() {
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+}
+
+int interruptSignal() { return received.load(); }
+
+void noteInterrupt(int signal) {
+  int none = 0;
+  received.compare_exchange_strong(none, signal);
+}
+
+void checkInterrupt() {
+  if (const int s = received.load()) throw Interrupted(s);
+}
+
+}  // namespace advpr
