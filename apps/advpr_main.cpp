@@ -6,6 +6,7 @@
 #include <advpr/synthetic.hpp>
 
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -208,6 +209,10 @@ int main(int argc, char** argv) {
     return 128 + e.signal();
   } catch (const advpr::Error& e) {
     std::cerr << "advpr: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << fmt::format("advpr: error: {} ('{}'); check that the path exists and is readable/writable\n",
+                             e.code().message(), e.path1().string());
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "advpr: unexpected error: " << e.what() << "\n";

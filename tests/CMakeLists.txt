@@ -27,6 +27,7 @@ add_executable(advpr_tests
   metrics_test.cpp
   roc_test.cpp
   detectors_test.cpp
+  errors_test.cpp
   paradigm_test.cpp
   registry_test.cpp
   attack_source_test.cpp

@@ -9,8 +9,16 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
+void ensureDirectory(const fs::path& dir, const std::string& what) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    fail("{} '{}' exists but is a file, not a folder; remove it or choose another path", what, dir.string());
+  fs::create_directories(dir, ec);
+  if (ec) fail("cannot create {} '{}': {}; check the path and its permissions", what, dir.string(), ec.message());
+}
+
 void writeFileAtomic(const fs::path& path, const std::string& content) {
-  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  if (path.has_parent_path()) ensureDirectory(path.parent_path(), "the folder of '" + path.string() + "'");
   fs::path tmp = path;
   tmp += fmt::format(".tmp{}", ::getpid());
   {

@@ -22,9 +22,13 @@ std::vector<fs::path> listImages(const fs::path& dir, const std::string& glob, c
          "manifest) or set ADVPR_DATA",
          where, dir.string());
   std::vector<fs::path> out;
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && fnmatch(glob.c_str(), entry.path().filename().c_str(), 0) == 0)
-      out.push_back(entry.path());
+  fs::directory_iterator it(dir, ec), end;
+  for (; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file(ec) && fnmatch(glob.c_str(), it->path().filename().c_str(), 0) == 0)
+      out.push_back(it->path());
+  if (ec)
+    fail("{}: cannot list image folder '{}': {}; make it readable (chmod) or point the manifest elsewhere", where,
+         dir.string(), ec.message());
   std::sort(out.begin(), out.end());
   if (out.empty()) fail("{}: no file in '{}' matches '{}'", where, dir.string(), glob);
   return out;

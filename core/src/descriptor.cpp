@@ -7,7 +7,16 @@
 namespace advpr {
 
 cv::Mat readImage(const std::filesystem::path& path) {
-  cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+  cv::Mat image;
+  try {
+    image = cv::imread(path.string(), cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    // OpenCV refuses images whose header declares more than 2^30 pixels (or a
+    // broken header) with an assertion; say which file and what to do.
+    fail("cannot read image '{}': OpenCV refused it ({}); a header declaring an enormous size (over 2^30 pixels) "
+         "or a corrupt file -- resize or re-encode the image",
+         path.string(), e.err);
+  }
   if (image.empty())
     fail("cannot read image '{}': the file is missing or not an image; check the dataset's "
          "images folder and glob",

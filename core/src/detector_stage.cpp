@@ -139,7 +139,6 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       {"fraction", fmt::format("{} to {}", m.attacks.fraction_min, m.attacks.fraction_max)},
       {"passes", std::to_string(m.calibration.passes)},
       {"advpr_version", std::string(kVersion)}};
-  fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path());
   learned.train(x, labels, m.seed, provenance, out);
   if (log)
     *log << fmt::format("  trained {} for {} on {} calibration examples ({} attacked) -> {}\n", method,

@@ -213,7 +213,7 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
   const RunInputs inputs = loadRunInputs(registry, m, log);
   const Dataset& data = inputs.data;
   const auto& desc_records = inputs.records;
-  fs::create_directories(m.output);
+  ensureDirectory(m.output, "output folder");
   std::string table;
   long long steps = 0;
   const auto methods = buildMethods(registry, m, inputs, log);

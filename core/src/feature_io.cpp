@@ -50,19 +50,31 @@ FeatureMatrix readNpy(const fs::path& path) {
     fail("'{}': .npy header has no shape", path.string());
   std::vector<long long> shape;
   std::stringstream dims(m[1].str());
-  for (std::string part; std::getline(dims, part, ',');)
-    if (part.find_first_of("0123456789") != std::string::npos) shape.push_back(std::stoll(part));
-  if (shape.size() != 2)
-    fail("'{}' holds a {}-D array; features must be 2-D (frames x dimensions): reshape to (N, D)",
-         path.string(), shape.size());
-  std::size_t item;
+  for (std::string part; std::getline(dims, part, ',');) {
+    const auto first = part.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;  // the trailing comma of "(N,)"
+    const auto last = part.find_last_not_of(" \t");
+    const std::string digits = part.substr(first, last - first + 1);
+    if (digits.empty() || digits.size() > 12 || digits.find_first_not_of("0123456789") != std::string::npos)
+      fail("'{}': .npy shape entry '{}' is not a whole number of sensible size; re-save the array with numpy.save",
+           path.string(), digits);
+    shape.push_back(std::stoll(digits));
+  }  std::size_t item;
   if (descr == "<f4") item = 4;
   else if (descr == "<f8") item = 8;
   else
     fail("'{}' has dtype '{}'; features must be little-endian float32 or float64 "
          "(array.astype('float32'))", path.string(), descr);
   const std::size_t data_offset = offset + header_len;
-  const std::size_t need = static_cast<std::size_t>(shape[0] * shape[1]) * item;
+  if (shape[0] == 0 || shape[1] == 0)
+    fail("'{}' holds an empty ({}, {}) array: a traverse needs at least one frame of at least one dimension",
+         path.string(), shape[0], shape[1]);
+  // Both factors are below 10^12, so the product fits; compare without overflow.
+  const long double need_bytes = static_cast<long double>(shape[0]) * shape[1] * item;
+  if (need_bytes > static_cast<long double>(bytes.size() - data_offset))
+    fail("'{}' is truncated: shape ({}, {}) needs {:.0f} bytes of data, found {}", path.string(), shape[0], shape[1],
+         static_cast<double>(need_bytes), bytes.size() - data_offset);
+  const std::size_t need = static_cast<std::size_t>(need_bytes);
   if (bytes.size() - data_offset < need)
     fail("'{}' is truncated: shape ({}, {}) needs {} bytes of data, found {}", path.string(),
          shape[0], shape[1], need, bytes.size() - data_offset);
@@ -112,7 +124,7 @@ FeatureMatrix readFeatureCsv(const fs::path& path) {
            rows.front().size());
     rows.push_back(std::move(row));
   }
-  if (rows.empty()) fail("'{}' holds no feature rows", path.string());
+  if (rows.empty()) fail("'{}' holds no feature rows: a traverse needs at least one frame", path.string());
   FeatureMatrix out(rows.size(), rows.front().size());
   for (std::size_t r = 0; r < rows.size(); ++r)
     for (std::size_t c = 0; c < rows[r].size(); ++c) out(r, c) = rows[r][c];

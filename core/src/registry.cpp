@@ -9,6 +9,11 @@
 #include <set>
 #include <sstream>
 
+#include <elf.h>
+
+#include <cstring>
+#include <fstream>
+
 namespace advpr {
 
 namespace fs = std::filesystem;
@@ -62,18 +67,51 @@ void Registry::add(PluginInfo info, const fs::path& origin) {
   plugins_.emplace(key, LoadedPlugin{std::move(info), origin});
 }
 
+namespace {
+// A shared library's ELF header and the tables it points to must lie inside
+// the file; otherwise the dynamic loader maps past its end (SIGBUS) or fails
+// with an errno that says nothing ("Bad file descriptor").
+void checkElfFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  Elf64_Ehdr header{};
+  in.read(reinterpret_cast<char*>(&header), sizeof header);
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  auto bad = [&](const char* why) {
+    fail("cannot load plugin library '{}': {} -- the file is truncated or not a shared library; rebuild it against "
+         "this advpr, or remove it from the plugin path",
+         path.string(), why);
+  };
+  if (!in || ec || std::memcmp(header.e_ident, ELFMAG, SELFMAG) != 0) bad("it has no ELF header");
+  if (header.e_ident[EI_CLASS] != ELFCLASS64 || header.e_type != ET_DYN) bad("it is not a 64-bit shared object");
+  const auto end = [&](std::uint64_t offset, std::uint64_t count, std::uint64_t entry) {
+    return offset + count * entry;
+  };
+  if (end(header.e_phoff, header.e_phnum, header.e_phentsize) > size ||
+      end(header.e_shoff, header.e_shnum, header.e_shentsize) > size)
+    bad("its program or section headers lie past the end of the file");
+  for (int i = 0; i < header.e_phnum; ++i) {
+    Elf64_Phdr ph{};
+    in.seekg(static_cast<std::streamoff>(header.e_phoff + static_cast<std::uint64_t>(i) * header.e_phentsize));
+    in.read(reinterpret_cast<char*>(&ph), sizeof ph);
+    if (!in || ph.p_offset + ph.p_filesz > size) bad("a segment lies past the end of the file");
+  }
+}
+}  // namespace
+
 void Registry::loadLibrary(const fs::path& library) {
   std::error_code ec;
   const fs::path canonical = fs::canonical(library, ec);
   if (ec) fail("plugin library '{}' does not exist", library.string());
   if (libraries_->loaded.count(canonical)) return;
 
+  checkElfFile(canonical);  // before dlopen: mapping a truncated file can crash the loader
   boost::dll::shared_library lib;
   boost::system::error_code load_error;
   lib.load(canonical.string(), load_error, boost::dll::load_mode::rtld_lazy);
   if (load_error)
-    fail("cannot load plugin library '{}': {}. Rebuild it against this advpr, or remove it from "
-         "the plugin path",
+    fail("cannot load plugin library '{}': {}. It may be truncated, not a shared library, or built for another "
+         "platform: rebuild it against this advpr, or remove it from the plugin path",
          canonical.string(), load_error.message());
   if (!lib.has(ADVPR_PLUGIN_SYMBOL_ABI) || !lib.has(ADVPR_PLUGIN_SYMBOL_REGISTER))
     fail("'{}' is not an advpr plugin: it exports no {}()/{}(); define them with "

@@ -63,8 +63,13 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
     ProgressBar query_bar(log, use.label + " query");
     out.query = descriptor->describe(data.query, std::ref(query_bar));
   }
-  checkFinite(out.reference, fmt::format("descriptor '{}' on the reference traverse", use.label));
-  checkFinite(out.query, fmt::format("descriptor '{}' on the query traverse", use.label));
+  // Name the file the values came from: a feature file, or the image folder.
+  auto source = [](const Traverse& t) {
+    return !t.features.empty() ? fmt::format("features file '{}'", t.features.string())
+                               : fmt::format("images in '{}'", t.images.empty() ? "" : t.images.front().parent_path().string());
+  };
+  checkFinite(out.reference, fmt::format("descriptor '{}' on the reference traverse ({})", use.label, source(data.reference)));
+  checkFinite(out.query, fmt::format("descriptor '{}' on the query traverse ({})", use.label, source(data.query)));
   if (static_cast<std::size_t>(out.reference.rows()) != data.reference.size() ||
       static_cast<std::size_t>(out.query.rows()) != data.query.size())
     fail("descriptor '{}' returned {}/{} rows for {}/{} frames", use.label, out.reference.rows(),

@@ -10,14 +10,17 @@ class PrecomputedDescriptor : public Descriptor {
  public:
   explicit PrecomputedDescriptor(const Params& p) : l2_(p.getBool("l2_normalise")) {}
   int dim() const override { return dim_; }
-  void fit(const Traverse& reference) override { dim_ = static_cast<int>(load(reference).cols()); }
+  void fit(const Traverse& reference) override {
+    dim_ = static_cast<int>(load(reference).cols());
+    reference_file_ = reference.features;
+  }
 
   FeatureMatrix describe(const Traverse& traverse, const ProgressFn& progress) const override {
     FeatureMatrix m = load(traverse);
     if (dim_ > 0 && m.cols() != dim_)
-      fail("precomputed: {} features '{}' have {} dimensions, the reference has {}; both "
-           "traverses must come from the same descriptor",
-           traverse.role, traverse.features.string(), m.cols(), dim_);
+      fail("precomputed: {} features '{}' have {} dimensions but the reference features '{}' have {}; both "
+           "traverses must come from the same descriptor -- check which file is the odd one",
+           traverse.role, traverse.features.string(), m.cols(), reference_file_.string(), dim_);
     if (l2_) m.rowwise().normalize();
     if (progress) progress(traverse.size(), traverse.size());
     return m;
@@ -37,6 +40,7 @@ class PrecomputedDescriptor : public Descriptor {
   }
   bool l2_;
   int dim_ = 0;
+  std::filesystem::path reference_file_;
 };
 }  // namespace
 }  // namespace advpr

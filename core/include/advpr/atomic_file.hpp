@@ -6,6 +6,8 @@
 
 namespace advpr {
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
+// Creates `dir` (and parents); a clear error naming `what` when it is a file or cannot be made.
+void ensureDirectory(const std::filesystem::path& dir, const std::string& what);
 std::string readFile(const std::filesystem::path& path);
 // `text` without a leading UTF-8 byte-order mark (spreadsheets write one).
 std::string withoutBom(std::string text);
