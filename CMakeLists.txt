@@ -11,6 +11,18 @@ endif()
 include(GNUInstallDirs)
 option(ADVPR_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ADVPR_BUILD_BENCH "Build the benchmarks" ON)
+# ADVPR_SANITIZE=ON: every target with ASan + UBSan (scripts/sanitize.sh).
+# ADVPR_FUZZ=ON (clang only): the kernel with fuzzer-no-link + ASan/UBSan and
+# the libFuzzer targets in fuzz/, nothing else (scripts/fuzz.sh).
+option(ADVPR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ADVPR_FUZZ "Build only the kernel and the libFuzzer targets (clang)" OFF)
+if(ADVPR_SANITIZE OR ADVPR_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(ADVPR_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # The build tree mirrors the install layout (bin/, lib/, lib/advpr/plugins/) so
 # that one rule -- plugins live in <exe>/../lib/advpr/plugins -- finds plugins
@@ -40,6 +52,10 @@ endif()
 include(cmake/advprPlugin.cmake)
 
 add_subdirectory(core)
+if(ADVPR_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(apps)
 add_subdirectory(plugins)
 

@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(cmake g++ make pkg-config git libeigen3-dev libopencv-dev libboost-dev libboost-filesystem-dev
           libyaml-cpp-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
-          libtorch-dev python3-torch python3-torchvision python3-onnx python3-opencv libopenblas0-pthread)
+          libtorch-dev python3-torch python3-torchvision python3-onnx python3-opencv libopenblas0-pthread
+          clang-14 libclang-rt-14-dev)
 # LibTorch is optional for the build (fgsm plugin) and python3-torch for tools/export; CI tests both.
 # libopenblas0-pthread: Debian's torch calls the system BLAS for Linear/matmul, and the
 # netlib reference BLAS it gets otherwise is ~30x slower (a ViT forward: 33 s instead of ~2 s).

@@ -57,6 +57,8 @@ TEST(Errors, MalformedNpyHeadersNameTheFile) {
       {"{'descr': '<f4', 'fortran_order': False, 'shape': (900000000000, 900000000000), }", "is truncated"},
       {"{'descr': '<f4', 'fortran_order': False, 'shape': (0, 5), }", "empty (0, 5) array"},
       {"{'descr': '<i4', 'fortran_order': False, 'shape': (1, 1), }", "float32 or float64"},
+      // Found by fuzzing: a 1-D shape read past the shape vector.
+      {"{'descr': '<f8', 'fortran_order': True, 'shape': ( 3), }", "holds a 1-D array"},
   };
   for (const auto& c : cases) {
     writeRawNpy(f, c[0], std::string(16, '\0'));

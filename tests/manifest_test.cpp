@@ -62,7 +62,7 @@ TEST(Manifest, EmptyParameterNameIsAnErrorNotMemoryCorruption) {
   std::string text = kMinimal;
   text.replace(text.find("  - {plugin: precomputed}"), 25, "  - {plugin: thumbnail, name: t, params: {: 24, patch: 4}}");
   const auto message = parseError(text);
-  EXPECT_NE(message.find("has an empty name"), std::string::npos) << message;
+  EXPECT_NE(message.find("a mapping key is empty or not a plain name"), std::string::npos) << message;
 }
 
 TEST(Manifest, DuplicateKeysAndUnterminatedQuotesAreErrors) {
@@ -72,6 +72,12 @@ TEST(Manifest, DuplicateKeysAndUnterminatedQuotesAreErrors) {
   message = parseError(std::string(kMinimal) + "output: \"results/x\n");
   EXPECT_NE(message.find("bad.yaml:17: a quoted string opened here is never closed"), std::string::npos) << message;
   EXPECT_EQ(parseError(std::string(kMinimal) + "output: 'it''s \\ \"fine\"'\n"), "");
+  // Found by fuzzing: an alias inside the mapping it names is a cycle (a stack overflow before).
+  message = parseError("name: x\nnavigator: &probing {plugin: probing, params: {navigator: *probing}}\n");
+  EXPECT_NE(message.find("bad.yaml:2: a YAML alias refers to a mapping or list that contains it"), std::string::npos)
+      << message;
+  message = parseError(kMinimal, {"descriptors=&a [*a]"});
+  EXPECT_NE(message.find("(a cycle)"), std::string::npos) << message;
 }
 
 TEST(Manifest, UnknownKeyNamesFileLineAndKey) {

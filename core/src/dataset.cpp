@@ -36,12 +36,10 @@ std::vector<fs::path> listImages(const fs::path& dir, const std::string& glob, c
 
 namespace {
 
-struct PositionRow {
-  double x, y;
-};
+}  // namespace
 
-std::map<std::string, PositionRow> readPositionCsv(const fs::path& path) {
-  std::stringstream in(withoutBom(readFile(path)));
+std::map<std::string, PositionRow> parsePositionCsv(const std::string& text, const fs::path& path) {
+  std::stringstream in(withoutBom(text));
   std::map<std::string, PositionRow> rows;
   std::map<std::string, int> first_line;
   std::string line;
@@ -69,6 +67,8 @@ std::map<std::string, PositionRow> readPositionCsv(const fs::path& path) {
   }
   return rows;
 }
+
+namespace {
 
 Traverse makeTraverse(const std::string& role, const TraverseSpec& spec) {
   Traverse t;
@@ -134,7 +134,7 @@ std::vector<double> pathLength(const std::vector<PositionRow>& xy) {
 std::vector<PositionRow> lookupRows(const Traverse& t, const TraverseSpec& spec) {
   if (spec.positions.empty())
     fail("{}: positions.from is csv but this traverse has no 'positions' file", spec.where);
-  auto rows = readPositionCsv(spec.positions);
+  auto rows = parsePositionCsv(readFile(spec.positions), spec.positions);
   std::vector<PositionRow> out;
   for (const auto& name : t.names) {
     auto it = rows.find(name);

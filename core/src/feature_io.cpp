@@ -24,8 +24,9 @@ void fillFrom(FeatureMatrix& m, const char* data, bool fortran) {
 }
 }  // namespace
 
-FeatureMatrix readNpy(const fs::path& path) {
-  const std::string bytes = readFile(path);
+FeatureMatrix readNpy(const fs::path& path) { return parseNpy(readFile(path), path); }
+
+FeatureMatrix parseNpy(const std::string& bytes, const fs::path& path) {
   if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0)
     fail("'{}' is not a NumPy .npy file (bad magic); save features with numpy.save", path.string());
   const int major = static_cast<unsigned char>(bytes[6]);
@@ -59,7 +60,11 @@ FeatureMatrix readNpy(const fs::path& path) {
       fail("'{}': .npy shape entry '{}' is not a whole number of sensible size; re-save the array with numpy.save",
            path.string(), digits);
     shape.push_back(std::stoll(digits));
-  }  std::size_t item;
+  }
+  if (shape.size() != 2)
+    fail("'{}' holds a {}-D array; features must be 2-D (frames x dimensions): reshape to (N, D)",
+         path.string(), shape.size());
+  std::size_t item;
   if (descr == "<f4") item = 4;
   else if (descr == "<f8") item = 8;
   else
@@ -100,8 +105,10 @@ void writeNpy(const fs::path& path, const FeatureMatrix& m) {
   writeFileAtomic(path, bytes);
 }
 
-FeatureMatrix readFeatureCsv(const fs::path& path) {
-  std::stringstream in(withoutBom(readFile(path)));
+FeatureMatrix readFeatureCsv(const fs::path& path) { return parseFeatureCsv(readFile(path), path); }
+
+FeatureMatrix parseFeatureCsv(const std::string& text, const fs::path& path) {
+  std::stringstream in(withoutBom(text));
   std::vector<std::vector<float>> rows;
   std::string line;
   for (int line_no = 1; std::getline(in, line); ++line_no) {

@@ -42,6 +42,58 @@ YAML::Node descend(YAML::Node cur, const std::string& part, const std::string& o
   return cur[part];
 }
 
+// Where yaml-cpp is lenient, a manifest must not be: a key written twice in
+// one mapping (yaml-cpp keeps the first) and a quoted string never closed
+// (yaml-cpp reads to the end of the file) are errors.
+void checkStrictYaml(const YAML::Node& node, const std::string& text, const fs::path& file,
+                     std::vector<YAML::Node>& ancestors) {
+  if (node.IsMap() || node.IsSequence()) {
+    // An alias can point at a mapping that contains it: a cycle every later
+    // walk (merging, parsing) would follow forever.
+    for (const auto& a : ancestors)
+      if (a.is(node))
+        fail("{}:{}: a YAML alias refers to a mapping or list that contains it (a cycle); copy the values instead",
+             file.string(), node.Mark().line + 1);
+    if (ancestors.size() >= 64) fail("{}:{}: the YAML nests more than 64 levels deep", file.string(), node.Mark().line + 1);
+  }
+  struct Push {
+    std::vector<YAML::Node>& stack;
+    Push(std::vector<YAML::Node>& s, const YAML::Node& n) : stack(s) { stack.push_back(n); }
+    ~Push() { stack.pop_back(); }
+  } push(ancestors, node);
+  if (node.IsMap()) {
+    std::map<std::string, int> seen;
+    for (const auto& kv : node) {
+      const int line = kv.first.Mark().line + 1;
+      if (!kv.first.IsScalar() || kv.first.Scalar().empty())
+        fail("{}:{}: a mapping key is empty or not a plain name; write `name: value`", file.string(), line);
+      const std::string key = kv.first.Scalar();
+      if (auto [it, fresh] = seen.emplace(key, line); !fresh)
+        fail("{}:{}: key '{}' appears twice in one mapping (first on line {}); keep one", file.string(), line, key,
+             it->second);
+      checkStrictYaml(kv.first, text, file, ancestors);
+      checkStrictYaml(kv.second, text, file, ancestors);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) checkStrictYaml(item, text, file, ancestors);
+  } else if (node.IsScalar() && node.Tag() == "!") {
+    // A quoted scalar: its closing quote must exist before the end of the file.
+    const auto at = static_cast<std::size_t>(std::max(0, node.Mark().pos));
+    if (at >= text.size() || (text[at] != '"' && text[at] != '\'')) return;
+    const char quote = text[at];
+    for (std::size_t i = at + 1; i < text.size(); ++i) {
+      if (quote == '"' && text[i] == '\\') {
+        ++i;
+      } else if (text[i] == quote) {
+        if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') ++i;  // '' is an escaped quote
+        else return;
+      }
+    }
+    fail("{}:{}: a quoted string opened here is never closed; add the closing {}", file.string(),
+         node.Mark().line + 1, quote);
+  }
+}
+
 void applyOverride(YAML::Node& root, const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -53,6 +105,8 @@ void applyOverride(YAML::Node& root, const std::string& text) {
   } catch (const YAML::Exception& e) {
     fail("override '{}': value is not valid YAML ({})", text, e.msg);
   }
+  std::vector<YAML::Node> ancestors;
+  checkStrictYaml(value, text.substr(eq + 1), "command-line override '" + text + "'", ancestors);
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
@@ -207,41 +261,6 @@ YAML::Node deepMerge(YAML::Node base, const YAML::Node& over) {
   return out;
 }
 
-// Where yaml-cpp is lenient, a manifest must not be: a key written twice in
-// one mapping (yaml-cpp keeps the first) and a quoted string never closed
-// (yaml-cpp reads to the end of the file) are errors.
-void checkStrictYaml(const YAML::Node& node, const std::string& text, const fs::path& file) {
-  if (node.IsMap()) {
-    std::map<std::string, int> seen;
-    for (const auto& kv : node) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "";
-      const int line = kv.first.Mark().line + 1;
-      if (auto [it, fresh] = seen.emplace(key, line); !fresh)
-        fail("{}:{}: key '{}' appears twice in one mapping (first on line {}); keep one", file.string(), line, key,
-             it->second);
-      checkStrictYaml(kv.first, text, file);
-      checkStrictYaml(kv.second, text, file);
-    }
-  } else if (node.IsSequence()) {
-    for (const auto& item : node) checkStrictYaml(item, text, file);
-  } else if (node.IsScalar() && node.Tag() == "!") {
-    // A quoted scalar: its closing quote must exist before the end of the file.
-    const auto at = static_cast<std::size_t>(std::max(0, node.Mark().pos));
-    if (at >= text.size() || (text[at] != '"' && text[at] != '\'')) return;
-    const char quote = text[at];
-    for (std::size_t i = at + 1; i < text.size(); ++i) {
-      if (quote == '"' && text[i] == '\\') {
-        ++i;
-      } else if (text[i] == quote) {
-        if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') ++i;  // '' is an escaped quote
-        else return;
-      }
-    }
-    fail("{}:{}: a quoted string opened here is never closed; add the closing {}", file.string(),
-         node.Mark().line + 1, quote);
-  }
-}
-
 YAML::Node loadYamlFile(const fs::path& file, int depth) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) fail("manifest '{}' does not exist", file.string());
@@ -250,7 +269,8 @@ YAML::Node loadYamlFile(const fs::path& file, int depth) {
   try {
     const std::string text = readFile(file);
     root = YAML::Load(text);
-    checkStrictYaml(root, text, file);
+    std::vector<YAML::Node> ancestors;
+    checkStrictYaml(root, text, file, ancestors);
   } catch (const YAML::Exception& e) {
     fail("{}:{}:{}: YAML syntax error: {}", file.string(), e.mark.line + 1, e.mark.column + 1, e.msg);
   }
@@ -260,7 +280,11 @@ YAML::Node loadYamlFile(const fs::path& file, int depth) {
     // Paths inside them are resolved relative to the top-level manifest.
     std::vector<std::string> list;
     if (bases.IsScalar()) list.push_back(bases.Scalar());
-    else if (bases.IsSequence()) for (const auto& b : bases) list.push_back(b.as<std::string>());
+    else if (bases.IsSequence())
+      for (const auto& b : bases) {
+        if (!b.IsScalar()) fail("{}: each 'base' entry must be a file name", locationOf(b, file));
+        list.push_back(b.Scalar());
+      }
     else fail("{}: 'base' must be a file name or a list of them", locationOf(bases, file));
     YAML::Node merged(YAML::NodeType::Map);
     for (const auto& b : list) merged = deepMerge(merged, loadYamlFile(resolvePath(b, file.parent_path()), depth + 1));

@@ -6,6 +6,7 @@
 
 #pragma once
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,13 @@ struct Dataset {
 };
 
 Dataset loadDataset(const DatasetSpec& spec);
+
+// One row of a positions CSV (name,x,y[,t]); parsePositionCsv is the parser
+// behind `positions.from: csv`, on text already read (fuzzed).
+struct PositionRow {
+  double x, y;
+};
+std::map<std::string, PositionRow> parsePositionCsv(const std::string& text, const std::filesystem::path& name);
 
 // Frame names matching `glob` (*, ? wildcards) in `dir`, sorted.
 std::vector<std::filesystem::path> listImages(const std::filesystem::path& dir, const std::string& glob,

@@ -1,0 +1,7 @@
+# libFuzzer targets (clang only): configure with -DADVPR_FUZZ=ON and
+# CMAKE_CXX_COMPILER=clang++-14; scripts/fuzz.sh does it and runs each.
+foreach(target manifest npy feature_csv positions_csv)
+  add_executable(fuzz_${target} fuzz_${target}.cpp)
+  target_link_libraries(fuzz_${target} PRIVATE advpr::core yaml-cpp)
+  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+endforeach()
