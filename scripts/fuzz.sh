@@ -1,21 +1,24 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang-14, ASan + UBSan) into build-fuzz and
-# runs each for FUZZ_SECONDS (default 45) from its seed corpus in fuzz/corpus.
+# runs each for FUZZ_SECONDS (default 45) from its seed corpus in fuzz/corpus,
+# with a fixed FUZZ_SEED (default 1) so a run repeats the same inputs: CI's
+# shorter run is a prefix of a longer one made before committing.
 # A crash, sanitizer report, leak, timeout or non-advpr exception fails the
 # script; the input that caused it is left in build-fuzz/findings/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-45}
+seed=${FUZZ_SEED:-1}
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADVPR_FUZZ=ON >/dev/null
 cmake --build build-fuzz -j"$(nproc)" >/dev/null
 mkdir -p build-fuzz/findings
 for target in manifest npy feature_csv positions_csv; do
   corpus=build-fuzz/corpus/$target
-  mkdir -p "$corpus"
-  cp -n fuzz/corpus/$target/* "$corpus/" 2>/dev/null || true
+  rm -rf "$corpus"; mkdir -p "$corpus"
+  cp fuzz/corpus/$target/* "$corpus/"
   echo "fuzz_$target: ${seconds} s"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    build-fuzz/bin/fuzz_$target "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    build-fuzz/bin/fuzz_$target "$corpus" -max_total_time="$seconds" -seed="$seed" -timeout=10 -rss_limit_mb=2048 \
     -max_len=8192 -artifact_prefix=build-fuzz/findings/$target- -print_final_stats=1 2>build-fuzz/fuzz_$target.log \
     || { echo "fuzz_$target: FINDING (log: build-fuzz/fuzz_$target.log)"; tail -40 build-fuzz/fuzz_$target.log; exit 1; }
   grep -E "^stat::number_of_executed_units" build-fuzz/fuzz_$target.log || true

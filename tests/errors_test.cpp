@@ -142,3 +142,16 @@ TEST(Errors, BadFeatureFilesAreNamedInARun) {
 }
 
 }  // namespace
+
+namespace {
+TEST(Errors, AMisspelledPluginNameGetsASuggestion) {
+  advpr::Registry registry;
+  registry.loadDefault();
+  advpr::PluginUse use;
+  use.plugin = "thumbnial";
+  use.where = "m.yaml:3";
+  const auto e = errorOf([&] { advpr::resolvePluginParams(registry, advpr::PluginKind::Descriptor, use); });
+  EXPECT_NE(e.find("no descriptor plugin named 'thumbnial' is loaded; did you mean 'thumbnail'?"), std::string::npos)
+      << e;
+}
+}  // namespace

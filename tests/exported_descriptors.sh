@@ -29,6 +29,11 @@ grep -q "salad" "$work/route-run/table2.md"
 "${helper[@]}" check "$work/exported" "$work/route-run/record.json" "$work/route/query" 2>/dev/null
 # Table I's FGSM through the traced MixVPR (common/attack-fgsm-mixvpr.yaml):
 # white box for mixvpr, so its attacked Recall@1 is below its clean one.
+# The fgsm plugin exists only in builds with LibTorch: skip that part without it.
+if ! "$advpr" plugins | grep -q "libadvpr_attack_fgsm.so"; then
+  echo "exported descriptors: ok; skip: FGSM part (this build has no fgsm plugin: apt-get install libtorch-dev)"
+  exit 0
+fi
 cat >"$work/fgsm.yaml" <<YAML
 name: exported-fgsm
 base: ["$src/experiments/default.yaml", "$src/experiments/common/descriptors-paper.yaml",

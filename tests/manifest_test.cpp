@@ -113,7 +113,42 @@ TEST(Manifest, OverridesByPathIndexAndName) {
   EXPECT_EQ(m.scenario.zones, 4);
   EXPECT_NE(parseError(kMinimal, {"methods.nope.name=x"}).find("no list item 'nope'"), std::string::npos);
   EXPECT_NE(parseError(kMinimal, {"trials"}).find("must look like key.path=value"), std::string::npos);
-  EXPECT_NE(parseError(kMinimal, {"trials=-1"}).find("(command-line override trials)"), std::string::npos);
+  EXPECT_NE(parseError(kMinimal, {"trials=-1"}).find("command-line override 'trials=-1': key 'trials'"),
+            std::string::npos);
+}
+
+// Issue 14, where errors point: into the base file that wrote a value, at the
+// override that set it, never at an unrelated line; relative paths resolve
+// against the file that wrote them; unknown keys and plugins get a suggestion.
+TEST(Manifest, ErrorsPointWhereTheValueWasWritten) {
+  const fs::path dir = fs::temp_directory_path() / "advpr-manifest-origin";
+  fs::create_directories(dir / "common");
+  advpr::writeFileAtomic(dir / "common/shared.yaml", "scenario:\n  zones: 0\n");
+  advpr::writeFileAtomic(dir / "m.yaml", std::string("base: common/shared.yaml\n") + kMinimal);
+  auto error = [&](const std::vector<std::string>& overrides) {
+    try {
+      advpr::parseManifest(advpr::loadManifestYaml(dir / "m.yaml", overrides), dir / "m.yaml");
+    } catch (const advpr::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  auto e = error({});
+  EXPECT_NE(e.find((dir / "common/shared.yaml").string() + ":2: key 'scenario.zones' = 0"), std::string::npos) << e;
+  e = error({"scenario.zones=-3"});
+  EXPECT_NE(e.find("command-line override 'scenario.zones=-3'"), std::string::npos) << e;
+  // A typo in the manifest is blamed on the manifest's line, even when overrides exist.
+  advpr::writeFileAtomic(dir / "common/shared.yaml", "scenario:\n  zones: 3\n  zonez: 4\n");
+  e = error({"trials=5"});
+  EXPECT_NE(e.find("shared.yaml:3: unknown key 'scenario.zonez'; did you mean 'zones'?"), std::string::npos) << e;
+  EXPECT_EQ(e.find("command-line override"), std::string::npos) << e;
+  EXPECT_EQ(e.find("__overridden__"), std::string::npos) << e;
+  // Relative paths resolve against the file that wrote them.
+  advpr::writeFileAtomic(dir / "common/shared.yaml", "plugin_path: [my-plugins]\n");
+  const auto m = advpr::parseManifest(advpr::loadManifestYaml(dir / "m.yaml", {}), dir / "m.yaml");
+  ASSERT_EQ(m.plugin_path.size(), 1u);
+  EXPECT_EQ(m.plugin_path[0], dir / "common/my-plugins");
+  EXPECT_EQ(m.dataset.reference.features, dir / "ref.npy") << "the manifest's own paths stay relative to it";
 }
 
 TEST(Manifest, SweepIsACartesianProduct) {

@@ -107,6 +107,7 @@ void applyOverride(YAML::Node& root, const std::string& text) {
   }
   std::vector<YAML::Node> ancestors;
   checkStrictYaml(value, text.substr(eq + 1), "command-line override '" + text + "'", ancestors);
+  addYamlSource(value, text, {}, true);
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
@@ -140,7 +141,8 @@ PluginUse parsePluginUse(YamlReader r) {
     params.raw(key);
   }
   use.where = fmt::format("{} ({} '{}')", params.where(), use.plugin, use.label);
-  use.base_dir = r.file().has_parent_path() ? r.file().parent_path() : fs::path(".");
+  use.base_dir = r.dirOf("params");
+  for (const auto& kv : params.node()) use.param_dirs[kv.first.Scalar()] = params.dirOf(kv.first.Scalar());
   r.finish();
   return use;
 }
@@ -164,10 +166,11 @@ fs::path resolvePath(const std::string& text, const fs::path& base) {
 TraverseSpec parseTraverse(YamlReader r, const fs::path& base) {
   TraverseSpec t;
   t.where = r.where();
-  t.images = resolvePath(r.getString("images", ""), base);
+  (void)base;  // each path resolves against the file that wrote it
+  t.images = resolvePath(r.getString("images", ""), r.dirOf("images"));
   t.glob = r.getString("glob", "*");
-  t.features = resolvePath(r.getString("features", ""), base);
-  t.positions = resolvePath(r.getString("positions", ""), base);
+  t.features = resolvePath(r.getString("features", ""), r.dirOf("features"));
+  t.positions = resolvePath(r.getString("positions", ""), r.dirOf("positions"));
   r.finish();
   return t;
 }
@@ -251,12 +254,16 @@ DetectorEvaluationSpec parseEvaluation(YamlReader r) {
 
 namespace {
 // `over` laid on `base`: mappings merge key by key, anything else replaces.
-YAML::Node deepMerge(YAML::Node base, const YAML::Node& over) {
+// Values are shared, not cloned, so each keeps its source (file and line) for
+// error messages and for resolving the relative paths it holds.
+YAML::Node deepMerge(const YAML::Node& base, const YAML::Node& over) {
   if (!base.IsMap() || !over.IsMap()) return over;
-  YAML::Node out = YAML::Clone(base);
+  YAML::Node out(YAML::NodeType::Map);
+  for (const auto& kv : base) out[kv.first.Scalar()] = kv.second;
   for (const auto& kv : over) {
-    const auto key = kv.first.as<std::string>();
-    out[key] = out[key] ? deepMerge(out[key], kv.second) : kv.second;
+    const std::string key = kv.first.Scalar();
+    const YAML::Node& merged = out;
+    out[key] = merged[key].IsDefined() ? deepMerge(merged[key], kv.second) : kv.second;
   }
   return out;
 }
@@ -275,9 +282,10 @@ YAML::Node loadYamlFile(const fs::path& file, int depth) {
     fail("{}:{}:{}: YAML syntax error: {}", file.string(), e.mark.line + 1, e.mark.column + 1, e.msg);
   }
   if (!root.IsMap()) fail("{}: a manifest must be a YAML mapping (key: value lines)", file.string());
+  addYamlSource(root, file.string(), file.has_parent_path() ? file.parent_path() : fs::path("."), false);
   if (YAML::Node bases = static_cast<const YAML::Node&>(root)["base"]) {
     // Shared settings: the base files' keys (later bases win), then this file's.
-    // Paths inside them are resolved relative to the top-level manifest.
+    // A relative path resolves against the folder of the file that wrote it.
     std::vector<std::string> list;
     if (bases.IsScalar()) list.push_back(bases.Scalar());
     else if (bases.IsSequence())
@@ -296,11 +304,9 @@ YAML::Node loadYamlFile(const fs::path& file, int depth) {
 }  // namespace
 
 YAML::Node loadManifestYaml(const fs::path& file, const std::vector<std::string>& overrides) {
+  clearYamlSources();
   YAML::Node root = loadYamlFile(file, 0);
-  for (const auto& o : overrides) {
-    applyOverride(root, o);
-    root[kOverriddenKey].push_back(o.substr(0, o.find('=')));
-  }
+  for (const auto& o : overrides) applyOverride(root, o);
   return root;
 }
 
@@ -309,7 +315,6 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.file = file;
   const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
   YamlReader r(root, "", file);
-  for (const auto& path : r.getStringList(kOverriddenKey)) r.markOverridden(path);
   m.name = r.getString("name", file.stem().string());
   m.kind = r.getChoice("kind", m.kind, {"paradigm", "attack_ablation", "detector_evaluation"});
   m.seed = static_cast<std::uint64_t>(r.getInt("seed", 1, 0, INT64_MAX));
@@ -318,7 +323,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.output = expandEnv(r.getString("output", "results/" + m.name));
   const char* home = std::getenv("HOME");
   m.cache_dir = expandEnv(r.getString("cache_dir", std::string(home ? home : ".") + "/.cache/advpr"));
-  for (const auto& p : r.getStringList("plugin_path")) m.plugin_path.push_back(resolvePath(p, base));
+  for (const auto& p : r.getStringList("plugin_path")) m.plugin_path.push_back(resolvePath(p, r.dirOf("plugin_path")));
   m.report = r.getBool("report", true);
   m.dataset = parseDataset(r.child("dataset"), base);
   m.matching = r.getChoice("matching", m.matching, {"euclidean", "cosine"});

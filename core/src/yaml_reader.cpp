@@ -1,13 +1,97 @@
 #include "yaml_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <mutex>
 
 namespace advpr {
 
+namespace {
+struct YamlSource {
+  YAML::Node root;
+  std::string label;  // file name, or the override text
+  std::filesystem::path dir;
+  bool is_override;
+};
+std::mutex sources_mutex;
+std::vector<YamlSource>& sources() {
+  static std::vector<YamlSource> list;
+  return list;
+}
+
+bool contains(const YAML::Node& tree, const YAML::Node& n, int depth = 0) {
+  if (tree.is(n)) return true;
+  if (depth > 64) return false;  // cycles are rejected when loading; this is a guard
+  if (tree.IsMap()) {
+    for (const auto& kv : tree)
+      if (contains(kv.first, n, depth + 1) || contains(kv.second, n, depth + 1)) return true;
+  } else if (tree.IsSequence()) {
+    for (const auto& item : tree)
+      if (contains(item, n, depth + 1)) return true;
+  }
+  return false;
+}
+
+// The most recent source holding `n` (overrides are registered after files, so they win).
+const YamlSource* sourceOf(const YAML::Node& n) {
+  if (!n.IsDefined()) return nullptr;
+  const auto& list = sources();
+  for (auto it = list.rbegin(); it != list.rend(); ++it)
+    if (contains(it->root, n)) return &*it;
+  return nullptr;
+}
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+}  // namespace
+
+void clearYamlSources() {
+  std::lock_guard<std::mutex> lock(sources_mutex);
+  sources().clear();
+}
+
+void addYamlSource(const YAML::Node& root, std::string label, std::filesystem::path dir, bool is_override) {
+  std::lock_guard<std::mutex> lock(sources_mutex);
+  sources().push_back({root, std::move(label), std::move(dir), is_override});
+}
+
 std::string locationOf(const YAML::Node& n, const std::filesystem::path& file) {
-  const auto mark = n.Mark();
-  if (mark.line < 0) return fmt::format("{} (command-line override)", file.string());
+  std::lock_guard<std::mutex> lock(sources_mutex);
+  if (const YamlSource* s = sourceOf(n)) {
+    if (s->is_override) return fmt::format("command-line override '{}'", s->label);
+    return fmt::format("{}:{}", s->label, n.Mark().line + 1);
+  }
+  const auto mark = n.IsDefined() ? n.Mark() : YAML::Mark::null_mark();
+  if (mark.line < 0) return file.string();
   return fmt::format("{}:{}", file.string(), mark.line + 1);
+}
+
+std::filesystem::path sourceDirOf(const YAML::Node& n, const std::filesystem::path& fallback) {
+  std::lock_guard<std::mutex> lock(sources_mutex);
+  const YamlSource* s = sourceOf(n);
+  return s && !s->is_override ? s->dir : fallback;
+}
+
+std::string didYouMean(const std::string& word, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const auto& k : known) {
+    const std::size_t d = editDistance(word, k);
+    if (d < best_distance) best_distance = d, best = k;
+  }
+  return best.empty() ? "" : fmt::format("; did you mean '{}'?", best);
 }
 
 YamlReader::YamlReader(YAML::Node node, std::string path, std::filesystem::path file)
@@ -22,11 +106,15 @@ std::string YamlReader::keyPath(const std::string& key) const {
 }
 
 std::string YamlReader::locate(const YAML::Node& n, const std::string& key) const {
-  const std::string path = keyPath(key);
-  for (const auto& o : *overridden_)
-    if (path == o || path.rfind(o + ".", 0) == 0)
-      return fmt::format("{} (command-line override {}): key '{}'", file_.string(), o, path);
-  return fmt::format("{}: key '{}'", locationOf(n ? n : node_, file_), path);
+  return fmt::format("{}: key '{}'", locationOf(n ? n : node_, file_), keyPath(key));
+}
+
+std::filesystem::path YamlReader::dirOf(const std::string& key) const {
+  const std::filesystem::path fallback = file_.has_parent_path() ? file_.parent_path() : std::filesystem::path(".");
+  if (!node_.IsMap()) return fallback;
+  const YAML::Node& self = node_;
+  const YAML::Node n = self[key];
+  return n.IsDefined() ? sourceDirOf(n, fallback) : fallback;
 }
 
 std::string YamlReader::where(const std::string& key) const {
@@ -47,16 +135,12 @@ YAML::Node YamlReader::raw(const std::string& key) {
 }
 
 YamlReader YamlReader::item(YAML::Node node, std::string path) const {
-  YamlReader out(std::move(node), std::move(path), file_);
-  out.overridden_ = overridden_;
-  return out;
+  return YamlReader(std::move(node), std::move(path), file_);
 }
 
 YamlReader YamlReader::child(const std::string& key) {
   YAML::Node n = raw(key);
-  YamlReader out(n ? n : YAML::Node(YAML::NodeType::Map), keyPath(key), file_);
-  out.overridden_ = overridden_;
-  return out;
+  return YamlReader(n ? n : YAML::Node(YAML::NodeType::Map), keyPath(key), file_);
 }
 
 namespace {
@@ -146,9 +230,10 @@ void YamlReader::finish() const {
   for (const auto& kv : node_) {
     const auto key = kv.first.as<std::string>();
     if (!used_.count(key)) {
-      std::string known;
-      for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
-      fail("{}: unknown key '{}' (known here: {})", locationOf(kv.first, file_), keyPath(key), known);
+      const std::vector<std::string> known(used_.begin(), used_.end());
+      // The value node keeps its source (merged key nodes do not).
+      fail("{}: unknown key '{}'{} (known here: {})", locationOf(kv.second.IsDefined() ? kv.second : kv.first, file_),
+           keyPath(key), didYouMean(key, known), fmt::format("{}", fmt::join(known, ", ")));
     }
   }
 }

@@ -11,16 +11,12 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace advpr {
 
-// Root key where loadManifestYaml lists the key paths set on the command line.
-inline constexpr const char* kOverriddenKey = "__overridden__";
-
 class YamlReader {
  public:
-  // Errors about this key path (or below it) blame the command line.
-  void markOverridden(const std::string& key_path) { overridden_->insert(key_path); }
   YamlReader(YAML::Node node, std::string path, std::filesystem::path file);
 
   // "file:line: key 'path.key'" for the given child (or this node).
@@ -28,7 +24,10 @@ class YamlReader {
   bool has(const std::string& key) const;
   YAML::Node raw(const std::string& key);  // marks used; may be null
   YamlReader child(const std::string& key);  // must be a mapping
-  // A reader for a list item (or any node) under this one, same file and overrides.
+  // The folder a relative path in `key` is relative to: that of the file
+  // that wrote the value (a base file, say), or the manifest's for overrides.
+  std::filesystem::path dirOf(const std::string& key) const;
+  // A reader for a list item (or any node) under this one, same file.
   YamlReader item(YAML::Node node, std::string path) const;
   std::string getString(const std::string& key, const std::string& def);
   std::string requireString(const std::string& key);
@@ -52,12 +51,22 @@ class YamlReader {
   std::string path_;
   std::filesystem::path file_;
   std::set<std::string> used_;
-  std::shared_ptr<std::set<std::string>> overridden_ = std::make_shared<std::set<std::string>>();
 };
 
 // A scalar converted to a ParamValue (bool, int, double or string).
 ParamValue toParamValue(const YAML::Node& scalar);
-// Location text for any node: "file:line" or "file (command-line override)".
+
+// Where manifest nodes came from. loadManifestYaml registers each file it
+// reads and each command-line override, so an error names the file (a base
+// file too) and line that wrote a value, or the override that set it.
+void clearYamlSources();
+void addYamlSource(const YAML::Node& root, std::string label, std::filesystem::path dir, bool is_override);
+// Location text for any node: "file:line" or "command-line override 'k=v'";
+// `file` (with the node's line) when the node's source is unknown.
 std::string locationOf(const YAML::Node& n, const std::filesystem::path& file);
+// The folder of the file that wrote `n`, or `fallback` (overrides, unknown).
+std::filesystem::path sourceDirOf(const YAML::Node& n, const std::filesystem::path& fallback);
+// "; did you mean 'x'?" for the closest of `known` to `word`, or "".
+std::string didYouMean(const std::string& word, const std::vector<std::string>& known);
 
 }  // namespace advpr

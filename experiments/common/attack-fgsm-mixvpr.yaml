@@ -10,7 +10,7 @@ attacks:
   list:
     - plugin: fgsm
       name: fgsm-mixvpr
-      params: {model: "${ADVPR_EXPORTED:-../models/exported}/mixvpr.ts.pt", width: 320, height: 320, pooling: none,
+      params: {model: "${ADVPR_EXPORTED:-../../models/exported}/mixvpr.ts.pt", width: 320, height: 320, pooling: none,
                swap_rb: true, scale: 0.00392156862745098, mean_0: 123.675, mean_1: 116.28, mean_2: 103.53,
                std_0: 0.229, std_1: 0.224, std_2: 0.225, epsilon: 8, mode: ground_truth, negative: hard,
                negative_gap: 10}

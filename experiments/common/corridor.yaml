@@ -3,8 +3,8 @@
 # at another copy of the data folder to move it.
 dataset:
   name: corridor
-  reference: {images: "${ADVPR_DATA:-../../shared/data}/corridor/ref", glob: "*.jpg"}
-  query: {images: "${ADVPR_DATA:-../../shared/data}/corridor/query", glob: "*.jpg"}
+  reference: {images: "${ADVPR_DATA:-../../../shared/data}/corridor/ref", glob: "*.jpg"}
+  query: {images: "${ADVPR_DATA:-../../../shared/data}/corridor/query", glob: "*.jpg"}
   positions: {from: frame_number, pattern: "(\\d+)", unit: frames}
   tolerance: 2
 descriptors:

@@ -10,21 +10,21 @@
 descriptors:
   - plugin: onnx
     name: apgem
-    params: {model: "${ADVPR_EXPORTED:-../models/exported}/apgem.onnx", width: 224, height: 224, pooling: none, batch: 1,
+    params: {model: "${ADVPR_EXPORTED:-../../models/exported}/apgem.onnx", width: 224, height: 224, pooling: none, batch: 1,
              swap_rb: true, scale: 0.00392156862745098, mean_0: 123.675, mean_1: 116.28, mean_2: 103.53,
              std_0: 0.229, std_1: 0.224, std_2: 0.225}
   - plugin: onnx
     name: netvlad
-    params: {model: "${ADVPR_EXPORTED:-../models/exported}/netvlad.onnx", width: 224, height: 224, pooling: none, batch: 1,
+    params: {model: "${ADVPR_EXPORTED:-../../models/exported}/netvlad.onnx", width: 224, height: 224, pooling: none, batch: 1,
              swap_rb: true, scale: 0.00392156862745098, mean_0: 123.675, mean_1: 116.28, mean_2: 103.53,
              std_0: 0.229, std_1: 0.224, std_2: 0.225}
   - plugin: onnx
     name: salad
-    params: {model: "${ADVPR_EXPORTED:-../models/exported}/salad.onnx", width: 322, height: 322, pooling: none, batch: 1,
+    params: {model: "${ADVPR_EXPORTED:-../../models/exported}/salad.onnx", width: 322, height: 322, pooling: none, batch: 1,
              swap_rb: true, scale: 0.00392156862745098, mean_0: 123.675, mean_1: 116.28, mean_2: 103.53,
              std_0: 0.229, std_1: 0.224, std_2: 0.225}
   - plugin: onnx
     name: mixvpr
-    params: {model: "${ADVPR_EXPORTED:-../models/exported}/mixvpr.onnx", width: 320, height: 320, pooling: none, batch: 1,
+    params: {model: "${ADVPR_EXPORTED:-../../models/exported}/mixvpr.onnx", width: 320, height: 320, pooling: none, batch: 1,
              swap_rb: true, scale: 0.00392156862745098, mean_0: 123.675, mean_1: 116.28, mean_2: 103.53,
              std_0: 0.229, std_1: 0.224, std_2: 0.225}

@@ -4,8 +4,8 @@
 # correct. All 3,576 frames are kept, tunnels and stops included.
 dataset:
   name: nordland64
-  reference: {images: "${ADVPR_DATA:-../../shared/data}/nordland64/summer", glob: "*.png"}
-  query: {images: "${ADVPR_DATA:-../../shared/data}/nordland64/winter", glob: "*.png"}
+  reference: {images: "${ADVPR_DATA:-../../../shared/data}/nordland64/summer", glob: "*.png"}
+  query: {images: "${ADVPR_DATA:-../../../shared/data}/nordland64/winter", glob: "*.png"}
   positions: {from: frame_number, pattern: "images-(\\d+)", unit: frames}
   tolerance: 10
 descriptors:

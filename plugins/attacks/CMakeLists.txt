@@ -6,8 +6,11 @@ advpr_add_plugin(attack_reference reference.cpp)
 
 # FGSM/PGD needs LibTorch (Debian: libtorch-dev). Without it the plugin is not
 # built and everything else builds and tests as before.
-find_package(Torch QUIET)
-if(Torch_FOUND)
+option(ADVPR_WITH_TORCH "Build the LibTorch-based fgsm attack when LibTorch is found" ON)
+if(ADVPR_WITH_TORCH)
+  find_package(Torch QUIET)
+endif()
+if(ADVPR_WITH_TORCH AND Torch_FOUND)
   advpr_add_plugin(attack_fgsm fgsm.cpp)
   target_link_libraries(advpr_attack_fgsm PRIVATE ${TORCH_LIBRARIES})
   set(ADVPR_HAVE_TORCH ON CACHE INTERNAL "")

@@ -22,7 +22,8 @@ struct PluginUse {
   std::string label;   // name in results (defaults to the plugin name)
   std::map<std::string, ParamValue> params;
   std::string where;   // "file:line key" for error messages
-  std::filesystem::path base_dir;  // the manifest's folder, for path parameters
+  std::filesystem::path base_dir;  // folder of the file that wrote the params, for path parameters
+  std::map<std::string, std::filesystem::path> param_dirs;  // per parameter (an override may set one)
 };
 
 struct StateSpec {
