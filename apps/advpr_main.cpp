@@ -5,6 +5,7 @@
 #include <advpr/registry.hpp>
 #include <advpr/synthetic.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -21,7 +22,7 @@ commands:
   run MANIFEST [key=value ...] [--force]   run an experiment (every sweep point)
   validate MANIFEST [key=value ...]        check a manifest, its plugins, parameters and data
   train-detector MANIFEST [key=value ...]  train the manifest's learned detectors on its calibration split
-  plugins                                  list loaded plugins, their parameters and origin
+  plugins [KIND]                           list loaded plugins (of one kind), their parameters and origin
   report RESULTS_DIR                       render figures, tables and report.html
   generate-route DIR [frames=N] [seed=S]   write the synthetic route of the default experiment
   attack-grid MANIFEST OUT.png [query=N] [fraction=F] [key=value ...]
@@ -32,15 +33,18 @@ commands:
 manifest's plugin_path.
 )";
 
-const char* kRunHelp = R"(usage: advpr run MANIFEST [key.path=value ...] [--force]
+const char* kRunHelp = R"(usage: advpr run MANIFEST [key.path=value ...] [--force] [-m]
 
 Runs the experiment a manifest declares, once per point of its sweep block,
 writing results (CSV, JSON, Markdown tables, record.json with seed, version,
 host and timing) into its output folder, then the report. Overrides replace
 manifest values, Hydra-style: trials=10 seed=3
 methods.aad_75.detector.params.tp=0.8 (list items by index or name).
-A run whose record.json says it finished with the same resolved manifest is
-skipped; --force runs it again.
+With -m (--multirun), key=a,b,c runs once per value (a sweep; runs in
+OUTPUT/run000, run001, ...), e.g. -m methods.aad_75.detector.params.tp=0.6,0.75,0.9.
+A run whose record.json says it finished with the same resolved manifest and
+inputs is skipped; --force runs it again (and may replace another
+configuration's results in the same folder).
 )";
 
 const char* kValidateHelp = R"(usage: advpr validate MANIFEST [key.path=value ...]
@@ -60,7 +64,7 @@ its training data, split and seed. `advpr run` trains missing or outdated
 models by itself; this command retrains them.
 )";
 
-const char* kPluginsHelp = R"(usage: advpr plugins
+const char* kPluginsHelp = R"(usage: advpr plugins [descriptor|attack|detector|navigator]
 
 Lists every plugin found on the plugin path: kind, name, summary, each
 parameter with its type, default and range, and the library it came from.
@@ -92,15 +96,21 @@ bool wantsHelp(int argc, char** argv) {
   return false;
 }
 
-int listPlugins() {
+int listPlugins(const std::string& kind) {
   advpr::Registry registry;
   registry.loadDefault();
+  const char* kinds[] = {"descriptor", "attack", "detector", "navigator"};
+  if (!kind.empty() && std::find(std::begin(kinds), std::end(kinds), kind) == std::end(kinds)) {
+    std::cerr << fmt::format("advpr plugins: unknown kind '{}'; one of: descriptor, attack, detector, navigator\n", kind);
+    return 2;
+  }
   const auto plugins = registry.all();
   if (plugins.empty()) {
     std::cout << "no plugins found; build them, or set ADVPR_PLUGIN_PATH\n";
     return 1;
   }
   for (const auto* p : plugins) {
+    if (!kind.empty() && kind != advpr::toString(p->info.kind)) continue;
     std::cout << fmt::format("{:<10} {:<16} {}\n", advpr::toString(p->info.kind), p->info.name, p->info.summary);
     std::cout << fmt::format("           from {}\n", p->library.string());
     for (const auto& s : p->info.params) {
@@ -154,6 +164,7 @@ int main(int argc, char** argv) {
       advpr::RunOptions options;
       for (int i = 3; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--force")) options.force = true;
+        else if (!std::strcmp(argv[i], "-m") || !std::strcmp(argv[i], "--multirun")) options.multirun = true;
         else options.overrides.push_back(argv[i]);
       }
       advpr::Registry registry;
@@ -176,7 +187,7 @@ int main(int argc, char** argv) {
     }
     if (command == "plugins") {
       if (wantsHelp(argc, argv)) return std::cout << kPluginsHelp, 0;
-      return listPlugins();
+      return listPlugins(argc > 2 ? argv[2] : "");
     }
     if (command == "report") {
       if (wantsHelp(argc, argv) || argc < 3) return std::cout << kReportHelp, argc < 3 ? 2 : 0;

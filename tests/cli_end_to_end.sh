@@ -86,3 +86,12 @@ cp "$work/route/query/$second" "$work/route/query/$first"
 "$advpr" run "$src/experiments/default.yaml" "${args[@]}" "output=$work/a" 2>"$work/log_stale" >/dev/null
 grep -q "re-running .*: its data or plugin files changed" "$work/log_stale"
 echo "cli resume keys: ok"
+# Hydra-style multirun and plugin listing by kind.
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" trials=2 ablation.with_paradigm=false "output=$work/multi" \
+  -m 'methods.aad_75.detector.params.tp=0.6,0.9' >/dev/null 2>&1
+grep -q "tp: 0.6" "$work/multi/run000/manifest.resolved.yaml"
+grep -q "tp: 0.9" "$work/multi/run001/manifest.resolved.yaml"
+detectors=$("$advpr" plugins detector)
+grep -q "integrity_monitor" <<<"$detectors"
+! grep -q "^attack" <<<"$detectors"
+echo "cli multirun and plugin kinds: ok"

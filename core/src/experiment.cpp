@@ -273,14 +273,65 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
 
 }  // namespace
 
+// Hydra-style multirun: with -m, `key=a,b,c` (commas outside brackets and
+// quotes) is a sweep over a, b and c; the other overrides apply to every run.
+struct Multirun {
+  std::vector<std::string> plain;                         // overrides for every run
+  std::vector<std::pair<std::string, YAML::Node>> swept;  // key -> list of values
+};
+
+Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun) {
+  Multirun out;
+  auto& plain = out.plain;
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    std::vector<std::string> values;
+    if (multirun && eq != std::string::npos) {
+      int depth = 0;
+      char quote = 0;
+      std::string current;
+      for (char c : o.substr(eq + 1)) {
+        if (quote) quote = c == quote ? 0 : quote;
+        else if (c == '"' || c == '\'') quote = c;
+        else if (c == '[' || c == '{') ++depth;
+        else if (c == ']' || c == '}') --depth;
+        if (c == ',' && depth == 0 && !quote) {
+          values.push_back(current);
+          current.clear();
+        } else {
+          current += c;
+        }
+      }
+      values.push_back(current);
+    }
+    if (values.size() < 2) {
+      plain.push_back(o);
+      continue;
+    }
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const auto& v : values) {
+      try {
+        list.push_back(YAML::Load(v));
+      } catch (const YAML::Exception& e) {
+        fail("multirun override '{}': value '{}' is not valid YAML ({})", o, v, e.msg);
+      }
+    }
+    out.swept.emplace_back(o.substr(0, eq), list);
+  }
+  return out;
+}
+
 std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, const RunOptions& options) {
-  YAML::Node root = loadManifestYaml(file, options.overrides);
+  const Multirun multirun = splitMultirun(options.overrides, options.multirun);
+  const auto& base_overrides = multirun.plain;
+  YAML::Node root = loadManifestYaml(file, base_overrides);
+  for (const auto& [key, values] : multirun.swept) root["sweep"][key] = values;
   const auto points = expandSweep(root, file);
   std::vector<fs::path> outputs;
   const Manifest base = parseManifest(root, file);
   const fs::path& base_output = base.output;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    auto overrides = options.overrides;
+    auto overrides = base_overrides;
     overrides.insert(overrides.end(), points[i].overrides.begin(), points[i].overrides.end());
     if (points.size() > 1) overrides.push_back(fmt::format("output={}/run{:03d}", base_output.string(), i));
     PreparedRun prepared = prepare(file, overrides, registry);

@@ -15,7 +15,8 @@ namespace advpr {
 
 struct RunOptions {
   std::vector<std::string> overrides;
-  bool force = false;  // re-run finished runs
+  bool force = false;     // re-run finished runs
+  bool multirun = false;  // -m: `key=a,b,c` overrides expand to one run per value (Hydra style)
   std::ostream* log = nullptr;
 };
 
