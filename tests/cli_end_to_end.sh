@@ -94,4 +94,8 @@ grep -q "tp: 0.9" "$work/multi/run001/manifest.resolved.yaml"
 detectors=$("$advpr" plugins detector)
 grep -q "integrity_monitor" <<<"$detectors"
 ! grep -q "^attack" <<<"$detectors"
+# The Python loader reads the sweep into one table, one block of rows per run.
+table=$(python3 "$src/tools/load_results.py" "$work/multi")
+grep -q "^run000,methods.aad_75.detector.params.tp=0.6,paradigm" <<<"$table"
+grep -q "^run001,methods.aad_75.detector.params.tp=0.9,paradigm,.*,aad_75,detector_tpr," <<<"$table"
 echo "cli multirun and plugin kinds: ok"
