@@ -2,12 +2,15 @@
 
 #include <advpr/error.hpp>
 
+#include <atomic>
 #include <cmath>
+#include <mutex>
 
 namespace advpr {
 
 AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
-                           const std::vector<AttackEntry>& attacks, const ImageData* images) {
+                           const std::vector<AttackEntry>& attacks, const ImageData* images,
+                           const std::function<void(int done, int total)>& progress) {
   AblationResult r;
   for (const auto& d : descs) r.descriptors.push_back(d.label);
   r.groups.push_back("clean");
@@ -32,10 +35,19 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
     return static_cast<float>(std::abs(data.reference_position[match.index] - data.query_position[i]));
   };
   const int nd = static_cast<int>(descs.size());
-  // Feature space: one job per (descriptor, trial). Image space: one job per
-  // (trial, query), each attacked image described by every descriptor.
-  const int jobs = images ? trials * nq : nd * trials;
+  // Feature space: one job per (descriptor, trial, group), in the order the
+  // samples are written. Image space: one job per (trial, query), each
+  // attacked image described by every descriptor.
+  const int jobs = images ? trials * nq : nd * trials * ng;
   std::vector<std::vector<AblationSample>> per_job(jobs);
+  std::atomic<int> finished{0};
+  std::mutex progress_mutex;
+  auto reportProgress = [&] {
+    const int done = ++finished;
+    if (!progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    progress(done, jobs);
+  };
   parallelFor(jobs, m.threads, [&](int job) {
     auto& out = per_job[job];
     if (images) {
@@ -50,13 +62,15 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
             out.push_back({d, g, f, trial, i, errorOf(matchImage(descs[d], attacked, vector), i)});
           }
         }
+      reportProgress();
       return;
     }
-    const int d = job / trials, trial = job % trials;
+    const int d = job / (trials * ng), trial = job / ng % trials, g = job % ng;
     const auto& desc = descs[d];
     FeatureRow buffer(desc.query.cols());
-    for (int i = 0; i < nq; ++i) out.push_back({d, 0, 0, trial, i, errorOf(desc.matcher->clean(i), i)});
-    for (int g = 1; g < ng; ++g)
+    if (g == 0) {
+      for (int i = 0; i < nq; ++i) out.push_back({d, 0, 0, trial, i, errorOf(desc.matcher->clean(i), i)});
+    } else {
       for (int f = 0; f < nf; ++f)
         for (int i = 0; i < nq; ++i) {
           Rng rng = draw(trial, g, f, i);
@@ -64,6 +78,8 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
           buffer = desc.query.row(i);
           out.push_back({d, g, f, trial, i, errorOf(attackAndMatch(desc, nullptr, attack, i, r.fractions[f], rng, buffer), i)});
         }
+    }
+    reportProgress();
   });
   for (auto& job : per_job) r.samples.insert(r.samples.end(), job.begin(), job.end());
   return r;

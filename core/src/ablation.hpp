@@ -6,6 +6,7 @@
 #include <advpr/paradigm.hpp>
 #include <advpr/results.hpp>
 
+#include <functional>
 #include <vector>
 
 namespace advpr {
@@ -13,7 +14,8 @@ namespace advpr {
 // Attacks every query of the traverse (Fig. 3/4 data): each attack (or a
 // uniformly drawn one) at each share of m.ablation, plus the clean group.
 AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
-                           const std::vector<AttackEntry>& attacks, const ImageData* images);
+                           const std::vector<AttackEntry>& attacks, const ImageData* images,
+                           const std::function<void(int done, int total)>& progress = {});
 
 // Decoded images of both traverses and the true matches, for attacks.space: image.
 ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const Manifest& m);

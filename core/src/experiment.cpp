@@ -231,7 +231,9 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
   }
   if (m.kind == "detector_evaluation") table = runDetectorEvaluation(m, inputs, methods, steps, log);
   if (m.kind == "attack_ablation" || m.ablation.with_paradigm) {
-    const auto result = runAblation(m, data, inputs.descriptors, inputs.attacks, inputs.imageData());
+    ProgressBar bar(log, "attack ablation");
+    const auto result = runAblation(m, data, inputs.descriptors, inputs.attacks, inputs.imageData(),
+                                    [&](int done, int total) { bar(done, total); });
     if (m.kind == "attack_ablation") steps = static_cast<long long>(result.samples.size());
     table += "\n## Attack ablation (every query attacked)\n\n" +
              writeAblationResults(m.output, result, data.unit, data.tolerance);

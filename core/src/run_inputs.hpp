@@ -50,7 +50,7 @@ struct DescriptorRecord {
 class ProgressBar {
  public:
   ProgressBar(std::ostream* log, std::string what)
-      : log_(log), what_(std::move(what)), tty_(log == &std::cerr && ::isatty(2)) {}
+      : log_(log), what_(std::move(what)), tty_(log == &std::cerr && ::isatty(2)), start_(Clock::now()) {}
   void operator()(std::size_t done, std::size_t total) {
     checkInterrupt();  // every long stage reports progress: a signal stops it here
     if (!log_) return;
@@ -58,13 +58,14 @@ class ProgressBar {
       const std::size_t decile = total ? 10 * done / total : 10;
       if (decile == last_decile_ && done < total) return;
       last_decile_ = decile;
-      *log_ << fmt::format("  {} {}/{}\n", what_, done, total) << std::flush;
+      *log_ << fmt::format("  {} {}/{}{}\n", what_, done, total, eta(done, total)) << std::flush;
       return;
     }
     const auto now = Clock::now();
     if (done < total && now - last_ < std::chrono::milliseconds(500)) return;
     last_ = now;
-    *log_ << fmt::format("\r  {} {}/{} ({:.0f}%)", what_, done, total, 100.0 * done / std::max<std::size_t>(total, 1))
+    *log_ << fmt::format("\r  {} {}/{} ({:.0f}%){}   ", what_, done, total, 100.0 * done / std::max<std::size_t>(total, 1),
+                         eta(done, total))
           << (done >= total ? "\n" : "") << std::flush;
   }
 
@@ -72,8 +73,16 @@ class ProgressBar {
   std::ostream* log_;
   std::string what_;
   bool tty_;
+  // ", ETA 1m 20s" from the mean time per item so far; "" at the start and the end.
+  std::string eta(std::size_t done, std::size_t total) const {
+    if (done == 0 || done >= total) return "";
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    const auto left = static_cast<long long>(elapsed / done * (total - done) + 0.5);
+    return left >= 60 ? fmt::format(", ETA {}m {:02d}s", left / 60, left % 60) : fmt::format(", ETA {}s", left);
+  }
+
   std::size_t last_decile_ = 99;
-  Clock::time_point last_{};
+  Clock::time_point start_, last_{};
 };
 
 
