@@ -1,4 +1,5 @@
 // The advpr command line: run / validate / plugins / report / generate-route.
+#include <advpr/conformance.hpp>
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
 #include <advpr/interrupt.hpp>
@@ -23,6 +24,7 @@ commands:
   validate MANIFEST [key=value ...]        check a manifest, its plugins, parameters and data
   train-detector MANIFEST [key=value ...]  train the manifest's learned detectors on its calibration split
   plugins [KIND]                           list loaded plugins (of one kind), their parameters and origin
+  check-plugin LIB.so                      run the conformance suite on a plugin library
   report RESULTS_DIR                       render figures, tables and report.html
   generate-route DIR [frames=N] [seed=S]   write the synthetic route of the default experiment
   attack-grid MANIFEST OUT.png [query=N] [fraction=F] [key=value ...]
@@ -63,6 +65,39 @@ parameter, or to <output>/detectors/<method>--<descriptor>.yml, and records
 its training data, split and seed. `advpr run` trains missing or outdated
 models by itself; this command retrains them.
 )";
+
+const char* kCheckHelp = R"(usage: advpr check-plugin LIB.so
+
+Loads one plugin library (yours, built against the installed advpr) and runs
+the conformance suite on every plugin it registers: parameters checked on
+construction, determinism for a seed, and its kind's contract (an attack
+changes exactly the locations it reports and never the reference; a
+detector's scores are finite and reproduced by a clone; a navigator picks
+declared states; a descriptor gives one finite row per frame). Exit status 0
+when all conform, 1 otherwise.
+)";
+
+int checkPluginLibrary(const char* library) {
+  advpr::Registry registry;
+  registry.loadLibrary(library);
+  const auto canonical = std::filesystem::canonical(library);
+  int failures = 0, checked = 0;
+  for (const auto* p : registry.all()) {
+    if (p->library != canonical) continue;
+    ++checked;
+    const std::string id = fmt::format("{} {}", advpr::toString(p->info.kind), p->info.name);
+    if (auto missing = advpr::conformance::missingExampleFile(*p)) {
+      std::cout << fmt::format("{}: skipped ({})\n", id, *missing);
+      continue;
+    }
+    const auto violations = advpr::conformance::checkPlugin(*p);
+    std::cout << fmt::format("{}: {}\n", id, violations.empty() ? "conforms" : "FAILS");
+    for (const auto& v : violations) std::cout << "  - " << v << "\n";
+    failures += !violations.empty();
+  }
+  std::cout << fmt::format("{}: {} plugin{} checked, {} failing\n", library, checked, checked == 1 ? "" : "s", failures);
+  return failures ? 1 : 0;
+}
 
 const char* kPluginsHelp = R"(usage: advpr plugins [descriptor|attack|detector|navigator]
 
@@ -184,6 +219,10 @@ int main(int argc, char** argv) {
       for (const auto& f : advpr::trainDetectorsFromManifest(argv[2], registry, overrides, &std::cerr))
         std::cout << f.string() << "\n";
       return 0;
+    }
+    if (command == "check-plugin") {
+      if (wantsHelp(argc, argv) || argc < 3) return std::cout << kCheckHelp, argc < 3 ? 2 : 0;
+      return checkPluginLibrary(argv[2]);
     }
     if (command == "plugins") {
       if (wantsHelp(argc, argv)) return std::cout << kPluginsHelp, 0;

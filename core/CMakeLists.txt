@@ -8,6 +8,7 @@ add_library(advpr_core SHARED
   src/atomic_file.cpp
   src/attack.cpp
   src/attack_grid.cpp
+  src/conformance.cpp
   src/dataset.cpp
   src/error.cpp
   src/interrupt.cpp

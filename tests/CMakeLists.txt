@@ -18,7 +18,6 @@ set_target_properties(fixture_failing_descriptor PROPERTIES LIBRARY_OUTPUT_DIREC
   OUTPUT_NAME failing_descriptor PREFIX "lib")
 
 add_executable(advpr_tests
-  conformance.cpp
   conformance_test.cpp
   dataset_test.cpp
   feature_io_test.cpp

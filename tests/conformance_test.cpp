@@ -1,7 +1,9 @@
 // The conformance suite: every plugin found on the plugin path runs the
 // contract checks of its kind. A new plugin joins by being built into the
 // plugin folder; no test code is written for it.
-#include "conformance.hpp"
+#include <advpr/conformance.hpp>
+
+namespace conformance = advpr::conformance;
 
 #include <gtest/gtest.h>
 

@@ -15,6 +15,15 @@ export ADVPR_PLUGIN_PATH="$work/plugin/build"
 listing=$("$work/prefix/bin/advpr" plugins)
 grep -q "gaussian" <<<"$listing"
 grep -q "route_prior" <<<"$listing"
+# The installed advpr runs the conformance suite on the third party's libraries.
+for lib in libadvpr_attack_gaussian.so libadvpr_detector_route_prior.so; do
+  "$work/prefix/bin/advpr" check-plugin "$work/plugin/build/$lib" >"$work/check" || { cat "$work/check"; exit 1; }
+  grep -q ": conforms" "$work/check"
+done
+if "$work/prefix/bin/advpr" check-plugin "$build/lib/test-fixtures/libbroken_attack.so" >"$work/check"; then
+  echo "check-plugin passed a broken attack"; exit 1
+fi
+grep -q "overreaching: FAILS" "$work/check"
 grep -q "$work/prefix/lib/advpr/plugins/libadvpr_attack_flat.so" <<<"$listing"
 "$work/prefix/bin/advpr" generate-route "$work/route" frames=100 >/dev/null
 cd "$work/plugin"

@@ -1,6 +1,5 @@
-#include "test_support.hpp"
 
-#include "conformance.hpp"
+#include <advpr/conformance.hpp>
 
 #include <advpr/attack.hpp>
 #include <advpr/descriptor.hpp>
@@ -17,12 +16,23 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
-using test_support::randomImage;
-using test_support::randomMatrix;
+namespace advpr::conformance {
 
-namespace conformance {
+FeatureMatrix randomMatrix(int rows, int cols, std::uint64_t seed) {
+  Rng rng(seed);
+  FeatureMatrix m(rows, cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) m(r, c) = static_cast<float>(rng.uniform(-1, 1));
+  return m;
+}
 
-using namespace advpr;
+cv::Mat randomImage(int rows, int cols, std::uint64_t seed) {
+  Rng rng(seed);
+  cv::Mat m(rows, cols, CV_8UC3);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols * 3; ++c) m.ptr(r)[c] = static_cast<uchar>(rng.below(256));
+  return m;
+}
 
 namespace {
 
@@ -366,4 +376,4 @@ Violations checkPlugin(const LoadedPlugin& p) {
   return v;
 }
 
-}  // namespace conformance
+}  // namespace advpr::conformance
