@@ -25,4 +25,16 @@ cp "$work/results/trials.csv" "$work/partial/"
 test -s "$work/partial/report/fig5_attack_metrics.png"
 grep -q "needs ablation.csv" "$work/partial/report/report.html"
 grep -q "needs lov_curve.csv" "$work/partial/report/report.html"
+# A sweep: Table II's metrics against the swept value, the swept method marked.
+ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=3 report=false ablation.with_paradigm=false \
+  "output=$work/sweep" "cache_dir=$work/cache" -m 'methods.aad_75.detector.params.tp=0.6,0.9' 2>/dev/null >/dev/null
+"$advpr" report "$work/sweep" 2>/dev/null
+test -s "$work/sweep/report/sweep_table2.png"
+grep -q "aad_75 \[tp = x\]" "$work/sweep/report/sweep_table2.md"
+# A detector evaluation: ROC curves and the AUC-by-attack map.
+ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/detector-evaluation-default.yaml" report=false \
+  'evaluation.fractions=[0.3]' evaluation.bootstrap=50 "output=$work/eval" "cache_dir=$work/cache" 2>/dev/null >/dev/null
+"$advpr" report "$work/eval" 2>/dev/null
+for fig in roc_curves auc_by_attack; do test -s "$work/eval/report/$fig.png" || { echo "missing $fig.png"; exit 1; }; done
+grep -q "AUC \[95% CI\]" "$work/eval/report/report.html"
 echo "report fixture: ok"

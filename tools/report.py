@@ -327,11 +327,59 @@ def sweep_report(results, runs):
             f.write("Recall@1 (%) of attacked queries per swept value\n\n" + "\n".join(md) + "\n")
         parts.append("<h2>Recall@1 vs swept value</h2><img src='sweep_recall.png' style='max-width:100%'>")
         parts.append(md_to_html("\n".join(md)))
+    parts += sweep_table2(results, points, out)
     parts.append("</body></html>")
-    with open(os.path.join(out, "report.html"), "w") as f:
+    with open(os.path.join(out, "report.html.tmp"), "w") as f:
         f.write("\n".join(parts))
+    os.replace(os.path.join(out, "report.html.tmp"), os.path.join(out, "report.html"))
     print(f"report: {os.path.join(out, 'report.html')} (sweep of {len(points)} runs)", file=sys.stderr)
     return 0
+
+
+SWEEP_METRICS = [("mean_error", "mean along-track error", 1.0), ("attacked_share", "attacked (%)", 100.0),
+                 ("completed_share", "traverses completed (%)", 100.0)]
+
+
+def sweep_table2(results, points, out):
+    """Table II's metrics (mean error, attacked share, completed share) vs the swept value, one line per
+    descriptor x method; a method whose own parameter is swept is labelled with that parameter."""
+    key = points[0][1].split("=", 1)[0] if points[0][1].count("=") == 1 else ""
+    swept_method, swept_param = "", key
+    if key.startswith("methods."):
+        swept_method, swept_param = key.split(".")[1], key.split(".")[-1]
+    series = defaultdict(dict)  # (descriptor, method) -> value -> {metric: v}
+    for run, label, value, record in points:
+        path = os.path.join(results, run, "summary.csv")
+        if not os.path.exists(path):
+            continue
+        for r in read_csv(path):
+            if r["metric"] in {m for m, _, _ in SWEEP_METRICS}:
+                series[(r["descriptor"], r["method"])].setdefault(value, {})[r["metric"]] = float(r["value"])
+    if not series:
+        return []
+    values = [p[2] for p in points]
+    numeric = all(v.replace(".", "", 1).replace("-", "", 1).isdigit() for v in values)
+    xs = [float(v) for v in values] if numeric else list(range(len(values)))
+    label_of = lambda d, m: f"{d} / {m} [{swept_param} = x]" if m == swept_method else f"{d} / {m}"  # noqa: E731
+    fig, axes = plt.subplots(1, len(SWEEP_METRICS), figsize=(5 * len(SWEEP_METRICS), 4.2))
+    md = []
+    for ax, (metric, title, scale) in zip(axes, SWEEP_METRICS):
+        md += [f"\n{title}\n", "| descriptor / method | " + " | ".join(values) + " |", "|---|" + "---:|" * len(values)]
+        for (d, m), by_value in series.items():
+            ys = [scale * by_value.get(v, {}).get(metric, float("nan")) for v in values]
+            ax.plot(xs, ys, marker="o", lw=2.2 if m == swept_method else 1.0, label=label_of(d, m))
+            md.append(f"| {label_of(d, m)} | " + " | ".join(f"{y:.2f}" for y in ys) + " |")
+        if not numeric:
+            ax.set_xticks(range(len(values)), values, rotation=30, ha="right")
+        ax.set_xlabel(key or "sweep point")
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+    axes[-1].legend(fontsize=6, loc="best")
+    save(fig, out, "sweep_table2")
+    with open(os.path.join(out, "sweep_table2.md"), "w") as f:
+        f.write("Table II metrics per swept value\n" + "\n".join(md) + "\n")
+    return ["<h2>Table II metrics vs swept value</h2><img src='sweep_table2.png' style='max-width:100%'>",
+            md_to_html("\n".join(md))]
 
 
 def main(argv):
