@@ -46,6 +46,9 @@ add_test(NAME cli_end_to_end
   COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_end_to_end.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_interrupts
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_interrupts.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_permissions
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_permissions.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_permissions PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME out_of_tree_plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_plugin.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(out_of_tree_plugin PROPERTIES RUN_SERIAL TRUE)

@@ -123,7 +123,10 @@ def save(fig, out, name):
 
 
 def unit_of(record):
-    return (record or {}).get("dataset", {}).get("unit", "units")
+    """The unit for axis labels, with its note (Nordland: original video frames, ten per image)."""
+    dataset = (record or {}).get("dataset", {})
+    unit, note = dataset.get("unit", "units"), dataset.get("unit_note", "")
+    return f"{unit} ({note})" if note else unit
 
 
 def split_axis(ax, values):

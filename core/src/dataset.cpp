@@ -163,6 +163,7 @@ Dataset loadDataset(const DatasetSpec& spec) {
   Dataset d;
   d.name = spec.name;
   d.unit = spec.unit;
+  d.unit_note = spec.unit_note;
   d.tolerance = spec.tolerance;
   d.reference = makeTraverse("reference", spec.reference);
   d.query = makeTraverse("query", spec.query);

@@ -227,7 +227,7 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
     auto result = runParadigm(in, [&](int done, int total) { bar(done, total); });
     addMatchedSimulations(registry, m, in, result, log);
     steps = result.steps;
-    table = writeParadigmResults(m.output, result, data.unit, data.name);
+    table = writeParadigmResults(m.output, result, data.unit, data.name, data.unitLabel());
   }
   if (m.kind == "detector_evaluation") table = runDetectorEvaluation(m, inputs, methods, steps, log);
   if (m.kind == "attack_ablation" || m.ablation.with_paradigm) {
@@ -235,7 +235,7 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
     const auto result = runAblation(m, data, inputs.descriptors, inputs.attacks, inputs.imageData(),
                                     [&](int done, int total) { bar(done, total); });
     if (m.kind == "attack_ablation") steps = static_cast<long long>(result.samples.size());
-    table += "\n## Attack ablation (every query attacked)\n\n" +
+    table += fmt::format("\n## Attack ablation (every query attacked; errors in {})\n\n", data.unitLabel()) +
              writeAblationResults(m.output, result, data.unit, data.tolerance);
   }
   const double sim_seconds = std::chrono::duration<double>(Clock::now() - sim_start).count();
@@ -257,13 +257,13 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
       "  \"started\": {},\n  \"finished\": {},\n  \"seconds\": {},\n  \"seed\": {},\n  \"trials\": {},\n"
       "  \"threads\": {},\n  \"hardware_threads\": {},\n  \"manifest_file\": {},\n  \"overrides\": [{}],\n"
       "  \"sweep_point\": {},\n  \"kind\": {},\n  \"dataset\": {{\"name\": {}, \"reference_frames\": {}, "
-      "\"query_frames\": {}, \"unit\": {}, \"tolerance\": {}}},\n  \"descriptors\": [\n{}\n  ],\n"
+      "\"query_frames\": {}, \"unit\": {}, \"unit_note\": {}, \"tolerance\": {}}},\n  \"descriptors\": [\n{}\n  ],\n"
       "  \"steps\": {},\n  \"simulation_seconds\": {},\n  \"steps_per_second\": {},\n"
       "  \"manifest_hash\": \"{}\",\n  \"inputs_hash\": \"{}\",\n  \"resolved_manifest\": {},\n  \"complete\": true\n}}\n",
       jsonEscape(kVersion), jsonEscape(ADVPR_GIT_HASH), kAbiVersion, jsonEscape(hostName()), jsonEscape(started),
       jsonEscape(timestamp()), jsonNumber(seconds), m.seed, m.trials, m.threads, std::thread::hardware_concurrency(),
       jsonEscape(m.file.string()), overrides_json, jsonEscape(sweep_label), jsonEscape(m.kind), jsonEscape(data.name),
-      data.reference.size(), data.query.size(), jsonEscape(data.unit), jsonNumber(data.tolerance), descriptors_json,
+      data.reference.size(), data.query.size(), jsonEscape(data.unit), jsonEscape(data.unit_note), jsonNumber(data.tolerance), descriptors_json,
       steps, jsonNumber(sim_seconds), jsonNumber(sim_seconds > 0 ? steps / sim_seconds : 0), prepared.manifest_hash,
       prepared.inputs_hash,
       jsonEscape(prepared.resolved_yaml));

@@ -186,6 +186,7 @@ DatasetSpec parseDataset(YamlReader r, const fs::path& base) {
   d.frame_pattern = pos.getString("pattern", d.frame_pattern);
   d.scale = pos.getDouble("scale", 1.0, 1e-12, 1e12);
   d.unit = pos.getString("unit", "frames");
+  d.unit_note = pos.getString("unit_note", "");
   pos.finish();
   d.tolerance = r.getDouble("tolerance", 1.0, 0.0, 1e12);
   d.stride = static_cast<int>(r.getInt("stride", 1, 1, 1000000));
@@ -424,7 +425,7 @@ std::string resolvedManifestYaml(const Manifest& m) {
   out << YAML::Key << "positions" << YAML::Value << YAML::BeginMap << YAML::Key << "from" << YAML::Value
       << m.dataset.positions_from << YAML::Key << "pattern" << YAML::Value << m.dataset.frame_pattern
       << YAML::Key << "scale" << YAML::Value << m.dataset.scale << YAML::Key << "unit" << YAML::Value
-      << m.dataset.unit << YAML::EndMap;
+      << m.dataset.unit << YAML::Key << "unit_note" << YAML::Value << m.dataset.unit_note << YAML::EndMap;
   out << YAML::Key << "tolerance" << YAML::Value << m.dataset.tolerance << YAML::Key << "stride"
       << YAML::Value << m.dataset.stride << YAML::EndMap;
   out << YAML::Key << "matching" << YAML::Value << m.matching;

@@ -90,7 +90,8 @@ std::string fixed(double v) { return fmt::format("{:.2f}", v); }
 }  // namespace
 
 std::string writeParadigmResults(const std::filesystem::path& dir, const ParadigmResult& r,
-                                 const std::string& unit, const std::string& dataset_name) {
+                                 const std::string& unit, const std::string& dataset_name,
+                                 const std::string& unit_label) {
   std::string trials = "descriptor,method,trial,metric,value\n";
   std::string summary = "descriptor,method,metric,value\n";
   std::string lov = "descriptor,method,threshold,completed_share\n";
@@ -133,7 +134,8 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
   json += "  ]\n}\n";
 
   // Table II: rows descriptor x mean/median/max, one column per method.
-  std::string md = fmt::format("## Table II layout -- {} (along-track error in {})\n\n| Descriptor | Error |", dataset_name, unit);
+  std::string md = fmt::format("## Table II layout -- {} (along-track error in {})\n\n| Descriptor | Error |", dataset_name,
+                               unit_label.empty() ? unit : unit_label);
   std::string csv = "descriptor,statistic";
   for (const auto& m : r.methods) {
     md += " " + m + " |";

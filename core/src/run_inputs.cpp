@@ -112,7 +112,7 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
   const Dataset& data = in.data;
   if (log)
     *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
-                        data.reference.size(), data.query.size(), data.unit);
+                        data.reference.size(), data.query.size(), data.unitLabel());
   const MatchMetric metric = parseMatchMetric(m.matching);
   for (const auto& use : m.descriptors) {
     DescriptorRecord record;

@@ -6,7 +6,8 @@ dataset:
   name: nordland64
   reference: {images: "${ADVPR_DATA:-../../../shared/data}/nordland64/summer", glob: "*.png"}
   query: {images: "${ADVPR_DATA:-../../../shared/data}/nordland64/winter", glob: "*.png"}
-  positions: {from: frame_number, pattern: "images-(\\d+)", unit: frames}
+  positions: {from: frame_number, pattern: "images-(\\d+)", unit: frames,
+              unit_note: "original video frames, one image every 10"}
   tolerance: 10
 descriptors:
   - {plugin: thumbnail, name: thumbnail-32x16, params: {width: 32, height: 16, patch: 8}}

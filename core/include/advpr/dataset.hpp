@@ -27,6 +27,7 @@ struct DatasetSpec {
   std::string frame_pattern = "(\\d+)";         // regex; first group is the frame number
   double scale = 1.0;                           // units per frame number / index step
   std::string unit = "frames";                  // unit of along-track distance
+  std::string unit_note;                        // what the unit means, shown beside it (Nordland: video frames)
   double tolerance = 1.0;                       // correct-match tolerance, in `unit`
   int stride = 1;                               // keep every stride-th frame
   std::string where;
@@ -38,6 +39,9 @@ struct Dataset {
   std::vector<double> reference_position;  // along-track distance of each reference frame
   std::vector<double> query_position;      // along-track distance of each query frame
   std::string unit;
+  std::string unit_note;  // e.g. "original video frames, ten per image"; may be empty
+  // "frames (original video frames, ten per image)" for headings and logs.
+  std::string unitLabel() const { return unit_note.empty() ? unit : unit + " (" + unit_note + ")"; }
   double tolerance = 1.0;
   // Index of the reference nearest (along track) to each query: ground truth.
   std::vector<int> trueMatches() const;
