@@ -12,7 +12,9 @@ seed=${FUZZ_SEED:-1}
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADVPR_FUZZ=ON >/dev/null
 cmake --build build-fuzz -j"$(nproc)" >/dev/null
 mkdir -p build-fuzz/findings
-for target in manifest npy feature_csv positions_csv; do
+targets=(manifest npy feature_csv positions_csv)
+passed=0
+for target in "${targets[@]}"; do
   corpus=build-fuzz/corpus/$target
   rm -rf "$corpus"; mkdir -p "$corpus"
   cp fuzz/corpus/$target/* "$corpus/"
@@ -22,6 +24,7 @@ for target in manifest npy feature_csv positions_csv; do
     -max_len=8192 -artifact_prefix=build-fuzz/findings/$target- -print_final_stats=1 2>build-fuzz/fuzz_$target.log \
     || { echo "fuzz_$target: FINDING (log: build-fuzz/fuzz_$target.log)"; tail -40 build-fuzz/fuzz_$target.log; exit 1; }
   grep -E "^stat::number_of_executed_units" build-fuzz/fuzz_$target.log || true
+  passed=$((passed + 1))
 done
 echo "fuzzing: no findings"
-echo "fuzz: 4 passed, 0 failed"
+echo "fuzz: ${passed} passed, 0 failed"
