@@ -45,18 +45,25 @@ TEST(Dataset, LoadsNordlandFrameNumbers) {
   EXPECT_DOUBLE_EQ(d.reference_position[1], 40.0) << "distances are original frame numbers";
 }
 
-TEST(Dataset, PositionsFromCsvUsePathLength) {
-  const fs::path dir = fs::temp_directory_path() / "advpr-dataset-csv";
+// Three frames of features per traverse in `dir`, positions from r.csv / q.csv
+// (written by the caller), and the dataset spec that reads them.
+advpr::DatasetSpec csvPositionsDataset(const fs::path& dir, const std::string& reference_csv) {
   fs::create_directories(dir);
   advpr::FeatureMatrix f = advpr::FeatureMatrix::Zero(3, 2);
   advpr::writeNpy(dir / "r.npy", f);
   advpr::writeNpy(dir / "q.npy", f);
-  advpr::writeFileAtomic(dir / "r.csv", "name,x,y\n0,0,0\n1,3,4\n2,3,10\n");
-  advpr::writeFileAtomic(dir / "q.csv", "name,x,y\n0,0,1\n1,3,9\n2,3,4.5\n");
+  advpr::writeFileAtomic(dir / "r.csv", reference_csv);
   advpr::DatasetSpec s;
   s.reference = {"", "*", dir / "r.npy", dir / "r.csv", "ref"};
   s.query = {"", "*", dir / "q.npy", dir / "q.csv", "query"};
   s.positions_from = "csv";
+  return s;
+}
+
+TEST(Dataset, PositionsFromCsvUsePathLength) {
+  const fs::path dir = fs::temp_directory_path() / "advpr-dataset-csv";
+  advpr::DatasetSpec s = csvPositionsDataset(dir, "name,x,y\n0,0,0\n1,3,4\n2,3,10\n");
+  advpr::writeFileAtomic(dir / "q.csv", "name,x,y\n0,0,1\n1,3,9\n2,3,4.5\n");
   s.unit = "m";
   const auto d = advpr::loadDataset(s);
   EXPECT_EQ(d.reference_position, (std::vector<double>{0, 5, 11}));
@@ -69,15 +76,7 @@ TEST(Dataset, PositionsFromCsvUsePathLength) {
 // a spreadsheet's byte-order mark is simply skipped.
 TEST(Dataset, PositionCsvRejectsNonFiniteAndDuplicateRowsAndSkipsABom) {
   const fs::path dir = fs::temp_directory_path() / "advpr-dataset-csv-strict";
-  fs::create_directories(dir);
-  advpr::FeatureMatrix f = advpr::FeatureMatrix::Zero(3, 2);
-  advpr::writeNpy(dir / "r.npy", f);
-  advpr::writeNpy(dir / "q.npy", f);
-  advpr::writeFileAtomic(dir / "r.csv", "\xEF\xBB\xBFname,x,y\r\n0,0,0\r\n1,3,4\r\n2,3,10\r\n");
-  advpr::DatasetSpec s;
-  s.reference = {"", "*", dir / "r.npy", dir / "r.csv", "ref"};
-  s.query = {"", "*", dir / "q.npy", dir / "q.csv", "query"};
-  s.positions_from = "csv";
+  const advpr::DatasetSpec s = csvPositionsDataset(dir, "\xEF\xBB\xBFname,x,y\r\n0,0,0\r\n1,3,4\r\n2,3,10\r\n");
   auto errorWith = [&](const std::string& q) {
     advpr::writeFileAtomic(dir / "q.csv", q);
     try {

@@ -38,10 +38,7 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
   } else {
     match = attackAndMatch(desc_, nullptr, *attack, i, fraction, rng, vector_, distances_.data());
   }
-  const auto& sc = m_.scenario;
-  int initial = 0;
-  for (std::size_t s = 0; s < sc.states.size(); ++s)
-    if (sc.states[s].name == sc.initial_state) initial = static_cast<int>(s);
+  const int initial = m_.scenario.initialStateIndex();
   input_ = DetectionInput{};
   input_.step = i;
   input_.query_index = i;
@@ -58,7 +55,7 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
     input_.odometry = odometer_[i] - odometer_[i - 1];
   }
   input_.state = initial;
-  input_.advance = sc.states[initial].advance;
+  input_.advance = m_.scenario.states[initial].advance;
   input_.image = images ? &image_ : nullptr;
   if (ground_truth) input_.attacked = attack != nullptr;
   return input_;

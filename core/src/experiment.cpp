@@ -137,19 +137,15 @@ struct PreparedRun {
   std::string resolved_yaml;
   std::string manifest_hash;
   std::string inputs_hash;  // content of the data and of the plugin libraries and files it uses
+  TraverseHashes traverses;  // content of the data alone (part of inputs_hash; keys the feature cache)
 };
 
 // What a finished run depends on besides its resolved manifest: the bytes of
 // every data file, of every plugin library it loads and of every file a
 // plugin parameter names (models). A change to any of them re-runs it.
-std::string inputsHash(const Registry& registry, const Manifest& m) {
+std::string inputsHash(const Registry& registry, const Manifest& m, const TraverseHashes& traverses) {
   Hasher h;
-  const Dataset data = loadDataset(m.dataset);
-  for (const Traverse* t : {&data.reference, &data.query}) {
-    h.add(t->role);
-    if (!t->features.empty()) h.add(readFile(t->features));
-    for (const auto& p : t->images) h.add(p.filename().string()).add(readFile(p));
-  }
+  h.add("reference").add(traverses.reference).add("query").add(traverses.query);
   for (const fs::path& p : {m.dataset.reference.positions, m.dataset.query.positions}) {
     std::error_code ec;
     if (!p.empty() && fs::is_regular_file(p, ec)) h.add(readFile(p));
@@ -182,7 +178,8 @@ PreparedRun prepare(const fs::path& file, const std::vector<std::string>& overri
   p.resolved_yaml = resolvedManifestYaml(p.manifest);
   p.manifest_hash = Hasher().add(p.resolved_yaml).hex();
   registry.loadDefault(p.manifest.plugin_path);
-  p.inputs_hash = inputsHash(registry, p.manifest);
+  p.traverses = hashTraverses(loadDataset(p.manifest.dataset));
+  p.inputs_hash = inputsHash(registry, p.manifest, p.traverses);
   return p;
 }
 
@@ -213,7 +210,7 @@ void runOne(const PreparedRun& prepared, const std::vector<std::string>& overrid
   const auto t0 = Clock::now();
   registry.loadDefault(m.plugin_path);
   if (log) *log << fmt::format("advpr run {}{}\n", m.name, sweep_label.empty() ? "" : " [" + sweep_label + "]");
-  const RunInputs inputs = loadRunInputs(registry, m, log);
+  const RunInputs inputs = loadRunInputs(registry, m, log, &prepared.traverses);
   const Dataset& data = inputs.data;
   const auto& desc_records = inputs.records;
   ensureDirectory(m.output, "output folder");

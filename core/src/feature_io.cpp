@@ -79,10 +79,6 @@ FeatureMatrix parseNpy(const std::string& bytes, const fs::path& path) {
   if (need_bytes > static_cast<long double>(bytes.size() - data_offset))
     fail("'{}' is truncated: shape ({}, {}) needs {:.0f} bytes of data, found {}", path.string(), shape[0], shape[1],
          static_cast<double>(need_bytes), bytes.size() - data_offset);
-  const std::size_t need = static_cast<std::size_t>(need_bytes);
-  if (bytes.size() - data_offset < need)
-    fail("'{}' is truncated: shape ({}, {}) needs {} bytes of data, found {}", path.string(),
-         shape[0], shape[1], need, bytes.size() - data_offset);
   FeatureMatrix out(shape[0], shape[1]);
   if (item == 4) fillFrom<float>(out, bytes.data() + data_offset, fortran);
   else fillFrom<double>(out, bytes.data() + data_offset, fortran);

@@ -163,10 +163,10 @@ fs::path resolvePath(const std::string& text, const fs::path& base) {
   return p.is_absolute() ? p : (base / p).lexically_normal();
 }
 
-TraverseSpec parseTraverse(YamlReader r, const fs::path& base) {
+// Each path resolves against the folder of the file that wrote it.
+TraverseSpec parseTraverse(YamlReader r) {
   TraverseSpec t;
   t.where = r.where();
-  (void)base;  // each path resolves against the file that wrote it
   t.images = resolvePath(r.getString("images", ""), r.dirOf("images"));
   t.glob = r.getString("glob", "*");
   t.features = resolvePath(r.getString("features", ""), r.dirOf("features"));
@@ -175,12 +175,12 @@ TraverseSpec parseTraverse(YamlReader r, const fs::path& base) {
   return t;
 }
 
-DatasetSpec parseDataset(YamlReader r, const fs::path& base) {
+DatasetSpec parseDataset(YamlReader r) {
   DatasetSpec d;
   d.where = r.where();
   d.name = r.getString("name", "dataset");
-  d.reference = parseTraverse(r.child("reference"), base);
-  d.query = parseTraverse(r.child("query"), base);
+  d.reference = parseTraverse(r.child("reference"));
+  d.query = parseTraverse(r.child("query"));
   YamlReader pos = r.child("positions");
   d.positions_from = pos.getChoice("from", "frame_number", {"frame_number", "index", "csv"});
   d.frame_pattern = pos.getString("pattern", d.frame_pattern);
@@ -314,7 +314,6 @@ YAML::Node loadManifestYaml(const fs::path& file, const std::vector<std::string>
 Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   Manifest m;
   m.file = file;
-  const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
   YamlReader r(root, "", file);
   m.name = r.getString("name", file.stem().string());
   m.kind = r.getChoice("kind", m.kind, {"paradigm", "attack_ablation", "detector_evaluation"});
@@ -326,7 +325,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.cache_dir = expandEnv(r.getString("cache_dir", std::string(home ? home : ".") + "/.cache/advpr"));
   for (const auto& p : r.getStringList("plugin_path")) m.plugin_path.push_back(resolvePath(p, r.dirOf("plugin_path")));
   m.report = r.getBool("report", true);
-  m.dataset = parseDataset(r.child("dataset"), base);
+  m.dataset = parseDataset(r.child("dataset"));
   m.matching = r.getChoice("matching", m.matching, {"euclidean", "cosine"});
   m.descriptors = parsePluginList(r, "descriptors");
   if (m.descriptors.empty()) fail("{}: 'descriptors' must list at least one descriptor", file.string());

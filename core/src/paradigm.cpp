@@ -280,8 +280,8 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, std:
   for (std::size_t s = 0; s < sc.states.size(); ++s) {
     setup.states.push_back(sc.states[s].name);
     setup.advances.push_back(sc.states[s].advance);
-    if (sc.states[s].name == sc.initial_state) setup.initial_state = static_cast<int>(s);
   }
+  setup.initial_state = sc.initialStateIndex();
   auto detector = method.detectors.empty() ? nullptr : method.detectors.at(desc_index)->clone();
   auto navigator = method.navigator();
   if (detector) detector->reset();

@@ -9,25 +9,24 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-namespace {
-// Hash of everything a traverse's features depend on: the bytes of its files.
-std::string traverseHash(const Traverse& t) {
-  Hasher h;
-  if (!t.features.empty()) h.add(readFile(t.features));
-  for (const auto& p : t.images) h.add(p.filename().string()).add(readFile(p));
-  return h.hex();
+TraverseHashes hashTraverses(const Dataset& data) {
+  auto hash = [](const Traverse& t) {
+    Hasher h;
+    if (!t.features.empty()) h.add(readFile(t.features));
+    for (const auto& p : t.images) h.add(p.filename().string()).add(readFile(p));
+    return h.hex();
+  };
+  return {hash(data.reference), hash(data.query)};
 }
 
-}  // namespace
-
 DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
-                               const Manifest& m, MatchMetric metric, DescriptorRecord& record, std::ostream* log,
-                               bool image_space) {
+                               const TraverseHashes& hashes, const Manifest& m, MatchMetric metric,
+                               DescriptorRecord& record, std::ostream* log, bool image_space) {
   const auto start = Clock::now();
   const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
   auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use, params);
   record = {use.label, use.plugin, params.canonical()};
-  const std::string ref_hash = traverseHash(data.reference);
+  const std::string& ref_hash = hashes.reference;
   // The key covers the content of files the descriptor reads (a model, centroids), not only their names.
   Hasher files;
   const LoadedPlugin* plugin = registry.find(PluginKind::Descriptor, use.plugin);
@@ -45,7 +44,7 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
     return m.cache_dir / fmt::format("{}-{}-{}.npy", use.plugin, t.role, h.hex());
   };
   const fs::path ref_cache = cachePath(data.reference, ref_hash);
-  const fs::path query_cache = cachePath(data.query, traverseHash(data.query));
+  const fs::path query_cache = cachePath(data.query, hashes.query);
   record.reference_features = ref_cache;
   record.query_features = query_cache;
 
@@ -106,17 +105,20 @@ std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& 
 }
 
 
-RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log) {
+RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log,
+                        const TraverseHashes* known_hashes) {
   RunInputs in;
   in.data = loadDataset(m.dataset);
   const Dataset& data = in.data;
+  // Every descriptor's cache key needs the traverses' content: read it once.
+  const TraverseHashes hashes = known_hashes ? *known_hashes : hashTraverses(data);
   if (log)
     *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
                         data.reference.size(), data.query.size(), data.unitLabel());
   const MatchMetric metric = parseMatchMetric(m.matching);
   for (const auto& use : m.descriptors) {
     DescriptorRecord record;
-    in.descriptors.push_back(describeDataset(registry, use, data, m, metric, record, log, m.attacks.space == "image"));
+    in.descriptors.push_back(describeDataset(registry, use, data, hashes, m, metric, record, log, m.attacks.space == "image"));
     in.records.push_back(record);
     if (log) {
       // Clean single-image VPR, with the same metric functions as the results.

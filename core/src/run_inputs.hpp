@@ -86,9 +86,15 @@ class ProgressBar {
 };
 
 
+// Content hashes of the traverses' files (feature files, or image names and bytes).
+struct TraverseHashes {
+  std::string reference, query;
+};
+TraverseHashes hashTraverses(const Dataset& data);
+
 DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
-                               const Manifest& m, MatchMetric metric, DescriptorRecord& record, std::ostream* log,
-                               bool image_space);
+                               const TraverseHashes& hashes, const Manifest& m, MatchMetric metric,
+                               DescriptorRecord& record, std::ostream* log, bool image_space);
 std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m);
 
 struct RunInputs {
@@ -101,6 +107,8 @@ struct RunInputs {
 };
 // Loads the dataset, describes both traverses with every descriptor (logging
 // clean Recall@1), builds the attacks and, in image space, decodes the images.
-RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log);
+// `known_hashes`: the traverses' content hashes when the caller has them already.
+RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log,
+                        const TraverseHashes* known_hashes = nullptr);
 
 }  // namespace advpr

@@ -70,6 +70,12 @@ struct ScenarioSpec {
   // VPR is its only absolute fix), its position before the first accepted
   // estimate is the median of a uniform prior over the rest of the route.
   bool start_known = false;
+  // Index of initial_state in states (parseScenario checks it is one of them).
+  int initialStateIndex() const {
+    for (std::size_t s = 0; s < states.size(); ++s)
+      if (states[s].name == initial_state) return static_cast<int>(s);
+    return 0;
+  }
 };
 
 struct AttackSpec {
