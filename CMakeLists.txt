@@ -40,6 +40,9 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs objdetect dnn m
 find_package(Boost 1.70 REQUIRED COMPONENTS filesystem)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
+# Every JSON file advpr writes or reads (records, plans, parts) goes through nlohmann-json:
+# hand-built format strings and substring reads do not survive a new field.
+find_package(nlohmann_json 3.2 REQUIRED)
 find_package(Threads REQUIRED)
 
 execute_process(COMMAND git rev-parse --short=12 HEAD

@@ -6,12 +6,16 @@
 #include <advpr/registry.hpp>
 #include <advpr/synthetic.hpp>
 
+#include "mpi_session.hpp"
+
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
+
+using advpr_cli::MpiSession;
 
 namespace {
 
@@ -20,7 +24,9 @@ const char* kUsage = R"(advpr -- adversarial attacks and detection in visual pla
 usage: advpr <command> [arguments]
 
 commands:
-  run MANIFEST [key=value ...] [--force]   run an experiment (every sweep point)
+  run MANIFEST [key=value ...] [--force] [--shard K/N]
+                                           run an experiment (every sweep point), or one shard of it
+  merge OUT [PART_FOLDER ...]              merge the shards' parts into OUT's results
   validate MANIFEST [key=value ...]        check a manifest, its plugins, parameters and data
   train-detector MANIFEST [key=value ...]  train the manifest's learned detectors on its calibration split
   plugins [KIND]                           list loaded plugins (of one kind), their parameters and origin
@@ -35,7 +41,7 @@ commands:
 manifest's plugin_path.
 )";
 
-const char* kRunHelp = R"(usage: advpr run MANIFEST [key.path=value ...] [--force] [-m]
+const char* kRunHelp = R"(usage: advpr run MANIFEST [key.path=value ...] [--force] [-m] [--shard K/N]
 
 Runs the experiment a manifest declares, once per point of its sweep block,
 writing results (CSV, JSON, Markdown tables, record.json with seed, version,
@@ -47,6 +53,22 @@ OUTPUT/run000, run001, ...), e.g. -m methods.aad_75.detector.params.tp=0.6,0.75,
 A run whose record.json says it finished with the same resolved manifest and
 inputs is skipped; --force runs it again (and may replace another
 configuration's results in the same folder).
+
+Every run is planned as work units (blocks of trials per descriptor, ...).
+--shard K/N computes the K-th of N cost-balanced parts of them (1 <= K <= N)
+and writes each unit's part under <run>/parts/; the shard that completes a
+run's parts merges it (or `advpr merge OUT`), giving the same bytes as one
+process. Under `mpirun -n N` (built with MPI) rank r is shard r+1 of N and
+rank 0 merges. docs/distributed.md: MPI, SLURM arrays, shared caches.
+)";
+
+const char* kMergeHelp = R"(usage: advpr merge OUT [PART_FOLDER ...]
+
+Writes the results of a sharded run: OUT is the manifest's output folder
+(holding plan.json, written by every shard). Parts are read from OUT and,
+when shards wrote to separate folders (no shared filesystem), from each
+PART_FOLDER (another shard's output folder, same layout). Fails naming the
+work units whose parts are still missing; finished runs are left as they are.
 )";
 
 const char* kValidateHelp = R"(usage: advpr validate MANIFEST [key.path=value ...]
@@ -181,9 +203,22 @@ int generateRoute(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace
+// "K/N" (1 <= K <= N) -> shard K-1 of N.
+advpr::ShardSpec parseShard(const std::string& text) {
+  const auto slash = text.find('/');
+  try {
+    if (slash != std::string::npos) {
+      std::size_t used = 0;
+      const int k = std::stoi(text.substr(0, slash), &used);
+      const int n = std::stoi(text.substr(slash + 1));
+      if (used == slash && k >= 1 && n >= 1 && k <= n) return {k - 1, n};
+    }
+  } catch (const std::exception&) {
+  }
+  advpr::fail("--shard '{}': expected K/N with 1 <= K <= N, e.g. --shard 2/4", text);
+}
 
-int main(int argc, char** argv) {
+int dispatch(int argc, char** argv, const MpiSession& mpi) {
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     std::cout << kUsage;
     return argc < 2 ? 2 : 0;
@@ -197,10 +232,23 @@ int main(int argc, char** argv) {
         return argc < 3 ? 2 : 0;
       }
       advpr::RunOptions options;
+      bool shard_given = false;
       for (int i = 3; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--force")) options.force = true;
-        else if (!std::strcmp(argv[i], "-m") || !std::strcmp(argv[i], "--multirun")) options.multirun = true;
-        else options.overrides.push_back(argv[i]);
+        const std::string arg = argv[i];
+        if (arg == "--force") options.force = true;
+        else if (arg == "-m" || arg == "--multirun") options.multirun = true;
+        else if (arg == "--shard" || arg.rfind("--shard=", 0) == 0) {
+          if (arg == "--shard" && i + 1 >= argc) advpr::fail("--shard needs K/N, e.g. --shard 2/4");
+          options.shard = parseShard(arg == "--shard" ? argv[++i] : arg.substr(8));
+          shard_given = true;
+        } else options.overrides.push_back(arg);
+      }
+      if (mpi.active() && mpi.size() > 1) {
+        if (shard_given) advpr::fail("--shard and mpirun both split the work: use one of them");
+        options.shard = {mpi.rank(), mpi.size()};
+        options.barrier = mpi.barrier();
+      } else {
+        MpiSession::refuseUnsupportedLaunch();
       }
       advpr::Registry registry;
       if (command == "validate") {
@@ -210,6 +258,12 @@ int main(int argc, char** argv) {
       }
       options.log = &std::cerr;
       for (const auto& out : advpr::runManifestFile(argv[2], registry, options)) std::cout << out.string() << "\n";
+      return 0;
+    }
+    if (command == "merge") {
+      if (wantsHelp(argc, argv) || argc < 3) return std::cout << kMergeHelp, argc < 3 ? 2 : 0;
+      const std::vector<std::filesystem::path> folders(argv + 3, argv + argc);
+      for (const auto& out : advpr::mergeShards(argv[2], folders, &std::cerr)) std::cout << out.string() << "\n";
       return 0;
     }
     if (command == "train-detector") {
@@ -268,4 +322,13 @@ int main(int argc, char** argv) {
     std::cerr << "advpr: unexpected error: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MpiSession mpi(argc, argv);
+  const int status = dispatch(argc, argv, mpi);
+  if (status != 0) mpi.abortAll(status);
+  return status;
 }

@@ -4,36 +4,45 @@ set(ADVPR_ABI_VERSION 2)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 add_library(advpr_core SHARED
-  src/ablation.cpp
-  src/atomic_file.cpp
-  src/attack.cpp
-  src/attack_grid.cpp
-  src/conformance.cpp
-  src/dataset.cpp
-  src/error.cpp
-  src/interrupt.cpp
-  src/learned_detector.cpp
-  src/descriptor.cpp
-  src/detector_stage.cpp
-  src/detector_evaluation.cpp
-  src/experiment.cpp
-  src/feature_io.cpp
-  src/manifest.cpp
-  src/matching.cpp
-  src/metrics.cpp
-  src/paradigm.cpp
-  src/params.cpp
-  src/preprocessing.cpp
-  src/registry.cpp
-  src/report.cpp
-  src/results.cpp
-  src/roc.cpp
-  src/run_inputs.cpp
-  src/synthetic.cpp
-  src/yaml_reader.cpp)
+  src/attack/attack.cpp
+  src/attack/attack_grid.cpp
+  src/config/manifest.cpp
+  src/config/yaml_reader.cpp
+  src/data/atomic_file.cpp
+  src/data/dataset.cpp
+  src/data/feature_io.cpp
+  src/data/file_lock.cpp
+  src/data/hash.cpp
+  src/data/preprocessing.cpp
+  src/data/synthetic.cpp
+  src/describe/run_inputs.cpp
+  src/loop/ablation.cpp
+  src/loop/detector_evaluation.cpp
+  src/loop/detector_stage.cpp
+  src/loop/paradigm.cpp
+  src/match/matching.cpp
+  src/plugin/conformance.cpp
+  src/plugin/descriptor.cpp
+  src/plugin/error.cpp
+  src/plugin/learned_detector.cpp
+  src/plugin/params.cpp
+  src/plugin/registry.cpp
+  src/results/metrics.cpp
+  src/results/report.cpp
+  src/results/results.cpp
+  src/results/roc.cpp
+  src/results/run_record.cpp
+  src/run/execute.cpp
+  src/run/experiment.cpp
+  src/run/interrupt.cpp
+  src/run/merge.cpp
+  src/run/part.cpp
+  src/run/plan.cpp)
 add_library(advpr::core ALIAS advpr_core)
 set_target_properties(advpr_core PROPERTIES OUTPUT_NAME advpr_core VERSION ${PROJECT_VERSION} SOVERSION 0
   EXPORT_NAME core)
+# Kernel-only headers sit beside their sources: "config/yaml_reader.hpp".
+target_include_directories(advpr_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(advpr_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
@@ -41,7 +50,7 @@ target_include_directories(advpr_core PUBLIC
 target_compile_definitions(advpr_core PRIVATE ADVPR_GIT_HASH="${ADVPR_GIT_HASH}")
 target_link_libraries(advpr_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ml fmt::fmt
-  PRIVATE yaml-cpp Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads)
 # yaml-cpp types appear in manifest.hpp; users of that header link it themselves.
 target_include_directories(advpr_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

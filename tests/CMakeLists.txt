@@ -46,6 +46,9 @@ add_test(NAME cli_end_to_end
   COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_end_to_end.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_interrupts
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_interrupts.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_distributed
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_distributed.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR}
+          $<IF:$<BOOL:${ADVPR_MPI_FOUND}>,ON,OFF>)
 add_test(NAME cli_permissions
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_permissions.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_permissions PROPERTIES SKIP_RETURN_CODE 77)

@@ -1,28 +1,53 @@
 // Runs manifests: manifest -> dataset -> descriptors (cached) -> attacks ->
 // matching -> detector -> navigator -> metrics -> results. One run per sweep
 // point, each in its own folder; a finished run (record.json with
-// "complete": true and the same manifest hash) is skipped on restart.
+// "complete": true and the same manifest hash) is skipped on restart. Every
+// run is planned as work units whose parts one writer merges, so one process,
+// shards (--shard K/N) and MPI ranks give the same bytes.
 #pragma once
 #include <advpr/manifest.hpp>
 #include <advpr/registry.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
 
 namespace advpr {
 
+// The part of a run's work one process does (docs/distributed.md): shard
+// `index` (0-based) of `count`. The split changes who computes what, never
+// the results.
+struct ShardSpec {
+  int index = 0;
+  int count = 1;
+};
+
 struct RunOptions {
   std::vector<std::string> overrides;
   bool force = false;     // re-run finished runs
   bool multirun = false;  // -m: `key=a,b,c` overrides expand to one run per value (Hydra style)
   std::ostream* log = nullptr;
+  ShardSpec shard;
+  // Set by a launcher whose processes run together (MPI): called by every
+  // process after planning and after computing its units. With it, shard 0
+  // alone merges, once all have finished; without it, each process merges
+  // every run whose parts are all present when it finishes its own.
+  std::function<void()> barrier;
 };
 
 // Returns the output folder of every run (finished now or earlier).
 std::vector<std::filesystem::path> runManifestFile(const std::filesystem::path& file, Registry& registry,
                                                    const RunOptions& options);
+// `advpr merge`: the results of the shards' runs in `output` (the base
+// output folder of their manifest, holding plan.json), with the parts found
+// there and in `part_folders` (other shards' output folders, when they did
+// not share a filesystem). Fails naming the parts still missing.
+std::vector<std::filesystem::path> mergeShards(const std::filesystem::path& output,
+                                               const std::vector<std::filesystem::path>& part_folders,
+                                               std::ostream* log);
+
 // Parses every sweep point and checks plugins, parameters and data paths
 // without computing anything. Returns the number of runs it would make.
 int validateManifestFile(const std::filesystem::path& file, Registry& registry,

@@ -80,12 +80,17 @@ struct ParadigmInputs {
   double lov_threshold = 0.5;
   std::uint64_t seed = 1;
   int trials = 100;
+  // Simulate trials [trial_begin, trial_end) only (trial_end < 0: to `trials`);
+  // a trial's outcome depends on its index alone, so runs over disjoint ranges
+  // concatenate to the run over all of them (sharding, docs/distributed.md).
+  int trial_begin = 0, trial_end = -1;
   int threads = 0;
 };
 
 struct CellResult {                  // one descriptor x method
-  std::vector<Properties> trials;    // per-trial metrics
+  std::vector<Properties> trials;    // per-trial metrics, in trial order
   std::vector<float> errors;         // every step's along-track error, all trials
+  std::vector<std::size_t> trial_steps;  // errors of each trial (to split a cell by trials)
 };
 
 struct ParadigmResult {

@@ -4,11 +4,13 @@
 // calibration split. Writes detector_scores.csv, roc.csv,
 // detector_evaluation.csv (key/value) and .md; returns the Markdown.
 #pragma once
-#include "detector_stage.hpp"
+#include "loop/detector_stage.hpp"
 
 namespace advpr {
 
+// The files go to `results_dir`; learned detectors' models stay under m.output.
 std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const std::vector<MethodFactory>& methods,
+                                  const std::filesystem::path& results_dir,
                                   long long& scored, std::ostream* log);
 
 }  // namespace advpr

@@ -1,4 +1,4 @@
-#include "detector_evaluation.hpp"
+#include "loop/detector_evaluation.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/hash.hpp>
@@ -26,6 +26,7 @@ std::string percent(double v) { return fmt::format("{:.1f}", 100 * v); }
 }  // namespace
 
 std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const std::vector<MethodFactory>& methods,
+                                  const std::filesystem::path& results_dir,
                                   long long& scored, std::ostream* log) {
   const int nq = static_cast<int>(in.data.query.size());
   // Thresholds come from the tuning half of the calibration split, which the
@@ -151,11 +152,11 @@ std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const 
       report("all", "all", all, true);
     }
   }
-  writeFileAtomic(m.output / "detector_scores.csv", scores_csv);
-  writeFileAtomic(m.output / "roc.csv", roc_csv);
-  writeFileAtomic(m.output / "detector_evaluation.csv", eval_csv);
+  writeFileAtomic(results_dir / "detector_scores.csv", scores_csv);
+  writeFileAtomic(results_dir / "roc.csv", roc_csv);
+  writeFileAtomic(results_dir / "detector_evaluation.csv", eval_csv);
   md += share_md;
-  writeFileAtomic(m.output / "detector_evaluation.md", md);
+  writeFileAtomic(results_dir / "detector_evaluation.md", md);
   return md;
 }
 

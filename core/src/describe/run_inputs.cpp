@@ -1,4 +1,5 @@
-#include "run_inputs.hpp"
+#include "describe/run_inputs.hpp"
+#include "data/file_lock.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/feature_io.hpp>
@@ -51,7 +52,15 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
   DescriptorData out;
   out.label = use.label;
   std::error_code ec;
-  if (fs::exists(ref_cache, ec) && fs::exists(query_cache, ec)) {
+  auto cached = [&] { return fs::exists(ref_cache, ec) && fs::exists(query_cache, ec); };
+  // Ranks or array tasks that start together: one describes, the others wait
+  // for its files (written atomically) and read them.
+  std::optional<FileLock> lock;
+  if (!cached()) {
+    ensureDirectory(m.cache_dir, "feature cache folder");
+    lock.emplace(fs::path(query_cache).replace_extension(".lock"), "features of " + use.label, log);
+  }
+  if (cached()) {
     out.reference = readNpy(ref_cache);
     out.query = readNpy(query_cache);
     record.cached = true;
@@ -104,6 +113,20 @@ std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& 
   return out;
 }
 
+
+// Decoded images of both traverses and the true matches, for attacks.space: image.
+ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const Manifest& m) {
+  if (data.reference.images.empty() || data.query.images.empty())
+    fail("{}: attacks.space 'image' needs image traverses, the dataset gives feature files", m.file.string());
+  for (const auto& d : descs)
+    if (!d.image_descriptor)
+      fail("{}: descriptor '{}' does not work on images; attacks.space 'image' needs image descriptors", m.file.string(), d.label);
+  ImageData images;
+  for (const auto& p : data.reference.images) images.reference.push_back(readImage(p));
+  for (const auto& p : data.query.images) images.query.push_back(readImage(p));
+  images.true_match = data.trueMatches();
+  return images;
+}
 
 RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log,
                         const TraverseHashes* known_hashes) {

@@ -1,4 +1,7 @@
-#include "detector_stage.hpp"
+#include "loop/detector_stage.hpp"
+#include "data/file_lock.hpp"
+
+#include <optional>
 
 #include <advpr/hash.hpp>
 
@@ -157,6 +160,10 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
     const fs::path file = modelPath(m, method.name, in.descriptors[d].label, *learned);
     const bool explicit_model = !learned->modelParam().empty();
     std::error_code ec;
+    // Shards of one run share its model: one trains, the others wait and load it.
+    std::optional<FileLock> lock;
+    if (!(explicit_model && fs::exists(file, ec) && !force_train))
+      lock.emplace(fs::path(file).concat(".lock"), "the model " + file.filename().string(), log);
     if (explicit_model && fs::exists(file, ec) && !force_train) {
       // fit() loaded it: a model the user names is used as it is.
     } else if (!force_train && LearnedDetector::trainingKeyOf(file) == key) {

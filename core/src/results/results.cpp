@@ -12,8 +12,6 @@
 
 namespace advpr {
 
-std::string Hasher::hex() const { return fmt::format("{:016x}", state_); }
-
 std::string jsonEscape(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {

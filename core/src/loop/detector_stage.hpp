@@ -3,7 +3,7 @@
 // detectors, trains (or loads) its classifier on the calibration split; and
 // builds detector inputs outside the loop, for training and evaluation.
 #pragma once
-#include "run_inputs.hpp"
+#include "describe/run_inputs.hpp"
 
 #include <advpr/learned_detector.hpp>
 

@@ -425,12 +425,17 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   ParadigmResult result;
   for (const auto& d : descs) result.descriptors.push_back(d.label);
   for (const auto& m : in.methods) result.methods.push_back(m.name);
+  const int first = in.trial_begin, last = in.trial_end < 0 ? in.trials : in.trial_end;
+  if (first < 0 || last > in.trials || first > last)
+    fail("internal: trial range [{}, {}) outside 0..{}", first, last, in.trials);
+  const int count = last - first;
   std::vector<std::vector<std::vector<TrialOutcome>>> per_trial(
-      in.trials, std::vector<std::vector<TrialOutcome>>(descs.size(), std::vector<TrialOutcome>(in.methods.size())));
+      count, std::vector<std::vector<TrialOutcome>>(descs.size(), std::vector<TrialOutcome>(in.methods.size())));
 
   std::atomic<int> finished{0};
   std::mutex progress_mutex;
-  parallelFor(in.trials, in.threads, [&](int trial) {
+  parallelFor(count, in.threads, [&](int slot) {
+    const int trial = first + slot;
     TrialPlan plan;
     plan.zones = planZones(in.query_position, in.scenario.zones, static_cast<int>(in.scenario.states.size()),
                            in.scenario.zone_allocation, in.seed, trial);
@@ -440,23 +445,24 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
     for (std::size_t d = 0; d < descs.size(); ++d) {
       AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr, keep_distances[d]);
       for (std::size_t m = 0; m < in.methods.size(); ++m)
-        per_trial[trial][d][m] = simulate(in, descs[d], d, in.methods[m], plan, cache, image_cache, trial);
+        per_trial[slot][d][m] = simulate(in, descs[d], d, in.methods[m], plan, cache, image_cache, trial);
     }
     const int done = ++finished;
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
-      progress(done, in.trials);
+      progress(done, count);
     }
   });
 
   result.cells.assign(descs.size(), std::vector<CellResult>(in.methods.size()));
-  for (int t = 0; t < in.trials; ++t)
+  for (int t = 0; t < count; ++t)
     for (std::size_t d = 0; d < descs.size(); ++d)
       for (std::size_t m = 0; m < in.methods.size(); ++m) {
         auto& cell = result.cells[d][m];
         auto& outcome = per_trial[t][d][m];
         result.steps += static_cast<long long>(outcome.errors.size());
         cell.errors.insert(cell.errors.end(), outcome.errors.begin(), outcome.errors.end());
+        cell.trial_steps.push_back(outcome.errors.size());
         cell.trials.push_back(std::move(outcome.metrics));
       }
   return result;

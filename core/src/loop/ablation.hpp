@@ -1,5 +1,4 @@
-// Kernel stages behind runManifestFile: the every-query attack ablation and
-// loading images for image-space attacks (internal to libadvpr_core).
+// The every-query attack ablation behind runManifestFile (internal to libadvpr_core).
 #pragma once
 #include <advpr/dataset.hpp>
 #include <advpr/manifest.hpp>
@@ -16,8 +15,5 @@ namespace advpr {
 AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
                            const std::vector<AttackEntry>& attacks, const ImageData* images,
                            const std::function<void(int done, int total)>& progress = {});
-
-// Decoded images of both traverses and the true matches, for attacks.space: image.
-ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const Manifest& m);
 
 }  // namespace advpr

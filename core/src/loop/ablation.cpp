@@ -1,4 +1,4 @@
-#include "ablation.hpp"
+#include "loop/ablation.hpp"
 
 #include <advpr/error.hpp>
 
@@ -83,19 +83,6 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
   });
   for (auto& job : per_job) r.samples.insert(r.samples.end(), job.begin(), job.end());
   return r;
-}
-
-ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const Manifest& m) {
-  if (data.reference.images.empty() || data.query.images.empty())
-    fail("{}: attacks.space 'image' needs image traverses, the dataset gives feature files", m.file.string());
-  for (const auto& d : descs)
-    if (!d.image_descriptor)
-      fail("{}: descriptor '{}' does not work on images; attacks.space 'image' needs image descriptors", m.file.string(), d.label);
-  ImageData images;
-  for (const auto& p : data.reference.images) images.reference.push_back(readImage(p));
-  for (const auto& p : data.query.images) images.query.push_back(readImage(p));
-  images.true_match = data.trueMatches();
-  return images;
 }
 
 }  // namespace advpr

@@ -1,0 +1,50 @@
+// Internal to libadvpr_core: the first stages of every run -- dataset,
+// descriptors (feature cache), attacks, images -- shared by the paradigm,
+// the ablation, detector training and detector evaluation.
+#pragma once
+#include "plugin/build.hpp"
+#include "results/run_record.hpp"
+#include "run/progress.hpp"
+
+#include <advpr/error.hpp>
+#include <advpr/interrupt.hpp>
+#include <advpr/experiment.hpp>
+#include <advpr/paradigm.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+
+// Content hashes of the traverses' files (feature files, or image names and bytes).
+struct TraverseHashes {
+  std::string reference, query;
+};
+TraverseHashes hashTraverses(const Dataset& data);
+
+DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
+                               const TraverseHashes& hashes, const Manifest& m, MatchMetric metric,
+                               DescriptorRecord& record, std::ostream* log, bool image_space);
+std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m);
+
+struct RunInputs {
+  Dataset data;
+  std::vector<DescriptorData> descriptors;
+  std::vector<DescriptorRecord> records;
+  std::vector<AttackEntry> attacks;
+  std::optional<ImageData> images;  // attacks.space: image only
+  const ImageData* imageData() const { return images ? &*images : nullptr; }
+};
+// Loads the dataset, describes both traverses with every descriptor (logging
+// clean Recall@1), builds the attacks and, in image space, decodes the images.
+// `known_hashes`: the traverses' content hashes when the caller has them already.
+RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log,
+                        const TraverseHashes* known_hashes = nullptr);
+
+}  // namespace advpr

@@ -1,0 +1,213 @@
+#include "run/execute.hpp"
+
+#include "loop/ablation.hpp"
+#include "loop/detector_evaluation.hpp"
+#include "run/part.hpp"
+
+#include <advpr/atomic_file.hpp>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+ParadigmInputs paradigmInputs(const Manifest& m, const RunInputs& inputs, const std::vector<MethodFactory>& methods) {
+  ParadigmInputs in;
+  in.descriptors = &inputs.descriptors;
+  in.images = inputs.imageData();
+  in.reference_position = inputs.data.reference_position;
+  in.query_position = inputs.data.query_position;
+  in.tolerance = inputs.data.tolerance;
+  in.unit = inputs.data.unit;
+  in.attacks = inputs.attacks;
+  in.methods = methods;
+  in.scenario = m.scenario;
+  in.fraction_min = m.attacks.fraction_min;
+  in.fraction_max = m.attacks.fraction_max;
+  in.lov_threshold = m.lov_threshold;
+  in.seed = m.seed;
+  in.trials = m.trials;
+  in.threads = m.threads;
+  return in;
+}
+
+// Sum of a property over a cell's trials.
+double total(const CellResult& cell, const std::string& key) {
+  double sum = 0;
+  for (const auto& t : cell.trials)
+    for (const auto& [k, v] : t)
+      if (k == key) sum += v;
+  return sum;
+}
+
+// For each method with matched_simulation: the simulated AAD at the TP/FP
+// rates its real detector reached in this loop (per descriptor), with the same
+// navigator, run on the same trials (common random numbers) and placed next to it.
+void addMatchedSimulations(const Registry& registry, const Manifest& m, const ParadigmInputs& in,
+                           ParadigmResult& result, std::ostream* log) {
+  ParadigmInputs sim = in;
+  sim.methods.clear();
+  std::vector<std::size_t> after;  // index of the real method each simulation follows
+  for (std::size_t k = 0; k < m.methods.size(); ++k) {
+    if (!m.methods[k].matched_simulation) continue;
+    MethodFactory f;
+    f.name = m.methods[k].name + "_sim";
+    f.navigator = in.methods[k].navigator;
+    for (std::size_t d = 0; d < result.descriptors.size(); ++d) {
+      const auto& cell = result.cells[d][k];
+      const double attacked = total(cell, "attacked_steps"), clean = total(cell, "clean_steps");
+      const double tp = attacked > 0 ? total(cell, "flags_on_attacked") / attacked : 0.0;
+      const double fp = clean > 0 ? total(cell, "flags_on_clean") / clean : 0.0;
+      PluginUse use{"simulated_aad", "simulated_aad", {{"tp", tp}, {"fp", fp}}, m.methods[k].detector->where, {}};
+      f.detectors.push_back(build<Detector>(registry, PluginKind::Detector, use));
+      if (log)
+        *log << fmt::format("  {} on {}: measured TP {:.1f}% / FP {:.1f}% -> {}\n", m.methods[k].name,
+                            result.descriptors[d], 100 * tp, 100 * fp, f.name);
+    }
+    sim.methods.push_back(std::move(f));
+    after.push_back(k);
+  }
+  if (sim.methods.empty()) return;
+  const auto extra = runParadigm(sim);
+  result.steps += extra.steps;
+  // Insert from the back so earlier indices stay valid.
+  for (std::size_t j = after.size(); j-- > 0;) {
+    const std::size_t at = after[j] + 1;
+    result.methods.insert(result.methods.begin() + static_cast<long>(at), extra.methods[j]);
+    for (std::size_t d = 0; d < result.descriptors.size(); ++d)
+      result.cells[d].insert(result.cells[d].begin() + static_cast<long>(at), extra.cells[d][j]);
+  }
+}
+
+// Trials [begin, end) of a one-descriptor cell computed for trials from `first`.
+CellResult sliceTrials(const CellResult& cell, int first, int begin, int end) {
+  CellResult out;
+  std::size_t offset = 0;
+  for (int t = 0; t < begin - first; ++t) offset += cell.trial_steps[static_cast<std::size_t>(t)];
+  for (int t = begin - first; t < end - first; ++t) {
+    const auto steps = cell.trial_steps[static_cast<std::size_t>(t)];
+    out.trials.push_back(cell.trials[static_cast<std::size_t>(t)]);
+    out.trial_steps.push_back(steps);
+    out.errors.insert(out.errors.end(), cell.errors.begin() + static_cast<long>(offset),
+                      cell.errors.begin() + static_cast<long>(offset + steps));
+    offset += steps;
+  }
+  return out;
+}
+
+Part newPart(const RunPlan& run, const WorkUnit& unit, const RunInputs& inputs, const std::string& started) {
+  Part p;
+  p.unit = unit.id;
+  p.manifest_hash = run.manifest_hash;
+  p.inputs_hash = run.inputs_hash;
+  p.host = hostName();
+  p.started = started;
+  p.descriptors = inputs.records;
+  return p;
+}
+
+void finishPart(const RunPlan& run, const WorkUnit& unit, Part& part) {
+  part.finished = utcTimestamp();
+  writePart(partFile(run, unit), part);
+}
+
+}  // namespace
+
+bool partDone(const RunPlan& run, const WorkUnit& unit) {
+  const fs::path file = partFile(run, unit);
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return false;
+  try {
+    const Part p = readPart(file);
+    return p.unit == unit.id && p.manifest_hash == run.manifest_hash && p.inputs_hash == run.inputs_hash;
+  } catch (const Error&) {
+    return false;  // unreadable (another advpr, a damaged disk): computed again
+  }
+}
+
+std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const std::vector<std::size_t>& units,
+                         Registry& registry, std::ostream* log) {
+  std::vector<std::size_t> pending;
+  for (std::size_t u : units)
+    if (!partDone(run, run.units[u])) pending.push_back(u);
+  if (pending.empty()) return 0;
+  const Manifest& m = prepared.manifest;
+  registry.loadDefault(m.plugin_path);
+  ensureDirectory(m.output, "output folder");
+  if (log)
+    *log << fmt::format("advpr run {}{}{}\n", m.name, run.sweep_point.empty() ? "" : " [" + run.sweep_point + "]",
+                        pending.size() == run.units.size() ? ""
+                                                           : fmt::format(" ({} of its {} work units)", pending.size(),
+                                                                         run.units.size()));
+  // Consecutive units of one descriptor form a group that loads its inputs once.
+  for (std::size_t g = 0; g < pending.size();) {
+    const int d = run.units[pending[g]].descriptor;
+    std::size_t end = g;
+    while (end < pending.size() && run.units[pending[end]].descriptor == d) ++end;
+    const std::string started = utcTimestamp();
+    const auto t0 = Clock::now();
+    Manifest sub = m;
+    if (d >= 0) sub.descriptors = {m.descriptors[static_cast<std::size_t>(d)]};
+    const RunInputs inputs = loadRunInputs(registry, sub, log, &prepared.traverses);
+    bool needs_methods = false;
+    for (std::size_t k = g; k < end; ++k) needs_methods |= run.units[pending[k]].kind != UnitKind::Ablation;
+    const auto methods = needs_methods ? buildMethods(registry, sub, inputs, log) : std::vector<MethodFactory>{};
+    double setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    for (std::size_t k = g; k < end;) {
+      const WorkUnit& unit = run.units[pending[k]];
+      const auto u0 = Clock::now();
+      if (unit.kind == UnitKind::Paradigm) {
+        // Contiguous trial blocks: one call, then one part per block.
+        std::size_t last = k;
+        while (last + 1 < end && run.units[pending[last + 1]].kind == UnitKind::Paradigm &&
+               run.units[pending[last + 1]].trial_begin == run.units[pending[last]].trial_end)
+          ++last;
+        ParadigmInputs in = paradigmInputs(sub, inputs, methods);
+        in.trial_begin = unit.trial_begin;
+        in.trial_end = run.units[pending[last]].trial_end;
+        ProgressBar bar(log, "trials");
+        auto result = runParadigm(in, [&](int done, int count) { bar(done, count); });
+        addMatchedSimulations(registry, sub, in, result, log);
+        const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
+        const double trials = in.trial_end - in.trial_begin;
+        for (std::size_t b = k; b <= last; ++b) {
+          const WorkUnit& block = run.units[pending[b]];
+          Part part = newPart(run, block, inputs, started);
+          part.methods = result.methods;
+          for (const auto& cell : result.cells[0]) {
+            part.cells.push_back(sliceTrials(cell, in.trial_begin, block.trial_begin, block.trial_end));
+            part.steps += static_cast<long long>(part.cells.back().errors.size());
+          }
+          const double share = (block.trial_end - block.trial_begin) / trials;
+          part.simulation_seconds = seconds * share;
+          part.seconds = (seconds + setup_seconds) * share;
+          finishPart(run, block, part);
+        }
+        k = last + 1;
+      } else {
+        Part part = newPart(run, unit, inputs, started);
+        if (unit.kind == UnitKind::Ablation) {
+          ProgressBar bar(log, "attack ablation");
+          part.ablation = runAblation(sub, inputs.data, inputs.descriptors, inputs.attacks, inputs.imageData(),
+                                      [&](int done, int count) { bar(done, count); });
+          part.steps = static_cast<long long>(part.ablation.samples.size());
+        } else {
+          const fs::path files = filesDir(partFile(run, unit));
+          ensureDirectory(files, "parts folder");
+          part.table = runDetectorEvaluation(sub, inputs, methods, files, part.steps, log);
+        }
+        part.simulation_seconds = std::chrono::duration<double>(Clock::now() - u0).count();
+        part.seconds = part.simulation_seconds + setup_seconds;
+        finishPart(run, unit, part);
+        ++k;
+      }
+      setup_seconds = 0;  // charged to the group's first part
+      checkInterrupt();
+    }
+    g = end;
+  }
+  return pending.size();
+}
+
+}  // namespace advpr

@@ -1,0 +1,227 @@
+#include "config/yaml_reader.hpp"
+#include "loop/detector_stage.hpp"
+#include "run/execute.hpp"
+#include "run/merge.hpp"
+#include "run/plan.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
+#include <advpr/experiment.hpp>
+#include <advpr/feature_io.hpp>
+#include <advpr/hash.hpp>
+#include <advpr/interrupt.hpp>
+#include <advpr/metrics.hpp>
+#include <advpr/paradigm.hpp>
+#include <advpr/results.hpp>
+
+#include <algorithm>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use) {
+  const LoadedPlugin* plugin = registry.find(kind, use.plugin);
+  if (!plugin) {
+    std::vector<std::string> known;
+    for (const auto* p : registry.list(kind)) known.push_back(p->info.name);
+    fail("{}: no {} plugin named '{}' is loaded{} (known: {}); check the name or add its folder to "
+         "plugin_path / ADVPR_PLUGIN_PATH",
+         use.where, toString(kind), use.plugin, didYouMean(use.plugin, known),
+         known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")));
+  }
+  auto given = use.params;
+  for (const auto& spec : plugin->info.params) {
+    auto it = given.find(spec.name);
+    if (!spec.is_path || it == given.end() || it->second.index() != 3) continue;
+    fs::path p = expandEnv(std::get<std::string>(it->second));
+    const auto dir = use.param_dirs.count(spec.name) ? use.param_dirs.at(spec.name) : use.base_dir;
+    if (!p.empty() && p.is_relative()) p = (dir / p).lexically_normal();
+    it->second = p.string();
+  }
+  return Params::resolve(plugin->info.params, given, use.where);
+}
+
+namespace {
+
+void announceFinished(const RunPlan& run, Finished finished, const RunOptions& options) {
+  if (finished == Finished::OtherConfiguration && !options.force)
+    fail("{} already holds the finished results of a different configuration (its record.json has another "
+         "manifest_hash); choose another output=..., or pass --force to replace them",
+         run.output.string());
+  if (finished == Finished::StaleInputs && options.log)
+    *options.log << fmt::format("re-running {}: its data or plugin files changed since it finished\n",
+                                run.output.string());
+}
+
+// --force: the run starts over (its record and any parts go).
+void clearRun(const RunPlan& run) {
+  std::error_code ec;
+  fs::remove(run.output / "record.json", ec);
+  fs::remove_all(partsDir(run), ec);
+}
+
+bool allFinished(const Plan& plan) {
+  return std::all_of(plan.runs.begin(), plan.runs.end(),
+                     [](const RunPlan& r) { return finishedRun(r) == Finished::Same; });
+}
+
+void reportMerged(const RunPlan& run, std::ostream* log) {
+  if (run.report && log) renderReport(run.output, *log);
+  checkInterrupt();  // a signal during the report: this run's results are complete, stop before the next
+}
+
+}  // namespace
+
+std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, const RunOptions& options) {
+  const ShardSpec& shard = options.shard;
+  if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count)
+    fail("shard {} of {} does not exist: --shard K/N takes 1 <= K <= N", shard.index + 1, shard.count);
+  const bool sharded = shard.count > 1;
+  if (sharded && options.force && !options.barrier)
+    fail("--force with --shard: shards start at different times, so none may clear the others' work; remove the "
+         "output folder instead, or use --force under mpirun");
+  PlannedManifest planned = planManifest(file, registry, options.overrides, options.multirun);
+  const Plan& plan = planned.plan;
+  std::vector<Finished> finished;
+  for (const auto& run : plan.runs) {
+    finished.push_back(finishedRun(run));
+    announceFinished(run, finished.back(), options);
+  }
+  if (shard.index == 0 && options.force) {
+    for (const auto& run : plan.runs) clearRun(run);
+    std::fill(finished.begin(), finished.end(), Finished::No);
+  }
+  ensureDirectory(plan.base_output, "output folder");
+  writeFileAtomic(planFile(plan.base_output), planJson(plan));  // the same bytes from every shard
+  if (options.barrier) options.barrier();
+
+  std::vector<std::vector<std::size_t>> mine(plan.runs.size());
+  for (const auto& [r, u] : unitsOfShard(plan, shard.index, shard.count)) mine[r].push_back(u);
+  if (options.log && sharded)
+    *options.log << fmt::format("shard {}/{}: {} of {} work units\n", shard.index + 1, shard.count,
+                                [&] { std::size_t n = 0; for (const auto& m : mine) n += m.size(); return n; }(),
+                                [&] { std::size_t n = 0; for (const auto& r : plan.runs) n += r.units.size(); return n; }());
+  bool merged_any = false;
+  std::vector<std::string> waiting;
+  for (std::size_t r = 0; r < plan.runs.size(); ++r) {
+    const RunPlan& run = plan.runs[r];
+    if (finishedRun(run) == Finished::Same) {
+      if (options.log && !sharded) *options.log << fmt::format("skipping finished run {} ({})\n", run.output.string(), run.sweep_point);
+      std::error_code ec;
+      if (!sharded && run.report && options.log && !fs::exists(run.output / "report" / "report.html", ec))
+        renderReport(run.output, *options.log);  // an interrupted report is rebuilt
+      continue;
+    }
+    if (options.log && plan.sweep && !mine[r].empty())
+      *options.log << fmt::format("[sweep {}/{}] {}\n", r + 1, plan.runs.size(), run.sweep_point);
+    executeUnits(run, planned.prepared[r], mine[r], registry, options.log);
+    if (options.barrier) continue;  // shard 0 merges after everyone is done
+    const MergeOutcome outcome = mergeRun(run, options.log);
+    if (outcome == MergeOutcome::Merged) {
+      merged_any = true;
+      reportMerged(run, options.log);
+    }
+    if (outcome == MergeOutcome::MissingParts) waiting.push_back(run.output.string());
+  }
+  if (options.barrier) {
+    options.barrier();
+    if (shard.index != 0) return {};
+    std::vector<std::string> missing;
+    for (const auto& run : plan.runs) {
+      const MergeOutcome outcome = mergeRun(run, options.log, &missing);
+      if (outcome == MergeOutcome::Merged) {
+        merged_any = true;
+        reportMerged(run, options.log);
+      }
+    }
+    if (!missing.empty())
+      fail("after every rank finished, {} work units have no part ({}); re-run to compute them", missing.size(),
+           fmt::join(missing, ", "));
+  }
+  if (!waiting.empty() && options.log)
+    *options.log << fmt::format("shard {}/{} done; {} run(s) wait for other shards' parts ({}). The last shard to "
+                                "finish merges them, or run: advpr merge {}\n",
+                                shard.index + 1, shard.count, waiting.size(), fmt::join(waiting, ", "),
+                                plan.base_output.string());
+  // A sweep also gets an overview page (metric vs swept value) in its base folder.
+  if (plan.sweep && plan.report && options.log && merged_any && allFinished(plan))
+    renderReport(plan.base_output, *options.log);
+  std::vector<fs::path> outputs;
+  for (const auto& run : plan.runs) outputs.push_back(run.output);
+  return outputs;
+}
+
+std::vector<fs::path> mergeShards(const fs::path& output, const std::vector<fs::path>& part_folders, std::ostream* log) {
+  fs::path plan_path = planFile(output);
+  std::error_code ec;
+  for (const auto& folder : part_folders)
+    if (!fs::exists(plan_path, ec) && fs::exists(planFile(folder), ec)) {
+      ensureDirectory(output, "output folder");
+      writeFileAtomic(plan_path, readFile(planFile(folder)));
+    }
+  Plan plan = readPlan(plan_path);
+  std::vector<std::string> missing;
+  std::vector<fs::path> outputs;
+  bool merged_any = false;
+  for (auto& run : plan.runs) {
+    // The plan names folders as the shards saw them; here they sit under `output`.
+    fs::path rel = run.output.lexically_relative(plan.base_output);
+    if (rel.empty() || *rel.begin() == "..") rel = ".";
+    run.output = (output / rel).lexically_normal();
+    for (const auto& folder : part_folders) {
+      const fs::path from = (folder / rel).lexically_normal();
+      for (const char* sub : {"parts", "detectors"}) {
+        if (!fs::is_directory(from / sub, ec) || fs::equivalent(from, run.output, ec)) continue;
+        for (const auto& entry : fs::recursive_directory_iterator(from / sub)) {
+          if (!entry.is_regular_file() || entry.path().extension() == ".lock") continue;
+          const fs::path target = run.output / sub / fs::relative(entry.path(), from / sub);
+          if (fs::exists(target, ec)) continue;
+          ensureDirectory(target.parent_path(), "output folder");
+          writeFileAtomic(target, readFile(entry.path()));
+        }
+      }
+    }
+    const MergeOutcome outcome = mergeRun(run, log, &missing);
+    if (outcome == MergeOutcome::Merged) {
+      merged_any = true;
+      reportMerged(run, log);
+    }
+    if (outcome == MergeOutcome::AlreadyFinished && log)
+      *log << fmt::format("{} is merged already\n", run.output.string());
+    outputs.push_back(run.output);
+  }
+  if (!missing.empty())
+    fail("cannot merge {}: {} work units have no part ({}); run the shards that own them (advpr run ... --shard K/N "
+         "resumes), or pass the output folders that hold their parts",
+         output.string(), missing.size(), fmt::join(missing, ", "));
+  if (plan.sweep && plan.report && log && merged_any) renderReport(output, *log);
+  return outputs;
+}
+
+std::vector<fs::path> trainDetectorsFromManifest(const fs::path& file, Registry& registry,
+                                                 const std::vector<std::string>& overrides, std::ostream* log) {
+  const Manifest m = parseManifest(loadManifestYaml(file, overrides), file);
+  registry.loadDefault(m.plugin_path);
+  if (log) *log << fmt::format("advpr train-detector {}\n", m.name);
+  const RunInputs inputs = loadRunInputs(registry, m, log);
+  return trainDetectors(registry, m, inputs, log);
+}
+
+int validateManifestFile(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides) {
+  YAML::Node root = loadManifestYaml(file, overrides);
+  const auto points = expandSweep(root, file);
+  for (const auto& point : points) {
+    auto all = overrides;
+    all.insert(all.end(), point.overrides.begin(), point.overrides.end());
+    const Manifest m = parseManifest(loadManifestYaml(file, all), file);
+    registry.loadDefault(m.plugin_path);
+    for (const auto& d : m.descriptors) build<Descriptor>(registry, PluginKind::Descriptor, d);
+    buildAttacks(registry, m);
+    checkMethods(registry, m);
+    loadDataset(m.dataset);
+  }
+  return static_cast<int>(points.size());
+}
+
+}  // namespace advpr

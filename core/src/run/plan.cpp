@@ -1,0 +1,298 @@
+#include "run/plan.hpp"
+
+#include "config/yaml_reader.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/hash.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Trials of a paradigm run are cut into this many blocks per descriptor,
+// whatever the number of processes: enough units to keep 8+ ranks busy on a
+// one-descriptor run, few enough that a part's fixed cost stays small.
+constexpr int kTrialBlocks = 8;
+// An image-space step attacks and describes an image: roughly this many
+// feature-space steps (measured on the Corridor CNN manifests; only the
+// balance between units depends on it).
+constexpr double kImageCost = 200.0;
+
+// What a finished run depends on besides its resolved manifest: the bytes of
+// every data file, of every plugin library it loads and of every file a
+// plugin parameter names (models). A change to any of them re-runs it.
+std::string inputsHash(const Registry& registry, const Manifest& m, const TraverseHashes& traverses) {
+  Hasher h;
+  h.add("reference").add(traverses.reference).add("query").add(traverses.query);
+  for (const fs::path& p : {m.dataset.reference.positions, m.dataset.query.positions}) {
+    std::error_code ec;
+    if (!p.empty() && fs::is_regular_file(p, ec)) h.add(readFile(p));
+  }
+  auto addUse = [&](PluginKind kind, const PluginUse& use) {
+    const LoadedPlugin* plugin = registry.find(kind, use.plugin);
+    if (!plugin) return;  // reported when the run builds it
+    std::error_code ec;
+    if (fs::is_regular_file(plugin->library, ec)) h.add(readFile(plugin->library));
+    const Params params = resolvePluginParams(registry, kind, use);
+    for (const auto& spec : plugin->info.params) {
+      if (!spec.is_path) continue;
+      const std::string& path = params.getString(spec.name);
+      if (!path.empty() && fs::is_regular_file(path, ec)) h.add(readFile(path));
+    }
+  };
+  for (const auto& d : m.descriptors) addUse(PluginKind::Descriptor, d);
+  for (const auto& a : m.attacks.list) addUse(PluginKind::Attack, a);
+  for (const auto& method : m.methods) {
+    if (method.detector) addUse(PluginKind::Detector, *method.detector);
+    addUse(PluginKind::Navigator, method.navigator);
+  }
+  return h.hex();
+}
+
+std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
+  std::vector<WorkUnit> units;
+  const double nq = static_cast<double>(queries);
+  const double step_cost = m.attacks.space == "image" ? kImageCost : 1.0;
+  const int nd = static_cast<int>(m.descriptors.size());
+  if (m.kind == "paradigm") {
+    // A matched simulation needs its real detector's rates over all trials:
+    // such runs are cut by descriptor only.
+    const auto matched = std::count_if(m.methods.begin(), m.methods.end(), [](const MethodSpec& s) { return s.matched_simulation; });
+    const double methods = static_cast<double>(m.methods.size() + static_cast<std::size_t>(matched));
+    const int block = matched ? m.trials : (m.trials + kTrialBlocks - 1) / kTrialBlocks;
+    for (int d = 0; d < nd; ++d)
+      for (int b = 0; b < m.trials; b += block) {
+        const int e = std::min(m.trials, b + block);
+        units.push_back({fmt::format("paradigm-d{}-t{:04d}-{:04d}", d, b, e), UnitKind::Paradigm, d, b, e,
+                         (e - b) * nq * methods * step_cost});
+      }
+  }
+  if (m.kind == "attack_ablation" || m.ablation.with_paradigm) {
+    const double groups = m.ablation.choose == "each" ? static_cast<double>(m.attacks.list.size() + 1) : 2.0;
+    const double cost = m.ablation.trials * nq * groups * static_cast<double>(m.ablation.fractions.size()) * step_cost;
+    // Image space describes each attacked image with every descriptor at once.
+    if (m.attacks.space == "image")
+      units.push_back({"ablation-all", UnitKind::Ablation, -1, 0, 0, cost * nd});
+    else
+      for (int d = 0; d < nd; ++d) units.push_back({fmt::format("ablation-d{}", d), UnitKind::Ablation, d, 0, 0, cost});
+  }
+  if (m.kind == "detector_evaluation")
+    units.push_back({"detector_evaluation", UnitKind::DetectorEvaluation, -1, 0, 0,
+                     nq * static_cast<double>(m.attacks.list.size() * m.evaluation.fractions.size() * m.methods.size()) *
+                         nd * step_cost});
+  return units;
+}
+
+// Hydra-style multirun: with -m, `key=a,b,c` (commas outside brackets and
+// quotes) is a sweep over a, b and c; the other overrides apply to every run.
+struct Multirun {
+  std::vector<std::string> plain;                         // overrides for every run
+  std::vector<std::pair<std::string, YAML::Node>> swept;  // key -> list of values
+};
+
+std::vector<std::string> splitTopLevelCommas(const std::string& text) {
+  std::vector<std::string> values;
+  int depth = 0;
+  char quote = 0;
+  std::string current;
+  for (char c : text) {
+    if (quote) quote = c == quote ? 0 : quote;
+    else if (c == '"' || c == '\'') quote = c;
+    else if (c == '[' || c == '{') ++depth;
+    else if (c == ']' || c == '}') --depth;
+    if (c == ',' && depth == 0 && !quote) {
+      values.push_back(current);
+      current.clear();
+    } else {
+      current += c;
+    }
+  }
+  values.push_back(current);
+  return values;
+}
+
+Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun) {
+  Multirun out;
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    const auto values = multirun && eq != std::string::npos ? splitTopLevelCommas(o.substr(eq + 1))
+                                                            : std::vector<std::string>{};
+    if (values.size() < 2) {
+      out.plain.push_back(o);
+      continue;
+    }
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const auto& v : values) {
+      try {
+        list.push_back(YAML::Load(v));
+      } catch (const YAML::Exception& e) {
+        fail("multirun override '{}': value '{}' is not valid YAML ({})", o, v, e.msg);
+      }
+    }
+    out.swept.emplace_back(o.substr(0, eq), list);
+  }
+  return out;
+}
+
+Json unitJson(const WorkUnit& u) {
+  static const char* kinds[] = {"paradigm", "ablation", "detector_evaluation"};
+  return Json{{"id", u.id}, {"kind", kinds[static_cast<int>(u.kind)]}, {"descriptor", u.descriptor},
+              {"trial_begin", u.trial_begin}, {"trial_end", u.trial_end}, {"cost", u.cost}};
+}
+
+WorkUnit unitFrom(const Json& j) {
+  WorkUnit u;
+  u.id = j.at("id").get<std::string>();
+  const auto kind = j.at("kind").get<std::string>();
+  u.kind = kind == "paradigm" ? UnitKind::Paradigm : kind == "ablation" ? UnitKind::Ablation : UnitKind::DetectorEvaluation;
+  u.descriptor = j.at("descriptor").get<int>();
+  u.trial_begin = j.at("trial_begin").get<int>();
+  u.trial_end = j.at("trial_end").get<int>();
+  u.cost = j.at("cost").get<double>();
+  return u;
+}
+
+}  // namespace
+
+PlannedManifest planManifest(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides,
+                             bool multirun) {
+  const Multirun split = splitMultirun(overrides, multirun);
+  YAML::Node root = loadManifestYaml(file, split.plain);
+  for (const auto& [key, values] : split.swept) root["sweep"][key] = values;
+  const auto points = expandSweep(root, file);
+  const Manifest base = parseManifest(root, file);
+  PlannedManifest out;
+  Plan& plan = out.plan;
+  plan.base_output = base.output;
+  plan.sweep = points.size() > 1;
+  plan.report = base.report;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    auto run_overrides = split.plain;
+    run_overrides.insert(run_overrides.end(), points[i].overrides.begin(), points[i].overrides.end());
+    if (plan.sweep) run_overrides.push_back(fmt::format("output={}/run{:03d}", base.output.string(), i));
+    PreparedRun prepared;
+    prepared.manifest = parseManifest(loadManifestYaml(file, run_overrides), file);
+    const Manifest& m = prepared.manifest;
+    registry.loadDefault(m.plugin_path);
+    const Dataset data = loadDataset(m.dataset);
+    prepared.traverses = hashTraverses(data);
+    RunPlan run;
+    run.output = m.output;
+    run.sweep_point = points[i].label;
+    run.overrides = run_overrides;
+    run.manifest_file = m.file.string();
+    run.kind = m.kind;
+    run.resolved_manifest = resolvedManifestYaml(m);
+    run.manifest_hash = Hasher().add(run.resolved_manifest).hex();
+    run.inputs_hash = inputsHash(registry, m, prepared.traverses);
+    run.seed = m.seed;
+    run.trials = m.trials;
+    run.threads = m.threads;
+    run.report = m.report;
+    run.dataset = {data.name, data.reference.size(), data.query.size(), data.unit, data.unit_note, data.unitLabel(),
+                   data.tolerance};
+    for (const auto& d : m.descriptors) run.descriptors.push_back(d.label);
+    run.units = unitsOf(m, data.query.size());
+    plan.runs.push_back(std::move(run));
+    out.prepared.push_back(std::move(prepared));
+  }
+  return out;
+}
+
+std::string planJson(const Plan& plan) {
+  Json runs = Json::array();
+  for (const auto& r : plan.runs) {
+    Json units = Json::array();
+    for (const auto& u : r.units) units.push_back(unitJson(u));
+    runs.push_back(Json{{"output", r.output.string()},       {"sweep_point", r.sweep_point},
+                        {"overrides", r.overrides},          {"manifest_file", r.manifest_file},
+                        {"kind", r.kind},                    {"manifest_hash", r.manifest_hash},
+                        {"inputs_hash", r.inputs_hash},      {"seed", r.seed},
+                        {"trials", r.trials},                {"threads", r.threads},
+                        {"report", r.report},                {"dataset", toJson(r.dataset)},
+                        {"descriptors", r.descriptors},      {"units", units},
+                        {"resolved_manifest", r.resolved_manifest}});
+  }
+  return Json{{"format", "advpr-plan/1"},
+              {"base_output", plan.base_output.string()},
+              {"sweep", plan.sweep},
+              {"report", plan.report},
+              {"runs", runs}}
+             .dump(1) + "\n";
+}
+
+Plan readPlan(const fs::path& plan_file) {
+  std::error_code ec;
+  if (!fs::exists(plan_file, ec))
+    fail("{} does not exist: pass the output folder of a run started with --shard or under mpirun (it writes "
+         "plan.json there)", plan_file.string());
+  try {
+    const Json j = Json::parse(readFile(plan_file));
+    if (j.at("format") != "advpr-plan/1")
+      fail("{}: format '{}' is not advpr-plan/1; merge it with the advpr that wrote it", plan_file.string(),
+           j.at("format").dump());
+    Plan plan;
+    plan.base_output = j.at("base_output").get<std::string>();
+    plan.sweep = j.at("sweep").get<bool>();
+    plan.report = j.at("report").get<bool>();
+    for (const auto& r : j.at("runs")) {
+      RunPlan run;
+      run.output = r.at("output").get<std::string>();
+      run.sweep_point = r.at("sweep_point").get<std::string>();
+      run.overrides = r.at("overrides").get<std::vector<std::string>>();
+      run.manifest_file = r.at("manifest_file").get<std::string>();
+      run.kind = r.at("kind").get<std::string>();
+      run.manifest_hash = r.at("manifest_hash").get<std::string>();
+      run.inputs_hash = r.at("inputs_hash").get<std::string>();
+      run.resolved_manifest = r.at("resolved_manifest").get<std::string>();
+      run.seed = r.at("seed").get<std::uint64_t>();
+      run.trials = r.at("trials").get<int>();
+      run.threads = r.at("threads").get<int>();
+      run.report = r.at("report").get<bool>();
+      run.dataset = datasetRecordFrom(r.at("dataset"));
+      run.descriptors = r.at("descriptors").get<std::vector<std::string>>();
+      for (const auto& u : r.at("units")) run.units.push_back(unitFrom(u));
+      plan.runs.push_back(std::move(run));
+    }
+    return plan;
+  } catch (const Json::exception& e) {
+    fail("{} is not a readable plan ({}); re-run the shards to write it again", plan_file.string(), e.what());
+  }
+}
+
+fs::path planFile(const fs::path& base_output) { return base_output / "plan.json"; }
+
+std::vector<std::pair<std::size_t, std::size_t>> unitsOfShard(const Plan& plan, int index, int count) {
+  double total = 0;
+  for (const auto& r : plan.runs)
+    for (const auto& u : r.units) total += u.cost;
+  std::vector<std::pair<std::size_t, std::size_t>> mine;
+  double before = 0;
+  for (std::size_t r = 0; r < plan.runs.size(); ++r)
+    for (std::size_t u = 0; u < plan.runs[r].units.size(); ++u) {
+      const double cost = plan.runs[r].units[u].cost;
+      // A unit belongs to the shard whose share of the total holds its midpoint.
+      const double mid = total > 0 ? (before + cost / 2) / total : 0.0;
+      const int owner = std::min(count - 1, static_cast<int>(std::floor(mid * count)));
+      if (owner == index) mine.emplace_back(r, u);
+      before += cost;
+    }
+  return mine;
+}
+
+fs::path partsDir(const RunPlan& run) { return run.output / "parts"; }
+fs::path partFile(const RunPlan& run, const WorkUnit& unit) { return partsDir(run) / (unit.id + ".part"); }
+
+Finished finishedRun(const RunPlan& run) {
+  const auto record = finishedRecord(run.output);
+  if (!record) return Finished::No;
+  if (record->manifest_hash != run.manifest_hash) return Finished::OtherConfiguration;
+  return record->inputs_hash == run.inputs_hash ? Finished::Same : Finished::StaleInputs;
+}
+
+}  // namespace advpr

@@ -1,0 +1,82 @@
+// Internal to libadvpr_core: a manifest planned as work units. Every sweep
+// point is a run; every run is cut into units -- blocks of trials per
+// descriptor for the paradigm, one per descriptor for the ablation, one for a
+// detector evaluation -- each with a cost estimate. The plan depends on the
+// manifest and the data only (never on how many processes share it), so any
+// split of its units over shards, MPI ranks or array tasks merges to the
+// same results (docs/distributed.md). plan.json in the base output folder
+// holds it, for `advpr merge`.
+#pragma once
+#include "describe/run_inputs.hpp"
+#include "results/run_record.hpp"
+
+#include <advpr/experiment.hpp>
+#include <advpr/manifest.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+enum class UnitKind { Paradigm, Ablation, DetectorEvaluation };
+
+struct WorkUnit {
+  std::string id;  // names its part file: "paradigm-d0-t0013-0026"
+  UnitKind kind = UnitKind::Paradigm;
+  int descriptor = -1;  // index into the run's descriptors; -1: all of them
+  int trial_begin = 0, trial_end = 0;  // paradigm trials [begin, end)
+  double cost = 0;  // relative estimate: query steps x methods, x kImageCost in image space
+};
+
+// One sweep point: what executing and merging it needs, as data.
+struct RunPlan {
+  std::filesystem::path output;
+  std::string sweep_point;
+  std::vector<std::string> overrides;
+  std::string manifest_file, kind, manifest_hash, inputs_hash, resolved_manifest;
+  std::uint64_t seed = 0;
+  int trials = 0, threads = 0;
+  bool report = false;
+  DatasetRecord dataset;
+  std::vector<std::string> descriptors;
+  std::vector<WorkUnit> units;
+};
+
+struct Plan {
+  std::filesystem::path base_output;
+  bool sweep = false;  // several runs: the base folder gets an overview report
+  bool report = false;
+  std::vector<RunPlan> runs;
+};
+
+// In memory beside the plan: the parsed manifest of each run, for executing it.
+struct PreparedRun {
+  Manifest manifest;
+  TraverseHashes traverses;  // content of the data (part of inputs_hash; keys the feature cache)
+};
+
+struct PlannedManifest {
+  Plan plan;
+  std::vector<PreparedRun> prepared;  // per run
+};
+PlannedManifest planManifest(const std::filesystem::path& file, Registry& registry,
+                             const std::vector<std::string>& overrides, bool multirun);
+
+std::string planJson(const Plan& plan);
+Plan readPlan(const std::filesystem::path& plan_file);
+std::filesystem::path planFile(const std::filesystem::path& base_output);
+
+// The units shard `index` of `count` runs, as (run, unit) indices: contiguous
+// stretches of the plan with equal shares of the estimated cost, so a shard
+// mostly needs the features of few descriptors.
+std::vector<std::pair<std::size_t, std::size_t>> unitsOfShard(const Plan& plan, int index, int count);
+
+std::filesystem::path partsDir(const RunPlan& run);
+std::filesystem::path partFile(const RunPlan& run, const WorkUnit& unit);
+
+// Is the run's folder finished with this configuration and these inputs?
+enum class Finished { No, Same, StaleInputs, OtherConfiguration };
+Finished finishedRun(const RunPlan& run);
+
+}  // namespace advpr
