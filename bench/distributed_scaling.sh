@@ -23,7 +23,7 @@ measure() {  # label processes threads command...
   local label=$1 procs=$2 threads=$3; shift 3
   rm -rf "$work/out"
   local t0; t0=$(now)
-  "$@"
+  "$@" >/dev/null 2>&1
   local t1; t1=$(now)
   local work_s
   work_s=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['seconds'])" "$work/out/record.json")

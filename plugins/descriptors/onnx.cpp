@@ -16,13 +16,24 @@
 namespace advpr {
 namespace {
 
+// The pooling parameter, parsed once (the choice list of its ParamSpec is the same set).
+enum class Pooling { None, Mean, Max, Gem, NetVlad };
+Pooling parsePooling(const std::string& name) {
+  if (name == "none") return Pooling::None;
+  if (name == "mean") return Pooling::Mean;
+  if (name == "max") return Pooling::Max;
+  if (name == "gem") return Pooling::Gem;
+  if (name == "netvlad") return Pooling::NetVlad;
+  advpr::fail("onnx: pooling '{}' is not one of: none, mean, max, gem, netvlad", name);
+}
+
 class OnnxDescriptor : public ImageDescriptor {
  public:
   explicit OnnxDescriptor(const Params& p)
       : model_(p.getString("model")),
         output_(p.getString("output")),
         pre_(ImagePreprocessing::fromParams(p)),
-        pooling_(p.getString("pooling")),
+        pooling_(parsePooling(p.getString("pooling"))),
         gem_p_(p.getDouble("gem_p")),
         l2_(p.getBool("l2_normalise")),
         clusters_(static_cast<int>(p.getInt("clusters"))),
@@ -44,10 +55,10 @@ class OnnxDescriptor : public ImageDescriptor {
     if (!centroids.empty()) setCentroids(readNpy(centroids), centroids);
   }
 
-  bool fitsOnReference() const override { return pooling_ == "netvlad" && centroids_.rows() == 0; }
+  bool fitsOnReference() const override { return pooling_ == Pooling::NetVlad && centroids_.rows() == 0; }
 
   void fit(const Traverse& reference) override {
-    if (pooling_ != "netvlad" || centroids_.rows() > 0) return;
+    if (pooling_ != Pooling::NetVlad || centroids_.rows() > 0) return;
     // NetVLAD's own initialisation: k-means of local features of reference images.
     const std::size_t n = reference.images.size();
     const std::size_t step = std::max<std::size_t>(1, n / std::max(1, fit_images_));
@@ -125,7 +136,7 @@ class OnnxDescriptor : public ImageDescriptor {
     if (out.dims != 4 && out.dims != 2)
       fail("onnx: '{}' output '{}' has {} dimensions; expected N x C x H x W (or N x D with pooling: none)", model_,
            output_.empty() ? "default" : output_, out.dims);
-    if (out.dims == 2 && pooling_ != "none")
+    if (out.dims == 2 && pooling_ != Pooling::None)
       fail("onnx: '{}' gives N x D vectors: set pooling: none", model_);
     return out.clone();
   }
@@ -134,13 +145,13 @@ class OnnxDescriptor : public ImageDescriptor {
   FeatureRow pool(const Map& map) const {
     const Eigen::Index channels = map.rows();
     FeatureRow v;
-    if (pooling_ == "none") {
+    if (pooling_ == Pooling::None) {
       v = Eigen::Map<const FeatureRow>(map.data(), map.size());
-    } else if (pooling_ == "mean") {
+    } else if (pooling_ == Pooling::Mean) {
       v = map.rowwise().mean().transpose();
-    } else if (pooling_ == "max") {
+    } else if (pooling_ == Pooling::Max) {
       v = map.rowwise().maxCoeff().transpose();
-    } else if (pooling_ == "gem") {
+    } else if (pooling_ == Pooling::Gem) {
       v.resize(channels);
       for (Eigen::Index c = 0; c < channels; ++c)
         v[c] = static_cast<float>(std::pow(map.row(c).array().max(1e-6f).pow(static_cast<float>(gem_p_)).mean(), 1.0 / gem_p_));
@@ -174,7 +185,7 @@ class OnnxDescriptor : public ImageDescriptor {
 
   std::string model_, output_;
   ImagePreprocessing pre_;
-  std::string pooling_;
+  Pooling pooling_;
   double gem_p_;
   bool l2_;
   int clusters_;

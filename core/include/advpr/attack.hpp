@@ -7,6 +7,7 @@
 // any location it does not report, or look at ground truth unless it
 // declares usesGroundTruth() (a white-box upper bound, as in the paper's FGSM study).
 #pragma once
+#include <advpr/attack_space.hpp>
 #include <advpr/features.hpp>
 #include <advpr/plugin.hpp>
 #include <advpr/rng.hpp>
@@ -16,8 +17,6 @@
 
 namespace advpr {
 
-enum class AttackSpace { Feature = 1, Image = 2, Both = 3 };
-bool supports(AttackSpace declared, AttackSpace wanted);
 
 struct FeatureAttackContext {
   const FeatureMatrix& reference;  // read-only reference database (N x D)

@@ -3,6 +3,7 @@
 // file, line and key. Plugin parameters are checked against the plugins'
 // declared specs when the experiment is built (see experiment.hpp).
 #pragma once
+#include <advpr/attack_space.hpp>
 #include <advpr/dataset.hpp>
 #include <advpr/params.hpp>
 
@@ -79,7 +80,7 @@ struct ScenarioSpec {
 };
 
 struct AttackSpec {
-  std::string space = "feature";  // feature | image
+  AttackSpace space = AttackSpace::Feature;  // Feature or Image (attacks.space)
   double fraction_min = 0.1, fraction_max = 0.5;
   std::vector<PluginUse> list;
 };
@@ -117,17 +118,30 @@ struct DetectorEvaluationSpec {
   int bootstrap = 1000;  // resamples for the AUC's 95% interval
 };
 
+enum class AblationGroups {
+  Each,    // one group per attack
+  Random,  // one group, the attack drawn per query
+};
+const char* toString(AblationGroups groups);  // "each", "random"
+
 struct AblationSpec {
   bool with_paradigm = false;  // a paradigm run also writes the ablation (Fig. 3/4 data)
   int trials = 1;              // passes over the query traverse (new attack draws each)
   std::vector<double> fractions{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
-  std::string choose = "each";  // each: one group per attack; random: attack drawn per query
+  AblationGroups choose = AblationGroups::Each;
 };
+
+enum class ExperimentKind {
+  Paradigm,            // the robot loop of Table II (and the ablation with it)
+  AttackAblation,      // every query attacked (Fig. 3/4)
+  DetectorEvaluation,  // ROC/AUC of detectors outside the loop
+};
+const char* toString(ExperimentKind kind);  // "paradigm", "attack_ablation", "detector_evaluation"
 
 struct Manifest {
   std::filesystem::path file;
   std::string name;
-  std::string kind = "paradigm";  // paradigm | attack_ablation | detector_evaluation
+  ExperimentKind kind = ExperimentKind::Paradigm;
   std::uint64_t seed = 1;
   int trials = 100;
   int threads = 0;  // 0 = all cores

@@ -27,6 +27,7 @@ struct AblationResult {
   std::vector<std::string> descriptors, groups;
   std::vector<double> fractions;
   std::vector<AblationSample> samples;
+  std::vector<std::size_t> job_samples;  // samples of each job, in order (to split a result by jobs)
 };
 // Writes ablation.csv and ablation_summary.csv; returns a Markdown summary.
 std::string writeAblationResults(const std::filesystem::path& dir, const AblationResult& result,

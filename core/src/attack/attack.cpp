@@ -11,6 +11,15 @@ bool supports(AttackSpace declared, AttackSpace wanted) {
   return (static_cast<int>(declared) & static_cast<int>(wanted)) != 0;
 }
 
+const char* toString(AttackSpace space) {
+  switch (space) {
+    case AttackSpace::Feature: return "feature";
+    case AttackSpace::Image: return "image";
+    case AttackSpace::Both: return "both";
+  }
+  return "?";
+}
+
 std::vector<int> Attack::attackFeatures(Eigen::Ref<FeatureRow>, const FeatureAttackContext&,
                                         Rng&) const {
   fail("this attack does not work in feature space; set attacks.space: image, or pick another attack");

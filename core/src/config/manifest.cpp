@@ -216,14 +216,11 @@ ScenarioSpec parseScenario(YamlReader r) {
   s.attack_probability_safe = p.getDouble("safe", s.attack_probability_safe, 0, 1);
   s.attack_probability_unsafe = p.getDouble("unsafe", s.attack_probability_unsafe, 0, 1);
   p.finish();
-  const std::string rejected = r.getChoice("rejected_estimate", toString(s.rejected_estimate),
-                                           {"dead_reckoning", "hold_last", "accept", "exclude"});
-  for (auto mode : {RejectedEstimate::DeadReckoning, RejectedEstimate::HoldLast, RejectedEstimate::Accept,
-                    RejectedEstimate::Exclude})
-    if (rejected == toString(mode)) s.rejected_estimate = mode;
-  const std::string allocation =
-      r.getChoice("zone_allocation", toString(s.zone_allocation), {"independent", "balanced"});
-  s.zone_allocation = allocation == "balanced" ? ZoneAllocation::Balanced : ZoneAllocation::Independent;
+  s.rejected_estimate = r.getEnum("rejected_estimate", s.rejected_estimate,
+                                  {RejectedEstimate::DeadReckoning, RejectedEstimate::HoldLast,
+                                   RejectedEstimate::Accept, RejectedEstimate::Exclude});
+  s.zone_allocation =
+      r.getEnum("zone_allocation", s.zone_allocation, {ZoneAllocation::Independent, ZoneAllocation::Balanced});
   YamlReader odo = r.child("odometry");
   s.odometry.drift = odo.getDouble("drift", s.odometry.drift, 0.0, 1.0);
   s.odometry.jitter = odo.getDouble("jitter", s.odometry.jitter, 0.0, 1.0);
@@ -316,7 +313,8 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.file = file;
   YamlReader r(root, "", file);
   m.name = r.getString("name", file.stem().string());
-  m.kind = r.getChoice("kind", m.kind, {"paradigm", "attack_ablation", "detector_evaluation"});
+  m.kind = r.getEnum("kind", m.kind,
+                     {ExperimentKind::Paradigm, ExperimentKind::AttackAblation, ExperimentKind::DetectorEvaluation});
   m.seed = static_cast<std::uint64_t>(r.getInt("seed", 1, 0, INT64_MAX));
   m.trials = static_cast<int>(r.getInt("trials", 100, 1, 1000000));
   m.threads = static_cast<int>(r.getInt("threads", 0, 0, 1024));
@@ -331,7 +329,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   if (m.descriptors.empty()) fail("{}: 'descriptors' must list at least one descriptor", file.string());
 
   YamlReader attacks = r.child("attacks");
-  m.attacks.space = attacks.getChoice("space", m.attacks.space, {"feature", "image"});
+  m.attacks.space = attacks.getEnum("space", m.attacks.space, {AttackSpace::Feature, AttackSpace::Image});
   auto fraction = attacks.getDoubleList("fraction", {m.attacks.fraction_min, m.attacks.fraction_max}, 0.0, 1.0);
   if (fraction.size() != 2 || fraction[0] > fraction[1] || fraction[0] <= 0.0)
     fail("{} must be [min, max] with 0 < min <= max <= 1", attacks.where("fraction"));
@@ -364,9 +362,9 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   } else if (methods && !methods.IsNull()) {
     fail("{} must be a list of methods", r.where("methods"));
   }
-  if (m.kind == "paradigm" && m.methods.empty())
+  if (m.kind == ExperimentKind::Paradigm && m.methods.empty())
     fail("{}: a paradigm manifest needs at least one entry in 'methods'", file.string());
-  if (m.kind == "detector_evaluation") {
+  if (m.kind == ExperimentKind::DetectorEvaluation) {
     bool any = false;
     for (const auto& method : m.methods) any = any || method.detector.has_value();
     if (!any) fail("{}: a detector_evaluation manifest needs at least one method with a detector", file.string());
@@ -380,7 +378,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.ablation.with_paradigm = ablation.getBool("with_paradigm", m.ablation.with_paradigm);
   m.ablation.trials = static_cast<int>(ablation.getInt("trials", m.ablation.trials, 1, 100000));
   m.ablation.fractions = ablation.getDoubleList("fractions", m.ablation.fractions, 1e-9, 1.0);
-  m.ablation.choose = ablation.getChoice("choose", m.ablation.choose, {"each", "random"});
+  m.ablation.choose = ablation.getEnum("choose", m.ablation.choose, {AblationGroups::Each, AblationGroups::Random});
   ablation.finish();
   m.calibration = parseCalibration(r.child("calibration"));
   m.evaluation = parseEvaluation(r.child("evaluation"));
@@ -409,7 +407,7 @@ void emitTraverse(YAML::Emitter& out, const char* key, const TraverseSpec& t) {
 std::string resolvedManifestYaml(const Manifest& m) {
   YAML::Emitter out;
   out << YAML::BeginMap;
-  out << YAML::Key << "name" << YAML::Value << m.name << YAML::Key << "kind" << YAML::Value << m.kind;
+  out << YAML::Key << "name" << YAML::Value << m.name << YAML::Key << "kind" << YAML::Value << toString(m.kind);
   out << YAML::Key << "seed" << YAML::Value << m.seed << YAML::Key << "trials" << YAML::Value << m.trials;
   out << YAML::Key << "threads" << YAML::Value << m.threads;
   out << YAML::Key << "output" << YAML::Value << m.output.string();
@@ -432,7 +430,7 @@ std::string resolvedManifestYaml(const Manifest& m) {
   for (const auto& d : m.descriptors) emitPluginUse(out, d);
   out << YAML::EndSeq;
   out << YAML::Key << "attacks" << YAML::Value << YAML::BeginMap << YAML::Key << "space" << YAML::Value
-      << m.attacks.space << YAML::Key << "fraction" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << toString(m.attacks.space) << YAML::Key << "fraction" << YAML::Value << YAML::Flow << YAML::BeginSeq
       << m.attacks.fraction_min << m.attacks.fraction_max << YAML::EndSeq << YAML::Key << "list"
       << YAML::Value << YAML::BeginSeq;
   for (const auto& a : m.attacks.list) emitPluginUse(out, a);
@@ -470,7 +468,7 @@ std::string resolvedManifestYaml(const Manifest& m) {
   out << YAML::Key << "ablation" << YAML::Value << YAML::BeginMap << YAML::Key << "with_paradigm" << YAML::Value
       << m.ablation.with_paradigm << YAML::Key << "trials" << YAML::Value << m.ablation.trials
       << YAML::Key << "fractions" << YAML::Value
-      << YAML::Flow << m.ablation.fractions << YAML::Key << "choose" << YAML::Value << m.ablation.choose
+      << YAML::Flow << m.ablation.fractions << YAML::Key << "choose" << YAML::Value << toString(m.ablation.choose)
       << YAML::EndMap;
   out << YAML::Key << "calibration" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "share"
       << YAML::Value << m.calibration.share << YAML::Key << "block" << YAML::Value << m.calibration.block
@@ -492,6 +490,17 @@ const char* toString(RejectedEstimate mode) {
   }
   return "?";
 }
+
+const char* toString(ExperimentKind kind) {
+  switch (kind) {
+    case ExperimentKind::Paradigm: return "paradigm";
+    case ExperimentKind::AttackAblation: return "attack_ablation";
+    case ExperimentKind::DetectorEvaluation: return "detector_evaluation";
+  }
+  return "?";
+}
+
+const char* toString(AblationGroups groups) { return groups == AblationGroups::Random ? "random" : "each"; }
 
 const char* toString(ZoneAllocation mode) {
   return mode == ZoneAllocation::Balanced ? "balanced" : "independent";

@@ -103,11 +103,11 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
 
 std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m) {
   std::vector<AttackEntry> out;
-  const AttackSpace wanted = m.attacks.space == "image" ? AttackSpace::Image : AttackSpace::Feature;
+  const AttackSpace wanted = m.attacks.space;
   for (const auto& use : m.attacks.list) {
     std::shared_ptr<const Attack> attack = build<Attack>(registry, PluginKind::Attack, use);
     if (!supports(attack->space(), wanted))
-      fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, m.attacks.space);
+      fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, toString(m.attacks.space));
     out.push_back({use.label, attack});
   }
   return out;
@@ -141,7 +141,7 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
   const MatchMetric metric = parseMatchMetric(m.matching);
   for (const auto& use : m.descriptors) {
     DescriptorRecord record;
-    in.descriptors.push_back(describeDataset(registry, use, data, hashes, m, metric, record, log, m.attacks.space == "image"));
+    in.descriptors.push_back(describeDataset(registry, use, data, hashes, m, metric, record, log, m.attacks.space == AttackSpace::Image));
     in.records.push_back(record);
     if (log) {
       // Clean single-image VPR, with the same metric functions as the results.
@@ -154,7 +154,7 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
     }
   }
   in.attacks = buildAttacks(registry, m);
-  if (m.attacks.space == "image") in.images = loadImages(data, in.descriptors, m);
+  if (m.attacks.space == AttackSpace::Image) in.images = loadImages(data, in.descriptors, m);
   return in;
 }
 

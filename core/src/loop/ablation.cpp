@@ -8,13 +8,19 @@
 
 namespace advpr {
 
+int ablationJobs(const Manifest& m, int descriptors, int queries) {
+  const int groups = m.ablation.choose == AblationGroups::Each ? static_cast<int>(m.attacks.list.size()) + 1 : 2;
+  return m.attacks.space == AttackSpace::Image ? m.ablation.trials * queries : descriptors * m.ablation.trials * groups;
+}
+
 AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
                            const std::vector<AttackEntry>& attacks, const ImageData* images,
-                           const std::function<void(int done, int total)>& progress) {
+                           const std::function<void(int done, int total)>& progress, int job_begin, int job_end) {
   AblationResult r;
   for (const auto& d : descs) r.descriptors.push_back(d.label);
   r.groups.push_back("clean");
-  if (m.ablation.choose == "each")
+  const bool each = m.ablation.choose == AblationGroups::Each;
+  if (each)
     for (const auto& a : attacks) r.groups.push_back(a.label);
   else
     r.groups.push_back("random");
@@ -29,7 +35,7 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
     return Rng::forEvent(m.seed, trial, kStreamAblation, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
   };
   auto attackFor = [&](int g, Rng& rng) -> const Attack& {
-    return *attacks[m.ablation.choose == "each" ? g - 1 : static_cast<int>(rng.below(attacks.size()))].attack;
+    return *attacks[each ? g - 1 : static_cast<int>(rng.below(attacks.size()))].attack;
   };
   auto errorOf = [&](const Match& match, int i) {
     return static_cast<float>(std::abs(data.reference_position[match.index] - data.query_position[i]));
@@ -38,7 +44,11 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
   // Feature space: one job per (descriptor, trial, group), in the order the
   // samples are written. Image space: one job per (trial, query), each
   // attacked image described by every descriptor.
-  const int jobs = images ? trials * nq : nd * trials * ng;
+  const int all_jobs = images ? trials * nq : nd * trials * ng;
+  const int first = job_begin, last = job_end < 0 ? all_jobs : job_end;
+  if (first < 0 || last > all_jobs || first > last)
+    fail("internal: ablation jobs [{}, {}) outside 0..{}", first, last, all_jobs);
+  const int jobs = last - first;
   std::vector<std::vector<AblationSample>> per_job(jobs);
   std::atomic<int> finished{0};
   std::mutex progress_mutex;
@@ -48,8 +58,9 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
     std::lock_guard<std::mutex> lock(progress_mutex);
     progress(done, jobs);
   };
-  parallelFor(jobs, m.threads, [&](int job) {
-    auto& out = per_job[job];
+  parallelFor(jobs, m.threads, [&](int slot) {
+    const int job = first + slot;
+    auto& out = per_job[slot];
     if (images) {
       const int trial = job / nq, i = job % nq;
       for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].matcher->clean(i), i)});
@@ -81,7 +92,10 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
     }
     reportProgress();
   });
-  for (auto& job : per_job) r.samples.insert(r.samples.end(), job.begin(), job.end());
+  for (auto& job : per_job) {
+    r.samples.insert(r.samples.end(), job.begin(), job.end());
+    r.job_samples.push_back(job.size());
+  }
   return r;
 }
 

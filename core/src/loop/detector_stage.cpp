@@ -82,7 +82,7 @@ std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, c
                         const Params& params) {
   Hasher h;
   h.add(in.records[d].reference_features.string()).add(in.records[d].query_features.string());
-  h.add(use.plugin).add(params.canonical()).add(m.attacks.space);
+  h.add(use.plugin).add(params.canonical()).add(toString(m.attacks.space));
   for (const auto& a : m.attacks.list) {
     h.add(a.plugin).add(a.label);
     for (const auto& [k, v] : a.params) h.add(k).add(toString(v));
@@ -135,7 +135,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
                                   m.calibration.share, m.calibration.block, frames.size())},
       {"calibration_frames", fmt::format("{}", fmt::join(frames, " "))},
       {"attacks", attacks},
-      {"attack_space", m.attacks.space},
+      {"attack_space", toString(m.attacks.space)},
       {"fraction", fmt::format("{} to {}", m.attacks.fraction_min, m.attacks.fraction_max)},
       {"passes", std::to_string(m.calibration.passes)},
       {"advpr_version", std::string(kVersion)}};

@@ -161,11 +161,11 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
         // Contiguous trial blocks: one call, then one part per block.
         std::size_t last = k;
         while (last + 1 < end && run.units[pending[last + 1]].kind == UnitKind::Paradigm &&
-               run.units[pending[last + 1]].trial_begin == run.units[pending[last]].trial_end)
+               run.units[pending[last + 1]].begin == run.units[pending[last]].end)
           ++last;
         ParadigmInputs in = paradigmInputs(sub, inputs, methods);
-        in.trial_begin = unit.trial_begin;
-        in.trial_end = run.units[pending[last]].trial_end;
+        in.trial_begin = unit.begin;
+        in.trial_end = run.units[pending[last]].end;
         ProgressBar bar(log, "trials");
         auto result = runParadigm(in, [&](int done, int count) { bar(done, count); });
         addMatchedSimulations(registry, sub, in, result, log);
@@ -176,31 +176,60 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
           Part part = newPart(run, block, inputs, started);
           part.methods = result.methods;
           for (const auto& cell : result.cells[0]) {
-            part.cells.push_back(sliceTrials(cell, in.trial_begin, block.trial_begin, block.trial_end));
+            part.cells.push_back(sliceTrials(cell, in.trial_begin, block.begin, block.end));
             part.steps += static_cast<long long>(part.cells.back().errors.size());
           }
-          const double share = (block.trial_end - block.trial_begin) / trials;
+          const double share = (block.end - block.begin) / trials;
           part.simulation_seconds = seconds * share;
           part.seconds = (seconds + setup_seconds) * share;
           finishPart(run, block, part);
         }
         k = last + 1;
       } else {
-        Part part = newPart(run, unit, inputs, started);
         if (unit.kind == UnitKind::Ablation) {
+          // Contiguous job blocks: one call, then one part per block.
+          std::size_t last = k;
+          while (last + 1 < end && run.units[pending[last + 1]].kind == UnitKind::Ablation &&
+                 run.units[pending[last + 1]].begin == run.units[pending[last]].end)
+            ++last;
+          const int first_job = unit.begin;
           ProgressBar bar(log, "attack ablation");
-          part.ablation = runAblation(sub, inputs.data, inputs.descriptors, inputs.attacks, inputs.imageData(),
-                                      [&](int done, int count) { bar(done, count); });
-          part.steps = static_cast<long long>(part.ablation.samples.size());
+          const AblationResult result =
+              runAblation(sub, inputs.data, inputs.descriptors, inputs.attacks, inputs.imageData(),
+                          [&](int done, int count) { bar(done, count); }, first_job, run.units[pending[last]].end);
+          const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
+          const double jobs = run.units[pending[last]].end - first_job;
+          std::size_t offset = 0;
+          for (std::size_t b = k; b <= last; ++b) {
+            const WorkUnit& block = run.units[pending[b]];
+            Part part = newPart(run, block, inputs, started);
+            part.ablation.descriptors = result.descriptors;
+            part.ablation.groups = result.groups;
+            part.ablation.fractions = result.fractions;
+            for (int j = block.begin - first_job; j < block.end - first_job; ++j) {
+              const std::size_t n = result.job_samples[static_cast<std::size_t>(j)];
+              part.ablation.samples.insert(part.ablation.samples.end(), result.samples.begin() + static_cast<long>(offset),
+                                           result.samples.begin() + static_cast<long>(offset + n));
+              part.ablation.job_samples.push_back(n);
+              offset += n;
+            }
+            part.steps = static_cast<long long>(part.ablation.samples.size());
+            const double share = (block.end - block.begin) / jobs;
+            part.simulation_seconds = seconds * share;
+            part.seconds = (seconds + setup_seconds) * share;
+            finishPart(run, block, part);
+          }
+          k = last + 1;
         } else {
+          Part part = newPart(run, unit, inputs, started);
           const fs::path files = filesDir(partFile(run, unit));
           ensureDirectory(files, "parts folder");
           part.table = runDetectorEvaluation(sub, inputs, methods, files, part.steps, log);
+          part.simulation_seconds = std::chrono::duration<double>(Clock::now() - u0).count();
+          part.seconds = part.simulation_seconds + setup_seconds;
+          finishPart(run, unit, part);
+          ++k;
         }
-        part.simulation_seconds = std::chrono::duration<double>(Clock::now() - u0).count();
-        part.seconds = part.simulation_seconds + setup_seconds;
-        finishPart(run, unit, part);
-        ++k;
       }
       setup_seconds = 0;  // charged to the group's first part
       checkInterrupt();

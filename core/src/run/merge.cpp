@@ -130,7 +130,7 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::st
     record.steps = paradigm.steps;
   }
   if (has_ablation) {
-    if (run.kind == "attack_ablation") record.steps = static_cast<long long>(ablation.samples.size());
+    if (run.kind == toString(ExperimentKind::AttackAblation)) record.steps = static_cast<long long>(ablation.samples.size());
     table += fmt::format("\n## Attack ablation (every query attacked; errors in {})\n\n", ds.unit_label) +
              writeAblationResults(run.output, ablation, ds.unit, ds.tolerance);
   }

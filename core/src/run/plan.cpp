@@ -1,6 +1,7 @@
 #include "run/plan.hpp"
 
 #include "config/yaml_reader.hpp"
+#include "loop/ablation.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/hash.hpp>
@@ -22,6 +23,10 @@ constexpr int kTrialBlocks = 8;
 // feature-space steps (measured on the Corridor CNN manifests; only the
 // balance between units depends on it).
 constexpr double kImageCost = 200.0;
+// Every ablation sample is an attacked match (an incremental re-score over
+// all references); a paradigm step is mostly a cached clean match: measured
+// on Nordland's Table II, 106 us per ablation sample vs 5 us per step.
+constexpr double kAttackedMatchCost = 20.0;
 
 // What a finished run depends on besides its resolved manifest: the bytes of
 // every data file, of every plugin library it loads and of every file a
@@ -57,9 +62,9 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
 std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
   std::vector<WorkUnit> units;
   const double nq = static_cast<double>(queries);
-  const double step_cost = m.attacks.space == "image" ? kImageCost : 1.0;
+  const double step_cost = m.attacks.space == AttackSpace::Image ? kImageCost : 1.0;
   const int nd = static_cast<int>(m.descriptors.size());
-  if (m.kind == "paradigm") {
+  if (m.kind == ExperimentKind::Paradigm) {
     // A matched simulation needs its real detector's rates over all trials:
     // such runs are cut by descriptor only.
     const auto matched = std::count_if(m.methods.begin(), m.methods.end(), [](const MethodSpec& s) { return s.matched_simulation; });
@@ -72,16 +77,25 @@ std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
                          (e - b) * nq * methods * step_cost});
       }
   }
-  if (m.kind == "attack_ablation" || m.ablation.with_paradigm) {
-    const double groups = m.ablation.choose == "each" ? static_cast<double>(m.attacks.list.size() + 1) : 2.0;
-    const double cost = m.ablation.trials * nq * groups * static_cast<double>(m.ablation.fractions.size()) * step_cost;
-    // Image space describes each attacked image with every descriptor at once.
-    if (m.attacks.space == "image")
-      units.push_back({"ablation-all", UnitKind::Ablation, -1, 0, 0, cost * nd});
+  if (m.kind == ExperimentKind::AttackAblation || m.ablation.with_paradigm) {
+    // Jobs (loop/ablation.hpp) in blocks: per descriptor in feature space; in
+    // image space each attacked image is described by every descriptor at once.
+    const double fractions = static_cast<double>(m.ablation.fractions.size());
+    const double groups = m.ablation.choose == AblationGroups::Each ? static_cast<double>(m.attacks.list.size()) : 1.0;
+    auto addBlocks = [&](int d, int jobs, double job_cost) {
+      const int block = (jobs + kTrialBlocks - 1) / kTrialBlocks;
+      for (int b = 0; b < jobs; b += block) {
+        const int e = std::min(jobs, b + block);
+        units.push_back({fmt::format("ablation-{}-j{:04d}-{:04d}", d < 0 ? "all" : "d" + std::to_string(d), b, e),
+                         UnitKind::Ablation, d, b, e, (e - b) * job_cost});
+      }
+    };
+    if (m.attacks.space == AttackSpace::Image)
+      addBlocks(-1, ablationJobs(m, nd, static_cast<int>(queries)), groups * fractions * nd * kImageCost);
     else
-      for (int d = 0; d < nd; ++d) units.push_back({fmt::format("ablation-d{}", d), UnitKind::Ablation, d, 0, 0, cost});
+      for (int d = 0; d < nd; ++d) addBlocks(d, ablationJobs(m, 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);
   }
-  if (m.kind == "detector_evaluation")
+  if (m.kind == ExperimentKind::DetectorEvaluation)
     units.push_back({"detector_evaluation", UnitKind::DetectorEvaluation, -1, 0, 0,
                      nq * static_cast<double>(m.attacks.list.size() * m.evaluation.fractions.size() * m.methods.size()) *
                          nd * step_cost});
@@ -142,7 +156,7 @@ Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun)
 Json unitJson(const WorkUnit& u) {
   static const char* kinds[] = {"paradigm", "ablation", "detector_evaluation"};
   return Json{{"id", u.id}, {"kind", kinds[static_cast<int>(u.kind)]}, {"descriptor", u.descriptor},
-              {"trial_begin", u.trial_begin}, {"trial_end", u.trial_end}, {"cost", u.cost}};
+              {"begin", u.begin}, {"end", u.end}, {"cost", u.cost}};
 }
 
 WorkUnit unitFrom(const Json& j) {
@@ -151,8 +165,8 @@ WorkUnit unitFrom(const Json& j) {
   const auto kind = j.at("kind").get<std::string>();
   u.kind = kind == "paradigm" ? UnitKind::Paradigm : kind == "ablation" ? UnitKind::Ablation : UnitKind::DetectorEvaluation;
   u.descriptor = j.at("descriptor").get<int>();
-  u.trial_begin = j.at("trial_begin").get<int>();
-  u.trial_end = j.at("trial_end").get<int>();
+  u.begin = j.at("begin").get<int>();
+  u.end = j.at("end").get<int>();
   u.cost = j.at("cost").get<double>();
   return u;
 }
@@ -186,7 +200,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     run.sweep_point = points[i].label;
     run.overrides = run_overrides;
     run.manifest_file = m.file.string();
-    run.kind = m.kind;
+    run.kind = toString(m.kind);
     run.resolved_manifest = resolvedManifestYaml(m);
     run.manifest_hash = Hasher().add(run.resolved_manifest).hex();
     run.inputs_hash = inputsHash(registry, m, prepared.traverses);

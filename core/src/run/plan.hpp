@@ -25,7 +25,7 @@ struct WorkUnit {
   std::string id;  // names its part file: "paradigm-d0-t0013-0026"
   UnitKind kind = UnitKind::Paradigm;
   int descriptor = -1;  // index into the run's descriptors; -1: all of them
-  int trial_begin = 0, trial_end = 0;  // paradigm trials [begin, end)
+  int begin = 0, end = 0;  // paradigm: trials [begin, end); ablation: its jobs [begin, end)
   double cost = 0;  // relative estimate: query steps x methods, x kImageCost in image space
 };
 
