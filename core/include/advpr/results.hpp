@@ -1,5 +1,5 @@
 // Result files: CSV in long (key/value) form, JSON and the paper's tables.
-// Everything is written through writeFileAtomic.
+// Everything is written through writeFileAtomic; JSON through nlohmann-json.
 #pragma once
 #include <advpr/paradigm.hpp>
 
@@ -8,9 +8,6 @@
 #include <vector>
 
 namespace advpr {
-
-std::string jsonEscape(const std::string& text);
-std::string jsonNumber(double value);  // NaN/Inf become null
 
 // Writes trials.csv, summary.csv, lov_curve.csv, table2.md/.csv, results.json.
 // Returns the Table II text (Markdown).

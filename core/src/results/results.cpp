@@ -4,6 +4,8 @@
 #include <advpr/metrics.hpp>
 #include <advpr/results.hpp>
 
+#include "results/run_record.hpp"
+
 #include <cmath>
 #include <map>
 
@@ -12,23 +14,17 @@
 
 namespace advpr {
 
-std::string jsonEscape(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", c);
-        else out += c;
-    }
-  }
-  return out + "\"";
+namespace {
+
+// Properties as a JSON object in their order; NaN and infinities have no JSON form: null.
+Json propertiesJson(const Properties& p) {
+  Json out = Json::object();
+  for (const auto& [k, v] : p) out[k] = std::isfinite(v) ? Json(v) : Json(nullptr);
+  return out;
 }
 
-std::string jsonNumber(double value) { return std::isfinite(value) ? fmt::format("{}", value) : "null"; }
+}  // namespace
+
 
 namespace {
 
@@ -93,7 +89,7 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
   std::string trials = "descriptor,method,trial,metric,value\n";
   std::string summary = "descriptor,method,metric,value\n";
   std::string lov = "descriptor,method,threshold,completed_share\n";
-  std::string json = "{\n  \"unit\": " + jsonEscape(unit) + ",\n  \"cells\": [\n";
+  Json cells = Json::array();
   std::vector<std::vector<Properties>> summaries(r.descriptors.size());
   std::vector<double> thresholds;
   for (int t = 0; t <= 100; ++t) thresholds.push_back(t / 100.0);
@@ -103,33 +99,23 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
       const auto& cell = r.cells[d][m];
       const auto prefix = r.descriptors[d] + "," + r.methods[m] + ",";
       std::vector<double> attacked_shares;
-      json += fmt::format("    {{\"descriptor\": {}, \"method\": {}, \"trials\": [", jsonEscape(r.descriptors[d]),
-                          jsonEscape(r.methods[m]));
+      Json trial_list = Json::array();
       for (std::size_t t = 0; t < cell.trials.size(); ++t) {
-        json += t ? ", {" : "{";
-        bool first = true;
-        for (const auto& [k, v] : cell.trials[t]) {
-          trials += fmt::format("{}{},{},{}\n", prefix, t, k, v);
-          json += fmt::format("{}{}: {}", first ? "" : ", ", jsonEscape(k), jsonNumber(v));
-          first = false;
-        }
-        json += "}";
+        for (const auto& [k, v] : cell.trials[t]) trials += fmt::format("{}{},{},{}\n", prefix, t, k, v);
+        trial_list.push_back(propertiesJson(cell.trials[t]));
         attacked_shares.push_back(property(cell.trials[t], "attacked_share"));
       }
       summaries[d].push_back(summarise(cell));
-      json += "], \"summary\": {";
-      bool first = true;
-      for (const auto& [k, v] : summaries[d].back()) {
-        summary += fmt::format("{}{},{}\n", prefix, k, v);
-        json += fmt::format("{}{}: {}", first ? "" : ", ", jsonEscape(k), jsonNumber(v));
-        first = false;
-      }
-      json += (d + 1 == r.descriptors.size() && m + 1 == r.methods.size()) ? "}}\n" : "}},\n";
+      for (const auto& [k, v] : summaries[d].back()) summary += fmt::format("{}{},{}\n", prefix, k, v);
+      cells.push_back(Json{{"descriptor", r.descriptors[d]},
+                           {"method", r.methods[m]},
+                           {"trials", trial_list},
+                           {"summary", propertiesJson(summaries[d].back())}});
       const auto completed = metrics::completedShare(attacked_shares, thresholds);
       for (std::size_t i = 0; i < thresholds.size(); ++i)
         lov += fmt::format("{}{},{}\n", prefix, thresholds[i], completed[i]);
     }
-  json += "  ]\n}\n";
+  const std::string json = Json{{"unit", unit}, {"cells", cells}}.dump(1) + "\n";
 
   // Table II: rows descriptor x mean/median/max, one column per method.
   std::string md = fmt::format("## Table II layout -- {} (along-track error in {})\n\n| Descriptor | Error |", dataset_name,
