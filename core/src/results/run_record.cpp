@@ -1,0 +1,128 @@
+#include "results/run_record.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/plugin.hpp>
+#include <advpr/version.hpp>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <ctime>
+#include <thread>
+
+#ifndef ADVPR_GIT_HASH
+#define ADVPR_GIT_HASH "unknown"
+#endif
+
+namespace advpr {
+
+namespace {
+
+// NaN and infinities have no JSON form: null, as before.
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+}  // namespace
+
+Json toJson(const DescriptorRecord& r) {
+  return Json{{"name", r.label},
+              {"plugin", r.plugin},
+              {"params", r.params},
+              {"dim", r.dim},
+              {"seconds", number(r.seconds)},
+              {"cached", r.cached},
+              {"reference_features", r.reference_features.string()},
+              {"query_features", r.query_features.string()}};
+}
+
+DescriptorRecord descriptorRecordFrom(const Json& j) {
+  DescriptorRecord r;
+  r.label = j.at("name").get<std::string>();
+  r.plugin = j.at("plugin").get<std::string>();
+  r.params = j.at("params").get<std::string>();
+  r.dim = j.at("dim").get<int>();
+  r.seconds = j.at("seconds").is_null() ? 0.0 : j.at("seconds").get<double>();
+  r.cached = j.at("cached").get<bool>();
+  r.reference_features = j.at("reference_features").get<std::string>();
+  r.query_features = j.at("query_features").get<std::string>();
+  return r;
+}
+
+Json toJson(const DatasetRecord& r) {
+  return Json{{"name", r.name},           {"reference_frames", r.reference_frames},
+              {"query_frames", r.query_frames}, {"unit", r.unit},
+              {"unit_note", r.unit_note}, {"unit_label", r.unit_label},
+              {"tolerance", number(r.tolerance)}};
+}
+
+DatasetRecord datasetRecordFrom(const Json& j) {
+  DatasetRecord r;
+  r.name = j.at("name").get<std::string>();
+  r.reference_frames = j.at("reference_frames").get<std::size_t>();
+  r.query_frames = j.at("query_frames").get<std::size_t>();
+  r.unit = j.at("unit").get<std::string>();
+  r.unit_note = j.at("unit_note").get<std::string>();
+  r.unit_label = j.at("unit_label").get<std::string>();
+  r.tolerance = j.at("tolerance").get<double>();
+  return r;
+}
+
+std::string recordJson(const RunRecord& r) {
+  Json descriptors = Json::array();
+  for (const auto& d : r.descriptors) descriptors.push_back(toJson(d));
+  Json dataset = toJson(r.dataset);
+  dataset.erase("unit_label");  // derived from unit and unit_note
+  const Json j{{"advpr_version", kVersion},
+               {"git_hash", ADVPR_GIT_HASH},
+               {"abi_version", kAbiVersion},
+               {"host", r.host},
+               {"hosts", r.hosts},
+               {"started", r.started},
+               {"finished", r.finished},
+               {"seconds", number(r.seconds)},
+               {"seed", r.seed},
+               {"trials", r.trials},
+               {"threads", r.threads},
+               {"hardware_threads", std::thread::hardware_concurrency()},
+               {"manifest_file", r.manifest_file},
+               {"overrides", r.overrides},
+               {"sweep_point", r.sweep_point},
+               {"kind", r.kind},
+               {"dataset", dataset},
+               {"descriptors", descriptors},
+               {"steps", r.steps},
+               {"simulation_seconds", number(r.simulation_seconds)},
+               {"steps_per_second", number(r.simulation_seconds > 0 ? r.steps / r.simulation_seconds : 0.0)},
+               {"work_units", r.work_units},
+               {"manifest_hash", r.manifest_hash},
+               {"inputs_hash", r.inputs_hash},
+               {"resolved_manifest", r.resolved_manifest},
+               {"complete", true}};
+  return j.dump(2) + "\n";
+}
+
+std::optional<RecordStatus> finishedRecord(const std::filesystem::path& dir) {
+  std::error_code ec;
+  const auto file = dir / "record.json";
+  if (!std::filesystem::exists(file, ec)) return std::nullopt;
+  const Json j = Json::parse(readFile(file), nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("complete") || j["complete"] != true) return std::nullopt;
+  RecordStatus s;
+  if (j.contains("manifest_hash") && j["manifest_hash"].is_string()) s.manifest_hash = j["manifest_hash"];
+  if (j.contains("inputs_hash") && j["inputs_hash"].is_string()) s.inputs_hash = j["inputs_hash"];
+  return s;
+}
+
+std::string hostName() {
+  char buf[256] = {0};
+  ::gethostname(buf, sizeof buf - 1);
+  return buf;
+}
+
+std::string utcTimestamp() {
+  std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buf;
+}
+
+}  // namespace advpr
