@@ -1,5 +1,5 @@
 add_executable(advpr advpr_main.cpp)
-target_link_libraries(advpr PRIVATE advpr::core yaml-cpp)
+target_link_libraries(advpr PRIVATE advpr::core)
 # MPI is optional, like LibTorch: with Open MPI found, `mpirun -n N advpr run M`
 # spreads a run's work units over the ranks (docs/distributed.md).
 option(ADVPR_WITH_MPI "Build MPI support into the advpr command when MPI is found" ON)

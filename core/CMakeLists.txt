@@ -51,7 +51,6 @@ target_compile_definitions(advpr_core PRIVATE ADVPR_GIT_HASH="${ADVPR_GIT_HASH}"
 target_link_libraries(advpr_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ml fmt::fmt
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads)
-# yaml-cpp types appear in manifest.hpp; users of that header link it themselves.
 target_include_directories(advpr_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 install(FILES ${PROJECT_BINARY_DIR}/include/advpr/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/advpr)

@@ -3,5 +3,6 @@
 foreach(target manifest npy feature_csv positions_csv)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE advpr::core yaml-cpp)
+  target_include_directories(fuzz_${target} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -1,5 +1,6 @@
 // The manifest loader (YAML syntax, strict checks, base files, overrides),
 // the parser and sweep expansion on arbitrary bytes.
+#include "config/manifest_yaml.hpp"  // the kernel's YAML steps (in-tree only)
 #include "fuzz_support.hpp"
 
 #include <advpr/atomic_file.hpp>

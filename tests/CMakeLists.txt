@@ -32,6 +32,8 @@ add_executable(advpr_tests
   attack_source_test.cpp
   onnx_descriptor_test.cpp)
 target_link_libraries(advpr_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTest::gtest_main)
+# Kernel-internal headers (config/manifest_yaml.hpp): the suite tests the kernel's own steps.
+target_include_directories(advpr_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(advpr_tests PRIVATE
   ADVPR_FIXTURE_DIR="${FIXTURE_DIR}"
   ADVPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

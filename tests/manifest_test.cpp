@@ -1,3 +1,4 @@
+#include "config/manifest_yaml.hpp"  // the kernel's YAML steps (in-tree only)
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>

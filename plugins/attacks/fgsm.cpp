@@ -23,9 +23,9 @@ class FgsmAttack : public Attack {
         negative_(p.getString("negative")),
         epsilon_(p.getDouble("epsilon")),
         alpha_(p.getDouble("alpha")),
-        steps_(static_cast<int>(p.getInt("steps"))),
+        steps_(p.get<int>("steps")),
         margin_(p.getDouble("margin")),
-        gap_(static_cast<int>(p.getInt("negative_gap"))),
+        gap_(p.get<int>("negative_gap")),
         placement_(parsePlacement(p.getString("placement"))) {
     static_cast<ImagePreprocessing&>(pre_) = ImagePreprocessing::fromParams(p);
     pre_.pooling = p.getString("pooling");

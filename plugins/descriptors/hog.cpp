@@ -11,10 +11,10 @@ namespace {
 class HogDescriptor : public ImageDescriptor {
  public:
   explicit HogDescriptor(const Params& p)
-      : width_(static_cast<int>(p.getInt("width"))),
-        height_(static_cast<int>(p.getInt("height"))),
-        cell_(static_cast<int>(p.getInt("cell"))),
-        bins_(static_cast<int>(p.getInt("bins"))) {
+      : width_(p.get<int>("width")),
+        height_(p.get<int>("height")),
+        cell_(p.get<int>("cell")),
+        bins_(p.get<int>("bins")) {
     if (width_ % cell_ || height_ % cell_ || width_ < 2 * cell_ || height_ < 2 * cell_)
       fail("hog: width {} and height {} must be multiples of cell {} and at least two cells",
            width_, height_, cell_);

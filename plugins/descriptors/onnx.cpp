@@ -36,10 +36,10 @@ class OnnxDescriptor : public ImageDescriptor {
         pooling_(parsePooling(p.getString("pooling"))),
         gem_p_(p.getDouble("gem_p")),
         l2_(p.getBool("l2_normalise")),
-        clusters_(static_cast<int>(p.getInt("clusters"))),
+        clusters_(p.get<int>("clusters")),
         alpha_(p.getDouble("netvlad_alpha")),
-        fit_images_(static_cast<int>(p.getInt("fit_images"))) {
-    batch_size_ = static_cast<int>(p.getInt("batch"));
+        fit_images_(p.get<int>("fit_images")) {
+    batch_size_ = p.get<int>("batch");
     if (model_.empty()) fail("onnx: parameter 'model' must name an .onnx file");
     try {
       net_ = cv::dnn::readNetFromONNX(model_);

@@ -11,9 +11,9 @@ namespace {
 class ThumbnailDescriptor : public ImageDescriptor {
  public:
   explicit ThumbnailDescriptor(const Params& p)
-      : width_(static_cast<int>(p.getInt("width"))),
-        height_(static_cast<int>(p.getInt("height"))),
-        patch_(static_cast<int>(p.getInt("patch"))) {
+      : width_(p.get<int>("width")),
+        height_(p.get<int>("height")),
+        patch_(p.get<int>("patch")) {
     if (patch_ > 0 && (width_ % patch_ || height_ % patch_))
       fail("thumbnail: width {} and height {} must be multiples of patch {}", width_, height_, patch_);
   }

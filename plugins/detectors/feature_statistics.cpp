@@ -23,7 +23,7 @@ class FeatureStatistics : public ClonableDetector<FeatureStatistics> {
  public:
   explicit FeatureStatistics(const Params& p)
       : mahalanobis_(p.getString("statistic") == "mahalanobis"), z_(p.getDouble("z")),
-        components_(static_cast<int>(p.getInt("components"))), reference_fpr_(p.getDouble("reference_fpr")) {}
+        components_(p.get<int>("components")), reference_fpr_(p.getDouble("reference_fpr")) {}
   bool needsDistances() const override { return false; }
 
   void fit(const DetectorSetup& setup) override {

@@ -19,7 +19,7 @@ namespace {
 class IntegrityMonitor : public ClonableDetector<IntegrityMonitor, LearnedDetector> {
  public:
   explicit IntegrityMonitor(const Params& p)
-      : ClonableDetector(p), window_(static_cast<int>(p.getInt("window"))) {}
+      : ClonableDetector(p), window_(p.get<int>("window")) {}
 
   std::vector<std::string> featureNames() const override {
     return {"best",         "ratio_best_second", "ratio_best_5th", "ratio_best_10th", "row_mean",

@@ -15,7 +15,7 @@ class TemporalConsistency : public ClonableDetector<TemporalConsistency> {
  public:
   explicit TemporalConsistency(const Params& p)
       : tolerance_(p.getDouble("tolerance")), drift_allowance_(p.getDouble("drift_allowance")),
-        max_consecutive_(static_cast<int>(p.getInt("max_consecutive"))) {}
+        max_consecutive_(p.get<int>("max_consecutive")) {}
   bool needsDistances() const override { return false; }
   void reset() override { consecutive_ = 0; }
   DetectionReport detect(const DetectionInput& input, Rng&) override {

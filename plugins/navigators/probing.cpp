@@ -12,8 +12,8 @@ namespace {
 class ProbingNavigator : public Navigator {
  public:
   explicit ProbingNavigator(const Params& p)
-      : threshold_(static_cast<int>(p.getInt("threshold"))),
-        probe_length_(static_cast<int>(p.getInt("probe_length"))) {}
+      : threshold_(p.get<int>("threshold")),
+        probe_length_(p.get<int>("probe_length")) {}
 
   void reset(const NavigatorSetup& setup) override {
     states_ = static_cast<int>(setup.states.size());

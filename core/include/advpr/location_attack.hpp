@@ -37,8 +37,10 @@ class LocationAttack : public Attack {
   // has nothing to copy (e.g. no previous query yet); the attack then changes nothing.
   virtual bool fillFeatures(Eigen::Ref<FeatureRow> q, const std::vector<int>& locations,
                             const FeatureAttackContext& ctx, Rng& rng) const = 0;
+  // Default: the attack works in feature space only (declare space() so) and
+  // says so if image space reaches it anyway.
   virtual bool fillPixels(cv::Mat& image, const std::vector<int>& locations,
-                          const ImageAttackContext& ctx, Rng& rng) const = 0;
+                          const ImageAttackContext& ctx, Rng& rng) const;
 
  private:
   Placement placement_;

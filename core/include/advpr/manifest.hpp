@@ -1,13 +1,12 @@
 // Manifests: YAML files declaring an experiment. parseManifest() checks every
 // key: unknown keys, wrong types and out-of-range values are errors naming the
 // file, line and key. Plugin parameters are checked against the plugins'
-// declared specs when the experiment is built (see experiment.hpp).
+// declared specs when the experiment is built (see experiment.hpp). YAML
+// itself stays inside the kernel (config/manifest_yaml.hpp).
 #pragma once
 #include <advpr/attack_space.hpp>
 #include <advpr/dataset.hpp>
 #include <advpr/params.hpp>
-
-#include <yaml-cpp/yaml.h>
 
 #include <cstdint>
 #include <filesystem>
@@ -159,13 +158,11 @@ struct Manifest {
   AblationSpec ablation;
   CalibrationSpec calibration;
   DetectorEvaluationSpec evaluation;
-  YAML::Node sweep;  // null when absent
 };
 
 // Loads a manifest file, applies `overrides` ("a.b.c=value", list items by
 // index or by their `name`) and parses it. Does not expand sweeps.
-YAML::Node loadManifestYaml(const std::filesystem::path& file, const std::vector<std::string>& overrides);
-Manifest parseManifest(const YAML::Node& root, const std::filesystem::path& file);
+Manifest loadManifest(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 // The manifest as YAML with every default filled in (stored with each run).
 std::string resolvedManifestYaml(const Manifest& m);
 
@@ -173,8 +170,8 @@ struct SweepPoint {
   std::string label;                   // e.g. "attacks.fraction=[0.1, 0.2]"
   std::vector<std::string> overrides;  // applied on top of the base manifest
 };
-// Cartesian product of the sweep block; one point with no overrides if absent.
-std::vector<SweepPoint> expandSweep(const YAML::Node& root, const std::filesystem::path& file);
+// Cartesian product of the manifest's sweep block; one point with no overrides if absent.
+std::vector<SweepPoint> sweepPoints(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
 // Replaces ${VAR} and ${VAR:-default} with environment values.
 std::string expandEnv(const std::string& text);

@@ -3,6 +3,8 @@
 // plugin is constructed, so plugins receive only well-typed, in-range values.
 #pragma once
 #include <cstdint>
+#include <limits>
+#include <type_traits>
 #include <map>
 #include <optional>
 #include <string>
@@ -54,12 +56,32 @@ class Params {
   std::int64_t getInt(const std::string& name) const;
   double getDouble(const std::string& name) const;
   const std::string& getString(const std::string& name) const;
+  // Typed access: p.get<int>("k"), p.get<float>("eps"), p.get<std::string>("mode").
+  // An integer that does not fit T is an error, not a silent wrap.
+  template <typename T>
+  T get(const std::string& name) const {
+    if constexpr (std::is_same_v<T, bool>) {
+      return getBool(name);
+    } else if constexpr (std::is_integral_v<T>) {
+      const std::int64_t v = getInt(name);
+      if (v < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+          (v > 0 && static_cast<std::uint64_t>(v) > static_cast<std::uint64_t>(std::numeric_limits<T>::max())))
+        outOfRange(name, v);
+      return static_cast<T>(v);
+    } else if constexpr (std::is_floating_point_v<T>) {
+      return static_cast<T>(getDouble(name));
+    } else {
+      static_assert(std::is_same_v<T, std::string>, "Params::get<T>: T is bool, an integer, a floating type or std::string");
+      return getString(name);
+    }
+  }
   const std::map<std::string, ParamValue>& values() const { return values_; }
   // Stable text used in cache keys and run records: name=value;...
   std::string canonical() const;
 
  private:
   const ParamValue& at(const std::string& name) const;
+  [[noreturn]] static void outOfRange(const std::string& name, std::int64_t value);
   std::map<std::string, ParamValue> values_;
 };
 

@@ -29,6 +29,10 @@ std::vector<int> Attack::attackImage(cv::Mat&, const ImageAttackContext&, Rng&) 
   fail("this attack does not work in image space; set attacks.space: feature, or pick another attack");
 }
 
+bool LocationAttack::fillPixels(cv::Mat&, const std::vector<int>&, const ImageAttackContext&, Rng&) const {
+  fail("this attack fills descriptor values only; set attacks.space: feature, or pick an image attack");
+}
+
 Placement parsePlacement(const std::string& text) {
   if (text == "noise") return Placement::Noise;
   if (text == "patch") return Placement::Patch;

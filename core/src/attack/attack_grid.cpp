@@ -1,3 +1,4 @@
+#include "config/manifest_yaml.hpp"
 #include <advpr/attack.hpp>
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>

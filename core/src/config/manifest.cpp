@@ -1,3 +1,4 @@
+#include "config/manifest_yaml.hpp"
 #include "config/yaml_reader.hpp"
 
 #include <advpr/atomic_file.hpp>
@@ -5,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <map>
 #include <regex>
 
@@ -308,43 +310,83 @@ YAML::Node loadManifestYaml(const fs::path& file, const std::vector<std::string>
   return root;
 }
 
-Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
-  Manifest m;
-  m.file = file;
-  YamlReader r(root, "", file);
-  m.name = r.getString("name", file.stem().string());
-  m.kind = r.getEnum("kind", m.kind,
-                     {ExperimentKind::Paradigm, ExperimentKind::AttackAblation, ExperimentKind::DetectorEvaluation});
-  m.seed = static_cast<std::uint64_t>(r.getInt("seed", 1, 0, INT64_MAX));
-  m.trials = static_cast<int>(r.getInt("trials", 100, 1, 1000000));
-  m.threads = static_cast<int>(r.getInt("threads", 0, 0, 1024));
-  m.output = expandEnv(r.getString("output", "results/" + m.name));
-  const char* home = std::getenv("HOME");
-  m.cache_dir = expandEnv(r.getString("cache_dir", std::string(home ? home : ".") + "/.cache/advpr"));
-  for (const auto& p : r.getStringList("plugin_path")) m.plugin_path.push_back(resolvePath(p, r.dirOf("plugin_path")));
-  m.report = r.getBool("report", true);
-  m.dataset = parseDataset(r.child("dataset"));
-  m.matching = r.getChoice("matching", m.matching, {"euclidean", "cosine"});
-  m.descriptors = parsePluginList(r, "descriptors");
-  if (m.descriptors.empty()) fail("{}: 'descriptors' must list at least one descriptor", file.string());
+namespace {
 
-  YamlReader attacks = r.child("attacks");
-  m.attacks.space = attacks.getEnum("space", m.attacks.space, {AttackSpace::Feature, AttackSpace::Image});
-  auto fraction = attacks.getDoubleList("fraction", {m.attacks.fraction_min, m.attacks.fraction_max}, 0.0, 1.0);
+void emitPluginUse(YAML::Emitter& out, const PluginUse& use) {
+  out << YAML::BeginMap << YAML::Key << "plugin" << YAML::Value << use.plugin << YAML::Key << "name"
+      << YAML::Value << use.label << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : use.params) out << YAML::Key << k << YAML::Value << toString(v);
+  out << YAML::EndMap << YAML::EndMap;
+}
+
+void emitPluginList(YAML::Emitter& out, const std::vector<PluginUse>& uses) {
+  out << YAML::BeginSeq;
+  for (const auto& u : uses) emitPluginUse(out, u);
+  out << YAML::EndSeq;
+}
+
+void emitTraverse(YAML::Emitter& out, const char* key, const TraverseSpec& t) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "images" << YAML::Value << t.images.string() << YAML::Key << "glob" << YAML::Value << t.glob;
+  out << YAML::Key << "features" << YAML::Value << t.features.string();
+  out << YAML::Key << "positions" << YAML::Value << t.positions.string() << YAML::EndMap;
+}
+
+void emitDataset(YAML::Emitter& out, const DatasetSpec& d) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << d.name;
+  emitTraverse(out, "reference", d.reference);
+  emitTraverse(out, "query", d.query);
+  out << YAML::Key << "positions" << YAML::Value << YAML::BeginMap << YAML::Key << "from" << YAML::Value
+      << d.positions_from << YAML::Key << "pattern" << YAML::Value << d.frame_pattern << YAML::Key << "scale"
+      << YAML::Value << d.scale << YAML::Key << "unit" << YAML::Value << d.unit << YAML::Key << "unit_note"
+      << YAML::Value << d.unit_note << YAML::EndMap;
+  out << YAML::Key << "tolerance" << YAML::Value << d.tolerance << YAML::Key << "stride" << YAML::Value << d.stride
+      << YAML::EndMap;
+}
+
+void parseAttacks(YamlReader attacks, AttackSpec& a) {
+  a.space = attacks.getEnum("space", a.space, {AttackSpace::Feature, AttackSpace::Image});
+  auto fraction = attacks.getDoubleList("fraction", {a.fraction_min, a.fraction_max}, 0.0, 1.0);
   if (fraction.size() != 2 || fraction[0] > fraction[1] || fraction[0] <= 0.0)
     fail("{} must be [min, max] with 0 < min <= max <= 1", attacks.where("fraction"));
-  m.attacks.fraction_min = fraction[0];
-  m.attacks.fraction_max = fraction[1];
-  m.attacks.list = parsePluginList(attacks, "list");
+  a.fraction_min = fraction[0];
+  a.fraction_max = fraction[1];
+  a.list = parsePluginList(attacks, "list");
   attacks.finish();
-  if (m.attacks.list.empty()) fail("{}: attacks.list must name at least one attack", file.string());
+}
 
-  m.scenario = parseScenario(r.child("scenario"));
+void emitAttacks(YAML::Emitter& out, const AttackSpec& a) {
+  out << YAML::BeginMap << YAML::Key << "space" << YAML::Value << toString(a.space) << YAML::Key << "fraction"
+      << YAML::Value << YAML::Flow << YAML::BeginSeq << a.fraction_min << a.fraction_max << YAML::EndSeq
+      << YAML::Key << "list" << YAML::Value;
+  emitPluginList(out, a.list);
+  out << YAML::EndMap;
+}
 
-  YAML::Node methods = r.raw("methods");
+void emitScenario(YAML::Emitter& out, const ScenarioSpec& s) {
+  out << YAML::BeginMap << YAML::Key << "zones" << YAML::Value << s.zones << YAML::Key << "states" << YAML::Value
+      << YAML::BeginSeq;
+  for (const auto& state : s.states)
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << state.name << YAML::Key
+        << "advance" << YAML::Value << state.advance << YAML::EndMap;
+  out << YAML::EndSeq << YAML::Key << "initial_state" << YAML::Value << s.initial_state;
+  out << YAML::Key << "attack_probability" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "safe"
+      << YAML::Value << s.attack_probability_safe << YAML::Key << "unsafe" << YAML::Value
+      << s.attack_probability_unsafe << YAML::EndMap;
+  out << YAML::Key << "rejected_estimate" << YAML::Value << toString(s.rejected_estimate);
+  out << YAML::Key << "zone_allocation" << YAML::Value << toString(s.zone_allocation);
+  out << YAML::Key << "odometry" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "drift"
+      << YAML::Value << s.odometry.drift << YAML::Key << "jitter" << YAML::Value << s.odometry.jitter
+      << YAML::EndMap;
+  out << YAML::Key << "start" << YAML::Value << (s.start_known ? "known" : "unknown") << YAML::EndMap;
+}
+
+void parseMethods(YamlReader& r, const char* key, std::vector<MethodSpec>& out) {
+  YAML::Node methods = r.raw(key);
   if (methods && methods.IsSequence()) {
     for (std::size_t i = 0; i < methods.size(); ++i) {
-      YamlReader mr = r.item(methods[i], fmt::format("methods.{}", i));
+      YamlReader mr = r.item(methods[i], fmt::format("{}.{}", key, i));
       MethodSpec method;
       method.name = mr.requireString("name");
       if (mr.has("detector")) method.detector = parsePluginUse(mr.child("detector"));
@@ -355,103 +397,18 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
         fail("{}: method '{}' has matched_simulation but no detector to match", mr.where("matched_simulation"),
              method.name);
       mr.finish();
-      for (const auto& other : m.methods)
+      for (const auto& other : out)
         if (other.name == method.name) fail("{}: two methods are named '{}'", mr.where("name"), method.name);
-      m.methods.push_back(std::move(method));
+      out.push_back(std::move(method));
     }
   } else if (methods && !methods.IsNull()) {
-    fail("{} must be a list of methods", r.where("methods"));
+    fail("{} must be a list of methods", r.where(key));
   }
-  if (m.kind == ExperimentKind::Paradigm && m.methods.empty())
-    fail("{}: a paradigm manifest needs at least one entry in 'methods'", file.string());
-  if (m.kind == ExperimentKind::DetectorEvaluation) {
-    bool any = false;
-    for (const auto& method : m.methods) any = any || method.detector.has_value();
-    if (!any) fail("{}: a detector_evaluation manifest needs at least one method with a detector", file.string());
-  }
-
-  YamlReader metrics = r.child("metrics");
-  m.lov_threshold = metrics.getDouble("lov_threshold", m.lov_threshold, 0.0, 1.0);
-  metrics.finish();
-
-  YamlReader ablation = r.child("ablation");
-  m.ablation.with_paradigm = ablation.getBool("with_paradigm", m.ablation.with_paradigm);
-  m.ablation.trials = static_cast<int>(ablation.getInt("trials", m.ablation.trials, 1, 100000));
-  m.ablation.fractions = ablation.getDoubleList("fractions", m.ablation.fractions, 1e-9, 1.0);
-  m.ablation.choose = ablation.getEnum("choose", m.ablation.choose, {AblationGroups::Each, AblationGroups::Random});
-  ablation.finish();
-  m.calibration = parseCalibration(r.child("calibration"));
-  m.evaluation = parseEvaluation(r.child("evaluation"));
-
-  m.sweep = r.raw("sweep");
-  r.finish();
-  return m;
 }
 
-namespace {
-void emitPluginUse(YAML::Emitter& out, const PluginUse& use) {
-  out << YAML::BeginMap << YAML::Key << "plugin" << YAML::Value << use.plugin << YAML::Key << "name"
-      << YAML::Value << use.label << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
-  for (const auto& [k, v] : use.params) out << YAML::Key << k << YAML::Value << toString(v);
-  out << YAML::EndMap << YAML::EndMap;
-}
-
-void emitTraverse(YAML::Emitter& out, const char* key, const TraverseSpec& t) {
-  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "images" << YAML::Value << t.images.string() << YAML::Key << "glob" << YAML::Value << t.glob;
-  out << YAML::Key << "features" << YAML::Value << t.features.string();
-  out << YAML::Key << "positions" << YAML::Value << t.positions.string() << YAML::EndMap;
-}
-}  // namespace
-
-std::string resolvedManifestYaml(const Manifest& m) {
-  YAML::Emitter out;
-  out << YAML::BeginMap;
-  out << YAML::Key << "name" << YAML::Value << m.name << YAML::Key << "kind" << YAML::Value << toString(m.kind);
-  out << YAML::Key << "seed" << YAML::Value << m.seed << YAML::Key << "trials" << YAML::Value << m.trials;
-  out << YAML::Key << "threads" << YAML::Value << m.threads;
-  out << YAML::Key << "output" << YAML::Value << m.output.string();
-  out << YAML::Key << "cache_dir" << YAML::Value << m.cache_dir.string();
-  out << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (const auto& p : m.plugin_path) out << p.string();
-  out << YAML::EndSeq << YAML::Key << "report" << YAML::Value << m.report;
-  out << YAML::Key << "dataset" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "name" << YAML::Value << m.dataset.name;
-  emitTraverse(out, "reference", m.dataset.reference);
-  emitTraverse(out, "query", m.dataset.query);
-  out << YAML::Key << "positions" << YAML::Value << YAML::BeginMap << YAML::Key << "from" << YAML::Value
-      << m.dataset.positions_from << YAML::Key << "pattern" << YAML::Value << m.dataset.frame_pattern
-      << YAML::Key << "scale" << YAML::Value << m.dataset.scale << YAML::Key << "unit" << YAML::Value
-      << m.dataset.unit << YAML::Key << "unit_note" << YAML::Value << m.dataset.unit_note << YAML::EndMap;
-  out << YAML::Key << "tolerance" << YAML::Value << m.dataset.tolerance << YAML::Key << "stride"
-      << YAML::Value << m.dataset.stride << YAML::EndMap;
-  out << YAML::Key << "matching" << YAML::Value << m.matching;
-  out << YAML::Key << "descriptors" << YAML::Value << YAML::BeginSeq;
-  for (const auto& d : m.descriptors) emitPluginUse(out, d);
-  out << YAML::EndSeq;
-  out << YAML::Key << "attacks" << YAML::Value << YAML::BeginMap << YAML::Key << "space" << YAML::Value
-      << toString(m.attacks.space) << YAML::Key << "fraction" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << m.attacks.fraction_min << m.attacks.fraction_max << YAML::EndSeq << YAML::Key << "list"
-      << YAML::Value << YAML::BeginSeq;
-  for (const auto& a : m.attacks.list) emitPluginUse(out, a);
-  out << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "scenario" << YAML::Value << YAML::BeginMap << YAML::Key << "zones" << YAML::Value
-      << m.scenario.zones << YAML::Key << "states" << YAML::Value << YAML::BeginSeq;
-  for (const auto& s : m.scenario.states)
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name << YAML::Key
-        << "advance" << YAML::Value << s.advance << YAML::EndMap;
-  out << YAML::EndSeq << YAML::Key << "initial_state" << YAML::Value << m.scenario.initial_state;
-  out << YAML::Key << "attack_probability" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-      << "safe" << YAML::Value << m.scenario.attack_probability_safe << YAML::Key << "unsafe"
-      << YAML::Value << m.scenario.attack_probability_unsafe << YAML::EndMap;
-  out << YAML::Key << "rejected_estimate" << YAML::Value << toString(m.scenario.rejected_estimate);
-  out << YAML::Key << "zone_allocation" << YAML::Value << toString(m.scenario.zone_allocation);
-  out << YAML::Key << "odometry" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "drift"
-      << YAML::Value << m.scenario.odometry.drift << YAML::Key << "jitter" << YAML::Value
-      << m.scenario.odometry.jitter << YAML::EndMap;
-  out << YAML::Key << "start" << YAML::Value << (m.scenario.start_known ? "known" : "unknown") << YAML::EndMap;
-  out << YAML::Key << "methods" << YAML::Value << YAML::BeginSeq;
-  for (const auto& method : m.methods) {
+void emitMethods(YAML::Emitter& out, const std::vector<MethodSpec>& methods) {
+  out << YAML::BeginSeq;
+  for (const auto& method : methods) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << method.name;
     if (method.detector) {
       out << YAML::Key << "detector" << YAML::Value;
@@ -463,20 +420,148 @@ std::string resolvedManifestYaml(const Manifest& m) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
-  out << YAML::Key << "metrics" << YAML::Value << YAML::BeginMap << YAML::Key << "lov_threshold"
-      << YAML::Value << m.lov_threshold << YAML::EndMap;
-  out << YAML::Key << "ablation" << YAML::Value << YAML::BeginMap << YAML::Key << "with_paradigm" << YAML::Value
-      << m.ablation.with_paradigm << YAML::Key << "trials" << YAML::Value << m.ablation.trials
-      << YAML::Key << "fractions" << YAML::Value
-      << YAML::Flow << m.ablation.fractions << YAML::Key << "choose" << YAML::Value << toString(m.ablation.choose)
-      << YAML::EndMap;
-  out << YAML::Key << "calibration" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "share"
-      << YAML::Value << m.calibration.share << YAML::Key << "block" << YAML::Value << m.calibration.block
-      << YAML::Key << "passes" << YAML::Value << m.calibration.passes << YAML::EndMap;
-  out << YAML::Key << "evaluation" << YAML::Value << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value
-      << YAML::Flow << m.evaluation.fractions << YAML::Key << "target_fpr" << YAML::Value << YAML::Flow
-      << m.evaluation.target_fpr << YAML::Key << "bootstrap" << YAML::Value << m.evaluation.bootstrap
-      << YAML::EndMap;
+}
+
+void parseAblation(YamlReader ablation, AblationSpec& a) {
+  a.with_paradigm = ablation.getBool("with_paradigm", a.with_paradigm);
+  a.trials = static_cast<int>(ablation.getInt("trials", a.trials, 1, 100000));
+  a.fractions = ablation.getDoubleList("fractions", a.fractions, 1e-9, 1.0);
+  a.choose = ablation.getEnum("choose", a.choose, {AblationGroups::Each, AblationGroups::Random});
+  ablation.finish();
+}
+
+void emitAblation(YAML::Emitter& out, const AblationSpec& a) {
+  out << YAML::BeginMap << YAML::Key << "with_paradigm" << YAML::Value << a.with_paradigm << YAML::Key << "trials"
+      << YAML::Value << a.trials << YAML::Key << "fractions" << YAML::Value << YAML::Flow << a.fractions
+      << YAML::Key << "choose" << YAML::Value << toString(a.choose) << YAML::EndMap;
+}
+
+// Every top-level manifest key, once: how it is read and how it is written
+// into the resolved manifest (stored with each run and hashed into its
+// manifest_hash). A key exists only through its entry here, so parsing and
+// resolving cannot drift apart (they did: plugin_path and report were read
+// but never written). Entries run in order: a default may use earlier keys.
+struct ManifestKey {
+  const char* key;
+  std::function<void(YamlReader& r, const char* key, Manifest& m)> parse;
+  // Writes the value; empty: the key is not part of a resolved run.
+  std::function<void(YAML::Emitter& out, const Manifest& m)> emit;
+};
+
+const std::vector<ManifestKey>& manifestKeys() {
+  using E = YAML::Emitter;
+  static const std::vector<ManifestKey> keys = {
+      {"name", [](YamlReader& r, const char* k, Manifest& m) { m.name = r.getString(k, m.file.stem().string()); },
+       [](E& out, const Manifest& m) { out << m.name; }},
+      {"kind",
+       [](YamlReader& r, const char* k, Manifest& m) {
+         m.kind = r.getEnum(k, m.kind,
+                            {ExperimentKind::Paradigm, ExperimentKind::AttackAblation, ExperimentKind::DetectorEvaluation});
+       },
+       [](E& out, const Manifest& m) { out << toString(m.kind); }},
+      {"seed", [](YamlReader& r, const char* k, Manifest& m) { m.seed = static_cast<std::uint64_t>(r.getInt(k, 1, 0, INT64_MAX)); },
+       [](E& out, const Manifest& m) { out << m.seed; }},
+      {"trials", [](YamlReader& r, const char* k, Manifest& m) { m.trials = static_cast<int>(r.getInt(k, 100, 1, 1000000)); },
+       [](E& out, const Manifest& m) { out << m.trials; }},
+      {"threads", [](YamlReader& r, const char* k, Manifest& m) { m.threads = static_cast<int>(r.getInt(k, 0, 0, 1024)); },
+       [](E& out, const Manifest& m) { out << m.threads; }},
+      {"output", [](YamlReader& r, const char* k, Manifest& m) { m.output = expandEnv(r.getString(k, "results/" + m.name)); },
+       [](E& out, const Manifest& m) { out << m.output.string(); }},
+      {"cache_dir",
+       [](YamlReader& r, const char* k, Manifest& m) {
+         const char* home = std::getenv("HOME");
+         m.cache_dir = expandEnv(r.getString(k, std::string(home ? home : ".") + "/.cache/advpr"));
+       },
+       [](E& out, const Manifest& m) { out << m.cache_dir.string(); }},
+      {"plugin_path",
+       [](YamlReader& r, const char* k, Manifest& m) {
+         for (const auto& p : r.getStringList(k)) m.plugin_path.push_back(resolvePath(p, r.dirOf(k)));
+       },
+       [](E& out, const Manifest& m) {
+         out << YAML::Flow << YAML::BeginSeq;
+         for (const auto& p : m.plugin_path) out << p.string();
+         out << YAML::EndSeq;
+       }},
+      {"report", [](YamlReader& r, const char* k, Manifest& m) { m.report = r.getBool(k, true); },
+       [](E& out, const Manifest& m) { out << m.report; }},
+      {"dataset", [](YamlReader& r, const char* k, Manifest& m) { m.dataset = parseDataset(r.child(k)); },
+       [](E& out, const Manifest& m) { emitDataset(out, m.dataset); }},
+      {"matching", [](YamlReader& r, const char* k, Manifest& m) { m.matching = r.getChoice(k, m.matching, {"euclidean", "cosine"}); },
+       [](E& out, const Manifest& m) { out << m.matching; }},
+      {"descriptors", [](YamlReader& r, const char* k, Manifest& m) { m.descriptors = parsePluginList(r, k); },
+       [](E& out, const Manifest& m) { emitPluginList(out, m.descriptors); }},
+      {"attacks", [](YamlReader& r, const char* k, Manifest& m) { parseAttacks(r.child(k), m.attacks); },
+       [](E& out, const Manifest& m) { emitAttacks(out, m.attacks); }},
+      {"scenario", [](YamlReader& r, const char* k, Manifest& m) { m.scenario = parseScenario(r.child(k)); },
+       [](E& out, const Manifest& m) { emitScenario(out, m.scenario); }},
+      {"methods", [](YamlReader& r, const char* k, Manifest& m) { parseMethods(r, k, m.methods); },
+       [](E& out, const Manifest& m) { emitMethods(out, m.methods); }},
+      {"metrics",
+       [](YamlReader& r, const char* k, Manifest& m) {
+         YamlReader metrics = r.child(k);
+         m.lov_threshold = metrics.getDouble("lov_threshold", m.lov_threshold, 0.0, 1.0);
+         metrics.finish();
+       },
+       [](E& out, const Manifest& m) {
+         out << YAML::BeginMap << YAML::Key << "lov_threshold" << YAML::Value << m.lov_threshold << YAML::EndMap;
+       }},
+      {"ablation", [](YamlReader& r, const char* k, Manifest& m) { parseAblation(r.child(k), m.ablation); },
+       [](E& out, const Manifest& m) { emitAblation(out, m.ablation); }},
+      {"calibration", [](YamlReader& r, const char* k, Manifest& m) { m.calibration = parseCalibration(r.child(k)); },
+       [](E& out, const Manifest& m) {
+         out << YAML::Flow << YAML::BeginMap << YAML::Key << "share" << YAML::Value << m.calibration.share
+             << YAML::Key << "block" << YAML::Value << m.calibration.block << YAML::Key << "passes" << YAML::Value
+             << m.calibration.passes << YAML::EndMap;
+       }},
+      {"evaluation", [](YamlReader& r, const char* k, Manifest& m) { m.evaluation = parseEvaluation(r.child(k)); },
+       [](E& out, const Manifest& m) {
+         out << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value << YAML::Flow << m.evaluation.fractions
+             << YAML::Key << "target_fpr" << YAML::Value << YAML::Flow << m.evaluation.target_fpr << YAML::Key
+             << "bootstrap" << YAML::Value << m.evaluation.bootstrap << YAML::EndMap;
+       }},
+      // Expanded into runs before parsing; each run's resolved manifest is one point.
+      {"sweep", [](YamlReader& r, const char* k, Manifest&) { r.raw(k); }, {}},
+  };
+  return keys;
+}
+
+}  // namespace
+
+Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
+  Manifest m;
+  m.file = file;
+  YamlReader r(root, "", file);
+  for (const auto& key : manifestKeys()) key.parse(r, key.key, m);
+  r.finish();
+  // Checks across keys.
+  if (m.descriptors.empty()) fail("{}: 'descriptors' must list at least one descriptor", file.string());
+  if (m.attacks.list.empty()) fail("{}: attacks.list must name at least one attack", file.string());
+  if (m.kind == ExperimentKind::Paradigm && m.methods.empty())
+    fail("{}: a paradigm manifest needs at least one entry in 'methods'", file.string());
+  if (m.kind == ExperimentKind::DetectorEvaluation) {
+    bool any = false;
+    for (const auto& method : m.methods) any = any || method.detector.has_value();
+    if (!any) fail("{}: a detector_evaluation manifest needs at least one method with a detector", file.string());
+  }
+  return m;
+}
+
+Manifest loadManifest(const fs::path& file, const std::vector<std::string>& overrides) {
+  return parseManifest(loadManifestYaml(file, overrides), file);
+}
+
+std::vector<SweepPoint> sweepPoints(const fs::path& file, const std::vector<std::string>& overrides) {
+  return expandSweep(loadManifestYaml(file, overrides), file);
+}
+
+std::string resolvedManifestYaml(const Manifest& m) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  for (const auto& key : manifestKeys()) {
+    if (!key.emit) continue;
+    out << YAML::Key << key.key << YAML::Value;
+    key.emit(out, m);
+  }
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -217,12 +217,9 @@ std::vector<std::string> YamlReader::getStringList(const std::string& key) {
 std::string YamlReader::getChoice(const std::string& key, const std::string& def,
                                   std::initializer_list<const char*> choices) {
   const std::string v = getString(key, def);
-  std::string list;
-  for (const char* c : choices) {
+  for (const char* c : choices)
     if (v == c) return v;
-    list += (list.empty() ? "" : ", ") + std::string(c);
-  }
-  fail("{} = '{}' is not one of: {}", where(key), v, list);
+  fail("{} = '{}' is not one of: {}", where(key), v, fmt::join(choices, ", "));
 }
 
 void YamlReader::finish() const {

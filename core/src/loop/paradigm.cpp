@@ -301,7 +301,10 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, std:
   DetectionCounts counts{std::vector<double>(in.attacks.size()), std::vector<double>(in.attacks.size())};
 
   for (int i = 0, step = 0; i < nq; ++step) {
-    NavigatorObservation obs{step, state, last_detection, std::nullopt};
+    NavigatorObservation obs;  // by field name: a new field cannot shift the others
+    obs.step = step;
+    obs.previous_state = state;
+    obs.detection = last_detection;
     if (oracle) obs.zone = zones.zone_of_query[i];
     Rng nav_rng = Rng::forEvent(in.seed, trial, kStreamNavigator, step);
     const int next_state = navigator->decide(obs, nav_rng);

@@ -317,7 +317,10 @@ Violations checkNavigator(const LoadedPlugin& p) {
     int state = setup.initial_state;
     std::optional<DetectionReport> last;
     for (int step = 0; step < 300; ++step) {
-      NavigatorObservation obs{step, state, last, std::nullopt};
+      NavigatorObservation obs;
+      obs.step = step;
+      obs.previous_state = state;
+      obs.detection = last;
       if (nav->needsZoneOracle()) obs.zone = step / 40;
       Rng rng(step);
       state = nav->decide(obs, rng);

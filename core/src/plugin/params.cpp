@@ -1,6 +1,7 @@
 #include <advpr/error.hpp>
 #include <advpr/params.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace advpr {
@@ -79,13 +80,8 @@ std::optional<std::string> checkParam(const ParamSpec& spec, const ParamValue& v
   }
   if (spec.type == ParamType::String && !spec.choices.empty()) {
     const auto& s = std::get<std::string>(value);
-    bool ok = false;
-    std::string list;
-    for (const auto& c : spec.choices) {
-      ok = ok || c == s;
-      list += (list.empty() ? "" : ", ") + c;
-    }
-    if (!ok) return fmt::format("parameter '{}' = '{}' is not one of: {}", spec.name, s, list);
+    if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end())
+      return fmt::format("parameter '{}' = '{}' is not one of: {}", spec.name, s, fmt::join(spec.choices, ", "));
   }
   return std::nullopt;
 }
@@ -98,9 +94,10 @@ Params Params::resolve(const std::vector<ParamSpec>& specs,
     for (const auto& s : specs)
       if (s.name == name) spec = &s;
     if (!spec) {
-      std::string known;
-      for (const auto& s : specs) known += (known.empty() ? "" : ", ") + s.name;
-      fail("{}: unknown parameter '{}' (known: {})", where, name, known.empty() ? "none" : known);
+      std::vector<std::string> known;
+      for (const auto& s : specs) known.push_back(s.name);
+      fail("{}: unknown parameter '{}' (known: {})", where, name,
+           known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")));
     }
     if (auto problem = checkParam(*spec, value)) fail("{}: {}", where, *problem);
     // Store doubles as doubles even when written as integers.
@@ -137,6 +134,10 @@ std::string Params::canonical() const {
   for (const auto& [name, value] : values_)
     out += fmt::format("{}{}={}", out.empty() ? "" : ";", name, toString(value));
   return out;
+}
+
+void Params::outOfRange(const std::string& name, std::int64_t value) {
+  fail("parameter '{}' = {} does not fit the plugin's integer type", name, value);
 }
 
 }  // namespace advpr

@@ -186,11 +186,11 @@ std::unique_ptr<PluginBase> Registry::createBase(PluginKind kind, const std::str
                                                  const Params& params) const {
   const LoadedPlugin* plugin = find(kind, name);
   if (!plugin) {
-    std::string known;
-    for (const auto* p : list(kind)) known += (known.empty() ? "" : ", ") + p->info.name;
+    std::vector<std::string> known;
+    for (const auto* p : list(kind)) known.push_back(p->info.name);
     fail("no {} plugin named '{}' is loaded (known: {}); check the name, or add its directory "
          "to ADVPR_PLUGIN_PATH",
-         toString(kind), name, known.empty() ? "none" : known);
+         toString(kind), name, known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")));
   }
   return plugin->info.create(params);
 }

@@ -1,3 +1,4 @@
+#include "config/manifest_yaml.hpp"
 #include "config/yaml_reader.hpp"
 #include "loop/detector_stage.hpp"
 #include "run/execute.hpp"

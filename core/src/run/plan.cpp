@@ -1,3 +1,4 @@
+#include "config/manifest_yaml.hpp"
 #include "run/plan.hpp"
 
 #include "config/yaml_reader.hpp"
