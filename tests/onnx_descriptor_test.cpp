@@ -6,6 +6,7 @@
 #include <advpr/registry.hpp>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -23,7 +24,7 @@ std::unique_ptr<advpr::ImageDescriptor> onnx(std::map<std::string, advpr::ParamV
   const auto* plugin = registry.find(advpr::PluginKind::Descriptor, "onnx");
   auto d = registry.create<advpr::Descriptor>(advpr::PluginKind::Descriptor, "onnx",
                                                advpr::Params::resolve(plugin->info.params, given, "test"));
-  return std::unique_ptr<advpr::ImageDescriptor>(dynamic_cast<advpr::ImageDescriptor*>(d.release()));
+  return advpr::takeAs<advpr::ImageDescriptor>(d);
 }
 
 // Proves the preprocessing: the MobileNetV2 classifier labels the README's cat.
@@ -64,6 +65,28 @@ TEST(OnnxDescriptor, SqueezeNetGemRecallOnCorridor) {
     hits += std::abs(data.reference_position[matcher.clean(static_cast<int>(i)).index] - data.query_position[i]) <= 2;
   const double recall = static_cast<double>(hits) / data.query.size();
   EXPECT_NEAR(recall, 0.73, 0.03);
+}
+
+// dim() is valid before the first image (the Descriptor contract: after fit()),
+// and NetVLAD's k-means leaves the caller's OpenCV RNG as it found it.
+TEST(OnnxDescriptor, DimBeforeAnyImageAndNetVladKeepsTheCallersRng) {
+  if (!fs::exists(kModels / "squeezenet1_0_features.onnx") || !fs::exists(kCorridor))
+    GTEST_SKIP() << "../shared/models or ../shared/data/corridor is absent";
+  const std::string model = (kModels / "squeezenet1_0_features.onnx").string();
+  auto gem = onnx({{"model", model}, {"width", std::int64_t{160}}, {"height", std::int64_t{120}}});
+  EXPECT_EQ(gem->dim(), 512);
+  advpr::DatasetSpec spec;
+  spec.reference.images = kCorridor / "ref";
+  spec.reference.glob = "*.jpg";
+  spec.query = spec.reference;
+  const auto data = advpr::loadDataset(spec);
+  auto vlad = onnx({{"model", model}, {"width", std::int64_t{160}}, {"height", std::int64_t{120}},
+                    {"pooling", std::string("netvlad")}, {"clusters", std::int64_t{4}}, {"fit_images", std::int64_t{3}}});
+  EXPECT_THROW(vlad->dim(), advpr::Error);  // no centroids before fit()
+  cv::theRNG().state = 12345;
+  vlad->fit(data.reference);
+  EXPECT_EQ(cv::theRNG().state, 12345u);
+  EXPECT_EQ(vlad->dim(), 4 * 512);
 }
 
 TEST(OnnxDescriptor, BadModelsAreClearErrors) {

@@ -73,18 +73,26 @@ class OnnxDescriptor : public ImageDescriptor {
     }
     if (samples.rows < clusters_)
       fail("onnx: NetVLAD needs at least {} local features to cluster, the reference gave {}", clusters_, samples.rows);
-    cv::theRNG().state = 0x5EED;  // deterministic k-means++ seeding
+    // Deterministic k-means++ seeding, without changing the caller's OpenCV RNG.
+    const auto caller_rng = cv::theRNG().state;
+    cv::theRNG().state = 0x5EED;
     cv::Mat labels, centres;
     cv::kmeans(samples, clusters_, labels, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-4),
                3, cv::KMEANS_PP_CENTERS, centres);
+    cv::theRNG().state = caller_rng;
     FeatureMatrix c(centres.rows, centres.cols);
     for (int r = 0; r < centres.rows; ++r)
       for (int k = 0; k < centres.cols; ++k) c(r, k) = centres.at<float>(r, k);
     setCentroids(c, "k-means of the reference");
   }
 
+  // Valid after fit() (the header's contract): a blank image of the input
+  // size through the network tells it before any real image is described.
   int dim() const override {
-    if (dim_ < 0) fail("onnx: dim() is known after the first image; describe an image first");
+    if (dim_ < 0) {
+      if (fitsOnReference()) fail("onnx: NetVLAD's dimension is known after fit() clusters its centroids");
+      describeImages({cv::Mat(pre_.height, pre_.width, CV_8UC3, cv::Scalar::all(0))});
+    }
     return dim_;
   }
 

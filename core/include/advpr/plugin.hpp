@@ -36,6 +36,17 @@ struct PluginInfo {
   std::map<std::string, ParamValue> example;
 };
 
+// Ownership moves to the result when `*from` is a Derived; otherwise the
+// result is empty and `from` keeps the object. The one place plugins are
+// down-cast (registry, conformance suite, image descriptors).
+template <typename Derived, typename Base>
+std::unique_ptr<Derived> takeAs(std::unique_ptr<Base>& from) {
+  auto* typed = dynamic_cast<Derived*>(from.get());
+  if (!typed) return nullptr;
+  from.release();
+  return std::unique_ptr<Derived>(typed);
+}
+
 class PluginRegistrar {
  public:
   virtual ~PluginRegistrar() = default;

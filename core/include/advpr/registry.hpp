@@ -44,10 +44,9 @@ class Registry {
   std::unique_ptr<Interface> create(PluginKind kind, const std::string& name,
                                     const Params& params) const {
     auto base = createBase(kind, name, params);
-    auto* typed = dynamic_cast<Interface*>(base.get());
+    auto typed = takeAs<Interface>(base);
     if (!typed) fail("plugin '{}' does not implement the {} interface", name, toString(kind));
-    base.release();
-    return std::unique_ptr<Interface>(typed);
+    return typed;
   }
 
  private:

@@ -87,13 +87,13 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
     writeNpy(query_cache, out.query);
   }
   out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric);
-  if (auto* image = dynamic_cast<ImageDescriptor*>(descriptor.get()); image && image_space) {
-    // Image-space attacks describe attacked images with the fitted descriptor
-    // (a cached run skipped fit(), so fit now).
-    if (record.cached) image->fit(data.reference);
-    descriptor.release();
-    out.image_descriptor.reset(image);
-  }
+  if (image_space)
+    if (std::shared_ptr<ImageDescriptor> image = takeAs<ImageDescriptor>(descriptor)) {
+      // Image-space attacks describe attacked images with the fitted descriptor
+      // (a cached run skipped fit(), so fit now).
+      if (record.cached) image->fit(data.reference);
+      out.image_descriptor = std::move(image);
+    }
   out.value_min = out.reference.minCoeff();
   out.value_max = out.reference.maxCoeff();
   record.dim = static_cast<int>(out.reference.cols());

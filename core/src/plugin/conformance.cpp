@@ -58,10 +58,7 @@ std::unique_ptr<PluginBase> make(const LoadedPlugin& p, const std::map<std::stri
 template <typename T>
 std::unique_ptr<T> makeAs(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given = {}) {
   auto base = make(p, given);
-  auto* typed = dynamic_cast<T*>(base.get());
-  if (!typed) return nullptr;
-  base.release();
-  return std::unique_ptr<T>(typed);
+  return takeAs<T>(base);
 }
 
 bool sortedUnique(const std::vector<int>& v) {
