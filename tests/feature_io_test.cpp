@@ -65,3 +65,19 @@ TEST(FeatureIo, NonFiniteFeaturesAreNamed) {
     EXPECT_NE(std::string(e.what()).find("row 1 column 2"), std::string::npos) << e.what();
   }
 }
+
+// readFile reads a file in one piece, and files that do not tell their size
+// (/proc) in chunks; an empty file is empty.
+TEST(FeatureIo, ReadFileWithAndWithoutAKnownSize) {
+  const auto dir = std::filesystem::temp_directory_path() / "advpr_readfile_test";
+  std::filesystem::create_directories(dir);
+  std::string big(3 * 65536 + 17, 'x');
+  big[12345] = '\0';
+  advpr::writeFileAtomic(dir / "big.bin", big);
+  EXPECT_EQ(advpr::readFile(dir / "big.bin"), big);
+  advpr::writeFileAtomic(dir / "empty.bin", "");
+  EXPECT_EQ(advpr::readFile(dir / "empty.bin"), "");
+  const std::string status = advpr::readFile("/proc/self/status");
+  EXPECT_NE(status.find("Name:"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}

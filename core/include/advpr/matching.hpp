@@ -23,6 +23,11 @@ class Matcher {
  public:
   // `reference` and `query` must have the same number of columns.
   Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric);
+  // With the clean dot products query * reference^T computed before (the
+  // feature cache keeps them: the product is most of a cached run's start).
+  Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, FeatureMatrix dots);
+  // The clean dot products (Nq x N), for caching.
+  const FeatureMatrix& dots() const { return dots_; }
   int referenceCount() const { return static_cast<int>(ref_sqnorm_.size()); }
   int dim() const { return static_cast<int>(ref_t_.rows()); }
   // Best reference for clean query i (precomputed).

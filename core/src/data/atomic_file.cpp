@@ -36,9 +36,29 @@ void writeFileAtomic(const fs::path& path, const std::string& content) {
 std::string readFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("cannot read '{}': the file is missing or unreadable", path.string());
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+  // One allocation of the file's size and one read: a stringstream grows by
+  // copies (a 51 MB cache file took ~0.5 s that way). Files that do not say
+  // their size (pipes, /proc) are read in chunks.
+  std::string out;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size > 0) {
+    out.resize(static_cast<std::size_t>(size));
+    in.seekg(0, std::ios::beg);
+    in.read(out.data(), size);
+    out.resize(static_cast<std::size_t>(in.gcount()));
+    if (in.gcount() == size) {
+      char extra;
+      if (!in.read(&extra, 1)) return out;  // the common case: exactly the size it said
+      out.push_back(extra);
+    }
+  } else {
+    in.clear();
+    in.seekg(0, std::ios::beg);
+  }
+  char chunk[65536];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) out.append(chunk, static_cast<std::size_t>(in.gcount()));
+  return out;
 }
 
 std::string withoutBom(std::string text) {

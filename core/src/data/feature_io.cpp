@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #include <regex>
 #include <sstream>
 
@@ -15,6 +16,10 @@ namespace {
 template <typename T>
 void fillFrom(FeatureMatrix& m, const char* data, bool fortran) {
   const Eigen::Index rows = m.rows(), cols = m.cols();
+  if (std::is_same_v<T, float> && !fortran) {  // the cache's own layout: one copy
+    std::memcpy(m.data(), data, sizeof(float) * static_cast<std::size_t>(m.size()));
+    return;
+  }
   for (Eigen::Index r = 0; r < rows; ++r)
     for (Eigen::Index c = 0; c < cols; ++c) {
       T v;

@@ -13,6 +13,9 @@ MatchMetric parseMatchMetric(const std::string& text) {
 }
 
 Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric)
+    : Matcher(reference, query, metric, FeatureMatrix()) {}
+
+Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, FeatureMatrix dots)
     : metric_(metric) {
   if (reference.cols() != query.cols())
     fail("reference features have {} dimensions, query features {}: both traverses must use "
@@ -23,7 +26,14 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   ref_sqnorm_ = reference.rowwise().squaredNorm();
   query_ = query;
   query_sqnorm_ = query.rowwise().squaredNorm();
-  dots_ = query * reference.transpose();
+  if (dots.size() == 0) {
+    dots_ = query * reference.transpose();
+  } else {
+    if (dots.rows() != query.rows() || dots.cols() != reference.rows())
+      fail("cached dot products are {} x {}, the traverses {} x {}; delete the cache file", dots.rows(), dots.cols(),
+           query.rows(), reference.rows());
+    dots_ = std::move(dots);
+  }
   clean_.resize(query.rows());
   distances_.resize(query.rows(), reference.rows());
   for (Eigen::Index i = 0; i < query.rows(); ++i)
