@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <filesystem>
+
 namespace {
 
 std::string errorOf(const std::function<void()>& f) {
@@ -55,6 +58,41 @@ TEST(Registry, RefusesTwoPluginsClaimingOneName) {
   const auto message = errorOf([&] { registry.loadLibrary(ADVPR_FIXTURE_DIR "/libduplicate_b.so"); });
   EXPECT_NE(message.find("two plugins claim the detector name 'duplicate'"), std::string::npos) << message;
   EXPECT_NE(message.find("libduplicate_a.so"), std::string::npos) << message;
+}
+
+// A library seen before is not loaded until one of its plugins is asked for
+// (its names come from the plugin index); a name two libraries claim is still
+// refused, naming both, when one of them is only in the index.
+TEST(Registry, IndexedLibrariesLoadOnlyWhenAPluginIsAskedFor) {
+  namespace fs = std::filesystem;
+  const fs::path tmp = fs::temp_directory_path() / "advpr_registry_index_test";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp / "plugins");
+  fs::copy_file(ADVPR_FIXTURE_DIR "/libduplicate_a.so", tmp / "plugins" / "libduplicate_a.so");
+  ::setenv("ADVPR_PLUGIN_INDEX", (tmp / "index").c_str(), 1);
+  {
+    advpr::Registry first;  // not indexed yet: loaded, and indexed
+    first.loadDirectory(tmp / "plugins");
+    EXPECT_EQ(first.loadedLibraries(), 1u);
+  }
+  {
+    advpr::Registry second;
+    second.loadDirectory(tmp / "plugins");
+    EXPECT_EQ(second.loadedLibraries(), 0u);
+    EXPECT_EQ(second.find(advpr::PluginKind::Detector, "nothing_of_that_name"), nullptr);
+    EXPECT_EQ(second.loadedLibraries(), 0u);
+    ASSERT_NE(second.find(advpr::PluginKind::Detector, "duplicate"), nullptr);
+    EXPECT_EQ(second.loadedLibraries(), 1u);
+  }
+  fs::copy_file(ADVPR_FIXTURE_DIR "/libduplicate_b.so", tmp / "plugins" / "libduplicate_b.so");
+  {
+    advpr::Registry third;
+    const auto message = errorOf([&] { third.loadDirectory(tmp / "plugins"); });
+    EXPECT_NE(message.find("two plugins claim the detector name 'duplicate'"), std::string::npos) << message;
+    EXPECT_NE(message.find("libduplicate_a.so"), std::string::npos) << message;
+  }
+  ::unsetenv("ADVPR_PLUGIN_INDEX");
+  fs::remove_all(tmp);
 }
 
 TEST(Registry, MissingLibraryAndUnknownNameAreClearErrors) {

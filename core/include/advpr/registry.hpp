@@ -27,7 +27,11 @@ class Registry {
   // Loads one plugin library. Throws advpr::Error when the file is not an
   // advpr plugin, was built for another ABI, or claims a name already taken.
   void loadLibrary(const std::filesystem::path& library);
-  // Loads every lib*.so in `dir` (not recursive); a missing dir is skipped.
+  // Finds every lib*.so in `dir` (not recursive); a missing dir is skipped.
+  // A library seen before (same path, size, mtime and ABI: its names are in
+  // the plugin index, $ADVPR_PLUGIN_INDEX or ~/.cache/advpr/plugin-index) is
+  // loaded only when one of its plugins is asked for, so a run does not pay
+  // for libraries it does not use (LibTorch's dlopen alone is ~0.7 s).
   void loadDirectory(const std::filesystem::path& dir);
   // Loads the default search path: <exe>/../lib/advpr/plugins, then every
   // directory of $ADVPR_PLUGIN_PATH (':'-separated), then `extra`.
@@ -35,9 +39,13 @@ class Registry {
   // Adds a plugin compiled into the caller (tests).
   void add(PluginInfo info, const std::filesystem::path& origin = "<built-in>");
 
+  // These load deferred libraries as needed (logically const: what the
+  // registry knows does not change, only whether the code is mapped yet).
   const LoadedPlugin* find(PluginKind kind, const std::string& name) const;
   std::vector<const LoadedPlugin*> list(PluginKind kind) const;
   std::vector<const LoadedPlugin*> all() const;
+  // How many plugin libraries are loaded into the process (not deferred).
+  std::size_t loadedLibraries() const;
 
   // Validates params and builds an instance of the expected interface.
   template <typename Interface>
@@ -53,9 +61,11 @@ class Registry {
   std::unique_ptr<PluginBase> createBase(PluginKind kind, const std::string& name,
                                          const Params& params) const;
   void ensureNameFree(const PluginInfo& info, const std::filesystem::path& origin) const;
+  void deferOrLoad(const std::filesystem::path& library);
+  void loadAllDeferred() const;
   struct Libraries;
   std::unique_ptr<Libraries> libraries_;  // kept loaded for the registry's lifetime
-  std::map<std::pair<PluginKind, std::string>, LoadedPlugin> plugins_;
+  mutable std::map<std::pair<PluginKind, std::string>, LoadedPlugin> plugins_;
 };
 
 // Directory of the running executable (for locating plugins and tools).

@@ -1,4 +1,6 @@
 #include <advpr/error.hpp>
+#include <advpr/atomic_file.hpp>
+#include <advpr/hash.hpp>
 #include <advpr/registry.hpp>
 
 #include <boost/dll/runtime_symbol_info.hpp>
@@ -6,6 +8,8 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -21,6 +25,9 @@ namespace fs = std::filesystem;
 struct Registry::Libraries {
   std::vector<boost::dll::shared_library> handles;
   std::set<fs::path> loaded;  // canonical paths, so a directory listed twice is harmless
+  std::set<fs::path> known;   // loaded or deferred
+  // Plugins of libraries not loaded yet, from the plugin index: name -> library.
+  std::map<std::pair<PluginKind, std::string>, fs::path> deferred;
 };
 
 Registry::Registry() : libraries_(std::make_unique<Libraries>()) {}
@@ -50,12 +57,72 @@ class CollectingRegistrar : public PluginRegistrar {
 };
 }  // namespace
 
+namespace {
+
+[[noreturn]] void nameTaken(PluginKind kind, const std::string& name, const fs::path& a, const fs::path& b) {
+  fail("two plugins claim the {} name '{}': {} and {}; remove one library from the plugin "
+       "path or rename the plugin",
+       toString(kind), name, a.string(), b.string());
+}
+
+// The plugin index: for each library seen, the names it registers, valid
+// while its path, size, modification time and this advpr's ABI are the same.
+fs::path indexDir() {
+  if (const char* dir = std::getenv("ADVPR_PLUGIN_INDEX")) return dir;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return fs::path(xdg) / "advpr" / "plugin-index";
+  const char* home = std::getenv("HOME");
+  return fs::path(home ? home : ".") / ".cache" / "advpr" / "plugin-index";
+}
+
+std::string indexStamp(const fs::path& library) {
+  std::error_code ec;
+  const auto size = fs::file_size(library, ec);
+  const auto time = fs::last_write_time(library, ec).time_since_epoch().count();
+  return fmt::format("advpr-plugin-index/1 abi={} size={} mtime={}", kAbiVersion, size, time);
+}
+
+fs::path indexFile(const fs::path& library) { return indexDir() / (Hasher().add(library.string()).hex() + ".txt"); }
+
+using Names = std::vector<std::pair<PluginKind, std::string>>;
+
+std::optional<Names> readIndex(const fs::path& library) {
+  std::ifstream in(indexFile(library));
+  std::string stamp, path;
+  if (!std::getline(in, stamp) || stamp != indexStamp(library)) return std::nullopt;
+  if (!std::getline(in, path) || path != library.string()) return std::nullopt;
+  Names names;
+  int kind;
+  std::string name;
+  while (in >> kind >> name) {
+    if (kind < 0 || kind > static_cast<int>(PluginKind::Navigator)) return std::nullopt;
+    names.emplace_back(static_cast<PluginKind>(kind), name);
+  }
+  if (names.empty()) return std::nullopt;
+  return names;
+}
+
+// Best effort: without a writable cache the library is simply loaded every time.
+void writeIndex(const fs::path& library, const std::vector<PluginInfo>& infos) {
+  std::string text = indexStamp(library) + "\n" + library.string() + "\n";
+  for (const auto& info : infos) {
+    if (info.name.find_first_of(" \t\n") != std::string::npos) return;  // not representable: never deferred
+    text += fmt::format("{} {}\n", static_cast<int>(info.kind), info.name);
+  }
+  try {
+    std::error_code ec;
+    fs::create_directories(indexDir(), ec);
+    writeFileAtomic(indexFile(library), text);
+  } catch (const Error&) {
+  }
+}
+
+}  // namespace
+
 void Registry::ensureNameFree(const PluginInfo& info, const fs::path& origin) const {
   auto it = plugins_.find({info.kind, info.name});
-  if (it != plugins_.end())
-    fail("two plugins claim the {} name '{}': {} and {}; remove one library from the plugin "
-         "path or rename the plugin",
-         toString(info.kind), info.name, it->second.library.string(), origin.string());
+  if (it != plugins_.end()) nameTaken(info.kind, info.name, it->second.library, origin);
+  auto d = libraries_->deferred.find({info.kind, info.name});
+  if (d != libraries_->deferred.end() && d->second != origin) nameTaken(info.kind, info.name, d->second, origin);
 }
 
 void Registry::add(PluginInfo info, const fs::path& origin) {
@@ -128,10 +195,40 @@ void Registry::loadLibrary(const fs::path& library) {
   if (registrar.infos.empty()) fail("plugin library '{}' registered no plugins", canonical.string());
   // Check every name before adding any, so a failed load leaves no half state.
   for (const auto& info : registrar.infos) ensureNameFree(info, canonical);
+  for (auto it = libraries_->deferred.begin(); it != libraries_->deferred.end();)
+    it = it->second == canonical ? libraries_->deferred.erase(it) : std::next(it);
+  writeIndex(canonical, registrar.infos);
   libraries_->handles.push_back(std::move(lib));
   libraries_->loaded.insert(canonical);
+  libraries_->known.insert(canonical);
   for (auto& info : registrar.infos) add(std::move(info), canonical);
 }
+
+void Registry::deferOrLoad(const fs::path& library) {
+  std::error_code ec;
+  const fs::path canonical = fs::canonical(library, ec);
+  if (ec) fail("plugin library '{}' does not exist", library.string());
+  if (libraries_->known.count(canonical)) return;
+  const auto names = readIndex(canonical);
+  if (!names) return loadLibrary(canonical);
+  for (const auto& [kind, name] : *names) {
+    auto it = plugins_.find({kind, name});
+    if (it != plugins_.end()) nameTaken(kind, name, it->second.library, canonical);
+    auto d = libraries_->deferred.find({kind, name});
+    if (d != libraries_->deferred.end()) nameTaken(kind, name, d->second, canonical);
+  }
+  for (const auto& key : *names) libraries_->deferred.emplace(key, canonical);
+  libraries_->known.insert(canonical);
+}
+
+void Registry::loadAllDeferred() const {
+  while (!libraries_->deferred.empty()) {
+    const fs::path library = libraries_->deferred.begin()->second;  // a copy: loading erases the entry
+    const_cast<Registry*>(this)->loadLibrary(library);
+  }
+}
+
+std::size_t Registry::loadedLibraries() const { return libraries_->loaded.size(); }
 
 void Registry::loadDirectory(const fs::path& dir) {
   std::error_code ec;
@@ -143,7 +240,7 @@ void Registry::loadDirectory(const fs::path& dir) {
       libs.push_back(entry.path());
   }
   std::sort(libs.begin(), libs.end());  // deterministic order, deterministic errors
-  for (const auto& lib : libs) loadLibrary(lib);
+  for (const auto& lib : libs) deferOrLoad(lib);
 }
 
 fs::path executableDir() { return fs::path(boost::dll::program_location().parent_path().string()); }
@@ -166,10 +263,17 @@ void Registry::loadDefault(const std::vector<fs::path>& extra) {
 
 const LoadedPlugin* Registry::find(PluginKind kind, const std::string& name) const {
   auto it = plugins_.find({kind, name});
+  if (it != plugins_.end()) return &it->second;
+  auto d = libraries_->deferred.find({kind, name});
+  if (d == libraries_->deferred.end()) return nullptr;
+  const fs::path library = d->second;  // a copy: loading erases the entry
+  const_cast<Registry*>(this)->loadLibrary(library);
+  it = plugins_.find({kind, name});
   return it == plugins_.end() ? nullptr : &it->second;
 }
 
 std::vector<const LoadedPlugin*> Registry::list(PluginKind kind) const {
+  loadAllDeferred();
   std::vector<const LoadedPlugin*> out;
   for (const auto& [key, plugin] : plugins_)
     if (key.first == kind) out.push_back(&plugin);
@@ -177,6 +281,7 @@ std::vector<const LoadedPlugin*> Registry::list(PluginKind kind) const {
 }
 
 std::vector<const LoadedPlugin*> Registry::all() const {
+  loadAllDeferred();
   std::vector<const LoadedPlugin*> out;
   for (const auto& [key, plugin] : plugins_) out.push_back(&plugin);
   return out;
