@@ -19,8 +19,8 @@ class FgsmAttack : public Attack {
  public:
   explicit FgsmAttack(const Params& p)
       : model_path_(p.getString("model")),
-        mode_(p.getString("mode")),
-        negative_(p.getString("negative")),
+        uses_ground_truth_(p.getString("mode") == "ground_truth"),  // the choices are estimate | ground_truth
+        random_negative_(p.getString("negative") == "random"),      // hard | random
         epsilon_(p.getDouble("epsilon")),
         alpha_(p.getDouble("alpha")),
         steps_(p.get<int>("steps")),
@@ -40,14 +40,14 @@ class FgsmAttack : public Attack {
   }
 
   AttackSpace space() const override { return AttackSpace::Image; }
-  bool usesGroundTruth() const override { return mode_ == "ground_truth"; }
+  bool usesGroundTruth() const override { return uses_ground_truth_; }
 
   std::vector<int> attackImage(cv::Mat& image, const ImageAttackContext& ctx, Rng& rng) const override {
     std::lock_guard<std::mutex> lock(mutex_);  // one autograd graph at a time through the module
     const torch::Tensor& refs = referenceDescriptors(ctx.reference);
     const torch::Tensor pixels = fgsm::toTensor(image);
     int positive = ctx.true_reference;
-    if (mode_ == "estimate" || positive < 0) {
+    if (!uses_ground_truth_ || positive < 0) {
       torch::NoGradGuard no_grad;
       const auto q = fgsm::describe(network(), pre_, pixels);
       positive = static_cast<int>((refs - q).norm(2, 1).argmin().item<int64_t>());
@@ -88,7 +88,7 @@ class FgsmAttack : public Attack {
     for (int r = 0; r < n; ++r)
       if (std::abs(r - positive) > gap_) far.push_back(r);
     if (far.empty()) fail("fgsm: no reference lies more than negative_gap = {} frames from the positive", gap_);
-    if (negative_ == "random") return far[rng.below(far.size())];
+    if (random_negative_) return far[rng.below(far.size())];
     const auto d = (refs - refs[positive].unsqueeze(0)).norm(2, 1);
     int best = far.front();
     for (int r : far)
@@ -96,7 +96,8 @@ class FgsmAttack : public Attack {
     return best;
   }
 
-  std::string model_path_, mode_, negative_;
+  std::string model_path_;
+  bool uses_ground_truth_, random_negative_;  // parsed once, not compared per image
   double epsilon_, alpha_;
   int steps_;
   double margin_;
