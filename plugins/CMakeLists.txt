@@ -1,3 +1,15 @@
+# LibTorch (Debian: libtorch-dev) is optional: the fgsm attack and the
+# torchscript descriptor need it; looked for here so both folders see its targets.
+option(ADVPR_WITH_TORCH "Build the LibTorch-based plugins (fgsm attack, torchscript descriptor) when LibTorch is found" ON)
+if(ADVPR_WITH_TORCH)
+  find_package(Torch QUIET)
+endif()
+if(ADVPR_WITH_TORCH AND Torch_FOUND)
+  set(ADVPR_HAVE_TORCH ON CACHE INTERNAL "")
+else()
+  message(STATUS "LibTorch not found: the fgsm attack and torchscript descriptor are not built (apt-get install libtorch-dev)")
+  set(ADVPR_HAVE_TORCH OFF CACHE INTERNAL "")
+endif()
 add_subdirectory(attacks)
 add_subdirectory(descriptors)
 add_subdirectory(detectors)

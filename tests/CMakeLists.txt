@@ -65,7 +65,7 @@ if(ADVPR_HAVE_TORCH)
   add_executable(advpr_fgsm_tests fgsm_test.cpp)
   target_link_libraries(advpr_fgsm_tests PRIVATE advpr::core ${TORCH_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_compile_definitions(advpr_fgsm_tests PRIVATE ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-  add_dependencies(advpr_fgsm_tests advpr_attack_fgsm)
+  add_dependencies(advpr_fgsm_tests advpr_attack_fgsm advpr_descriptor_torchscript advpr_descriptor_onnx)
   gtest_discover_tests(advpr_fgsm_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()
 

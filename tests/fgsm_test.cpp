@@ -157,3 +157,45 @@ TEST(FgsmPlugin, AttacksARealImageWithinEpsilonInBothModes) {
 }
 
 }  // namespace
+
+namespace {
+
+// Parity of the two engines on the same network: the torchscript descriptor
+// (LibTorch) and the onnx descriptor (OpenCV DNN) on SqueezeNet, GeM-pooled,
+// on Corridor images at their own size (no resize, so only the convolutions'
+// arithmetic may differ), in batches and before any image (dim()).
+TEST(TorchScriptDescriptor, MatchesTheOnnxEngineOnSqueezeNet) {
+  namespace fs = std::filesystem;
+  const fs::path models = fs::path(ADVPR_SHARED_DIR) / "models";
+  const fs::path corridor = fs::path(ADVPR_SHARED_DIR) / "data" / "corridor";
+  if (!fs::exists(models / "squeezenet1_0_features.ts.pt") || !fs::exists(corridor))
+    GTEST_SKIP() << "../shared models or corridor data are absent";
+  Registry registry;
+  registry.loadDefault();
+  const std::map<std::string, ParamValue> common{{"width", std::int64_t{160}}, {"height", std::int64_t{120}},
+                                                 {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0},
+                                                 {"mean_1", 117.0}, {"mean_2", 123.0}, {"batch", std::int64_t{4}}};
+  auto make = [&](const char* plugin, const fs::path& model) {
+    const auto* info = registry.find(PluginKind::Descriptor, plugin);
+    EXPECT_NE(info, nullptr) << plugin;
+    auto given = common;
+    given["model"] = model.string();
+    auto base = registry.create<Descriptor>(PluginKind::Descriptor, plugin, Params::resolve(info->info.params, given, "test"));
+    return takeAs<ImageDescriptor>(base);
+  };
+  const auto torch_engine = make("torchscript", models / "squeezenet1_0_features.ts.pt");
+  const auto onnx_engine = make("onnx", models / "squeezenet1_0_features.onnx");
+  ASSERT_TRUE(torch_engine && onnx_engine);
+  EXPECT_EQ(torch_engine->dim(), 512);
+  std::vector<cv::Mat> images;
+  for (int i = 0; i < 111; i += 11) images.push_back(readImage(corridor / "query" / fmt::format("{:07d}.jpg", i)));
+  const FeatureMatrix a = torch_engine->describeImages(images), b = onnx_engine->describeImages(images);
+  ASSERT_EQ(a.rows(), static_cast<Eigen::Index>(images.size()));
+  ASSERT_EQ(a.cols(), b.cols());
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-4f);
+  // Batches change nothing: each image alone gives its row.
+  for (std::size_t i = 0; i < images.size(); i += 5)
+    EXPECT_LT((torch_engine->describeImages({images[i]}).row(0) - a.row(static_cast<Eigen::Index>(i))).cwiseAbs().maxCoeff(), 1e-5f);
+}
+
+}  // namespace

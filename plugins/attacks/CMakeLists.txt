@@ -4,17 +4,9 @@ advpr_add_plugin(attack_random random.cpp)
 advpr_add_plugin(attack_query query.cpp)
 advpr_add_plugin(attack_reference reference.cpp)
 
-# FGSM/PGD needs LibTorch (Debian: libtorch-dev). Without it the plugin is not
-# built and everything else builds and tests as before.
-option(ADVPR_WITH_TORCH "Build the LibTorch-based fgsm attack when LibTorch is found" ON)
-if(ADVPR_WITH_TORCH)
-  find_package(Torch QUIET)
-endif()
-if(ADVPR_WITH_TORCH AND Torch_FOUND)
+# FGSM/PGD needs LibTorch (found in plugins/CMakeLists.txt); without it the
+# plugin is not built and everything else builds and tests as before.
+if(ADVPR_HAVE_TORCH)
   advpr_add_plugin(attack_fgsm fgsm.cpp)
   target_link_libraries(advpr_attack_fgsm PRIVATE ${TORCH_LIBRARIES})
-  set(ADVPR_HAVE_TORCH ON CACHE INTERNAL "")
-else()
-  message(STATUS "LibTorch not found: the fgsm attack is not built (apt-get install libtorch-dev)")
-  set(ADVPR_HAVE_TORCH OFF CACHE INTERNAL "")
 endif()

@@ -36,8 +36,8 @@ inline cv::Mat toImage(const torch::Tensor& pixels) {
   return out;
 }
 
-// L2-normalised descriptor (1 x C) of an H x W x 3 BGR 0-255 tensor.
-inline torch::Tensor describe(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels) {
+// The network's input (1 x 3 x height x width) for an H x W x 3 BGR 0-255 tensor.
+inline torch::Tensor networkInput(const Preprocessing& pre, const torch::Tensor& pixels) {
   torch::Tensor x = pixels.permute({2, 0, 1}).unsqueeze(0);
   if (pre.swap_rb) x = x.flip(1);
   if (x.size(2) != pre.height || x.size(3) != pre.width)
@@ -48,8 +48,11 @@ inline torch::Tensor describe(const Network& net, const Preprocessing& pre, cons
                .align_corners(false));
   const auto mean = torch::tensor({pre.mean[0], pre.mean[1], pre.mean[2]}, torch::kFloat32).view({1, 3, 1, 1});
   const auto stdev = torch::tensor({pre.std[0], pre.std[1], pre.std[2]}, torch::kFloat32).view({1, 3, 1, 1});
-  x = (x - mean) * pre.scale / stdev;
-  torch::Tensor map = net(x);
+  return (x - mean) * pre.scale / stdev;
+}
+
+// L2-normalised descriptors (B x C) of the network's output for a batch.
+inline torch::Tensor pool(const Preprocessing& pre, const torch::Tensor& map) {
   if (pre.pooling != "none" && map.dim() != 4)
     fail("fgsm: the network returns a {}-D tensor, pooling '{}' needs 1 x C x h x w; set pooling: none for "
          "networks that output the descriptor (tools/export --torchscript graphs)",
@@ -62,6 +65,11 @@ inline torch::Tensor describe(const Network& net, const Preprocessing& pre, cons
   else
     pooled = map.mean({2, 3});
   return torch::nn::functional::normalize(pooled, torch::nn::functional::NormalizeFuncOptions().dim(1));
+}
+
+// L2-normalised descriptor (1 x C) of an H x W x 3 BGR 0-255 tensor.
+inline torch::Tensor describe(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels) {
+  return pool(pre, net(networkInput(pre, pixels)));
 }
 
 // Triplet loss the attack maximises: relu(d(q, positive) - d(q, negative) + margin).

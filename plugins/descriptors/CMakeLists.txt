@@ -4,3 +4,8 @@ target_link_libraries(advpr_descriptor_hog PRIVATE opencv_objdetect)
 advpr_add_plugin(descriptor_precomputed precomputed.cpp)
 advpr_add_plugin(descriptor_onnx onnx.cpp)
 target_link_libraries(advpr_descriptor_onnx PRIVATE opencv_dnn)
+# LibTorch: see plugins/CMakeLists.txt.
+if(ADVPR_HAVE_TORCH)
+  advpr_add_plugin(descriptor_torchscript torchscript.cpp)
+  target_link_libraries(advpr_descriptor_torchscript PRIVATE ${TORCH_LIBRARIES})
+endif()

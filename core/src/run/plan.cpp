@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace advpr {
 
@@ -100,6 +101,13 @@ std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
     units.push_back({"detector_evaluation", UnitKind::DetectorEvaluation, -1, 0, 0,
                      nq * static_cast<double>(m.attacks.list.size() * m.evaluation.fractions.size() * m.methods.size()) *
                          nd * step_cost});
+  // Each descriptor's units side by side (paradigm blocks, then ablation
+  // blocks), all-descriptor units last: a process loads a descriptor's
+  // features once, and a shard's stretch of the plan touches few descriptors.
+  // The merge appends by kind in this order, which keeps trials and
+  // descriptors ascending within each kind.
+  auto key = [](const WorkUnit& u) { return u.descriptor < 0 ? std::numeric_limits<int>::max() : u.descriptor; };
+  std::stable_sort(units.begin(), units.end(), [&](const WorkUnit& a, const WorkUnit& b) { return key(a) < key(b); });
   return units;
 }
 

@@ -1,0 +1,95 @@
+// A TorchScript descriptor network run by LibTorch (its CPU convolutions use
+// oneDNN), pooled and L2-normalised exactly as the fgsm attack describes
+// images (fgsm_core.hpp): the same .pt files, so a model can be described on
+// whichever engine is faster for it (docs/performance.md), and the attack and
+// the descriptor agree on what the network sees.
+#include "../attacks/fgsm_core.hpp"
+
+#include <advpr/descriptor.hpp>
+#include <advpr/error.hpp>
+#include <advpr/plugin.hpp>
+
+#include <torch/script.h>
+
+#include <mutex>
+#include <thread>
+
+namespace advpr {
+namespace {
+
+class TorchScriptDescriptor : public ImageDescriptor {
+ public:
+  explicit TorchScriptDescriptor(const Params& p) : model_(p.getString("model")), threads_(p.get<int>("threads")) {
+    static_cast<ImagePreprocessing&>(pre_) = ImagePreprocessing::fromParams(p);
+    pre_.pooling = p.getString("pooling");
+    pre_.gem_p = p.getDouble("gem_p");
+    batch_size_ = p.get<int>("batch");
+    if (model_.empty()) fail("torchscript: parameter 'model' must name a TorchScript (.pt) network");
+    try {
+      module_ = torch::jit::load(model_);
+    } catch (const std::exception& e) {
+      fail("torchscript: LibTorch cannot load '{}': {}", model_, e.what());
+    }
+    module_.eval();
+  }
+
+  int dim() const override {
+    if (dim_ < 0) describeImages({cv::Mat(pre_.height, pre_.width, CV_8UC3, cv::Scalar::all(0))});
+    return dim_;
+  }
+
+  FeatureMatrix describeImages(const std::vector<cv::Mat>& images) const override {
+    if (images.empty()) return FeatureMatrix(0, dim_ < 0 ? 0 : dim_);
+    std::lock_guard<std::mutex> lock(mutex_);  // one forward pass at a time through the module
+    torch::NoGradGuard no_grad;
+    if (threads_ > 0) torch::set_num_threads(threads_);
+    else torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    std::vector<torch::Tensor> inputs;
+    for (const auto& image : images) inputs.push_back(fgsm::networkInput(pre_, fgsm::toTensor(image)));
+    torch::Tensor map;
+    try {
+      map = module_.forward({torch::cat(inputs, 0)}).toTensor();
+    } catch (const std::exception& e) {
+      fail("torchscript: '{}' failed on a batch of {} images of {}x{}: {} -- a traced graph may have a fixed batch "
+           "(set batch: 1) or input size (set width/height to the traced size)",
+           model_, images.size(), pre_.width, pre_.height, e.what());
+    }
+    const torch::Tensor pooled = fgsm::pool(pre_, map).contiguous();
+    if (pooled.size(0) != static_cast<int64_t>(images.size()))
+      fail("torchscript: '{}' returned {} descriptors for a batch of {} images; set batch: 1", model_, pooled.size(0),
+           images.size());
+    FeatureMatrix out(pooled.size(0), pooled.size(1));
+    std::memcpy(out.data(), pooled.data_ptr<float>(), sizeof(float) * static_cast<std::size_t>(out.size()));
+    dim_ = static_cast<int>(out.cols());
+    return out;
+  }
+
+ private:
+  std::string model_;
+  int threads_;
+  fgsm::Preprocessing pre_;
+  mutable torch::jit::script::Module module_;
+  mutable std::mutex mutex_;
+  mutable int dim_ = -1;
+};
+
+}  // namespace
+}  // namespace advpr
+
+ADVPR_EXPORT_PLUGINS(registrar) {
+  using namespace advpr;
+  auto info = makePluginInfo<TorchScriptDescriptor>(
+      PluginKind::Descriptor, "torchscript",
+      "a TorchScript network run by LibTorch, its feature map pooled (GeM, mean, none) and L2-normalised",
+      {pathParam("model", "", "TorchScript network (.pt): Bx3xHxW -> BxCxhxw, or BxD with pooling: none"),
+       stringParam("pooling", "gem", {"gem", "mean", "none"},
+                   "pooling of the feature map; none: the network outputs the descriptor"),
+       doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
+       intParam("batch", 16, 1, 4096, "images per forward pass"),
+       intParam("threads", 0, 0, 1024, "LibTorch intra-op threads; 0 = every core")});
+  for (auto& spec : imagePreprocessingParams()) info.params.push_back(std::move(spec));
+  info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.ts.pt")},
+                  {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},
+                  {"width", std::int64_t{64}}, {"height", std::int64_t{48}}};
+  registrar.add(std::move(info));
+}
