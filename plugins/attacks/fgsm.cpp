@@ -27,16 +27,8 @@ class FgsmAttack : public Attack {
         margin_(p.getDouble("margin")),
         gap_(p.get<int>("negative_gap")),
         placement_(parsePlacement(p.getString("placement"))) {
-    static_cast<ImagePreprocessing&>(pre_) = ImagePreprocessing::fromParams(p);
-    pre_.pooling = p.getString("pooling");
-    pre_.gem_p = p.getDouble("gem_p");
-    if (model_path_.empty()) fail("fgsm: parameter 'model' must name a TorchScript (.pt) descriptor network");
-    try {
-      module_ = torch::jit::load(model_path_);
-    } catch (const std::exception& e) {
-      fail("fgsm: LibTorch cannot load '{}': {}", model_path_, e.what());
-    }
-    module_.eval();
+    pre_ = fgsm::preprocessingFrom(p);
+    module_ = fgsm::loadNetwork(model_path_, "fgsm");
   }
 
   AttackSpace space() const override { return AttackSpace::Image; }

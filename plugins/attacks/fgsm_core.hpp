@@ -7,6 +7,7 @@
 #pragma once
 #include <advpr/error.hpp>
 #include <advpr/preprocessing.hpp>
+#include <torch/script.h>
 #include <torch/torch.h>
 
 #include <functional>
@@ -34,6 +35,28 @@ inline cv::Mat toImage(const torch::Tensor& pixels) {
   cv::Mat out(static_cast<int>(t.size(0)), static_cast<int>(t.size(1)), CV_8UC3);
   std::memcpy(out.data, t.data_ptr(), out.total() * 3);
   return out;
+}
+
+// The preprocessing and pooling parameters of a plugin, and its TorchScript
+// network in eval mode; `who` ("fgsm", "torchscript") heads the errors.
+inline Preprocessing preprocessingFrom(const Params& p) {
+  Preprocessing pre;
+  static_cast<ImagePreprocessing&>(pre) = ImagePreprocessing::fromParams(p);
+  pre.pooling = p.getString("pooling");
+  pre.gem_p = p.getDouble("gem_p");
+  return pre;
+}
+
+inline torch::jit::script::Module loadNetwork(const std::string& path, const char* who) {
+  if (path.empty()) fail("{}: parameter 'model' must name a TorchScript (.pt) descriptor network", who);
+  torch::jit::script::Module module;
+  try {
+    module = torch::jit::load(path);
+  } catch (const std::exception& e) {
+    fail("{}: LibTorch cannot load '{}': {}", who, path, e.what());
+  }
+  module.eval();
+  return module;
 }
 
 // The network's input (1 x 3 x height x width) for an H x W x 3 BGR 0-255 tensor.

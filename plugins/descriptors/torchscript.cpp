@@ -19,18 +19,12 @@ namespace {
 
 class TorchScriptDescriptor : public ImageDescriptor {
  public:
-  explicit TorchScriptDescriptor(const Params& p) : model_(p.getString("model")), threads_(p.get<int>("threads")) {
-    static_cast<ImagePreprocessing&>(pre_) = ImagePreprocessing::fromParams(p);
-    pre_.pooling = p.getString("pooling");
-    pre_.gem_p = p.getDouble("gem_p");
+  explicit TorchScriptDescriptor(const Params& p)
+      : model_(p.getString("model")),
+        threads_(p.get<int>("threads")),
+        pre_(fgsm::preprocessingFrom(p)),
+        module_(fgsm::loadNetwork(model_, "torchscript")) {
     batch_size_ = p.get<int>("batch");
-    if (model_.empty()) fail("torchscript: parameter 'model' must name a TorchScript (.pt) network");
-    try {
-      module_ = torch::jit::load(model_);
-    } catch (const std::exception& e) {
-      fail("torchscript: LibTorch cannot load '{}': {}", model_, e.what());
-    }
-    module_.eval();
   }
 
   int dim() const override {
