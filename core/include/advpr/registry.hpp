@@ -41,6 +41,9 @@ class Registry {
 
   // These load deferred libraries as needed (logically const: what the
   // registry knows does not change, only whether the code is mapped yet).
+  // Loading is not thread-safe: the kernel finds every plugin a run uses
+  // while planning (its inputs hash reads their libraries), before any
+  // parallel stage builds instances.
   const LoadedPlugin* find(PluginKind kind, const std::string& name) const;
   std::vector<const LoadedPlugin*> list(PluginKind kind) const;
   std::vector<const LoadedPlugin*> all() const;
