@@ -107,24 +107,43 @@ Part newPart(const RunPlan& run, const WorkUnit& unit, const RunInputs& inputs, 
   return p;
 }
 
-void finishPart(const RunPlan& run, const WorkUnit& unit, Part& part) {
+// Its share of a call's time (blocks split it by their trials or jobs; the
+// group's set-up goes to its first call), then written.
+void finishPart(const RunPlan& run, const WorkUnit& unit, Part& part, double seconds, double setup_seconds,
+                double share) {
+  part.simulation_seconds = seconds * share;
+  part.seconds = (seconds + setup_seconds) * share;
   part.finished = utcTimestamp();
   writePart(partFile(run, unit), part);
 }
 
+// The last of the pending units from k on that continue k's block range
+// (same kind, each beginning where the previous ends): they run as one call.
+std::size_t lastContiguous(const RunPlan& run, const std::vector<std::size_t>& pending, std::size_t k,
+                           std::size_t end) {
+  std::size_t last = k;
+  while (last + 1 < end && run.units[pending[last + 1]].kind == run.units[pending[k]].kind &&
+         run.units[pending[last + 1]].begin == run.units[pending[last]].end)
+    ++last;
+  return last;
+}
+
 }  // namespace
 
-bool partDone(const RunPlan& run, const WorkUnit& unit) {
+std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit) {
   const fs::path file = partFile(run, unit);
   std::error_code ec;
-  if (!fs::exists(file, ec)) return false;
+  if (!fs::exists(file, ec)) return std::nullopt;
   try {
-    const Part p = readPart(file);
-    return p.unit == unit.id && p.manifest_hash == run.manifest_hash && p.inputs_hash == run.inputs_hash;
+    Part p = readPart(file);
+    if (p.unit == unit.id && p.manifest_hash == run.manifest_hash && p.inputs_hash == run.inputs_hash) return p;
   } catch (const Error&) {
-    return false;  // unreadable (another advpr, a damaged disk): computed again
+    // unreadable (another advpr, a damaged disk): computed again
   }
+  return std::nullopt;
 }
+
+bool partDone(const RunPlan& run, const WorkUnit& unit) { return validPart(run, unit).has_value(); }
 
 std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const std::vector<std::size_t>& units,
                          Registry& registry, std::ostream* log) {
@@ -159,10 +178,7 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
       const auto u0 = Clock::now();
       if (unit.kind == UnitKind::Paradigm) {
         // Contiguous trial blocks: one call, then one part per block.
-        std::size_t last = k;
-        while (last + 1 < end && run.units[pending[last + 1]].kind == UnitKind::Paradigm &&
-               run.units[pending[last + 1]].begin == run.units[pending[last]].end)
-          ++last;
+        const std::size_t last = lastContiguous(run, pending, k, end);
         ParadigmInputs in = paradigmInputs(sub, inputs, methods);
         in.trial_begin = unit.begin;
         in.trial_end = run.units[pending[last]].end;
@@ -179,57 +195,44 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
             part.cells.push_back(sliceTrials(cell, in.trial_begin, block.begin, block.end));
             part.steps += static_cast<long long>(part.cells.back().errors.size());
           }
-          const double share = (block.end - block.begin) / trials;
-          part.simulation_seconds = seconds * share;
-          part.seconds = (seconds + setup_seconds) * share;
-          finishPart(run, block, part);
+          finishPart(run, block, part, seconds, setup_seconds, (block.end - block.begin) / trials);
+        }
+        k = last + 1;
+      } else if (unit.kind == UnitKind::Ablation) {
+        // Contiguous job blocks: one call, then one part per block.
+        const std::size_t last = lastContiguous(run, pending, k, end);
+        const int first_job = unit.begin;
+        ProgressBar bar(log, "attack ablation");
+        const AblationResult result =
+            runAblation(sub, inputs.data, inputs.descriptors, inputs.attacks, inputs.imageData(),
+                        [&](int done, int count) { bar(done, count); }, first_job, run.units[pending[last]].end);
+        const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
+        const double jobs = run.units[pending[last]].end - first_job;
+        std::size_t offset = 0;
+        for (std::size_t b = k; b <= last; ++b) {
+          const WorkUnit& block = run.units[pending[b]];
+          Part part = newPart(run, block, inputs, started);
+          part.ablation.descriptors = result.descriptors;
+          part.ablation.groups = result.groups;
+          part.ablation.fractions = result.fractions;
+          for (int j = block.begin - first_job; j < block.end - first_job; ++j) {
+            const std::size_t n = result.job_samples[static_cast<std::size_t>(j)];
+            part.ablation.samples.insert(part.ablation.samples.end(), result.samples.begin() + static_cast<long>(offset),
+                                         result.samples.begin() + static_cast<long>(offset + n));
+            part.ablation.job_samples.push_back(n);
+            offset += n;
+          }
+          part.steps = static_cast<long long>(part.ablation.samples.size());
+          finishPart(run, block, part, seconds, setup_seconds, (block.end - block.begin) / jobs);
         }
         k = last + 1;
       } else {
-        if (unit.kind == UnitKind::Ablation) {
-          // Contiguous job blocks: one call, then one part per block.
-          std::size_t last = k;
-          while (last + 1 < end && run.units[pending[last + 1]].kind == UnitKind::Ablation &&
-                 run.units[pending[last + 1]].begin == run.units[pending[last]].end)
-            ++last;
-          const int first_job = unit.begin;
-          ProgressBar bar(log, "attack ablation");
-          const AblationResult result =
-              runAblation(sub, inputs.data, inputs.descriptors, inputs.attacks, inputs.imageData(),
-                          [&](int done, int count) { bar(done, count); }, first_job, run.units[pending[last]].end);
-          const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
-          const double jobs = run.units[pending[last]].end - first_job;
-          std::size_t offset = 0;
-          for (std::size_t b = k; b <= last; ++b) {
-            const WorkUnit& block = run.units[pending[b]];
-            Part part = newPart(run, block, inputs, started);
-            part.ablation.descriptors = result.descriptors;
-            part.ablation.groups = result.groups;
-            part.ablation.fractions = result.fractions;
-            for (int j = block.begin - first_job; j < block.end - first_job; ++j) {
-              const std::size_t n = result.job_samples[static_cast<std::size_t>(j)];
-              part.ablation.samples.insert(part.ablation.samples.end(), result.samples.begin() + static_cast<long>(offset),
-                                           result.samples.begin() + static_cast<long>(offset + n));
-              part.ablation.job_samples.push_back(n);
-              offset += n;
-            }
-            part.steps = static_cast<long long>(part.ablation.samples.size());
-            const double share = (block.end - block.begin) / jobs;
-            part.simulation_seconds = seconds * share;
-            part.seconds = (seconds + setup_seconds) * share;
-            finishPart(run, block, part);
-          }
-          k = last + 1;
-        } else {
-          Part part = newPart(run, unit, inputs, started);
-          const fs::path files = filesDir(partFile(run, unit));
-          ensureDirectory(files, "parts folder");
-          part.table = runDetectorEvaluation(sub, inputs, methods, files, part.steps, log);
-          part.simulation_seconds = std::chrono::duration<double>(Clock::now() - u0).count();
-          part.seconds = part.simulation_seconds + setup_seconds;
-          finishPart(run, unit, part);
-          ++k;
-        }
+        Part part = newPart(run, unit, inputs, started);
+        const fs::path files = filesDir(partFile(run, unit));
+        ensureDirectory(files, "parts folder");
+        part.table = runDetectorEvaluation(sub, inputs, methods, files, part.steps, log);
+        finishPart(run, unit, part, std::chrono::duration<double>(Clock::now() - u0).count(), setup_seconds, 1.0);
+        ++k;
       }
       setup_seconds = 0;  // charged to the group's first part
       checkInterrupt();

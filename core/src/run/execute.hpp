@@ -3,14 +3,19 @@
 // detectors; contiguous trial blocks run as one paradigm call (so a process
 // keeps all its cores busy) and are split into their parts afterwards.
 #pragma once
+#include "run/part.hpp"
 #include "run/plan.hpp"
+
+#include <optional>
 
 #include <ostream>
 #include <vector>
 
 namespace advpr {
 
-// Is the unit's part present, readable and of this configuration and inputs?
+// The unit's part if it is present, readable and of this configuration and
+// inputs (anything else is computed again).
+std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit);
 bool partDone(const RunPlan& run, const WorkUnit& unit);
 
 // Computes `units` (indices into run.units) that have no valid part yet.

@@ -35,15 +35,18 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::st
   ensureDirectory(run.output, "output folder");
   const FileLock lock(run.output / ".merge.lock", "merging " + run.output.string(), log);
   if (finishedRun(run) == Finished::Same) return MergeOutcome::AlreadyFinished;
+  // Each part decoded once: checked and kept.
   std::vector<std::string> absent;
-  for (const auto& unit : run.units)
-    if (!partDone(run, unit)) absent.push_back(unit.id);
+  std::vector<Part> parts;
+  for (const auto& unit : run.units) {
+    auto part = validPart(run, unit);
+    if (part) parts.push_back(std::move(*part));
+    else absent.push_back(unit.id);
+  }
   if (!absent.empty()) {
     if (missing) missing->insert(missing->end(), absent.begin(), absent.end());
     return MergeOutcome::MissingParts;
   }
-  std::vector<Part> parts;
-  for (const auto& unit : run.units) parts.push_back(readPart(partFile(run, unit)));
 
   RunRecord record;
   record.host = hostName();
