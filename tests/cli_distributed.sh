@@ -77,7 +77,9 @@ for _ in $(seq 1 600); do
   compgen -G "$work/out/parts/*.part" >/dev/null && break
   sleep 0.05
 done
-victim=$(pgrep -f "$advpr run $manifest" | grep -v "^$launcher\$" | tail -1 || true)
+# Match on this test's own output folder: other tests run the same manifest
+# in parallel under ctest -j, and killing one of theirs fails them.
+victim=$(pgrep -f -- "output=$work/out" | grep -v "^$launcher\$" | tail -1 || true)
 [ -n "$victim" ] && kill -9 "$victim" 2>/dev/null || true
 wait "$launcher" && { echo "note: the run finished before a rank could be killed"; } || true
 test ! -e "$work/out/record.json" || echo "note: record written before the kill"
