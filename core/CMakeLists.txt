@@ -21,6 +21,7 @@ add_library(advpr_core SHARED
   src/loop/detector_stage.cpp
   src/loop/paradigm.cpp
   src/match/matching.cpp
+  src/match/perturbed_batch.cpp
   src/plugin/conformance.cpp
   src/plugin/descriptor.cpp
   src/plugin/error.cpp
@@ -39,6 +40,10 @@ add_library(advpr_core SHARED
   src/run/part.cpp
   src/run/plan.cpp)
 add_library(advpr::core ALIAS advpr_core)
+# Matching rounds every product and sum on its own, whatever -march a user
+# builds with, so the batched and the per-query paths agree bit for bit.
+set_source_files_properties(src/match/matching.cpp src/match/perturbed_batch.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 set_target_properties(advpr_core PROPERTIES OUTPUT_NAME advpr_core VERSION ${PROJECT_VERSION} SOVERSION 0
   EXPORT_NAME core)
 # Kernel-only headers sit beside their sources: "config/yaml_reader.hpp".

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <string>
+
 using test_support::randomImage;
 using test_support::randomMatrix;
 
@@ -49,4 +52,69 @@ TEST(Matching, CachedDotProductsGiveTheSameMatcher) {
     for (int r = 0; r < 120; ++r) ASSERT_EQ(fresh.cleanDistances(i)[r], cached.cleanDistances(i)[r]);
   }
   EXPECT_THROW(advpr::Matcher(ref, query, advpr::MatchMetric::Euclidean, randomMatrix(29, 120, 6)), advpr::Error);
+}
+
+// The batched re-scoring (blocks of references, all queries per block) gives
+// perturbed()'s results bit for bit: index, both distances and every distance
+// row, across several blocks, with ties between blocks (duplicated reference
+// rows), unchanged values, repeated locations and an empty change.
+TEST(Matching, BatchedRescoringIsThePerQueryPathBitForBit) {
+  for (auto metric : {advpr::MatchMetric::Euclidean, advpr::MatchMetric::Cosine}) {
+    auto ref = randomMatrix(1000, 512, 7);  // 512-d: several blocks of references
+    for (int r = 600; r < 700; ++r) ref.row(r) = ref.row(r - 500);
+    const auto query = randomMatrix(40, 512, 8);
+    const advpr::Matcher matcher(ref, query, metric);
+    advpr::Rng rng(9);
+    std::vector<advpr::FeatureRow> values(40);
+    std::vector<std::vector<int>> locations(40);
+    std::vector<std::vector<float>> rows(40, std::vector<float>(1000)), expected_rows = rows;
+    std::vector<advpr::Matcher::PerturbedQuery> batch;
+    for (int j = 0; j < 40; ++j) {
+      const int q = (j * 7) % 40;
+      values[j] = query.row(q);
+      const int count = j == 0 ? 0 : static_cast<int>(rng.below(300));
+      const int source = static_cast<int>(rng.below(1000));
+      for (int c = 0; c < count; ++c) {
+        const int loc = static_cast<int>(rng.below(512));
+        locations[j].push_back(loc);
+        if (c % 5 != 0) values[j][loc] = ref(source, loc);  // every fifth left unchanged
+      }
+      if (count > 1) locations[j].push_back(locations[j].front());  // a repeated location
+      batch.push_back({q, values[j].data(), &locations[j], rows[j].data()});
+    }
+    const std::vector<int> none;
+    for (int i = 0; i < 40; ++i) {  // clean matches come from the batched path too
+      const auto one = matcher.perturbed(i, query.row(i).data(), none);
+      EXPECT_EQ(matcher.clean(i).index, one.index);
+      EXPECT_EQ(matcher.clean(i).distance, one.distance);
+      EXPECT_EQ(matcher.clean(i).second_distance, one.second_distance);
+    }
+    std::vector<advpr::Match> want(40);
+    for (int j = 0; j < 40; ++j)
+      want[j] = matcher.perturbed(batch[j].query_index, values[j].data(), locations[j], expected_rows[j].data());
+    // Every kernel this CPU runs (ADVPR_SIMD picks one; unset: the widest).
+    for (const char* kernel : {"", "portable", "avx2", "avx512"}) {
+      setenv("ADVPR_SIMD", kernel, 1);
+      std::vector<advpr::Match> got;
+      try {
+        got = matcher.perturbedBatch(batch);
+      } catch (const advpr::Error& e) {
+        ASSERT_NE(std::string(e.what()).find("this CPU has no"), std::string::npos) << e.what();
+        continue;  // not on this CPU
+      }
+      ASSERT_EQ(got.size(), 40u);
+      for (int j = 0; j < 40; ++j) {
+        EXPECT_EQ(got[j].index, want[j].index) << kernel << " query " << j;
+        EXPECT_EQ(got[j].distance, want[j].distance) << kernel << " query " << j;
+        EXPECT_EQ(got[j].second_distance, want[j].second_distance) << kernel << " query " << j;
+        EXPECT_EQ(rows[j], expected_rows[j]) << kernel << " query " << j;
+      }
+    }
+    unsetenv("ADVPR_SIMD");
+  }
+  const auto ref = randomMatrix(10, 4, 1);
+  const advpr::Matcher small(ref, ref, advpr::MatchMetric::Euclidean);
+  setenv("ADVPR_SIMD", "sse9", 1);
+  EXPECT_THROW(small.perturbedBatch({}), advpr::Error);
+  unsetenv("ADVPR_SIMD");
 }

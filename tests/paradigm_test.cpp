@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 namespace {
 
 advpr::Registry& plugins() {
@@ -147,9 +149,16 @@ TEST(Paradigm, DeterministicAcrossThreadsAndDetectorsHelp) {
   const auto one = advpr::runParadigm(in);
   in.threads = 2;
   const auto two = advpr::runParadigm(in);
+  // The reference path (each attacked query matched on its own, on first
+  // use) gives what the batched path gives, bit for bit.
+  setenv("ADVPR_PER_QUERY_MATCHING", "1", 1);
+  const auto per_query = advpr::runParadigm(in);
+  unsetenv("ADVPR_PER_QUERY_MATCHING");
   for (int m = 0; m < 2; ++m) {
     EXPECT_EQ(one.cells[0][m].errors, two.cells[0][m].errors);
     EXPECT_EQ(one.cells[0][m].trials, two.cells[0][m].trials);
+    EXPECT_EQ(one.cells[0][m].errors, per_query.cells[0][m].errors);
+    EXPECT_EQ(one.cells[0][m].trials, per_query.cells[0][m].trials);
   }
   auto meanOf = [&](int m, const char* key) {
     double s = 0;

@@ -5,12 +5,13 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace advpr {
 
 FeatureMatrix readNpy(const std::filesystem::path& path);
 // The parsers behind the readers, on bytes already read (`name` for messages; fuzzed).
-FeatureMatrix parseNpy(const std::string& bytes, const std::filesystem::path& name);
+FeatureMatrix parseNpy(std::string_view bytes, const std::filesystem::path& name);
 FeatureMatrix parseFeatureCsv(const std::string& text, const std::filesystem::path& name);
 void writeNpy(const std::filesystem::path& path, const FeatureMatrix& m);  // float32, atomic
 FeatureMatrix readFeatureCsv(const std::filesystem::path& path);

@@ -5,6 +5,7 @@
 #pragma once
 #include <advpr/features.hpp>
 
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -32,13 +33,32 @@ class Matcher {
   int dim() const { return static_cast<int>(ref_t_.rows()); }
   // Best reference for clean query i (precomputed).
   const Match& clean(int query_index) const { return clean_[query_index]; }
-  // Distances of clean query i to every reference (precomputed; referenceCount() values).
-  const float* cleanDistances(int query_index) const { return distances_.row(query_index).data(); }
+  // Distances of clean query i to every reference (referenceCount() values;
+  // all rows computed on the first call, which only detectors that read
+  // distance rows make: a run without them never holds the Nq x N matrix).
+  const float* cleanDistances(int query_index) const;
   // Best reference for query i after its values at `locations` became
   // `perturbed[locations]` (perturbed is the whole attacked vector). With
   // `distances` set, also writes the distance to every reference there.
   Match perturbed(int query_index, const float* perturbed, const std::vector<int>& locations,
                   float* distances = nullptr) const;
+  // One attacked query for perturbedBatch(): query `query_index` whose values
+  // at `locations` became `values[locations]`; `distances`, when set, receives
+  // its distance to every reference.
+  struct PerturbedQuery {
+    int query_index = 0;
+    const float* values = nullptr;
+    const std::vector<int>* locations = nullptr;
+    float* distances = nullptr;
+  };
+  // perturbed() for many queries at once, bit for bit the same results: the
+  // references are walked in cache-sized blocks and every query is re-scored
+  // against a block before the next is read, so a block of the D x N
+  // reference matrix comes from memory once per batch instead of once per
+  // query. Vectorised for the CPU it runs on (AVX-512, AVX2 or SSE2, chosen
+  // at run time); no fused multiply-add, so every width rounds alike.
+  std::vector<Match> perturbedBatch(const std::vector<PerturbedQuery>& queries) const;
+  static constexpr int kPanelWidth = 256;  // references per block of perturbedBatch
   // Best reference for an arbitrary query vector (one full pass).
   Match match(const float* query, float* distances = nullptr) const;
 
@@ -47,9 +67,15 @@ class Matcher {
   MatchMetric metric_;
   FeatureMatrix ref_t_;       // D x N: row d holds dimension d of every reference
   Eigen::VectorXf ref_sqnorm_;
+  Eigen::VectorXf ref_norm_;  // sqrt(ref_sqnorm_), for the cosine keys of perturbedBatch
+  // The references in panels of kPanelWidth (zero-padded at the end): panel p
+  // holds dimension d of references p*W .. p*W+W-1 at [p*D*W + d*W ...], so
+  // the rows perturbedBatch reads for one block are 1 KiB apart, not N floats.
+  std::vector<float> panels_;
   FeatureMatrix query_;       // clean queries
   FeatureMatrix dots_;        // Nq x N clean dot products
-  FeatureMatrix distances_;   // Nq x N clean distances (what detectors read)
+  mutable FeatureMatrix distances_;  // Nq x N clean distances (what detectors read), on first use
+  mutable std::once_flag distances_once_;
   Eigen::VectorXf query_sqnorm_;
   std::vector<Match> clean_;
 };

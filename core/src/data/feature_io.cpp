@@ -2,6 +2,11 @@
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstring>
 #include <type_traits>
@@ -29,9 +34,29 @@ void fillFrom(FeatureMatrix& m, const char* data, bool fortran) {
 }
 }  // namespace
 
-FeatureMatrix readNpy(const fs::path& path) { return parseNpy(readFile(path), path); }
+FeatureMatrix readNpy(const fs::path& path) {
+  // Mapped, not read: a cached 51 MB dot-product file is parsed straight from
+  // the page cache, with no zero-filled buffer and no second copy. Cache files
+  // are replaced by rename, so a mapping never sees one change under it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  struct stat st {};
+  if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size == 0) {
+    if (fd >= 0) ::close(fd);
+    return parseNpy(readFile(path), path);  // readFile names what is wrong
+  }
+  const auto size = static_cast<std::size_t>(st.st_size);
+  void* mapped = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  ::close(fd);
+  if (mapped == MAP_FAILED) return parseNpy(readFile(path), path);
+  struct Unmap {
+    void* at;
+    std::size_t size;
+    ~Unmap() { ::munmap(at, size); }
+  } unmap{mapped, size};
+  return parseNpy(std::string_view(static_cast<const char*>(mapped), size), path);
+}
 
-FeatureMatrix parseNpy(const std::string& bytes, const fs::path& path) {
+FeatureMatrix parseNpy(std::string_view bytes, const fs::path& path) {
   if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0)
     fail("'{}' is not a NumPy .npy file (bad magic); save features with numpy.save", path.string());
   const int major = static_cast<unsigned char>(bytes[6]);
@@ -46,7 +71,7 @@ FeatureMatrix parseNpy(const std::string& bytes, const fs::path& path) {
     offset = 12;
   }
   if (offset + header_len > bytes.size()) fail("'{}': truncated .npy header", path.string());
-  const std::string header = bytes.substr(offset, header_len);
+  const std::string header(bytes.substr(offset, header_len));
   std::smatch m;
   if (!std::regex_search(header, m, std::regex("'descr':\\s*'([^']+)'")))
     fail("'{}': .npy header has no dtype", path.string());

@@ -6,16 +6,58 @@
 #include <advpr/hash.hpp>
 #include <advpr/metrics.hpp>
 
+#include <sys/stat.h>
+
 namespace advpr {
 
 namespace fs = std::filesystem;
 
-TraverseHashes hashTraverses(const Dataset& data) {
-  auto hash = [](const Traverse& t) {
-    Hasher h;
-    if (!t.features.empty()) h.add(readFile(t.features));
-    for (const auto& p : t.images) h.add(p.filename().string()).add(readFile(p));
-    return h.hex();
+namespace {
+
+// What stat() says of a traverse's files: path, size, inode, modification
+// and change times. ctime cannot be set back by a user (touch -d sets only
+// mtime), so a file rewritten in place changes it.
+std::string statSignature(const Traverse& t) {
+  Hasher h;
+  auto add = [&h](const fs::path& p) {
+    struct stat st {};
+    if (::stat(p.c_str(), &st) != 0) fail("cannot read '{}': the file is missing or unreadable", p.string());
+    h.add(p.string()).add(fmt::format("|{}|{}|{}|{}.{}|{}.{}\n", st.st_size, st.st_dev, st.st_ino,
+                                      st.st_mtim.tv_sec, st.st_mtim.tv_nsec, st.st_ctim.tv_sec, st.st_ctim.tv_nsec));
+  };
+  if (!t.features.empty()) add(t.features);
+  for (const auto& p : t.images) add(p);
+  return h.hex();
+}
+
+std::string contentHash(const Traverse& t) {
+  Hasher h;
+  if (!t.features.empty()) h.add(readFile(t.features));
+  for (const auto& p : t.images) h.add(p.filename().string()).add(readFile(p));
+  return h.hex();
+}
+
+}  // namespace
+
+TraverseHashes hashTraverses(const Dataset& data, const fs::path& cache_dir) {
+  // Reading 7,152 Nordland images to hash them cost a cached run ~0.1-0.2 s;
+  // the content hash is kept under the files' stat signature, so it is only
+  // recomputed when a file's size, inode or times change.
+  auto hash = [&](const Traverse& t) {
+    const fs::path memo = cache_dir / fmt::format("traverse-{}.hash", statSignature(t));
+    std::error_code ec;
+    if (fs::is_regular_file(memo, ec)) {
+      const std::string known = readFile(memo);
+      if (known.size() == 16 && known.find_first_not_of("0123456789abcdef") == std::string::npos) return known;
+    }
+    const std::string content = contentHash(t);
+    fs::create_directories(cache_dir, ec);
+    try {
+      writeFileAtomic(memo, content);
+    } catch (const Error&) {
+      // A read-only cache only costs the next run the hashing again.
+    }
+    return content;
   };
   return {hash(data.reference), hash(data.query)};
 }
@@ -141,7 +183,7 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
   in.data = loadDataset(m.dataset);
   const Dataset& data = in.data;
   // Every descriptor's cache key needs the traverses' content: read it once.
-  const TraverseHashes hashes = known_hashes ? *known_hashes : hashTraverses(data);
+  const TraverseHashes hashes = known_hashes ? *known_hashes : hashTraverses(data, m.cache_dir);
   if (log)
     *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
                         data.reference.size(), data.query.size(), data.unitLabel());

@@ -22,11 +22,12 @@
 namespace advpr {
 
 
-// Content hashes of the traverses' files (feature files, or image names and bytes).
+// Content hashes of the traverses' files (feature files, or image names and
+// bytes), remembered in `cache_dir` under the files' stat signature.
 struct TraverseHashes {
   std::string reference, query;
 };
-TraverseHashes hashTraverses(const Dataset& data);
+TraverseHashes hashTraverses(const Dataset& data, const std::filesystem::path& cache_dir);
 
 DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
                                const TraverseHashes& hashes, const Manifest& m, MatchMetric metric,

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -108,11 +109,17 @@ Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<Fe
   return desc.matcher->match(vector.data(), distances);
 }
 
+// Attacks the feature vector of query i in place; returns the changed locations.
+static std::vector<int> attackFeatureRow(const DescriptorData& desc, const Attack& attack, int i, double fraction,
+                                         Rng& rng, Eigen::Ref<FeatureRow> vector) {
+  FeatureAttackContext ctx{desc.reference, desc.query, i, fraction, desc.value_min, desc.value_max};
+  return attack.attackFeatures(vector, ctx, rng);
+}
+
 Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int i,
                      double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector, float* distances) {
   if (!images) {
-    FeatureAttackContext ctx{desc.reference, desc.query, i, fraction, desc.value_min, desc.value_max};
-    const auto locations = attack.attackFeatures(vector, ctx, rng);
+    const auto locations = attackFeatureRow(desc, attack, i, fraction, rng, vector);
     return desc.matcher->perturbed(i, vector.data(), locations, distances);
   }
   return matchImage(desc, attackQueryImage(*images, attack, i, fraction, rng), vector, distances);
@@ -157,43 +164,79 @@ class AttackedImageCache {
 };
 
 // Attacked vectors, matches and (when a detector reads them) distance rows,
-// computed on first use in a trial and then shared by every method (common
-// random numbers make them identical).
+// shared by every method of a trial (common random numbers make them
+// identical). In feature space every query a method could see attacked (its
+// draw below the larger attack probability) is attacked and matched up front
+// in one batch (Matcher::perturbedBatch: the trial's queries per block of
+// references); in image space, or with ADVPR_PER_QUERY_MATCHING=1 (the
+// reference path the benchmark compares against), each on first use.
 class AttackedMatchCache {
  public:
   AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial, AttackedImageCache* images,
-                     bool keep_distances)
-      : in_(in), desc_(desc), trial_(trial), images_(images), done_(desc.query.rows(), 0),
-        matches_(desc.query.rows()), vectors_(desc.query.rows(), desc.query.cols()) {
-    if (keep_distances) distances_.resize(desc.query.rows(), desc.reference.rows());
+                     bool keep_distances, const std::vector<AttackDraw>& draws, bool batched)
+      : in_(in), desc_(desc), trial_(trial), images_(images), keep_distances_(keep_distances),
+        slot_(desc.query.rows(), -1) {
+    if (images_ || !batched) return;
+    const double p = std::max(in.scenario.attack_probability_safe, in.scenario.attack_probability_unsafe);
+    std::vector<int> queries;
+    for (int i = 0; i < static_cast<int>(draws.size()); ++i)
+      if (draws[i].u < p) queries.push_back(i);
+    reserve(static_cast<int>(queries.size()));
+    std::vector<std::vector<int>> locations(queries.size());
+    std::vector<Matcher::PerturbedQuery> batch(queries.size());
+    for (std::size_t j = 0; j < queries.size(); ++j) {
+      const int i = queries[j];
+      const int s = take(i);
+      auto row = vectors_.row(s);
+      row = desc.query.row(i);
+      Rng rng = Rng::forEvent(in.seed, trial, kStreamAttackContent, i);
+      locations[j] = attackFeatureRow(desc, *in.attacks[draws[i].attack].attack, i, draws[i].fraction, rng, row);
+      batch[j] = {i, vectors_.row(s).data(), &locations[j], distances_.size() ? distances_.row(s).data() : nullptr};
+    }
+    const auto matches = desc.matcher->perturbedBatch(batch);
+    for (std::size_t j = 0; j < queries.size(); ++j) matches_[slot_[queries[j]]] = matches[j];
   }
 
   const Match& match(int i, const AttackDraw& draw) {
-    if (!done_[i]) {
-      auto row = vectors_.row(i);
+    if (slot_[i] < 0) {
+      if (vectors_.rows() == 0) reserve(static_cast<int>(desc_.query.rows()));
+      const int s = take(i);
+      auto row = vectors_.row(s);
       row = desc_.query.row(i);
-      float* distances = distances_.size() ? distances_.row(i).data() : nullptr;
+      float* distances = distances_.size() ? distances_.row(s).data() : nullptr;
       if (images_) {
-        matches_[i] = matchImage(desc_, images_->image(i, draw), row, distances);
+        matches_[s] = matchImage(desc_, images_->image(i, draw), row, distances);
       } else {
         Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-        matches_[i] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row,
+        matches_[s] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row,
                                      distances);
       }
-      done_[i] = 1;
     }
-    return matches_[i];
+    return matches_[slot_[i]];
   }
   // The attacked vector and distance row of query i (valid after match(i, ...)).
-  const float* vector(int i) const { return vectors_.row(i).data(); }
-  const float* distances(int i) const { return distances_.size() ? distances_.row(i).data() : nullptr; }
+  const float* vector(int i) const { return vectors_.row(slot_[i]).data(); }
+  const float* distances(int i) const { return distances_.size() ? distances_.row(slot_[i]).data() : nullptr; }
 
  private:
+  // Room for `count` attacked queries (the batch; or every query, on first use).
+  void reserve(int count) {
+    vectors_.resize(count, desc_.query.cols());
+    matches_.resize(count);
+    if (keep_distances_) distances_.resize(count, desc_.reference.rows());
+  }
+  int take(int i) {
+    if (used_ >= vectors_.rows()) fail("internal: attacked query {} outside the {} planned", i, vectors_.rows());
+    return slot_[i] = used_++;
+  }
+
   const ParadigmInputs& in_;
   const DescriptorData& desc_;
   int trial_;
   AttackedImageCache* images_;  // null in feature space
-  std::vector<char> done_;
+  bool keep_distances_;
+  std::vector<int> slot_;       // query -> row of vectors_/matches_/distances_, -1 before
+  int used_ = 0;
   std::vector<Match> matches_;
   FeatureMatrix vectors_;
   FeatureMatrix distances_;  // empty unless a detector reads distance rows
@@ -435,6 +478,8 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   std::vector<std::vector<std::vector<TrialOutcome>>> per_trial(
       count, std::vector<std::vector<TrialOutcome>>(descs.size(), std::vector<TrialOutcome>(in.methods.size())));
 
+  const char* per_query = std::getenv("ADVPR_PER_QUERY_MATCHING");
+  const bool batched = !(per_query && std::string(per_query) == "1");
   std::atomic<int> finished{0};
   std::mutex progress_mutex;
   parallelFor(count, in.threads, [&](int slot) {
@@ -446,7 +491,8 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
     plan.odometer = odometerReadings(in.query_position, in.scenario.odometry, in.seed, trial);
     AttackedImageCache image_cache(in, trial);
     for (std::size_t d = 0; d < descs.size(); ++d) {
-      AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr, keep_distances[d]);
+      AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr, keep_distances[d],
+                               plan.draws, batched);
       for (std::size_t m = 0; m < in.methods.size(); ++m)
         per_trial[slot][d][m] = simulate(in, descs[d], d, in.methods[m], plan, cache, image_cache, trial);
     }

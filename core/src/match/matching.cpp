@@ -24,6 +24,13 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   if (reference.rows() < 2) fail("matching needs at least 2 reference frames, got {}", reference.rows());
   ref_t_ = reference.transpose();
   ref_sqnorm_ = reference.rowwise().squaredNorm();
+  // std::sqrt, as best() uses: Eigen's vectorised float sqrt may be an approximation.
+  ref_norm_.resize(ref_sqnorm_.size());
+  for (Eigen::Index r = 0; r < ref_sqnorm_.size(); ++r) ref_norm_[r] = std::sqrt(ref_sqnorm_[r]);
+  const Eigen::Index d = reference.cols(), n = reference.rows(), w = kPanelWidth;
+  panels_.assign(static_cast<std::size_t>((n + w - 1) / w * w * d), 0.f);
+  for (Eigen::Index r = 0; r < n; ++r)
+    for (Eigen::Index k = 0; k < d; ++k) panels_[(r / w * d + k) * w + r % w] = reference(r, k);
   query_ = query;
   query_sqnorm_ = query.rowwise().squaredNorm();
   if (dots.size() == 0) {
@@ -34,10 +41,21 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
            query.rows(), reference.rows());
     dots_ = std::move(dots);
   }
-  clean_.resize(query.rows());
-  distances_.resize(query.rows(), reference.rows());
-  for (Eigen::Index i = 0; i < query.rows(); ++i)
-    clean_[i] = best(dots_.row(i).transpose(), query_sqnorm_[i], distances_.row(i).data());
+  // The clean matches are perturbedBatch() with nothing changed: the same
+  // keys and scan as best(), vectorised.
+  const std::vector<int> unchanged;
+  std::vector<PerturbedQuery> all(query.rows());
+  for (Eigen::Index i = 0; i < query.rows(); ++i) all[i] = {static_cast<int>(i), query_.row(i).data(), &unchanged};
+  clean_ = perturbedBatch(all);
+}
+
+const float* Matcher::cleanDistances(int query_index) const {
+  std::call_once(distances_once_, [this] {
+    distances_.resize(query_.rows(), ref_sqnorm_.size());
+    for (Eigen::Index i = 0; i < query_.rows(); ++i)
+      best(dots_.row(i).transpose(), query_sqnorm_[i], distances_.row(i).data());
+  });
+  return distances_.row(query_index).data();
 }
 
 Match Matcher::best(const Eigen::VectorXf& dots, float query_sqnorm, float* distances) const {

@@ -203,7 +203,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     const Manifest& m = prepared.manifest;
     registry.loadDefault(m.plugin_path);
     const Dataset data = loadDataset(m.dataset);
-    prepared.traverses = hashTraverses(data);
+    prepared.traverses = hashTraverses(data, m.cache_dir);
     RunPlan run;
     run.output = m.output;
     run.sweep_point = points[i].label;

@@ -1,0 +1,219 @@
+// Matcher::perturbedBatch: the paradigm's hot loop. Every attacked query of a
+// trial is re-scored against one panel of kPanelWidth references before the
+// next panel is read, so the panel (D x 256 floats, 512 KiB at 512-d: it
+// stays in L2) comes from memory once per batch instead of once per query.
+//
+// Bit-identity with Matcher::perturbed: each reference's dot product is the
+// clean one plus delta * value for the changed locations in the order given,
+// every product and sum rounded on its own (this file is compiled with
+// -ffp-contract=off and the kernels use separate multiply and add: no fused
+// multiply-add even where the ISA has one), and the ranking keys are formed
+// with the same operations in the same order. Vector width does not change
+// element-wise IEEE results, so the AVX-512, AVX2 and portable kernels agree
+// with each other and with the reference path (tested).
+#include <advpr/error.hpp>
+#include <advpr/matching.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+#define ADVPR_X86_KERNELS 1
+#include <immintrin.h>
+#endif
+
+namespace advpr {
+
+namespace {
+
+constexpr int kWidth = Matcher::kPanelWidth;
+
+// acc[0, 256) = dots + sum over t of deltas[t] * panel[locs[t] * 256 + ...],
+// location by location in the given order. The partial sums stay in
+// registers across locations; each location reads 1 KiB of the panel.
+using AccumulateKernel = void (*)(float* acc, const float* dots, const float* panel, const int* locs,
+                                  const float* deltas, int count);
+
+void accumulatePortable(float* acc, const float* dots, const float* panel, const int* locs, const float* deltas,
+                        int count) {
+  constexpr int kChunk = 32;  // what the default SSE2 registers can hold
+  for (int r = 0; r < kWidth; r += kChunk) {
+    float a[kChunk];
+    for (int i = 0; i < kChunk; ++i) a[i] = dots[r + i];
+    for (int t = 0; t < count; ++t) {
+      const float* row = panel + static_cast<std::ptrdiff_t>(locs[t]) * kWidth + r;
+      const float d = deltas[t];
+      for (int i = 0; i < kChunk; ++i) a[i] = a[i] + d * row[i];
+    }
+    for (int i = 0; i < kChunk; ++i) acc[r + i] = a[i];
+  }
+}
+
+#ifdef ADVPR_X86_KERNELS
+__attribute__((target("avx512f"))) void accumulateAvx512(float* acc, const float* dots, const float* panel,
+                                                         const int* locs, const float* deltas, int count) {
+  __m512 a[16];  // 256 floats: 16 of the 32 zmm registers
+#pragma GCC unroll 16
+  for (int i = 0; i < 16; ++i) a[i] = _mm512_loadu_ps(dots + 16 * i);
+  for (int t = 0; t < count; ++t) {
+    const float* row = panel + static_cast<std::ptrdiff_t>(locs[t]) * kWidth;
+    const __m512 d = _mm512_set1_ps(deltas[t]);
+#pragma GCC unroll 16
+    for (int i = 0; i < 16; ++i) a[i] = _mm512_add_ps(a[i], _mm512_mul_ps(d, _mm512_loadu_ps(row + 16 * i)));
+  }
+#pragma GCC unroll 16
+  for (int i = 0; i < 16; ++i) _mm512_storeu_ps(acc + 16 * i, a[i]);
+}
+
+__attribute__((target("avx2"))) void accumulateAvx2(float* acc, const float* dots, const float* panel,
+                                                    const int* locs, const float* deltas, int count) {
+  for (int r = 0; r < kWidth; r += 96 > kWidth - r ? kWidth - r : 96) {
+    // 96 floats (12 of the 16 ymm registers), then the remaining 64.
+    const int vecs = std::min(12, (kWidth - r) / 8);
+    __m256 a[12];
+#pragma GCC unroll 12
+    for (int i = 0; i < 12; ++i)
+      if (i < vecs) a[i] = _mm256_loadu_ps(dots + r + 8 * i);
+    for (int t = 0; t < count; ++t) {
+      const float* row = panel + static_cast<std::ptrdiff_t>(locs[t]) * kWidth + r;
+      const __m256 d = _mm256_set1_ps(deltas[t]);
+#pragma GCC unroll 12
+      for (int i = 0; i < 12; ++i)
+        if (i < vecs) a[i] = _mm256_add_ps(a[i], _mm256_mul_ps(d, _mm256_loadu_ps(row + 8 * i)));
+    }
+#pragma GCC unroll 12
+    for (int i = 0; i < 12; ++i)
+      if (i < vecs) _mm256_storeu_ps(acc + r + 8 * i, a[i]);
+  }
+}
+#endif
+
+// The widest kernel the CPU runs (Debian's default flags are SSE2 only);
+// ADVPR_SIMD=portable|avx2|avx512 picks one, for benchmarks and tests.
+struct Kernel {
+  const char* name;
+  AccumulateKernel run;
+};
+
+Kernel pickKernel() {
+  const char* forced = std::getenv("ADVPR_SIMD");
+  const std::string want = forced ? forced : "";
+#ifdef ADVPR_X86_KERNELS
+  const bool avx512 = __builtin_cpu_supports("avx512f"), avx2 = __builtin_cpu_supports("avx2");
+  if (want == "avx512" && !avx512) fail("ADVPR_SIMD=avx512, but this CPU has no AVX-512F");
+  if (want == "avx2" && !avx2) fail("ADVPR_SIMD=avx2, but this CPU has no AVX2");
+  if (want == "avx512" || (want.empty() && avx512)) return {"avx512", accumulateAvx512};
+  if (want == "avx2" || (want.empty() && avx2)) return {"avx2", accumulateAvx2};
+#endif
+  if (!want.empty() && want != "portable")
+    fail("ADVPR_SIMD={} is not one of: portable, avx2, avx512 (or unset: the widest this CPU has)", want);
+  return {"portable", accumulatePortable};
+}
+
+// The ranking keys of a panel's first n references; returns the smallest
+// (NaN keys are never the smallest, as in the scan).
+float keysOf(float* keys, const float* acc, int n, bool euclidean, float sqnorm, float qnorm,
+             const float* ref_sqnorm, const float* ref_norm) {
+  if (euclidean) {
+    for (int k = 0; k < n; ++k) keys[k] = sqnorm - 2.f * acc[k] + ref_sqnorm[k];
+  } else {
+    for (int k = 0; k < n; ++k) {
+      const float denom = qnorm * ref_norm[k];
+      keys[k] = 1.f - (denom > 0.f ? acc[k] / denom : 0.f);
+    }
+  }
+  constexpr int kLanes = 8;
+  float lanes[kLanes];
+  for (float& l : lanes) l = std::numeric_limits<float>::infinity();
+  int r = 0;
+  for (; r + kLanes <= n; r += kLanes)
+    for (int l = 0; l < kLanes; ++l) lanes[l] = keys[r + l] < lanes[l] ? keys[r + l] : lanes[l];
+  float smallest = std::numeric_limits<float>::infinity();
+  for (; r < n; ++r) smallest = keys[r] < smallest ? keys[r] : smallest;
+  for (float l : lanes) smallest = l < smallest ? l : smallest;
+  return smallest;
+}
+
+// A query's changes and its running best / second-best over the blocks seen.
+struct BatchQuery {
+  std::vector<int> locations;
+  std::vector<float> deltas;
+  float sqnorm = 0.f, qnorm = 0.f;
+  float best_key = std::numeric_limits<float>::infinity(), second_key = best_key;
+  int best_index = -1;
+};
+
+}  // namespace
+
+std::vector<Match> Matcher::perturbedBatch(const std::vector<PerturbedQuery>& queries) const {
+  const int n = referenceCount(), d = dim();
+  const bool euclidean = metric_ == MatchMetric::Euclidean;
+  std::vector<BatchQuery> batch(queries.size());
+  for (std::size_t j = 0; j < queries.size(); ++j) {
+    const PerturbedQuery& q = queries[j];
+    if (q.query_index < 0 || q.query_index >= query_.rows() || !q.values || !q.locations)
+      fail("internal: perturbedBatch got query {} of {} without values or locations", q.query_index,
+           query_.rows());
+    BatchQuery& b = batch[j];
+    const float* clean = query_.row(q.query_index).data();
+    b.sqnorm = query_sqnorm_[q.query_index];
+    for (int loc : *q.locations) {
+      if (loc < 0 || loc >= d) fail("internal: attacked location {} outside 0..{}", loc, d - 1);
+      const float delta = q.values[loc] - clean[loc];
+      if (delta == 0.f) continue;
+      b.sqnorm += q.values[loc] * q.values[loc] - clean[loc] * clean[loc];
+      b.locations.push_back(loc);
+      b.deltas.push_back(delta);
+    }
+    b.qnorm = std::sqrt(std::max(b.sqnorm, 0.f));
+  }
+
+  const Kernel kernel = pickKernel();
+  std::vector<float> acc(kWidth), keys(kWidth), dots_padded(kWidth, 0.f);
+  for (int r0 = 0; r0 < n; r0 += kWidth) {
+    const int nb = std::min(kWidth, n - r0);
+    const float* panel = panels_.data() + static_cast<std::ptrdiff_t>(r0) * d;
+    for (std::size_t j = 0; j < queries.size(); ++j) {
+      BatchQuery& b = batch[j];
+      const float* dots = dots_.row(queries[j].query_index).data() + r0;
+      if (nb < kWidth) {  // the last panel is zero-padded; so are its dots
+        std::memcpy(dots_padded.data(), dots, sizeof(float) * nb);
+        dots = dots_padded.data();
+      }
+      kernel.run(acc.data(), dots, panel, b.locations.data(), b.deltas.data(),
+                 static_cast<int>(b.locations.size()));
+      const float smallest = keysOf(keys.data(), acc.data(), nb, euclidean, b.sqnorm, b.qnorm,
+                                    ref_sqnorm_.data() + r0, ref_norm_.data() + r0);
+      // A block whose smallest key is not below the running second best
+      // changes neither best nor second: the scan below would skip all of it.
+      if (smallest < b.second_key) {
+        for (int r = 0; r < nb; ++r) {
+          const float key = keys[r];
+          if (key < b.best_key) {
+            b.second_key = b.best_key;
+            b.best_key = key;
+            b.best_index = r0 + r;
+          } else if (key < b.second_key) {
+            b.second_key = key;
+          }
+        }
+      }
+      if (float* out = queries[j].distances) {
+        for (int r = 0; r < nb; ++r)
+          out[r0 + r] = euclidean ? std::sqrt(std::max(keys[r], 0.f)) : keys[r];
+      }
+    }
+  }
+
+  auto distance = [&](float key) { return euclidean ? std::sqrt(std::max(key, 0.f)) : key; };
+  std::vector<Match> out(queries.size());
+  for (std::size_t j = 0; j < queries.size(); ++j)
+    out[j] = {batch[j].best_index, distance(batch[j].best_key), distance(batch[j].second_key)};
+  return out;
+}
+
+}  // namespace advpr
