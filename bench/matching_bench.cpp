@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <numeric>
 
 using test_support::randomImage;
@@ -42,4 +43,63 @@ void BM_FullPass(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(f.matcher.match(q.data()));
 }
 BENCHMARK(BM_FullPass);
+
+// One trial's worth of attacked queries (64 here, each with the given share
+// of its 512 dims changed at random places) re-scored one by one, and as one
+// batch per 256-reference panel, with each kernel this CPU runs. Reports
+// multiply-add pairs per second (k x N per query).
+struct Batch {
+  std::vector<advpr::FeatureRow> values;
+  std::vector<std::vector<int>> locations;
+  std::vector<advpr::Matcher::PerturbedQuery> queries;
+  double pairs = 0;
+};
+Batch makeBatch(int share) {
+  auto& f = fixture();
+  Batch b;
+  advpr::Rng rng(11);
+  const int k = share * 512 / 100;
+  b.values.resize(64);
+  b.locations.resize(64);
+  for (int j = 0; j < 64; ++j) {
+    b.values[j] = f.query.row(j);
+    std::vector<int> all(512);
+    std::iota(all.begin(), all.end(), 0);
+    for (int i = 511; i > 0; --i) std::swap(all[i], all[rng.below(i + 1)]);
+    b.locations[j].assign(all.begin(), all.begin() + k);
+    std::sort(b.locations[j].begin(), b.locations[j].end());
+    for (int l : b.locations[j]) b.values[j][l] = static_cast<float>(rng.uniform());
+    b.queries.push_back({j, b.values[j].data(), &b.locations[j]});
+    b.pairs += static_cast<double>(k) * f.ref.rows();
+  }
+  return b;
+}
+
+void BM_PerQuery(benchmark::State& state) {
+  auto& f = fixture();
+  const Batch b = makeBatch(static_cast<int>(state.range(0)));
+  for (auto _ : state)
+    for (const auto& q : b.queries) benchmark::DoNotOptimize(f.matcher.perturbed(q.query_index, q.values, *q.locations));
+  state.counters["mul_add_pairs_per_s"] = benchmark::Counter(b.pairs, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PerQuery)->Arg(10)->Arg(30)->Arg(50);
+
+void BM_Batched(benchmark::State& state, const char* kernel) {
+  auto& f = fixture();
+  const Batch b = makeBatch(static_cast<int>(state.range(0)));
+  setenv("ADVPR_SIMD", kernel, 1);
+  try {
+    f.matcher.perturbedBatch(b.queries);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());  // a kernel this CPU does not run
+    unsetenv("ADVPR_SIMD");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(f.matcher.perturbedBatch(b.queries));
+  unsetenv("ADVPR_SIMD");
+  state.counters["mul_add_pairs_per_s"] = benchmark::Counter(b.pairs, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK_CAPTURE(BM_Batched, portable, "portable")->Arg(10)->Arg(30)->Arg(50);
+BENCHMARK_CAPTURE(BM_Batched, avx2, "avx2")->Arg(10)->Arg(30)->Arg(50);
+BENCHMARK_CAPTURE(BM_Batched, avx512, "avx512")->Arg(10)->Arg(30)->Arg(50);
 }  // namespace

@@ -38,18 +38,27 @@ constexpr int kWidth = Matcher::kPanelWidth;
 using AccumulateKernel = void (*)(float* acc, const float* dots, const float* panel, const int* locs,
                                   const float* deltas, int count);
 
+// Four floats as one value (GCC/Clang vector extension): an SSE2 register on
+// x86-64, a NEON one on ARM.
+typedef float V4 __attribute__((vector_size(16)));
+inline V4 load4(const float* p) {
+  V4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
 void accumulatePortable(float* acc, const float* dots, const float* panel, const int* locs, const float* deltas,
                         int count) {
-  constexpr int kChunk = 32;  // what the default SSE2 registers can hold
-  for (int r = 0; r < kWidth; r += kChunk) {
-    float a[kChunk];
-    for (int i = 0; i < kChunk; ++i) a[i] = dots[r + i];
+  // 32 floats (8 of the 16 SSE2 registers) per pass over the locations.
+  for (int r = 0; r < kWidth; r += 32) {
+    V4 a[8];
+    for (int i = 0; i < 8; ++i) a[i] = load4(dots + r + 4 * i);
     for (int t = 0; t < count; ++t) {
       const float* row = panel + static_cast<std::ptrdiff_t>(locs[t]) * kWidth + r;
-      const float d = deltas[t];
-      for (int i = 0; i < kChunk; ++i) a[i] = a[i] + d * row[i];
+      const V4 d = {deltas[t], deltas[t], deltas[t], deltas[t]};
+      for (int i = 0; i < 8; ++i) a[i] = a[i] + d * load4(row + 4 * i);
     }
-    for (int i = 0; i < kChunk; ++i) acc[r + i] = a[i];
+    std::memcpy(acc + r, a, sizeof a);
   }
 }
 
