@@ -71,7 +71,12 @@ class Matcher {
   // The references in panels of kPanelWidth (zero-padded at the end): panel p
   // holds dimension d of references p*W .. p*W+W-1 at [p*D*W + d*W ...], so
   // the rows perturbedBatch reads for one block are 1 KiB apart, not N floats.
-  std::vector<float> panels_;
+  // Starts at a 64-byte boundary (panels() skips to it), so the kernels'
+  // 64-byte loads never straddle two cache lines: where the allocator put
+  // the buffer made the batched path up to 1.3x slower.
+  std::vector<float> panel_storage_;
+  std::size_t panel_offset_ = 0;
+  const float* panels() const { return panel_storage_.data() + panel_offset_; }
   FeatureMatrix query_;       // clean queries
   FeatureMatrix dots_;        // Nq x N clean dot products
   mutable FeatureMatrix distances_;  // Nq x N clean distances (what detectors read), on first use

@@ -2,6 +2,7 @@
 #include <advpr/matching.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace advpr {
@@ -28,9 +29,12 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   ref_norm_.resize(ref_sqnorm_.size());
   for (Eigen::Index r = 0; r < ref_sqnorm_.size(); ++r) ref_norm_[r] = std::sqrt(ref_sqnorm_[r]);
   const Eigen::Index d = reference.cols(), n = reference.rows(), w = kPanelWidth;
-  panels_.assign(static_cast<std::size_t>((n + w - 1) / w * w * d), 0.f);
+  constexpr std::size_t kLine = 64 / sizeof(float);
+  panel_storage_.assign(static_cast<std::size_t>((n + w - 1) / w * w * d) + kLine, 0.f);
+  panel_offset_ = (kLine - reinterpret_cast<std::uintptr_t>(panel_storage_.data()) / sizeof(float) % kLine) % kLine;
+  float* panels = panel_storage_.data() + panel_offset_;
   for (Eigen::Index r = 0; r < n; ++r)
-    for (Eigen::Index k = 0; k < d; ++k) panels_[(r / w * d + k) * w + r % w] = reference(r, k);
+    for (Eigen::Index k = 0; k < d; ++k) panels[(r / w * d + k) * w + r % w] = reference(r, k);
   query_ = query;
   query_sqnorm_ = query.rowwise().squaredNorm();
   if (dots.size() == 0) {

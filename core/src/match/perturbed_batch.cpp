@@ -185,7 +185,7 @@ std::vector<Match> Matcher::perturbedBatch(const std::vector<PerturbedQuery>& qu
   std::vector<float> acc(kWidth), keys(kWidth), dots_padded(kWidth, 0.f);
   for (int r0 = 0; r0 < n; r0 += kWidth) {
     const int nb = std::min(kWidth, n - r0);
-    const float* panel = panels_.data() + static_cast<std::ptrdiff_t>(r0) * d;
+    const float* panel = panels() + static_cast<std::ptrdiff_t>(r0) * d;
     for (std::size_t j = 0; j < queries.size(); ++j) {
       BatchQuery& b = batch[j];
       const float* dots = dots_.row(queries[j].query_index).data() + r0;
