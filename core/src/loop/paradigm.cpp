@@ -188,10 +188,9 @@ class AttackedMatchCache {
       const int i = queries[j];
       const int s = take(i);
       auto row = vectors_.row(s);
-      row = desc.query.row(i);
       Rng rng = Rng::forEvent(in.seed, trial, kStreamAttackContent, i);
       locations[j] = attackFeatureRow(desc, *in.attacks[draws[i].attack].attack, i, draws[i].fraction, rng, row);
-      batch[j] = {i, vectors_.row(s).data(), &locations[j], distances_.size() ? distances_.row(s).data() : nullptr};
+      batch[j] = {i, row.data(), &locations[j], distanceRow(s)};
     }
     const auto matches = desc.matcher->perturbedBatch(batch);
     for (std::size_t j = 0; j < queries.size(); ++j) matches_[slot_[queries[j]]] = matches[j];
@@ -202,8 +201,7 @@ class AttackedMatchCache {
       if (vectors_.rows() == 0) reserve(static_cast<int>(desc_.query.rows()));
       const int s = take(i);
       auto row = vectors_.row(s);
-      row = desc_.query.row(i);
-      float* distances = distances_.size() ? distances_.row(s).data() : nullptr;
+      float* distances = distanceRow(s);
       if (images_) {
         matches_[s] = matchImage(desc_, images_->image(i, draw), row, distances);
       } else {
@@ -216,7 +214,7 @@ class AttackedMatchCache {
   }
   // The attacked vector and distance row of query i (valid after match(i, ...)).
   const float* vector(int i) const { return vectors_.row(slot_[i]).data(); }
-  const float* distances(int i) const { return distances_.size() ? distances_.row(slot_[i]).data() : nullptr; }
+  const float* distances(int i) { return distanceRow(slot_[i]); }
 
  private:
   // Room for `count` attacked queries (the batch; or every query, on first use).
@@ -225,10 +223,13 @@ class AttackedMatchCache {
     matches_.resize(count);
     if (keep_distances_) distances_.resize(count, desc_.reference.rows());
   }
+  // The next free slot for query i, its vector set to the clean one (the attack changes it in place).
   int take(int i) {
     if (used_ >= vectors_.rows()) fail("internal: attacked query {} outside the {} planned", i, vectors_.rows());
+    vectors_.row(used_) = desc_.query.row(i);
     return slot_[i] = used_++;
   }
+  float* distanceRow(int s) { return distances_.size() ? distances_.row(s).data() : nullptr; }
 
   const ParadigmInputs& in_;
   const DescriptorData& desc_;

@@ -147,13 +147,33 @@ float keysOf(float* keys, const float* acc, int n, bool euclidean, float sqnorm,
   return smallest;
 }
 
+// Ranking keys offered in reference order: Matcher::best()'s rule (left as it
+// was there: it is the reference path). The best is the first reference with
+// the smallest key; the second is the second smallest key of all (equal to
+// the best on a tie); a NaN key is never taken.
+struct RunningBest {
+  float best_key = std::numeric_limits<float>::infinity(), second_key = best_key;
+  int best_index = -1;
+  void offer(float key, int index) {
+    if (key < best_key) {
+      second_key = best_key;
+      best_key = key;
+      best_index = index;
+    } else if (key < second_key) {
+      second_key = key;
+    }
+  }
+};
+
+// Euclidean keys are squared distances; cosine keys already are 1 - similarity.
+float distanceOfKey(bool euclidean, float key) { return euclidean ? std::sqrt(std::max(key, 0.f)) : key; }
+
 // A query's changes and its running best / second-best over the blocks seen.
 struct BatchQuery {
   std::vector<int> locations;
   std::vector<float> deltas;
   float sqnorm = 0.f, qnorm = 0.f;
-  float best_key = std::numeric_limits<float>::infinity(), second_key = best_key;
-  int best_index = -1;
+  RunningBest ranking;
 };
 
 }  // namespace
@@ -199,29 +219,18 @@ std::vector<Match> Matcher::perturbedBatch(const std::vector<PerturbedQuery>& qu
                                     ref_sqnorm_.data() + r0, ref_norm_.data() + r0);
       // A block whose smallest key is not below the running second best
       // changes neither best nor second: the scan below would skip all of it.
-      if (smallest < b.second_key) {
-        for (int r = 0; r < nb; ++r) {
-          const float key = keys[r];
-          if (key < b.best_key) {
-            b.second_key = b.best_key;
-            b.best_key = key;
-            b.best_index = r0 + r;
-          } else if (key < b.second_key) {
-            b.second_key = key;
-          }
-        }
-      }
-      if (float* out = queries[j].distances) {
-        for (int r = 0; r < nb; ++r)
-          out[r0 + r] = euclidean ? std::sqrt(std::max(keys[r], 0.f)) : keys[r];
-      }
+      if (smallest < b.ranking.second_key)
+        for (int r = 0; r < nb; ++r) b.ranking.offer(keys[r], r0 + r);
+      if (float* out = queries[j].distances)
+        for (int r = 0; r < nb; ++r) out[r0 + r] = distanceOfKey(euclidean, keys[r]);
     }
   }
 
-  auto distance = [&](float key) { return euclidean ? std::sqrt(std::max(key, 0.f)) : key; };
   std::vector<Match> out(queries.size());
-  for (std::size_t j = 0; j < queries.size(); ++j)
-    out[j] = {batch[j].best_index, distance(batch[j].best_key), distance(batch[j].second_key)};
+  for (std::size_t j = 0; j < queries.size(); ++j) {
+    const RunningBest& b = batch[j].ranking;
+    out[j] = {b.best_index, distanceOfKey(euclidean, b.best_key), distanceOfKey(euclidean, b.second_key)};
+  }
   return out;
 }
 
