@@ -79,5 +79,17 @@ TEST(FeatureIo, ReadFileWithAndWithoutAKnownSize) {
   EXPECT_EQ(advpr::readFile(dir / "empty.bin"), "");
   const std::string status = advpr::readFile("/proc/self/status");
   EXPECT_NE(status.find("Name:"), std::string::npos);
+  // A folder where a file was expected (a cache or feature path) is named, as
+  // readNpy names it too; it used to escape as "basic_string::_M_replace_aux".
+  for (auto read : {+[](const std::filesystem::path& p) { advpr::readFile(p); },
+                    +[](const std::filesystem::path& p) { advpr::readNpy(p); }}) {
+    try {
+      read(dir);
+      ADD_FAILURE() << "reading a folder succeeded";
+    } catch (const advpr::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(dir.string()), std::string::npos) << e.what();
+    }
+  }
   std::filesystem::remove_all(dir);
 }

@@ -34,6 +34,9 @@ void writeFileAtomic(const fs::path& path, const std::string& content) {
 }
 
 std::string readFile(const fs::path& path) {
+  // An ifstream opens a folder on Linux and reports a size it cannot read.
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) fail("cannot read '{}': it is a folder, not a file", path.string());
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("cannot read '{}': the file is missing or unreadable", path.string());
   // One allocation of the file's size and one read: a stringstream grows by
