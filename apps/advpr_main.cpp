@@ -121,7 +121,7 @@ int checkPluginLibrary(const char* library) {
   return failures ? 1 : 0;
 }
 
-const char* kPluginsHelp = R"(usage: advpr plugins [descriptor|attack|detector|navigator]
+const char* kPluginsHelp = R"(usage: advpr plugins [descriptor|attack|detector|navigator|defence|matcher]
 
 Lists every plugin found on the plugin path: kind, name, summary, each
 parameter with its type, default and range, and the library it came from.
@@ -156,9 +156,9 @@ bool wantsHelp(int argc, char** argv) {
 int listPlugins(const std::string& kind) {
   advpr::Registry registry;
   registry.loadDefault();
-  const char* kinds[] = {"descriptor", "attack", "detector", "navigator"};
+  const char* kinds[] = {"descriptor", "attack", "detector", "navigator", "defence", "matcher"};
   if (!kind.empty() && std::find(std::begin(kinds), std::end(kinds), kind) == std::end(kinds)) {
-    std::cerr << fmt::format("advpr plugins: unknown kind '{}'; one of: descriptor, attack, detector, navigator\n", kind);
+    std::cerr << fmt::format("advpr plugins: unknown kind '{}'; one of: descriptor, attack, detector, navigator, defence, matcher\n", kind);
     return 2;
   }
   const auto plugins = registry.all();

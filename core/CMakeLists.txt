@@ -1,6 +1,6 @@
 # 2: detector interface v2 (fit/clone, distance rows, odometry, state, image); navigator advances
-set(ADVPR_ABI_VERSION 2 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 2)
+set(ADVPR_ABI_VERSION 3 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 3)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 add_library(advpr_core SHARED
@@ -15,6 +15,7 @@ add_library(advpr_core SHARED
   src/data/hash.cpp
   src/data/preprocessing.cpp
   src/data/synthetic.cpp
+  src/describe/defend.cpp
   src/describe/run_inputs.cpp
   src/loop/ablation.cpp
   src/loop/detector_evaluation.cpp
@@ -23,6 +24,7 @@ add_library(advpr_core SHARED
   src/match/matching.cpp
   src/match/perturbed_batch.cpp
   src/plugin/conformance.cpp
+  src/plugin/defence.cpp
   src/plugin/descriptor.cpp
   src/plugin/error.cpp
   src/plugin/learned_detector.cpp

@@ -40,7 +40,7 @@ INSTANTIATE_TEST_SUITE_P(AllPlugins, Conformance, ::testing::ValuesIn(pluginIds(
 
 TEST(ConformanceSuite, CoversEveryKind) {
   for (auto kind : {advpr::PluginKind::Descriptor, advpr::PluginKind::Attack, advpr::PluginKind::Detector,
-                    advpr::PluginKind::Navigator})
+                    advpr::PluginKind::Navigator, advpr::PluginKind::Defence, advpr::PluginKind::Matcher})
     EXPECT_FALSE(installedPlugins().list(kind).empty()) << "no " << advpr::toString(kind) << " plugin was found";
 }
 

@@ -13,6 +13,7 @@
 #include <advpr/rng.hpp>
 
 #include <opencv2/core.hpp>
+#include <functional>
 #include <vector>
 
 namespace advpr {
@@ -33,6 +34,13 @@ struct ImageAttackContext {
   int query_index = 0;
   double fraction = 0.1;                  // share of the pixels to attack
   int true_reference = -1;                // ground-truth match; set only for usesGroundTruth() attacks
+  // Score-based black-box attacks (queriesDescriptor()): one query of the
+  // descriptor under attack -- the robot's whole front end, its defence
+  // included, when `through_defence` (an adaptive adversary), else the bare
+  // descriptor. Returns the descriptor of `image`; `rng` drives random
+  // defences (several calls with different rngs: expectation over
+  // transformations). Empty for other attacks.
+  std::function<FeatureRow(const cv::Mat& image, bool through_defence, Rng& rng)> describe;
 };
 
 class Attack : public PluginBase {
@@ -41,6 +49,9 @@ class Attack : public PluginBase {
   // An attack that needs the query's true reference (e.g. FGSM's maximum-
   // effect mode) says so; only then does the kernel fill true_reference.
   virtual bool usesGroundTruth() const { return false; }
+  // A score-based black-box attack queries the descriptor (ImageAttackContext::
+  // describe); the kernel then attacks each image once per descriptor.
+  virtual bool queriesDescriptor() const { return false; }
   // Overwrites selected locations of `q` (a copy of the clean query); returns
   // the selected locations, sorted and unique (the kernel re-scores only them).
   virtual std::vector<int> attackFeatures(Eigen::Ref<FeatureRow> q, const FeatureAttackContext& ctx,

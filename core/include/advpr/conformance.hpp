@@ -25,6 +25,8 @@ Violations checkAttack(const advpr::LoadedPlugin& plugin);
 Violations checkDetector(const advpr::LoadedPlugin& plugin);
 Violations checkNavigator(const advpr::LoadedPlugin& plugin);
 Violations checkDescriptor(const advpr::LoadedPlugin& plugin);
+Violations checkDefence(const advpr::LoadedPlugin& plugin);
+Violations checkMatcher(const advpr::LoadedPlugin& plugin);
 Violations checkPlugin(const advpr::LoadedPlugin& plugin);  // parameters + the kind's contract
 // Why the plugin cannot be checked here (its example file is absent), or nothing.
 std::optional<std::string> missingExampleFile(const advpr::LoadedPlugin& plugin);

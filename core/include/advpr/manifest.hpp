@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ struct PluginUse {
   std::string where;   // "file:line key" for error messages
   std::filesystem::path base_dir;  // folder of the file that wrote the params, for path parameters
   std::map<std::string, std::filesystem::path> param_dirs;  // per parameter (an override may set one)
+  // Descriptor entries only: the defence every query goes through before VPR
+  // uses it (and the reference, where the defence says so); null: none.
+  std::shared_ptr<const PluginUse> defence;
 };
 
 struct StateSpec {
@@ -88,6 +92,9 @@ struct MethodSpec {
   std::string name;
   std::optional<PluginUse> detector;
   PluginUse navigator;
+  // What turns the distance rows into a place estimate; none: single-image
+  // nearest neighbour (what the `nearest` matcher plugin also does).
+  std::optional<PluginUse> matcher;
   // Also run, next to this method, the simulated AAD at the TP/FP rates this
   // method's detector reached in the loop ("<name>_sim", same navigator).
   bool matched_simulation = false;

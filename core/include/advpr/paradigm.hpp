@@ -8,11 +8,13 @@
 // decisions at the same places and the same detector draws.
 #pragma once
 #include <advpr/attack.hpp>
+#include <advpr/defence.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/detector.hpp>
 #include <advpr/manifest.hpp>
 #include <advpr/matching.hpp>
 #include <advpr/navigator.hpp>
+#include <advpr/place_matcher.hpp>
 
 #include <functional>
 #include <memory>
@@ -32,6 +34,16 @@ struct DescriptorData {
   float value_min = 0.f, value_max = 1.f;  // range of the reference's values (for flat/random)
   // For image-space attacks: the descriptor that re-describes attacked images.
   std::shared_ptr<const ImageDescriptor> image_descriptor;
+  // The defence every query goes through (the descriptor entry's `defence:`),
+  // or null. reference/query/matcher above are then the defended ones.
+  std::shared_ptr<const Defence> defence;
+  // With a feature-space defence: the descriptors before it, which is what a
+  // feature-space attack reads and writes (the adversary writes the
+  // descriptor's output; the defence then acts on it). Empty otherwise.
+  FeatureMatrix undefended_reference, undefended_query;
+  const FeatureMatrix& attackableReference() const { return undefended_reference.size() ? undefended_reference : reference; }
+  const FeatureMatrix& attackableQuery() const { return undefended_query.size() ? undefended_query : query; }
+  bool hasFeatureDefence() const { return defence && defence->space() == DefenceSpace::Feature; }
 };
 
 // Decoded images of both traverses, for attacks in image space.
@@ -45,14 +57,23 @@ struct ImageData {
 // query) is attacked in place and only the changed dimensions are re-scored.
 // Image space: a copy of the query image is attacked, described again by
 // desc.image_descriptor into `vector`, and matched with one full pass.
+// A defence of desc acts on the attacked image or vector, drawing from `rng`
+// after the attack.
 // With `distances` set, the distance to every reference is written there too.
 Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int query_index,
                      double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector, float* distances = nullptr);
 // The two halves of the image-space path, for callers that attack an image
-// once and describe it with several descriptors.
-cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int query_index, double fraction, Rng& rng);
-Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector,
+// once and describe it with several descriptors. An attack that queries the
+// descriptor (Attack::queriesDescriptor()) needs `target`, the descriptor it
+// attacks, and so one image per descriptor.
+cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int query_index, double fraction, Rng& rng,
+                         const DescriptorData* target = nullptr);
+// Describes `image` (through desc's defence, drawing from `rng`) into `vector` and matches it.
+Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, Rng& rng,
                  float* distances = nullptr);
+// The descriptor of `image` through desc's defence (image, then feature
+// defence) when `through_defence`, else the bare descriptor's.
+FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool through_defence, Rng& rng);
 
 struct AttackEntry {
   std::string label;
@@ -65,6 +86,8 @@ struct MethodFactory {
   // cloned for every traverse; empty: the method has no detector.
   std::vector<std::shared_ptr<const Detector>> detectors;
   std::function<std::unique_ptr<Navigator>()> navigator;
+  // Fitted on the map, cloned for every traverse; null: single-image nearest neighbour.
+  std::shared_ptr<const PlaceMatcher> matcher;
 };
 
 struct ParadigmInputs {
@@ -135,6 +158,7 @@ enum Stream : std::uint64_t {
   kStreamOdometry = 7,
   kStreamCalibration = 8,
   kStreamBootstrap = 9,
+  kStreamDefence = 10,  // random defences of the clean traverses (trial 0; reference frames offset by 2^32)
 };
 
 }  // namespace advpr

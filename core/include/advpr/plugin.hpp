@@ -14,7 +14,8 @@
 
 namespace advpr {
 
-enum class PluginKind { Descriptor, Attack, Detector, Navigator };
+enum class PluginKind { Descriptor, Attack, Detector, Navigator, Defence, Matcher };
+inline constexpr PluginKind kLastPluginKind = PluginKind::Matcher;
 const char* toString(PluginKind kind);
 
 class PluginBase {

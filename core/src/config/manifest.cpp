@@ -126,8 +126,9 @@ void applyOverride(YAML::Node& root, const std::string& text) {
   }
 }
 
-PluginUse parsePluginUse(YamlReader r) {
+PluginUse parsePluginUse(YamlReader r, bool with_defence = false) {
   PluginUse use;
+  if (with_defence && r.has("defence")) use.defence = std::make_shared<const PluginUse>(parsePluginUse(r.child("defence")));
   use.where = r.where();
   use.plugin = r.requireString("plugin");
   use.label = r.getString("name", use.plugin);
@@ -149,13 +150,13 @@ PluginUse parsePluginUse(YamlReader r) {
   return use;
 }
 
-std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key) {
+std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key, bool with_defence = false) {
   YAML::Node list = parent.raw(key);
   std::vector<PluginUse> out;
   if (!list || list.IsNull()) return out;
   if (!list.IsSequence()) fail("{} must be a list of {{plugin: ..., params: ...}} entries", parent.where(key));
   for (std::size_t i = 0; i < list.size(); ++i)
-    out.push_back(parsePluginUse(parent.item(list[i], fmt::format("{}{}.{}", parent.path().empty() ? "" : parent.path() + ".", key, i))));
+    out.push_back(parsePluginUse(parent.item(list[i], fmt::format("{}{}.{}", parent.path().empty() ? "" : parent.path() + ".", key, i)), with_defence));
   return out;
 }
 
@@ -316,7 +317,12 @@ void emitPluginUse(YAML::Emitter& out, const PluginUse& use) {
   out << YAML::BeginMap << YAML::Key << "plugin" << YAML::Value << use.plugin << YAML::Key << "name"
       << YAML::Value << use.label << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
   for (const auto& [k, v] : use.params) out << YAML::Key << k << YAML::Value << toString(v);
-  out << YAML::EndMap << YAML::EndMap;
+  out << YAML::EndMap;
+  if (use.defence) {
+    out << YAML::Key << "defence" << YAML::Value;
+    emitPluginUse(out, *use.defence);
+  }
+  out << YAML::EndMap;
 }
 
 void emitPluginList(YAML::Emitter& out, const std::vector<PluginUse>& uses) {
@@ -392,6 +398,7 @@ void parseMethods(YamlReader& r, const char* key, std::vector<MethodSpec>& out) 
       if (mr.has("detector")) method.detector = parsePluginUse(mr.child("detector"));
       if (!mr.has("navigator")) fail("{}: method '{}' needs a navigator", mr.where(), method.name);
       method.navigator = parsePluginUse(mr.child("navigator"));
+      if (mr.has("matcher")) method.matcher = parsePluginUse(mr.child("matcher"));
       method.matched_simulation = mr.getBool("matched_simulation", false);
       if (method.matched_simulation && !method.detector)
         fail("{}: method '{}' has matched_simulation but no detector to match", mr.where("matched_simulation"),
@@ -416,6 +423,10 @@ void emitMethods(YAML::Emitter& out, const std::vector<MethodSpec>& methods) {
     }
     out << YAML::Key << "navigator" << YAML::Value;
     emitPluginUse(out, method.navigator);
+    if (method.matcher) {
+      out << YAML::Key << "matcher" << YAML::Value;
+      emitPluginUse(out, *method.matcher);
+    }
     if (method.matched_simulation) out << YAML::Key << "matched_simulation" << YAML::Value << true;
     out << YAML::EndMap;
   }
@@ -488,7 +499,7 @@ const std::vector<ManifestKey>& manifestKeys() {
        [](E& out, const Manifest& m) { emitDataset(out, m.dataset); }},
       {"matching", [](YamlReader& r, const char* k, Manifest& m) { m.matching = r.getChoice(k, m.matching, {"euclidean", "cosine"}); },
        [](E& out, const Manifest& m) { out << m.matching; }},
-      {"descriptors", [](YamlReader& r, const char* k, Manifest& m) { m.descriptors = parsePluginList(r, k); },
+      {"descriptors", [](YamlReader& r, const char* k, Manifest& m) { m.descriptors = parsePluginList(r, k, true); },
        [](E& out, const Manifest& m) { emitPluginList(out, m.descriptors); }},
       {"attacks", [](YamlReader& r, const char* k, Manifest& m) { parseAttacks(r.child(k), m.attacks); },
        [](E& out, const Manifest& m) { emitAttacks(out, m.attacks); }},

@@ -1,5 +1,6 @@
 #include "describe/run_inputs.hpp"
 #include "data/file_lock.hpp"
+#include "describe/defend.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/feature_io.hpp>
@@ -69,6 +70,9 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
   const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
   auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use, params);
   record = {use.label, use.plugin, params.canonical()};
+  if (use.defence)
+    record.params += fmt::format(" defence={}({})", use.defence->plugin,
+                                 resolvePluginParams(registry, PluginKind::Defence, *use.defence).canonical());
   const std::string& ref_hash = hashes.reference;
   // The key covers the content of files the descriptor reads (a model, centroids), not only their names.
   Hasher files;
@@ -128,23 +132,28 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
     writeNpy(ref_cache, out.reference);
     writeNpy(query_cache, out.query);
   }
-  // The clean dot products are cached beside the features they come from
-  // (same key): a cached run reads them instead of an N x N x D product.
-  const fs::path dots_cache = m.cache_dir / fmt::format("{}-dots-{}.npy", use.plugin,
-                                                        Hasher().add(ref_cache.filename().string()).add(query_cache.filename().string()).hex());
-  FeatureMatrix dots;
-  if (record.cached && fs::exists(dots_cache, ec)) dots = readNpy(dots_cache);
-  out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric, std::move(dots));
-  if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.matcher->dots());
-  if (image_space)
-    if (std::shared_ptr<ImageDescriptor> image = takeAs<ImageDescriptor>(descriptor)) {
-      // Image-space attacks describe attacked images with the fitted descriptor
-      // (a cached run skipped fit(), so fit now).
-      if (record.cached) image->fit(data.reference);
-      out.image_descriptor = std::move(image);
-    }
-  out.value_min = out.reference.minCoeff();
-  out.value_max = out.reference.maxCoeff();
+  // Image-space attacks and image defences describe images with the fitted
+  // descriptor (a cached run skipped fit(), so fit now).
+  std::shared_ptr<ImageDescriptor> image = takeAs<ImageDescriptor>(descriptor);
+  const bool image_defence = use.defence && image;
+  if (image && record.cached && (image_space || image_defence)) image->fit(data.reference);
+  if (use.defence) {
+    applyDefence(registry, use, image.get(), data, m, ref_cache.filename().string() + query_cache.filename().string(),
+                 out, log);
+    out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric);
+  } else {
+    // The clean dot products are cached beside the features they come from
+    // (same key): a cached run reads them instead of an N x N x D product.
+    const fs::path dots_cache = m.cache_dir / fmt::format("{}-dots-{}.npy", use.plugin,
+                                                          Hasher().add(ref_cache.filename().string()).add(query_cache.filename().string()).hex());
+    FeatureMatrix dots;
+    if (record.cached && fs::exists(dots_cache, ec)) dots = readNpy(dots_cache);
+    out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric, std::move(dots));
+    if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.matcher->dots());
+  }
+  if (image_space && image) out.image_descriptor = std::move(image);
+  out.value_min = out.attackableReference().minCoeff();
+  out.value_max = out.attackableReference().maxCoeff();
   record.dim = static_cast<int>(out.reference.cols());
   record.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return out;

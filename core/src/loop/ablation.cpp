@@ -66,11 +66,17 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
       for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].matcher->clean(i), i)});
       for (int g = 1; g < ng; ++g)
         for (int f = 0; f < nf; ++f) {
-          Rng rng = draw(trial, g, f, i);
-          const cv::Mat attacked = attackQueryImage(*images, attackFor(g, rng), i, r.fractions[f], rng);
+          // One attacked image for every descriptor, unless the attack queries
+          // the descriptor: then one per descriptor, each from the same draw.
+          cv::Mat attacked;
           for (int d = 0; d < nd; ++d) {
+            Rng rng = draw(trial, g, f, i);
+            const Attack& attack = attackFor(g, rng);
+            if (attacked.empty() || attack.queriesDescriptor())
+              attacked = attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
             FeatureRow vector(descs[d].query.cols());
-            out.push_back({d, g, f, trial, i, errorOf(matchImage(descs[d], attacked, vector), i)});
+            Rng defence_rng = Rng::forEvent(m.seed, trial, kStreamDefence, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
+            out.push_back({d, g, f, trial, i, errorOf(matchImage(descs[d], attacked, vector, defence_rng), i)});
           }
         }
       reportProgress();

@@ -36,8 +36,8 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
     std::copy_n(desc_.matcher->cleanDistances(i), distances_.size(), distances_.begin());
     if (images) image_ = images->query.at(i);
   } else if (images) {
-    image_ = attackQueryImage(*images, *attack, i, fraction, rng);
-    match = matchImage(desc_, image_, vector_, distances_.data());
+    image_ = attackQueryImage(*images, *attack, i, fraction, rng, &desc_);
+    match = matchImage(desc_, image_, vector_, rng, distances_.data());
   } else {
     match = attackAndMatch(desc_, nullptr, *attack, i, fraction, rng, vector_, distances_.data());
   }
@@ -72,6 +72,7 @@ void checkMethods(const Registry& registry, const Manifest& m) {
   for (const auto& method : m.methods) {
     if (method.detector) build<Detector>(registry, PluginKind::Detector, *method.detector);
     build<Navigator>(registry, PluginKind::Navigator, method.navigator);
+    if (method.matcher) build<PlaceMatcher>(registry, PluginKind::Matcher, *method.matcher);
   }
 }
 
@@ -190,6 +191,11 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
         f.detectors.push_back(fittedDetector(registry, m, in, d, method, false, log, nullptr));
     build<Navigator>(registry, PluginKind::Navigator, method.navigator);  // fail early on bad params
     f.navigator = navigatorFactory(registry, method.navigator);
+    if (method.matcher) {
+      std::shared_ptr<PlaceMatcher> matcher = build<PlaceMatcher>(registry, PluginKind::Matcher, *method.matcher);
+      matcher->fit(MatcherSetup{&in.data.reference_position, in.data.unit});
+      f.matcher = std::move(matcher);
+    }
     out.push_back(std::move(f));
   }
   return out;

@@ -90,30 +90,65 @@ DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
   return setup;
 }
 
-cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, double fraction, Rng& rng) {
+cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, double fraction, Rng& rng,
+                         const DescriptorData* target) {
   cv::Mat image = images.query.at(i).clone();
   ImageAttackContext ctx{images.reference, images.query, i, fraction};
   if (attack.usesGroundTruth()) ctx.true_reference = images.true_match.at(i);
+  if (attack.queriesDescriptor()) {
+    if (!target) fail("internal: an attack that queries the descriptor was run without one");
+    ctx.describe = [target](const cv::Mat& im, bool through_defence, Rng& r) {
+      return describeImage(*target, im, through_defence, r);
+    };
+  }
   attack.attackImage(image, ctx, rng);
   return image;
 }
 
-Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, float* distances) {
+FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool through_defence, Rng& rng) {
   if (!desc.image_descriptor)
     fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
-  const FeatureMatrix described = desc.image_descriptor->describeImages({image});
-  if (described.cols() != vector.size())
+  const bool defended = through_defence && desc.defence;
+  cv::Mat seen = image;
+  if (defended && desc.defence->space() == DefenceSpace::Image) {
+    seen = desc.defence->transformImage(image, rng);
+    if (seen.size() != image.size() || seen.type() != image.type())
+      fail("the defence of descriptor '{}' turned a {}x{} image of type {} into {}x{} of type {}; image defences "
+           "must keep the size and type", desc.label, image.cols, image.rows, image.type(), seen.cols, seen.rows,
+           seen.type());
+  }
+  const FeatureMatrix described = desc.image_descriptor->describeImages({seen});
+  const FeatureMatrix& traverse = desc.attackableQuery();
+  if (described.rows() != 1 || described.cols() != traverse.cols())
     fail("descriptor '{}' gave {} dimensions for an attacked image, {} for the traverse", desc.label,
-         described.cols(), vector.size());
-  vector = described.row(0);
+         described.cols(), traverse.cols());
+  FeatureRow vector = described.row(0);
+  if (defended && desc.hasFeatureDefence()) desc.defence->transformFeatures(vector, rng);
+  return vector;
+}
+
+Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, Rng& rng,
+                 float* distances) {
+  vector = describeImage(desc, image, true, rng);
   return desc.matcher->match(vector.data(), distances);
 }
 
-// Attacks the feature vector of query i in place; returns the changed locations.
+// Attacks the feature vector of query i in place; returns the locations
+// where it now differs from the clean query the matcher holds. With a
+// feature defence the attack writes the undefended descriptor and the
+// defence (drawing from `rng` after the attack) then acts on all of it.
 static std::vector<int> attackFeatureRow(const DescriptorData& desc, const Attack& attack, int i, double fraction,
                                          Rng& rng, Eigen::Ref<FeatureRow> vector) {
-  FeatureAttackContext ctx{desc.reference, desc.query, i, fraction, desc.value_min, desc.value_max};
-  return attack.attackFeatures(vector, ctx, rng);
+  FeatureAttackContext ctx{desc.attackableReference(), desc.attackableQuery(), i, fraction, desc.value_min,
+                           desc.value_max};
+  if (!desc.hasFeatureDefence()) return attack.attackFeatures(vector, ctx, rng);
+  vector = desc.undefended_query.row(i);
+  attack.attackFeatures(vector, ctx, rng);
+  desc.defence->transformFeatures(vector, rng);
+  std::vector<int> changed;
+  for (int k = 0; k < vector.size(); ++k)
+    if (vector[k] != desc.query(i, k)) changed.push_back(k);
+  return changed;
 }
 
 Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int i,
@@ -122,7 +157,8 @@ Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const 
     const auto locations = attackFeatureRow(desc, attack, i, fraction, rng, vector);
     return desc.matcher->perturbed(i, vector.data(), locations, distances);
   }
-  return matchImage(desc, attackQueryImage(*images, attack, i, fraction, rng), vector, distances);
+  const cv::Mat attacked = attackQueryImage(*images, attack, i, fraction, rng, &desc);
+  return matchImage(desc, attacked, vector, rng, distances);
 }
 
 namespace {
@@ -145,22 +181,28 @@ AttackDraw drawAttack(const ParadigmInputs& in, int trial, int query) {
 }
 
 // Image space: the attacked image of query i in a trial, computed on first
-// use and shared by every descriptor (the draw does not depend on it).
+// use and shared by every descriptor (the draw does not depend on it) --
+// except for attacks that query the descriptor, which make one per descriptor.
 class AttackedImageCache {
  public:
-  AttackedImageCache(const ParadigmInputs& in, int trial) : in_(in), trial_(trial), images_(in.query_position.size()) {}
-  const cv::Mat& image(int i, const AttackDraw& draw) {
-    if (images_[i].empty()) {
+  AttackedImageCache(const ParadigmInputs& in, int trial)
+      : in_(in), trial_(trial),
+        images_(in.descriptors->size() + 1, std::vector<cv::Mat>(in.query_position.size())) {}
+  const cv::Mat& image(int i, const AttackDraw& draw, std::size_t desc_index) {
+    const Attack& attack = *in_.attacks[draw.attack].attack;
+    const std::size_t slot = attack.queriesDescriptor() ? desc_index + 1 : 0;
+    cv::Mat& image = images_[slot][i];
+    if (image.empty()) {
       Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-      images_[i] = attackQueryImage(*in_.images, *in_.attacks[draw.attack].attack, i, draw.fraction, rng);
+      image = attackQueryImage(*in_.images, attack, i, draw.fraction, rng, &(*in_.descriptors)[desc_index]);
     }
-    return images_[i];
+    return image;
   }
 
  private:
   const ParadigmInputs& in_;
   int trial_;
-  std::vector<cv::Mat> images_;
+  std::vector<std::vector<cv::Mat>> images_;  // [0]: shared; [d + 1]: attacked through descriptor d
 };
 
 // Attacked vectors, matches and (when a detector reads them) distance rows,
@@ -172,10 +214,11 @@ class AttackedImageCache {
 // reference path the benchmark compares against), each on first use.
 class AttackedMatchCache {
  public:
-  AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial, AttackedImageCache* images,
+  AttackedMatchCache(const ParadigmInputs& in, std::size_t desc_index, int trial, AttackedImageCache* images,
                      bool keep_distances, const std::vector<AttackDraw>& draws, bool batched)
-      : in_(in), desc_(desc), trial_(trial), images_(images), keep_distances_(keep_distances),
-        slot_(desc.query.rows(), -1) {
+      : in_(in), desc_index_(desc_index), desc_((*in.descriptors)[desc_index]), trial_(trial), images_(images),
+        keep_distances_(keep_distances),
+        slot_(desc_.query.rows(), -1) {
     if (images_ || !batched) return;
     const double p = std::max(in.scenario.attack_probability_safe, in.scenario.attack_probability_unsafe);
     std::vector<int> queries;
@@ -189,10 +232,10 @@ class AttackedMatchCache {
       const int s = take(i);
       auto row = vectors_.row(s);
       Rng rng = Rng::forEvent(in.seed, trial, kStreamAttackContent, i);
-      locations[j] = attackFeatureRow(desc, *in.attacks[draws[i].attack].attack, i, draws[i].fraction, rng, row);
+      locations[j] = attackFeatureRow(desc_, *in.attacks[draws[i].attack].attack, i, draws[i].fraction, rng, row);
       batch[j] = {i, row.data(), &locations[j], distanceRow(s)};
     }
-    const auto matches = desc.matcher->perturbedBatch(batch);
+    const auto matches = desc_.matcher->perturbedBatch(batch);
     for (std::size_t j = 0; j < queries.size(); ++j) matches_[slot_[queries[j]]] = matches[j];
   }
 
@@ -203,7 +246,8 @@ class AttackedMatchCache {
       auto row = vectors_.row(s);
       float* distances = distanceRow(s);
       if (images_) {
-        matches_[s] = matchImage(desc_, images_->image(i, draw), row, distances);
+        Rng rng = Rng::forEvent(in_.seed, trial_, kStreamDefence, i);
+        matches_[s] = matchImage(desc_, images_->image(i, draw, desc_index_), row, rng, distances);
       } else {
         Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
         matches_[s] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row,
@@ -232,6 +276,7 @@ class AttackedMatchCache {
   float* distanceRow(int s) { return distances_.size() ? distances_.row(s).data() : nullptr; }
 
   const ParadigmInputs& in_;
+  std::size_t desc_index_;
   const DescriptorData& desc_;
   int trial_;
   AttackedImageCache* images_;  // null in feature space
@@ -328,11 +373,15 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, std:
   setup.initial_state = sc.initialStateIndex();
   auto detector = method.detectors.empty() ? nullptr : method.detectors.at(desc_index)->clone();
   auto navigator = method.navigator();
+  auto place_matcher = method.matcher ? method.matcher->clone() : nullptr;
   if (detector) detector->reset();
+  if (place_matcher) place_matcher->reset();
   navigator->reset(setup);
   const bool oracle = navigator->needsZoneOracle();
   const bool truth = detector && detector->usesGroundTruth();
-  const bool wants_distances = detector && detector->needsDistances();
+  const bool wants_distances =
+      (detector && detector->needsDistances()) || (place_matcher && place_matcher->needsDistances());
+  const int reference_count = static_cast<int>(desc.reference.rows());
   const ZonePlan& zones = plan.zones;
 
   const int nq = static_cast<int>(desc.query.rows());
@@ -370,6 +419,22 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, std:
       seen = cache.vector(i);
       if (wants_distances) distances = cache.distances(i);
     }
+    // What the robot believes: the single-image match, or its matcher's estimate from the rows seen so far.
+    Match believed = *match;
+    if (place_matcher) {
+      MatcherObservation seen_row;
+      seen_row.step = step;
+      seen_row.distances = distances;
+      seen_row.reference_count = reference_count;
+      seen_row.nearest = *match;
+      seen_row.odometer = plan.odometer[i];
+      const PlaceEstimate e = place_matcher->observe(seen_row);
+      if (e.reference < 0 || e.reference >= reference_count || !std::isfinite(e.score) || !std::isfinite(e.second_score))
+        fail("matcher of method '{}' returned reference {} (of {}) with scores {}, {}; it must name a reference "
+             "and give finite scores", method.name, e.reference, reference_count, e.score, e.second_score);
+      believed = Match{e.reference, e.score, e.second_score};
+    }
+    match = &believed;
     const double vpr_position = in.reference_position[match->index];
     bool is_rejected = false;
     if (detector) {
@@ -388,7 +453,7 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, std:
       input.odometry = tracker.odometrySinceFix(i);
       input.state = state;
       input.advance = sc.states[state].advance;
-      if (in.images) input.image = is_attacked ? &image_cache.image(i, draw) : &in.images->query[i];
+      if (in.images) input.image = is_attacked ? &image_cache.image(i, draw, desc_index) : &in.images->query[i];
       if (truth) input.attacked = is_attacked;
       Rng det_rng = Rng::forEvent(in.seed, trial, kStreamDetector, i);
       last_detection = detector->detect(input, det_rng);
@@ -460,6 +525,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
 
   std::vector<char> keep_distances(descs.size(), 0);
   for (const auto& m : in.methods) {
+    if (m.matcher && m.matcher->needsDistances()) std::fill(keep_distances.begin(), keep_distances.end(), 1);
     if (!m.detectors.empty() && m.detectors.size() != descs.size())
       fail("internal: method '{}' has {} detectors for {} descriptors", m.name, m.detectors.size(), descs.size());
     for (std::size_t d = 0; d < m.detectors.size(); ++d) {
@@ -492,7 +558,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
     plan.odometer = odometerReadings(in.query_position, in.scenario.odometry, in.seed, trial);
     AttackedImageCache image_cache(in, trial);
     for (std::size_t d = 0; d < descs.size(); ++d) {
-      AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr, keep_distances[d],
+      AttackedMatchCache cache(in, d, trial, in.images ? &image_cache : nullptr, keep_distances[d],
                                plan.draws, batched);
       for (std::size_t m = 0; m < in.methods.size(); ++m)
         per_trial[slot][d][m] = simulate(in, descs[d], d, in.methods[m], plan, cache, image_cache, trial);

@@ -2,6 +2,7 @@
 #include <advpr/conformance.hpp>
 
 #include <advpr/attack.hpp>
+#include <advpr/defence.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/detector.hpp>
 #include <advpr/error.hpp>
@@ -9,11 +10,13 @@
 #include <advpr/learned_detector.hpp>
 #include <advpr/manifest.hpp>
 #include <advpr/navigator.hpp>
+#include <advpr/place_matcher.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 namespace advpr::conformance {
@@ -114,6 +117,17 @@ void checkImageAttack(const LoadedPlugin& p, const std::map<std::string, ParamVa
   const bool patch = given.count("placement") && std::get<std::string>(given.at("placement")) == "patch";
   for (double fraction : {0.1, 0.4}) {
     ImageAttackContext ctx{reference, query, 2, fraction};
+    int queries = 0;
+    if (attack->queriesDescriptor())
+      ctx.describe = [&queries](const cv::Mat& image, bool, Rng&) {
+        ++queries;  // a 4x4 grey thumbnail: cheap, and it moves with every pixel
+        cv::Mat grey, small;
+        cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+        cv::resize(grey, small, {4, 4}, 0, 0, cv::INTER_AREA);
+        FeatureRow row(16);
+        for (int k = 0; k < 16; ++k) row[k] = small.at<uchar>(k / 4, k % 4) / 255.f;
+        return row;
+      };
     cv::Mat image = query[2].clone();
     Rng rng(5);
     auto locations = attack->attackImage(image, ctx, rng);
@@ -137,6 +151,11 @@ void checkImageAttack(const LoadedPlugin& p, const std::map<std::string, ParamVa
     }
     for (std::size_t i = 0; i < reference.size(); ++i)
       if (cv::norm(reference[i], reference_copy[i], cv::NORM_INF) != 0) v.push_back(tag + ": wrote a reference image");
+    if (attack->queriesDescriptor() && queries == 0) v.push_back(tag + ": says it queries the descriptor but never did");
+    cv::Mat again = query[2].clone();
+    Rng rng2(5);
+    attack->attackImage(again, ctx, rng2);
+    if (cv::norm(image, again, cv::NORM_INF) != 0) v.push_back(tag + ": not deterministic for one seed");
   }
 }
 
@@ -363,6 +382,102 @@ Violations checkDescriptor(const LoadedPlugin& p) {
   return v;
 }
 
+Violations checkDefence(const LoadedPlugin& p) {
+  Violations v;
+  for (const auto& given : variants(p)) {
+    auto defence = makeAs<Defence>(p, given);
+    if (!defence) return {p.info.name + ": does not implement advpr::Defence"};
+    const std::string tag = fmt::format("{} {}", p.info.name, Params::resolve(p.info.params, given, "").canonical());
+    if (defence->space() == DefenceSpace::Feature) {
+      const FeatureMatrix reference = randomMatrix(30, 12, 3);
+      const FeatureMatrix reference_copy = reference;
+      defence->fit(reference);
+      if (reference != reference_copy) v.push_back(tag + ": fit() wrote the reference");
+      for (int k = 0; k < 5; ++k) {
+        // Queries partly outside the reference's range, so clipping has work to do.
+        FeatureRow a = 2.f * randomMatrix(1, 12, 40 + k), b = a;
+        Rng r1(k), r2(k), r3(k + 100);
+        defence->transformFeatures(a, r1);
+        defence->transformFeatures(b, r2);
+        if (a.size() != 12) v.push_back(tag + ": changed the descriptor's length");
+        else if (a != b) v.push_back(tag + ": not deterministic for one seed");
+        if (!a.allFinite()) v.push_back(tag + ": non-finite output");
+        FeatureRow c = 2.f * randomMatrix(1, 12, 40 + k);
+        defence->transformFeatures(c, r3);
+        if (!defence->isRandom() && c != a) v.push_back(tag + ": says it is not random but depends on the rng");
+      }
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const cv::Mat image = randomImage(27, 48, 60 + k), copy = image.clone();
+      Rng r1(k), r2(k), r3(k + 100);
+      const cv::Mat a = defence->transformImage(image, r1), b = defence->transformImage(image, r2);
+      if (cv::norm(image, copy, cv::NORM_INF) != 0) v.push_back(tag + ": wrote the image it was given");
+      if (a.size() != image.size() || a.type() != image.type()) {
+        v.push_back(fmt::format("{}: turned a 48x27 8UC3 image into {}x{} of type {}", tag, a.cols, a.rows, a.type()));
+        continue;
+      }
+      if (cv::norm(a, b, cv::NORM_INF) != 0) v.push_back(tag + ": not deterministic for one seed");
+      const cv::Mat c = defence->transformImage(image, r3);
+      if (!defence->isRandom() && cv::norm(a, c, cv::NORM_INF) != 0)
+        v.push_back(tag + ": says it is not random but depends on the rng");
+      const cv::Mat grey = randomImage(27, 48, 70 + k);
+      cv::Mat single;
+      cv::cvtColor(grey, single, cv::COLOR_BGR2GRAY);
+      const cv::Mat g = defence->transformImage(single, r1);
+      if (g.size() != single.size() || g.type() != single.type()) v.push_back(tag + ": does not keep a grey image grey");
+    }
+  }
+  return v;
+}
+
+Violations checkMatcher(const LoadedPlugin& p) {
+  auto a = makeAs<PlaceMatcher>(p);
+  if (!a) return {p.info.name + ": does not implement advpr::PlaceMatcher"};
+  Violations v;
+  // A route of 200 references; the query drives it at 1 or 2 frames a step,
+  // its distance row lowest at the true place under noise, with an odometer
+  // that reads 5% long. A matcher must find the place most of the time.
+  constexpr int kRefs = 200;
+  std::vector<double> positions;
+  for (int r = 0; r < kRefs; ++r) positions.push_back(r);
+  a->fit(MatcherSetup{&positions, "frames"});
+  auto b = a->clone();
+  std::vector<float> row(kRefs);
+  for (int pass = 0; pass < 2; ++pass) {
+    a->reset();
+    b->reset();
+    int correct = 0, steps = 0;
+    for (int frame = 0, step = 0; frame < kRefs; frame += 1 + step % 2, ++step, ++steps) {
+      Rng noise(1000 + step);
+      Match nearest;
+      for (int r = 0; r < kRefs; ++r) {
+        row[r] = static_cast<float>(1.0 + 0.3 * noise.uniform() - (r == frame ? 0.5 : 0.0));
+        if (nearest.index < 0 || row[r] < nearest.distance) nearest = Match{r, row[r], nearest.distance};
+      }
+      MatcherObservation obs;
+      obs.step = step;
+      obs.distances = row.data();
+      obs.reference_count = kRefs;
+      obs.nearest = nearest;
+      obs.odometer = 1.05 * frame;
+      const PlaceEstimate x = a->observe(obs), y = b->observe(obs);
+      if (x.reference < 0 || x.reference >= kRefs) {
+        v.push_back(fmt::format("{}: estimated reference {} of {} at step {}", p.info.name, x.reference, kRefs, step));
+        return v;
+      }
+      if (!std::isfinite(x.score) || !std::isfinite(x.second_score))
+        v.push_back(fmt::format("{}: non-finite scores at step {}", p.info.name, step));
+      if (x.reference != y.reference || x.score != y.score || x.second_score != y.second_score)
+        v.push_back(fmt::format("{}: a clone is not deterministic at step {} (pass {})", p.info.name, step, pass));
+      correct += std::abs(x.reference - frame) <= 1;
+    }
+    if (correct < 0.8 * steps)
+      v.push_back(fmt::format("{}: found the place at {} of {} steps of a clean route", p.info.name, correct, steps));
+  }
+  return v;
+}
+
 Violations checkPlugin(const LoadedPlugin& p) {
   Violations v = checkParameters(p);
   Violations kind;
@@ -371,6 +486,8 @@ Violations checkPlugin(const LoadedPlugin& p) {
     case PluginKind::Detector: kind = checkDetector(p); break;
     case PluginKind::Navigator: kind = checkNavigator(p); break;
     case PluginKind::Descriptor: kind = checkDescriptor(p); break;
+    case PluginKind::Defence: kind = checkDefence(p); break;
+    case PluginKind::Matcher: kind = checkMatcher(p); break;
   }
   v.insert(v.end(), kind.begin(), kind.end());
   return v;

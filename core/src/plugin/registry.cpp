@@ -45,6 +45,8 @@ const char* toString(PluginKind kind) {
     case PluginKind::Attack: return "attack";
     case PluginKind::Detector: return "detector";
     case PluginKind::Navigator: return "navigator";
+    case PluginKind::Defence: return "defence";
+    case PluginKind::Matcher: return "matcher";
   }
   return "?";
 }
@@ -94,7 +96,7 @@ std::optional<Names> readIndex(const fs::path& library) {
   int kind;
   std::string name;
   while (in >> kind >> name) {
-    if (kind < 0 || kind > static_cast<int>(PluginKind::Navigator)) return std::nullopt;
+    if (kind < 0 || kind > static_cast<int>(kLastPluginKind)) return std::nullopt;
     names.emplace_back(static_cast<PluginKind>(kind), name);
   }
   if (names.empty()) return std::nullopt;

@@ -52,11 +52,15 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
       if (!path.empty() && fs::is_regular_file(path, ec)) h.add(readFile(path));
     }
   };
-  for (const auto& d : m.descriptors) addUse(PluginKind::Descriptor, d);
+  for (const auto& d : m.descriptors) {
+    addUse(PluginKind::Descriptor, d);
+    if (d.defence) addUse(PluginKind::Defence, *d.defence);
+  }
   for (const auto& a : m.attacks.list) addUse(PluginKind::Attack, a);
   for (const auto& method : m.methods) {
     if (method.detector) addUse(PluginKind::Detector, *method.detector);
     addUse(PluginKind::Navigator, method.navigator);
+    if (method.matcher) addUse(PluginKind::Matcher, *method.matcher);
   }
   return h.hex();
 }

@@ -1,0 +1,6 @@
+advpr_add_plugin(defence_jpeg jpeg.cpp)
+advpr_add_plugin(defence_filter filter.cpp)
+advpr_add_plugin(defence_bit_depth bit_depth.cpp)
+advpr_add_plugin(defence_randomised randomised.cpp)
+advpr_add_plugin(defence_clip clip.cpp)
+advpr_add_plugin(defence_pca pca.cpp)
