@@ -7,7 +7,7 @@
 name: sequence-matching-nordland
 base: [common/paradigm.yaml, common/nordland.yaml]
 output: results/sequence-matching-nordland
-trials: 20
+trials: 100
 descriptors:
   - {plugin: thumbnail, name: thumbnail-32x16, params: {width: 32, height: 16, patch: 8}}
 methods:

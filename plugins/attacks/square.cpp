@@ -1,0 +1,154 @@
+// Square Attack (Andriushchenko et al., ECCV 2020), the L-infinity version:
+// a score-based black-box attack. It only *queries* the descriptor -- an
+// image in, a descriptor out, as an adversary with the robot's VPR software
+// (or a copy of its model behind an API) has -- never its gradients or
+// weights. Random squares of +-epsilon per channel are tried within the
+// attacked region; a try is kept when it improves the objective:
+//   away:   push the descriptor away from the clean image's own descriptor
+//           (untargeted; needs nothing but the camera image);
+//   toward: pull it to the descriptor of a reference image drawn at random
+//           (targeted: the robot should believe it is there).
+// The region is the share `fraction` of the pixels (scattered or one patch,
+// like the paper's attacks), the perturbation stays within +-epsilon of the
+// clean image there, and the descriptor is called at most `queries` times.
+// With `adaptive` the oracle is the robot's whole front end, its defence
+// included, and each score averages `eot` calls (expectation over the
+// transformations of a random defence); otherwise the bare descriptor (an
+// adversary who does not know about the defence).
+#include <advpr/error.hpp>
+#include <advpr/location_attack.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace advpr {
+namespace {
+class SquareAttack : public Attack {
+ public:
+  explicit SquareAttack(const Params& p)
+      : epsilon_(p.getDouble("epsilon")), queries_(p.get<int>("queries")), toward_(p.getString("objective") == "toward"),
+        adaptive_(p.getBool("adaptive")), eot_(p.get<int>("eot")), p_init_(p.getDouble("p_init")),
+        placement_(parsePlacement(p.getString("placement"))) {
+    if (queries_ < 2 + (toward_ ? 1 : 0))
+      fail("square: a budget of {} queries leaves none for the search (the clean image{} take{} {})", queries_,
+           toward_ ? " and the target" : "", toward_ ? "" : "s", 1 + (toward_ ? 1 : 0));
+  }
+  AttackSpace space() const override { return AttackSpace::Image; }
+  bool queriesDescriptor() const override { return true; }
+
+  std::vector<int> attackImage(cv::Mat& image, const ImageAttackContext& ctx, Rng& rng) const override {
+    if (image.depth() != CV_8U) fail("square: image attacks need 8-bit images, got depth {}", image.depth());
+    if (!ctx.describe) fail("square: queries the descriptor, but the kernel gave it none to query");
+    auto region = selectPixelLocations(image.rows, image.cols, ctx.fraction, placement_, rng);
+    if (region.empty()) return region;
+    const cv::Mat clean = image.clone();
+    int used = 0;
+    auto describe = [&](const cv::Mat& x) {
+      // One score = eot calls through a random defence (adaptive), else one.
+      const int samples = adaptive_ ? eot_ : 1;
+      FeatureRow mean;
+      for (int s = 0; s < samples; ++s) {
+        Rng draw(rng());  // a new transformation per call, from the attack's own stream
+        ++used;
+        const FeatureRow f = ctx.describe(x, adaptive_, draw);
+        mean = s == 0 ? f : FeatureRow(mean + f);
+      }
+      return FeatureRow(mean / static_cast<float>(samples));
+    };
+    const FeatureRow anchor = toward_ ? describe(ctx.reference.at(rng.below(ctx.reference.size())).clone())
+                                      : describe(clean);
+    auto loss = [&](const cv::Mat& x) {
+      const float distance = (describe(x) - anchor).squaredNorm();
+      return toward_ ? distance : -distance;
+    };
+    const int cost = adaptive_ ? eot_ : 1;
+
+    // The region as a mask, and its bounding box (where squares are placed).
+    const int channels = image.channels();
+    cv::Mat mask = cv::Mat::zeros(image.size(), CV_8U);
+    int top = image.rows, bottom = 0, left = image.cols, right = 0;
+    for (int loc : region) {
+      const int r = loc / image.cols, c = loc % image.cols;
+      mask.at<uchar>(r, c) = 1;
+      top = std::min(top, r), bottom = std::max(bottom, r + 1), left = std::min(left, c), right = std::max(right, c + 1);
+    }
+    const int box_h = bottom - top, box_w = right - left;
+    // delta in {-eps, 0, +eps} per value, applied where the mask is set.
+    cv::Mat delta(image.size(), CV_32FC(channels), cv::Scalar::all(0));
+    auto apply = [&](const cv::Mat& d) {
+      cv::Mat x = clean.clone();
+      for (int r = top; r < bottom; ++r) {
+        const float* dr = d.ptr<float>(r);
+        uchar* xr = x.ptr<uchar>(r);
+        const uchar* m = mask.ptr<uchar>(r);
+        for (int c = left; c < right; ++c)
+          if (m[c])
+            for (int ch = 0; ch < channels; ++ch)
+              xr[c * channels + ch] = cv::saturate_cast<uchar>(xr[c * channels + ch] + dr[c * channels + ch]);
+      }
+      return x;
+    };
+    // Initialisation of the paper: vertical stripes, one random sign per column and channel.
+    for (int c = left; c < right; ++c)
+      for (int ch = 0; ch < channels; ++ch) {
+        const float sign = rng.bernoulli(0.5) ? 1.f : -1.f;
+        for (int r = top; r < bottom; ++r) delta.ptr<float>(r)[c * channels + ch] = sign * static_cast<float>(epsilon_);
+      }
+    cv::Mat best = apply(delta);
+    float best_loss = used + cost <= queries_ ? loss(best) : 0.f;
+    for (int iteration = 0; used + cost <= queries_; ++iteration) {
+      // The paper's schedule: the square's share of the region halves as the search goes on.
+      const double p = p_init_ / std::pow(2.0, scheduleStep(iteration));
+      const int side = std::clamp(static_cast<int>(std::lround(std::sqrt(p * box_h * box_w))), 1, std::min(box_h, box_w));
+      const int r0 = top + static_cast<int>(rng.below(static_cast<std::uint64_t>(box_h - side + 1)));
+      const int c0 = left + static_cast<int>(rng.below(static_cast<std::uint64_t>(box_w - side + 1)));
+      cv::Mat trial = delta.clone();
+      for (int ch = 0; ch < channels; ++ch) {
+        const float value = (rng.bernoulli(0.5) ? 1.f : -1.f) * static_cast<float>(epsilon_);
+        for (int r = r0; r < r0 + side; ++r)
+          for (int c = c0; c < c0 + side; ++c) trial.ptr<float>(r)[c * channels + ch] = value;
+      }
+      const cv::Mat candidate = apply(trial);
+      const float candidate_loss = loss(candidate);
+      if (candidate_loss < best_loss) {
+        best_loss = candidate_loss;
+        best = candidate;
+        delta = trial;
+      }
+    }
+    best.copyTo(image);
+    return region;
+  }
+
+ private:
+  // Halvings of p after these many iterations (the paper's, for 10,000 queries, scaled to the budget).
+  int scheduleStep(int iteration) const {
+    const double t = static_cast<double>(iteration) / std::max(1, queries_) * 10000.0;
+    int halvings = 0;
+    for (double at : {10.0, 50.0, 200.0, 500.0, 1000.0, 2000.0, 4000.0, 6000.0, 8000.0}) halvings += t > at;
+    return halvings;
+  }
+
+  double epsilon_;
+  int queries_;
+  bool toward_, adaptive_;
+  int eot_;
+  double p_init_;
+  Placement placement_;
+};
+}  // namespace
+}  // namespace advpr
+
+ADVPR_EXPORT_PLUGINS(registrar) {
+  registrar.add(advpr::makePluginInfo<advpr::SquareAttack>(
+      advpr::PluginKind::Attack, "square",
+      "Square Attack (L-inf, score-based black box): queries the descriptor only, within a query budget",
+      {advpr::doubleParam("epsilon", 16.0, 1.0, 255.0, "largest change of a pixel value (8-bit units)"),
+       advpr::intParam("queries", 200, 1, 1000000, "descriptor calls allowed per image (the clean image's included)"),
+       advpr::stringParam("objective", "away", {"away", "toward"},
+                          "away from the clean image's descriptor, or toward a random reference image's"),
+       advpr::boolParam("adaptive", false, "query through the robot's defence (an adversary who knows it)"),
+       advpr::intParam("eot", 1, 1, 1000, "calls averaged per score when adaptive (expectation over transformations)"),
+       advpr::doubleParam("p_init", 0.05, 0.001, 1.0, "first square's share of the attacked region"),
+       advpr::placementParam()}));
+}
