@@ -28,6 +28,7 @@ add_executable(advpr_tests
   detectors_test.cpp
   errors_test.cpp
   paradigm_test.cpp
+  defence_matcher_test.cpp
   registry_test.cpp
   attack_source_test.cpp
   onnx_descriptor_test.cpp)
@@ -74,3 +75,5 @@ set_tests_properties(export_parity PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME exported_descriptors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exported_descriptors.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
 set_tests_properties(exported_descriptors PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME defences_matchers
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/defences_matchers.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared)
