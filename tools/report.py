@@ -50,6 +50,7 @@ FIGURES = {
     "fig6_lov": "Fig. 6 - traverses completed vs Loss-of-Vehicle threshold",
     "roc_curves": "Detector ROC curves (all attacks pooled, one curve per share attacked)",
     "auc_by_attack": "Detector AUC per attack type (all shares pooled)",
+    "defences": "Recall@1 per defence (rows: the bare descriptor and each defended one) and attack",
 }
 
 
@@ -222,6 +223,36 @@ def fig6(rows, out):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     save(fig, out, "fig6_lov")
+    return None
+
+
+def defences(rows, out, tolerance):
+    """Recall@1 of each descriptor entry (bare and '+defence' variants) per attack: the cost
+    of a defence is its drop in the clean column, its gain the rise in an attack's column."""
+    descriptors = list(dict.fromkeys(r["descriptor"] for r in rows))
+    if len(descriptors) < 2 or not any("+" in d for d in descriptors):
+        return "no defended descriptor (a descriptor entry with `defence:`) in ablation.csv"
+    fractions = sorted({float(r["fraction"]) for r in rows if r["attack"] != "clean"})
+    target = min(fractions, key=lambda f: abs(f - 0.4)) if fractions else 0.0
+    attacks = ["clean"] + sorted({r["attack"] for r in rows if r["attack"] != "clean"})
+    hits, counts = defaultdict(float), defaultdict(int)
+    for r in rows:
+        if r["attack"] != "clean" and abs(float(r["fraction"]) - target) > 1e-9:
+            continue
+        key = (r["descriptor"], r["attack"])
+        hits[key] += float(r["error"]) <= tolerance
+        counts[key] += 1
+    grid = [[100 * hits[(d, a)] / counts[(d, a)] if counts[(d, a)] else float("nan") for a in attacks] for d in descriptors]
+    fig, ax = plt.subplots(figsize=(1.1 * len(attacks) + 3, 0.45 * len(descriptors) + 1.8))
+    im = ax.imshow(grid, cmap="viridis", vmin=0, vmax=100, aspect="auto")
+    for i, row in enumerate(grid):
+        for j, v in enumerate(row):
+            ax.text(j, i, f"{v:.0f}", ha="center", va="center", color="white" if v < 60 else "black", fontsize=8)
+    ax.set_xticks(range(len(attacks)), attacks, rotation=45, ha="right")
+    ax.set_yticks(range(len(descriptors)), descriptors)
+    ax.set_title(f"Recall@1 % (within {tolerance}; attacks at {100 * target:.0f}%)")
+    fig.colorbar(im, ax=ax, label="Recall@1 %")
+    save(fig, out, "defences")
     return None
 
 
@@ -429,6 +460,8 @@ def main(argv):
         attempt("fig5_attack_metrics", "trials.csv", lambda rows: fig5(rows, out))
         attempt("fig6_lov", "lov_curve.csv", lambda rows: fig6(rows, out))
         attempt("table1", "ablation.csv", lambda rows: table1(rows, out, unit, tolerance))
+        if any("defence=" in d.get("params", "") for d in (record or {}).get("descriptors", [])):
+            attempt("defences", "ablation.csv", lambda rows: defences(rows, out, tolerance))
         for name in ("table2.md", "table2.csv"):
             if os.path.exists(path(name)):
                 shutil.copyfile(path(name), os.path.join(out, name))
