@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Deliberately bad plugin libraries for the loader and conformance tests.
 set(FIXTURE_DIR ${PROJECT_BINARY_DIR}/lib/test-fixtures)
-foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator)
+foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator broken_defence_matcher)
   add_library(fixture_${fixture} MODULE fixtures/${fixture}.cpp)
   target_link_libraries(fixture_${fixture} PRIVATE advpr::core)
   set_target_properties(fixture_${fixture} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FIXTURE_DIR}
@@ -40,7 +40,7 @@ target_compile_definitions(advpr_tests PRIVATE
   ADVPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_dependencies(advpr_tests advpr fixture_failing_descriptor)
-foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator)
+foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator broken_defence_matcher)
   add_dependencies(advpr_tests fixture_${fixture})
 endforeach()
 gtest_discover_tests(advpr_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)

@@ -67,3 +67,18 @@ TEST(ConformanceSuite, CatchesANavigatorThatPicksUndeclaredStates) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ConformanceSuite, CatchesADefenceAndAMatcherThatBreakTheirContracts) {
+  advpr::Registry registry;
+  registry.loadLibrary(ADVPR_FIXTURE_DIR "/libbroken_defence_matcher.so");
+  const auto defence = conformance::checkPlugin(*registry.find(advpr::PluginKind::Defence, "cropping"));
+  ASSERT_FALSE(defence.empty());
+  EXPECT_NE(defence.front().find("turned a 48x27 8UC3 image into"), std::string::npos) << defence.front();
+  const auto matcher = conformance::checkPlugin(*registry.find(advpr::PluginKind::Matcher, "wandering"));
+  ASSERT_FALSE(matcher.empty());
+  EXPECT_NE(matcher.front().find("estimated reference"), std::string::npos) << matcher.front();
+}
+
+}  // namespace
