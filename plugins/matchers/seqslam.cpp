@@ -35,24 +35,31 @@ class SeqSlamMatcher : public ClonableMatcher<SeqSlamMatcher> {
     std::vector<double> offset(k_count);
     for (int k = 0; k < k_count; ++k)
       offset[k] = (history_[0].odometer - history_[k].odometer) * route_.frames_per_unit;
+    // Per velocity, the trajectory sums are shifted rows added up: each row
+    // k adds into the ends j whose point r = j - shift_k lies on the route.
+    std::vector<double> enhanced(n), raw(n);
+    std::vector<int> terms(n);
     for (int s = 0; s < v_steps_; ++s) {
       const double v = v_steps_ == 1 ? v_min_ : v_min_ + (v_max_ - v_min_) * s / (v_steps_ - 1);
-      std::vector<int> shift(k_count);
-      for (int k = 0; k < k_count; ++k) shift[k] = static_cast<int>(std::lround(v * offset[k]));
-      for (int j = 0; j < n; ++j) {
-        double enhanced = 0, raw = 0;
-        int terms = 0;
-        for (int k = 0; k < k_count; ++k) {
-          const int r = j - shift[k];
-          if (r < 0 || r >= n) continue;
-          enhanced += history_[k].enhanced[r];
-          raw += history_[k].raw[r];
-          ++terms;
+      std::fill(enhanced.begin(), enhanced.end(), 0.0);
+      std::fill(raw.begin(), raw.end(), 0.0);
+      std::fill(terms.begin(), terms.end(), 0);
+      for (int k = 0; k < k_count; ++k) {
+        const int shift = static_cast<int>(std::lround(v * offset[k]));
+        const float* e = history_[k].enhanced.data();
+        const float* d = history_[k].raw.data();
+        for (int j = std::max(0, shift), end = std::min(n, n + shift); j < end; ++j) {
+          enhanced[j] += e[j - shift];
+          raw[j] += d[j - shift];
+          ++terms[j];
         }
-        const float score = static_cast<float>(enhanced / terms);  // terms >= 1: k = 0 has shift 0
+      }
+      for (int j = 0; j < n; ++j) {
+        if (terms[j] == 0) continue;  // k = 0 (shift 0) reaches every j; kept for clarity
+        const float score = static_cast<float>(enhanced[j] / terms[j]);
         if (score < best_enhanced[j]) {
           best_enhanced[j] = score;
-          best_raw[j] = static_cast<float>(raw / terms);
+          best_raw[j] = static_cast<float>(raw[j] / terms[j]);
         }
       }
     }
