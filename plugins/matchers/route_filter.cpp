@@ -21,13 +21,20 @@ class RouteFilter : public ClonableMatcher<RouteFilter> {
   PlaceEstimate observe(const MatcherObservation& o) override {
     const int n = o.reference_count;
     if (n != route_.size) fail("route_filter: fitted on {} references, observed a row of {}", route_.size, n);
+    // Successive views of one stretch of route are not independent: a robot
+    // that drives half as far between them learns about as much from two as
+    // from one. The likelihood's weight is the frames driven since the last
+    // view (1 for the first), kept within [0.5, 4].
+    double weight = 1.0;
     if (belief_.empty()) {
       belief_.assign(n, 1.0 / n);  // the start is unknown
     } else {
-      predict((o.odometer - last_odometer_) * route_.frames_per_unit);
+      const double shift = (o.odometer - last_odometer_) * route_.frames_per_unit;
+      predict(shift);
+      weight = std::clamp(std::abs(shift), 0.5, 4.0);
     }
     last_odometer_ = o.odometer;
-    // Likelihood exp(-sharpness * (d - d_min) / spread of the row): scale-free,
+    // Likelihood exp(-weight * sharpness * (d - d_min) / spread of the row): scale-free,
     // so one setting serves Euclidean and cosine distances of any descriptor.
     const float* d = o.distances;
     double lo = d[0], mean = 0;
@@ -35,7 +42,8 @@ class RouteFilter : public ClonableMatcher<RouteFilter> {
     mean /= n;
     const double spread = std::max(mean - lo, 1e-12);
     double total = 0;
-    for (int j = 0; j < n; ++j) total += (belief_[j] *= std::exp(-sharpness_ * (d[j] - lo) / spread));
+    const double rate = weight * sharpness_ / spread;
+    for (int j = 0; j < n; ++j) total += (belief_[j] *= std::exp(-rate * (d[j] - lo)));
     for (auto& b : belief_) b /= total;
     const int place = static_cast<int>(std::max_element(belief_.begin(), belief_.end()) - belief_.begin());
     std::vector<float> distances(d, d + n);
@@ -82,6 +90,7 @@ ADVPR_EXPORT_PLUGINS(registrar) {
       {advpr::doubleParam("motion_noise", 0.2, 0.0, 10.0, "spread of a move, as a share of the frames driven"),
        advpr::doubleParam("min_spread", 1.0, 0.1, 1000.0, "smallest spread of a move, in reference frames"),
        advpr::doubleParam("anywhere", 0.001, 0.0, 1.0, "probability of being anywhere after a move (recovers from a wrong fix)"),
-       advpr::doubleParam("sharpness", 1.0, 0.01, 1000.0, "likelihood exp(-sharpness (d - d_min) / (mean d - d_min))"),
+       advpr::doubleParam("sharpness", 0.5, 0.01, 1000.0,
+                          "likelihood exp(-sharpness w (d - d_min) / (mean d - d_min)), w = reference frames driven since the last view"),
        advpr::intParam("exclusion", 5, 0, 100000, "references around the best left out of the runner-up")}));
 }
