@@ -185,9 +185,10 @@ AttackDraw drawAttack(const ParadigmInputs& in, int trial, int query) {
 // except for attacks that query the descriptor, which make one per descriptor.
 class AttackedImageCache {
  public:
-  AttackedImageCache(const ParadigmInputs& in, int trial)
-      : in_(in), trial_(trial),
-        images_(in.descriptors->size() + 1, std::vector<cv::Mat>(in.query_position.size())) {}
+  // Nothing is allocated in feature space (no image is ever asked for).
+  AttackedImageCache(const ParadigmInputs& in, int trial) : in_(in), trial_(trial) {
+    if (in.images) images_.assign(in.descriptors->size() + 1, std::vector<cv::Mat>(in.query_position.size()));
+  }
   const cv::Mat& image(int i, const AttackDraw& draw, std::size_t desc_index) {
     const Attack& attack = *in_.attacks[draw.attack].attack;
     const std::size_t slot = attack.queriesDescriptor() ? desc_index + 1 : 0;
