@@ -1,6 +1,6 @@
 # Black-box success vs query budget on Corridor (issue 11): the Square Attack
-# (epsilon 8/255, whole image) on bare SqueezeNet-GeM at budgets of 10 to 300
-# descriptor calls per image; one run per budget (run000..run003), each with
+# (epsilon 8/255, whole image) on bare SqueezeNet-GeM at budgets of 10 to 100
+# descriptor calls per image; one run per budget (run000..run002), each with
 # Recall@1 in its ablation.csv. White-box FGSM at the same epsilon:
 # blackbox-corridor.yaml.
 name: blackbox-budget-corridor
@@ -15,4 +15,4 @@ attacks:
   list:
     - {plugin: square, name: square, params: {epsilon: 8, queries: 10, placement: patch}}
 sweep:
-  attacks.list.0.params.queries: [10, 30, 100, 300]
+  attacks.list.0.params.queries: [10, 30, 100]

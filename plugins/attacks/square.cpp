@@ -121,11 +121,13 @@ class SquareAttack : public Attack {
   }
 
  private:
-  // Halvings of p after these many iterations (the paper's, for 10,000 queries, scaled to the budget).
-  int scheduleStep(int iteration) const {
-    const double t = static_cast<double>(iteration) / std::max(1, queries_) * 10000.0;
+  // Halvings of p after these many iterations: the paper's schedule, not
+  // rescaled to the budget (its code rescales it to n_iters, which at the
+  // budgets of a robot's attacker -- tens to hundreds of queries -- shrinks
+  // the squares to a few pixels within the first iterations).
+  static int scheduleStep(int iteration) {
     int halvings = 0;
-    for (double at : {10.0, 50.0, 200.0, 500.0, 1000.0, 2000.0, 4000.0, 6000.0, 8000.0}) halvings += t > at;
+    for (int at : {10, 50, 200, 500, 1000, 2000, 4000, 6000, 8000}) halvings += iteration > at;
     return halvings;
   }
 
