@@ -52,6 +52,26 @@ for r in csv.DictReader(open(sys.argv[1])):
 assert by["a"] == by["b"], "the nearest matcher plugin differs from the default"
 assert by["a"] != by["c"] and by["a"] != by["d"]
 PY
+# A method's `defence:` is the descriptor entry's `defence:` for that method
+# alone: the same numbers as the defended descriptor, next to methods without it.
+for space in feature image; do
+  common=(trials=3 report=false "cache_dir=$work/cache" ablation.with_paradigm=false "attacks.space=$space")
+  "$advpr" run "$src/experiments/default.yaml" "${common[@]}" "output=$work/on-descriptor-$space" \
+    "descriptors=[{plugin: thumbnail, name: thumb, params: {width: 16, height: 12, patch: 0}, defence: {plugin: median, params: {size: 3}}}]" \
+    "methods=[{name: m, navigator: {plugin: fixed}, detector: {plugin: simulated_aad}}]" >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
+  "$advpr" run "$src/experiments/default.yaml" "${common[@]}" "output=$work/on-method-$space" \
+    "descriptors=[{plugin: thumbnail, name: thumb, params: {width: 16, height: 12, patch: 0}}]" \
+    "methods=[{name: bare, navigator: {plugin: fixed}}, {name: m, navigator: {plugin: fixed}, detector: {plugin: simulated_aad}, defence: {plugin: median, params: {size: 3}}}]" \
+    >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
+  python3 - "$work/on-descriptor-$space/trials.csv" "$work/on-method-$space/trials.csv" <<'PY'
+import csv, sys
+a = [r for r in csv.DictReader(open(sys.argv[1]))]
+b = [r for r in csv.DictReader(open(sys.argv[2])) if r["method"] == "m"]
+assert a == b, "a method's defence differs from the same defence on the descriptor"
+bare = [r for r in csv.DictReader(open(sys.argv[2])) if r["method"] == "bare"]
+assert [r["value"] for r in bare] != [r["value"] for r in b]
+PY
+done
 # A matcher of the wrong kind is named in the error.
 if "$advpr" validate "$src/experiments/default.yaml" "methods.baseline.matcher={plugin: no_such_matcher}" 2>"$work/err"; then exit 1; fi
 grep -q "no_such_matcher" "$work/err"

@@ -95,6 +95,10 @@ struct MethodSpec {
   // What turns the distance rows into a place estimate; none: single-image
   // nearest neighbour (what the `nearest` matcher plugin also does).
   std::optional<PluginUse> matcher;
+  // This method's queries go through a defence (every descriptor is described
+  // through it for this method alone, as a descriptor entry's `defence:` does
+  // for every method); none: the descriptors as listed.
+  std::optional<PluginUse> defence;
   // Also run, next to this method, the simulated AAD at the TP/FP rates this
   // method's detector reached in the loop ("<name>_sim", same navigator).
   bool matched_simulation = false;

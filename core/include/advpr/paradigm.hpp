@@ -88,6 +88,9 @@ struct MethodFactory {
   std::function<std::unique_ptr<Navigator>()> navigator;
   // Fitted on the map, cloned for every traverse; null: single-image nearest neighbour.
   std::shared_ptr<const PlaceMatcher> matcher;
+  // The method's own defended copy of every descriptor (a method's
+  // `defence:`, same order as ParadigmInputs::descriptors); null: the descriptors as they are.
+  const std::vector<DescriptorData>* descriptors = nullptr;
 };
 
 struct ParadigmInputs {

@@ -399,6 +399,7 @@ void parseMethods(YamlReader& r, const char* key, std::vector<MethodSpec>& out) 
       if (!mr.has("navigator")) fail("{}: method '{}' needs a navigator", mr.where(), method.name);
       method.navigator = parsePluginUse(mr.child("navigator"));
       if (mr.has("matcher")) method.matcher = parsePluginUse(mr.child("matcher"));
+      if (mr.has("defence")) method.defence = parsePluginUse(mr.child("defence"));
       method.matched_simulation = mr.getBool("matched_simulation", false);
       if (method.matched_simulation && !method.detector)
         fail("{}: method '{}' has matched_simulation but no detector to match", mr.where("matched_simulation"),
@@ -423,10 +424,11 @@ void emitMethods(YAML::Emitter& out, const std::vector<MethodSpec>& methods) {
     }
     out << YAML::Key << "navigator" << YAML::Value;
     emitPluginUse(out, method.navigator);
-    if (method.matcher) {
-      out << YAML::Key << "matcher" << YAML::Value;
-      emitPluginUse(out, *method.matcher);
-    }
+    for (const auto& [key, use] : {std::pair{"matcher", &method.matcher}, std::pair{"defence", &method.defence}})
+      if (*use) {
+        out << YAML::Key << key << YAML::Value;
+        emitPluginUse(out, **use);
+      }
     if (method.matched_simulation) out << YAML::Key << "matched_simulation" << YAML::Value << true;
     out << YAML::EndMap;
   }

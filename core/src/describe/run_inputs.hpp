@@ -40,6 +40,9 @@ struct RunInputs {
   std::vector<DescriptorRecord> records;
   std::vector<AttackEntry> attacks;
   std::optional<ImageData> images;  // attacks.space: image only
+  // [method]: the method's defended copy of every descriptor when it names a
+  // `defence:`; empty for the others.
+  std::vector<std::vector<DescriptorData>> method_descriptors;
   const ImageData* imageData() const { return images ? &*images : nullptr; }
 };
 // Loads the dataset, describes both traverses with every descriptor (logging

@@ -73,6 +73,7 @@ void checkMethods(const Registry& registry, const Manifest& m) {
     if (method.detector) build<Detector>(registry, PluginKind::Detector, *method.detector);
     build<Navigator>(registry, PluginKind::Navigator, method.navigator);
     if (method.matcher) build<PlaceMatcher>(registry, PluginKind::Matcher, *method.matcher);
+    if (method.defence) build<Defence>(registry, PluginKind::Defence, *method.defence);
   }
 }
 
@@ -191,6 +192,17 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
         f.detectors.push_back(fittedDetector(registry, m, in, d, method, false, log, nullptr));
     build<Navigator>(registry, PluginKind::Navigator, method.navigator);  // fail early on bad params
     f.navigator = navigatorFactory(registry, method.navigator);
+    if (method.defence) {
+      if (m.kind == ExperimentKind::DetectorEvaluation)
+        fail("{}: detector_evaluation scores the descriptors as listed; put the defence on a descriptor entry "
+             "(`defence:` under descriptors) to evaluate detectors behind it", method.defence->where);
+      for (const auto& detector : f.detectors)
+        if (dynamic_cast<const LearnedDetector*>(detector.get()))
+          fail("{}: method '{}' has a learned detector, trained on the undefended descriptors; put the defence on "
+               "a descriptor entry instead (`defence:` under descriptors), so the detector trains behind it",
+               method.defence->where, method.name);
+      f.descriptors = &in.method_descriptors.at(static_cast<std::size_t>(&method - m.methods.data()));
+    }
     if (method.matcher) {
       std::shared_ptr<PlaceMatcher> matcher = build<PlaceMatcher>(registry, PluginKind::Matcher, *method.matcher);
       matcher->fit(MatcherSetup{&in.data.reference_position, in.data.unit});

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <exception>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -185,17 +186,17 @@ AttackDraw drawAttack(const ParadigmInputs& in, int trial, int query) {
 // except for attacks that query the descriptor, which make one per descriptor.
 class AttackedImageCache {
  public:
-  // Nothing is allocated in feature space (no image is ever asked for).
-  AttackedImageCache(const ParadigmInputs& in, int trial) : in_(in), trial_(trial) {
-    if (in.images) images_.assign(in.descriptors->size() + 1, std::vector<cv::Mat>(in.query_position.size()));
-  }
-  const cv::Mat& image(int i, const AttackDraw& draw, std::size_t desc_index) {
+  AttackedImageCache(const ParadigmInputs& in, int trial) : in_(in), trial_(trial) {}
+  // The attacked image of query i against `target` (only attacks that query
+  // the descriptor depend on it).
+  const cv::Mat& image(int i, const AttackDraw& draw, const DescriptorData& target) {
     const Attack& attack = *in_.attacks[draw.attack].attack;
-    const std::size_t slot = attack.queriesDescriptor() ? desc_index + 1 : 0;
-    cv::Mat& image = images_[slot][i];
+    auto& images = images_[attack.queriesDescriptor() ? &target : nullptr];
+    if (images.empty()) images.resize(in_.query_position.size());  // nothing is allocated in feature space
+    cv::Mat& image = images[i];
     if (image.empty()) {
       Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-      image = attackQueryImage(*in_.images, attack, i, draw.fraction, rng, &(*in_.descriptors)[desc_index]);
+      image = attackQueryImage(*in_.images, attack, i, draw.fraction, rng, &target);
     }
     return image;
   }
@@ -203,7 +204,7 @@ class AttackedImageCache {
  private:
   const ParadigmInputs& in_;
   int trial_;
-  std::vector<std::vector<cv::Mat>> images_;  // [0]: shared; [d + 1]: attacked through descriptor d
+  std::map<const DescriptorData*, std::vector<cv::Mat>> images_;  // [null]: shared by every descriptor
 };
 
 // Attacked vectors, matches and (when a detector reads them) distance rows,
@@ -215,10 +216,9 @@ class AttackedImageCache {
 // reference path the benchmark compares against), each on first use.
 class AttackedMatchCache {
  public:
-  AttackedMatchCache(const ParadigmInputs& in, std::size_t desc_index, int trial, AttackedImageCache* images,
+  AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial, AttackedImageCache* images,
                      bool keep_distances, const std::vector<AttackDraw>& draws, bool batched)
-      : in_(in), desc_index_(desc_index), desc_((*in.descriptors)[desc_index]), trial_(trial), images_(images),
-        keep_distances_(keep_distances),
+      : in_(in), desc_(desc), trial_(trial), images_(images), keep_distances_(keep_distances),
         slot_(desc_.query.rows(), -1) {
     if (images_ || !batched) return;
     const double p = std::max(in.scenario.attack_probability_safe, in.scenario.attack_probability_unsafe);
@@ -248,7 +248,7 @@ class AttackedMatchCache {
       float* distances = distanceRow(s);
       if (images_) {
         Rng rng = Rng::forEvent(in_.seed, trial_, kStreamDefence, i);
-        matches_[s] = matchImage(desc_, images_->image(i, draw, desc_index_), row, rng, distances);
+        matches_[s] = matchImage(desc_, images_->image(i, draw, desc_), row, rng, distances);
       } else {
         Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
         matches_[s] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row,
@@ -277,7 +277,6 @@ class AttackedMatchCache {
   float* distanceRow(int s) { return distances_.size() ? distances_.row(s).data() : nullptr; }
 
   const ParadigmInputs& in_;
-  std::size_t desc_index_;
   const DescriptorData& desc_;
   int trial_;
   AttackedImageCache* images_;  // null in feature space
@@ -454,7 +453,7 @@ TrialOutcome simulate(const ParadigmInputs& in, const DescriptorData& desc, std:
       input.odometry = tracker.odometrySinceFix(i);
       input.state = state;
       input.advance = sc.states[state].advance;
-      if (in.images) input.image = is_attacked ? &image_cache.image(i, draw, desc_index) : &in.images->query[i];
+      if (in.images) input.image = is_attacked ? &image_cache.image(i, draw, desc) : &in.images->query[i];
       if (truth) input.attacked = is_attacked;
       Rng det_rng = Rng::forEvent(in.seed, trial, kStreamDetector, i);
       last_detection = detector->detect(input, det_rng);
@@ -527,6 +526,8 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   std::vector<char> keep_distances(descs.size(), 0);
   for (const auto& m : in.methods) {
     if (m.matcher && m.matcher->needsDistances()) std::fill(keep_distances.begin(), keep_distances.end(), 1);
+    if (m.descriptors && m.descriptors->size() != descs.size())
+      fail("internal: method '{}' has {} defended descriptors for {} descriptors", m.name, m.descriptors->size(), descs.size());
     if (!m.detectors.empty() && m.detectors.size() != descs.size())
       fail("internal: method '{}' has {} detectors for {} descriptors", m.name, m.detectors.size(), descs.size());
     for (std::size_t d = 0; d < m.detectors.size(); ++d) {
@@ -559,10 +560,21 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
     plan.odometer = odometerReadings(in.query_position, in.scenario.odometry, in.seed, trial);
     AttackedImageCache image_cache(in, trial);
     for (std::size_t d = 0; d < descs.size(); ++d) {
-      AttackedMatchCache cache(in, d, trial, in.images ? &image_cache : nullptr, keep_distances[d],
+      AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr, keep_distances[d],
                                plan.draws, batched);
-      for (std::size_t m = 0; m < in.methods.size(); ++m)
+      for (std::size_t m = 0; m < in.methods.size(); ++m) {
+        if (in.methods[m].descriptors) continue;
         per_trial[slot][d][m] = simulate(in, descs[d], d, in.methods[m], plan, cache, image_cache, trial);
+      }
+      // Methods with a defence of their own run on their defended copy of
+      // the descriptor (same trials, same attack draws).
+      for (std::size_t m = 0; m < in.methods.size(); ++m) {
+        if (!in.methods[m].descriptors) continue;
+        const DescriptorData& own = (*in.methods[m].descriptors)[d];
+        AttackedMatchCache own_cache(in, own, trial, in.images ? &image_cache : nullptr, keep_distances[d],
+                                     plan.draws, batched);
+        per_trial[slot][d][m] = simulate(in, own, d, in.methods[m], plan, own_cache, image_cache, trial);
+      }
     }
     const int done = ++finished;
     if (progress) {

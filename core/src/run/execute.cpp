@@ -54,6 +54,8 @@ void addMatchedSimulations(const Registry& registry, const Manifest& m, const Pa
     MethodFactory f;
     f.name = m.methods[k].name + "_sim";
     f.navigator = in.methods[k].navigator;
+    f.matcher = in.methods[k].matcher;
+    f.descriptors = in.methods[k].descriptors;
     for (std::size_t d = 0; d < result.descriptors.size(); ++d) {
       const auto& cell = result.cells[d][k];
       const double attacked = total(cell, "attacked_steps"), clean = total(cell, "clean_steps");

@@ -61,6 +61,7 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
     if (method.detector) addUse(PluginKind::Detector, *method.detector);
     addUse(PluginKind::Navigator, method.navigator);
     if (method.matcher) addUse(PluginKind::Matcher, *method.matcher);
+    if (method.defence) addUse(PluginKind::Defence, *method.defence);
   }
   return h.hex();
 }
