@@ -5,23 +5,14 @@
 #include <advpr/paradigm.hpp>
 #include <advpr/registry.hpp>
 
+#include "test_support.hpp"
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 namespace {
 
-advpr::Registry& plugins() {
-  static advpr::Registry registry;
-  if (registry.all().empty()) registry.loadDefault();
-  return registry;
-}
-
-template <typename T>
-std::unique_ptr<T> make(advpr::PluginKind kind, const std::string& name, std::map<std::string, advpr::ParamValue> p = {}) {
-  const auto* plugin = plugins().find(kind, name);
-  if (!plugin) throw std::runtime_error("plugin " + name + " not found");
-  return plugins().create<T>(kind, name, advpr::Params::resolve(plugin->info.params, p, "test"));
-}
+using test_support::make;
 
 // A route of n places; each query is its place's reference plus noise of
 // `noise` (so single images often match the wrong place).

@@ -21,17 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-advpr::Registry& plugins() {
-  static advpr::Registry registry;
-  if (registry.all().empty()) registry.loadDefault();
-  return registry;
-}
-
 std::unique_ptr<advpr::Detector> detector(const std::string& name, std::map<std::string, advpr::ParamValue> p = {}) {
-  const auto* plugin = plugins().find(advpr::PluginKind::Detector, name);
-  if (!plugin) throw std::runtime_error("plugin " + name + " not found");
-  return plugins().create<advpr::Detector>(advpr::PluginKind::Detector, name,
-                                           advpr::Params::resolve(plugin->info.params, p, "test"));
+  return test_support::make<advpr::Detector>(advpr::PluginKind::Detector, name, p);
 }
 
 TEST(TemporalConsistency, FlagsJumpsAgainstOdometryAndRelocalises) {

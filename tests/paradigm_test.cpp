@@ -2,23 +2,15 @@
 #include <advpr/paradigm.hpp>
 #include <advpr/registry.hpp>
 
+#include "test_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 
 namespace {
 
-advpr::Registry& plugins() {
-  static advpr::Registry registry;
-  if (registry.all().empty()) registry.loadDefault();
-  return registry;
-}
-
-template <typename T>
-std::unique_ptr<T> make(advpr::PluginKind kind, const std::string& name, std::map<std::string, advpr::ParamValue> p = {}) {
-  const auto* plugin = plugins().find(kind, name);
-  return plugins().create<T>(kind, name, advpr::Params::resolve(plugin->info.params, p, "test"));
-}
+using test_support::make;
 
 TEST(SimulatedAad, DetectsAtItsDeclaredRates) {
   auto aad = make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad", {{"tp", 0.8}, {"fp", 0.1}});

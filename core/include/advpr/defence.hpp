@@ -22,6 +22,8 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include <string>
+
 namespace advpr {
 
 enum class DefenceSpace { Image, Feature };
@@ -44,5 +46,11 @@ class Defence : public PluginBase {
   // Feature defences: transforms `row` in place.
   virtual void transformFeatures(Eigen::Ref<FeatureRow> row, Rng& rng) const;
 };
+
+// defence.transformImage(image, rng), refused with an advpr::Error that
+// names `what` (the image, or the descriptor it is for) when the defence
+// changed the image's size or type. Every kernel path to an image defence
+// goes through here.
+cv::Mat defendImage(const Defence& defence, const cv::Mat& image, Rng& rng, const std::string& what);
 
 }  // namespace advpr

@@ -38,11 +38,7 @@ FeatureMatrix describeDefended(const ImageDescriptor& descriptor, const Defence&
     for (std::size_t i = start; i < std::min(n, start + batch); ++i) {
       const cv::Mat image = readImage(t.images[i]);
       Rng rng = cleanDraw(m, t, i);
-      cv::Mat defended = defence.transformImage(image, rng);
-      if (defended.size() != image.size() || defended.type() != image.type())
-        fail("defence of {} changed the size or type of '{}'; image defences must keep both", what,
-             t.images[i].string());
-      images.push_back(std::move(defended));
+      images.push_back(defendImage(defence, image, rng, fmt::format("{}, image '{}'", what, t.images[i].string())));
     }
     const FeatureMatrix rows = descriptor.describeImages(images);
     if (out.size() == 0) out.resize(static_cast<Eigen::Index>(n), rows.cols());

@@ -9,6 +9,9 @@
 
 #include <sys/stat.h>
 
+#include <map>
+#include <memory>
+
 namespace advpr {
 
 namespace fs = std::filesystem;
@@ -211,21 +214,32 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
                           record.dim, record.cached ? " (cached)" : "", 100.0 * recall, data.tolerance, data.unit);
     }
   }
+  // Methods naming the same defence (plugin and parameters) share one defended copy.
   in.method_descriptors.resize(m.methods.size());
+  std::map<std::string, std::shared_ptr<const std::vector<DescriptorData>>> copies;
   for (std::size_t k = 0; k < m.methods.size(); ++k) {
     const auto& method = m.methods[k];
     if (!method.defence) continue;
-    for (const auto& use : m.descriptors) {
-      if (use.defence)
-        fail("{}: method '{}' names a defence and descriptor '{}' has one of its own; give one of them", method.defence->where,
-             method.name, use.label);
-      PluginUse defended = use;
-      defended.defence = std::make_shared<const PluginUse>(*method.defence);
-      DescriptorRecord record;
-      in.method_descriptors[k].push_back(describeDataset(registry, defended, data, hashes, m, metric, record, nullptr,
-                                                         m.attacks.space == AttackSpace::Image));
-      if (log) *log << fmt::format("  descriptor {} through the defence of method {} ({})\n", use.label, method.name, method.defence->plugin);
+    const std::string key = method.defence->plugin + "|" +
+                            resolvePluginParams(registry, PluginKind::Defence, *method.defence).canonical();
+    auto& copy = copies[key];
+    if (!copy) {
+      auto defended_descriptors = std::make_shared<std::vector<DescriptorData>>();
+      for (const auto& use : m.descriptors) {
+        if (use.defence)
+          fail("{}: method '{}' names a defence and descriptor '{}' has one of its own; give one of them",
+               method.defence->where, method.name, use.label);
+        PluginUse defended = use;
+        defended.defence = std::make_shared<const PluginUse>(*method.defence);
+        DescriptorRecord record;
+        defended_descriptors->push_back(describeDataset(registry, defended, data, hashes, m, metric, record, nullptr,
+                                                        m.attacks.space == AttackSpace::Image));
+      }
+      copy = std::move(defended_descriptors);
     }
+    in.method_descriptors[k] = copy;
+    if (log)
+      *log << fmt::format("  method {}: every descriptor through defence {}\n", method.name, method.defence->plugin);
   }
   in.attacks = buildAttacks(registry, m);
   if (m.attacks.space == AttackSpace::Image) in.images = loadImages(data, in.descriptors, m);

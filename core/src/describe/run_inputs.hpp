@@ -41,8 +41,8 @@ struct RunInputs {
   std::vector<AttackEntry> attacks;
   std::optional<ImageData> images;  // attacks.space: image only
   // [method]: the method's defended copy of every descriptor when it names a
-  // `defence:`; empty for the others.
-  std::vector<std::vector<DescriptorData>> method_descriptors;
+  // `defence:` (shared by the methods naming the same one); null for the others.
+  std::vector<std::shared_ptr<const std::vector<DescriptorData>>> method_descriptors;
   const ImageData* imageData() const { return images ? &*images : nullptr; }
 };
 // Loads the dataset, describes both traverses with every descriptor (logging

@@ -201,7 +201,7 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
           fail("{}: method '{}' has a learned detector, trained on the undefended descriptors; put the defence on "
                "a descriptor entry instead (`defence:` under descriptors), so the detector trains behind it",
                method.defence->where, method.name);
-      f.descriptors = &in.method_descriptors.at(static_cast<std::size_t>(&method - m.methods.data()));
+      f.descriptors = in.method_descriptors.at(static_cast<std::size_t>(&method - m.methods.data())).get();
     }
     if (method.matcher) {
       std::shared_ptr<PlaceMatcher> matcher = build<PlaceMatcher>(registry, PluginKind::Matcher, *method.matcher);

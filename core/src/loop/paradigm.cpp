@@ -111,13 +111,8 @@ FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool 
     fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
   const bool defended = through_defence && desc.defence;
   cv::Mat seen = image;
-  if (defended && desc.defence->space() == DefenceSpace::Image) {
-    seen = desc.defence->transformImage(image, rng);
-    if (seen.size() != image.size() || seen.type() != image.type())
-      fail("the defence of descriptor '{}' turned a {}x{} image of type {} into {}x{} of type {}; image defences "
-           "must keep the size and type", desc.label, image.cols, image.rows, image.type(), seen.cols, seen.rows,
-           seen.type());
-  }
+  if (defended && desc.defence->space() == DefenceSpace::Image)
+    seen = defendImage(*desc.defence, image, rng, desc.label);
   const FeatureMatrix described = desc.image_descriptor->describeImages({seen});
   const FeatureMatrix& traverse = desc.attackableQuery();
   if (described.rows() != 1 || described.cols() != traverse.cols())
@@ -560,20 +555,17 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
     plan.odometer = odometerReadings(in.query_position, in.scenario.odometry, in.seed, trial);
     AttackedImageCache image_cache(in, trial);
     for (std::size_t d = 0; d < descs.size(); ++d) {
-      AttackedMatchCache cache(in, descs[d], trial, in.images ? &image_cache : nullptr, keep_distances[d],
-                               plan.draws, batched);
+      // A method runs on the descriptor as listed or on its defended copy;
+      // the methods on one copy share its attacked matches (common random numbers).
+      std::map<const std::vector<DescriptorData>*, std::unique_ptr<AttackedMatchCache>> caches;
       for (std::size_t m = 0; m < in.methods.size(); ++m) {
-        if (in.methods[m].descriptors) continue;
-        per_trial[slot][d][m] = simulate(in, descs[d], d, in.methods[m], plan, cache, image_cache, trial);
-      }
-      // Methods with a defence of their own run on their defended copy of
-      // the descriptor (same trials, same attack draws).
-      for (std::size_t m = 0; m < in.methods.size(); ++m) {
-        if (!in.methods[m].descriptors) continue;
-        const DescriptorData& own = (*in.methods[m].descriptors)[d];
-        AttackedMatchCache own_cache(in, own, trial, in.images ? &image_cache : nullptr, keep_distances[d],
-                                     plan.draws, batched);
-        per_trial[slot][d][m] = simulate(in, own, d, in.methods[m], plan, own_cache, image_cache, trial);
+        const auto* copy = in.methods[m].descriptors;
+        const DescriptorData& data = copy ? (*copy)[d] : descs[d];
+        auto& cache = caches[copy];
+        if (!cache)
+          cache = std::make_unique<AttackedMatchCache>(in, data, trial, in.images ? &image_cache : nullptr,
+                                                       keep_distances[d], plan.draws, batched);
+        per_trial[slot][d][m] = simulate(in, data, d, in.methods[m], plan, *cache, image_cache, trial);
       }
     }
     const int done = ++finished;

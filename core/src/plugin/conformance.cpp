@@ -450,11 +450,10 @@ Violations checkMatcher(const LoadedPlugin& p) {
     int correct = 0, steps = 0;
     for (int frame = 0, step = 0; frame < kRefs; frame += 1 + step % 2, ++step, ++steps) {
       Rng noise(1000 + step);
-      Match nearest;
-      for (int r = 0; r < kRefs; ++r) {
-        row[r] = static_cast<float>(1.0 + 0.3 * noise.uniform() - (r == frame ? 0.5 : 0.0));
-        if (nearest.index < 0 || row[r] < nearest.distance) nearest = Match{r, row[r], nearest.distance};
-      }
+      for (int r = 0; r < kRefs; ++r) row[r] = static_cast<float>(1.0 + 0.3 * noise.uniform() - (r == frame ? 0.5 : 0.0));
+      std::vector<float> sorted(row);
+      std::partial_sort(sorted.begin(), sorted.begin() + 2, sorted.end());
+      const Match nearest{static_cast<int>(std::min_element(row.begin(), row.end()) - row.begin()), sorted[0], sorted[1]};
       MatcherObservation obs;
       obs.step = step;
       obs.distances = row.data();
