@@ -75,6 +75,9 @@ done
 # A matcher of the wrong kind is named in the error.
 if "$advpr" validate "$src/experiments/default.yaml" "methods.baseline.matcher={plugin: no_such_matcher}" 2>"$work/err"; then exit 1; fi
 grep -q "no_such_matcher" "$work/err"
+# So is a descriptor's defence with a parameter out of range.
+if "$advpr" validate "$src/experiments/default.yaml" "descriptors.0.defence={plugin: jpeg, params: {quality: 500}}" 2>"$work/err"; then exit 1; fi
+grep -q "parameter 'quality' = 500 is out of range" "$work/err"
 if [ ! -d "$shared/data/nordland64" ]; then
   echo "../shared/data/nordland64 is absent: skipping the Nordland sequence-matching check"
   exit 0

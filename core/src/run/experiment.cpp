@@ -217,7 +217,10 @@ int validateManifestFile(const fs::path& file, Registry& registry, const std::ve
     all.insert(all.end(), point.overrides.begin(), point.overrides.end());
     const Manifest m = parseManifest(loadManifestYaml(file, all), file);
     registry.loadDefault(m.plugin_path);
-    for (const auto& d : m.descriptors) build<Descriptor>(registry, PluginKind::Descriptor, d);
+    for (const auto& d : m.descriptors) {
+      build<Descriptor>(registry, PluginKind::Descriptor, d);
+      if (d.defence) build<Defence>(registry, PluginKind::Defence, *d.defence);
+    }
     buildAttacks(registry, m);
     checkMethods(registry, m);
     loadDataset(m.dataset);
