@@ -11,3 +11,6 @@ if(ADVPR_HAVE_TORCH)
   add_executable(advpr_bench_fgsm fgsm_bench.cpp)
   target_link_libraries(advpr_bench_fgsm PRIVATE advpr::core ${TORCH_LIBRARIES})
 endif()
+
+add_executable(advpr_bench_descriptor descriptor_bench.cpp)
+target_link_libraries(advpr_bench_descriptor PRIVATE advpr::core)

@@ -1,35 +1,48 @@
 #!/usr/bin/env python3
-"""Images/second through OpenCV DNN (the engine the onnx plugin runs) and
-through PyTorch, same threads, same input, batch 1.
+"""Images/second of each model through advpr's two CNN engines -- the `onnx`
+descriptor plugin (OpenCV DNN) and the `torchscript` plugin (LibTorch) --
+and through PyTorch, same threads, same input size, batch 1.
 
-usage: /usr/bin/python3 bench/descriptor_throughput.py [--threads N] [--architectures [--only ARCH]]
+usage: /usr/bin/python3 bench/descriptor_throughput.py [--threads N] [--rounds R] [--seconds S]
+                                                      [--architectures [--only ARCH]]
 
-Default: the shared backbones (../shared/models: ONNX for OpenCV, TorchScript
-for PyTorch). --architectures: the paper's four descriptors at their full size
-(AP-GeM ResNet-101, NetVLAD VGG16, MixVPR ResNet-50, DINOv2-SALAD ViT-B/14)
-with random weights, exported by tools/export/export_onnx.py and compared with
-the same weights run eagerly in PyTorch as the official code computes them
-(tools/export/textbook.py: nn.LayerNorm, F.normalize, logsumexp, ...), not
-the OpenCV-shaped rewrite -- the speed does not depend on the weights.
+The advpr engines are timed by build/bin/advpr_bench_descriptor (the plugins
+as a run loads them: describeImages on decoded 8-bit images of the network's
+input size, preprocessing and pooling included). Default: the shared backbones
+(../shared/models: ONNX for `onnx`, TorchScript for `torchscript` and PyTorch).
+The torchscript engine runs frozen (its default) with the input contiguous
+(NCHW) and with `memory_format: channels_last`. --architectures: the paper's four descriptors at full size (AP-GeM ResNet-101,
+NetVLAD VGG16, MixVPR ResNet-50, DINOv2-SALAD ViT-B/14) with random weights
+(the speed does not depend on them), exported by tools/export/export_onnx.py
+to ONNX and TorchScript (`--torchscript`, the files the fgsm attack uses),
+against the same weights run eagerly in PyTorch as the official code
+computes them (tools/export/textbook.py: nn.LayerNorm, F.normalize,
+logsumexp, ...), not the OpenCV-shaped rewrite. Each engine is timed in
+`--rounds` alternating rounds; the table gives the best round (the least
+disturbed on a shared VM) and "best / PyTorch" is the faster advpr engine
+over PyTorch.
 """
 import argparse
 import os
+import re
+import subprocess
 import sys
 import tempfile
 import time
 
-import cv2
 import numpy as np
 import torch
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-MODELS = os.path.join(HERE, "..", "..", "shared", "models")
+ROOT = os.path.join(HERE, "..")
+MODELS = os.path.join(ROOT, "..", "shared", "models")
+BENCH = os.path.join(ROOT, "build", "bin", "advpr_bench_descriptor")
 SHARED_CASES = [("squeezenet1_0_features", "squeezenet1_0_features.ts.pt", 240, 320),
                 ("mobilenet_v2_features", "mobilenet_v2_features_224x224.ts.pt", 224, 224)]
 ARCHITECTURE_CASES = [("apgem", 224, 224), ("netvlad", 224, 224), ("mixvpr", 320, 320), ("salad", 322, 322)]
 
 
-def rate(fn, x, seconds):
+def python_rate(fn, x, seconds):
     fn(x)  # warm up
     n, start = 0, time.perf_counter()
     while n < 2 or time.perf_counter() - start < seconds:
@@ -38,53 +51,67 @@ def rate(fn, x, seconds):
     return n / (time.perf_counter() - start)
 
 
-def opencv_runner(onnx_path):
-    net = cv2.dnn.readNetFromONNX(onnx_path)
+def advpr_engine(plugin, model, h, w, pooling, threads, *extra):
+    """Times the advpr plugin in its own process; returns img/s."""
+    args = [BENCH, plugin, f"{w}x{h}", f"model={model}", f"width={w}", f"height={h}", f"pooling={pooling}",
+            "batch=1", *extra]
+    if plugin == "torchscript":
+        args.append(f"threads={threads}")
+    env = dict(os.environ, OPENCV_FOR_THREADS_NUM=str(threads))
 
-    def run(inp):
-        net.setInput(inp)
-        return net.forward()
+    def run(seconds):
+        out = subprocess.run(args + [f"seconds={seconds}"], capture_output=True, text=True, env=env)
+        found = re.search(r": ([0-9.eE+-]+) img/s", out.stdout)
+        if out.returncode != 0 or not found:
+            sys.exit(f"{' '.join(args)} failed:\n{out.stdout}{out.stderr}")
+        return float(found.group(1))
     return run
 
 
-def torch_runner(module):
-    module = module.eval()
+def pytorch_engine(fn, h, w):
+    x = torch.from_numpy(np.random.RandomState(0).rand(1, 3, h, w).astype(np.float32))
 
-    def run(inp):
+    def run(seconds):
         with torch.no_grad():
-            return module(torch.from_numpy(inp))
+            return python_rate(fn, x, seconds)
     return run
 
 
-def textbook_runner(arch, model):
-    import textbook
-
-    def run(inp):
-        return textbook.descriptor(arch, model, torch.from_numpy(inp))
-    return run
-
-
-def shared_cases():
+def shared_cases(threads):
     if not os.path.isdir(MODELS):
         print("skip: ../shared/models is absent")
         return
     for onnx_name, ts_name, h, w in SHARED_CASES:
-        yield (onnx_name, h, w, opencv_runner(os.path.join(MODELS, onnx_name + ".onnx")),
-               torch_runner(torch.jit.load(os.path.join(MODELS, ts_name))))
+        ts_path = os.path.join(MODELS, ts_name)
+        module = torch.jit.load(ts_path).eval()
+        yield onnx_name, h, w, {
+            "advpr onnx": advpr_engine("onnx", os.path.join(MODELS, onnx_name + ".onnx"), h, w, "gem", threads),
+            "advpr torchscript": advpr_engine("torchscript", ts_path, h, w, "gem", threads),
+            "advpr torchscript, channels_last": advpr_engine("torchscript", ts_path, h, w, "gem", threads,
+                                                             "memory_format=channels_last"),
+            "PyTorch": pytorch_engine(module, h, w)}
 
 
-def architecture_cases(tmp, only):
-    sys.path.insert(0, os.path.join(HERE, "..", "tools", "export"))
+def architecture_cases(tmp, only, threads):
+    sys.path.insert(0, os.path.join(ROOT, "tools", "export"))
     import export_onnx
+    import textbook
     for arch, h, w in ARCHITECTURE_CASES:
         if only and arch != only:
             continue
         torch.manual_seed(0)
         model = export_onnx.build(arch, h, w, small=False).eval()
-        path = os.path.join(tmp, arch + ".onnx")
-        export_onnx.export(model, path, h, w)
-        yield arch, h, w, opencv_runner(path), textbook_runner(arch, model)
-        os.remove(path)
+        onnx_path, ts_path = os.path.join(tmp, arch + ".onnx"), os.path.join(tmp, arch + ".ts.pt")
+        export_onnx.export(model, onnx_path, h, w)
+        export_onnx.export_torchscript(model, ts_path, h, w, arch)
+        yield arch, h, w, {
+            "advpr onnx": advpr_engine("onnx", onnx_path, h, w, "none", threads),
+            "advpr torchscript": advpr_engine("torchscript", ts_path, h, w, "none", threads),
+            "advpr torchscript, channels_last": advpr_engine("torchscript", ts_path, h, w, "none", threads,
+                                                             "memory_format=channels_last"),
+            "PyTorch": pytorch_engine(lambda x, a=arch, m=model: textbook.descriptor(a, m, x), h, w)}
+        os.remove(onnx_path)
+        os.remove(ts_path)
 
 
 def main(argv):
@@ -92,18 +119,26 @@ def main(argv):
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--architectures", action="store_true")
     ap.add_argument("--only", help="with --architectures: just this one (apgem, netvlad, mixvpr, salad)")
-    ap.add_argument("--seconds", type=float, default=5.0, help="timing window per engine")
+    ap.add_argument("--seconds", type=float, default=5.0, help="timing window per engine and round")
+    ap.add_argument("--rounds", type=int, default=2, help="alternating rounds per engine; the best is reported")
     a = ap.parse_args(argv[1:])
-    cv2.setNumThreads(a.threads)
+    if not os.path.exists(BENCH):
+        sys.exit(f"{BENCH} is missing: build first (bash scripts/build.sh)")
     torch.set_num_threads(a.threads)
-    print(f"| model | input | OpenCV DNN img/s | PyTorch img/s | OpenCV / PyTorch |  ({a.threads} threads)")
-    print("|---|---|---:|---:|---:|")
+    names = ["advpr onnx", "advpr torchscript", "advpr torchscript, channels_last", "PyTorch"]
+    print(f"({a.threads} threads, batch 1, best of {a.rounds} rounds of {a.seconds:g} s)")
+    print("| model | input | " + " | ".join(f"{n} img/s" for n in names) + " | best advpr / PyTorch |")
+    print("|---|---|" + "---:|" * (len(names) + 1))
     with tempfile.TemporaryDirectory() as tmp:
-        cases = architecture_cases(tmp, a.only) if a.architectures else shared_cases()
-        for name, h, w, run_cv, run_torch in cases:
-            x = np.random.RandomState(0).rand(1, 3, h, w).astype(np.float32)
-            cv_rate, torch_rate = rate(run_cv, x, a.seconds), rate(run_torch, x, a.seconds)
-            print(f"| {name} | {w}x{h} | {cv_rate:.2f} | {torch_rate:.2f} | {cv_rate / torch_rate:.2f} |", flush=True)
+        cases = architecture_cases(tmp, a.only, a.threads) if a.architectures else shared_cases(a.threads)
+        for name, h, w, engines in cases:
+            best = {n: 0.0 for n in names}
+            for _ in range(a.rounds):
+                for n in names:
+                    best[n] = max(best[n], engines[n](a.seconds))
+            ratio = max(best[n] for n in names if n.startswith("advpr")) / best["PyTorch"]
+            cells = " | ".join(f"{best[n]:.2f}" for n in names)
+            print(f"| {name} | {w}x{h} | {cells} | {ratio:.2f} |", flush=True)
     return 0
 
 

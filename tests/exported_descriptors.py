@@ -39,7 +39,7 @@ def export(out_dir):
         export_onnx.export(model, os.path.join(out_dir, arch + ".onnx"), h, w)
         overrides += [f"descriptors.{arch}.params.height={h}", f"descriptors.{arch}.params.width={w}"]
         if arch == "mixvpr":
-            export_onnx.export_torchscript(model, os.path.join(out_dir, "mixvpr.ts.pt"), h, w)
+            export_onnx.export_torchscript(model, os.path.join(out_dir, "mixvpr.ts.pt"), h, w, arch)
             attack_overrides = [f"attacks.list.fgsm-mixvpr.params.height={h}",
                                 f"attacks.list.fgsm-mixvpr.params.width={w}"]
     print(" ".join(overrides))

@@ -23,7 +23,8 @@ class TorchScriptDescriptor : public ImageDescriptor {
       : model_(p.getString("model")),
         threads_(p.get<int>("threads")),
         pre_(fgsm::preprocessingFrom(p)),
-        module_(fgsm::loadNetwork(model_, "torchscript")) {
+        channels_last_(p.getString("memory_format") == "channels_last"),
+        module_(loadForInference(model_, p.getBool("freeze"))) {
     batch_size_ = p.get<int>("batch");
   }
 
@@ -36,13 +37,17 @@ class TorchScriptDescriptor : public ImageDescriptor {
     if (images.empty()) return FeatureMatrix(0, dim_ < 0 ? 0 : dim_);
     std::lock_guard<std::mutex> lock(mutex_);  // one forward pass at a time through the module
     torch::NoGradGuard no_grad;
-    if (threads_ > 0) torch::set_num_threads(threads_);
-    else torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    // Only when it changes: set_num_threads on every call halved SqueezeNet's
+    // throughput (each call rebuilds LibTorch's thread state).
+    const int threads = threads_ > 0 ? threads_ : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (torch::get_num_threads() != threads) torch::set_num_threads(threads);
     std::vector<torch::Tensor> inputs;
     for (const auto& image : images) inputs.push_back(fgsm::networkInput(pre_, fgsm::toTensor(image)));
+    torch::Tensor batch = torch::cat(inputs, 0);
+    if (channels_last_) batch = batch.contiguous(at::MemoryFormat::ChannelsLast);
     torch::Tensor map;
     try {
-      map = module_.forward({torch::cat(inputs, 0)}).toTensor();
+      map = module_.forward({batch}).toTensor();
     } catch (const std::exception& e) {
       fail("torchscript: '{}' failed on a batch of {} images of {}x{}: {} -- a traced graph may have a fixed batch "
            "(set batch: 1) or input size (set width/height to the traced size)",
@@ -59,9 +64,23 @@ class TorchScriptDescriptor : public ImageDescriptor {
   }
 
  private:
+  // Frozen, the weights become constants and batch norms fold into the
+  // convolutions (torch.jit.freeze); the describer needs no gradient, unlike
+  // the fgsm attack that loads the same file.
+  static torch::jit::script::Module loadForInference(const std::string& path, bool freeze) {
+    auto module = fgsm::loadNetwork(path, "torchscript");
+    if (!freeze) return module;
+    try {
+      return torch::jit::freeze(module);
+    } catch (const std::exception& e) {
+      fail("torchscript: LibTorch cannot freeze '{}' ({}); set freeze: false", path, e.what());
+    }
+  }
+
   std::string model_;
   int threads_;
   fgsm::Preprocessing pre_;
+  bool channels_last_;
   mutable torch::jit::script::Module module_;
   mutable std::mutex mutex_;
   mutable int dim_ = -1;
@@ -80,7 +99,11 @@ ADVPR_EXPORT_PLUGINS(registrar) {
                    "pooling of the feature map; none: the network outputs the descriptor"),
        doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
        intParam("batch", 16, 1, 4096, "images per forward pass"),
-       intParam("threads", 0, 0, 1024, "LibTorch intra-op threads; 0 = every core")});
+       intParam("threads", 0, 0, 1024, "LibTorch intra-op threads; 0 = every core"),
+       boolParam("freeze", true, "freeze the module (weights as constants, batch norms folded) before inference"),
+       stringParam("memory_format", "contiguous", {"contiguous", "channels_last"},
+                   "layout of the input batch: channels_last lets oneDNN keep NHWC through the convolutions "
+                   "(2-5x on SqueezeNet, slower on ResNets: bench/descriptor_throughput.py measures each)")});
   for (auto& spec : imagePreprocessingParams()) info.params.push_back(std::move(spec));
   info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.ts.pt")},
                   {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},

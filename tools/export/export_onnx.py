@@ -26,6 +26,7 @@ import onnx
 import torch
 
 import salad
+import textbook
 import vpr_models
 
 
@@ -105,11 +106,37 @@ def export(model, path, height, width):
     onnx.save(cleaned, path)
 
 
-def export_torchscript(model, path, height, width):
-    """The same network traced for LibTorch (the fgsm attack's white-box model)."""
+class TextbookNetwork(torch.nn.Module):
+    """The descriptor as the official code computes it (textbook.py), for
+    tracing: PyTorch's own layers run fastest in LibTorch (SALAD's ViT through
+    the OpenCV-shaped rewrite ran at half of PyTorch's speed). The position
+    table of a ViT is interpolated once for the traced input size."""
+
+    def __init__(self, arch, model, height, width):
+        super().__init__()
+        self.arch, self.model = arch, model
+        if arch == "salad":
+            with torch.no_grad():
+                self.register_buffer("positions", textbook.vit_positions(model.backbone, height // 14, width // 14))
+
+    def forward(self, x):
+        options = {"positions": self.positions} if self.arch == "salad" else {}
+        return textbook.compute(self.arch, self.model, x, **options)
+
+
+def export_torchscript(model, path, height, width, arch):
+    """The network traced for LibTorch (the torchscript descriptor; the fgsm
+    attack's white-box model), checked against the exported module."""
     model.eval()
+    network = TextbookNetwork(arch, model, height, width).eval()
+    probe = torch.rand(1, 3, height, width)
     with quiet_tracer():
-        traced = torch.jit.trace(model, torch.zeros(1, 3, height, width), check_trace=False)
+        traced = torch.jit.trace(network, torch.zeros(1, 3, height, width), check_trace=False)
+    with torch.no_grad():
+        expected, got = model(probe), traced(probe)
+    if got.shape != expected.shape or (got - expected).abs().max() > 1e-4:
+        sys.exit(f"export: the traced {arch} network differs from the exported module "
+                 f"(max |difference| {(got - expected).abs().max():.2e})")
     traced.save(path)
 
 
@@ -132,7 +159,7 @@ def main(argv):
     export(model, a.out, a.height, a.width)
     print(f"wrote {a.out}")
     if a.torchscript:
-        export_torchscript(model, a.torchscript, a.height, a.width)
+        export_torchscript(model, a.torchscript, a.height, a.width, a.arch)
         print(f"wrote {a.torchscript}")
     return 0
 

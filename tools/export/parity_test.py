@@ -4,7 +4,9 @@ load the graph with OpenCV 4.6 DNN and compare with PyTorch: max |diff| of the
 L2-normalised descriptors must be <= 1e-4. Also checks that the official
 checkpoint key layout loads (a state dict saved with the official names), and
 that each export-friendly module equals a textbook computation of the same
-descriptor (textbook.py) -- for SALAD also its transport plan.
+descriptor (textbook.py) -- for SALAD also its transport plan -- and that the
+TorchScript export (the textbook computation traced for LibTorch) gives
+OpenCV's descriptor.
 
   parity_test.py [--full]   (--full: the published sizes, minutes)"""
 import os
@@ -19,7 +21,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import export_onnx  # noqa: E402
 import textbook  # noqa: E402
 
-CASES = [("apgem", 64, 96), ("netvlad", 64, 64), ("mixvpr", 64, 80), ("salad", 56, 70)]
+# 64x70: sizes that are not multiples of the ResNet strides (the trunk rounds
+# its map up: AP-GeM once pooled only part of it there).
+CASES = [("apgem", 64, 96), ("apgem", 64, 70), ("netvlad", 64, 64), ("mixvpr", 64, 80), ("mixvpr", 64, 70),
+         ("salad", 56, 70)]
 # --full: the published sizes (ResNet-101, VGG16 + 64 clusters, ResNet-50 + 4096-d mixer,
 # ViT-B/14 + 64 x 128 clusters) at the input sizes the papers use; minutes, not for CI.
 FULL_CASES = [("apgem", 224, 224), ("netvlad", 224, 224), ("mixvpr", 320, 320), ("salad", 322, 322)]
@@ -92,13 +97,19 @@ def main(argv):
             reference = textbook.descriptor(arch, fresh, torch.from_numpy(x)).numpy()
             rewrite_diff = float(np.abs(reference - expected).max())
             ok = ok and rewrite_diff <= TOLERANCE
-            note = f", rewrite vs textbook {rewrite_diff:.2e}"
+            ts_path = os.path.join(tmp, f"{arch}.ts.pt")
+            export_onnx.export_torchscript(fresh, ts_path, h, w, arch)
+            with torch.no_grad():
+                traced = torch.jit.load(ts_path)(torch.from_numpy(x)).numpy()
+            ts_diff = float(np.abs(traced - got).max())
+            ok = ok and ts_diff <= TOLERANCE
+            note = f", rewrite vs textbook {rewrite_diff:.2e}, TorchScript vs OpenCV {ts_diff:.2e}"
             if arch == "salad":
                 plan_diff = transport_plan_difference(fresh.aggregator)
                 ok = ok and plan_diff <= 1e-5
                 note += f" (transport plan {plan_diff:.2e})"
             failures += not ok
-            print(f"{arch}: {expected.shape[1]}-d descriptor, OpenCV vs PyTorch max |diff| = {diff:.2e}{note} "
+            print(f"{arch} {w}x{h}: {expected.shape[1]}-d descriptor, OpenCV vs PyTorch max |diff| = {diff:.2e}{note} "
                   f"{'ok' if ok else 'FAIL'}")
     print(f"{len(cases) - failures} passed, {failures} failed")
     return 1 if failures else 0

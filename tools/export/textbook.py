@@ -16,19 +16,24 @@ import torch
 import torch.nn.functional as F
 
 
-def _vit(backbone, x):
-    b, _, h, w = x.shape
-    rows, cols, dim = h // 14, w // 14, backbone.dim
-    tokens = F.conv2d(x, backbone.patch_embed.proj.weight, backbone.patch_embed.proj.bias, stride=14)
-    tokens = tokens.flatten(2).transpose(1, 2)                                   # (B, patches, C)
-    tokens = torch.cat([backbone.cls_token.expand(b, -1, -1), tokens], dim=1)
-    grid = backbone.grid
+def vit_positions(backbone, rows, cols):
+    """DINOv2's position table (1, 1 + rows * cols, C) for a rows x cols patch grid."""
+    grid, dim = backbone.grid, backbone.dim
     pos = backbone.pos_embed
     if rows != grid or cols != grid:
         table = pos[:, 1:].reshape(1, grid, grid, dim).permute(0, 3, 1, 2)
         table = F.interpolate(table, scale_factor=((rows + 0.1) / grid, (cols + 0.1) / grid), mode="bicubic")
         pos = torch.cat([pos[:, :1], table.permute(0, 2, 3, 1).reshape(1, -1, dim)], dim=1)
-    tokens = tokens + pos
+    return pos
+
+
+def _vit(backbone, x, positions=None):
+    b, _, h, w = x.shape
+    rows, cols, dim = h // 14, w // 14, backbone.dim
+    tokens = F.conv2d(x, backbone.patch_embed.proj.weight, backbone.patch_embed.proj.bias, stride=14)
+    tokens = tokens.flatten(2).transpose(1, 2)                                   # (B, patches, C)
+    tokens = torch.cat([backbone.cls_token.expand(b, -1, -1), tokens], dim=1)
+    tokens = tokens + (vit_positions(backbone, rows, cols) if positions is None else positions)
     for blk in backbone.blocks:
         heads = blk.attn.heads
         y = F.layer_norm(tokens, (dim,), blk.norm1.weight, blk.norm1.bias, 1e-6)
@@ -57,9 +62,9 @@ def sinkhorn_plan(scores, dust_bin, iterations):
     return torch.exp(cost + u.unsqueeze(2) + v.unsqueeze(1) - norm)[:, :-1]
 
 
-def salad(model, x):
+def salad(model, x, positions=None):
     agg = model.aggregator
-    patches, token = _vit(model.backbone, x)
+    patches, token = _vit(model.backbone, x, positions)
     features = agg.cluster_features(patches).flatten(2)                      # (B, l, n)
     plan = sinkhorn_plan(agg.score(patches).flatten(2), agg.dust_bin, agg.iterations)
     clusters = torch.einsum("bln,bmn->blm", features, plan)
@@ -98,7 +103,13 @@ def mixvpr(model, x):
     return F.normalize(tokens.flatten(1), dim=-1)
 
 
+def compute(arch, model, x, **options):
+    """The textbook descriptor of an export_onnx.build(arch, ...) model for a
+    batch x (B, 3, H, W), differentiable (options: salad's `positions`)."""
+    return {"apgem": apgem, "netvlad": netvlad, "mixvpr": mixvpr, "salad": salad}[arch](model, x, **options)
+
+
 def descriptor(arch, model, x):
-    """The textbook descriptor of an export_onnx.build(arch, ...) model for a batch x (B, 3, H, W)."""
+    """compute() in eval mode without gradients."""
     with torch.no_grad():
-        return {"apgem": apgem, "netvlad": netvlad, "mixvpr": mixvpr, "salad": salad}[arch](model.eval(), x)
+        return compute(arch, model.eval(), x)

@@ -14,6 +14,12 @@ import torchvision
 from opencv_ops import TokenLayerNorm, l2n, linear_over_channels
 
 
+def resnet_map_size(size, stride):
+    """A ResNet trunk's map size for an input size: every stride-2 stage rounds
+    up (padding), so 270 px at stride 32 gives 9 cells, not 270 // 32 = 8."""
+    return -(-size // stride)
+
+
 def _resnet(depth):
     return {18: torchvision.models.resnet18, 50: torchvision.models.resnet50,
             101: torchvision.models.resnet101}[depth](weights=None)
@@ -42,7 +48,7 @@ class APGeM(nn.Module):
         r = _resnet(depth)
         self.features = nn.Sequential(r.conv1, r.bn1, r.relu, r.maxpool, r.layer1, r.layer2, r.layer3, r.layer4)
         channels = r.fc.in_features
-        self.pool = GeM(p, (input_hw[0] // 32, input_hw[1] // 32))
+        self.pool = GeM(p, (resnet_map_size(input_hw[0], 32), resnet_map_size(input_hw[1], 32)))
         self.whiten = nn.Linear(channels, dim)
 
     def forward(self, x):
@@ -130,7 +136,7 @@ class MixVPR(nn.Module):
         r = _resnet(depth)
         self.backbone = nn.Sequential(r.conv1, r.bn1, r.relu, r.maxpool, r.layer1, r.layer2, r.layer3)
         channels = 1024 if depth >= 50 else 256
-        hw = (input_hw[0] // 16) * (input_hw[1] // 16)
+        hw = resnet_map_size(input_hw[0], 16) * resnet_map_size(input_hw[1], 16)
         self.channels, self.hw, self.out_channels, self.out_rows = channels, hw, out_channels, out_rows
         self.mix = nn.Sequential(*[FeatureMixerLayer(hw, ratio) for _ in range(mix_depth)])
         self.channel_proj = nn.Linear(channels, out_channels)
