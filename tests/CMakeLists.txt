@@ -77,3 +77,5 @@ add_test(NAME exported_descriptors
 set_tests_properties(exported_descriptors PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME defences_matchers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/defences_matchers.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared)
+add_test(NAME image_batches
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/image_batches.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared)

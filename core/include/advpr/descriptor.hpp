@@ -46,6 +46,8 @@ class ImageDescriptor : public Descriptor {
   FeatureMatrix describe(const Traverse& traverse, const ProgressFn& progress) const override;
   // Features of decoded images (BGR, 8-bit). Also used for image-space attacks.
   virtual FeatureMatrix describeImages(const std::vector<cv::Mat>& images) const = 0;
+  // Images per describeImages call when a caller has many (the plugin's `batch`).
+  int batchSize() const { return batch_size_; }
 
  protected:
   int batch_size_ = 64;

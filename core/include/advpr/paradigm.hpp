@@ -74,6 +74,13 @@ Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<Fe
 // The descriptor of `image` through desc's defence (image, then feature
 // defence) when `through_defence`, else the bare descriptor's.
 FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool through_defence, Rng& rng);
+// The same for several images, in describeImages calls of the descriptor's
+// `batch` (image j's defence draws from *rngs[j], as describeImage would):
+// row j is describeImage of images[j] -- bit for bit for the weightless
+// descriptors, up to the CNN engines' batch rounding (~1e-7; the conformance
+// suite bounds it at 1e-5).
+FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::Mat>& images, bool through_defence,
+                             const std::vector<Rng*>& rngs);
 
 struct AttackEntry {
   std::string label;
@@ -123,6 +130,7 @@ struct ParadigmResult {
   std::vector<std::string> descriptors, methods;
   std::vector<std::vector<CellResult>> cells;  // [descriptor][method]
   long long steps = 0;                          // query steps simulated
+  long long attacked_images = 0;                // image space: attacked images described, summed over descriptors
 };
 
 // Zone of every query frame and the safe state of every zone for one trial.

@@ -64,21 +64,35 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
     if (images) {
       const int trial = job / nq, i = job % nq;
       for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].matcher->clean(i), i)});
-      for (int g = 1; g < ng; ++g)
-        for (int f = 0; f < nf; ++f) {
-          // One attacked image for every descriptor, unless the attack queries
-          // the descriptor: then one per descriptor, each from the same draw.
-          cv::Mat attacked;
-          for (int d = 0; d < nd; ++d) {
-            Rng rng = draw(trial, g, f, i);
-            const Attack& attack = attackFor(g, rng);
-            if (attacked.empty() || attack.queriesDescriptor())
-              attacked = attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
-            FeatureRow vector(descs[d].query.cols());
-            Rng defence_rng = Rng::forEvent(m.seed, trial, kStreamDefence, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
-            out.push_back({d, g, f, trial, i, errorOf(matchImage(descs[d], attacked, vector, defence_rng), i)});
-          }
+      // The query under every (group, fraction), k = (g - 1) * nf + f: one
+      // attacked image for every descriptor, unless the attack queries the
+      // descriptor: then one per descriptor, each from the same draw.
+      const int na = (ng - 1) * nf;
+      std::vector<std::vector<cv::Mat>> attacked(nd, std::vector<cv::Mat>(na));
+      for (int k = 0; k < na; ++k) {
+        const int g = k / nf + 1, f = k % nf;
+        for (int d = 0; d < nd; ++d) {
+          Rng rng = draw(trial, g, f, i);
+          const Attack& attack = attackFor(g, rng);
+          attacked[d][k] = d > 0 && !attack.queriesDescriptor()
+                               ? attacked[0][k]
+                               : attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
         }
+      }
+      // Each descriptor describes its images in batches (describeImages).
+      std::vector<std::vector<float>> errors(nd);
+      for (int d = 0; d < nd; ++d) {
+        std::vector<Rng> rngs;
+        for (int k = 0; k < na; ++k)
+          rngs.push_back(Rng::forEvent(m.seed, trial, kStreamDefence,
+                                       (static_cast<std::uint64_t>(k / nf + 1) * nf + k % nf) * nq + i));
+        std::vector<Rng*> streams;
+        for (auto& rng : rngs) streams.push_back(&rng);
+        const FeatureMatrix vectors = describeImages(descs[d], attacked[d], true, streams);
+        for (int k = 0; k < na; ++k) errors[d].push_back(errorOf(descs[d].matcher->match(vectors.row(k).data()), i));
+      }
+      for (int k = 0; k < na; ++k)
+        for (int d = 0; d < nd; ++d) out.push_back({d, k / nf + 1, k % nf, trial, i, errors[d][k]});
       reportProgress();
       return;
     }

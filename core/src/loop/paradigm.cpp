@@ -106,21 +106,38 @@ cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, d
   return image;
 }
 
-FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool through_defence, Rng& rng) {
+FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::Mat>& images, bool through_defence,
+                             const std::vector<Rng*>& rngs) {
   if (!desc.image_descriptor)
     fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
+  if (rngs.size() != images.size()) fail("internal: {} random streams for {} images", rngs.size(), images.size());
   const bool defended = through_defence && desc.defence;
-  cv::Mat seen = image;
-  if (defended && desc.defence->space() == DefenceSpace::Image)
-    seen = defendImage(*desc.defence, image, rng, desc.label);
-  const FeatureMatrix described = desc.image_descriptor->describeImages({seen});
-  const FeatureMatrix& traverse = desc.attackableQuery();
-  if (described.rows() != 1 || described.cols() != traverse.cols())
-    fail("descriptor '{}' gave {} dimensions for an attacked image, {} for the traverse", desc.label,
-         described.cols(), traverse.cols());
-  FeatureRow vector = described.row(0);
-  if (defended && desc.hasFeatureDefence()) desc.defence->transformFeatures(vector, rng);
-  return vector;
+  const Eigen::Index dim = desc.attackableQuery().cols();
+  const std::size_t batch = std::max(1, desc.image_descriptor->batchSize());
+  FeatureMatrix described(static_cast<Eigen::Index>(images.size()), dim);
+  for (std::size_t begin = 0; begin < images.size(); begin += batch) {
+    const std::size_t end = std::min(images.size(), begin + batch);
+    std::vector<cv::Mat> seen(images.begin() + begin, images.begin() + end);
+    if (defended && desc.defence->space() == DefenceSpace::Image)
+      for (std::size_t j = begin; j < end; ++j)
+        seen[j - begin] = defendImage(*desc.defence, images[j], *rngs[j], desc.label);
+    const FeatureMatrix part = desc.image_descriptor->describeImages(seen);
+    if (part.rows() != static_cast<Eigen::Index>(seen.size()) || part.cols() != dim)
+      fail("descriptor '{}' gave {} x {} features for {} attacked images, {} dimensions for the traverse", desc.label,
+           part.rows(), part.cols(), seen.size(), dim);
+    described.middleRows(static_cast<Eigen::Index>(begin), part.rows()) = part;
+  }
+  if (defended && desc.hasFeatureDefence())
+    for (Eigen::Index j = 0; j < described.rows(); ++j) {
+      FeatureRow vector = described.row(j);
+      desc.defence->transformFeatures(vector, *rngs[j]);
+      described.row(j) = vector;
+    }
+  return described;
+}
+
+FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool through_defence, Rng& rng) {
+  return describeImages(desc, {image}, through_defence, {&rng}).row(0);
 }
 
 Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, Rng& rng,
@@ -204,23 +221,28 @@ class AttackedImageCache {
 
 // Attacked vectors, matches and (when a detector reads them) distance rows,
 // shared by every method of a trial (common random numbers make them
-// identical). In feature space every query a method could see attacked (its
-// draw below the larger attack probability) is attacked and matched up front
-// in one batch (Matcher::perturbedBatch: the trial's queries per block of
-// references); in image space, or with ADVPR_PER_QUERY_MATCHING=1 (the
-// reference path the benchmark compares against), each on first use.
+// identical). Every query a method could see attacked (its draw below the
+// larger attack probability) is attacked and matched up front: in feature
+// space in one batch (Matcher::perturbedBatch: the trial's queries per block
+// of references), in image space described in batches of the descriptor's
+// `batch` (one network call each). With ADVPR_PER_QUERY_MATCHING=1 (the
+// reference path the tests and benchmark compare against) each on first use.
 class AttackedMatchCache {
  public:
   AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial, AttackedImageCache* images,
                      bool keep_distances, const std::vector<AttackDraw>& draws, bool batched)
       : in_(in), desc_(desc), trial_(trial), images_(images), keep_distances_(keep_distances),
         slot_(desc_.query.rows(), -1) {
-    if (images_ || !batched) return;
+    if (!batched) return;
     const double p = std::max(in.scenario.attack_probability_safe, in.scenario.attack_probability_unsafe);
     std::vector<int> queries;
     for (int i = 0; i < static_cast<int>(draws.size()); ++i)
       if (draws[i].u < p) queries.push_back(i);
     reserve(static_cast<int>(queries.size()));
+    if (images_) {
+      matchImagesInBatches(queries, draws);
+      return;
+    }
     std::vector<std::vector<int>> locations(queries.size());
     std::vector<Matcher::PerturbedQuery> batch(queries.size());
     for (std::size_t j = 0; j < queries.size(); ++j) {
@@ -244,6 +266,7 @@ class AttackedMatchCache {
       if (images_) {
         Rng rng = Rng::forEvent(in_.seed, trial_, kStreamDefence, i);
         matches_[s] = matchImage(desc_, images_->image(i, draw, desc_), row, rng, distances);
+        ++described_;
       } else {
         Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
         matches_[s] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row,
@@ -252,11 +275,32 @@ class AttackedMatchCache {
     }
     return matches_[slot_[i]];
   }
+  // Image space: how many attacked images this cache described.
+  long long describedImages() const { return described_; }
   // The attacked vector and distance row of query i (valid after match(i, ...)).
   const float* vector(int i) const { return vectors_.row(slot_[i]).data(); }
   const float* distances(int i) { return distanceRow(slot_[i]); }
 
  private:
+  void matchImagesInBatches(const std::vector<int>& queries, const std::vector<AttackDraw>& draws) {
+    std::vector<cv::Mat> attacked;
+    std::vector<Rng> rngs;
+    rngs.reserve(queries.size());
+    for (const int i : queries) {
+      attacked.push_back(images_->image(i, draws[i], desc_));
+      rngs.push_back(Rng::forEvent(in_.seed, trial_, kStreamDefence, i));
+    }
+    std::vector<Rng*> streams;
+    for (auto& rng : rngs) streams.push_back(&rng);
+    const FeatureMatrix described = describeImages(desc_, attacked, true, streams);
+    described_ += static_cast<long long>(queries.size());
+    for (std::size_t j = 0; j < queries.size(); ++j) {
+      const int s = take(queries[j]);
+      vectors_.row(s) = described.row(static_cast<Eigen::Index>(j));
+      matches_[s] = desc_.matcher->match(vectors_.row(s).data(), distanceRow(s));
+    }
+  }
+
   // Room for `count` attacked queries (the batch; or every query, on first use).
   void reserve(int count) {
     vectors_.resize(count, desc_.query.cols());
@@ -281,6 +325,7 @@ class AttackedMatchCache {
   std::vector<Match> matches_;
   FeatureMatrix vectors_;
   FeatureMatrix distances_;  // empty unless a detector reads distance rows
+  long long described_ = 0;
 };
 
 // What is shared by every descriptor and method of one trial.
@@ -545,6 +590,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   const char* per_query = std::getenv("ADVPR_PER_QUERY_MATCHING");
   const bool batched = !(per_query && std::string(per_query) == "1");
   std::atomic<int> finished{0};
+  std::atomic<long long> attacked_images{0};
   std::mutex progress_mutex;
   parallelFor(count, in.threads, [&](int slot) {
     const int trial = first + slot;
@@ -567,6 +613,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
                                                        keep_distances[d], plan.draws, batched);
         per_trial[slot][d][m] = simulate(in, data, d, in.methods[m], plan, *cache, image_cache, trial);
       }
+      for (const auto& [copy, cache] : caches) attacked_images += cache->describedImages();
     }
     const int done = ++finished;
     if (progress) {
@@ -575,6 +622,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
     }
   });
 
+  result.attacked_images = attacked_images;
   result.cells.assign(descs.size(), std::vector<CellResult>(in.methods.size()));
   for (int t = 0; t < count; ++t)
     for (std::size_t d = 0; d < descs.size(); ++d)

@@ -186,6 +186,11 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
         in.trial_end = run.units[pending[last]].end;
         ProgressBar bar(log, "trials");
         auto result = runParadigm(in, [&](int done, int count) { bar(done, count); });
+        const double paradigm_seconds = std::chrono::duration<double>(Clock::now() - u0).count();
+        if (result.attacked_images > 0 && log)
+          *log << fmt::format("  image space: {} attacked images described in {:.1f} s ({:.1f} images/s, "
+                              "attacks and simulation included)\n",
+                              result.attacked_images, paradigm_seconds, result.attacked_images / paradigm_seconds);
         addMatchedSimulations(registry, sub, in, result, log);
         const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
         const double trials = in.trial_end - in.trial_begin;
