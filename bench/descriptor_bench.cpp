@@ -73,7 +73,9 @@ int main(int argc, char** argv) try {
   std::vector<cv::Mat> batch;
   for (int i = 0; i < batch_images; ++i)
     batch.push_back(advpr::conformance::randomImage(height, width, static_cast<std::uint64_t>(i + 1)));
-  images_descriptor->describeImages(batch);  // warm up: first-call allocations, JIT profiling
+  // Warm up as a run would be after its first images: allocations, and the
+  // TorchScript profiling executor's first two (profiled, unoptimised) calls.
+  for (int w = 0; w < 3; ++w) images_descriptor->describeImages(batch);
   int images = 0;
   const auto start = std::chrono::steady_clock::now();
   double elapsed = 0.0;

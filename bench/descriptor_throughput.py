@@ -18,9 +18,11 @@ to ONNX and TorchScript (`--torchscript`, the files the fgsm attack uses),
 against the same weights run eagerly in PyTorch as the official code
 computes them (tools/export/textbook.py: nn.LayerNorm, F.normalize,
 logsumexp, ...), not the OpenCV-shaped rewrite. Each engine is timed in
-`--rounds` alternating rounds; the table gives the best round (the least
-disturbed on a shared VM) and "best / PyTorch" is the faster advpr engine
-over PyTorch.
+`--rounds` rounds, the engines one after the other within a round; the table
+gives each engine's median and, for "best advpr / PyTorch", the median (and
+range) over rounds of the faster advpr engine's rate over PyTorch's in the
+same round: this VM has phases 1.5-3x faster or slower lasting seconds, so
+only measurements taken side by side compare.
 """
 import argparse
 import os
@@ -43,7 +45,8 @@ ARCHITECTURE_CASES = [("apgem", 224, 224), ("netvlad", 224, 224), ("mixvpr", 320
 
 
 def python_rate(fn, x, seconds):
-    fn(x)  # warm up
+    for _ in range(3):  # warm up, as advpr_bench_descriptor does
+        fn(x)
     n, start = 0, time.perf_counter()
     while n < 2 or time.perf_counter() - start < seconds:
         fn(x)
@@ -120,25 +123,27 @@ def main(argv):
     ap.add_argument("--architectures", action="store_true")
     ap.add_argument("--only", help="with --architectures: just this one (apgem, netvlad, mixvpr, salad)")
     ap.add_argument("--seconds", type=float, default=5.0, help="timing window per engine and round")
-    ap.add_argument("--rounds", type=int, default=2, help="alternating rounds per engine; the best is reported")
+    ap.add_argument("--rounds", type=int, default=5, help="rounds (every engine once per round); medians are reported")
     a = ap.parse_args(argv[1:])
     if not os.path.exists(BENCH):
         sys.exit(f"{BENCH} is missing: build first (bash scripts/build.sh)")
     torch.set_num_threads(a.threads)
     names = ["advpr onnx", "advpr torchscript", "advpr torchscript, channels_last", "PyTorch"]
-    print(f"({a.threads} threads, batch 1, best of {a.rounds} rounds of {a.seconds:g} s)")
+    print(f"({a.threads} threads, batch 1, medians of {a.rounds} rounds of {a.seconds:g} s)")
     print("| model | input | " + " | ".join(f"{n} img/s" for n in names) + " | best advpr / PyTorch |")
     print("|---|---|" + "---:|" * (len(names) + 1))
     with tempfile.TemporaryDirectory() as tmp:
         cases = architecture_cases(tmp, a.only, a.threads) if a.architectures else shared_cases(a.threads)
         for name, h, w, engines in cases:
-            best = {n: 0.0 for n in names}
+            rates = {n: [] for n in names}
+            ratios = []
             for _ in range(a.rounds):
                 for n in names:
-                    best[n] = max(best[n], engines[n](a.seconds))
-            ratio = max(best[n] for n in names if n.startswith("advpr")) / best["PyTorch"]
-            cells = " | ".join(f"{best[n]:.2f}" for n in names)
-            print(f"| {name} | {w}x{h} | {cells} | {ratio:.2f} |", flush=True)
+                    rates[n].append(engines[n](a.seconds))
+                ratios.append(max(rates[n][-1] for n in names if n.startswith("advpr")) / rates["PyTorch"][-1])
+            cells = " | ".join(f"{np.median(rates[n]):.2f}" for n in names)
+            print(f"| {name} | {w}x{h} | {cells} | {np.median(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f}) |",
+                  flush=True)
     return 0
 
 

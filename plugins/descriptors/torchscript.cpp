@@ -43,8 +43,10 @@ class TorchScriptDescriptor : public ImageDescriptor {
     if (torch::get_num_threads() != threads) torch::set_num_threads(threads);
     std::vector<torch::Tensor> inputs;
     for (const auto& image : images) inputs.push_back(fgsm::networkInput(pre_, fgsm::toTensor(image)));
-    torch::Tensor batch = torch::cat(inputs, 0);
-    if (channels_last_) batch = batch.contiguous(at::MemoryFormat::ChannelsLast);
+    // The pixels arrive as permuted H x W x 3 images, neither layout: make
+    // the batch one of the two (a ViT ran at 60% of its speed on the mixed one).
+    const torch::Tensor batch = torch::cat(inputs, 0).contiguous(
+        channels_last_ ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous);
     torch::Tensor map;
     try {
       map = module_.forward({batch}).toTensor();
