@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Image space (issue 13): attacked images are described in batches of the
-# descriptor's `batch`; the numbers are those of the per-query reference path
-# (ADVPR_PER_QUERY_MATCHING=1: each image described alone, on first use),
+# Image space (issue 13): with a descriptor `batch` above 1, attacked images
+# are made up front and described in batches; the numbers are those of the
+# per-query reference path (ADVPR_PER_QUERY_MATCHING=1, or `batch: 1`: each
+# image described alone, on first use),
 # with random image and feature defences and a matcher that reads distance
 # rows. Corridor (../shared, skipped when absent): the SqueezeNet onnx
 # descriptor with batch 16 gives the matches and errors of batch 1, paradigm

@@ -225,7 +225,9 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        intParam("clusters", 16, 2, 1024, "NetVLAD clusters when centroids are learnt"),
        doubleParam("netvlad_alpha", 100.0, 0.0, 1e6, "NetVLAD soft-assignment sharpness"),
        intParam("fit_images", 200, 1, 1000000, "reference images sampled for k-means"),
-       intParam("batch", 16, 1, 4096, "images per forward pass (1 for graphs exported by tools/export)")})
+       intParam("batch", 1, 1, 4096,
+                "images per forward pass (1: fastest for every model measured on CPU, docs/performance.md; "
+                "exported graphs need 1)")})
           specs.push_back(std::move(spec));
         return specs;
       }());

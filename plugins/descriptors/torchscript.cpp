@@ -100,7 +100,7 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        stringParam("pooling", "gem", {"gem", "mean", "none"},
                    "pooling of the feature map; none: the network outputs the descriptor"),
        doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
-       intParam("batch", 16, 1, 4096, "images per forward pass"),
+       intParam("batch", 1, 1, 4096, "images per forward pass (1: fastest for every model measured on CPU, docs/performance.md)"),
        intParam("threads", 0, 0, 1024, "LibTorch intra-op threads; 0 = every core"),
        boolParam("freeze", true, "freeze the module (weights as constants, batch norms folded) before inference"),
        stringParam("memory_format", "contiguous", {"contiguous", "channels_last"},

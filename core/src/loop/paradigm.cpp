@@ -225,15 +225,20 @@ class AttackedImageCache {
 // larger attack probability) is attacked and matched up front: in feature
 // space in one batch (Matcher::perturbedBatch: the trial's queries per block
 // of references), in image space described in batches of the descriptor's
-// `batch` (one network call each). With ADVPR_PER_QUERY_MATCHING=1 (the
-// reference path the tests and benchmark compare against) each on first use.
+// `batch` when it is above 1 (one network call each). Otherwise, and with
+// ADVPR_PER_QUERY_MATCHING=1 (the reference path the tests and benchmark
+// compare against), each on first use.
 class AttackedMatchCache {
  public:
   AttackedMatchCache(const ParadigmInputs& in, const DescriptorData& desc, int trial, AttackedImageCache* images,
                      bool keep_distances, const std::vector<AttackDraw>& draws, bool batched)
       : in_(in), desc_(desc), trial_(trial), images_(images), keep_distances_(keep_distances),
         slot_(desc_.query.rows(), -1) {
-    if (!batched) return;
+    // Image space with a descriptor that describes one image per call: on
+    // first use, so only the images some method sees attacked are made and
+    // the network runs while the other trial thread attacks (up front, 18%
+    // more images and 28% fewer per second: docs/performance.md).
+    if (!batched || (images_ && imagesPerCall() <= 1)) return;
     const double p = std::max(in.scenario.attack_probability_safe, in.scenario.attack_probability_unsafe);
     std::vector<int> queries;
     for (int i = 0; i < static_cast<int>(draws.size()); ++i)
@@ -282,6 +287,8 @@ class AttackedMatchCache {
   const float* distances(int i) { return distanceRow(slot_[i]); }
 
  private:
+  int imagesPerCall() const { return desc_.image_descriptor ? desc_.image_descriptor->batchSize() : 1; }
+
   void matchImagesInBatches(const std::vector<int>& queries, const std::vector<AttackDraw>& draws) {
     std::vector<cv::Mat> attacked;
     std::vector<Rng> rngs;
