@@ -13,6 +13,9 @@
 
 #include <mutex>
 #include <thread>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 namespace advpr {
 namespace {
@@ -26,6 +29,7 @@ class TorchScriptDescriptor : public ImageDescriptor {
         channels_last_(p.getString("memory_format") == "channels_last"),
         module_(loadForInference(model_, p.getBool("freeze"))) {
     batch_size_ = p.get<int>("batch");
+    if (p.getBool("keep_freed_memory")) keepFreedMemory();
   }
 
   int dim() const override {
@@ -66,6 +70,22 @@ class TorchScriptDescriptor : public ImageDescriptor {
   }
 
  private:
+  // LibTorch allocates every intermediate tensor anew; glibc serves blocks
+  // above its (adaptive) mmap threshold with fresh mappings and returns freed
+  // heap to the OS, so each forward pass page-faults its working set again.
+  // Keeping blocks below 32 MB on the heap and freed memory untrimmed (up to
+  // 1 GB) took SALAD from 0.47 to 0.80 img/s here (docs/performance.md).
+  // Process-wide (glibc mallopt), set once.
+  static void keepFreedMemory() {
+#if defined(__GLIBC__)
+    static std::once_flag once;
+    std::call_once(once, [] {
+      mallopt(M_MMAP_THRESHOLD, 32 << 20);
+      mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    });
+#endif
+  }
+
   // Frozen, the weights become constants and batch norms fold into the
   // convolutions (torch.jit.freeze); the describer needs no gradient, unlike
   // the fgsm attack that loads the same file.
@@ -102,6 +122,9 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
        intParam("batch", 1, 1, 4096, "images per forward pass (1: fastest for every model measured on CPU, docs/performance.md)"),
        intParam("threads", 0, 0, 1024, "LibTorch intra-op threads; 0 = every core"),
+       boolParam("keep_freed_memory", true,
+                 "keep freed memory for reuse instead of returning it to the OS (process-wide glibc setting: "
+                 "blocks < 32 MB on the heap, up to 1 GB untrimmed); saves re-faulting every tensor's pages"),
        boolParam("freeze", true, "freeze the module (weights as constants, batch norms folded) before inference"),
        stringParam("memory_format", "contiguous", {"contiguous", "channels_last"},
                    "layout of the input batch: channels_last lets oneDNN keep NHWC through the convolutions "
