@@ -75,12 +75,12 @@ Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<Fe
 // defence) when `through_defence`, else the bare descriptor's.
 FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool through_defence, Rng& rng);
 // The same for several images, in describeImages calls of the descriptor's
-// `batch` (image j's defence draws from *rngs[j], as describeImage would):
+// `batch` (image j's defence draws from rngs[j], as describeImage would):
 // row j is describeImage of images[j] -- bit for bit for the weightless
 // descriptors, up to the CNN engines' batch rounding (~1e-7; the conformance
 // suite bounds it at 1e-5).
 FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::Mat>& images, bool through_defence,
-                             const std::vector<Rng*>& rngs);
+                             std::vector<Rng>& rngs);
 
 struct AttackEntry {
   std::string label;

@@ -86,9 +86,7 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
         for (int k = 0; k < na; ++k)
           rngs.push_back(Rng::forEvent(m.seed, trial, kStreamDefence,
                                        (static_cast<std::uint64_t>(k / nf + 1) * nf + k % nf) * nq + i));
-        std::vector<Rng*> streams;
-        for (auto& rng : rngs) streams.push_back(&rng);
-        const FeatureMatrix vectors = describeImages(descs[d], attacked[d], true, streams);
+        const FeatureMatrix vectors = describeImages(descs[d], attacked[d], true, rngs);
         for (int k = 0; k < na; ++k) errors[d].push_back(errorOf(descs[d].matcher->match(vectors.row(k).data()), i));
       }
       for (int k = 0; k < na; ++k)

@@ -107,7 +107,7 @@ cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, d
 }
 
 FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::Mat>& images, bool through_defence,
-                             const std::vector<Rng*>& rngs) {
+                             std::vector<Rng>& rngs) {
   if (!desc.image_descriptor)
     fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
   if (rngs.size() != images.size()) fail("internal: {} random streams for {} images", rngs.size(), images.size());
@@ -120,7 +120,7 @@ FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::M
     std::vector<cv::Mat> seen(images.begin() + begin, images.begin() + end);
     if (defended && desc.defence->space() == DefenceSpace::Image)
       for (std::size_t j = begin; j < end; ++j)
-        seen[j - begin] = defendImage(*desc.defence, images[j], *rngs[j], desc.label);
+        seen[j - begin] = defendImage(*desc.defence, images[j], rngs[j], desc.label);
     const FeatureMatrix part = desc.image_descriptor->describeImages(seen);
     if (part.rows() != static_cast<Eigen::Index>(seen.size()) || part.cols() != dim)
       fail("descriptor '{}' gave {} x {} features for {} attacked images, {} dimensions for the traverse", desc.label,
@@ -130,14 +130,17 @@ FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::M
   if (defended && desc.hasFeatureDefence())
     for (Eigen::Index j = 0; j < described.rows(); ++j) {
       FeatureRow vector = described.row(j);
-      desc.defence->transformFeatures(vector, *rngs[j]);
+      desc.defence->transformFeatures(vector, rngs[j]);
       described.row(j) = vector;
     }
   return described;
 }
 
 FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool through_defence, Rng& rng) {
-  return describeImages(desc, {image}, through_defence, {&rng}).row(0);
+  std::vector<Rng> streams{rng};
+  FeatureRow vector = describeImages(desc, {image}, through_defence, streams).row(0);
+  rng = streams[0];  // the caller's stream goes on after the defence's draws
+  return vector;
 }
 
 Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, Rng& rng,
@@ -297,9 +300,7 @@ class AttackedMatchCache {
       attacked.push_back(images_->image(i, draws[i], desc_));
       rngs.push_back(Rng::forEvent(in_.seed, trial_, kStreamDefence, i));
     }
-    std::vector<Rng*> streams;
-    for (auto& rng : rngs) streams.push_back(&rng);
-    const FeatureMatrix described = describeImages(desc_, attacked, true, streams);
+    const FeatureMatrix described = describeImages(desc_, attacked, true, rngs);
     described_ += static_cast<long long>(queries.size());
     for (std::size_t j = 0; j < queries.size(); ++j) {
       const int s = take(queries[j]);

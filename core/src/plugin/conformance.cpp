@@ -384,6 +384,7 @@ Violations checkDescriptor(const LoadedPlugin& p) {
   if (const auto* images = dynamic_cast<const ImageDescriptor*>(desc.get())) {
     const std::vector<cv::Mat> batch{randomImage(48, 64, 21), randomImage(48, 64, 22), randomImage(48, 64, 23)};
     const FeatureMatrix together = images->describeImages(batch);
+    if (together.rows() != 3) v.push_back(fmt::format("{}: {} rows for a batch of 3 images", p.info.name, together.rows()));
     for (std::size_t j = 0; j < batch.size() && together.rows() == 3; ++j) {
       const FeatureMatrix alone = images->describeImages({batch[j]});
       const auto row = together.row(static_cast<Eigen::Index>(j));
@@ -393,7 +394,6 @@ Violations checkDescriptor(const LoadedPlugin& p) {
         v.push_back(fmt::format("{}: image {} described in a batch of 3 differs from it described alone by {:.3g}",
                                 p.info.name, j, difference));
     }
-    if (together.rows() != 3) v.push_back(fmt::format("{}: {} rows for a batch of 3 images", p.info.name, together.rows()));
   }
   fs::remove_all(dir);
   return v;
