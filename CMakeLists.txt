@@ -76,6 +76,7 @@ install(DIRECTORY core/include/advpr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS advpr_core EXPORT advprTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS advpr_image_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # found beside libadvpr_core
 install(EXPORT advprTargets NAMESPACE advpr:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/advpr)
 configure_package_config_file(cmake/advprConfig.cmake.in
   ${PROJECT_BINARY_DIR}/advprConfig.cmake

@@ -6,6 +6,7 @@ configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/
 add_library(advpr_core SHARED
   src/attack/attack.cpp
   src/attack/attack_grid.cpp
+  src/codecs/image_io.cpp
   src/config/manifest.cpp
   src/config/yaml_reader.cpp
   src/data/atomic_file.cpp
@@ -15,6 +16,7 @@ add_library(advpr_core SHARED
   src/data/hash.cpp
   src/data/preprocessing.cpp
   src/data/synthetic.cpp
+  src/memory/huge_pages.cpp
   src/describe/defend.cpp
   src/describe/run_inputs.cpp
   src/loop/ablation.cpp
@@ -56,9 +58,17 @@ target_include_directories(advpr_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(advpr_core PRIVATE ADVPR_GIT_HASH="${ADVPR_GIT_HASH}")
 target_link_libraries(advpr_core
-  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ml fmt::fmt
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_ml fmt::fmt
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads)
 target_include_directories(advpr_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# OpenCV's codecs in a module of their own, loaded on first use (advpr/image_io.hpp):
+# linking them into the kernel cost every run 0.17 s of start-up.
+add_library(advpr_image_codecs MODULE src/codecs/image_codecs_module.cpp)
+target_link_libraries(advpr_image_codecs PRIVATE opencv_core opencv_imgcodecs)
+target_include_directories(advpr_image_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(advpr_image_codecs PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
+add_dependencies(advpr_core advpr_image_codecs)
 
 install(FILES ${PROJECT_BINARY_DIR}/include/advpr/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/advpr)
 # report.py sits where the installed layout has it, so the build tree works alike.

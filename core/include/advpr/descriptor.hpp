@@ -6,6 +6,7 @@
 // that makes describe() depend on call order, or see attacks or ground truth.
 #pragma once
 #include <advpr/features.hpp>
+#include <advpr/image_io.hpp>
 #include <advpr/plugin.hpp>
 
 #include <filesystem>
@@ -55,8 +56,5 @@ class ImageDescriptor : public Descriptor {
 
 // Grey copy of a BGR or grey image, area-resized to `size` (8-bit).
 cv::Mat greyResized(const cv::Mat& image, cv::Size size);
-
-// Reads an image or throws an advpr::Error naming the file and the fix.
-cv::Mat readImage(const std::filesystem::path& path);
 
 }  // namespace advpr

@@ -3,7 +3,7 @@
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
 
-#include <opencv2/imgcodecs.hpp>
+#include <advpr/image_io.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace advpr {
@@ -46,7 +46,7 @@ void writeAttackGrid(const fs::path& manifest_file, Registry& registry, const st
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  if (!cv::imwrite(out.string(), grid)) fail("cannot write '{}' (use a .png or .jpg name)", out.string());
+  writeImage(out, grid);
 }
 
 }  // namespace advpr

@@ -1,6 +1,7 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
+#include <advpr/huge_pages.hpp>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -110,6 +111,7 @@ FeatureMatrix parseNpy(std::string_view bytes, const fs::path& path) {
     fail("'{}' is truncated: shape ({}, {}) needs {:.0f} bytes of data, found {}", path.string(), shape[0], shape[1],
          static_cast<double>(need_bytes), bytes.size() - data_offset);
   FeatureMatrix out(shape[0], shape[1]);
+  adviseHugePages(out.data(), sizeof(float) * static_cast<std::size_t>(out.size()));  // before the copy faults it in
   if (item == 4) fillFrom<float>(out, bytes.data() + data_offset, fortran);
   else fillFrom<double>(out, bytes.data() + data_offset, fortran);
   return out;

@@ -3,7 +3,7 @@
 #include <advpr/rng.hpp>
 #include <advpr/synthetic.hpp>
 
-#include <opencv2/imgcodecs.hpp>
+#include <advpr/image_io.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace advpr {
@@ -48,7 +48,7 @@ void generateSyntheticRoute(const fs::path& dir, const SyntheticRouteSpec& spec)
   const cv::Mat pano = panorama(spec, rng);
   for (int i = 0; i < spec.frames; ++i) {
     const int x = i * spec.step + 4;
-    cv::imwrite((dir / "reference" / frameName(i)).string(), pano(cv::Rect(x, 0, spec.width, spec.height)));
+    writeImage(dir / "reference" / frameName(i), pano(cv::Rect(x, 0, spec.width, spec.height)));
     // Query pass: +-2 px jitter, dimmer light, sensor noise.
     const int jitter = static_cast<int>(rng.below(5)) - 2;
     cv::Mat view;
@@ -60,7 +60,7 @@ void generateSyntheticRoute(const fs::path& dir, const SyntheticRouteSpec& spec)
     view += noise;
     cv::Mat out;
     view.convertTo(out, CV_8UC3);
-    cv::imwrite((dir / "query" / frameName(i)).string(), out);
+    writeImage(dir / "query" / frameName(i), out);
   }
   writeFileAtomic(dir / "route.txt", stamp);
 }

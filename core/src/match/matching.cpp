@@ -1,6 +1,8 @@
 #include <advpr/error.hpp>
+#include <advpr/huge_pages.hpp>
 #include <advpr/matching.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -30,11 +32,16 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   for (Eigen::Index r = 0; r < ref_sqnorm_.size(); ++r) ref_norm_[r] = std::sqrt(ref_sqnorm_[r]);
   const Eigen::Index d = reference.cols(), n = reference.rows(), w = kPanelWidth;
   constexpr std::size_t kLine = 64 / sizeof(float);
-  panel_storage_.assign(static_cast<std::size_t>((n + w - 1) / w * w * d) + kLine, 0.f);
+  const std::size_t panel_floats = static_cast<std::size_t>((n + w - 1) / w * w * d) + kLine;
+  panel_storage_.reserve(panel_floats);
+  adviseHugePages(panel_storage_.data(), sizeof(float) * panel_floats);
+  panel_storage_.assign(panel_floats, 0.f);
   panel_offset_ = (kLine - reinterpret_cast<std::uintptr_t>(panel_storage_.data()) / sizeof(float) % kLine) % kLine;
   float* panels = panel_storage_.data() + panel_offset_;
-  for (Eigen::Index r = 0; r < n; ++r)
-    for (Eigen::Index k = 0; k < d; ++k) panels[(r / w * d + k) * w + r % w] = reference(r, k);
+  // Panel p, row k is dimension k of references p*w ..: a contiguous piece of ref_t_'s row k.
+  for (Eigen::Index p = 0; p * w < n; ++p)
+    for (Eigen::Index k = 0; k < d; ++k)
+      std::copy_n(ref_t_.row(k).data() + p * w, std::min(w, n - p * w), panels + (p * d + k) * w);
   query_ = query;
   query_sqnorm_ = query.rowwise().squaredNorm();
   if (dots.size() == 0) {

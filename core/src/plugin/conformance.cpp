@@ -15,7 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
+#include <advpr/image_io.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 
@@ -362,7 +362,7 @@ Violations checkDescriptor(const LoadedPlugin& p) {
   for (int i = 0; i < 4; ++i) {
     for (auto* t : {&ref, &query}) {
       const fs::path img = dir / fmt::format("{}-{}.png", t->role, i);
-      cv::imwrite(img.string(), randomImage(48, 64, i + (t == &ref ? 0 : 10)));
+      writeImage(img, randomImage(48, 64, i + (t == &ref ? 0 : 10)));
       t->names.push_back(img.stem().string());
       t->images.push_back(img);
     }

@@ -1,28 +1,9 @@
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace advpr {
-
-cv::Mat readImage(const std::filesystem::path& path) {
-  cv::Mat image;
-  try {
-    image = cv::imread(path.string(), cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    // OpenCV refuses images whose header declares more than 2^30 pixels (or a
-    // broken header) with an assertion; say which file and what to do.
-    fail("cannot read image '{}': OpenCV refused it ({}); a header declaring an enormous size (over 2^30 pixels) "
-         "or a corrupt file -- resize or re-encode the image",
-         path.string(), e.err);
-  }
-  if (image.empty())
-    fail("cannot read image '{}': the file is missing or not an image; check the dataset's "
-         "images folder and glob",
-         path.string());
-  return image;
-}
 
 cv::Mat greyResized(const cv::Mat& image, cv::Size size) {
   cv::Mat grey, small;
