@@ -3,6 +3,7 @@
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
 #include <advpr/interrupt.hpp>
+#include <advpr/large_buffers.hpp>
 #include <advpr/registry.hpp>
 #include <advpr/synthetic.hpp>
 
@@ -327,6 +328,9 @@ int dispatch(int argc, char** argv, const MpiSession& mpi) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Reused memory instead of fresh pages for every trial's buffers (a page
+  // fault is slow on virtual machines): advpr/large_buffers.hpp.
+  advpr::keepFreedMemory();
   MpiSession mpi(argc, argv);
   const int status = dispatch(argc, argv, mpi);
   if (status != 0) mpi.abortAll(status);

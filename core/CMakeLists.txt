@@ -16,7 +16,7 @@ add_library(advpr_core SHARED
   src/data/hash.cpp
   src/data/preprocessing.cpp
   src/data/synthetic.cpp
-  src/memory/huge_pages.cpp
+  src/memory/large_buffers.cpp
   src/describe/defend.cpp
   src/describe/run_inputs.cpp
   src/loop/ablation.cpp

@@ -18,6 +18,11 @@ TEST(FeatureIo, NpyRoundTrip) {
   m << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12.5;
   advpr::writeNpy(tmp("a.npy"), m);
   EXPECT_EQ(advpr::readNpy(tmp("a.npy")), m);
+  // Mapped instead of read: the same values, still there after the file is replaced.
+  const advpr::ReadOnlyMatrix mapped = advpr::mapNpy(tmp("a.npy"));
+  advpr::writeNpy(tmp("a.npy"), advpr::FeatureMatrix::Zero(2, 2));
+  EXPECT_EQ(advpr::FeatureMatrix(mapped.view()), m);
+  EXPECT_EQ(mapped.row(2)[3], 12.5f);
 }
 
 TEST(FeatureIo, ReadsFloat64AndFortranOrderNpy) {
@@ -32,6 +37,7 @@ TEST(FeatureIo, ReadsFloat64AndFortranOrderNpy) {
   ASSERT_EQ(m.rows(), 3);
   EXPECT_FLOAT_EQ(m(0, 1), 2.0f);
   EXPECT_FLOAT_EQ(m(2, 0), 5.0f);
+  EXPECT_EQ(advpr::FeatureMatrix(advpr::mapNpy(tmp("f.npy")).view()), m);  // converted, not mapped
 }
 
 TEST(FeatureIo, BadFilesGiveClearErrors) {
@@ -44,6 +50,8 @@ TEST(FeatureIo, BadFilesGiveClearErrors) {
   }
   EXPECT_THROW(advpr::readFeatureFile(tmp("x.txt")), advpr::Error);
   EXPECT_THROW(advpr::readNpy(tmp("missing.npy")), advpr::Error);
+  EXPECT_THROW(advpr::mapNpy(tmp("bad.npy")), advpr::Error);
+  EXPECT_THROW(advpr::mapNpy(tmp("missing.npy")), advpr::Error);
 }
 
 TEST(FeatureIo, CsvWithHeaderAndRaggedRows) {
@@ -82,7 +90,8 @@ TEST(FeatureIo, ReadFileWithAndWithoutAKnownSize) {
   // A folder where a file was expected (a cache or feature path) is named, as
   // readNpy names it too; it used to escape as "basic_string::_M_replace_aux".
   for (auto read : {+[](const std::filesystem::path& p) { advpr::readFile(p); },
-                    +[](const std::filesystem::path& p) { advpr::readNpy(p); }}) {
+                    +[](const std::filesystem::path& p) { advpr::readNpy(p); },
+                    +[](const std::filesystem::path& p) { advpr::mapNpy(p); }}) {
     try {
       read(dir);
       ADD_FAILURE() << "reading a folder succeeded";

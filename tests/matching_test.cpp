@@ -40,18 +40,23 @@ TEST(Matching, WrongDimensionsAreAnError) {
                std::exception);
 }
 
-// A matcher built from cached dot products (a cached run's path) is the
-// matcher computed from scratch, bit for bit; a cache of the wrong shape is refused.
+// A matcher built from cached dot products (a cached run's path: written as
+// .npy, mapped back) is the matcher computed from scratch, bit for bit; a
+// cache of the wrong shape is refused.
 TEST(Matching, CachedDotProductsGiveTheSameMatcher) {
   const auto ref = randomMatrix(120, 24, 4), query = randomMatrix(30, 24, 5);
   const advpr::Matcher fresh(ref, query, advpr::MatchMetric::Euclidean);
-  const advpr::Matcher cached(ref, query, advpr::MatchMetric::Euclidean, fresh.dots());
+  const auto file = std::filesystem::temp_directory_path() / "advpr-matching-dots.npy";
+  advpr::writeNpy(file, fresh.dots());
+  const advpr::Matcher cached(ref, query, advpr::MatchMetric::Euclidean, advpr::mapNpy(file));
+  std::filesystem::remove(file);  // the mapping outlives the name
   for (int i = 0; i < 30; ++i) {
     EXPECT_EQ(fresh.clean(i).index, cached.clean(i).index);
     EXPECT_EQ(fresh.clean(i).distance, cached.clean(i).distance);
     for (int r = 0; r < 120; ++r) ASSERT_EQ(fresh.cleanDistances(i)[r], cached.cleanDistances(i)[r]);
   }
-  EXPECT_THROW(advpr::Matcher(ref, query, advpr::MatchMetric::Euclidean, randomMatrix(29, 120, 6)), advpr::Error);
+  EXPECT_THROW(advpr::Matcher(ref, query, advpr::MatchMetric::Euclidean, advpr::ReadOnlyMatrix(randomMatrix(29, 120, 6))),
+               advpr::Error);
 }
 
 // The batched re-scoring (blocks of references, all queries per block) gives

@@ -7,15 +7,13 @@
 
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>
+#include <advpr/large_buffers.hpp>
 #include <advpr/plugin.hpp>
 
 #include <torch/script.h>
 
 #include <mutex>
 #include <thread>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 
 namespace advpr {
 namespace {
@@ -29,6 +27,9 @@ class TorchScriptDescriptor : public ImageDescriptor {
         channels_last_(p.getString("memory_format") == "channels_last"),
         module_(loadForInference(model_, p.getBool("freeze"))) {
     batch_size_ = p.get<int>("batch");
+    // LibTorch allocates every intermediate tensor anew; without this each
+    // forward pass page-faults its working set again (SALAD 0.47 -> 0.80 img/s
+    // here, docs/performance.md).
     if (p.getBool("keep_freed_memory")) keepFreedMemory();
   }
 
@@ -70,22 +71,6 @@ class TorchScriptDescriptor : public ImageDescriptor {
   }
 
  private:
-  // LibTorch allocates every intermediate tensor anew; glibc serves blocks
-  // above its (adaptive) mmap threshold with fresh mappings and returns freed
-  // heap to the OS, so each forward pass page-faults its working set again.
-  // Keeping blocks below 32 MB on the heap and freed memory untrimmed (up to
-  // 1 GB) took SALAD from 0.47 to 0.80 img/s here (docs/performance.md).
-  // Process-wide (glibc mallopt), set once.
-  static void keepFreedMemory() {
-#if defined(__GLIBC__)
-    static std::once_flag once;
-    std::call_once(once, [] {
-      mallopt(M_MMAP_THRESHOLD, 32 << 20);
-      mallopt(M_TRIM_THRESHOLD, 1 << 30);
-    });
-#endif
-  }
-
   // Frozen, the weights become constants and batch norms fold into the
   // convolutions (torch.jit.freeze); the describer needs no gradient, unlike
   // the fgsm attack that loads the same file.

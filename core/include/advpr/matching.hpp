@@ -3,6 +3,7 @@
 // locations costs k passes over one reference row each (k x N), never a full
 // D x N pass.
 #pragma once
+#include <advpr/feature_io.hpp>
 #include <advpr/features.hpp>
 
 #include <mutex>
@@ -25,10 +26,11 @@ class Matcher {
   // `reference` and `query` must have the same number of columns.
   Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric);
   // With the clean dot products query * reference^T computed before (the
-  // feature cache keeps them: the product is most of a cached run's start).
-  Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, FeatureMatrix dots);
+  // feature cache keeps them, mapped: the product is most of an uncached
+  // run's matching start); empty `dots` computes them.
+  Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots);
   // The clean dot products (Nq x N), for caching.
-  const FeatureMatrix& dots() const { return dots_; }
+  Eigen::Map<const FeatureMatrix> dots() const { return dots_.view(); }
   int referenceCount() const { return static_cast<int>(ref_sqnorm_.size()); }
   int dim() const { return static_cast<int>(ref_t_.rows()); }
   // Best reference for clean query i (precomputed).
@@ -78,7 +80,7 @@ class Matcher {
   std::size_t panel_offset_ = 0;
   const float* panels() const { return panel_storage_.data() + panel_offset_; }
   FeatureMatrix query_;       // clean queries
-  FeatureMatrix dots_;        // Nq x N clean dot products
+  ReadOnlyMatrix dots_;       // Nq x N clean dot products
   mutable FeatureMatrix distances_;  // Nq x N clean distances (what detectors read), on first use
   mutable std::once_flag distances_once_;
   Eigen::VectorXf query_sqnorm_;

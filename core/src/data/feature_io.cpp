@@ -1,7 +1,7 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
-#include <advpr/huge_pages.hpp>
+#include <advpr/large_buffers.hpp>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <memory>
 #include <cstring>
 #include <type_traits>
 #include <regex>
@@ -35,29 +36,63 @@ void fillFrom(FeatureMatrix& m, const char* data, bool fortran) {
 }
 }  // namespace
 
-FeatureMatrix readNpy(const fs::path& path) {
-  // Mapped, not read: a cached 51 MB dot-product file is parsed straight from
-  // the page cache, with no zero-filled buffer and no second copy. Cache files
-  // are replaced by rename, so a mapping never sees one change under it.
+namespace {
+// A whole file mapped read-only (pages populated up front), or null where it
+// cannot be (then the caller reads it, and readFile names what is wrong).
+// Cache files are replaced by rename, so a mapping never sees one change.
+struct Mapping {
+  void* at = nullptr;
+  std::size_t size = 0;
+  ~Mapping() { ::munmap(at, size); }
+  std::string_view bytes() const { return {static_cast<const char*>(at), size}; }
+};
+std::shared_ptr<const Mapping> mapFile(const fs::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   struct stat st {};
   if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size == 0) {
     if (fd >= 0) ::close(fd);
-    return parseNpy(readFile(path), path);  // readFile names what is wrong
+    return nullptr;
   }
   const auto size = static_cast<std::size_t>(st.st_size);
-  void* mapped = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  void* at = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   ::close(fd);
-  if (mapped == MAP_FAILED) return parseNpy(readFile(path), path);
-  struct Unmap {
-    void* at;
-    std::size_t size;
-    ~Unmap() { ::munmap(at, size); }
-  } unmap{mapped, size};
-  return parseNpy(std::string_view(static_cast<const char*>(mapped), size), path);
+  if (at == MAP_FAILED) return nullptr;
+  auto mapping = std::make_shared<Mapping>();
+  mapping->at = at;
+  mapping->size = size;
+  return mapping;
+}
+}  // namespace
+
+FeatureMatrix readNpy(const fs::path& path) {
+  // Parsed straight from the page cache: no read buffer, one copy.
+  const auto mapping = mapFile(path);
+  return mapping ? parseNpy(mapping->bytes(), path) : parseNpy(readFile(path), path);
 }
 
-FeatureMatrix parseNpy(std::string_view bytes, const fs::path& path) {
+ReadOnlyMatrix::ReadOnlyMatrix(FeatureMatrix owned) {
+  auto storage = std::make_shared<const FeatureMatrix>(std::move(owned));
+  data_ = storage->data();
+  rows_ = storage->rows();
+  cols_ = storage->cols();
+  storage_ = std::move(storage);
+}
+
+ReadOnlyMatrix mapNpy(const fs::path& path) {
+  const auto mapping = mapFile(path);
+  if (!mapping) return ReadOnlyMatrix(parseNpy(readFile(path), path));
+  const NpyLayout layout = parseNpyHeader(mapping->bytes(), path);
+  if (layout.item != 4 || layout.fortran || layout.data_offset % alignof(float) != 0)
+    return ReadOnlyMatrix(parseNpy(mapping->bytes(), path));
+  ReadOnlyMatrix out;
+  out.data_ = reinterpret_cast<const float*>(mapping->bytes().data() + layout.data_offset);
+  out.rows_ = layout.rows;
+  out.cols_ = layout.cols;
+  out.storage_ = mapping;
+  return out;
+}
+
+NpyLayout parseNpyHeader(std::string_view bytes, const fs::path& path) {
   if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0)
     fail("'{}' is not a NumPy .npy file (bad magic); save features with numpy.save", path.string());
   const int major = static_cast<unsigned char>(bytes[6]);
@@ -110,14 +145,19 @@ FeatureMatrix parseNpy(std::string_view bytes, const fs::path& path) {
   if (need_bytes > static_cast<long double>(bytes.size() - data_offset))
     fail("'{}' is truncated: shape ({}, {}) needs {:.0f} bytes of data, found {}", path.string(), shape[0], shape[1],
          static_cast<double>(need_bytes), bytes.size() - data_offset);
-  FeatureMatrix out(shape[0], shape[1]);
-  adviseHugePages(out.data(), sizeof(float) * static_cast<std::size_t>(out.size()));  // before the copy faults it in
-  if (item == 4) fillFrom<float>(out, bytes.data() + data_offset, fortran);
-  else fillFrom<double>(out, bytes.data() + data_offset, fortran);
+  return {static_cast<Eigen::Index>(shape[0]), static_cast<Eigen::Index>(shape[1]), item, fortran, data_offset};
+}
+
+FeatureMatrix parseNpy(std::string_view bytes, const fs::path& path) {
+  const NpyLayout layout = parseNpyHeader(bytes, path);
+  FeatureMatrix out(layout.rows, layout.cols);
+  prefault(out.data(), sizeof(float) * static_cast<std::size_t>(out.size()));  // before the copy writes it
+  if (layout.item == 4) fillFrom<float>(out, bytes.data() + layout.data_offset, layout.fortran);
+  else fillFrom<double>(out, bytes.data() + layout.data_offset, layout.fortran);
   return out;
 }
 
-void writeNpy(const fs::path& path, const FeatureMatrix& m) {
+void writeNpy(const fs::path& path, const Eigen::Ref<const FeatureMatrix>& m) {
   std::string header = fmt::format("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, {}), }}",
                                    m.rows(), m.cols());
   const std::size_t total = 10 + header.size() + 1;
@@ -129,7 +169,9 @@ void writeNpy(const fs::path& path, const FeatureMatrix& m) {
   bytes += static_cast<char>(header.size() & 0xff);
   bytes += static_cast<char>(header.size() >> 8);
   bytes += header;
-  bytes.append(reinterpret_cast<const char*>(m.data()), sizeof(float) * m.size());
+  bytes.reserve(bytes.size() + sizeof(float) * static_cast<std::size_t>(m.size()));
+  for (Eigen::Index r = 0; r < m.rows(); ++r)  // a Ref's rows may be strided
+    bytes.append(reinterpret_cast<const char*>(m.row(r).data()), sizeof(float) * m.cols());
   writeFileAtomic(path, bytes);
 }
 

@@ -149,8 +149,8 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
     // (same key): a cached run reads them instead of an N x N x D product.
     const fs::path dots_cache = m.cache_dir / fmt::format("{}-dots-{}.npy", use.plugin,
                                                           Hasher().add(ref_cache.filename().string()).add(query_cache.filename().string()).hex());
-    FeatureMatrix dots;
-    if (record.cached && fs::exists(dots_cache, ec)) dots = readNpy(dots_cache);
+    ReadOnlyMatrix dots;
+    if (record.cached && fs::exists(dots_cache, ec)) dots = mapNpy(dots_cache);
     out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric, std::move(dots));
     if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.matcher->dots());
   }

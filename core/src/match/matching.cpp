@@ -1,5 +1,5 @@
 #include <advpr/error.hpp>
-#include <advpr/huge_pages.hpp>
+#include <advpr/large_buffers.hpp>
 #include <advpr/matching.hpp>
 
 #include <algorithm>
@@ -16,15 +16,16 @@ MatchMetric parseMatchMetric(const std::string& text) {
 }
 
 Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric)
-    : Matcher(reference, query, metric, FeatureMatrix()) {}
+    : Matcher(reference, query, metric, ReadOnlyMatrix()) {}
 
-Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, FeatureMatrix dots)
+Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots)
     : metric_(metric) {
   if (reference.cols() != query.cols())
     fail("reference features have {} dimensions, query features {}: both traverses must use "
          "the same descriptor",
          reference.cols(), query.cols());
   if (reference.rows() < 2) fail("matching needs at least 2 reference frames, got {}", reference.rows());
+  resizePrefaulted(ref_t_, reference.cols(), reference.rows());
   ref_t_ = reference.transpose();
   ref_sqnorm_ = reference.rowwise().squaredNorm();
   // std::sqrt, as best() uses: Eigen's vectorised float sqrt may be an approximation.
@@ -34,7 +35,7 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   constexpr std::size_t kLine = 64 / sizeof(float);
   const std::size_t panel_floats = static_cast<std::size_t>((n + w - 1) / w * w * d) + kLine;
   panel_storage_.reserve(panel_floats);
-  adviseHugePages(panel_storage_.data(), sizeof(float) * panel_floats);
+  prefault(panel_storage_.data(), sizeof(float) * panel_floats);
   panel_storage_.assign(panel_floats, 0.f);
   panel_offset_ = (kLine - reinterpret_cast<std::uintptr_t>(panel_storage_.data()) / sizeof(float) % kLine) % kLine;
   float* panels = panel_storage_.data() + panel_offset_;
@@ -42,10 +43,11 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   for (Eigen::Index p = 0; p * w < n; ++p)
     for (Eigen::Index k = 0; k < d; ++k)
       std::copy_n(ref_t_.row(k).data() + p * w, std::min(w, n - p * w), panels + (p * d + k) * w);
+  resizePrefaulted(query_, query.rows(), query.cols());
   query_ = query;
   query_sqnorm_ = query.rowwise().squaredNorm();
-  if (dots.size() == 0) {
-    dots_ = query * reference.transpose();
+  if (dots.empty()) {
+    dots_ = ReadOnlyMatrix(query * reference.transpose());
   } else {
     if (dots.rows() != query.rows() || dots.cols() != reference.rows())
       fail("cached dot products are {} x {}, the traverses {} x {}; delete the cache file", dots.rows(), dots.cols(),
@@ -62,9 +64,9 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
 
 const float* Matcher::cleanDistances(int query_index) const {
   std::call_once(distances_once_, [this] {
-    distances_.resize(query_.rows(), ref_sqnorm_.size());
+    resizePrefaulted(distances_, query_.rows(), ref_sqnorm_.size());
     for (Eigen::Index i = 0; i < query_.rows(); ++i)
-      best(dots_.row(i).transpose(), query_sqnorm_[i], distances_.row(i).data());
+      best(dots_.view().row(i).transpose(), query_sqnorm_[i], distances_.row(i).data());
   });
   return distances_.row(query_index).data();
 }
@@ -107,7 +109,7 @@ Match Matcher::best(const Eigen::VectorXf& dots, float query_sqnorm, float* dist
 
 Match Matcher::perturbed(int query_index, const float* perturbed, const std::vector<int>& locations,
                          float* distances) const {
-  Eigen::VectorXf dots = dots_.row(query_index).transpose();
+  Eigen::VectorXf dots = dots_.view().row(query_index).transpose();
   float sqnorm = query_sqnorm_[query_index];
   const float* clean = query_.row(query_index).data();
   for (int loc : locations) {

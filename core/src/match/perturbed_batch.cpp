@@ -208,7 +208,7 @@ std::vector<Match> Matcher::perturbedBatch(const std::vector<PerturbedQuery>& qu
     const float* panel = panels() + static_cast<std::ptrdiff_t>(r0) * d;
     for (std::size_t j = 0; j < queries.size(); ++j) {
       BatchQuery& b = batch[j];
-      const float* dots = dots_.row(queries[j].query_index).data() + r0;
+      const float* dots = dots_.row(queries[j].query_index) + r0;
       if (nb < kWidth) {  // the last panel is zero-padded; so are its dots
         std::memcpy(dots_padded.data(), dots, sizeof(float) * nb);
         dots = dots_padded.data();
