@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <future>
 #include <regex>
 #include <sstream>
 
@@ -21,16 +22,21 @@ std::vector<fs::path> listImages(const fs::path& dir, const std::string& glob, c
     fail("{}: image folder '{}' does not exist; fix the path (relative paths are relative to the "
          "manifest) or set ADVPR_DATA",
          where, dir.string());
-  std::vector<fs::path> out;
+  std::vector<std::string> names;
   fs::directory_iterator it(dir, ec), end;
   for (; !ec && it != end; it.increment(ec))
     if (it->is_regular_file(ec) && fnmatch(glob.c_str(), it->path().filename().c_str(), 0) == 0)
-      out.push_back(it->path());
+      names.push_back(it->path().filename().string());
   if (ec)
     fail("{}: cannot list image folder '{}': {}; make it readable (chmod) or point the manifest elsewhere", where,
          dir.string(), ec.message());
-  std::sort(out.begin(), out.end());
-  if (out.empty()) fail("{}: no file in '{}' matches '{}'", where, dir.string(), glob);
+  // One folder: ordering the names is ordering the paths, without comparing
+  // path objects component by component (a third of listing 3,576 frames).
+  std::sort(names.begin(), names.end());
+  if (names.empty()) fail("{}: no file in '{}' matches '{}'", where, dir.string(), glob);
+  std::vector<fs::path> out;
+  out.reserve(names.size());
+  for (const auto& name : names) out.push_back(dir / name);
   return out;
 }
 
@@ -77,6 +83,7 @@ Traverse makeTraverse(const std::string& role, const TraverseSpec& spec) {
     fail("{}: give exactly one of 'images' (a folder) or 'features' (a .npy/.csv file)", spec.where);
   if (!spec.images.empty()) {
     t.images = listImages(spec.images, spec.glob, spec.where);
+    t.names.reserve(t.images.size());
     for (const auto& p : t.images) t.names.push_back(p.stem().string());
   } else {
     std::error_code ec;
@@ -165,8 +172,16 @@ Dataset loadDataset(const DatasetSpec& spec) {
   d.unit = spec.unit;
   d.unit_note = spec.unit_note;
   d.tolerance = spec.tolerance;
-  d.reference = makeTraverse("reference", spec.reference);
-  d.query = makeTraverse("query", spec.query);
+  // The two folders are listed side by side (3,576 frames each on Nordland);
+  // the reference's error, if both fail, is the one reported.
+  auto query = std::async(std::launch::async, [&] { return makeTraverse("query", spec.query); });
+  try {
+    d.reference = makeTraverse("reference", spec.reference);
+  } catch (...) {
+    query.wait();
+    throw;
+  }
+  d.query = query.get();
   // Feature-file traverses: the row count names the frames.
   for (auto* t : {&d.reference, &d.query})
     if (t->names.empty()) {

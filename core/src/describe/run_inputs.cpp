@@ -7,8 +7,11 @@
 #include <advpr/hash.hpp>
 #include <advpr/metrics.hpp>
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <future>
 #include <map>
 #include <memory>
 
@@ -23,14 +26,28 @@ namespace {
 // mtime), so a file rewritten in place changes it.
 std::string statSignature(const Traverse& t) {
   Hasher h;
-  auto add = [&h](const fs::path& p) {
+  // Frames of one folder are stat-ed relative to it (fstatat), which spares
+  // the kernel walking the whole path of each of Nordland's 3,576 files.
+  const std::string folder = t.images.empty() ? std::string() : t.images.front().parent_path().string();
+  const int folder_fd = folder.empty() ? -1 : ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  auto add = [&](const fs::path& p) {
     struct stat st {};
-    if (::stat(p.c_str(), &st) != 0) fail("cannot read '{}': the file is missing or unreadable", p.string());
-    h.add(p.string()).add(fmt::format("|{}|{}|{}|{}.{}|{}.{}\n", st.st_size, st.st_dev, st.st_ino,
-                                      st.st_mtim.tv_sec, st.st_mtim.tv_nsec, st.st_ctim.tv_sec, st.st_ctim.tv_nsec));
+    const std::string& name = p.native();
+    const bool in_folder = folder_fd >= 0 && name.size() > folder.size() + 1 &&
+                           name.compare(0, folder.size(), folder) == 0 && name[folder.size()] == '/' &&
+                           name.find('/', folder.size() + 1) == std::string::npos;
+    const int status = in_folder ? ::fstatat(folder_fd, name.c_str() + folder.size() + 1, &st, 0)
+                                 : ::stat(name.c_str(), &st);
+    if (status != 0) {
+      if (folder_fd >= 0) ::close(folder_fd);
+      fail("cannot read '{}': the file is missing or unreadable", p.string());
+    }
+    h.add(name).add(fmt::format("|{}|{}|{}|{}.{}|{}.{}\n", st.st_size, st.st_dev, st.st_ino, st.st_mtim.tv_sec,
+                                st.st_mtim.tv_nsec, st.st_ctim.tv_sec, st.st_ctim.tv_nsec));
   };
   if (!t.features.empty()) add(t.features);
   for (const auto& p : t.images) add(p);
+  if (folder_fd >= 0) ::close(folder_fd);
   return h.hex();
 }
 
@@ -63,7 +80,15 @@ TraverseHashes hashTraverses(const Dataset& data, const fs::path& cache_dir) {
     }
     return content;
   };
-  return {hash(data.reference), hash(data.query)};
+  auto query = std::async(std::launch::async, [&] { return hash(data.query); });  // side by side, as listed
+  std::string reference;
+  try {
+    reference = hash(data.reference);
+  } catch (...) {
+    query.wait();
+    throw;
+  }
+  return {reference, query.get()};
 }
 
 DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
@@ -189,13 +214,12 @@ ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& des
   return images;
 }
 
-RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log,
-                        const TraverseHashes* known_hashes) {
+RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log, const ListedData* listed) {
   RunInputs in;
-  in.data = loadDataset(m.dataset);
-  const Dataset& data = in.data;
+  in.dataset = listed ? listed->data : std::make_shared<const Dataset>(loadDataset(m.dataset));
+  const Dataset& data = *in.dataset;
   // Every descriptor's cache key needs the traverses' content: read it once.
-  const TraverseHashes hashes = known_hashes ? *known_hashes : hashTraverses(data, m.cache_dir);
+  const TraverseHashes hashes = listed ? listed->hashes : hashTraverses(data, m.cache_dir);
   if (log)
     *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
                         data.reference.size(), data.query.size(), data.unitLabel());

@@ -29,13 +29,21 @@ struct TraverseHashes {
 };
 TraverseHashes hashTraverses(const Dataset& data, const std::filesystem::path& cache_dir);
 
+// A dataset listed and hashed once, when a run is planned, for its execution
+// (shared, not copied: copying Nordland's 7,152 paths took 25 ms).
+struct ListedData {
+  std::shared_ptr<const Dataset> data;
+  TraverseHashes hashes;
+};
+
 DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
                                const TraverseHashes& hashes, const Manifest& m, MatchMetric metric,
                                DescriptorRecord& record, std::ostream* log, bool image_space);
 std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m);
 
 struct RunInputs {
-  Dataset data;
+  std::shared_ptr<const Dataset> dataset;
+  const Dataset& data() const { return *dataset; }
   std::vector<DescriptorData> descriptors;
   std::vector<DescriptorRecord> records;
   std::vector<AttackEntry> attacks;
@@ -47,8 +55,9 @@ struct RunInputs {
 };
 // Loads the dataset, describes both traverses with every descriptor (logging
 // clean Recall@1), builds the attacks and, in image space, decodes the images.
-// `known_hashes`: the traverses' content hashes when the caller has them already.
+// `listed`: the dataset and its hashes when the caller has them already
+// (listing and stat-ing Nordland's 7,152 images takes tens of milliseconds).
 RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log,
-                        const TraverseHashes* known_hashes = nullptr);
+                        const ListedData* listed = nullptr);
 
 }  // namespace advpr

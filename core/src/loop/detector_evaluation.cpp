@@ -28,7 +28,7 @@ std::string percent(double v) { return fmt::format("{:.1f}", 100 * v); }
 std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const std::vector<MethodFactory>& methods,
                                   const std::filesystem::path& results_dir,
                                   long long& scored, std::ostream* log) {
-  const int nq = static_cast<int>(in.data.query.size());
+  const int nq = static_cast<int>(in.data().query.size());
   // Thresholds come from the tuning half of the calibration split, which the
   // learned detectors did not train on (their training scores are overconfident).
   const auto calibration = splitFrames(m, nq, Split::Tune), evaluation = splitFrames(m, nq, Split::Evaluation);
@@ -40,7 +40,7 @@ std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const 
       "## Detector evaluation -- {} ({} evaluation / {} threshold-tuning queries)\n\nAUC with its bootstrap 95% "
       "interval; TPR / FPR measured on the evaluation split at the threshold chosen on the clean tuning "
       "half of the calibration split (held out from training) for each target FPR. Shares attacked pooled.\n\n| Descriptor | Detector | Attack | AUC [95% CI] |",
-      in.data.name, evaluation.size(), calibration.size());
+      in.data().name, evaluation.size(), calibration.size());
   for (double f : m.evaluation.target_fpr) md += fmt::format(" TPR / FPR @ {:.0f}% |", 100 * f);
   md += "\n|---|---|---|---:|";
   for (std::size_t k = 0; k < m.evaluation.target_fpr.size(); ++k) md += "---:|";

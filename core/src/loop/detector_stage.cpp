@@ -23,7 +23,7 @@ std::vector<int> splitFrames(const Manifest& m, int queries, Split split) {
 
 ExampleBuilder::ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc)
     : m_(m), in_(in), desc_(in.descriptors.at(desc)),
-      odometer_(odometerReadings(in.data.query_position, m.scenario.odometry, m.seed, 0)),
+      odometer_(odometerReadings(in.data().query_position, m.scenario.odometry, m.seed, 0)),
       vector_(desc_.query.cols()), distances_(desc_.reference.rows()) {}
 
 const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double fraction, Rng& rng,
@@ -50,11 +50,11 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
   input_.distances = distances_.data();
   input_.reference_count = static_cast<int>(distances_.size());
   input_.matched_reference = match.index;
-  input_.matched_position = in_.data.reference_position[match.index];
+  input_.matched_position = in_.data().reference_position[match.index];
   input_.best_distance = match.distance;
   input_.second_distance = match.second_distance;
   if (i > 0) {
-    input_.previous_estimate = in_.data.reference_position[desc_.matcher->clean(i - 1).index];
+    input_.previous_estimate = in_.data().reference_position[desc_.matcher->clean(i - 1).index];
     input_.odometry = odometer_[i] - odometer_[i - 1];
   }
   input_.state = initial;
@@ -103,7 +103,7 @@ fs::path modelPath(const Manifest& m, const std::string& method, const std::stri
 void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::string& method,
               LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
   ExampleBuilder builder(m, in, d);
-  const auto frames = splitFrames(m, static_cast<int>(in.data.query.size()), Split::Train);
+  const auto frames = splitFrames(m, static_cast<int>(in.data().query.size()), Split::Train);
   std::vector<std::vector<float>> rows;
   std::vector<int> labels;
   const auto names = learned.featureNames();
@@ -129,7 +129,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       {"key", key},
       {"manifest", m.file.string()},
       {"method", method},
-      {"dataset", in.data.name},
+      {"dataset", in.data().name},
       {"descriptor", in.descriptors[d].label},
       {"reference_features", in.records[d].reference_features.string()},
       {"query_features", in.records[d].query_features.string()},
@@ -156,7 +156,7 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
   if (detector->needsImages() && !in.images)
     fail("{}: detector '{}' looks at query images, so it needs attacks.space: image", method.detector->where,
          method.detector->plugin);
-  detector->fit(detectorSetup(in.descriptors[d], in.imageData(), in.data.reference_position, in.data.unit));
+  detector->fit(detectorSetup(in.descriptors[d], in.imageData(), in.data().reference_position, in.data().unit));
   if (auto* learned = dynamic_cast<LearnedDetector*>(detector.get())) {
     const std::string key = trainingKey(m, in, d, *method.detector, params);
     const fs::path file = modelPath(m, method.name, in.descriptors[d].label, *learned);
@@ -205,7 +205,7 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
     }
     if (method.matcher) {
       std::shared_ptr<PlaceMatcher> matcher = build<PlaceMatcher>(registry, PluginKind::Matcher, *method.matcher);
-      matcher->fit(MatcherSetup{&in.data.reference_position, in.data.unit});
+      matcher->fit(MatcherSetup{&in.data().reference_position, in.data().unit});
       f.matcher = std::move(matcher);
     }
     out.push_back(std::move(f));

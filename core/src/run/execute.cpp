@@ -16,10 +16,10 @@ ParadigmInputs paradigmInputs(const Manifest& m, const RunInputs& inputs, const 
   ParadigmInputs in;
   in.descriptors = &inputs.descriptors;
   in.images = inputs.imageData();
-  in.reference_position = inputs.data.reference_position;
-  in.query_position = inputs.data.query_position;
-  in.tolerance = inputs.data.tolerance;
-  in.unit = inputs.data.unit;
+  in.reference_position = inputs.data().reference_position;
+  in.query_position = inputs.data().query_position;
+  in.tolerance = inputs.data().tolerance;
+  in.unit = inputs.data().unit;
   in.attacks = inputs.attacks;
   in.methods = methods;
   in.scenario = m.scenario;
@@ -170,7 +170,7 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
     const auto t0 = Clock::now();
     Manifest sub = m;
     if (d >= 0) sub.descriptors = {m.descriptors[static_cast<std::size_t>(d)]};
-    const RunInputs inputs = loadRunInputs(registry, sub, log, &prepared.traverses);
+    const RunInputs inputs = loadRunInputs(registry, sub, log, &prepared.listed);
     bool needs_methods = false;
     for (std::size_t k = g; k < end; ++k) needs_methods |= run.units[pending[k]].kind != UnitKind::Ablation;
     const auto methods = needs_methods ? buildMethods(registry, sub, inputs, log) : std::vector<MethodFactory>{};
@@ -211,7 +211,7 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
         const int first_job = unit.begin;
         ProgressBar bar(log, "attack ablation");
         const AblationResult result =
-            runAblation(sub, inputs.data, inputs.descriptors, inputs.attacks, inputs.imageData(),
+            runAblation(sub, inputs.data(), inputs.descriptors, inputs.attacks, inputs.imageData(),
                         [&](int done, int count) { bar(done, count); }, first_job, run.units[pending[last]].end);
         const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
         const double jobs = run.units[pending[last]].end - first_job;

@@ -204,11 +204,14 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     run_overrides.insert(run_overrides.end(), points[i].overrides.begin(), points[i].overrides.end());
     if (plan.sweep) run_overrides.push_back(fmt::format("output={}/run{:03d}", base.output.string(), i));
     PreparedRun prepared;
-    prepared.manifest = parseManifest(loadManifestYaml(file, run_overrides), file);
+    // A single run without sweep overrides is the manifest parsed above.
+    const bool as_base = points.size() == 1 && points[i].overrides.empty() && split.swept.empty();
+    prepared.manifest = as_base ? base : parseManifest(loadManifestYaml(file, run_overrides), file);
     const Manifest& m = prepared.manifest;
     registry.loadDefault(m.plugin_path);
-    const Dataset data = loadDataset(m.dataset);
-    prepared.traverses = hashTraverses(data, m.cache_dir);
+    prepared.listed.data = std::make_shared<const Dataset>(loadDataset(m.dataset));
+    const Dataset& data = *prepared.listed.data;
+    prepared.listed.hashes = hashTraverses(data, m.cache_dir);
     RunPlan run;
     run.output = m.output;
     run.sweep_point = points[i].label;
@@ -217,7 +220,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     run.kind = toString(m.kind);
     run.resolved_manifest = resolvedManifestYaml(m);
     run.manifest_hash = Hasher().add(run.resolved_manifest).hex();
-    run.inputs_hash = inputsHash(registry, m, prepared.traverses);
+    run.inputs_hash = inputsHash(registry, m, prepared.listed.hashes);
     run.seed = m.seed;
     run.trials = m.trials;
     run.threads = m.threads;

@@ -53,7 +53,7 @@ struct Plan {
 // In memory beside the plan: the parsed manifest of each run, for executing it.
 struct PreparedRun {
   Manifest manifest;
-  TraverseHashes traverses;  // content of the data (part of inputs_hash; keys the feature cache)
+  ListedData listed;  // the dataset, and its content (part of inputs_hash; keys the feature cache)
 };
 
 struct PlannedManifest {
