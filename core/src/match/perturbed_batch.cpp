@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -108,11 +109,91 @@ __attribute__((target("avx2"))) void accumulateAvx2(float* acc, const float* dot
 }
 #endif
 
+// The ranking keys of a panel's 256 references from their dot products, as
+// Matcher::best() forms them (Euclidean: squared distance; cosine: 1 -
+// similarity), and which of the first n lie below `bound` (bit k of
+// below[k / 64]): only those can change a running best or second best, so
+// only they are offered to it. A NaN key is never below anything.
+struct PanelKeys {
+  bool euclidean = true;
+  float sqnorm = 0.f, qnorm = 0.f;
+  const float* ref_sqnorm = nullptr;  // the panel's 256 (zero-padded)
+  const float* ref_norm = nullptr;
+};
+using KeysKernel = void (*)(float* keys, const float* acc, int n, const PanelKeys& p, float bound,
+                            std::uint64_t* below);
+
+void keysPortable(float* keys, const float* acc, int n, const PanelKeys& p, float bound, std::uint64_t* below) {
+  for (int w = 0; w < kWidth / 64; ++w) below[w] = 0;
+  for (int k = 0; k < n; ++k) {
+    if (p.euclidean) {
+      keys[k] = p.sqnorm - 2.f * acc[k] + p.ref_sqnorm[k];
+    } else {
+      const float denom = p.qnorm * p.ref_norm[k];
+      keys[k] = 1.f - (denom > 0.f ? acc[k] / denom : 0.f);
+    }
+    if (keys[k] < bound) below[k / 64] |= std::uint64_t{1} << (k % 64);
+  }
+}
+
+#ifdef ADVPR_X86_KERNELS
+// Lanes k < n of a vector starting at reference `first`.
+inline unsigned validLanes(int first, int n, int lanes) {
+  const int left = n - first;
+  return left >= lanes ? (1u << lanes) - 1 : left <= 0 ? 0u : (1u << left) - 1;
+}
+
+__attribute__((target("avx512f"))) void keysAvx512(float* keys, const float* acc, int n, const PanelKeys& p,
+                                                   float bound, std::uint64_t* below) {
+  const __m512 two = _mm512_set1_ps(2.f), one = _mm512_set1_ps(1.f), zero = _mm512_setzero_ps();
+  const __m512 sqnorm = _mm512_set1_ps(p.sqnorm), qnorm = _mm512_set1_ps(p.qnorm), limit = _mm512_set1_ps(bound);
+  for (int w = 0; w < kWidth / 64; ++w) below[w] = 0;
+  for (int i = 0; i < kWidth / 16; ++i) {
+    const __m512 a = _mm512_loadu_ps(acc + 16 * i);
+    __m512 key;
+    if (p.euclidean) {
+      key = _mm512_add_ps(_mm512_sub_ps(sqnorm, _mm512_mul_ps(two, a)), _mm512_loadu_ps(p.ref_sqnorm + 16 * i));
+    } else {
+      const __m512 denom = _mm512_mul_ps(qnorm, _mm512_loadu_ps(p.ref_norm + 16 * i));
+      const __mmask16 positive = _mm512_cmp_ps_mask(denom, zero, _CMP_GT_OQ);
+      key = _mm512_sub_ps(one, _mm512_mask_div_ps(zero, positive, a, denom));
+    }
+    _mm512_storeu_ps(keys + 16 * i, key);
+    const unsigned hits = _mm512_cmp_ps_mask(key, limit, _CMP_LT_OQ) & validLanes(16 * i, n, 16);
+    below[i / 4] |= std::uint64_t{hits} << (16 * (i % 4));
+  }
+}
+
+__attribute__((target("avx2"))) void keysAvx2(float* keys, const float* acc, int n, const PanelKeys& p, float bound,
+                                              std::uint64_t* below) {
+  const __m256 two = _mm256_set1_ps(2.f), one = _mm256_set1_ps(1.f), zero = _mm256_setzero_ps();
+  const __m256 sqnorm = _mm256_set1_ps(p.sqnorm), qnorm = _mm256_set1_ps(p.qnorm), limit = _mm256_set1_ps(bound);
+  for (int w = 0; w < kWidth / 64; ++w) below[w] = 0;
+  for (int i = 0; i < kWidth / 8; ++i) {
+    const __m256 a = _mm256_loadu_ps(acc + 8 * i);
+    __m256 key;
+    if (p.euclidean) {
+      key = _mm256_add_ps(_mm256_sub_ps(sqnorm, _mm256_mul_ps(two, a)), _mm256_loadu_ps(p.ref_sqnorm + 8 * i));
+    } else {
+      const __m256 denom = _mm256_mul_ps(qnorm, _mm256_loadu_ps(p.ref_norm + 8 * i));
+      const __m256 positive = _mm256_cmp_ps(denom, zero, _CMP_GT_OQ);
+      // Where denom is not positive the quotient is discarded (0 taken), as in the scalar rule.
+      key = _mm256_sub_ps(one, _mm256_and_ps(positive, _mm256_div_ps(a, denom)));
+    }
+    _mm256_storeu_ps(keys + 8 * i, key);
+    const unsigned hits =
+        static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(key, limit, _CMP_LT_OQ))) & validLanes(8 * i, n, 8);
+    below[i / 8] |= std::uint64_t{hits} << (8 * (i % 8));
+  }
+}
+#endif
+
 // The widest kernel the CPU runs (Debian's default flags are SSE2 only);
 // ADVPR_SIMD=portable|avx2|avx512 picks one, for benchmarks and tests.
 struct Kernel {
   const char* name;
   AccumulateKernel run;
+  KeysKernel keys;
 };
 
 Kernel pickKernel() {
@@ -122,36 +203,12 @@ Kernel pickKernel() {
   const bool avx512 = __builtin_cpu_supports("avx512f"), avx2 = __builtin_cpu_supports("avx2");
   if (want == "avx512" && !avx512) fail("ADVPR_SIMD=avx512, but this CPU has no AVX-512F");
   if (want == "avx2" && !avx2) fail("ADVPR_SIMD=avx2, but this CPU has no AVX2");
-  if (want == "avx512" || (want.empty() && avx512)) return {"avx512", accumulateAvx512};
-  if (want == "avx2" || (want.empty() && avx2)) return {"avx2", accumulateAvx2};
+  if (want == "avx512" || (want.empty() && avx512)) return {"avx512", accumulateAvx512, keysAvx512};
+  if (want == "avx2" || (want.empty() && avx2)) return {"avx2", accumulateAvx2, keysAvx2};
 #endif
   if (!want.empty() && want != "portable")
     fail("ADVPR_SIMD={} is not one of: portable, avx2, avx512 (or unset: the widest this CPU has)", want);
-  return {"portable", accumulatePortable};
-}
-
-// The ranking keys of a panel's first n references; returns the smallest
-// (NaN keys are never the smallest, as in the scan).
-float keysOf(float* keys, const float* acc, int n, bool euclidean, float sqnorm, float qnorm,
-             const float* ref_sqnorm, const float* ref_norm) {
-  if (euclidean) {
-    for (int k = 0; k < n; ++k) keys[k] = sqnorm - 2.f * acc[k] + ref_sqnorm[k];
-  } else {
-    for (int k = 0; k < n; ++k) {
-      const float denom = qnorm * ref_norm[k];
-      keys[k] = 1.f - (denom > 0.f ? acc[k] / denom : 0.f);
-    }
-  }
-  constexpr int kLanes = 8;
-  float lanes[kLanes];
-  for (float& l : lanes) l = std::numeric_limits<float>::infinity();
-  int r = 0;
-  for (; r + kLanes <= n; r += kLanes)
-    for (int l = 0; l < kLanes; ++l) lanes[l] = keys[r + l] < lanes[l] ? keys[r + l] : lanes[l];
-  float smallest = std::numeric_limits<float>::infinity();
-  for (; r < n; ++r) smallest = keys[r] < smallest ? keys[r] : smallest;
-  for (float l : lanes) smallest = l < smallest ? l : smallest;
-  return smallest;
+  return {"portable", accumulatePortable, keysPortable};
 }
 
 // Ranking keys offered in reference order: Matcher::best()'s rule (left as it
@@ -209,7 +266,13 @@ std::vector<Match> Matcher::perturbedBatch(const std::vector<PerturbedQuery>& qu
   }
 
   const Kernel kernel = pickKernel();
+  // The reference norms zero-padded to whole panels, as the panels are.
+  const int padded = (n + kWidth - 1) / kWidth * kWidth;
+  std::vector<float> ref_sqnorm(padded, 0.f), ref_norm(padded, 0.f);
+  std::copy_n(ref_sqnorm_.data(), n, ref_sqnorm.begin());
+  std::copy_n(ref_norm_.data(), n, ref_norm.begin());
   std::vector<float> acc(kWidth), keys(kWidth), dots_padded(kWidth, 0.f);
+  std::uint64_t below[kWidth / 64];
   for (int r0 = 0; r0 < n; r0 += kWidth) {
     const int nb = std::min(kWidth, n - r0);
     const float* panel = panels() + static_cast<std::ptrdiff_t>(r0) * d;
@@ -222,12 +285,15 @@ std::vector<Match> Matcher::perturbedBatch(const std::vector<PerturbedQuery>& qu
       }
       kernel.run(acc.data(), dots, panel, b.locations.data(), b.deltas.data(),
                  static_cast<int>(b.locations.size()));
-      const float smallest = keysOf(keys.data(), acc.data(), nb, euclidean, b.sqnorm, b.qnorm,
-                                    ref_sqnorm_.data() + r0, ref_norm_.data() + r0);
-      // A block whose smallest key is not below the running second best
-      // changes neither best nor second: the scan below would skip all of it.
-      if (smallest < b.ranking.second_key)
-        for (int r = 0; r < nb; ++r) b.ranking.offer(keys[r], r0 + r);
+      const PanelKeys form{euclidean, b.sqnorm, b.qnorm, ref_sqnorm.data() + r0, ref_norm.data() + r0};
+      kernel.keys(keys.data(), acc.data(), nb, form, b.ranking.second_key, below);
+      // In reference order, the keys below the second best at the panel's
+      // start: the others would change neither best nor second.
+      for (int w = 0; w < kWidth / 64; ++w)
+        for (std::uint64_t bits = below[w]; bits != 0; bits &= bits - 1) {
+          const int r = 64 * w + __builtin_ctzll(bits);
+          b.ranking.offer(keys[r], r0 + r);
+        }
       if (float* out = queries[j].distances)
         for (int r = 0; r < nb; ++r) out[r0 + r] = distanceOfKey(euclidean, keys[r]);
     }
