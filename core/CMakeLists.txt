@@ -41,6 +41,7 @@ add_library(advpr_core SHARED
   src/run/experiment.cpp
   src/run/interrupt.cpp
   src/run/merge.cpp
+  src/run/parallel.cpp
   src/run/part.cpp
   src/run/plan.cpp)
 add_library(advpr::core ALIAS advpr_core)

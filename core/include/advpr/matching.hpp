@@ -27,12 +27,14 @@ class Matcher {
   Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric);
   // With the clean dot products query * reference^T computed before (the
   // feature cache keeps them, mapped: the product is most of an uncached
-  // run's matching start); empty `dots` computes them.
-  Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots);
+  // run's matching start); empty `dots` computes them. The clean matches are
+  // found on `threads` threads (0: one per core).
+  Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots,
+          int threads = 1);
   // The clean dot products (Nq x N), for caching.
   Eigen::Map<const FeatureMatrix> dots() const { return dots_.view(); }
   int referenceCount() const { return static_cast<int>(ref_sqnorm_.size()); }
-  int dim() const { return static_cast<int>(ref_t_.rows()); }
+  int dim() const { return dim_; }
   // Best reference for clean query i (precomputed).
   const Match& clean(int query_index) const { return clean_[query_index]; }
   // Distances of clean query i to every reference (referenceCount() values;
@@ -67,7 +69,12 @@ class Matcher {
  private:
   Match best(const Eigen::VectorXf& dots, float query_sqnorm, float* distances = nullptr) const;
   MatchMetric metric_;
-  FeatureMatrix ref_t_;       // D x N: row d holds dimension d of every reference
+  int dim_ = 0;
+  // D x N: row d holds dimension d of every reference, for perturbed() and
+  // match(); built from the panels on first use (a batched run never needs it).
+  const FeatureMatrix& transposed() const;
+  mutable FeatureMatrix ref_t_;
+  mutable std::once_flag transposed_once_;
   Eigen::VectorXf ref_sqnorm_;
   Eigen::VectorXf ref_norm_;  // sqrt(ref_sqnorm_), for the cosine keys of perturbedBatch
   // The references in panels of kPanelWidth (zero-padded at the end): panel p

@@ -14,6 +14,7 @@
 #include <advpr/manifest.hpp>
 #include <advpr/matching.hpp>
 #include <advpr/navigator.hpp>
+#include <advpr/parallel.hpp>
 #include <advpr/place_matcher.hpp>
 
 #include <functional>
@@ -153,10 +154,6 @@ DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
 
 ParadigmResult runParadigm(const ParadigmInputs& in,
                            const std::function<void(int done, int total)>& progress = {});
-
-// Runs `work(i)` for i in [0, n) on `threads` threads (0 = all cores);
-// results must be stored by index so they do not depend on the thread count.
-void parallelFor(int n, int threads, const std::function<void(int)>& work);
 
 // Stream identifiers for Rng::forEvent.
 enum Stream : std::uint64_t {

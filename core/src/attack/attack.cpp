@@ -56,8 +56,14 @@ std::vector<int> sampleDistinct(int n, int k, Rng& rng) {
   std::vector<int> pool(n);
   std::iota(pool.begin(), pool.end(), 0);
   for (int i = 0; i < k; ++i) std::swap(pool[i], pool[i + rng.below(n - i)]);
+  // Increasing order by marking the drawn and reading the marks back: O(n);
+  // sorting them was 3% of the feature-space paradigm's profile.
+  std::vector<unsigned char> drawn(n, 0);
+  for (int i = 0; i < k; ++i) drawn[pool[i]] = 1;
+  int kept = 0;
+  for (int v = 0; v < n; ++v)
+    if (drawn[v]) pool[kept++] = v;
   pool.resize(k);
-  std::sort(pool.begin(), pool.end());
   return pool;
 }
 }  // namespace

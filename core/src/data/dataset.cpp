@@ -3,12 +3,15 @@
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
 
+#include <dirent.h>
 #include <fnmatch.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
-#include <map>
+#include <cstring>
 #include <future>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -22,14 +25,20 @@ std::vector<fs::path> listImages(const fs::path& dir, const std::string& glob, c
     fail("{}: image folder '{}' does not exist; fix the path (relative paths are relative to the "
          "manifest) or set ADVPR_DATA",
          where, dir.string());
+  // readdir, not directory_iterator: no path object per entry (Nordland's
+  // folders hold 3,576 frames each).
   std::vector<std::string> names;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec))
-    if (it->is_regular_file(ec) && fnmatch(glob.c_str(), it->path().filename().c_str(), 0) == 0)
-      names.push_back(it->path().filename().string());
-  if (ec)
+  DIR* folder = ::opendir(dir.c_str());
+  if (!folder)
     fail("{}: cannot list image folder '{}': {}; make it readable (chmod) or point the manifest elsewhere", where,
-         dir.string(), ec.message());
+         dir.string(), std::strerror(errno));
+  while (const dirent* entry = ::readdir(folder)) {
+    if (fnmatch(glob.c_str(), entry->d_name, 0) != 0) continue;
+    bool regular = entry->d_type == DT_REG;
+    if (entry->d_type == DT_UNKNOWN || entry->d_type == DT_LNK) regular = fs::is_regular_file(dir / entry->d_name, ec);
+    if (regular) names.push_back(entry->d_name);
+  }
+  ::closedir(folder);
   // One folder: ordering the names is ordering the paths, without comparing
   // path objects component by component (a third of listing 3,576 frames).
   std::sort(names.begin(), names.end());

@@ -135,8 +135,14 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
     lock.emplace(fs::path(query_cache).replace_extension(".lock"), "features of " + use.label, log);
   }
   if (cached()) {
-    out.reference = readNpy(ref_cache);
-    out.query = readNpy(query_cache);
+    auto query = std::async(std::launch::async, [&] { return readNpy(query_cache); });  // side by side
+    try {
+      out.reference = readNpy(ref_cache);
+    } catch (...) {
+      query.wait();
+      throw;
+    }
+    out.query = query.get();
     record.cached = true;
   } else {
     descriptor->fit(data.reference);
@@ -176,7 +182,7 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
                                                           Hasher().add(ref_cache.filename().string()).add(query_cache.filename().string()).hex());
     ReadOnlyMatrix dots;
     if (record.cached && fs::exists(dots_cache, ec)) dots = mapNpy(dots_cache);
-    out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric, std::move(dots));
+    out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric, std::move(dots), m.threads);
     if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.matcher->dots());
   }
   if (image_space && image) out.image_descriptor = std::move(image);

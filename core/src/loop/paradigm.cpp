@@ -15,31 +15,6 @@
 
 namespace advpr {
 
-void parallelFor(int n, int threads, const std::function<void(int)>& work) {
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, std::max(n, 1));
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    for (int i; (i = next++) < n;) {
-      try {
-        checkInterrupt();  // a signal stops the work between items
-        work(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = n;  // stop handing out work
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-}
-
 ZonePlan planZones(const std::vector<double>& query_position, int zones, int states, ZoneAllocation allocation,
                    std::uint64_t seed, int trial) {
   if (query_position.empty()) fail("the query traverse is empty");

@@ -1,11 +1,13 @@
 #include <advpr/error.hpp>
 #include <advpr/large_buffers.hpp>
 #include <advpr/matching.hpp>
+#include <advpr/parallel.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <thread>
 
 namespace advpr {
 
@@ -18,15 +20,16 @@ MatchMetric parseMatchMetric(const std::string& text) {
 Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric)
     : Matcher(reference, query, metric, ReadOnlyMatrix()) {}
 
-Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots)
+Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots,
+                 int threads)
     : metric_(metric) {
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (reference.cols() != query.cols())
     fail("reference features have {} dimensions, query features {}: both traverses must use "
          "the same descriptor",
          reference.cols(), query.cols());
   if (reference.rows() < 2) fail("matching needs at least 2 reference frames, got {}", reference.rows());
-  resizePrefaulted(ref_t_, reference.cols(), reference.rows());
-  ref_t_ = reference.transpose();
+  dim_ = static_cast<int>(reference.cols());
   ref_sqnorm_ = reference.rowwise().squaredNorm();
   // std::sqrt, as best() uses: Eigen's vectorised float sqrt may be an approximation.
   ref_norm_.resize(ref_sqnorm_.size());
@@ -39,10 +42,15 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   panel_storage_.assign(panel_floats, 0.f);
   panel_offset_ = (kLine - reinterpret_cast<std::uintptr_t>(panel_storage_.data()) / sizeof(float) % kLine) % kLine;
   float* panels = panel_storage_.data() + panel_offset_;
-  // Panel p, row k is dimension k of references p*w ..: a contiguous piece of ref_t_'s row k.
+  // Reference r's dimension k goes to panel r / w, row k, column r % w; in
+  // tiles of 16 dimensions, so what a tile reads and writes stays in L1.
+  constexpr Eigen::Index kTile = 16;
   for (Eigen::Index p = 0; p * w < n; ++p)
-    for (Eigen::Index k = 0; k < d; ++k)
-      std::copy_n(ref_t_.row(k).data() + p * w, std::min(w, n - p * w), panels + (p * d + k) * w);
+    for (Eigen::Index k0 = 0; k0 < d; k0 += kTile)
+      for (Eigen::Index r = p * w; r < std::min(n, p * w + w); ++r) {
+        const float* values = reference.row(r).data();
+        for (Eigen::Index k = k0; k < std::min(d, k0 + kTile); ++k) panels[(p * d + k) * w + r % w] = values[k];
+      }
   resizePrefaulted(query_, query.rows(), query.cols());
   query_ = query;
   query_sqnorm_ = query.rowwise().squaredNorm();
@@ -56,10 +64,32 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   }
   // The clean matches are perturbedBatch() with nothing changed: the same
   // keys and scan as best(), vectorised.
+  // In `threads` contiguous shares of the queries (each share's results are
+  // those of the whole batch: queries are independent).
   const std::vector<int> unchanged;
-  std::vector<PerturbedQuery> all(query.rows());
-  for (Eigen::Index i = 0; i < query.rows(); ++i) all[i] = {static_cast<int>(i), query_.row(i).data(), &unchanged};
-  clean_ = perturbedBatch(all);
+  const int nq = static_cast<int>(query.rows());
+  const int shares = std::clamp(threads, 1, std::max(1, nq / 64));
+  clean_.resize(nq);
+  parallelFor(shares, shares, [&](int share) {
+    const int begin = static_cast<int>(static_cast<long long>(nq) * share / shares);
+    const int end = static_cast<int>(static_cast<long long>(nq) * (share + 1) / shares);
+    std::vector<PerturbedQuery> part;
+    for (int i = begin; i < end; ++i) part.push_back({i, query_.row(i).data(), &unchanged});
+    const std::vector<Match> matches = perturbedBatch(part);
+    std::copy(matches.begin(), matches.end(), clean_.begin() + begin);
+  });
+}
+
+const FeatureMatrix& Matcher::transposed() const {
+  std::call_once(transposed_once_, [this] {
+    const int n = referenceCount(), d = dim(), w = kPanelWidth;
+    resizePrefaulted(ref_t_, d, n);
+    for (int k = 0; k < d; ++k)
+      for (int p = 0; p * w < n; ++p)
+        std::copy_n(panels() + (static_cast<std::ptrdiff_t>(p) * d + k) * w, std::min(w, n - p * w),
+                    ref_t_.row(k).data() + p * w);
+  });
+  return ref_t_;
 }
 
 const float* Matcher::cleanDistances(int query_index) const {
@@ -116,14 +146,14 @@ Match Matcher::perturbed(int query_index, const float* perturbed, const std::vec
     const float delta = perturbed[loc] - clean[loc];
     if (delta == 0.f) continue;
     sqnorm += perturbed[loc] * perturbed[loc] - clean[loc] * clean[loc];
-    dots += delta * ref_t_.row(loc).transpose();
+    dots += delta * transposed().row(loc).transpose();
   }
   return best(dots, sqnorm, distances);
 }
 
 Match Matcher::match(const float* query, float* distances) const {
-  Eigen::Map<const Eigen::VectorXf> q(query, ref_t_.rows());
-  Eigen::VectorXf dots = ref_t_.transpose() * q;
+  Eigen::Map<const Eigen::VectorXf> q(query, dim());
+  Eigen::VectorXf dots = transposed().transpose() * q;
   return best(dots, q.squaredNorm(), distances);
 }
 

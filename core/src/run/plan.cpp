@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace advpr {
 
@@ -35,6 +36,13 @@ constexpr double kAttackedMatchCost = 20.0;
 // plugin parameter names (models). A change to any of them re-runs it.
 std::string inputsHash(const Registry& registry, const Manifest& m, const TraverseHashes& traverses) {
   Hasher h;
+  // Each file's digest once: eight attacks share four libraries, seven methods a navigator's.
+  std::map<std::string, std::string> digests;
+  auto digest = [&](const fs::path& p) -> const std::string& {
+    auto [it, fresh] = digests.try_emplace(p.string());
+    if (fresh) it->second = Hasher().add(readFile(p)).hex();
+    return it->second;
+  };
   h.add("reference").add(traverses.reference).add("query").add(traverses.query);
   for (const fs::path& p : {m.dataset.reference.positions, m.dataset.query.positions}) {
     std::error_code ec;
@@ -44,12 +52,12 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
     const LoadedPlugin* plugin = registry.find(kind, use.plugin);
     if (!plugin) return;  // reported when the run builds it
     std::error_code ec;
-    if (fs::is_regular_file(plugin->library, ec)) h.add(readFile(plugin->library));
+    if (fs::is_regular_file(plugin->library, ec)) h.add(digest(plugin->library));
     const Params params = resolvePluginParams(registry, kind, use);
     for (const auto& spec : plugin->info.params) {
       if (!spec.is_path) continue;
       const std::string& path = params.getString(spec.name);
-      if (!path.empty() && fs::is_regular_file(path, ec)) h.add(readFile(path));
+      if (!path.empty() && fs::is_regular_file(path, ec)) h.add(digest(path));
     }
   };
   for (const auto& d : m.descriptors) {
