@@ -30,9 +30,6 @@
 namespace advpr {
 
 namespace {
-#ifndef PF
-#define PF 6
-#endif
 
 constexpr int kWidth = Matcher::kPanelWidth;
 
@@ -74,13 +71,9 @@ __attribute__((target("avx512f"))) void accumulateAvx512(float* acc, const float
   for (int i = 0; i < 16; ++i) a[i] = _mm512_loadu_ps(dots + 16 * i);
   for (int t = 0; t < count; ++t) {
     const float* row = panel + static_cast<std::ptrdiff_t>(locs[t]) * kWidth;
-    const float* ahead = panel + static_cast<std::ptrdiff_t>(locs[t + PF < count ? t + PF : t]) * kWidth;
     const __m512 d = _mm512_set1_ps(deltas[t]);
 #pragma GCC unroll 16
-    for (int i = 0; i < 16; ++i) {
-      _mm_prefetch(reinterpret_cast<const char*>(ahead + 16 * i), _MM_HINT_T0);
-      a[i] = _mm512_add_ps(a[i], _mm512_mul_ps(d, _mm512_loadu_ps(row + 16 * i)));
-    }
+    for (int i = 0; i < 16; ++i) a[i] = _mm512_add_ps(a[i], _mm512_mul_ps(d, _mm512_loadu_ps(row + 16 * i)));
   }
 #pragma GCC unroll 16
   for (int i = 0; i < 16; ++i) _mm512_storeu_ps(acc + 16 * i, a[i]);
