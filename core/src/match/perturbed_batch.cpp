@@ -246,16 +246,19 @@ std::vector<Match> Matcher::perturbedBatch(const std::vector<PerturbedQuery>& qu
            query_.rows());
     BatchQuery& b = batch[j];
     const float* clean = query_.row(q.query_index).data();
-    b.sqnorm = query_sqnorm_[q.query_index];
+    float sqnorm = query_sqnorm_[q.query_index];  // in a register: the vectors below may alias b
+    b.locations.reserve(q.locations->size());
+    b.deltas.reserve(q.locations->size());
     for (int loc : *q.locations) {
       if (loc < 0 || loc >= d) fail("internal: attacked location {} outside 0..{}", loc, d - 1);
       const float delta = q.values[loc] - clean[loc];
       if (delta == 0.f) continue;
-      b.sqnorm += q.values[loc] * q.values[loc] - clean[loc] * clean[loc];
+      sqnorm += q.values[loc] * q.values[loc] - clean[loc] * clean[loc];
       b.locations.push_back(loc);
       b.deltas.push_back(delta);
     }
-    b.qnorm = std::sqrt(std::max(b.sqnorm, 0.f));
+    b.sqnorm = sqnorm;
+    b.qnorm = std::sqrt(std::max(sqnorm, 0.f));
   }
 
   const Kernel kernel = pickKernel();
