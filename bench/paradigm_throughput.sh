@@ -26,6 +26,9 @@ issue13=('descriptors=[{plugin: thumbnail, name: thumbnail-32x16, params: {width
 summary() {  # record.json -> steps, simulation seconds, steps/s, wall seconds of work
   /usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"{r['steps']} steps, simulation {r['simulation_seconds']:.3f} s = {r['steps_per_second']:,.0f} steps/s, work {r['seconds']:.2f} s\")" "$1"
 }
+ratio() {  # record.json, process wall seconds -> wall / simulation (issue 13: at most 1.3 with features cached)
+  /usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"{float(sys.argv[2]) / r['simulation_seconds']:.2f}\")" "$1" "$2"
+}
 for workload in issue13 table2; do
   extra=()
   [ "$workload" = issue13 ] && extra=("${issue13[@]}")
@@ -36,7 +39,7 @@ for workload in issue13 table2; do
       ADVPR_PER_QUERY_MATCHING=$flag ./build/bin/advpr run "$manifest" "${common[@]}" "${extra[@]}" \
         "output=$out/$workload-$path" >/dev/null 2>&1
       wall=$(awk "BEGIN { printf \"%.2f\", $EPOCHREALTIME - $start }")
-      echo "$workload run $run $path: $(summary "$out/$workload-$path/record.json"), process $wall s"
+      echo "$workload run $run $path: $(summary "$out/$workload-$path/record.json"), process $wall s ($(ratio "$out/$workload-$path/record.json" "$wall")x simulation)"
     done
     for f in results.json trials.csv table2.csv summary.csv lov_curve.csv; do
       cmp -s "$out/$workload-batched/$f" "$out/$workload-per_query/$f" || { echo "FAIL: $workload $f differs between the paths"; exit 1; }
