@@ -8,12 +8,12 @@
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>
 #include <advpr/large_buffers.hpp>
+#include <advpr/parallel.hpp>
 #include <advpr/plugin.hpp>
 
 #include <torch/script.h>
 
 #include <mutex>
-#include <thread>
 
 namespace advpr {
 namespace {
@@ -44,7 +44,7 @@ class TorchScriptDescriptor : public ImageDescriptor {
     torch::NoGradGuard no_grad;
     // Only when it changes: set_num_threads on every call halved SqueezeNet's
     // throughput (each call rebuilds LibTorch's thread state).
-    const int threads = threads_ > 0 ? threads_ : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = threadCount(threads_);
     if (torch::get_num_threads() != threads) torch::set_num_threads(threads);
     std::vector<torch::Tensor> inputs;
     for (const auto& image : images) inputs.push_back(fgsm::networkInput(pre_, fgsm::toTensor(image)));

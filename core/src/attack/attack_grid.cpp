@@ -2,8 +2,8 @@
 #include <advpr/attack.hpp>
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
-
 #include <advpr/image_io.hpp>
+
 #include <opencv2/imgproc.hpp>
 
 namespace advpr {

@@ -2,6 +2,7 @@
 #include <advpr/dataset.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
+#include <advpr/parallel.hpp>
 
 #include <dirent.h>
 #include <fnmatch.h>
@@ -10,10 +11,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <future>
 #include <map>
 #include <regex>
 #include <sstream>
+#include <tuple>
 
 namespace advpr {
 
@@ -183,14 +184,8 @@ Dataset loadDataset(const DatasetSpec& spec) {
   d.tolerance = spec.tolerance;
   // The two folders are listed side by side (3,576 frames each on Nordland);
   // the reference's error, if both fail, is the one reported.
-  auto query = std::async(std::launch::async, [&] { return makeTraverse("query", spec.query); });
-  try {
-    d.reference = makeTraverse("reference", spec.reference);
-  } catch (...) {
-    query.wait();
-    throw;
-  }
-  d.query = query.get();
+  std::tie(d.reference, d.query) = sideBySide([&] { return makeTraverse("reference", spec.reference); },
+                                              [&] { return makeTraverse("query", spec.query); });
   // Feature-file traverses: the row count names the frames.
   for (auto* t : {&d.reference, &d.query})
     if (t->names.empty()) {

@@ -9,8 +9,8 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <memory>
 #include <cstring>
+#include <memory>
 #include <type_traits>
 #include <regex>
 #include <sstream>

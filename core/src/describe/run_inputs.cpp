@@ -6,14 +6,15 @@
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>
 #include <advpr/metrics.hpp>
+#include <advpr/parallel.hpp>
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <future>
 #include <map>
 #include <memory>
+#include <tuple>
 
 namespace advpr {
 
@@ -29,7 +30,13 @@ std::string statSignature(const Traverse& t) {
   // Frames of one folder are stat-ed relative to it (fstatat), which spares
   // the kernel walking the whole path of each of Nordland's 3,576 files.
   const std::string folder = t.images.empty() ? std::string() : t.images.front().parent_path().string();
-  const int folder_fd = folder.empty() ? -1 : ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  struct Folder {
+    int fd;
+    ~Folder() {
+      if (fd >= 0) ::close(fd);
+    }
+  } const opened{folder.empty() ? -1 : ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)};
+  const int folder_fd = opened.fd;
   auto add = [&](const fs::path& p) {
     struct stat st {};
     const std::string& name = p.native();
@@ -38,16 +45,12 @@ std::string statSignature(const Traverse& t) {
                            name.find('/', folder.size() + 1) == std::string::npos;
     const int status = in_folder ? ::fstatat(folder_fd, name.c_str() + folder.size() + 1, &st, 0)
                                  : ::stat(name.c_str(), &st);
-    if (status != 0) {
-      if (folder_fd >= 0) ::close(folder_fd);
-      fail("cannot read '{}': the file is missing or unreadable", p.string());
-    }
+    if (status != 0) fail("cannot read '{}': the file is missing or unreadable", p.string());
     h.add(name).add(fmt::format("|{}|{}|{}|{}.{}|{}.{}\n", st.st_size, st.st_dev, st.st_ino, st.st_mtim.tv_sec,
                                 st.st_mtim.tv_nsec, st.st_ctim.tv_sec, st.st_ctim.tv_nsec));
   };
   if (!t.features.empty()) add(t.features);
   for (const auto& p : t.images) add(p);
-  if (folder_fd >= 0) ::close(folder_fd);
   return h.hex();
 }
 
@@ -80,15 +83,8 @@ TraverseHashes hashTraverses(const Dataset& data, const fs::path& cache_dir) {
     }
     return content;
   };
-  auto query = std::async(std::launch::async, [&] { return hash(data.query); });  // side by side, as listed
-  std::string reference;
-  try {
-    reference = hash(data.reference);
-  } catch (...) {
-    query.wait();
-    throw;
-  }
-  return {reference, query.get()};
+  auto [reference, query] = sideBySide([&] { return hash(data.reference); }, [&] { return hash(data.query); });
+  return {std::move(reference), std::move(query)};
 }
 
 DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
@@ -135,14 +131,8 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
     lock.emplace(fs::path(query_cache).replace_extension(".lock"), "features of " + use.label, log);
   }
   if (cached()) {
-    auto query = std::async(std::launch::async, [&] { return readNpy(query_cache); });  // side by side
-    try {
-      out.reference = readNpy(ref_cache);
-    } catch (...) {
-      query.wait();
-      throw;
-    }
-    out.query = query.get();
+    std::tie(out.reference, out.query) =
+        sideBySide([&] { return readNpy(ref_cache); }, [&] { return readNpy(query_cache); });
     record.cached = true;
   } else {
     descriptor->fit(data.reference);

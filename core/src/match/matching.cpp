@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <thread>
 
 namespace advpr {
 
@@ -23,7 +22,6 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
 Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots,
                  int threads)
     : metric_(metric) {
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (reference.cols() != query.cols())
     fail("reference features have {} dimensions, query features {}: both traverses must use "
          "the same descriptor",
@@ -68,7 +66,7 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   // those of the whole batch: queries are independent).
   const std::vector<int> unchanged;
   const int nq = static_cast<int>(query.rows());
-  const int shares = std::clamp(threads, 1, std::max(1, nq / 64));
+  const int shares = std::clamp(threadCount(threads), 1, std::max(1, nq / 64));
   clean_.resize(nq);
   parallelFor(shares, shares, [&](int share) {
     const int begin = static_cast<int>(static_cast<long long>(nq) * share / shares);

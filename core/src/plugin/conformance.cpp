@@ -7,6 +7,7 @@
 #include <advpr/detector.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
+#include <advpr/image_io.hpp>
 #include <advpr/learned_detector.hpp>
 #include <advpr/manifest.hpp>
 #include <advpr/navigator.hpp>
@@ -15,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <advpr/image_io.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 

@@ -10,9 +10,12 @@
 
 namespace advpr {
 
+int threadCount(int requested) {
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 void parallelFor(int n, int threads, const std::function<void(int)>& work) {
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, std::max(n, 1));
+  threads = std::min(threadCount(threads), std::max(n, 1));
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
