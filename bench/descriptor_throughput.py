@@ -112,6 +112,8 @@ def architecture_cases(tmp, only, threads):
             "advpr torchscript": advpr_engine("torchscript", ts_path, h, w, "none", threads),
             "advpr torchscript, channels_last": advpr_engine("torchscript", ts_path, h, w, "none", threads,
                                                              "memory_format=channels_last"),
+            # the linear layers through LibTorch's BLAS, as PyTorch runs them (before linear: onednn)
+            "advpr torchscript, linear aten": advpr_engine("torchscript", ts_path, h, w, "none", threads, "linear=aten"),
             "PyTorch": pytorch_engine(lambda x, a=arch, m=model: textbook.descriptor(a, m, x), h, w)}
         os.remove(onnx_path)
         os.remove(ts_path)
@@ -128,13 +130,14 @@ def main(argv):
     if not os.path.exists(BENCH):
         sys.exit(f"{BENCH} is missing: build first (bash scripts/build.sh)")
     torch.set_num_threads(a.threads)
-    names = ["advpr onnx", "advpr torchscript", "advpr torchscript, channels_last", "PyTorch"]
     print(f"({a.threads} threads, batch 1, medians of {a.rounds} rounds of {a.seconds:g} s)")
-    print("| model | input | " + " | ".join(f"{n} img/s" for n in names) + " | best advpr / PyTorch |")
-    print("|---|---|" + "---:|" * (len(names) + 1))
     with tempfile.TemporaryDirectory() as tmp:
         cases = architecture_cases(tmp, a.only, a.threads) if a.architectures else shared_cases(a.threads)
-        for name, h, w, engines in cases:
+        for case, (name, h, w, engines) in enumerate(cases):
+            names = list(engines)  # the columns: every case of a table has the same engines
+            if case == 0:
+                print("| model | input | " + " | ".join(f"{n} img/s" for n in names) + " | best advpr / PyTorch |")
+                print("|---|---|" + "---:|" * (len(names) + 1))
             rates = {n: [] for n in names}
             ratios = []
             for _ in range(a.rounds):

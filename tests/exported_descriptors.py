@@ -3,14 +3,17 @@
 small and with random weights, through advpr's onnx descriptor plugin.
 
   exported_descriptors.py export DIR
-      writes DIR/<arch>.onnx and DIR/<arch>.pt (weights) for apgem, netvlad,
-      salad, mixvpr, and DIR/mixvpr.ts.pt (TorchScript, for the fgsm attack);
+      writes DIR/<arch>.onnx, DIR/<arch>.pt (weights) and DIR/<arch>.ts.pt
+      (TorchScript: the torchscript descriptor, and the fgsm attack's mixvpr)
+      for apgem, netvlad, salad, mixvpr;
       prints the command-line overrides that give the descriptors-paper.yaml
       entries (line 1) and the fgsm attack (line 2) these graphs' input sizes
-  exported_descriptors.py check DIR RECORD_JSON QUERY_IMAGE_DIR
+  exported_descriptors.py check DIR RECORD_JSON QUERY_IMAGE_DIR [onnx|torchscript]
       for each of them in the run's record.json: the query features advpr
       wrote equal PyTorch's descriptors of the same images, preprocessed as the
-      plugin documents ((pixel - mean) * scale / std, RGB, resized) -- to 1e-4
+      plugin documents ((pixel - mean) * scale / std, RGB, resized) -- to 1e-4;
+      the onnx plugin resizes the 8-bit image with OpenCV, the torchscript one
+      the float tensor with torch's bilinear interpolation
 """
 import csv
 import glob
@@ -37,9 +40,9 @@ def export(out_dir):
         model = export_onnx.spread_test_weights(arch, export_onnx.build(arch, h, w, small=True).eval(), std=0.3)
         torch.save(model.state_dict(), os.path.join(out_dir, arch + ".pt"))
         export_onnx.export(model, os.path.join(out_dir, arch + ".onnx"), h, w)
+        export_onnx.export_torchscript(model, os.path.join(out_dir, arch + ".ts.pt"), h, w, arch)
         overrides += [f"descriptors.{arch}.params.height={h}", f"descriptors.{arch}.params.width={w}"]
         if arch == "mixvpr":
-            export_onnx.export_torchscript(model, os.path.join(out_dir, "mixvpr.ts.pt"), h, w, arch)
             attack_overrides = [f"attacks.list.fgsm-mixvpr.params.height={h}",
                                 f"attacks.list.fgsm-mixvpr.params.width={w}"]
     print(" ".join(overrides))
@@ -52,7 +55,17 @@ def blob(path, h, w):
     return x / np.array(STD, dtype=np.float32).reshape(1, 3, 1, 1)
 
 
-def check(model_dir, record_path, image_dir):
+def torch_input(path, h, w):
+    """fgsm_core.hpp's networkInput: BGR 0-255 floats, RGB, bilinear resize, then normalised."""
+    pixels = torch.from_numpy(cv2.imread(path, cv2.IMREAD_COLOR).astype(np.float32))
+    x = pixels.permute(2, 0, 1).unsqueeze(0).flip(1)
+    if x.shape[2:] != (h, w):
+        x = torch.nn.functional.interpolate(x, size=(h, w), mode="bilinear", align_corners=False)
+    mean = torch.tensor(MEAN).view(1, 3, 1, 1)
+    return (x - mean) / 255.0 / torch.tensor(STD).view(1, 3, 1, 1)
+
+
+def check(model_dir, record_path, image_dir, engine="onnx"):
     with open(record_path) as f:
         record = json.load(f)
     images = sorted(glob.glob(os.path.join(image_dir, "*.png")))
@@ -63,8 +76,9 @@ def check(model_dir, record_path, image_dir):
         model = export_onnx.build(arch, h, w, small=True).eval()
         model.load_state_dict(torch.load(os.path.join(model_dir, arch + ".pt")))
         with torch.no_grad():
-            expected = np.concatenate([model(torch.from_numpy(blob(p, h, w).astype(np.float32))).numpy()
-                                       for p in images])
+            inputs = [torch_input(p, h, w) if engine == "torchscript" else torch.from_numpy(blob(p, h, w).astype(np.float32))
+                      for p in images]
+            expected = np.concatenate([model(x).numpy() for x in inputs])
         diff = float(np.abs(got - expected).max()) if got.shape == expected.shape else float("inf")
         ok = diff <= 1e-4
         failures += not ok
@@ -85,7 +99,7 @@ def fgsm(summary_path, descriptor):
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "export":
         sys.exit(export(sys.argv[2]))
-    if len(sys.argv) == 5 and sys.argv[1] == "check":
+    if len(sys.argv) in (5, 6) and sys.argv[1] == "check":
         sys.exit(check(*sys.argv[2:]))
     if len(sys.argv) == 4 and sys.argv[1] == "fgsm":
         sys.exit(fgsm(*sys.argv[2:]))

@@ -3,7 +3,9 @@
 # with random weights, run through the onnx plugin from
 # experiments/common/descriptors-paper.yaml on the synthetic route (and with
 # table2-paper-corridor.yaml when ../shared/data/corridor is there): the run
-# completes and advpr's query features equal PyTorch's to 1e-4.
+# completes and advpr's query features equal PyTorch's to 1e-4; the same
+# networks traced, through the torchscript plugin with their linear layers on
+# oneDNN (the default) and on LibTorch's BLAS, equal them too.
 set -uo pipefail
 advpr=$1; src=$(cd "$2" && pwd)
 if ! /usr/bin/python3 -c "import torch, torchvision, onnx, cv2" 2>/dev/null; then
@@ -27,10 +29,31 @@ YAML
 grep -q '"name": "salad"' "$work/route-run/record.json"
 grep -q "salad" "$work/route-run/table2.md"
 "${helper[@]}" check "$work/exported" "$work/route-run/record.json" "$work/route/query" 2>/dev/null
+# Read whole before grep: `advpr plugins | grep -q` fails under pipefail when
+# grep quits at its first match (advpr gets SIGPIPE), which skipped the
+# LibTorch parts below even in builds that have them.
+plugins=$("$advpr" plugins)
+if grep -q "libadvpr_descriptor_torchscript.so" <<<"$plugins"; then
+  for linear in aten onednn; do
+    engine=()
+    for arch in apgem netvlad salad mixvpr; do
+      engine+=("descriptors.$arch.plugin=torchscript" "descriptors.$arch.params.model=$work/exported/$arch.ts.pt"
+               "descriptors.$arch.params.linear=$linear")
+    done
+    "$advpr" run "$work/exported.yaml" "${sizes[@]}" "${engine[@]}" trials=1 report=false \
+      "cache_dir=$work/cache-$linear" "output=$work/torchscript-$linear" >/dev/null 2>"$work/log" \
+      || { cat "$work/log"; exit 1; }
+    echo "torchscript plugin, linear: $linear"
+    "${helper[@]}" check "$work/exported" "$work/torchscript-$linear/record.json" "$work/route/query" torchscript \
+      2>/dev/null
+  done
+else
+  echo "note: this build has no torchscript plugin (apt-get install libtorch-dev): its parity not checked"
+fi
 # Table I's FGSM through the traced MixVPR (common/attack-fgsm-mixvpr.yaml):
 # white box for mixvpr, so its attacked Recall@1 is below its clean one.
 # The fgsm plugin exists only in builds with LibTorch: skip that part without it.
-if ! "$advpr" plugins | grep -q "libadvpr_attack_fgsm.so"; then
+if ! grep -q "libadvpr_attack_fgsm.so" <<<"$plugins"; then
   echo "exported descriptors: ok; skip: FGSM part (this build has no fgsm plugin: apt-get install libtorch-dev)"
   exit 0
 fi

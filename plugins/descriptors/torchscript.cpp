@@ -11,6 +11,7 @@
 #include <advpr/parallel.hpp>
 #include <advpr/plugin.hpp>
 
+#include <torch/csrc/jit/passes/subgraph_rewrite.h>
 #include <torch/script.h>
 
 #include <mutex>
@@ -27,6 +28,7 @@ class TorchScriptDescriptor : public ImageDescriptor {
         channels_last_(p.getString("memory_format") == "channels_last"),
         module_(loadForInference(model_, p.getBool("freeze"))) {
     batch_size_ = p.get<int>("batch");
+    if (p.getString("linear") == "onednn") linearThroughOneDnn(module_);
     // LibTorch allocates every intermediate tensor anew; without this each
     // forward pass page-faults its working set again (SALAD 0.47 -> 0.80 img/s
     // here, docs/performance.md).
@@ -57,7 +59,8 @@ class TorchScriptDescriptor : public ImageDescriptor {
       map = module_.forward({batch}).toTensor();
     } catch (const std::exception& e) {
       fail("torchscript: '{}' failed on a batch of {} images of {}x{}: {} -- a traced graph may have a fixed batch "
-           "(set batch: 1) or input size (set width/height to the traced size)",
+           "(set batch: 1) or input size (set width/height to the traced size); a linear layer on a 1-d input "
+           "needs linear: aten",
            model_, images.size(), pre_.width, pre_.height, e.what());
     }
     const torch::Tensor pooled = fgsm::pool(pre_, map).contiguous();
@@ -82,6 +85,30 @@ class TorchScriptDescriptor : public ImageDescriptor {
     } catch (const std::exception& e) {
       fail("torchscript: LibTorch cannot freeze '{}' ({}); set freeze: false", path, e.what());
     }
+  }
+
+  // Every aten::linear of the network becomes oneDNN's inner product on a
+  // copy of its input: LibTorch runs linear layers through the system BLAS
+  // (Debian's: OpenBLAS), which reaches ~55% of oneDNN's speed on a ViT's
+  // 530 x 768 x 3072 products here (SALAD 1.2x, docs/performance.md). The
+  // inputs and outputs stay dense tensors, so the other operations and the
+  // pooling see what they saw; only the rounding of the products differs.
+  static void linearThroughOneDnn(torch::jit::script::Module& module) {
+    torch::jit::SubgraphRewriter rewriter;
+    rewriter.RegisterRewritePattern(R"IR(
+graph(%input, %weight, %bias):
+  %out = aten::linear(%input, %weight, %bias)
+  return (%out))IR",
+                                    R"IR(
+graph(%input, %weight, %bias):
+  %none : NoneType = prim::Constant()
+  %format : int = prim::Constant[value=0]()
+  %dense = aten::contiguous(%input, %format)
+  %onednn = aten::to_mkldnn(%dense, %none)
+  %product = aten::mkldnn_linear(%onednn, %weight, %bias)
+  %out = aten::to_dense(%product, %none)
+  return (%out))IR");
+    rewriter.runOnModule(module);
   }
 
   std::string model_;
@@ -110,6 +137,9 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        boolParam("keep_freed_memory", true,
                  "keep freed memory for reuse instead of returning it to the OS (process-wide glibc setting: "
                  "blocks < 32 MB on the heap, up to 1 GB untrimmed); saves re-faulting every tensor's pages"),
+       stringParam("linear", "onednn", {"onednn", "aten"},
+                   "engine of the network's linear layers: onednn (oneDNN's inner product, 1.2x on SALAD) or aten "
+                   "(LibTorch's BLAS, as PyTorch runs them)"),
        boolParam("freeze", true, "freeze the module (weights as constants, batch norms folded) before inference"),
        stringParam("memory_format", "contiguous", {"contiguous", "channels_last"},
                    "layout of the input batch: channels_last lets oneDNN keep NHWC through the convolutions "
