@@ -34,18 +34,20 @@ grep -q "salad" "$work/route-run/table2.md"
 # LibTorch parts below even in builds that have them.
 plugins=$("$advpr" plugins)
 if grep -q "libadvpr_descriptor_torchscript.so" <<<"$plugins"; then
-  for linear in aten onednn; do
+  # linear layers on LibTorch's BLAS; on oneDNN in the frozen graph; on oneDNN in each submodule's graph
+  for variant in aten:true onednn:true onednn:false; do
+    linear=${variant%:*}; freeze=${variant#*:}
     engine=()
     for arch in apgem netvlad salad mixvpr; do
       engine+=("descriptors.$arch.plugin=torchscript" "descriptors.$arch.params.model=$work/exported/$arch.ts.pt"
-               "descriptors.$arch.params.linear=$linear")
+               "descriptors.$arch.params.linear=$linear" "descriptors.$arch.params.freeze=$freeze")
     done
     "$advpr" run "$work/exported.yaml" "${sizes[@]}" "${engine[@]}" trials=1 report=false \
-      "cache_dir=$work/cache-$linear" "output=$work/torchscript-$linear" >/dev/null 2>"$work/log" \
+      "cache_dir=$work/cache-$linear-$freeze" "output=$work/torchscript-$linear-$freeze" >/dev/null 2>"$work/log" \
       || { cat "$work/log"; exit 1; }
-    echo "torchscript plugin, linear: $linear"
-    "${helper[@]}" check "$work/exported" "$work/torchscript-$linear/record.json" "$work/route/query" torchscript \
-      2>/dev/null
+    echo "torchscript plugin, linear: $linear, freeze: $freeze"
+    "${helper[@]}" check "$work/exported" "$work/torchscript-$linear-$freeze/record.json" "$work/route/query" \
+      torchscript 2>/dev/null
   done
 else
   echo "note: this build has no torchscript plugin (apt-get install libtorch-dev): its parity not checked"

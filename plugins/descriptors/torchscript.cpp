@@ -108,7 +108,13 @@ graph(%input, %weight, %bias):
   %product = aten::mkldnn_linear(%onednn, %weight, %bias)
   %out = aten::to_dense(%product, %none)
   return (%out))IR");
-    rewriter.runOnModule(module);
+    // runOnModule() reaches only the top module's methods: an unfrozen
+    // module calls its submodules' own graphs.
+    for (const auto& part : module.modules())
+      for (const auto& method : part.get_methods()) {
+        auto graph = torch::jit::toGraphFunction(method.function()).graph();
+        rewriter.runOnGraph(graph);
+      }
   }
 
   std::string model_;
