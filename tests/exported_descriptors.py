@@ -49,10 +49,11 @@ def export(out_dir):
     print(" ".join(attack_overrides))
 
 
-def blob(path, h, w):
+def opencv_input(path, h, w):
+    """The onnx plugin's input: the 8-bit image resized by OpenCV, RGB, then normalised."""
     image = cv2.imread(path, cv2.IMREAD_COLOR)
     x = cv2.dnn.blobFromImage(image, 1.0 / 255.0, (w, h), MEAN, swapRB=True, crop=False)
-    return x / np.array(STD, dtype=np.float32).reshape(1, 3, 1, 1)
+    return torch.from_numpy((x / np.array(STD, dtype=np.float32).reshape(1, 3, 1, 1)).astype(np.float32))
 
 
 def torch_input(path, h, w):
@@ -66,6 +67,7 @@ def torch_input(path, h, w):
 
 
 def check(model_dir, record_path, image_dir, engine="onnx"):
+    network_input = {"onnx": opencv_input, "torchscript": torch_input}[engine]
     with open(record_path) as f:
         record = json.load(f)
     images = sorted(glob.glob(os.path.join(image_dir, "*.png")))
@@ -76,9 +78,7 @@ def check(model_dir, record_path, image_dir, engine="onnx"):
         model = export_onnx.build(arch, h, w, small=True).eval()
         model.load_state_dict(torch.load(os.path.join(model_dir, arch + ".pt")))
         with torch.no_grad():
-            inputs = [torch_input(p, h, w) if engine == "torchscript" else torch.from_numpy(blob(p, h, w).astype(np.float32))
-                      for p in images]
-            expected = np.concatenate([model(x).numpy() for x in inputs])
+            expected = np.concatenate([model(network_input(p, h, w)).numpy() for p in images])
         diff = float(np.abs(got - expected).max()) if got.shape == expected.shape else float("inf")
         ok = diff <= 1e-4
         failures += not ok
