@@ -1,6 +1,6 @@
 # 2: detector interface v2 (fit/clone, distance rows, odometry, state, image); navigator advances
-set(ADVPR_ABI_VERSION 3 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 3)
+set(ADVPR_ABI_VERSION 4 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 4)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 add_library(advpr_core SHARED
@@ -23,8 +23,11 @@ add_library(advpr_core SHARED
   src/loop/detector_evaluation.cpp
   src/loop/detector_stage.cpp
   src/loop/paradigm.cpp
+  src/loop/trial.cpp
+  src/loop/trial_record.cpp
   src/match/matching.cpp
   src/match/perturbed_batch.cpp
+  src/plugin/call_guard.cpp
   src/plugin/conformance.cpp
   src/plugin/defence.cpp
   src/plugin/descriptor.cpp

@@ -6,6 +6,11 @@ name: table2-detectors-gardenspoint
 base: [common/paradigm.yaml, common/gardenspoint.yaml]
 output: results/table2-detectors-gardenspoint
 ablation: {with_paradigm: false}
+# Real detectors are judged with the robot's realistic motion (the kernel's
+# default, docs/paradigm.md "Motion"): the commanded advances do not say
+# which frame the camera delivers, so no detector can read its position.
+scenario:
+  motion: {speed: 0.05, segment: 0.2}
 methods:
   - {name: baseline, navigator: {plugin: fixed, params: {state: fast}}}
   - name: aad_75

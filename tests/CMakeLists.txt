@@ -58,6 +58,9 @@ set_tests_properties(cli_permissions PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME out_of_tree_plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_plugin.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(out_of_tree_plugin PROPERTIES RUN_SERIAL TRUE)
+add_test(NAME oracle_detectors
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/oracle_detectors.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(oracle_detectors PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME report_fixture
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_fixture.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 

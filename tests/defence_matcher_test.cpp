@@ -35,6 +35,7 @@ struct World {
     for (int i = 0; i < n; ++i) in.reference_position.push_back(i), in.query_position.push_back(i);
     in.attacks = {{"reference", make<advpr::Attack>(advpr::PluginKind::Attack, "reference")}};
     in.scenario.zones = 4;
+    in.scenario.motion = {0.0, 0.0};  // the paper's exact motion; realistic motion is checked where named
     in.trials = 6;
     in.threads = 2;
   }
@@ -79,6 +80,14 @@ TEST(Matchers, SequencesFindThePlaceWhereSingleImagesDoNot) {
   EXPECT_LT(single, 0.5);
   EXPECT_GT(meanOf(clean.cells[0][1], "recall_at_1"), single + 0.3);
   EXPECT_GT(meanOf(clean.cells[0][2], "recall_at_1"), single + 0.3);
+  // With realistic motion (frames repeat or are skipped, the odometer measures
+  // the true motion) sequences lose some of their lead, but keep a clear one.
+  w.in.scenario.motion = advpr::MotionSpec{};
+  const auto moving = advpr::runParadigm(w.in);
+  const double single_moving = meanOf(moving.cells[0][0], "recall_at_1");
+  EXPECT_GT(meanOf(moving.cells[0][1], "recall_at_1"), single_moving + 0.15);
+  EXPECT_GT(meanOf(moving.cells[0][2], "recall_at_1"), single_moving + 0.15);
+  w.in.scenario.motion = {0.0, 0.0};
   // Under attack (10% / 70% of the steps) both still beat single images.
   w.in.scenario.attack_probability_safe = 0.1;
   w.in.scenario.attack_probability_unsafe = 0.7;

@@ -184,6 +184,21 @@ def fig4(rows, out, unit):
     return None
 
 
+# Methods whose detector or navigator reads ground truth (the run's "simulated" metric): their
+# labels carry "(sim.)" in every figure, as in the tables, so no simulation passes as a real detector.
+SIMULATED = set()
+
+
+def method_label(method):
+    return f"{method} (sim.)" if method in SIMULATED else method
+
+
+def note_simulated(path):
+    """Reads summary.csv's 'simulated' rows into SIMULATED."""
+    if os.path.exists(path):
+        SIMULATED.update(r["method"] for r in read_csv(path) if r["metric"] == "simulated" and float(r["value"]) > 0)
+
+
 def fig5(rows, out):
     descriptor = rows[0]["descriptor"]
     methods, values = [], defaultdict(lambda: defaultdict(list))
@@ -198,7 +213,7 @@ def fig5(rows, out):
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
     for ax, (key, label, scale) in zip(axes, panels):
         ax.boxplot([[scale * v for v in values[key][m]] for m in methods], showfliers=True, flierprops={"markersize": 2})
-        ax.set_xticks(range(1, len(methods) + 1), methods, rotation=45, ha="right")
+        ax.set_xticks(range(1, len(methods) + 1), [method_label(m) for m in methods], rotation=45, ha="right")
         ax.set_ylabel(label)
         ax.grid(axis="y", alpha=0.3)
     fig.suptitle(f"over trials ({descriptor}; the attack metrics do not depend on the descriptor)")
@@ -216,7 +231,7 @@ def fig6(rows, out):
                 curves[r["method"]].append((100 * float(r["threshold"]), 100 * float(r["completed_share"])))
         for method, pts in curves.items():
             pts.sort()
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], label=method)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], label=method_label(method))
         ax.set_xlabel("LoV threshold: % of the traverse attacked")
         ax.set_ylabel("% of traverses completed")
         ax.set_title(d)
@@ -455,6 +470,7 @@ def main(argv):
         if os.path.exists(path("detector_evaluation.md")):
             shutil.copyfile(path("detector_evaluation.md"), os.path.join(out, "detector_evaluation.md"))
     else:
+        note_simulated(path("summary.csv"))
         attempt("fig3_attack_types", "ablation.csv", lambda rows: fig3(rows, out, unit))
         attempt("fig4_attack_fraction", "ablation.csv", lambda rows: fig4(rows, out, unit))
         attempt("fig5_attack_metrics", "trials.csv", lambda rows: fig5(rows, out))

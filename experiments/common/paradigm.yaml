@@ -23,6 +23,11 @@ scenario:
   initial_state: fast
   attack_probability: {safe: 0.1, unsafe: 0.7}
   rejected_estimate: dead_reckoning
+  # The paper's exact motion: a commanded frame is a frame driven. With it
+  # the commanded advances summed from the start are the query's frame index,
+  # an oracle, so studies of real detectors set realistic motion
+  # (common/real-detectors.yaml; the kernel's default; docs/paradigm.md).
+  motion: {speed: 0, segment: 0}
 metrics:
   lov_threshold: 0.5
 methods:

@@ -61,6 +61,21 @@ struct OdometrySpec {
   double jitter = 0.1;
 };
 
+// How the robot really moves (docs/paradigm.md, "Motion"). A step of
+// commanded advance a (the state's `advance`, in query frames) moves it by
+// a * max(0.1, 1 + speed_error + segment_error_k) frames: speed_error ~
+// N(0, speed^2) once per trial (the speed controller's bias: load, tyre
+// wear, a miscalibrated wheel radius), segment_error_k ~ N(0, segment^2) per
+// step (slip, terrain, acceleration). The camera delivers the query frame
+// nearest the true position, so frames may repeat or be skipped; the odometer
+// measures the true motion (OdometrySpec). Both zero: the paper's exact
+// motion, where the commanded advances are the frame index.
+struct MotionSpec {
+  double speed = 0.05;
+  double segment = 0.2;
+  bool exact() const { return speed == 0 && segment == 0; }
+};
+
 struct ScenarioSpec {
   int zones = 10;
   std::vector<StateSpec> states{{"slow", 1}, {"fast", 2}};
@@ -70,6 +85,7 @@ struct ScenarioSpec {
   RejectedEstimate rejected_estimate = RejectedEstimate::DeadReckoning;
   ZoneAllocation zone_allocation = ZoneAllocation::Independent;
   OdometrySpec odometry;
+  MotionSpec motion;
   // Does the robot know where on the route it starts? If not (the default:
   // VPR is its only absolute fix), its position before the first accepted
   // estimate is the median of a uniform prior over the rest of the route.

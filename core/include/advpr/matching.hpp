@@ -35,6 +35,7 @@ class Matcher {
   Eigen::Map<const FeatureMatrix> dots() const { return dots_.view(); }
   int referenceCount() const { return static_cast<int>(ref_sqnorm_.size()); }
   int dim() const { return dim_; }
+  MatchMetric metric() const { return metric_; }
   // Best reference for clean query i (precomputed).
   const Match& clean(int query_index) const { return clean_[query_index]; }
   // Distances of clean query i to every reference (referenceCount() values;

@@ -99,6 +99,12 @@ struct MethodFactory {
   // The method's own defended copy of every descriptor (a method's
   // `defence:`, same order as ParadigmInputs::descriptors); null: the descriptors as they are.
   const std::vector<DescriptorData>* descriptors = nullptr;
+  // Which plugins the method uses (registered name, library), for the
+  // errors and crash reports that name a plugin.
+  struct Origin {
+    std::string plugin = "?", library = "?";
+  };
+  Origin detector_origin, navigator_origin, matcher_origin;
 };
 
 struct ParadigmInputs {
@@ -167,6 +173,7 @@ enum Stream : std::uint64_t {
   kStreamCalibration = 8,
   kStreamBootstrap = 9,
   kStreamDefence = 10,  // random defences of the clean traverses (trial 0; reference frames offset by 2^32)
+  kStreamMotion = 11,   // the robot's true motion: speed error (event 2^32), segment errors (per step)
 };
 
 }  // namespace advpr

@@ -228,6 +228,10 @@ ScenarioSpec parseScenario(YamlReader r) {
   s.odometry.drift = odo.getDouble("drift", s.odometry.drift, 0.0, 1.0);
   s.odometry.jitter = odo.getDouble("jitter", s.odometry.jitter, 0.0, 1.0);
   odo.finish();
+  YamlReader motion = r.child("motion");
+  s.motion.speed = motion.getDouble("speed", s.motion.speed, 0.0, 0.5);
+  s.motion.segment = motion.getDouble("segment", s.motion.segment, 0.0, 1.0);
+  motion.finish();
   s.start_known = r.getChoice("start", s.start_known ? "known" : "unknown", {"known", "unknown"}) == "known";
   r.finish();
   return s;
@@ -385,6 +389,8 @@ void emitScenario(YAML::Emitter& out, const ScenarioSpec& s) {
   out << YAML::Key << "odometry" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "drift"
       << YAML::Value << s.odometry.drift << YAML::Key << "jitter" << YAML::Value << s.odometry.jitter
       << YAML::EndMap;
+  out << YAML::Key << "motion" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "speed"
+      << YAML::Value << s.motion.speed << YAML::Key << "segment" << YAML::Value << s.motion.segment << YAML::EndMap;
   out << YAML::Key << "start" << YAML::Value << (s.start_known ? "known" : "unknown") << YAML::EndMap;
 }
 

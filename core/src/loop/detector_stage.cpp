@@ -1,6 +1,7 @@
 #include "loop/detector_stage.hpp"
 #include "data/file_lock.hpp"
 
+#include <cmath>
 #include <optional>
 
 #include <advpr/hash.hpp>
@@ -42,25 +43,28 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
     match = attackAndMatch(desc_, nullptr, *attack, i, fraction, rng, vector_, distances_.data());
   }
   const int initial = m_.scenario.initialStateIndex();
-  input_ = DetectionInput{};
-  input_.step = i;
-  input_.query_index = i;
-  input_.query = vector_.data();
-  input_.dim = static_cast<int>(vector_.size());
-  input_.distances = distances_.data();
-  input_.reference_count = static_cast<int>(distances_.size());
-  input_.matched_reference = match.index;
-  input_.matched_position = in_.data().reference_position[match.index];
-  input_.best_distance = match.distance;
-  input_.second_distance = match.second_distance;
+  SeenQuery seen;
+  seen.query = vector_.data();
+  seen.dim = static_cast<int>(vector_.size());
+  seen.distances = distances_.data();
+  seen.reference_count = static_cast<int>(distances_.size());
+  seen.matched_reference = match.index;
+  seen.matched_position = in_.data().reference_position[match.index];
+  seen.best_distance = match.distance;
+  seen.second_distance = match.second_distance;
+  seen.image = images ? &image_ : nullptr;
+  RobotBelief belief;
   if (i > 0) {
-    input_.previous_estimate = in_.data().reference_position[desc_.matcher->clean(i - 1).index];
-    input_.odometry = odometer_[i] - odometer_[i - 1];
+    belief.previous_estimate = in_.data().reference_position[desc_.matcher->clean(i - 1).index];
+    belief.odometry = odometer_[i] - odometer_[i - 1];
   }
-  input_.state = initial;
-  input_.advance = m_.scenario.states[initial].advance;
-  input_.image = images ? &image_ : nullptr;
-  if (ground_truth) input_.attacked = attack != nullptr;
+  belief.state = initial;
+  belief.advance = m_.scenario.states[initial].advance;
+  std::optional<DetectionTruth> truth;
+  if (ground_truth)
+    truth = DetectionTruth{attack != nullptr,
+                           std::abs(seen.matched_position - in_.data().query_position[i]) <= m_.dataset.tolerance};
+  input_ = detectionInput(i, seen, belief, truth);
   return input_;
 }
 
@@ -156,7 +160,25 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
   if (detector->needsImages() && !in.images)
     fail("{}: detector '{}' looks at query images, so it needs attacks.space: image", method.detector->where,
          method.detector->plugin);
-  detector->fit(detectorSetup(in.descriptors[d], in.imageData(), in.data().reference_position, in.data().unit));
+  DetectorSetup setup = detectorSetup(in.descriptors[d], in.imageData(), in.data().reference_position, in.data().unit);
+  // Clean calibration queries (the training and tuning splits) for detectors that calibrate on distance rows.
+  FeatureMatrix calibration_queries, calibration_distances;
+  if (detector->needsDistances()) {
+    const DescriptorData& desc = in.descriptors[d];
+    std::vector<int> frames;
+    for (int i = 0; i < static_cast<int>(desc.query.rows()); ++i)
+      if (m.calibration.splitOf(i) != Split::Evaluation) frames.push_back(i);
+    calibration_queries.resize(static_cast<Eigen::Index>(frames.size()), desc.query.cols());
+    calibration_distances.resize(static_cast<Eigen::Index>(frames.size()), desc.reference.rows());
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const auto r = static_cast<Eigen::Index>(k);
+      calibration_queries.row(r) = desc.query.row(frames[k]);
+      calibration_distances.row(r) = Eigen::Map<const FeatureRow>(desc.matcher->cleanDistances(frames[k]), desc.reference.rows());
+    }
+    setup.calibration_queries = &calibration_queries;
+    setup.calibration_distances = &calibration_distances;
+  }
+  detector->fit(setup);
   if (auto* learned = dynamic_cast<LearnedDetector*>(detector.get())) {
     const std::string key = trainingKey(m, in, d, *method.detector, params);
     const fs::path file = modelPath(m, method.name, in.descriptors[d].label, *learned);
@@ -179,6 +201,11 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
   return detector;
 }
 
+MethodFactory::Origin originOf(const Registry& registry, PluginKind kind, const PluginUse& use) {
+  const LoadedPlugin* p = registry.find(kind, use.plugin);
+  return {use.plugin, p ? p->library.string() : "?"};
+}
+
 }  // namespace
 
 std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest& m, const RunInputs& in,
@@ -187,6 +214,9 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
   for (const auto& method : m.methods) {
     MethodFactory f;
     f.name = method.name;
+    f.navigator_origin = originOf(registry, PluginKind::Navigator, method.navigator);
+    if (method.detector) f.detector_origin = originOf(registry, PluginKind::Detector, *method.detector);
+    if (method.matcher) f.matcher_origin = originOf(registry, PluginKind::Matcher, *method.matcher);
     if (method.detector)
       for (std::size_t d = 0; d < in.descriptors.size(); ++d)
         f.detectors.push_back(fittedDetector(registry, m, in, d, method, false, log, nullptr));

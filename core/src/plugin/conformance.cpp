@@ -237,7 +237,7 @@ struct DetectorWorld {
     return s;
   }
   // Input of step `step`; odd steps get a query far from every reference.
-  DetectionInput input(int step, bool truth) {
+  DetectionInput input(int step, bool truth_wanted) {
     FeatureRow q = reference.row(step % kRefs) + (step % 2 ? 3.0f : 0.05f) * randomMatrix(1, kDim, 50 + step);
     query.row(0) = q;
     int best = 0;
@@ -247,21 +247,22 @@ struct DetectorWorld {
     }
     std::vector<float> sorted(distances);
     std::sort(sorted.begin(), sorted.end());
-    DetectionInput in;
-    in.step = in.query_index = step;
-    in.query = query.data();
-    in.dim = kDim;
-    in.distances = distances.data();
-    in.reference_count = kRefs;
-    in.matched_reference = best;
-    in.matched_position = positions[best];
-    in.best_distance = sorted[0];
-    in.second_distance = sorted[1];
-    if (step > 0) in.previous_estimate = (step - 1) % kRefs;
-    in.odometry = 1.0;
-    in.advance = 1;
-    in.image = &query_image;
-    if (truth) in.attacked = step % 2 == 1;
+    SeenQuery seen;
+    seen.query = query.data();
+    seen.dim = kDim;
+    seen.distances = distances.data();
+    seen.reference_count = kRefs;
+    seen.matched_reference = best;
+    seen.matched_position = positions[best];
+    seen.best_distance = sorted[0];
+    seen.second_distance = sorted[1];
+    seen.image = &query_image;
+    RobotBelief belief;
+    if (step > 0) belief.previous_estimate = (step - 1) % kRefs;
+    belief.odometry = 1.0;
+    std::optional<DetectionTruth> truth;
+    if (truth_wanted) truth = DetectionTruth{step % 2 == 1, step % 2 == 0};
+    DetectionInput in = detectionInput(step, seen, belief, truth);
     return in;
   }
 };

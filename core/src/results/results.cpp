@@ -52,6 +52,13 @@ void addDetectionRates(Properties& out) {
   };
   Properties rates{{"detector_tpr", rate("flags_on_attacked", "attacked_steps")},
                    {"detector_fpr", rate("flags_on_clean", "clean_steps")}};
+  if (hasProperty(out, "harmful_steps"))
+    rates.insert(rates.end(), {{"detector_tpr_harmful", rate("flags_on_harmful", "harmful_steps")},
+                               {"detector_tpr_harmless", rate("flags_on_harmless", "harmless_steps")},
+                               {"detector_fpr_correct_match", rate("flags_on_clean_correct", "clean_correct_steps")},
+                               {"detector_fpr_wrong_match", rate("flags_on_clean_wrong", "clean_wrong_steps")},
+                               {"detection_delay", rate("detection_delay_sum", "detected_runs")},
+                               {"attacked_runs_detected", rate("detected_runs", "attacked_runs")}});
   for (const auto& [k, v] : out)
     if (k.rfind(kFlagsPrefix, 0) == 0) {
       const std::string attack = k.substr(std::string(kFlagsPrefix).size());
@@ -121,9 +128,16 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
   std::string md = fmt::format("## Table II layout -- {} (along-track error in {})\n\n| Descriptor | Error |", dataset_name,
                                unit_label.empty() ? unit : unit_label);
   std::string csv = "descriptor,statistic";
-  for (const auto& m : r.methods) {
-    md += " " + m + " |";
-    csv += "," + m;
+  // A method whose detector or navigator reads ground truth is a simulation: marked in every table.
+  std::vector<std::string> headers;
+  bool any_simulated = false;
+  for (std::size_t m = 0; m < r.methods.size(); ++m) {
+    const bool simulated = !summaries.empty() && hasProperty(summaries[0][m], "simulated") &&
+                           property(summaries[0][m], "simulated") > 0;
+    any_simulated = any_simulated || simulated;
+    headers.push_back(r.methods[m] + (simulated ? " (sim.)" : ""));
+    md += " " + headers.back() + " |";
+    csv += "," + r.methods[m];
   }
   md += "\n|---|---|";
   for (std::size_t m = 0; m < r.methods.size(); ++m) md += "---:|";
@@ -142,8 +156,16 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
       md += "\n";
       csv += "," + unit + "\n";
     }
+  if (!summaries.empty()) {
+    csv += "all,simulated";
+    for (std::size_t m = 0; m < r.methods.size(); ++m)
+      csv += fmt::format(",{}", hasProperty(summaries[0][m], "simulated") ? property(summaries[0][m], "simulated") : 0.0);
+    csv += ",\n";
+  }
+  if (any_simulated)
+    md += "\n(sim.): the method's detector or navigator reads ground truth -- a simulation, not a deployable method.\n";
   md += "\n| Descriptor | Share of steps (mean over trials) |";
-  for (const auto& m : r.methods) md += " " + m + " |";
+  for (const auto& h : headers) md += " " + h + " |";
   md += "\n|---|---|";
   for (std::size_t m = 0; m < r.methods.size(); ++m) md += "---:|";
   md += "\n";
@@ -154,7 +176,12 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
                                                         {"Recall@1 %", "recall_at_1"}};
   const std::pair<const char*, const char*> detection[] = {{"excluded %", "excluded_share"},
                                                            {"detector TPR % (measured)", "detector_tpr"},
-                                                           {"detector FPR % (measured)", "detector_fpr"}};
+                                                           {"  TPR % on harmful attacks", "detector_tpr_harmful"},
+                                                           {"  TPR % on harmless attacks", "detector_tpr_harmless"},
+                                                           {"detector FPR % (measured)", "detector_fpr"},
+                                                           {"  FPR % on correct clean matches", "detector_fpr_correct_match"},
+                                                           {"  FPR % on wrong clean matches", "detector_fpr_wrong_match"},
+                                                           {"attacked runs detected %", "attacked_runs_detected"}};
   auto cellText = [](const Properties& p, const std::string& key) {
     return hasProperty(p, key) && std::isfinite(property(p, key)) ? fmt::format(" {:.1f} |", 100 * property(p, key))
                                                                   : std::string(" - |");
@@ -170,6 +197,14 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
       for (std::size_t m = 0; m < r.methods.size(); ++m) md += cellText(summaries[d][m], key);
       md += "\n";
     }
+    md += "|  | detection delay (steps to the first flag of an attacked run) |";
+    for (std::size_t m = 0; m < r.methods.size(); ++m) {
+      const auto& p = summaries[d][m];
+      md += hasProperty(p, "detection_delay") && std::isfinite(property(p, "detection_delay"))
+                ? fmt::format(" {:.2f} |", property(p, "detection_delay"))
+                : std::string(" - |");
+    }
+    md += "\n";
   }
   // Where each detector's misses fall: its measured TPR per attack type.
   std::vector<std::string> attack_keys;

@@ -54,18 +54,28 @@ void addMatchedSimulations(const Registry& registry, const Manifest& m, const Pa
     MethodFactory f;
     f.name = m.methods[k].name + "_sim";
     f.navigator = in.methods[k].navigator;
+    f.navigator_origin = in.methods[k].navigator_origin;
+    f.matcher_origin = in.methods[k].matcher_origin;
     f.matcher = in.methods[k].matcher;
     f.descriptors = in.methods[k].descriptors;
     for (std::size_t d = 0; d < result.descriptors.size(); ++d) {
       const auto& cell = result.cells[d][k];
-      const double attacked = total(cell, "attacked_steps"), clean = total(cell, "clean_steps");
-      const double tp = attacked > 0 ? total(cell, "flags_on_attacked") / attacked : 0.0;
-      const double fp = clean > 0 ? total(cell, "flags_on_clean") / clean : 0.0;
-      PluginUse use{"simulated_aad", "simulated_aad", {{"tp", tp}, {"fp", fp}}, m.methods[k].detector->where, {}};
+      auto rate = [&](const char* flags, const char* steps) {
+        const double n = total(cell, steps);
+        return n > 0 ? total(cell, flags) / n : 0.0;
+      };
+      // Both false-positive rates: on clean steps with a correct match and with a wrong one (a real
+      // detector also rejects clean failures; a simulation at one pooled rate would flag random steps).
+      const double tp = rate("flags_on_attacked", "attacked_steps");
+      const double fp = rate("flags_on_clean_correct", "clean_correct_steps");
+      const double fp_wrong = rate("flags_on_clean_wrong", "clean_wrong_steps");
+      PluginUse use{"simulated_aad", "simulated_aad", {{"tp", tp}, {"fp", fp}, {"fp_wrong_match", fp_wrong}},
+                    m.methods[k].detector->where, {}};
       f.detectors.push_back(build<Detector>(registry, PluginKind::Detector, use));
+      f.detector_origin = {"simulated_aad", "matched simulation"};
       if (log)
-        *log << fmt::format("  {} on {}: measured TP {:.1f}% / FP {:.1f}% -> {}\n", m.methods[k].name,
-                            result.descriptors[d], 100 * tp, 100 * fp, f.name);
+        *log << fmt::format("  {} on {}: measured TP {:.1f}% / FP {:.1f}% on correct, {:.1f}% on wrong clean matches -> {}\n",
+                            m.methods[k].name, result.descriptors[d], 100 * tp, 100 * fp, 100 * fp_wrong, f.name);
     }
     sim.methods.push_back(std::move(f));
     after.push_back(k);

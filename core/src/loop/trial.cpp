@@ -1,0 +1,287 @@
+#include "loop/trial.hpp"
+
+#include "plugin/call_guard.hpp"
+
+#include <advpr/error.hpp>
+#include <advpr/interrupt.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace advpr {
+
+TrueMotion::TrueMotion(const MotionSpec& spec, std::uint64_t seed, int trial)
+    : spec_(spec), seed_(seed), trial_(trial) {
+  if (spec_.speed > 0) speed_error_ = spec_.speed * Rng::forEvent(seed, trial, kStreamMotion, 1ULL << 32).normal();
+}
+
+double TrueMotion::next(double at, int advance, int step) const {
+  if (spec_.exact()) return at + advance;  // the paper: a commanded frame is a frame driven
+  const double segment =
+      spec_.segment > 0 ? spec_.segment * Rng::forEvent(seed_, trial_, kStreamMotion, static_cast<std::uint64_t>(step)).normal()
+                        : 0.0;
+  // At least a tenth of the commanded advance: the robot never stops or reverses, so a traverse ends.
+  return at + advance * std::max(0.1, 1.0 + speed_error_ + segment);
+}
+
+int TrueMotion::frameAt(double at) { return static_cast<int>(std::floor(at + 0.5)); }
+
+double atFrame(const std::vector<double>& values, double at) {
+  const double last = static_cast<double>(values.size() - 1);
+  if (at <= 0) return values.front();
+  if (at >= last) return values.back();
+  const auto k = static_cast<std::size_t>(at);
+  const double frac = at - static_cast<double>(k);
+  return frac == 0.0 ? values[k] : values[k] + frac * (values[k + 1] - values[k]);
+}
+
+namespace {
+
+// The robot's position estimate: the last accepted fix moved on by the
+// (drifting) odometer, or -- before any fix, when the start is unknown -- the
+// median of a uniform prior over the part of the route it can still be on.
+class PositionTracker {
+ public:
+  explicit PositionTracker(const ParadigmInputs& in)
+      : route_start_(*std::min_element(in.reference_position.begin(), in.reference_position.end())),
+        route_end_(*std::max_element(in.reference_position.begin(), in.reference_position.end())) {
+    if (in.scenario.start_known) fix_ = in.query_position.front();
+  }
+  const std::optional<double>& lastFix() const { return fix_; }
+  // `odometer`: the reading now.
+  double odometrySinceFix(double odometer) const { return odometer - fix_odometer_; }
+  void accept(double position, double odometer) {
+    fix_ = position;
+    fix_odometer_ = odometer;
+  }
+  double deadReckoning(double odometer) const {
+    const double driven = odometrySinceFix(odometer);
+    if (fix_) return *fix_ + driven;
+    return std::min(route_end_, 0.5 * (route_start_ + std::max(0.0, driven) + route_end_));
+  }
+  double hold() const { return fix_ ? *fix_ : 0.5 * (route_start_ + route_end_); }
+
+ private:
+  double route_start_, route_end_;
+  std::optional<double> fix_;
+  double fix_odometer_ = 0.0;
+};
+
+// What VPR gave at one step: the single-image match (clean or attacked) and
+// what the robot believes from it (its place matcher's estimate, if any).
+struct Observation {
+  bool attacked = false;
+  const float* query = nullptr;
+  const float* distances = nullptr;
+  Match believed;
+  double position = 0.0;  // of the believed reference
+  const cv::Mat* image = nullptr;
+};
+
+class TrialRunner {
+ public:
+  TrialRunner(const ParadigmInputs& in, const DescriptorData& desc, std::size_t desc_index,
+              const MethodFactory& method, const TrialPlan& plan, AttackedMatchCache& cache,
+              AttackedImageCache& image_cache, int trial)
+      : in_(in), sc_(in.scenario), desc_(desc), method_(method), plan_(plan), cache_(cache),
+        image_cache_(image_cache), trial_(trial), tracker_(in) {
+    detector_call_ = call("detector", method.detector_origin);
+    navigator_call_ = call("navigator", method.navigator_origin);
+    matcher_call_ = call("matcher", method.matcher_origin);
+    for (std::size_t s = 0; s < sc_.states.size(); ++s) {
+      setup_.states.push_back(sc_.states[s].name);
+      setup_.advances.push_back(sc_.states[s].advance);
+    }
+    setup_.initial_state = sc_.initialStateIndex();
+    state_ = setup_.initial_state;
+    if (!method.detectors.empty()) detector_ = method.detectors.at(desc_index)->clone();
+    navigator_ = guarded(navigator_call_, "create", [&] { return method.navigator(); });
+    if (method.matcher) place_matcher_ = method.matcher->clone();
+    if (detector_) guarded(detector_call_, "reset", [&] { detector_->reset(); });
+    if (place_matcher_) guarded(matcher_call_, "reset", [&] { place_matcher_->reset(); });
+    guarded(navigator_call_, "reset", [&] { navigator_->reset(setup_); });
+    zone_oracle_ = navigator_->needsZoneOracle();
+    truth_ = detector_ && detector_->usesGroundTruth();
+    wants_distances_ = (detector_ && detector_->needsDistances()) || (place_matcher_ && place_matcher_->needsDistances());
+  }
+
+  TrialOutcome run() {
+    TrialRecord record(in_, truth_ || zone_oracle_);
+    const int nq = static_cast<int>(desc_.query.rows());
+    double at = 0.0;  // the robot's true position along the query traverse, in frames
+    for (step_ = 0;; ++step_) {
+      const int frame = TrueMotion::frameAt(at);
+      if (frame >= nq) break;
+      if (decide(frame) && step_ > 0) record.countStateChange();
+      StepRecord rec;
+      rec.truth = atFrame(in_.query_position, at);
+      rec.unsafe = state_ != plan_.zones.safe_state[plan_.zones.zone_of_query[frame]];
+      const AttackDraw& draw = plan_.draws[frame];
+      rec.attacked = draw.u < (rec.unsafe ? sc_.attack_probability_unsafe : sc_.attack_probability_safe);
+      rec.attack = draw.attack;
+      const double odometer = atFrame(plan_.odometer, at);
+      const Observation seen = observe(frame, draw, rec.attacked, odometer);
+      rec.match_correct = std::abs(seen.position - rec.truth) <= in_.tolerance;
+      rec.has_detector = detector_ != nullptr;
+      rec.flagged = detector_ && detect(frame, seen, odometer, rec);
+      rec.estimate = estimate(seen, rec.flagged, odometer);
+      record.add(rec);
+      at = plan_.motion.next(at, sc_.states[state_].advance, step_);
+    }
+    return record.outcome();
+  }
+
+ private:
+  PluginCall call(const char* kind, const MethodFactory::Origin& origin) const {
+    PluginCall c;
+    c.kind = kind;
+    c.plugin = origin.plugin.c_str();
+    c.library = origin.library.c_str();
+    c.method = method_.name.c_str();
+    c.descriptor = desc_.label.c_str();
+    c.trial = trial_;
+    return c;
+  }
+
+  // Runs one plugin call with the thread marked as inside it: an exception
+  // (or, through the crash handlers, a fatal signal) names the plugin and where.
+  template <typename F>
+  auto guarded(PluginCall& c, const char* what, F&& f) -> decltype(f()) {
+    c.what = what;
+    c.step = step_;
+    PluginCallScope scope(c);
+    try {
+      return f();
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail("{}: {}", describe(c), e.what());
+    }
+  }
+
+  // The navigator chooses this step's state; true if it changed.
+  bool decide(int frame) {
+    NavigatorObservation obs;  // by field name: a new field cannot shift the others
+    obs.step = step_;
+    obs.previous_state = state_;
+    obs.detection = last_detection_;
+    if (zone_oracle_) obs.zone = plan_.zones.zone_of_query[frame];
+    Rng rng = Rng::forEvent(in_.seed, trial_, kStreamNavigator, step_);
+    const int next = guarded(navigator_call_, "decide", [&] { return navigator_->decide(obs, rng); });
+    if (next < 0 || next >= static_cast<int>(sc_.states.size()))
+      fail("{}: chose state {}, but only {} states are declared", describe(navigator_call_), next, sc_.states.size());
+    const bool changed = next != state_;
+    state_ = next;
+    return changed;
+  }
+
+  // The camera's frame through VPR (attacked or not) and the place matcher.
+  Observation observe(int frame, const AttackDraw& draw, bool attacked, double odometer) {
+    Observation o;
+    o.attacked = attacked;
+    const Match* match = &desc_.matcher->clean(frame);
+    o.query = desc_.query.row(frame).data();
+    o.distances = wants_distances_ ? desc_.matcher->cleanDistances(frame) : nullptr;
+    if (attacked) {
+      match = &cache_.match(frame, draw);
+      o.query = cache_.vector(frame);
+      if (wants_distances_) o.distances = cache_.distances(frame);
+    }
+    // Plugins get copies in the runner's own buffers: a pointer into the query or distance
+    // matrix would tell a plugin which frame the camera delivered (its offset from step 0's).
+    if (o.distances) {
+      seen_distances_.assign(o.distances, o.distances + desc_.reference.rows());
+      o.distances = seen_distances_.data();
+    }
+    o.believed = *match;
+    if (place_matcher_) {
+      MatcherObservation row;
+      row.step = step_;
+      row.distances = o.distances;
+      row.reference_count = static_cast<int>(desc_.reference.rows());
+      row.nearest = *match;
+      row.odometer = odometer;
+      const PlaceEstimate e = guarded(matcher_call_, "observe", [&] { return place_matcher_->observe(row); });
+      if (e.reference < 0 || e.reference >= row.reference_count || !std::isfinite(e.score) ||
+          !std::isfinite(e.second_score))
+        fail("{}: returned reference {} (of {}) with scores {}, {}; it must name a reference and give finite scores",
+             describe(matcher_call_), e.reference, row.reference_count, e.score, e.second_score);
+      o.believed = Match{e.reference, e.score, e.second_score};
+    }
+    o.position = in_.reference_position[o.believed.index];
+    seen_query_.assign(o.query, o.query + desc_.query.cols());
+    o.query = seen_query_.data();
+    if (in_.images) {  // a copy too: where an image lives is as telling as where a row does
+      (attacked ? image_cache_.image(frame, draw, desc_) : in_.images->query[frame]).copyTo(seen_image_);
+      o.image = &seen_image_;
+    }
+    return o;
+  }
+
+  // The detector's verdict on this step's estimate (true: rejected).
+  bool detect(int frame, const Observation& o, double odometer, const StepRecord& rec) {
+    SeenQuery seen;
+    seen.query = o.query;
+    seen.dim = static_cast<int>(desc_.query.cols());
+    seen.distances = o.distances;
+    seen.reference_count = static_cast<int>(desc_.reference.rows());
+    seen.matched_reference = o.believed.index;
+    seen.matched_position = o.position;
+    seen.best_distance = o.believed.distance;
+    seen.second_distance = o.believed.second_distance;
+    seen.image = o.image;
+    const RobotBelief belief{tracker_.lastFix(), tracker_.odometrySinceFix(odometer), state_,
+                             sc_.states[state_].advance};
+    std::optional<DetectionTruth> truth;
+    if (truth_) truth = DetectionTruth{rec.attacked, rec.match_correct};
+    const DetectionInput input = detectionInput(step_, seen, belief, truth);
+    // Keyed by the frame: every method sees the same detector draw at a place (the paper's CRN).
+    Rng rng = Rng::forEvent(in_.seed, trial_, kStreamDetector, static_cast<std::uint64_t>(frame));
+    last_detection_ = guarded(detector_call_, "detect", [&] { return detector_->detect(input, rng); });
+    if (!std::isfinite(last_detection_->score))
+      fail("{}: returned a non-finite score ({})", describe(detector_call_), last_detection_->score);
+    return last_detection_->attacked;
+  }
+
+  // The robot's position after this step; empty: excluded from the errors.
+  std::optional<double> estimate(const Observation& o, bool rejected, double odometer) {
+    if (!rejected || sc_.rejected_estimate == RejectedEstimate::Accept) {
+      tracker_.accept(o.position, odometer);
+      return o.position;
+    }
+    if (sc_.rejected_estimate == RejectedEstimate::DeadReckoning) return tracker_.deadReckoning(odometer);
+    if (sc_.rejected_estimate == RejectedEstimate::HoldLast) return tracker_.hold();
+    return std::nullopt;
+  }
+
+  const ParadigmInputs& in_;
+  const ScenarioSpec& sc_;
+  const DescriptorData& desc_;
+  const MethodFactory& method_;
+  const TrialPlan& plan_;
+  AttackedMatchCache& cache_;
+  AttackedImageCache& image_cache_;
+  int trial_;
+  PluginCall detector_call_, navigator_call_, matcher_call_;
+  NavigatorSetup setup_;
+  std::unique_ptr<Detector> detector_;
+  std::unique_ptr<Navigator> navigator_;
+  std::unique_ptr<PlaceMatcher> place_matcher_;
+  bool zone_oracle_ = false, truth_ = false, wants_distances_ = false;
+  PositionTracker tracker_;
+  int state_ = 0;
+  int step_ = -1;
+  std::optional<DetectionReport> last_detection_;
+  std::vector<float> seen_query_, seen_distances_;  // what plugins read this step (copies: see observe)
+  cv::Mat seen_image_;
+};
+
+}  // namespace
+
+TrialOutcome runTrial(const ParadigmInputs& in, const DescriptorData& desc, std::size_t desc_index,
+                      const MethodFactory& method, const TrialPlan& plan, AttackedMatchCache& cache,
+                      AttackedImageCache& image_cache, int trial) {
+  return TrialRunner(in, desc, desc_index, method, plan, cache, image_cache, trial).run();
+}
+
+}  // namespace advpr

@@ -1,0 +1,106 @@
+#include "loop/trial_record.hpp"
+
+#include <advpr/metrics.hpp>
+
+#include <limits>
+
+namespace advpr {
+
+TrialRecord::TrialRecord(const ParadigmInputs& in, bool simulated)
+    : in_(in), simulated_(simulated), attacked_steps_(in.attacks.size()), attacked_flags_(in.attacks.size()) {}
+
+void TrialRecord::add(const StepRecord& step) {
+  attacked_.push_back(step.attacked);
+  unsafe_.push_back(step.unsafe);
+  rejected_.push_back(step.flagged);
+  if (step.estimate) {
+    estimate_.push_back(*step.estimate);
+    truth_.push_back(step.truth);
+  } else {
+    ++excluded_;
+  }
+  ++steps_;
+  if (step.has_detector) addDetection(step);
+}
+
+void TrialRecord::addDetection(const StepRecord& step) {
+  has_detector_ = true;
+  detections_ += step.flagged;
+  if (!step.attacked) {
+    run_length_ = 0;
+    (step.match_correct ? clean_correct_steps_ : clean_wrong_steps_) += 1;
+    (step.match_correct ? clean_correct_flags_ : clean_wrong_flags_) += step.flagged;
+    return;
+  }
+  attacked_steps_[step.attack] += 1;
+  attacked_flags_[step.attack] += step.flagged;
+  // Harmful: the attack left the robot's VPR estimate beyond tolerance.
+  (step.match_correct ? harmless_steps_ : harmful_steps_) += 1;
+  (step.match_correct ? harmless_flags_ : harmful_flags_) += step.flagged;
+  if (run_length_ == 0) {
+    attacked_runs_ += 1;
+    run_detected_ = false;
+  }
+  if (step.flagged && !run_detected_) {
+    run_detected_ = true;
+    detected_runs_ += 1;
+    delay_sum_ += run_length_;
+  }
+  ++run_length_;
+}
+
+TrialOutcome TrialRecord::outcome() const {
+  TrialOutcome out;
+  const auto errors = metrics::alongTrackErrors(estimate_, truth_);
+  out.errors.assign(errors.begin(), errors.end());
+  const double attacked_share = metrics::share(attacked_);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool none = errors.empty();  // every step excluded
+  out.metrics = {
+      {"steps", static_cast<double>(steps_)},
+      {"mean_error", none ? nan : metrics::mean(errors)},
+      {"median_error", none ? nan : metrics::median(errors)},
+      {"max_error", none ? nan : metrics::max(errors)},
+      {"recall_at_1", none ? nan : metrics::recallAt(errors, in_.tolerance)},
+      {"attacked_share", attacked_share},
+      {"unsafe_share", metrics::share(unsafe_)},
+      {"longest_attack", static_cast<double>(metrics::longestRun(attacked_))},
+      {"rejected_share", metrics::share(rejected_)},
+      {"excluded_share", static_cast<double>(excluded_) / steps_},
+      {"detections", static_cast<double>(detections_)},
+      {"state_changes", static_cast<double>(state_changes_)},
+      {"loss_of_vehicle", metrics::lossOfVehicle(attacked_share, in_.lov_threshold) ? 1.0 : 0.0},
+  };
+  auto& p = out.metrics;
+  if (has_detector_) {
+    double steps = 0, flags = 0;
+    for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
+      steps += attacked_steps_[a];
+      flags += attacked_flags_[a];
+    }
+    p.emplace_back("attacked_steps", steps);
+    p.emplace_back("flags_on_attacked", flags);
+    p.emplace_back("clean_steps", clean_correct_steps_ + clean_wrong_steps_);
+    p.emplace_back("flags_on_clean", clean_correct_flags_ + clean_wrong_flags_);
+    for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
+      p.emplace_back("attacked_steps:" + in_.attacks[a].label, attacked_steps_[a]);
+      p.emplace_back("flags_on_attacked:" + in_.attacks[a].label, attacked_flags_[a]);
+    }
+    p.insert(p.end(), {{"harmful_steps", harmful_steps_},
+                       {"flags_on_harmful", harmful_flags_},
+                       {"harmless_steps", harmless_steps_},
+                       {"flags_on_harmless", harmless_flags_},
+                       {"clean_correct_steps", clean_correct_steps_},
+                       {"flags_on_clean_correct", clean_correct_flags_},
+                       {"clean_wrong_steps", clean_wrong_steps_},
+                       {"flags_on_clean_wrong", clean_wrong_flags_},
+                       {"attacked_runs", attacked_runs_},
+                       {"detected_runs", detected_runs_},
+                       {"detection_delay_sum", delay_sum_}});
+  }
+  // 1: the method's detector or navigator reads ground truth (a simulation, not a deployable method).
+  p.emplace_back("simulated", simulated_ ? 1.0 : 0.0);
+  return out;
+}
+
+}  // namespace advpr

@@ -1,0 +1,56 @@
+// Internal to libadvpr_core: what a trial measures, step by step, against
+// ground truth (metrics only: nothing here reaches the robot), and the
+// trial's properties made from it.
+#pragma once
+#include <advpr/paradigm.hpp>
+
+#include <optional>
+#include <vector>
+
+namespace advpr {
+
+struct TrialOutcome {
+  Properties metrics;
+  std::vector<float> errors;
+};
+
+// One step as the metrics see it.
+struct StepRecord {
+  bool attacked = false;
+  bool unsafe = false;
+  bool has_detector = false;
+  bool flagged = false;               // the detector rejected the VPR estimate
+  bool match_correct = false;         // the VPR estimate lies within tolerance of the truth
+  int attack = 0;                     // index of the attack (when attacked)
+  std::optional<double> estimate;     // the robot's position; empty: excluded
+  double truth = 0.0;                 // the true position
+};
+
+class TrialRecord {
+ public:
+  TrialRecord(const ParadigmInputs& in, bool simulated);
+  void add(const StepRecord& step);
+  void countStateChange() { ++state_changes_; }
+  TrialOutcome outcome() const;
+
+ private:
+  void addDetection(const StepRecord& step);
+  const ParadigmInputs& in_;
+  bool simulated_;
+  bool has_detector_ = false;
+  std::vector<bool> attacked_, unsafe_, rejected_;
+  std::vector<double> estimate_, truth_;
+  int steps_ = 0, excluded_ = 0, detections_ = 0, state_changes_ = 0;
+  // Detections: attacked steps split by whether the attack did harm (the
+  // estimate it produced is beyond tolerance) and clean steps by whether the
+  // clean match is correct (the integrity view).
+  std::vector<double> attacked_steps_, attacked_flags_;  // per attack
+  double harmful_steps_ = 0, harmful_flags_ = 0, harmless_steps_ = 0, harmless_flags_ = 0;
+  double clean_correct_steps_ = 0, clean_correct_flags_ = 0, clean_wrong_steps_ = 0, clean_wrong_flags_ = 0;
+  // Detection delay: steps from the start of a run of attacked steps to its first flag.
+  double attacked_runs_ = 0, detected_runs_ = 0, delay_sum_ = 0;
+  int run_length_ = 0;
+  bool run_detected_ = false;
+};
+
+}  // namespace advpr
