@@ -11,12 +11,13 @@ cmake -S "$work/plugin" -B "$work/plugin/build" -DCMAKE_PREFIX_PATH="$work/prefi
 cmake --build "$work/plugin/build" >/dev/null
 test -f "$work/plugin/build/libadvpr_attack_gaussian.so"
 test -f "$work/plugin/build/libadvpr_detector_route_prior.so"
+test -f "$work/plugin/build/libadvpr_detector_percentile.so"
 export ADVPR_PLUGIN_PATH="$work/plugin/build"
 listing=$("$work/prefix/bin/advpr" plugins)
 grep -q "gaussian" <<<"$listing"
 grep -q "route_prior" <<<"$listing"
 # The installed advpr runs the conformance suite on the third party's libraries.
-for lib in libadvpr_attack_gaussian.so libadvpr_detector_route_prior.so; do
+for lib in libadvpr_attack_gaussian.so libadvpr_detector_route_prior.so libadvpr_detector_percentile.so; do
   "$work/prefix/bin/advpr" check-plugin "$work/plugin/build/$lib" >"$work/check" || { cat "$work/check"; exit 1; }
   grep -q ": conforms" "$work/check"
 done

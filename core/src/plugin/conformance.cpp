@@ -224,9 +224,16 @@ struct DetectorWorld {
   std::vector<cv::Mat> images;
   std::vector<float> distances = std::vector<float>(kRefs);
   cv::Mat query_image = randomImage(24, 32, 11);
+  FeatureMatrix calibration_queries, calibration_distances;
   DetectorWorld() {
     for (int r = 0; r < kRefs; ++r) positions.push_back(r);
     for (int r = 0; r < kRefs; ++r) images.push_back(randomImage(24, 32, 100 + r));
+    // Clean calibration queries: each reference slightly perturbed, as the clean steps below are.
+    calibration_queries = reference + 0.05f * randomMatrix(kRefs, kDim, 7);
+    calibration_distances.resize(kRefs, kRefs);
+    for (int q = 0; q < kRefs; ++q)
+      for (int r = 0; r < kRefs; ++r)
+        calibration_distances(q, r) = (reference.row(r) - calibration_queries.row(q)).norm();
   }
   DetectorSetup setup() const {
     DetectorSetup s;
@@ -234,6 +241,8 @@ struct DetectorWorld {
     s.reference_position = &positions;
     s.reference_images = &images;
     s.descriptor = "conformance";
+    s.calibration_queries = &calibration_queries;
+    s.calibration_distances = &calibration_distances;
     return s;
   }
   // Input of step `step`; odd steps get a query far from every reference.
