@@ -6,6 +6,11 @@ name: table2-detectors-gardenspoint
 base: [common/paradigm.yaml, common/gardenspoint.yaml]
 output: results/table2-detectors-gardenspoint
 ablation: {with_paradigm: false}
+# Held-out protocol: learned detectors train on the night_right traverse
+# against the day_left map (alternate blocks; the others tune), never on the
+# day_right traverse the robot drives.
+dataset:
+  calibration: {images: "${ADVPR_DATA:-../../shared/data}/gardenspoint/night_right", glob: "*.jpg"}
 # Real detectors are judged with the robot's realistic motion (the kernel's
 # default, docs/paradigm.md "Motion"): the commanded advances do not say
 # which frame the camera delivers, so no detector can read its position.

@@ -23,6 +23,11 @@ struct TraverseSpec {
 struct DatasetSpec {
   std::string name;
   TraverseSpec reference, query;
+  // A third traverse against the same map, held out from the loop, where
+  // detectors train and thresholds are chosen (docs/detectors.md, "Held-out
+  // protocol"); no images and no features: none, the query's calibration blocks are used.
+  TraverseSpec calibration;
+  bool hasCalibration() const { return !calibration.images.empty() || !calibration.features.empty(); }
   std::string positions_from = "frame_number";  // frame_number | index | csv
   std::string frame_pattern = "(\\d+)";         // regex; first group is the frame number
   double scale = 1.0;                           // units per frame number / index step

@@ -140,7 +140,7 @@ struct CalibrationSpec {
 // kind: detector_evaluation -- ROC/AUC per detector x attack x share attacked.
 struct DetectorEvaluationSpec {
   std::vector<double> fractions{0.1, 0.2, 0.3, 0.4, 0.5};
-  std::vector<double> target_fpr{0.05, 0.15, 0.25, 0.40, 0.50};
+  std::vector<double> target_fpr{0.01, 0.05, 0.10};
   int bootstrap = 1000;  // resamples for the AUC's 95% interval
 };
 

@@ -3,6 +3,7 @@
 // negatives, `attacked` of positives. A detector flags a score > threshold.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -15,6 +16,16 @@ struct RocPoint {
 std::vector<RocPoint> rocCurve(const std::vector<double>& clean, const std::vector<double>& attacked);
 // Area under the ROC curve = P(attacked score > clean score) + 0.5 P(tie).
 double auc(const std::vector<double>& clean, const std::vector<double>& attacked);
+// Area under the precision-recall curve as average precision: the precision
+// at each distinct threshold weighted by the recall it adds.
+double averagePrecision(const std::vector<double>& clean, const std::vector<double>& attacked);
+// Percentile bootstrap 95% interval of any statistic of the two score sets,
+// resampling each class separately.
+using ScoreStatistic = std::function<double(const std::vector<double>&, const std::vector<double>&)>;
+std::pair<double, double> bootstrapInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
+                                            const ScoreStatistic& statistic, int resamples, std::uint64_t seed);
+// Wilson score 95% interval of a proportion `successes` / `n` (n > 0).
+std::pair<double, double> proportionInterval(double successes, double n);
 // Percentile bootstrap 95% interval of the AUC, resampling each class separately.
 std::pair<double, double> aucInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
                                       int resamples, std::uint64_t seed);

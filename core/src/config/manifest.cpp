@@ -184,6 +184,7 @@ DatasetSpec parseDataset(YamlReader r) {
   d.name = r.getString("name", "dataset");
   d.reference = parseTraverse(r.child("reference"));
   d.query = parseTraverse(r.child("query"));
+  if (r.has("calibration")) d.calibration = parseTraverse(r.child("calibration"));
   YamlReader pos = r.child("positions");
   d.positions_from = pos.getChoice("from", "frame_number", {"frame_number", "index", "csv"});
   d.frame_pattern = pos.getString("pattern", d.frame_pattern);
@@ -347,6 +348,7 @@ void emitDataset(YAML::Emitter& out, const DatasetSpec& d) {
   out << YAML::Key << "name" << YAML::Value << d.name;
   emitTraverse(out, "reference", d.reference);
   emitTraverse(out, "query", d.query);
+  if (d.hasCalibration()) emitTraverse(out, "calibration", d.calibration);
   out << YAML::Key << "positions" << YAML::Value << YAML::BeginMap << YAML::Key << "from" << YAML::Value
       << d.positions_from << YAML::Key << "pattern" << YAML::Value << d.frame_pattern << YAML::Key << "scale"
       << YAML::Value << d.scale << YAML::Key << "unit" << YAML::Value << d.unit << YAML::Key << "unit_note"

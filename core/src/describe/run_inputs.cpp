@@ -210,6 +210,26 @@ ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& des
   return images;
 }
 
+// The held-out calibration traverse, as a dataset whose query it is (same map,
+// same positions rule), described by every descriptor through the feature cache.
+void loadCalibrationTraverse(const Registry& registry, const Manifest& m, MatchMetric metric, RunInputs& in,
+                             std::ostream* log) {
+  DatasetSpec spec = m.dataset;
+  spec.query = spec.calibration;
+  in.calibration_dataset = std::make_shared<const Dataset>(loadDataset(spec));
+  const Dataset& calibration = *in.calibration_dataset;
+  const TraverseHashes hashes = hashTraverses(calibration, m.cache_dir);
+  for (const auto& use : m.descriptors) {
+    DescriptorRecord record;
+    in.calibration_descriptors.push_back(describeDataset(registry, use, calibration, hashes, m, metric, record, nullptr,
+                                                         m.attacks.space == AttackSpace::Image));
+  }
+  if (m.attacks.space == AttackSpace::Image) in.calibration_images = loadImages(calibration, in.calibration_descriptors, m);
+  if (log)
+    *log << fmt::format("  calibration traverse: {} frames against the map (held out from the loop: detectors "
+                        "train and thresholds are chosen there)\n", calibration.query.size());
+}
+
 RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log, const ListedData* listed) {
   RunInputs in;
   in.dataset = listed ? listed->data : std::make_shared<const Dataset>(loadDataset(m.dataset));
@@ -263,6 +283,7 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
   }
   in.attacks = buildAttacks(registry, m);
   if (m.attacks.space == AttackSpace::Image) in.images = loadImages(data, in.descriptors, m);
+  if (m.dataset.hasCalibration()) loadCalibrationTraverse(registry, m, metric, in, log);
   return in;
 }
 

@@ -52,6 +52,12 @@ struct RunInputs {
   // `defence:` (shared by the methods naming the same one); null for the others.
   std::vector<std::shared_ptr<const std::vector<DescriptorData>>> method_descriptors;
   const ImageData* imageData() const { return images ? &*images : nullptr; }
+  // dataset.calibration: the held-out traverse against the same map (its
+  // `query` is the calibration traverse), described by every descriptor.
+  std::shared_ptr<const Dataset> calibration_dataset;
+  std::vector<DescriptorData> calibration_descriptors;
+  std::optional<ImageData> calibration_images;
+  bool hasCalibrationTraverse() const { return calibration_dataset != nullptr; }
 };
 // Loads the dataset, describes both traverses with every descriptor (logging
 // clean Recall@1), builds the attacks and, in image space, decodes the images.

@@ -10,26 +10,55 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-std::vector<int> splitFrames(const Manifest& m, int queries, Split split) {
+bool onCalibrationTraverse(const RunInputs& in, Split split) {
+  return in.hasCalibrationTraverse() && split != Split::Evaluation;
+}
+
+std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split) {
   std::vector<int> out;
-  for (int i = 0; i < queries; ++i)
-    if (m.calibration.splitOf(i) == split) out.push_back(i);
+  const bool held_out = onCalibrationTraverse(in, split);
+  const Dataset& data = held_out ? *in.calibration_dataset : in.data();
+  const int frames = static_cast<int>(data.query.size());
+  for (int i = 0; i < frames; ++i) {
+    if (in.hasCalibrationTraverse())
+      // Alternate blocks of the calibration traverse train and tune; every query frame evaluates.
+      if (split == Split::Evaluation || (i / m.calibration.block) % 2 == (split == Split::Train ? 0 : 1)) out.push_back(i);
+    if (!in.hasCalibrationTraverse() && m.calibration.splitOf(i) == split) out.push_back(i);
+  }
   const char* names[] = {"training", "threshold-tuning", "evaluation"};
   if (out.empty())
-    fail("{}: the {} split (calibration share {}, block {}) is empty for {} query frames; change "
+    fail("{}: the {} split (calibration share {}, block {}) is empty for {} {} frames; change "
          "calibration.share or calibration.block",
-         m.file.string(), names[static_cast<int>(split)], m.calibration.share, m.calibration.block, queries);
+         m.file.string(), names[static_cast<int>(split)], m.calibration.share, m.calibration.block, frames,
+         held_out ? "calibration-traverse" : "query");
   return out;
 }
 
-ExampleBuilder::ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc)
-    : m_(m), in_(in), desc_(in.descriptors.at(desc)),
-      odometer_(odometerReadings(in.data().query_position, m.scenario.odometry, m.seed, 0)),
+std::string protocolDescription(const Manifest& m, const RunInputs& in) {
+  if (in.hasCalibrationTraverse())
+    return fmt::format("held-out traverse: detectors train on alternate blocks of {} of the calibration traverse ({}, "
+                       "{} frames) and thresholds are chosen on the others; evaluation and the loop use the query "
+                       "traverse, which training never sees",
+                       m.calibration.block, m.dataset.calibration.images.empty() ? m.dataset.calibration.features.string()
+                                                                                 : m.dataset.calibration.images.string(),
+                       in.calibration_dataset->query.size());
+  return fmt::format("route blocks: share {} of blocks of {} query frames calibrate (alternately train and tune), "
+                     "the rest evaluates; the loop drives the whole query traverse, calibration blocks included "
+                     "(give dataset.calibration to hold them out)",
+                     m.calibration.share, m.calibration.block);
+}
+
+ExampleBuilder::ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc, Split split)
+    : m_(m), data_(onCalibrationTraverse(in, split) ? *in.calibration_dataset : in.data()),
+      desc_(onCalibrationTraverse(in, split) ? in.calibration_descriptors.at(desc) : in.descriptors.at(desc)),
+      images_(onCalibrationTraverse(in, split) ? (in.calibration_images ? &*in.calibration_images : nullptr)
+                                               : in.imageData()),
+      odometer_(odometerReadings(data_.query_position, m.scenario.odometry, m.seed, 0)),
       vector_(desc_.query.cols()), distances_(desc_.reference.rows()) {}
 
 const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double fraction, Rng& rng,
                                             bool ground_truth) {
-  const ImageData* images = in_.imageData();
+  const ImageData* images = images_;
   vector_ = desc_.query.row(i);
   Match match;
   if (!attack) {
@@ -49,13 +78,13 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
   seen.distances = distances_.data();
   seen.reference_count = static_cast<int>(distances_.size());
   seen.matched_reference = match.index;
-  seen.matched_position = in_.data().reference_position[match.index];
+  seen.matched_position = data_.reference_position[match.index];
   seen.best_distance = match.distance;
   seen.second_distance = match.second_distance;
   seen.image = images ? &image_ : nullptr;
   RobotBelief belief;
   if (i > 0) {
-    belief.previous_estimate = in_.data().reference_position[desc_.matcher->clean(i - 1).index];
+    belief.previous_estimate = data_.reference_position[desc_.matcher->clean(i - 1).index];
     belief.odometry = odometer_[i] - odometer_[i - 1];
   }
   belief.state = initial;
@@ -63,7 +92,7 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
   std::optional<DetectionTruth> truth;
   if (ground_truth)
     truth = DetectionTruth{attack != nullptr,
-                           std::abs(seen.matched_position - in_.data().query_position[i]) <= m_.dataset.tolerance};
+                           std::abs(seen.matched_position - data_.query_position[i]) <= m_.dataset.tolerance};
   input_ = detectionInput(i, seen, belief, truth);
   return input_;
 }
@@ -88,7 +117,7 @@ std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, c
                         const Params& params) {
   Hasher h;
   h.add(in.records[d].reference_features.string()).add(in.records[d].query_features.string());
-  h.add(use.plugin).add(params.canonical()).add(toString(m.attacks.space));
+  h.add(use.plugin).add(params.canonical()).add(toString(m.attacks.space)).add(protocolDescription(m, in));
   for (const auto& a : m.attacks.list) {
     h.add(a.plugin).add(a.label);
     for (const auto& [k, v] : a.params) h.add(k).add(toString(v));
@@ -106,8 +135,8 @@ fs::path modelPath(const Manifest& m, const std::string& method, const std::stri
 
 void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::string& method,
               LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
-  ExampleBuilder builder(m, in, d);
-  const auto frames = splitFrames(m, static_cast<int>(in.data().query.size()), Split::Train);
+  ExampleBuilder builder(m, in, d, Split::Train);
+  const auto frames = splitFrames(m, in, Split::Train);
   std::vector<std::vector<float>> rows;
   std::vector<int> labels;
   const auto names = learned.featureNames();
@@ -137,8 +166,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       {"descriptor", in.descriptors[d].label},
       {"reference_features", in.records[d].reference_features.string()},
       {"query_features", in.records[d].query_features.string()},
-      {"calibration", fmt::format("training half of share {} of blocks of {} query frames ({} frames)",
-                                  m.calibration.share, m.calibration.block, frames.size())},
+      {"calibration", fmt::format("{} ({} training frames)", protocolDescription(m, in), frames.size())},
       {"calibration_frames", fmt::format("{}", fmt::join(frames, " "))},
       {"attacks", attacks},
       {"attack_space", toString(m.attacks.space)},
@@ -164,10 +192,11 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
   // Clean calibration queries (the training and tuning splits) for detectors that calibrate on distance rows.
   FeatureMatrix calibration_queries, calibration_distances;
   if (detector->needsDistances()) {
-    const DescriptorData& desc = in.descriptors[d];
-    std::vector<int> frames;
-    for (int i = 0; i < static_cast<int>(desc.query.rows()); ++i)
-      if (m.calibration.splitOf(i) != Split::Evaluation) frames.push_back(i);
+    const DescriptorData& desc = in.hasCalibrationTraverse() ? in.calibration_descriptors[d] : in.descriptors[d];
+    std::vector<int> frames = splitFrames(m, in, Split::Train);
+    const auto tune = splitFrames(m, in, Split::Tune);
+    frames.insert(frames.end(), tune.begin(), tune.end());
+    std::sort(frames.begin(), frames.end());
     calibration_queries.resize(static_cast<Eigen::Index>(frames.size()), desc.query.cols());
     calibration_distances.resize(static_cast<Eigen::Index>(frames.size()), desc.reference.rows());
     for (std::size_t k = 0; k < frames.size(); ++k) {

@@ -9,19 +9,22 @@
 
 namespace advpr {
 
-// One detector input for query i of descriptor `desc`, clean or attacked,
-// built as the loop would see it with the robot's previous fix taken as the
-// clean VPR estimate of query i - 1 (no ground truth reaches the detector).
+// One detector input for frame i of the traverse that `split` lives on (the
+// calibration traverse for Train and Tune when the dataset has one, else the
+// query traverse) with descriptor `desc`, clean or attacked, built as the
+// loop would see it with the robot's previous fix taken as the clean VPR
+// estimate of frame i - 1 (no ground truth reaches a real detector).
 class ExampleBuilder {
  public:
-  ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc);
+  ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc, Split split);
   // attack == nullptr: the clean query. `rng` draws the attack's content.
   const DetectionInput& build(int query, const Attack* attack, double fraction, Rng& rng, bool ground_truth);
 
  private:
   const Manifest& m_;
-  const RunInputs& in_;
+  const Dataset& data_;
   const DescriptorData& desc_;
+  const ImageData* images_;
   std::vector<double> odometer_;
   FeatureRow vector_;
   std::vector<float> distances_;
@@ -43,7 +46,14 @@ std::vector<std::filesystem::path> trainDetectors(const Registry& registry, cons
 // The navigator factory of a method.
 std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use);
 
-// Indices of the query frames in one split (docs/detectors.md); an empty split is an error.
-std::vector<int> splitFrames(const Manifest& m, int queries, Split split);
+// Indices of the frames of one split (docs/detectors.md, "Held-out
+// protocol"): with a calibration traverse, Train and Tune are its alternate
+// blocks and Evaluation is the whole query traverse; without, all three are
+// blocks of the query traverse. An empty split is an error.
+std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split);
+// Does `split` live on the calibration traverse?
+bool onCalibrationTraverse(const RunInputs& in, Split split);
+// One line saying where detectors trained and were evaluated, for reports and model provenance.
+std::string protocolDescription(const Manifest& m, const RunInputs& in);
 
 }  // namespace advpr

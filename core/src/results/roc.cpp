@@ -44,11 +44,24 @@ double auc(const std::vector<double>& clean, const std::vector<double>& attacked
   return sum / (static_cast<double>(c.size()) * static_cast<double>(attacked.size()));
 }
 
-std::pair<double, double> aucInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
-                                      int resamples, std::uint64_t seed) {
-  check(clean, attacked, "aucInterval");
+double averagePrecision(const std::vector<double>& clean, const std::vector<double>& attacked) {
+  check(clean, attacked, "averagePrecision");
+  // Precision at each distinct threshold, weighted by the recall it adds (ties flagged together).
+  double ap = 0, previous_recall = 0;
+  for (const auto& point : rocCurve(clean, attacked)) {
+    const double tp = point.tpr * static_cast<double>(attacked.size()), fp = point.fpr * static_cast<double>(clean.size());
+    if (tp + fp == 0) continue;
+    ap += (point.tpr - previous_recall) * tp / (tp + fp);
+    previous_recall = point.tpr;
+  }
+  return ap;
+}
+
+std::pair<double, double> bootstrapInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
+                                            const ScoreStatistic& statistic, int resamples, std::uint64_t seed) {
+  check(clean, attacked, "bootstrapInterval");
   if (resamples < 1) {
-    const double a = auc(clean, attacked);
+    const double a = statistic(clean, attacked);
     return {a, a};
   }
   std::vector<double> values;
@@ -57,11 +70,25 @@ std::pair<double, double> aucInterval(const std::vector<double>& clean, const st
     Rng rng = Rng::forEvent(seed, 0, 9, static_cast<std::uint64_t>(r));
     for (auto& x : c) x = clean[rng.below(clean.size())];
     for (auto& x : p) x = attacked[rng.below(attacked.size())];
-    values.push_back(auc(c, p));
+    values.push_back(statistic(c, p));
   }
   std::sort(values.begin(), values.end());
   auto at = [&](double q) { return values[static_cast<std::size_t>(std::floor(q * (values.size() - 1)))]; };
   return {at(0.025), at(0.975)};
+}
+
+std::pair<double, double> aucInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
+                                      int resamples, std::uint64_t seed) {
+  return bootstrapInterval(clean, attacked, auc, resamples, seed);
+}
+
+std::pair<double, double> proportionInterval(double successes, double n) {
+  if (!(n > 0) || successes < 0 || successes > n) fail("proportionInterval: {} of {} is not a proportion", successes, n);
+  // Wilson score interval at 95% (z = 1.96): sensible at 0 and n, where the normal one collapses.
+  const double z = 1.959963984540054, p = successes / n, z2n = z * z / n;
+  const double centre = (p + z2n / 2) / (1 + z2n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z2n / (4 * n)) / (1 + z2n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
 double thresholdForFpr(const std::vector<double>& clean, double fpr) {
