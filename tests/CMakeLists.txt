@@ -17,10 +17,18 @@ target_link_libraries(fixture_failing_descriptor PRIVATE advpr::core)
 set_target_properties(fixture_failing_descriptor PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-runtime
   OUTPUT_NAME failing_descriptor PREFIX "lib")
 
+# Detectors that crash, throw or return NaN inside detect(), on their own
+# folder so only the tests that name it load them (tests/plugin_faults.sh).
+add_library(fixture_faulty_detectors MODULE fixtures/faulty_detectors.cpp)
+target_link_libraries(fixture_faulty_detectors PRIVATE advpr::core)
+set_target_properties(fixture_faulty_detectors PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-faulty
+  OUTPUT_NAME faulty_detectors PREFIX "lib")
+
 add_executable(advpr_tests
   conformance_test.cpp
   dataset_test.cpp
   feature_io_test.cpp
+  honest_loop_test.cpp
   manifest_test.cpp
   matching_test.cpp
   metrics_test.cpp
@@ -39,7 +47,7 @@ target_compile_definitions(advpr_tests PRIVATE
   ADVPR_FIXTURE_DIR="${FIXTURE_DIR}"
   ADVPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-add_dependencies(advpr_tests advpr fixture_failing_descriptor)
+add_dependencies(advpr_tests advpr fixture_failing_descriptor fixture_faulty_detectors)
 foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator broken_defence_matcher)
   add_dependencies(advpr_tests fixture_${fixture})
 endforeach()
@@ -61,6 +69,8 @@ set_tests_properties(out_of_tree_plugin PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME oracle_detectors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/oracle_detectors.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(oracle_detectors PROPERTIES RUN_SERIAL TRUE)
+add_test(NAME plugin_faults
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_faults.sh ${PROJECT_BINARY_DIR}/bin/advpr ${PROJECT_SOURCE_DIR})
 add_test(NAME report_fixture
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_fixture.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 

@@ -42,6 +42,7 @@ struct DetectorSetup {
   const std::vector<cv::Mat>* reference_images = nullptr;   // only with image-space attacks; else null
   std::string unit = "frames";                              // unit of positions
   std::string descriptor;                                   // label of the descriptor (for messages)
+  std::string dataset;                                      // name of the data set (for messages and models)
   std::string metric = "euclidean";                         // how `distances` are measured: euclidean or cosine
   // Clean calibration queries the robot has driven before (held out from the
   // loop: docs/detectors.md), one row each, with their distance rows to every

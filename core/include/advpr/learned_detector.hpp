@@ -45,16 +45,24 @@ class LearnedDetector : public Detector {
   using Provenance = std::vector<std::pair<std::string, std::string>>;
   void train(const FeatureMatrix& examples, const std::vector<int>& labels, std::uint64_t seed,
              const Provenance& provenance, const std::filesystem::path& out);
+  // Refuses, naming the file, a model that is unreadable, holds non-finite
+  // values, or was trained for another classifier, features, descriptor
+  // (label, dimension) or data set than this detector is used for.
   void loadModel(const std::filesystem::path& file);
   bool hasModel() const { return classifier_ != nullptr; }
   // The provenance entry `key` stored in a model file ("" when absent or unreadable).
   static std::string trainingKeyOf(const std::filesystem::path& file);
   const std::string& modelParam() const { return model_param_; }
+  const std::string& classifierKind() const { return classifier_kind_; }
   double probability(const DetectionInput& input) const;
 
  private:
   std::string model_param_, classifier_kind_;
   double threshold_;
+  // What fit() said this detector is used for: a model trained for anything
+  // else is refused (empty before fit: nothing to check against).
+  std::string used_descriptor_, used_dataset_;
+  long long used_dim_ = -1;
   std::shared_ptr<const BinaryClassifier> classifier_;
 };
 

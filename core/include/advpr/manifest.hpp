@@ -134,6 +134,11 @@ struct CalibrationSpec {
   double share = 0.4;
   int block = 5;
   int passes = 4;  // attacked examples per calibration query when training (random attack and share each)
+  // Leave one attack family out: learned detectors train without the attacks
+  // of this plugin (flat, random, query, reference, ...); evaluation still
+  // scores every attack, so its rows measure a family never trained on.
+  // Empty: train on every attack. `-m calibration.held_out_family=flat,random,query,reference` runs each.
+  std::string held_out_family;
   Split splitOf(int query_index) const;
 };
 

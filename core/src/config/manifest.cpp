@@ -243,6 +243,7 @@ CalibrationSpec parseCalibration(YamlReader r) {
   c.share = r.getDouble("share", c.share, 0.01, 0.99);
   c.block = static_cast<int>(r.getInt("block", c.block, 1, 1000000));
   c.passes = static_cast<int>(r.getInt("passes", c.passes, 1, 1000));
+  c.held_out_family = r.getString("held_out_family", "");
   r.finish();
   return c;
 }
@@ -532,7 +533,8 @@ const std::vector<ManifestKey>& manifestKeys() {
        [](E& out, const Manifest& m) {
          out << YAML::Flow << YAML::BeginMap << YAML::Key << "share" << YAML::Value << m.calibration.share
              << YAML::Key << "block" << YAML::Value << m.calibration.block << YAML::Key << "passes" << YAML::Value
-             << m.calibration.passes << YAML::EndMap;
+             << m.calibration.passes << YAML::Key << "held_out_family" << YAML::Value << m.calibration.held_out_family
+             << YAML::EndMap;
        }},
       {"evaluation", [](YamlReader& r, const char* k, Manifest& m) { m.evaluation = parseEvaluation(r.child(k)); },
        [](E& out, const Manifest& m) {

@@ -10,6 +10,19 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
+PluginUse modelPerDescriptor(const PluginUse& detector, const std::string& descriptor) {
+  PluginUse use = detector;
+  if (const auto named = use.params.find("model"); named != use.params.end())
+    if (const auto* path = std::get_if<std::string>(&named->second); path && !path->empty()) {
+      const fs::path p(*path);
+      named->second =
+          (p.parent_path() / fmt::format("{}--{}{}", p.stem().string(), descriptor, p.extension().string())).string();
+    }
+  return use;
+}
+
+static std::string trainingSplitDescription(const Manifest& m, const RunInputs& in);
+
 bool onCalibrationTraverse(const RunInputs& in, Split split) {
   return in.hasCalibrationTraverse() && split != Split::Evaluation;
 }
@@ -35,6 +48,14 @@ std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split
 }
 
 std::string protocolDescription(const Manifest& m, const RunInputs& in) {
+  const std::string family = m.calibration.held_out_family.empty()
+                                 ? std::string()
+                                 : fmt::format("; learned detectors train without the '{}' attacks (held-out family)",
+                                               m.calibration.held_out_family);
+  return trainingSplitDescription(m, in) + family;
+}
+
+static std::string trainingSplitDescription(const Manifest& m, const RunInputs& in) {
   if (in.hasCalibrationTraverse())
     return fmt::format("held-out traverse: detectors train on alternate blocks of {} of the calibration traverse ({}, "
                        "{} frames) and thresholds are chosen on the others; evaluation and the loop use the query "
@@ -122,8 +143,8 @@ std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, c
     h.add(a.plugin).add(a.label);
     for (const auto& [k, v] : a.params) h.add(k).add(toString(v));
   }
-  h.add(fmt::format("{}|{}|{}|{}|{}|{}|{}", m.attacks.fraction_min, m.attacks.fraction_max, m.calibration.share,
-                    m.calibration.block, m.calibration.passes, m.seed, kAbiVersion));
+  h.add(fmt::format("{}|{}|{}|{}|{}|{}|{}|{}", m.attacks.fraction_min, m.attacks.fraction_max, m.calibration.share,
+                    m.calibration.block, m.calibration.passes, m.seed, kAbiVersion, m.calibration.held_out_family));
   return h.hex();
 }
 
@@ -137,6 +158,16 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
               LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
   ExampleBuilder builder(m, in, d, Split::Train);
   const auto frames = splitFrames(m, in, Split::Train);
+  // The attacks it trains on: every one, or all but the held-out family.
+  std::vector<AttackEntry> training_attacks;
+  for (std::size_t a = 0; a < in.attacks.size(); ++a)
+    if (m.attacks.list.at(a).plugin != m.calibration.held_out_family) training_attacks.push_back(in.attacks[a]);
+  if (training_attacks.empty())
+    fail("{}: calibration.held_out_family '{}' leaves no attack to train on; name one family of attacks.list",
+         m.file.string(), m.calibration.held_out_family);
+  if (!m.calibration.held_out_family.empty() && training_attacks.size() == in.attacks.size())
+    fail("{}: calibration.held_out_family '{}' is not the plugin of any attack in attacks.list", m.file.string(),
+         m.calibration.held_out_family);
   std::vector<std::vector<float>> rows;
   std::vector<int> labels;
   const auto names = learned.featureNames();
@@ -145,7 +176,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       Rng rng = Rng::forEvent(m.seed, pass, kStreamCalibration, i);
       rows.push_back(learned.features(builder.build(i, nullptr, 0.0, rng, false)));
       labels.push_back(0);
-      const auto& attack = in.attacks[rng.below(in.attacks.size())];
+      const auto& attack = training_attacks[rng.below(training_attacks.size())];
       const double fraction = rng.uniform(m.attacks.fraction_min, m.attacks.fraction_max);
       rows.push_back(learned.features(builder.build(i, attack.attack.get(), fraction, rng, false)));
       labels.push_back(1);
@@ -157,13 +188,17 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
     for (std::size_t k = 0; k < names.size(); ++k) x(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) = rows[r][k];
   }
   std::string attacks;
-  for (const auto& a : in.attacks) attacks += (attacks.empty() ? "" : ",") + a.label;
+  for (const auto& a : training_attacks) attacks += (attacks.empty() ? "" : ",") + a.label;
   const LearnedDetector::Provenance provenance{
       {"key", key},
       {"manifest", m.file.string()},
       {"method", method},
       {"dataset", in.data().name},
       {"descriptor", in.descriptors[d].label},
+      {"descriptor_dim", std::to_string(in.descriptors[d].reference.cols())},
+      {"classifier", learned.classifierKind()},
+      {"features", fmt::format("{}", fmt::join(names, " "))},
+      {"protocol", protocolDescription(m, in)},
       {"reference_features", in.records[d].reference_features.string()},
       {"query_features", in.records[d].query_features.string()},
       {"calibration", fmt::format("{} ({} training frames)", protocolDescription(m, in), frames.size())},
@@ -183,12 +218,15 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
 std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const Manifest& m, const RunInputs& in,
                                                std::size_t d, const MethodSpec& method, bool force_train,
                                                std::ostream* log, fs::path* trained) {
-  const Params params = resolvePluginParams(registry, PluginKind::Detector, *method.detector);
-  std::shared_ptr<Detector> detector = build<Detector>(registry, PluginKind::Detector, *method.detector, params);
+  const PluginUse use =
+      m.descriptors.size() > 1 ? modelPerDescriptor(*method.detector, in.descriptors[d].label) : *method.detector;
+  const Params params = resolvePluginParams(registry, PluginKind::Detector, use);
+  std::shared_ptr<Detector> detector = build<Detector>(registry, PluginKind::Detector, use, params);
   if (detector->needsImages() && !in.images)
     fail("{}: detector '{}' looks at query images, so it needs attacks.space: image", method.detector->where,
          method.detector->plugin);
   DetectorSetup setup = detectorSetup(in.descriptors[d], in.imageData(), in.data().reference_position, in.data().unit);
+  setup.dataset = in.data().name;
   // Clean calibration queries (the training and tuning splits) for detectors that calibrate on distance rows.
   FeatureMatrix calibration_queries, calibration_distances;
   if (detector->needsDistances()) {
@@ -209,7 +247,7 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
   }
   detector->fit(setup);
   if (auto* learned = dynamic_cast<LearnedDetector*>(detector.get())) {
-    const std::string key = trainingKey(m, in, d, *method.detector, params);
+    const std::string key = trainingKey(m, in, d, use, params);
     const fs::path file = modelPath(m, method.name, in.descriptors[d].label, *learned);
     const bool explicit_model = !learned->modelParam().empty();
     std::error_code ec;

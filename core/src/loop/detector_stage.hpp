@@ -51,6 +51,11 @@ std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& reg
 // blocks and Evaluation is the whole query traverse; without, all three are
 // blocks of the query traverse. An empty split is an error.
 std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split);
+// One model per (detector, descriptor): in a manifest with several
+// descriptors, a `model` path it names stands for one file per descriptor,
+// <stem>--<descriptor><ext> (one path for all had each descriptor overwrite
+// the last one's model and the run use the first one's for all).
+PluginUse modelPerDescriptor(const PluginUse& detector, const std::string& descriptor);
 // Does `split` live on the calibration traverse?
 bool onCalibrationTraverse(const RunInputs& in, Split split);
 // One line saying where detectors trained and were evaluated, for reports and model provenance.

@@ -15,6 +15,7 @@ namespace fs = std::filesystem;
 class BinaryClassifier {
  public:
   std::string kind;
+  std::string file;  // where it was loaded from ("" when just trained), for messages
   std::vector<std::string> feature_names;
   cv::Mat mean, scale;  // 1 x F, CV_32F
   cv::Ptr<cv::ml::StatModel> model;
@@ -57,6 +58,9 @@ LearnedDetector::LearnedDetector(const Params& p)
       threshold_(p.getDouble("threshold")) {}
 
 void LearnedDetector::fit(const DetectorSetup& setup) {
+  used_descriptor_ = setup.descriptor;
+  used_dataset_ = setup.dataset;
+  used_dim_ = setup.reference ? static_cast<long long>(setup.reference->cols()) : -1;
   fitFeatures(setup);
   std::error_code ec;
   if (!model_param_.empty() && fs::is_regular_file(model_param_, ec)) loadModel(model_param_);
@@ -74,7 +78,11 @@ double LearnedDetector::probability(const DetectionInput& input) const {
          classifier_->feature_names.size());
   for (std::size_t k = 0; k < x.size(); ++k)
     if (!std::isfinite(x[k])) fail("learned detector feature '{}' is not finite", classifier_->feature_names[k]);
-  return classifier_->probability(x);
+  const double p = classifier_->probability(x);
+  if (!std::isfinite(p))
+    fail("learned detector's model{} gave a non-finite probability; retrain it",
+         classifier_->file.empty() ? std::string() : " " + classifier_->file);
+  return p;
 }
 
 DetectionReport LearnedDetector::detect(const DetectionInput& input, Rng&) {
@@ -151,28 +159,64 @@ void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int
   classifier_ = std::move(c);
 }
 
+namespace {
+
+// A provenance entry of a model file's `training:` section ("" when absent).
+std::string trainingEntry(const cv::FileStorage& fsr, const char* key) {
+  const cv::FileNode node = fsr["training"][key];
+  return node.empty() || !node.isString() ? std::string() : static_cast<std::string>(node);
+}
+
+bool allFinite(const cv::Mat& m) { return !m.empty() && cv::checkRange(m, true, nullptr, -1e30, 1e30); }
+
+}  // namespace
+
 void LearnedDetector::loadModel(const fs::path& file) {
-  cv::FileStorage fsr;
-  try {
-    fsr.open(file.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    fail("{}: not a readable detector model ({}); train one with `advpr train-detector`", file.string(), e.what());
-  }
-  if (!fsr.isOpened() || fsr["advpr_model"].empty())
-    fail("{}: not an advpr detector model; train one with `advpr train-detector`", file.string());
   auto c = std::make_shared<BinaryClassifier>();
-  fsr["classifier"] >> c->kind;
-  for (const auto& n : fsr["features"]) c->feature_names.push_back(static_cast<std::string>(n));
-  fsr["mean"] >> c->mean;
-  fsr["scale"] >> c->scale;
-  if (c->kind == "random_trees") c->model = cv::ml::RTrees::create();
-  else if (c->kind == "logistic_regression") c->model = cv::ml::LogisticRegression::create();
-  else fail("{}: unknown classifier '{}'", file.string(), c->kind);
-  c->model->read(fsr["model"]);
-  const auto names = featureNames();
-  if (c->feature_names != names || c->mean.cols != static_cast<int>(names.size()) || !c->model->isTrained())
-    fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
-         file.string(), c->feature_names.size(), names.size());
+  try {
+    cv::FileStorage fsr(file.string(), cv::FileStorage::READ);
+    if (!fsr.isOpened() || fsr["advpr_model"].empty())
+      fail("{}: not an advpr detector model; train one with `advpr train-detector`", file.string());
+    for (const char* section : {"classifier", "features", "mean", "scale", "model"})
+      if (fsr[section].empty())
+        fail("{}: the model file has no '{}' section (truncated or edited); retrain it with `advpr train-detector`",
+             file.string(), section);
+    fsr["classifier"] >> c->kind;
+    for (const auto& n : fsr["features"]) c->feature_names.push_back(static_cast<std::string>(n));
+    fsr["mean"] >> c->mean;
+    fsr["scale"] >> c->scale;
+    if (c->kind != classifier_kind_)
+      fail("{}: the model is a {} classifier, but this detector is configured with classifier: {}; retrain it or "
+           "set classifier: {}", file.string(), c->kind, classifier_kind_, c->kind);
+    if (c->kind == "random_trees") c->model = cv::ml::RTrees::create();
+    else if (c->kind == "logistic_regression") c->model = cv::ml::LogisticRegression::create();
+    else fail("{}: unknown classifier '{}'", file.string(), c->kind);
+    c->model->read(fsr["model"]);
+    const auto names = featureNames();
+    if (c->feature_names != names || c->mean.cols != static_cast<int>(names.size()) || !c->model->isTrained())
+      fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
+           file.string(), c->feature_names.size(), names.size());
+    if (!allFinite(c->mean) || !allFinite(c->scale))
+      fail("{}: the model's standardisation holds NaN or infinite values; retrain it", file.string());
+    if (c->kind == "logistic_regression" &&
+        !allFinite(c->model.dynamicCast<cv::ml::LogisticRegression>()->get_learnt_thetas()))
+      fail("{}: the model's weights hold NaN or infinite values; retrain it", file.string());
+    // Provenance: what the model was trained for against what this detector is used for.
+    auto refuse = [&](const char* what, const std::string& trained, const std::string& used) {
+      fail("{}: the model was trained for {} '{}', but is being used for {} '{}'; train one for it (leave `model` "
+           "empty, or `advpr train-detector`)", file.string(), what, trained.empty() ? "(not recorded)" : trained,
+           what, used);
+    };
+    if (!used_descriptor_.empty() && trainingEntry(fsr, "descriptor") != used_descriptor_)
+      refuse("descriptor", trainingEntry(fsr, "descriptor"), used_descriptor_);
+    if (used_dim_ >= 0 && trainingEntry(fsr, "descriptor_dim") != std::to_string(used_dim_))
+      refuse("descriptor dimension", trainingEntry(fsr, "descriptor_dim"), std::to_string(used_dim_));
+    if (!used_dataset_.empty() && trainingEntry(fsr, "dataset") != used_dataset_)
+      refuse("data set", trainingEntry(fsr, "dataset"), used_dataset_);
+  } catch (const cv::Exception& e) {
+    fail("{}: not a readable detector model ({}); retrain it with `advpr train-detector`", file.string(), e.what());
+  }
+  c->file = file.string();
   classifier_ = std::move(c);
 }
 

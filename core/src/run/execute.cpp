@@ -179,7 +179,12 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
     const std::string started = utcTimestamp();
     const auto t0 = Clock::now();
     Manifest sub = m;
-    if (d >= 0) sub.descriptors = {m.descriptors[static_cast<std::size_t>(d)]};
+    if (d >= 0) {
+      sub.descriptors = {m.descriptors[static_cast<std::size_t>(d)]};
+      if (m.descriptors.size() > 1)
+        for (auto& method : sub.methods)
+          if (method.detector) *method.detector = modelPerDescriptor(*method.detector, sub.descriptors[0].label);
+    }
     const RunInputs inputs = loadRunInputs(registry, sub, log, &prepared.listed);
     bool needs_methods = false;
     for (std::size_t k = g; k < end; ++k) needs_methods |= run.units[pending[k]].kind != UnitKind::Ablation;

@@ -1,0 +1,163 @@
+// Issue 22: the loop hands a real detector nothing a robot would not have,
+// the robot's true motion differs from the commanded one, and the loop's
+// detection metrics separate harm from noise.
+#include <advpr/paradigm.hpp>
+
+#include "loop/trial.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+namespace {
+
+using test_support::make;
+
+TEST(TrueMotion, ExactMotionIsTheCommandedFrames) {
+  const advpr::TrueMotion exact({0.0, 0.0}, 7, 3);
+  double at = 0;
+  for (int step = 0; step < 50; ++step) {
+    const double next = exact.next(at, step % 2 ? 2 : 1, step);
+    EXPECT_EQ(next, at + (step % 2 ? 2 : 1));
+    at = next;
+  }
+  EXPECT_EQ(advpr::TrueMotion::frameAt(at), static_cast<int>(at));
+  EXPECT_EQ(advpr::atFrame({0.0, 10.0, 30.0}, 1.0), 10.0);
+  EXPECT_EQ(advpr::atFrame({0.0, 10.0, 30.0}, 1.5), 20.0);
+  EXPECT_EQ(advpr::atFrame({0.0, 10.0, 30.0}, 7.0), 30.0);
+}
+
+TEST(TrueMotion, RealisticMotionRepeatsAndSkipsFramesAndDriftsFromTheCommand) {
+  // Over many trials: frames repeat and are skipped, the per-trial speed error
+  // moves the end of 100 commanded frames by about speed * 100, and the same
+  // (seed, trial) gives the same motion (common random numbers).
+  std::set<int> gaps;
+  double sum_sq = 0;
+  const int trials = 400;
+  for (int t = 0; t < trials; ++t) {
+    const advpr::TrueMotion motion({0.05, 0.2}, 11, t), again({0.05, 0.2}, 11, t);
+    double at = 0, check = 0;
+    int frame = 0;
+    for (int step = 0; step < 50; ++step) {
+      at = motion.next(at, 2, step);
+      check = again.next(check, 2, step);
+      const int f = advpr::TrueMotion::frameAt(at);
+      gaps.insert(f - frame);
+      frame = f;
+    }
+    EXPECT_EQ(at, check);
+    sum_sq += (at - 100.0) * (at - 100.0);
+  }
+  EXPECT_TRUE(gaps.count(1) && gaps.count(3)) << "a fast step sometimes skips fewer or more frames than commanded";
+  const double rms = std::sqrt(sum_sq / trials);
+  // sqrt((0.05 * 100)^2 + 50 * (0.2 * 2)^2) = 5.6 frames.
+  EXPECT_GT(rms, 4.0);
+  EXPECT_LT(rms, 7.5);
+}
+
+// Records what a detector is handed at every step.
+class Recorder : public advpr::ClonableDetector<Recorder> {
+ public:
+  struct Seen {
+    std::vector<std::set<const float*>> queries, distances;  // per traverse
+    bool had_truth = false;
+    int steps = 0;
+  };
+  explicit Recorder(std::shared_ptr<Seen> seen) : seen_(std::move(seen)) {}
+  void reset() override {
+    seen_->queries.emplace_back();
+    seen_->distances.emplace_back();
+  }
+  advpr::DetectionReport detect(const advpr::DetectionInput& in, advpr::Rng&) override {
+    seen_->queries.back().insert(in.query);
+    seen_->distances.back().insert(in.distances);
+    seen_->had_truth = seen_->had_truth || in.attacked.has_value() || in.match_correct.has_value();
+    ++seen_->steps;
+    return {false, 0.0};
+  }
+
+ private:
+  std::shared_ptr<Seen> seen_;
+};
+
+struct ToyRoute {
+  std::vector<advpr::DescriptorData> descs = std::vector<advpr::DescriptorData>(1);
+  advpr::ParadigmInputs in;
+  explicit ToyRoute(int n = 60, float noise = 0.01f) {
+    advpr::Rng rng(5);
+    descs[0].label = "toy";
+    descs[0].reference.resize(n, 16);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < 16; ++c) descs[0].reference(r, c) = static_cast<float>(rng.uniform());
+    descs[0].query = descs[0].reference;
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < 16; ++c) descs[0].query(r, c) += static_cast<float>(noise * rng.normal());
+    descs[0].matcher = std::make_unique<advpr::Matcher>(descs[0].reference, descs[0].query, advpr::MatchMetric::Euclidean);
+    in.descriptors = &descs;
+    for (int i = 0; i < n; ++i) in.reference_position.push_back(i), in.query_position.push_back(i);
+    std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>(advpr::PluginKind::Attack, "random");
+    in.attacks = {{"random", attack}};
+    in.scenario.zones = 3;
+    in.trials = 6;
+    in.threads = 1;
+    in.tolerance = 1.0;
+  }
+  void add(const std::string& name, std::shared_ptr<const advpr::Detector> detector) {
+    advpr::MethodFactory f;
+    f.name = name;
+    if (detector) f.detectors = {std::move(detector)};
+    f.navigator = [] { return make<advpr::Navigator>(advpr::PluginKind::Navigator, "fixed", {{"state", std::string("fast")}}); };
+    in.methods.push_back(std::move(f));
+  }
+};
+
+double total(const advpr::CellResult& cell, const std::string& key) {
+  double s = 0;
+  for (const auto& t : cell.trials)
+    for (const auto& [k, v] : t)
+      if (k == key) s += v;
+  return s;
+}
+
+TEST(HonestLoop, ADetectorSeesOneBufferAndNoGroundTruth) {
+  // The query and distance row live in the runner's buffers: their address
+  // says nothing about the frame (it used to be a row of the query matrix).
+  ToyRoute route;
+  auto seen = std::make_shared<Recorder::Seen>();
+  route.add("recorder", std::make_shared<Recorder>(seen));
+  advpr::runParadigm(route.in);
+  EXPECT_GT(seen->steps, 100);
+  ASSERT_EQ(seen->queries.size(), static_cast<std::size_t>(route.in.trials));
+  for (std::size_t t = 0; t < seen->queries.size(); ++t) {
+    EXPECT_EQ(seen->queries[t].size(), 1u) << "the query pointer changed between steps of traverse " << t;
+    EXPECT_EQ(seen->distances[t].size(), 1u) << "the distance-row pointer changed between steps of traverse " << t;
+  }
+  EXPECT_FALSE(seen->had_truth) << "a real detector received ground truth";
+}
+
+TEST(HonestLoop, SimulatedMethodsAreMarkedAndDetectionsSplitByHarm) {
+  ToyRoute route(60, 0.3f);  // noisy: some clean matches are wrong
+  route.add("baseline", nullptr);
+  route.add("aad", make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad",
+                                          {{"tp", 1.0}, {"fp", 0.0}, {"fp_wrong_match", 1.0}}));
+  const auto r = advpr::runParadigm(route.in);
+  const auto& base = r.cells[0][0];
+  const auto& aad = r.cells[0][1];
+  EXPECT_EQ(total(base, "simulated"), 0.0);
+  EXPECT_EQ(total(aad, "simulated"), static_cast<double>(route.in.trials));
+  // The 2x2 of the integrity view adds up, and each rate is what was asked for.
+  EXPECT_EQ(total(aad, "harmful_steps") + total(aad, "harmless_steps"), total(aad, "attacked_steps"));
+  EXPECT_EQ(total(aad, "clean_correct_steps") + total(aad, "clean_wrong_steps"), total(aad, "clean_steps"));
+  EXPECT_GT(total(aad, "clean_wrong_steps"), 0.0);
+  EXPECT_GT(total(aad, "clean_correct_steps"), 0.0);
+  EXPECT_EQ(total(aad, "flags_on_attacked"), total(aad, "attacked_steps"));
+  EXPECT_EQ(total(aad, "flags_on_clean_correct"), 0.0);
+  EXPECT_EQ(total(aad, "flags_on_clean_wrong"), total(aad, "clean_wrong_steps"));
+  // Flagged at its first step, every attacked run has delay 0.
+  EXPECT_EQ(total(aad, "detected_runs"), total(aad, "attacked_runs"));
+  EXPECT_EQ(total(aad, "detection_delay_sum"), 0.0);
+}
+
+}  // namespace
