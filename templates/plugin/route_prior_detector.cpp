@@ -1,4 +1,4 @@
-// An out-of-tree detector on the v2 interface: it combines the row of
+// An out-of-tree detector (ABI 4): it combines the row of
 // distances (how much better the match is than the references near where
 // the odometry says the robot should be) with the odometry itself. A query
 // whose best match lies far from the predicted position, while a reference
