@@ -87,4 +87,16 @@ grep -q "Protocol: held-out traverse" "$work/held_out/detector_evaluation.md"
 grep -q ",tune,0," "$work/held_out/detector_scores.csv"
 evaluated=$(grep -c ",integrity,clean,0,[0-9]*,evaluation," "$work/held_out/detector_scores.csv")
 [ "$evaluated" -eq 240 ] || { echo "held out: $evaluated clean evaluation scores, expected every query of both descriptors (240)"; exit 1; }
+# 5. Leave one attack family out: the model trains without it, says so, and evaluation still scores it.
+"$advpr" run "$src/experiments/detector-evaluation-default.yaml" calibration.held_out_family=flat \
+  "$(method integrity integrity_monitor '')" "evaluation.bootstrap=50" "${common[@]}" "output=$work/family" >/dev/null 2>&1
+model="$work/family/detectors/integrity--thumbnail-32x24.yml"
+grep -q "without the flat attacks (held-out family)" "$model" || { echo "held-out family not recorded"; exit 1; }
+grep "^   attacks:" "$model" | grep -q "flat" && { echo "the model trained on the held-out family"; grep "attacks:" "$model"; exit 1; }
+grep -q ",integrity,flat-noise,all,auc," "$work/family/detector_evaluation.csv"
+if "$advpr" validate "$src/experiments/detector-evaluation-default.yaml" calibration.held_out_family=flatt >/dev/null 2>&1 &&
+   "$advpr" run "$src/experiments/detector-evaluation-default.yaml" calibration.held_out_family=flatt \
+     "$(method integrity integrity_monitor '')" "${common[@]}" "output=$work/typo" >/dev/null 2>"$work/err"; then
+  echo "a held-out family that names no attack was accepted"; exit 1
+fi
 echo "plugin faults, model provenance, held-out protocol: ok"

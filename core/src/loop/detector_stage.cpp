@@ -50,7 +50,7 @@ std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split
 std::string protocolDescription(const Manifest& m, const RunInputs& in) {
   const std::string family = m.calibration.held_out_family.empty()
                                  ? std::string()
-                                 : fmt::format("; learned detectors train without the '{}' attacks (held-out family)",
+                                 : fmt::format("; learned detectors train without the {} attacks (held-out family)",
                                                m.calibration.held_out_family);
   return trainingSplitDescription(m, in) + family;
 }
