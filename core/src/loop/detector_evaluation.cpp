@@ -78,6 +78,7 @@ std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const 
       const DetectionInput& input = from.build(i, attack, fraction, rng, true);
       DetectionInput blind = input;
       blind.attacked.reset();
+      blind.match_correct.reset();
       for (std::size_t k = 0; k < nd; ++k)
         store(k, scoreOf(*detectors[k], detectors[k]->usesGroundTruth() ? input : blind, m, trial, i));
     };
