@@ -223,6 +223,7 @@ void loadCalibrationTraverse(const Registry& registry, const Manifest& m, MatchM
     DescriptorRecord record;
     in.calibration_descriptors.push_back(describeDataset(registry, use, calibration, hashes, m, metric, record, nullptr,
                                                          m.attacks.space == AttackSpace::Image));
+    in.calibration_records.push_back(record);
   }
   if (m.attacks.space == AttackSpace::Image) in.calibration_images = loadImages(calibration, in.calibration_descriptors, m);
   if (log)

@@ -56,6 +56,7 @@ struct RunInputs {
   // `query` is the calibration traverse), described by every descriptor.
   std::shared_ptr<const Dataset> calibration_dataset;
   std::vector<DescriptorData> calibration_descriptors;
+  std::vector<DescriptorRecord> calibration_records;  // their feature files (content-keyed), for training keys
   std::optional<ImageData> calibration_images;
   bool hasCalibrationTraverse() const { return calibration_dataset != nullptr; }
 };

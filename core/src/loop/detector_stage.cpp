@@ -21,8 +21,6 @@ PluginUse modelPerDescriptor(const PluginUse& detector, const std::string& descr
   return use;
 }
 
-static std::string trainingSplitDescription(const Manifest& m, const RunInputs& in);
-
 bool onCalibrationTraverse(const RunInputs& in, Split split) {
   return in.hasCalibrationTraverse() && split != Split::Evaluation;
 }
@@ -33,10 +31,11 @@ std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split
   const Dataset& data = held_out ? *in.calibration_dataset : in.data();
   const int frames = static_cast<int>(data.query.size());
   for (int i = 0; i < frames; ++i) {
-    if (in.hasCalibrationTraverse())
-      // Alternate blocks of the calibration traverse train and tune; every query frame evaluates.
-      if (split == Split::Evaluation || (i / m.calibration.block) % 2 == (split == Split::Train ? 0 : 1)) out.push_back(i);
-    if (!in.hasCalibrationTraverse() && m.calibration.splitOf(i) == split) out.push_back(i);
+    // With a calibration traverse its alternate blocks train and tune and every query frame evaluates.
+    const bool in_split = in.hasCalibrationTraverse()
+                              ? split == Split::Evaluation || (i / m.calibration.block) % 2 == (split == Split::Train ? 0 : 1)
+                              : m.calibration.splitOf(i) == split;
+    if (in_split) out.push_back(i);
   }
   const char* names[] = {"training", "threshold-tuning", "evaluation"};
   if (out.empty())
@@ -45,14 +44,6 @@ std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split
          m.file.string(), names[static_cast<int>(split)], m.calibration.share, m.calibration.block, frames,
          held_out ? "calibration-traverse" : "query");
   return out;
-}
-
-std::string protocolDescription(const Manifest& m, const RunInputs& in) {
-  const std::string family = m.calibration.held_out_family.empty()
-                                 ? std::string()
-                                 : fmt::format("; learned detectors train without the {} attacks (held-out family)",
-                                               m.calibration.held_out_family);
-  return trainingSplitDescription(m, in) + family;
 }
 
 static std::string trainingSplitDescription(const Manifest& m, const RunInputs& in) {
@@ -67,6 +58,14 @@ static std::string trainingSplitDescription(const Manifest& m, const RunInputs& 
                      "the rest evaluates; the loop drives the whole query traverse, calibration blocks included "
                      "(give dataset.calibration to hold them out)",
                      m.calibration.share, m.calibration.block);
+}
+
+std::string protocolDescription(const Manifest& m, const RunInputs& in) {
+  const std::string family = m.calibration.held_out_family.empty()
+                                 ? std::string()
+                                 : fmt::format("; learned detectors train without the {} attacks (held-out family)",
+                                               m.calibration.held_out_family);
+  return trainingSplitDescription(m, in) + family;
 }
 
 ExampleBuilder::ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc, Split split)
@@ -138,6 +137,7 @@ std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, c
                         const Params& params) {
   Hasher h;
   h.add(in.records[d].reference_features.string()).add(in.records[d].query_features.string());
+  if (in.hasCalibrationTraverse()) h.add(in.calibration_records.at(d).query_features.string());
   h.add(use.plugin).add(params.canonical()).add(toString(m.attacks.space)).add(protocolDescription(m, in));
   for (const auto& a : m.attacks.list) {
     h.add(a.plugin).add(a.label);

@@ -209,6 +209,7 @@ class TrialRunner {
       o.believed = Match{e.reference, e.score, e.second_score};
     }
     o.position = in_.reference_position[o.believed.index];
+    if (!detector_) return o;  // only a detector reads the query and its image
     seen_query_.assign(o.query, o.query + desc_.query.cols());
     o.query = seen_query_.data();
     if (in_.images) {  // a copy too: where an image lives is as telling as where a row does
