@@ -94,9 +94,8 @@ model="$work/family/detectors/integrity--thumbnail-32x24.yml"
 grep -q "without the flat attacks (held-out family)" "$model" || { echo "held-out family not recorded"; exit 1; }
 grep "^   attacks:" "$model" | grep -q "flat" && { echo "the model trained on the held-out family"; grep "attacks:" "$model"; exit 1; }
 grep -q ",integrity,flat-noise,all,auc," "$work/family/detector_evaluation.csv"
-if "$advpr" validate "$src/experiments/detector-evaluation-default.yaml" calibration.held_out_family=flatt >/dev/null 2>&1 &&
-   "$advpr" run "$src/experiments/detector-evaluation-default.yaml" calibration.held_out_family=flatt \
-     "$(method integrity integrity_monitor '')" "${common[@]}" "output=$work/typo" >/dev/null 2>"$work/err"; then
+if "$advpr" validate "$src/experiments/detector-evaluation-default.yaml" calibration.held_out_family=flatt >/dev/null 2>"$work/err"; then
   echo "a held-out family that names no attack was accepted"; exit 1
 fi
+expect_failure "held-out family typo" "calibration.held_out_family 'flatt' is not the plugin of any attack" "flat, random, query, reference"
 echo "plugin faults, model provenance, held-out protocol: ok"

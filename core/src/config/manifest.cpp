@@ -4,6 +4,7 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/manifest.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -559,6 +560,17 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   // Checks across keys.
   if (m.descriptors.empty()) fail("{}: 'descriptors' must list at least one descriptor", file.string());
   if (m.attacks.list.empty()) fail("{}: attacks.list must name at least one attack", file.string());
+  if (!m.calibration.held_out_family.empty()) {
+    std::vector<std::string> families;
+    for (const auto& a : m.attacks.list)
+      if (std::find(families.begin(), families.end(), a.plugin) == families.end()) families.push_back(a.plugin);
+    if (std::find(families.begin(), families.end(), m.calibration.held_out_family) == families.end())
+      fail("{}: calibration.held_out_family '{}' is not the plugin of any attack in attacks.list (families: {})",
+           file.string(), m.calibration.held_out_family, fmt::join(families, ", "));
+    if (families.size() < 2)
+      fail("{}: calibration.held_out_family '{}' leaves no attack to train on; attacks.list has only that family",
+           file.string(), m.calibration.held_out_family);
+  }
   if (m.kind == ExperimentKind::Paradigm && m.methods.empty())
     fail("{}: a paradigm manifest needs at least one entry in 'methods'", file.string());
   if (m.kind == ExperimentKind::DetectorEvaluation) {

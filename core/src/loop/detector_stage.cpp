@@ -162,12 +162,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
   std::vector<AttackEntry> training_attacks;
   for (std::size_t a = 0; a < in.attacks.size(); ++a)
     if (m.attacks.list.at(a).plugin != m.calibration.held_out_family) training_attacks.push_back(in.attacks[a]);
-  if (training_attacks.empty())
-    fail("{}: calibration.held_out_family '{}' leaves no attack to train on; name one family of attacks.list",
-         m.file.string(), m.calibration.held_out_family);
-  if (!m.calibration.held_out_family.empty() && training_attacks.size() == in.attacks.size())
-    fail("{}: calibration.held_out_family '{}' is not the plugin of any attack in attacks.list", m.file.string(),
-         m.calibration.held_out_family);
+  if (training_attacks.empty()) fail("internal: no attack left to train on (parseManifest checks the held-out family)");
   std::vector<std::vector<float>> rows;
   std::vector<int> labels;
   const auto names = learned.featureNames();
