@@ -161,3 +161,20 @@ TEST(HonestLoop, SimulatedMethodsAreMarkedAndDetectionsSplitByHarm) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(HonestLoop, UnscoredFramesAreDrivenButCountInNoMetric) {
+  ToyRoute route;
+  route.add("baseline", nullptr);
+  route.in.scenario.motion = {0.0, 0.0};  // exact: a fast step visits every other frame
+  const auto all = advpr::runParadigm(route.in);
+  route.in.scored_frames.assign(route.in.query_position.size(), 0);
+  for (int i = 0; i < 30; ++i) route.in.scored_frames[static_cast<std::size_t>(i)] = 1;
+  const auto half = advpr::runParadigm(route.in);
+  EXPECT_EQ(total(all.cells[0][0], "steps"), 30.0 * route.in.trials);   // frames 0, 2, ..., 58
+  EXPECT_EQ(total(half.cells[0][0], "steps"), 15.0 * route.in.trials);  // frames 0, 2, ..., 28
+  EXPECT_EQ(half.cells[0][0].errors.size(), static_cast<std::size_t>(15 * route.in.trials));
+}
+
+}  // namespace

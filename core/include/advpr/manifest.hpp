@@ -139,6 +139,11 @@ struct CalibrationSpec {
   // scores every attack, so its rows measure a family never trained on.
   // Empty: train on every attack. `-m calibration.held_out_family=flat,random,query,reference` runs each.
   std::string held_out_family;
+  // Route blocks only (no dataset.calibration): true scores the loop on the
+  // evaluation blocks alone -- the robot drives the whole route, but the steps
+  // on the calibration blocks learned detectors trained on are not counted
+  // (`calibration.loop_scores: evaluation`); false (`all`) scores every step.
+  bool loop_scores_evaluation = false;
   Split splitOf(int query_index) const;
 };
 

@@ -125,6 +125,10 @@ struct ParadigmInputs {
   // concatenate to the run over all of them (sharding, docs/distributed.md).
   int trial_begin = 0, trial_end = -1;
   int threads = 0;
+  // Per query frame: is a step there scored? Empty: every step. The robot
+  // drives every frame; an unscored step counts in no metric (route blocks
+  // held out of the loop's results: calibration.loop_scores).
+  std::vector<char> scored_frames;
 };
 
 struct CellResult {                  // one descriptor x method

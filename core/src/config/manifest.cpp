@@ -245,6 +245,7 @@ CalibrationSpec parseCalibration(YamlReader r) {
   c.block = static_cast<int>(r.getInt("block", c.block, 1, 1000000));
   c.passes = static_cast<int>(r.getInt("passes", c.passes, 1, 1000));
   c.held_out_family = r.getString("held_out_family", "");
+  c.loop_scores_evaluation = r.getChoice("loop_scores", "all", {"all", "evaluation"}) == "evaluation";
   r.finish();
   return c;
 }
@@ -535,6 +536,7 @@ const std::vector<ManifestKey>& manifestKeys() {
          out << YAML::Flow << YAML::BeginMap << YAML::Key << "share" << YAML::Value << m.calibration.share
              << YAML::Key << "block" << YAML::Value << m.calibration.block << YAML::Key << "passes" << YAML::Value
              << m.calibration.passes << YAML::Key << "held_out_family" << YAML::Value << m.calibration.held_out_family
+             << YAML::Key << "loop_scores" << YAML::Value << (m.calibration.loop_scores_evaluation ? "evaluation" : "all")
              << YAML::EndMap;
        }},
       {"evaluation", [](YamlReader& r, const char* k, Manifest& m) { m.evaluation = parseEvaluation(r.child(k)); },

@@ -125,7 +125,7 @@ class TrialRunner {
       rec.has_detector = detector_ != nullptr;
       rec.flagged = detector_ && detect(frame, seen, odometer, rec);
       rec.estimate = estimate(seen, rec.flagged, odometer);
-      record.add(rec);
+      if (in_.scored_frames.empty() || in_.scored_frames[frame]) record.add(rec);
       at = plan_.motion.next(at, sc_.states[state_].advance, step_);
     }
     return record.outcome();
