@@ -1,6 +1,8 @@
 # Issue 10 on Corridor: the real detectors' ROC/AUC per attack and share
 # (see detector-evaluation-gardenspoint.yaml), with the shared CNNs next to
-# the weightless descriptors.
+# the weightless descriptors. Protocol: route blocks (Corridor has one
+# query traverse): 40% of the route in blocks of 5 frames trains and tunes
+# (alternately), the other 60% is evaluated (docs/detectors.md).
 name: detector-evaluation-corridor
 base: [common/paradigm.yaml, common/corridor.yaml, common/descriptors-cnn-corridor.yaml, common/real-detectors.yaml]
 kind: detector_evaluation

@@ -1,6 +1,7 @@
 # The real detectors evaluated on the generated synthetic route (no external
 # data needed): ROC/AUC per attack and share, learned detectors trained on the
-# calibration split first.
+# calibration split first. Protocol: route blocks (40% of the generated
+# route trains and tunes, 60% is evaluated; docs/detectors.md).
 #   advpr generate-route results/synthetic-route
 #   advpr run experiments/detector-evaluation-default.yaml
 name: detector-evaluation-default

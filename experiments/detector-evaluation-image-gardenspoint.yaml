@@ -2,6 +2,9 @@
 # entropy / contrast / GLCM / sharpness statistics) and the descriptor-based
 # detectors, on query images attacked in pixel space by the eight attacks
 # (their pixel forms) at 10..50%, described again by SqueezeNet-GeM.
+# Protocol: held out -- the learned detectors train and tune on the
+# night_right traverse against the day_left map; every day_right query is
+# evaluated.
 name: detector-evaluation-image-gardenspoint
 base: [common/paradigm.yaml, common/gardenspoint.yaml]
 kind: detector_evaluation
@@ -23,3 +26,5 @@ methods:
   - {name: image_stats_lr, detector: {plugin: image_statistics, params: {classifier: logistic_regression}}, navigator: *probing}
   - {name: integrity, detector: {plugin: integrity_monitor}, navigator: *probing}
   - {name: feature_pca, detector: {plugin: feature_statistics, params: {statistic: mahalanobis}}, navigator: *probing}
+dataset:
+  calibration: {images: "${ADVPR_DATA:-../../shared/data}/gardenspoint/night_right", glob: "*.jpg"}
