@@ -41,7 +41,7 @@ status=$?
 set -e
 [ "$status" -eq 1 ] || { echo "check-plugin: status $status for failing plugins"; cat "$work/check"; exit 1; }
 grep -q "3 plugins checked, 3 failing" "$work/check" || { cat "$work/check"; exit 1; }
-grep -q "segfault_detector: the detector check crashed (Segmentation fault)" "$work/check" || { cat "$work/check"; exit 1; }
+grep -q "segfault_detector: the detector clone-determinism check crashed (Segmentation fault)" "$work/check" || { cat "$work/check"; exit 1; }
 grep -q "nan_detector: non-finite score (nan) at step 3 -- " "$work/check" || { cat "$work/check"; exit 1; }
 grep -q "not deterministic" "$work/check" && { echo "a NaN was called non-determinism"; cat "$work/check"; exit 1; }
 lines=$(wc -l <"$work/check")

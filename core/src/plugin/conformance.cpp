@@ -287,25 +287,33 @@ struct DetectorWorld {
   }
 };
 
-Violations checkDetector(const LoadedPlugin& p) {
+namespace {
+
+// The plugin's detector fitted on the world -- a learned one with a model
+// trained on the world's inputs, saved and reloaded -- and what fitting
+// violated (null when it is no detector, or its features are malformed).
+std::unique_ptr<Detector> fittedOnWorld(const LoadedPlugin& p, DetectorWorld& world, Violations& v) {
   auto a = makeAs<Detector>(p);
-  if (!a) return {p.info.name + ": does not implement advpr::Detector"};
-  Violations v;
-  DetectorWorld world;
+  if (!a) {
+    v.push_back(p.info.name + ": does not implement advpr::Detector");
+    return nullptr;
+  }
   const FeatureMatrix reference_copy = world.reference;
   a->fit(world.setup());
   if (auto* learned = dynamic_cast<LearnedDetector*>(a.get()); learned && !learned->hasModel()) {
-    // A learned detector is checked with a model trained on the world's inputs.
     const auto names = learned->featureNames();
     FeatureMatrix x(40, static_cast<Eigen::Index>(names.size()));
     std::vector<int> labels;
     for (int step = 0; step < 40; ++step) {
       const auto f = learned->features(world.input(step, false));
-      if (f.size() != names.size()) return {fmt::format("{}: {} features for {} names", p.info.name, f.size(), names.size())};
+      if (f.size() != names.size()) {
+        v.push_back(fmt::format("{}: {} features for {} names", p.info.name, f.size(), names.size()));
+        return nullptr;
+      }
       for (std::size_t k = 0; k < f.size(); ++k) x(step, static_cast<Eigen::Index>(k)) = f[k];
       labels.push_back(step % 2);
     }
-    const auto model = std::filesystem::temp_directory_path() / fmt::format("advpr-conformance-{}.yml", p.info.name);
+    const auto model = std::filesystem::temp_directory_path() / fmt::format("advpr-conformance-{}-{}.yml", p.info.name, getpid());
     learned->train(x, labels, 1,
                    {{"key", "conformance"}, {"descriptor", "conformance"}, {"descriptor_dim", std::to_string(world.reference.cols())},
                     {"dataset", "conformance"}},
@@ -320,6 +328,21 @@ Violations checkDetector(const LoadedPlugin& p) {
     std::filesystem::remove(model);
   }
   if (world.reference != reference_copy) v.push_back(p.info.name + ": fit() wrote the reference");
+  return a;
+}
+
+Violations checkDetectorFit(const LoadedPlugin& p) {
+  DetectorWorld world;
+  Violations v;
+  fittedOnWorld(p, world, v);
+  return v;
+}
+
+Violations checkDetectorClones(const LoadedPlugin& p) {
+  DetectorWorld world;
+  Violations ignored, v;  // fitting's own violations are checkDetectorFit's
+  auto a = fittedOnWorld(p, world, ignored);
+  if (!a) return v;
   auto b = a->clone();
   const bool truth = a->usesGroundTruth();
   for (int pass = 0; pass < 2; ++pass) {
@@ -336,15 +359,30 @@ Violations checkDetector(const LoadedPlugin& p) {
         v.push_back(fmt::format("{}: a clone is not deterministic at step {} (pass {})", p.info.name, step, pass));
     }
   }
-  if (truth) {
-    // Without the label a simulated detector must refuse, not guess.
-    Rng rng(1);
-    try {
-      a->detect(world.input(1, false), rng);
-      v.push_back(p.info.name + ": uses ground truth but ran without the label");
-    } catch (const Error&) {
-    }
+  return v;
+}
+
+Violations checkDetectorLabel(const LoadedPlugin& p) {
+  DetectorWorld world;
+  Violations ignored, v;
+  auto a = fittedOnWorld(p, world, ignored);
+  if (!a || !a->usesGroundTruth()) return v;
+  // Without the label a simulated detector must refuse, not guess.
+  Rng rng(1);
+  try {
+    a->detect(world.input(1, false), rng);
+    v.push_back(p.info.name + ": uses ground truth but ran without the label");
+  } catch (const Error&) {
   }
+  return v;
+}
+
+}  // namespace
+
+Violations checkDetector(const LoadedPlugin& p) {
+  Violations v;
+  for (const auto& part : {checkDetectorFit(p), checkDetectorClones(p), checkDetectorLabel(p)})
+    v.insert(v.end(), part.begin(), part.end());
   return v;
 }
 
@@ -604,6 +642,14 @@ Violations grouped(const Violations& all) {
 
 Violations checkPlugin(const LoadedPlugin& p) {
   Violations v = isolated(p, "parameters", [&] { return checkParameters(p); });
+  if (p.info.kind == PluginKind::Detector) {
+    // Each of a detector's checks on its own: one that crashes in detect() is still checked for the rest.
+    for (const auto& part : {isolated(p, "detector fit", [&] { return checkDetectorFit(p); }),
+                             isolated(p, "detector clone-determinism", [&] { return checkDetectorClones(p); }),
+                             isolated(p, "detector ground-truth", [&] { return checkDetectorLabel(p); })})
+      v.insert(v.end(), part.begin(), part.end());
+    return grouped(v);
+  }
   const Violations kind = isolated(p, toString(p.info.kind), [&]() -> Violations {
     switch (p.info.kind) {
       case PluginKind::Attack: return checkAttack(p);
