@@ -98,4 +98,22 @@ if "$advpr" validate "$src/experiments/detector-evaluation-default.yaml" calibra
   echo "a held-out family that names no attack was accepted"; exit 1
 fi
 expect_failure "held-out family typo" "calibration.held_out_family 'flatt' is not the plugin of any attack" "flat, random, query, reference"
+# 6. k-fold over route segments: each fold evaluates its own third of the route with a model that never saw it.
+"$advpr" run "$src/experiments/detector-evaluation-default.yaml" calibration.folds=3 -m calibration.fold=0,1,2 \
+  "$(method integrity integrity_monitor '')" "evaluation.bootstrap=20" "${common[@]}" "output=$work/folds" >/dev/null 2>&1
+python3 - "$work/folds" <<'PY'
+import csv, re, sys
+seen = []
+for fold in range(3):
+    run = f"{sys.argv[1]}/run00{fold}"
+    evaluated = {int(r["query"]) for r in csv.DictReader(open(f"{run}/detector_scores.csv"))
+                 if r["split"] == "evaluation" and r["descriptor"] == "thumbnail-32x24" and r["attack"] == "clean"}
+    assert evaluated == set(range(40 * fold, 40 * fold + 40)), (fold, sorted(evaluated)[:3], len(evaluated))
+    model = open(f"{run}/detectors/integrity--thumbnail-32x24.yml").read()
+    trained = {int(f) for f in re.search(r'calibration_frames: "([0-9 ]+)"', model).group(1).split()}
+    assert trained and not trained & evaluated, f"fold {fold} trained on frames it evaluates"
+    assert f"fold {fold} of 3 over route segments" in model
+    seen += sorted(evaluated)
+assert sorted(seen) == list(range(120)), "the folds do not evaluate every frame once"
+PY
 echo "plugin faults, model provenance, held-out protocol: ok"

@@ -144,7 +144,16 @@ struct CalibrationSpec {
   // on the calibration blocks learned detectors trained on are not counted
   // (`calibration.loop_scores: evaluation`); false (`all`) scores every step.
   bool loop_scores_evaluation = false;
-  Split splitOf(int query_index) const;
+  // k-fold over route segments (folds > 1, route blocks only): the query
+  // traverse is cut into `folds` contiguous segments; segment `fold` is
+  // evaluated (and, with loop_scores: evaluation, the only one scored in the
+  // loop) and alternate blocks of the rest train and tune. A sweep over
+  // fold (-m calibration.fold=0,1,...,k-1) evaluates every frame once with a
+  // model that never saw its segment; for routes too short to spare a share.
+  int folds = 0;
+  int fold = 0;
+  // Which split query frame `query_index` of `frames` belongs to.
+  Split splitOf(int query_index, int frames) const;
 };
 
 // kind: detector_evaluation -- ROC/AUC per detector x attack x share attacked.

@@ -246,6 +246,10 @@ CalibrationSpec parseCalibration(YamlReader r) {
   c.passes = static_cast<int>(r.getInt("passes", c.passes, 1, 1000));
   c.held_out_family = r.getString("held_out_family", "");
   c.loop_scores_evaluation = r.getChoice("loop_scores", "all", {"all", "evaluation"}) == "evaluation";
+  c.folds = static_cast<int>(r.getInt("folds", 0, 0, 1000));
+  c.fold = static_cast<int>(r.getInt("fold", 0, 0, 999));
+  if (c.folds > 1 && c.fold >= c.folds)
+    fail("{}: calibration.fold {} is not one of the {} folds (0..{})", r.where("fold"), c.fold, c.folds, c.folds - 1);
   r.finish();
   return c;
 }
@@ -537,6 +541,8 @@ const std::vector<ManifestKey>& manifestKeys() {
              << YAML::Key << "block" << YAML::Value << m.calibration.block << YAML::Key << "passes" << YAML::Value
              << m.calibration.passes << YAML::Key << "held_out_family" << YAML::Value << m.calibration.held_out_family
              << YAML::Key << "loop_scores" << YAML::Value << (m.calibration.loop_scores_evaluation ? "evaluation" : "all")
+             << YAML::Key << "folds" << YAML::Value << m.calibration.folds << YAML::Key << "fold" << YAML::Value
+             << m.calibration.fold
              << YAML::EndMap;
        }},
       {"evaluation", [](YamlReader& r, const char* k, Manifest& m) { m.evaluation = parseEvaluation(r.child(k)); },
@@ -628,7 +634,13 @@ const char* toString(ZoneAllocation mode) {
   return mode == ZoneAllocation::Balanced ? "balanced" : "independent";
 }
 
-Split CalibrationSpec::splitOf(int query_index) const {
+Split CalibrationSpec::splitOf(int query_index, int frames) const {
+  if (folds > 1) {
+    const long long begin = static_cast<long long>(fold) * frames / folds;
+    const long long end = static_cast<long long>(fold + 1) * frames / folds;
+    if (query_index >= begin && query_index < end) return Split::Evaluation;
+    return (query_index / block) % 2 == 0 ? Split::Train : Split::Tune;
+  }
   // Block b is a calibration block when floor((b + 1) * share) steps up:
   // `share` of the blocks, spread evenly; the k-th of them is Train for even k.
   const long long b = query_index / block;

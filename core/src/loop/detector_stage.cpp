@@ -34,7 +34,7 @@ std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split
     // With a calibration traverse its alternate blocks train and tune and every query frame evaluates.
     const bool in_split = in.hasCalibrationTraverse()
                               ? split == Split::Evaluation || (i / m.calibration.block) % 2 == (split == Split::Train ? 0 : 1)
-                              : m.calibration.splitOf(i) == split;
+                              : m.calibration.splitOf(i, frames) == split;
     if (in_split) out.push_back(i);
   }
   const char* names[] = {"training", "threshold-tuning", "evaluation"};
@@ -54,10 +54,17 @@ static std::string trainingSplitDescription(const Manifest& m, const RunInputs& 
                        m.calibration.block, m.dataset.calibration.images.empty() ? m.dataset.calibration.features.string()
                                                                                  : m.dataset.calibration.images.string(),
                        in.calibration_dataset->query.size());
+  const std::string loop = m.calibration.loop_scores_evaluation
+                               ? "the loop drives the whole query traverse and scores the evaluated frames only"
+                               : "the loop drives and scores the whole query traverse, calibration blocks included "
+                                 "(calibration.loop_scores: evaluation, or dataset.calibration, holds them out)";
+  if (m.calibration.folds > 1)
+    return fmt::format("fold {} of {} over route segments: segment {} of the query traverse evaluates, alternate blocks "
+                       "of {} frames of the others train and tune; {}",
+                       m.calibration.fold, m.calibration.folds, m.calibration.fold, m.calibration.block, loop);
   return fmt::format("route blocks: share {} of blocks of {} query frames calibrate (alternately train and tune), "
-                     "the rest evaluates; the loop drives the whole query traverse, calibration blocks included "
-                     "(give dataset.calibration to hold them out)",
-                     m.calibration.share, m.calibration.block);
+                     "the rest evaluates; {}",
+                     m.calibration.share, m.calibration.block, loop);
 }
 
 std::string protocolDescription(const Manifest& m, const RunInputs& in) {
