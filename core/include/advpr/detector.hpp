@@ -49,6 +49,7 @@ struct DetectorSetup {
   // reference; null or empty when the run has none.
   const FeatureMatrix* calibration_queries = nullptr;
   const FeatureMatrix* calibration_distances = nullptr;
+  const std::vector<cv::Mat>* calibration_images = nullptr;  // their images, with image-space attacks; else null
 };
 
 struct DetectionInput {

@@ -1,6 +1,7 @@
 #include "loop/detector_stage.hpp"
 #include "data/file_lock.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -44,6 +45,15 @@ std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split
          m.file.string(), names[static_cast<int>(split)], m.calibration.share, m.calibration.block, frames,
          held_out ? "calibration-traverse" : "query");
   return out;
+}
+
+// The training and tuning frames together, in order: the clean calibration queries fit() receives.
+static std::vector<int> calibrationFrames(const Manifest& m, const RunInputs& in) {
+  std::vector<int> frames = splitFrames(m, in, Split::Train);
+  const auto tune = splitFrames(m, in, Split::Tune);
+  frames.insert(frames.end(), tune.begin(), tune.end());
+  std::sort(frames.begin(), frames.end());
+  return frames;
 }
 
 static std::string trainingSplitDescription(const Manifest& m, const RunInputs& in) {
@@ -233,10 +243,7 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
   FeatureMatrix calibration_queries, calibration_distances;
   if (detector->needsDistances()) {
     const DescriptorData& desc = in.hasCalibrationTraverse() ? in.calibration_descriptors[d] : in.descriptors[d];
-    std::vector<int> frames = splitFrames(m, in, Split::Train);
-    const auto tune = splitFrames(m, in, Split::Tune);
-    frames.insert(frames.end(), tune.begin(), tune.end());
-    std::sort(frames.begin(), frames.end());
+    const std::vector<int> frames = calibrationFrames(m, in);
     calibration_queries.resize(static_cast<Eigen::Index>(frames.size()), desc.query.cols());
     calibration_distances.resize(static_cast<Eigen::Index>(frames.size()), desc.reference.rows());
     for (std::size_t k = 0; k < frames.size(); ++k) {
@@ -246,6 +253,15 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
     }
     setup.calibration_queries = &calibration_queries;
     setup.calibration_distances = &calibration_distances;
+  }
+  // In image space the same frames' images, for detectors that calibrate on pixels.
+  std::vector<cv::Mat> calibration_images;
+  const ImageData* images = in.hasCalibrationTraverse() ? (in.calibration_images ? &*in.calibration_images : nullptr)
+                                                        : in.imageData();
+  if (images && detector->needsImages()) {
+    const std::vector<int> frames = calibrationFrames(m, in);
+    for (int f : frames) calibration_images.push_back(images->query.at(static_cast<std::size_t>(f)));
+    setup.calibration_images = &calibration_images;
   }
   detector->fit(setup);
   if (auto* learned = dynamic_cast<LearnedDetector*>(detector.get())) {

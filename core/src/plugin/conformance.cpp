@@ -254,6 +254,7 @@ struct DetectorWorld {
     s.dataset = "conformance";
     s.calibration_queries = &calibration_queries;
     s.calibration_distances = &calibration_distances;
+    s.calibration_images = &images;  // stand-ins: the reference images
     return s;
   }
   // Input of step `step`; odd steps get a query far from every reference.
