@@ -12,9 +12,10 @@ namespace advpr {
 // Writes trials.csv, summary.csv, lov_curve.csv, table2.md/.csv, results.json.
 // Returns the Table II text (Markdown).
 // `unit_label` (the unit with its note) heads the table; cells carry `unit`.
+// `protocol`, when set, says under the table where the detectors trained.
 std::string writeParadigmResults(const std::filesystem::path& dir, const ParadigmResult& result,
                                  const std::string& unit, const std::string& dataset_name,
-                                 const std::string& unit_label = "");
+                                 const std::string& unit_label = "", const std::string& protocol = "");
 
 struct AblationSample {
   int descriptor, group, fraction_index, trial, query;

@@ -41,7 +41,7 @@ std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const 
       "evaluation split at the threshold chosen on the clean tuning half of the calibration split (held out from "
       "training) for each target FPR: the target should lie in the interval. Shares attacked pooled.\n\n"
       "Protocol: {}.\n\n| Descriptor | Detector | Attack | AUC [95% CI] | PR-AUC [95% CI] |",
-      in.data().name, evaluation.size(), calibration.size(), protocolDescription(m, in));
+      in.data().name, evaluation.size(), calibration.size(), protocolDescription(m));
   for (double f : m.evaluation.target_fpr) md += fmt::format(" TPR / FPR @ {:g}% |", 100 * f);
   md += "\n|---|---|---|---:|---:|";
   for (std::size_t k = 0; k < m.evaluation.target_fpr.size(); ++k) md += "---:|";

@@ -56,14 +56,13 @@ static std::vector<int> calibrationFrames(const Manifest& m, const RunInputs& in
   return frames;
 }
 
-static std::string trainingSplitDescription(const Manifest& m, const RunInputs& in) {
-  if (in.hasCalibrationTraverse())
-    return fmt::format("held-out traverse: detectors train on alternate blocks of {} of the calibration traverse ({}, "
-                       "{} frames) and thresholds are chosen on the others; evaluation and the loop use the query "
-                       "traverse, which training never sees",
+static std::string trainingSplitDescription(const Manifest& m) {
+  if (m.dataset.hasCalibration())
+    return fmt::format("held-out traverse: detectors train on alternate blocks of {} of the calibration traverse ({}) "
+                       "and thresholds are chosen on the others; evaluation and the loop use the query traverse, "
+                       "which training never sees",
                        m.calibration.block, m.dataset.calibration.images.empty() ? m.dataset.calibration.features.string()
-                                                                                 : m.dataset.calibration.images.string(),
-                       in.calibration_dataset->query.size());
+                                                                                 : m.dataset.calibration.images.string());
   const std::string loop = m.calibration.loop_scores_evaluation
                                ? "the loop drives the whole query traverse and scores the evaluated frames only"
                                : "the loop drives and scores the whole query traverse, calibration blocks included "
@@ -77,12 +76,12 @@ static std::string trainingSplitDescription(const Manifest& m, const RunInputs& 
                      m.calibration.share, m.calibration.block, loop);
 }
 
-std::string protocolDescription(const Manifest& m, const RunInputs& in) {
+std::string protocolDescription(const Manifest& m) {
   const std::string family = m.calibration.held_out_family.empty()
                                  ? std::string()
                                  : fmt::format("; learned detectors train without the {} attacks (held-out family)",
                                                m.calibration.held_out_family);
-  return trainingSplitDescription(m, in) + family;
+  return trainingSplitDescription(m) + family;
 }
 
 ExampleBuilder::ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc, Split split)
@@ -155,7 +154,7 @@ std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, c
   Hasher h;
   h.add(in.records[d].reference_features.string()).add(in.records[d].query_features.string());
   if (in.hasCalibrationTraverse()) h.add(in.calibration_records.at(d).query_features.string());
-  h.add(use.plugin).add(params.canonical()).add(toString(m.attacks.space)).add(protocolDescription(m, in));
+  h.add(use.plugin).add(params.canonical()).add(toString(m.attacks.space)).add(protocolDescription(m));
   for (const auto& a : m.attacks.list) {
     h.add(a.plugin).add(a.label);
     for (const auto& [k, v] : a.params) h.add(k).add(toString(v));
@@ -210,10 +209,10 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       {"descriptor_dim", std::to_string(in.descriptors[d].reference.cols())},
       {"classifier", learned.classifierKind()},
       {"features", fmt::format("{}", fmt::join(names, " "))},
-      {"protocol", protocolDescription(m, in)},
+      {"protocol", protocolDescription(m)},
       {"reference_features", in.records[d].reference_features.string()},
       {"query_features", in.records[d].query_features.string()},
-      {"calibration", fmt::format("{} ({} training frames)", protocolDescription(m, in), frames.size())},
+      {"calibration", fmt::format("{} ({} training frames)", protocolDescription(m), frames.size())},
       {"calibration_frames", fmt::format("{}", fmt::join(frames, " "))},
       {"attacks", attacks},
       {"attack_space", toString(m.attacks.space)},

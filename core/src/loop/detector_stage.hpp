@@ -59,6 +59,6 @@ PluginUse modelPerDescriptor(const PluginUse& detector, const std::string& descr
 // Does `split` live on the calibration traverse?
 bool onCalibrationTraverse(const RunInputs& in, Split split);
 // One line saying where detectors trained and were evaluated, for reports and model provenance.
-std::string protocolDescription(const Manifest& m, const RunInputs& in);
+std::string protocolDescription(const Manifest& m);
 
 }  // namespace advpr

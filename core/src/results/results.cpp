@@ -92,7 +92,7 @@ std::string fixed(double v) { return fmt::format("{:.2f}", v); }
 
 std::string writeParadigmResults(const std::filesystem::path& dir, const ParadigmResult& r,
                                  const std::string& unit, const std::string& dataset_name,
-                                 const std::string& unit_label) {
+                                 const std::string& unit_label, const std::string& protocol) {
   std::string trials = "descriptor,method,trial,metric,value\n";
   std::string summary = "descriptor,method,metric,value\n";
   std::string lov = "descriptor,method,threshold,completed_share\n";
@@ -164,6 +164,7 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
   }
   if (any_simulated)
     md += "\n(sim.): the method's detector or navigator reads ground truth -- a simulation, not a deployable method.\n";
+  if (!protocol.empty()) md += fmt::format("\nDetector protocol: {}.\n", protocol);
   md += "\n| Descriptor | Share of steps (mean over trials) |";
   for (const auto& h : headers) md += " " + h + " |";
   md += "\n|---|---|";

@@ -129,7 +129,7 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::st
     }
   }
   if (has_paradigm) {
-    table = writeParadigmResults(run.output, paradigm, ds.unit, ds.name, ds.unit_label);
+    table = writeParadigmResults(run.output, paradigm, ds.unit, ds.name, ds.unit_label, run.protocol);
     record.steps = paradigm.steps;
   }
   if (has_ablation) {

@@ -3,6 +3,7 @@
 
 #include "config/yaml_reader.hpp"
 #include "loop/ablation.hpp"
+#include "loop/detector_stage.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/hash.hpp>
@@ -242,6 +243,11 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
                    data.tolerance};
     for (const auto& d : m.descriptors) run.descriptors.push_back(d.label);
     run.units = unitsOf(m, data.query.size());
+    // Stated where a real (not simulated) detector is run: simulated ones train on nothing.
+    if (std::any_of(m.methods.begin(), m.methods.end(), [&](const MethodSpec& s) {
+          return s.detector && !build<Detector>(registry, PluginKind::Detector, *s.detector)->usesGroundTruth();
+        }))
+      run.protocol = protocolDescription(m);
     plan.runs.push_back(std::move(run));
     out.prepared.push_back(std::move(prepared));
   }
@@ -260,7 +266,7 @@ std::string planJson(const Plan& plan) {
                         {"trials", r.trials},                {"threads", r.threads},
                         {"report", r.report},                {"dataset", toJson(r.dataset)},
                         {"descriptors", r.descriptors},      {"units", units},
-                        {"resolved_manifest", r.resolved_manifest}});
+                        {"resolved_manifest", r.resolved_manifest}, {"protocol", r.protocol}});
   }
   return Json{{"format", "advpr-plan/1"},
               {"base_output", plan.base_output.string()},
@@ -294,6 +300,7 @@ Plan readPlan(const fs::path& plan_file) {
       run.manifest_hash = r.at("manifest_hash").get<std::string>();
       run.inputs_hash = r.at("inputs_hash").get<std::string>();
       run.resolved_manifest = r.at("resolved_manifest").get<std::string>();
+      run.protocol = r.value("protocol", std::string());
       run.seed = r.at("seed").get<std::uint64_t>();
       run.trials = r.at("trials").get<int>();
       run.threads = r.at("threads").get<int>();

@@ -41,6 +41,8 @@ struct RunPlan {
   DatasetRecord dataset;
   std::vector<std::string> descriptors;
   std::vector<WorkUnit> units;
+  // Where the run's detectors train and are evaluated (docs/detectors.md); "" without detectors.
+  std::string protocol;
 };
 
 struct Plan {
