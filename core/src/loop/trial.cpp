@@ -70,7 +70,6 @@ class PositionTracker {
 // What VPR gave at one step: the single-image match (clean or attacked) and
 // what the robot believes from it (its place matcher's estimate, if any).
 struct Observation {
-  bool attacked = false;
   const float* query = nullptr;
   const float* distances = nullptr;
   Match believed;
@@ -106,7 +105,7 @@ class TrialRunner {
   }
 
   TrialOutcome run() {
-    TrialRecord record(in_, truth_ || zone_oracle_);
+    TrialRecord record(in_, truth_ || zone_oracle_, detector_ != nullptr);
     const int nq = static_cast<int>(desc_.query.rows());
     double at = 0.0;  // the robot's true position along the query traverse, in frames
     for (step_ = 0;; ++step_) {
@@ -122,7 +121,6 @@ class TrialRunner {
       const double odometer = atFrame(plan_.odometer, at);
       const Observation seen = observe(frame, draw, rec.attacked, odometer);
       rec.match_correct = std::abs(seen.position - rec.truth) <= in_.tolerance;
-      rec.has_detector = detector_ != nullptr;
       rec.flagged = detector_ && detect(frame, seen, odometer, rec);
       rec.estimate = estimate(seen, rec.flagged, odometer);
       if (in_.scored_frames.empty() || in_.scored_frames[frame]) record.add(rec);
@@ -178,7 +176,6 @@ class TrialRunner {
   // The camera's frame through VPR (attacked or not) and the place matcher.
   Observation observe(int frame, const AttackDraw& draw, bool attacked, double odometer) {
     Observation o;
-    o.attacked = attacked;
     const Match* match = &desc_.matcher->clean(frame);
     o.query = desc_.query.row(frame).data();
     o.distances = wants_distances_ ? desc_.matcher->cleanDistances(frame) : nullptr;

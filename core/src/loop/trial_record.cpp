@@ -6,8 +6,8 @@
 
 namespace advpr {
 
-TrialRecord::TrialRecord(const ParadigmInputs& in, bool simulated)
-    : in_(in), simulated_(simulated), attacked_steps_(in.attacks.size()), attacked_flags_(in.attacks.size()) {}
+TrialRecord::TrialRecord(const ParadigmInputs& in, bool simulated, bool has_detector)
+    : in_(in), simulated_(simulated), has_detector_(has_detector), attacked_steps_(in.attacks.size()), attacked_flags_(in.attacks.size()) {}
 
 void TrialRecord::add(const StepRecord& step) {
   attacked_.push_back(step.attacked);
@@ -20,11 +20,10 @@ void TrialRecord::add(const StepRecord& step) {
     ++excluded_;
   }
   ++steps_;
-  if (step.has_detector) addDetection(step);
+  if (has_detector_) addDetection(step);
 }
 
 void TrialRecord::addDetection(const StepRecord& step) {
-  has_detector_ = true;
   detections_ += step.flagged;
   if (!step.attacked) {
     run_length_ = 0;

@@ -18,7 +18,6 @@ struct TrialOutcome {
 struct StepRecord {
   bool attacked = false;
   bool unsafe = false;
-  bool has_detector = false;
   bool flagged = false;               // the detector rejected the VPR estimate
   bool match_correct = false;         // the VPR estimate lies within tolerance of the truth
   int attack = 0;                     // index of the attack (when attacked)
@@ -28,7 +27,8 @@ struct StepRecord {
 
 class TrialRecord {
  public:
-  TrialRecord(const ParadigmInputs& in, bool simulated);
+  // `has_detector`: the method has one, so its detections are counted.
+  TrialRecord(const ParadigmInputs& in, bool simulated, bool has_detector);
   void add(const StepRecord& step);
   void countStateChange() { ++state_changes_; }
   TrialOutcome outcome() const;
