@@ -46,7 +46,11 @@ add_library(advpr_core SHARED
   src/run/merge.cpp
   src/run/parallel.cpp
   src/run/part.cpp
-  src/run/plan.cpp)
+  src/run/plan.cpp
+  src/run/studies/attack_ablation.cpp
+  src/run/studies/detector_evaluation.cpp
+  src/run/studies/paradigm.cpp
+  src/run/studies/studies.cpp)
 add_library(advpr::core ALIAS advpr_core)
 # Matching rounds every product and sum on its own, whatever -march a user
 # builds with, so the batched and the per-query paths agree bit for bit.
@@ -60,7 +64,8 @@ target_include_directories(advpr_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_definitions(advpr_core PRIVATE ADVPR_GIT_HASH="${ADVPR_GIT_HASH}")
+# Only the record writer sees the commit: a new commit recompiles one file (and keeps ccache warm).
+set_source_files_properties(src/results/run_record.cpp PROPERTIES COMPILE_DEFINITIONS ADVPR_GIT_HASH="${ADVPR_GIT_HASH}")
 target_link_libraries(advpr_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_ml fmt::fmt
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads)

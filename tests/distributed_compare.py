@@ -24,13 +24,14 @@ def files(root):
     return out
 
 
-def record(path):
+def record(path, volatile=VOLATILE, volatile_descriptor=VOLATILE_DESCRIPTOR):
+    """record.json without its provenance fields."""
     with open(path) as f:
         r = json.load(f)
-    for k in VOLATILE:
+    for k in volatile:
         r.pop(k, None)
     for d in r.get("descriptors", []):
-        for k in VOLATILE_DESCRIPTOR:
+        for k in volatile_descriptor:
             d.pop(k, None)
     return r
 

@@ -3,6 +3,7 @@
 #include "data/file_lock.hpp"
 #include "run/execute.hpp"
 #include "run/part.hpp"
+#include "run/study.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/results.hpp>
@@ -13,23 +14,6 @@
 namespace advpr {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-// Copies the files a unit wrote (detector evaluation) into the run folder.
-void moveFilesIntoRun(const fs::path& from, const fs::path& to) {
-  std::error_code ec;
-  if (!fs::is_directory(from, ec)) return;
-  for (const auto& entry : fs::recursive_directory_iterator(from)) {
-    if (!entry.is_regular_file()) continue;
-    if (entry.path().extension() == ".lock") continue;
-    const fs::path target = to / fs::relative(entry.path(), from);
-    ensureDirectory(target.parent_path(), "output folder");
-    writeFileAtomic(target, readFile(entry.path()));
-  }
-}
-
-}  // namespace
 
 MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::string>* missing) {
   ensureDirectory(run.output, "output folder");
@@ -83,59 +67,22 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::st
   for (const auto& d : descriptors)
     if (d) record.descriptors.push_back(*d);
 
-  const auto& ds = run.dataset;
-  const std::size_t nd = run.descriptors.size();
-  std::string table;
-  // Paradigm: cells concatenated over trial blocks, in trial order.
-  ParadigmResult paradigm;
-  AblationResult ablation;
-  bool has_paradigm = false, has_ablation = false;
+  // Each study's parts in plan order, then each study's results in the registered order.
+  std::vector<std::pair<const Study*, std::unique_ptr<StudyMerge>>> merges;
+  for (const Study* study : studies()) merges.emplace_back(study, nullptr);
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const WorkUnit& unit = run.units[i];
-    const Part& p = parts[i];
-    if (unit.kind == UnitKind::Paradigm) {
-      if (!has_paradigm) {
-        has_paradigm = true;
-        paradigm.descriptors = run.descriptors;
-        paradigm.methods = p.methods;
-        paradigm.cells.assign(nd, std::vector<CellResult>(p.methods.size()));
-      }
-      if (p.methods != paradigm.methods || p.cells.size() != p.methods.size())
-        fail("{}: its methods differ from the run's other parts; delete the parts folder and re-run",
-             partFile(run, unit).string());
-      for (std::size_t k = 0; k < p.cells.size(); ++k) {
-        auto& cell = paradigm.cells[static_cast<std::size_t>(unit.descriptor)][k];
-        const auto& add = p.cells[k];
-        cell.trials.insert(cell.trials.end(), add.trials.begin(), add.trials.end());
-        cell.errors.insert(cell.errors.end(), add.errors.begin(), add.errors.end());
-        cell.trial_steps.insert(cell.trial_steps.end(), add.trial_steps.begin(), add.trial_steps.end());
-      }
-      paradigm.steps += p.steps;
-    } else if (unit.kind == UnitKind::Ablation) {
-      if (!has_ablation) {
-        has_ablation = true;
-        ablation.descriptors = run.descriptors;
-        ablation.groups = p.ablation.groups;
-        ablation.fractions = p.ablation.fractions;
-      }
-      for (AblationSample s : p.ablation.samples) {
-        if (unit.descriptor >= 0) s.descriptor = unit.descriptor;
-        ablation.samples.push_back(s);
-      }
-    } else {
-      moveFilesIntoRun(filesDir(partFile(run, unit)), run.output);
-      table = p.table;
-      record.steps = p.steps;
-    }
+    auto it = std::find_if(merges.begin(), merges.end(), [&](const auto& sm) { return unit.study == sm.first->name(); });
+    if (it == merges.end()) studyNamed(unit.study, planFile(run.output).string());  // fails naming the study
+    if (!it->second) it->second = it->first->merger(run);
+    it->second->add(unit, parts[i]);
   }
-  if (has_paradigm) {
-    table = writeParadigmResults(run.output, paradigm, ds.unit, ds.name, ds.unit_label, run.protocol);
-    record.steps = paradigm.steps;
-  }
-  if (has_ablation) {
-    if (run.kind == toString(ExperimentKind::AttackAblation)) record.steps = static_cast<long long>(ablation.samples.size());
-    table += fmt::format("\n## Attack ablation (every query attacked; errors in {})\n\n", ds.unit_label) +
-             writeAblationResults(run.output, ablation, ds.unit, ds.tolerance);
+  std::string table;
+  for (auto& [study, merge] : merges) {
+    if (!merge) continue;
+    const StudyOutput out = merge->write();
+    table += out.table;
+    if (run.kind == study->name()) record.steps = out.steps;  // the experiment kind's own study counts the steps
   }
   writeFileAtomic(run.output / "manifest.resolved.yaml", run.resolved_manifest);
   // Written last: its presence marks the run as finished.

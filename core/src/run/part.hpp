@@ -6,27 +6,35 @@
 #pragma once
 #include "results/run_record.hpp"
 
+#include <advpr/error.hpp>
 #include <advpr/paradigm.hpp>
 #include <advpr/results.hpp>
 
+#include <cstring>
 #include <filesystem>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 namespace advpr {
 
+// What each study's units carry (run/studies/): one alternative per study.
+struct ParadigmPart {  // one descriptor's cells, per method, for the unit's trials
+  std::vector<std::string> methods;
+  std::vector<CellResult> cells;
+};
+struct DetectorEvaluationPart {  // its Markdown table; its files wait in filesDir()
+  std::string table;
+};
+using PartPayload = std::variant<ParadigmPart, AblationResult, DetectorEvaluationPart>;
+
 struct Part {
-  std::string unit, manifest_hash, inputs_hash, host, started, finished;
+  std::string unit, study, manifest_hash, inputs_hash, host, started, finished;
   double seconds = 0, simulation_seconds = 0;
   long long steps = 0;
   std::vector<DescriptorRecord> descriptors;  // the descriptors this unit described
-  // Paradigm units: one descriptor's cells, per method, for the unit's trials.
-  std::vector<std::string> methods;
-  std::vector<CellResult> cells;
-  // Ablation units (sample.descriptor indexes `descriptors`).
-  AblationResult ablation;
-  // Detector evaluation: its Markdown table; its files wait in filesDir().
-  std::string table;
+  PartPayload payload;
 };
 
 void writePart(const std::filesystem::path& file, const Part& part);
@@ -34,5 +42,24 @@ void writePart(const std::filesystem::path& file, const Part& part);
 Part readPart(const std::filesystem::path& file);
 // Where a unit that writes files of its own (detector evaluation) puts them until the merge.
 std::filesystem::path filesDir(const std::filesystem::path& part_file);
+
+// Raw bytes of trivially copyable values, for a payload's large arrays.
+template <typename T>
+Json::binary_t bytesOf(const std::vector<T>& values) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  std::vector<std::uint8_t> bytes(values.size() * sizeof(T));
+  if (!bytes.empty()) std::memcpy(bytes.data(), values.data(), bytes.size());
+  return Json::binary_t(std::move(bytes));
+}
+
+template <typename T>
+std::vector<T> valuesOf(const Json& j, const std::filesystem::path& file) {
+  const auto& bytes = j.get_binary();
+  if (bytes.size() % sizeof(T) != 0)
+    fail("{}: a binary field has {} bytes, not a multiple of {}", file.string(), bytes.size(), sizeof(T));
+  std::vector<T> values(bytes.size() / sizeof(T));
+  if (!values.empty()) std::memcpy(values.data(), bytes.data(), bytes.size());
+  return values;
+}
 
 }  // namespace advpr

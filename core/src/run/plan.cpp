@@ -2,7 +2,7 @@
 #include "run/plan.hpp"
 
 #include "config/yaml_reader.hpp"
-#include "loop/ablation.hpp"
+#include "run/study.hpp"
 #include "loop/detector_stage.hpp"
 
 #include <advpr/atomic_file.hpp>
@@ -19,18 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Trials of a paradigm run are cut into this many blocks per descriptor,
-// whatever the number of processes: enough units to keep 8+ ranks busy on a
-// one-descriptor run, few enough that a part's fixed cost stays small.
-constexpr int kTrialBlocks = 8;
-// An image-space step attacks and describes an image: roughly this many
-// feature-space steps (measured on the Corridor CNN manifests; only the
-// balance between units depends on it).
-constexpr double kImageCost = 200.0;
-// Every ablation sample is an attacked match (an incremental re-score over
-// all references); a paradigm step is mostly a cached clean match: measured
-// on Nordland's Table II, 106 us per ablation sample vs 5 us per step.
-constexpr double kAttackedMatchCost = 20.0;
+// 2: units name their study (run/study.hpp).
+constexpr const char* kPlanFormat = "advpr-plan/2";
 
 // What a finished run depends on besides its resolved manifest: the bytes of
 // every data file, of every plugin library it loads and of every file a
@@ -82,49 +72,13 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
 
 std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
   std::vector<WorkUnit> units;
-  const double nq = static_cast<double>(queries);
-  const double step_cost = m.attacks.space == AttackSpace::Image ? kImageCost : 1.0;
-  const int nd = static_cast<int>(m.descriptors.size());
-  if (m.kind == ExperimentKind::Paradigm) {
-    // A matched simulation needs its real detector's rates over all trials:
-    // such runs are cut by descriptor only.
-    const auto matched = std::count_if(m.methods.begin(), m.methods.end(), [](const MethodSpec& s) { return s.matched_simulation; });
-    const double methods = static_cast<double>(m.methods.size() + static_cast<std::size_t>(matched));
-    const int block = matched ? m.trials : (m.trials + kTrialBlocks - 1) / kTrialBlocks;
-    for (int d = 0; d < nd; ++d)
-      for (int b = 0; b < m.trials; b += block) {
-        const int e = std::min(m.trials, b + block);
-        units.push_back({fmt::format("paradigm-d{}-t{:04d}-{:04d}", d, b, e), UnitKind::Paradigm, d, b, e,
-                         (e - b) * nq * methods * step_cost});
-      }
-  }
-  if (m.kind == ExperimentKind::AttackAblation || m.ablation.with_paradigm) {
-    // Jobs (loop/ablation.hpp) in blocks: per descriptor in feature space; in
-    // image space each attacked image is described by every descriptor at once.
-    const double fractions = static_cast<double>(m.ablation.fractions.size());
-    const double groups = m.ablation.choose == AblationGroups::Each ? static_cast<double>(m.attacks.list.size()) : 1.0;
-    auto addBlocks = [&](int d, int jobs, double job_cost) {
-      const int block = (jobs + kTrialBlocks - 1) / kTrialBlocks;
-      for (int b = 0; b < jobs; b += block) {
-        const int e = std::min(jobs, b + block);
-        units.push_back({fmt::format("ablation-{}-j{:04d}-{:04d}", d < 0 ? "all" : "d" + std::to_string(d), b, e),
-                         UnitKind::Ablation, d, b, e, (e - b) * job_cost});
-      }
-    };
-    if (m.attacks.space == AttackSpace::Image)
-      addBlocks(-1, ablationJobs(m, nd, static_cast<int>(queries)), groups * fractions * nd * kImageCost);
-    else
-      for (int d = 0; d < nd; ++d) addBlocks(d, ablationJobs(m, 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);
-  }
-  if (m.kind == ExperimentKind::DetectorEvaluation)
-    units.push_back({"detector_evaluation", UnitKind::DetectorEvaluation, -1, 0, 0,
-                     nq * static_cast<double>(m.attacks.list.size() * m.evaluation.fractions.size() * m.methods.size()) *
-                         nd * step_cost});
+  for (const Study* study : studies())
+    if (study->runsIn(m)) study->planUnits(m, queries, units);
   // Each descriptor's units side by side (paradigm blocks, then ablation
   // blocks), all-descriptor units last: a process loads a descriptor's
   // features once, and a shard's stretch of the plan touches few descriptors.
-  // The merge appends by kind in this order, which keeps trials and
-  // descriptors ascending within each kind.
+  // The merge appends each study's parts in this order, which keeps trials
+  // and descriptors ascending within each study.
   auto key = [](const WorkUnit& u) { return u.descriptor < 0 ? std::numeric_limits<int>::max() : u.descriptor; };
   std::stable_sort(units.begin(), units.end(), [&](const WorkUnit& a, const WorkUnit& b) { return key(a) < key(b); });
   return units;
@@ -182,16 +136,14 @@ Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun)
 }
 
 Json unitJson(const WorkUnit& u) {
-  static const char* kinds[] = {"paradigm", "ablation", "detector_evaluation"};
-  return Json{{"id", u.id}, {"kind", kinds[static_cast<int>(u.kind)]}, {"descriptor", u.descriptor},
+  return Json{{"id", u.id}, {"study", u.study}, {"descriptor", u.descriptor},
               {"begin", u.begin}, {"end", u.end}, {"cost", u.cost}};
 }
 
-WorkUnit unitFrom(const Json& j) {
+WorkUnit unitFrom(const Json& j, const fs::path& plan_file) {
   WorkUnit u;
   u.id = j.at("id").get<std::string>();
-  const auto kind = j.at("kind").get<std::string>();
-  u.kind = kind == "paradigm" ? UnitKind::Paradigm : kind == "ablation" ? UnitKind::Ablation : UnitKind::DetectorEvaluation;
+  u.study = studyNamed(j.at("study").get<std::string>(), plan_file.string()).name();
   u.descriptor = j.at("descriptor").get<int>();
   u.begin = j.at("begin").get<int>();
   u.end = j.at("end").get<int>();
@@ -268,7 +220,7 @@ std::string planJson(const Plan& plan) {
                         {"descriptors", r.descriptors},      {"units", units},
                         {"resolved_manifest", r.resolved_manifest}, {"protocol", r.protocol}});
   }
-  return Json{{"format", "advpr-plan/1"},
+  return Json{{"format", kPlanFormat},
               {"base_output", plan.base_output.string()},
               {"sweep", plan.sweep},
               {"report", plan.report},
@@ -283,9 +235,9 @@ Plan readPlan(const fs::path& plan_file) {
          "plan.json there)", plan_file.string());
   try {
     const Json j = Json::parse(readFile(plan_file));
-    if (j.at("format") != "advpr-plan/1")
-      fail("{}: format '{}' is not advpr-plan/1; merge it with the advpr that wrote it", plan_file.string(),
-           j.at("format").dump());
+    if (j.at("format") != kPlanFormat)
+      fail("{}: format '{}' is not {}; merge it with the advpr that wrote it", plan_file.string(),
+           j.at("format").dump(), kPlanFormat);
     Plan plan;
     plan.base_output = j.at("base_output").get<std::string>();
     plan.sweep = j.at("sweep").get<bool>();
@@ -307,7 +259,7 @@ Plan readPlan(const fs::path& plan_file) {
       run.report = r.at("report").get<bool>();
       run.dataset = datasetRecordFrom(r.at("dataset"));
       run.descriptors = r.at("descriptors").get<std::vector<std::string>>();
-      for (const auto& u : r.at("units")) run.units.push_back(unitFrom(u));
+      for (const auto& u : r.at("units")) run.units.push_back(unitFrom(u, plan_file));
       plan.runs.push_back(std::move(run));
     }
     return plan;

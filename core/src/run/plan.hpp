@@ -1,7 +1,8 @@
 // Internal to libadvpr_core: a manifest planned as work units. Every sweep
 // point is a run; every run is cut into units -- blocks of trials per
 // descriptor for the paradigm, one per descriptor for the ablation, one for a
-// detector evaluation -- each with a cost estimate. The plan depends on the
+// detector evaluation, as each study (run/studies/) plans them -- each with a
+// cost estimate. The plan depends on the
 // manifest and the data only (never on how many processes share it), so any
 // split of its units over shards, MPI ranks or array tasks merges to the
 // same results (docs/distributed.md). plan.json in the base output folder
@@ -19,11 +20,9 @@
 
 namespace advpr {
 
-enum class UnitKind { Paradigm, Ablation, DetectorEvaluation };
-
 struct WorkUnit {
-  std::string id;  // names its part file: "paradigm-d0-t0013-0026"
-  UnitKind kind = UnitKind::Paradigm;
+  std::string id;     // names its part file: "paradigm-d0-t0013-0026"
+  std::string study;  // the study that plans, computes and merges it (run/study.hpp)
   int descriptor = -1;  // index into the run's descriptors; -1: all of them
   int begin = 0, end = 0;  // paradigm: trials [begin, end); ablation: its jobs [begin, end)
   double cost = 0;  // relative estimate: query steps x methods, x kImageCost in image space

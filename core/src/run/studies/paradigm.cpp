@@ -1,0 +1,268 @@
+// Study "paradigm": the paper's experiment paradigm (Table II, Figs. 5-6).
+// Trials are cut into blocks per descriptor; contiguous blocks run as one
+// loop call and are split into their parts afterwards; the merge
+// concatenates every cell's trials in trial order.
+#include "run/study.hpp"
+
+#include "loop/detector_stage.hpp"
+#include "run/progress.hpp"
+
+#include <advpr/paradigm.hpp>
+#include <advpr/results.hpp>
+
+#include <algorithm>
+
+namespace advpr {
+
+namespace {
+
+// Trials are cut into this many blocks per descriptor, whatever the number
+// of processes: enough units to keep 8+ ranks busy on a one-descriptor run,
+// few enough that a part's fixed cost stays small.
+constexpr int kTrialBlocks = 8;
+// An image-space step attacks and describes an image: roughly this many
+// feature-space steps (measured on the Corridor CNN manifests).
+constexpr double kImageCost = 200.0;
+
+ParadigmInputs paradigmInputs(const Manifest& m, const RunInputs& inputs, const std::vector<MethodFactory>& methods) {
+  ParadigmInputs in;
+  in.descriptors = &inputs.descriptors;
+  in.images = inputs.imageData();
+  in.reference_position = inputs.data().reference_position;
+  in.query_position = inputs.data().query_position;
+  in.tolerance = inputs.data().tolerance;
+  in.unit = inputs.data().unit;
+  in.attacks = inputs.attacks;
+  in.methods = methods;
+  in.scenario = m.scenario;
+  in.fraction_min = m.attacks.fraction_min;
+  in.fraction_max = m.attacks.fraction_max;
+  in.lov_threshold = m.lov_threshold;
+  in.seed = m.seed;
+  in.trials = m.trials;
+  in.threads = m.threads;
+  if (m.calibration.loop_scores_evaluation && !inputs.hasCalibrationTraverse())
+    for (std::size_t i = 0; i < in.query_position.size(); ++i)
+      in.scored_frames.push_back(m.calibration.splitOf(static_cast<int>(i), static_cast<int>(in.query_position.size())) ==
+                                 Split::Evaluation);
+  return in;
+}
+
+// Sum of a property over a cell's trials.
+double total(const CellResult& cell, const std::string& key) {
+  double sum = 0;
+  for (const auto& t : cell.trials)
+    for (const auto& [k, v] : t)
+      if (k == key) sum += v;
+  return sum;
+}
+
+// The simulated AAD of a method with matched_simulation, at the TP/FP rates
+// its real detector reached in this loop on each descriptor.
+MethodFactory matchedSimulation(const Registry& registry, const MethodSpec& spec, const MethodFactory& real,
+                                const ParadigmResult& result, std::size_t k, std::ostream* log) {
+  MethodFactory f;
+  f.name = spec.name + "_sim";
+  f.navigator = real.navigator;
+  f.navigator_origin = real.navigator_origin;
+  f.matcher_origin = real.matcher_origin;
+  f.matcher = real.matcher;
+  f.descriptors = real.descriptors;
+  for (std::size_t d = 0; d < result.descriptors.size(); ++d) {
+    const auto& cell = result.cells[d][k];
+    auto rate = [&](const char* flags, const char* steps) {
+      const double n = total(cell, steps);
+      return n > 0 ? total(cell, flags) / n : 0.0;
+    };
+    // Both false-positive rates: on clean steps with a correct match and with a wrong one (a real
+    // detector also rejects clean failures; a simulation at one pooled rate would flag random steps).
+    const double tp = rate("flags_on_attacked", "attacked_steps");
+    const double fp = rate("flags_on_clean_correct", "clean_correct_steps");
+    const double fp_wrong = rate("flags_on_clean_wrong", "clean_wrong_steps");
+    PluginUse use{"simulated_aad", "simulated_aad", {{"tp", tp}, {"fp", fp}, {"fp_wrong_match", fp_wrong}},
+                  spec.detector->where, {}};
+    f.detectors.push_back(build<Detector>(registry, PluginKind::Detector, use));
+    f.detector_origin = {"simulated_aad", "matched simulation"};
+    if (log)
+      *log << fmt::format("  {} on {}: measured TP {:.1f}% / FP {:.1f}% on correct, {:.1f}% on wrong clean matches -> {}\n",
+                          spec.name, result.descriptors[d], 100 * tp, 100 * fp, 100 * fp_wrong, f.name);
+  }
+  return f;
+}
+
+// For each method with matched_simulation: its simulation, with the same
+// navigator, run on the same trials (common random numbers) and placed next to it.
+void addMatchedSimulations(const Registry& registry, const Manifest& m, const ParadigmInputs& in,
+                           ParadigmResult& result, std::ostream* log) {
+  ParadigmInputs sim = in;
+  sim.methods.clear();
+  std::vector<std::size_t> after;  // index of the real method each simulation follows
+  for (std::size_t k = 0; k < m.methods.size(); ++k) {
+    if (!m.methods[k].matched_simulation) continue;
+    sim.methods.push_back(matchedSimulation(registry, m.methods[k], in.methods[k], result, k, log));
+    after.push_back(k);
+  }
+  if (sim.methods.empty()) return;
+  const auto extra = runParadigm(sim);
+  result.steps += extra.steps;
+  // Insert from the back so earlier indices stay valid.
+  for (std::size_t j = after.size(); j-- > 0;) {
+    const std::size_t at = after[j] + 1;
+    result.methods.insert(result.methods.begin() + static_cast<long>(at), extra.methods[j]);
+    for (std::size_t d = 0; d < result.descriptors.size(); ++d)
+      result.cells[d].insert(result.cells[d].begin() + static_cast<long>(at), extra.cells[d][j]);
+  }
+}
+
+// Trials [begin, end) of a one-descriptor cell computed for trials from `first`.
+CellResult sliceTrials(const CellResult& cell, int first, int begin, int end) {
+  CellResult out;
+  std::size_t offset = 0;
+  for (int t = 0; t < begin - first; ++t) offset += cell.trial_steps[static_cast<std::size_t>(t)];
+  for (int t = begin - first; t < end - first; ++t) {
+    const auto steps = cell.trial_steps[static_cast<std::size_t>(t)];
+    out.trials.push_back(cell.trials[static_cast<std::size_t>(t)]);
+    out.trial_steps.push_back(steps);
+    out.errors.insert(out.errors.end(), cell.errors.begin() + static_cast<long>(offset),
+                      cell.errors.begin() + static_cast<long>(offset + steps));
+    offset += steps;
+  }
+  return out;
+}
+
+Json cellJson(const CellResult& cell) {
+  Json trials = Json::array();
+  for (const auto& properties : cell.trials) {
+    Json keys = Json::array();
+    std::vector<double> numbers;
+    for (const auto& [k, v] : properties) {
+      keys.push_back(k);
+      numbers.push_back(v);
+    }
+    trials.push_back(Json{{"keys", keys}, {"values", bytesOf(numbers)}});
+  }
+  std::vector<std::uint64_t> steps(cell.trial_steps.begin(), cell.trial_steps.end());
+  return Json{{"trials", trials}, {"errors", bytesOf(cell.errors)}, {"trial_steps", bytesOf(steps)}};
+}
+
+CellResult cellFrom(const Json& j, const std::filesystem::path& file) {
+  CellResult cell;
+  for (const auto& t : j.at("trials")) {
+    const auto keys = t.at("keys").get<std::vector<std::string>>();
+    const auto values = valuesOf<double>(t.at("values"), file);
+    if (keys.size() != values.size()) fail("{}: a trial has {} keys and {} values", file.string(), keys.size(), values.size());
+    Properties p;
+    for (std::size_t k = 0; k < keys.size(); ++k) p.emplace_back(keys[k], values[k]);
+    cell.trials.push_back(std::move(p));
+  }
+  cell.errors = valuesOf<float>(j.at("errors"), file);
+  for (auto s : valuesOf<std::uint64_t>(j.at("trial_steps"), file)) cell.trial_steps.push_back(static_cast<std::size_t>(s));
+  return cell;
+}
+
+class ParadigmMerge final : public StudyMerge {
+ public:
+  explicit ParadigmMerge(const RunPlan& run) : run_(run) {
+    result_.descriptors = run.descriptors;
+  }
+  void add(const WorkUnit& unit, const Part& part) override {
+    const auto& p = std::get<ParadigmPart>(part.payload);
+    if (result_.cells.empty()) {
+      result_.methods = p.methods;
+      result_.cells.assign(run_.descriptors.size(), std::vector<CellResult>(p.methods.size()));
+    }
+    if (p.methods != result_.methods || p.cells.size() != p.methods.size())
+      fail("{}: its methods differ from the run's other parts; delete the parts folder and re-run",
+           partFile(run_, unit).string());
+    for (std::size_t k = 0; k < p.cells.size(); ++k) {
+      auto& cell = result_.cells[static_cast<std::size_t>(unit.descriptor)][k];
+      const auto& add = p.cells[k];
+      cell.trials.insert(cell.trials.end(), add.trials.begin(), add.trials.end());
+      cell.errors.insert(cell.errors.end(), add.errors.begin(), add.errors.end());
+      cell.trial_steps.insert(cell.trial_steps.end(), add.trial_steps.begin(), add.trial_steps.end());
+    }
+    result_.steps += part.steps;
+  }
+  StudyOutput write() override {
+    const auto& ds = run_.dataset;
+    return {writeParadigmResults(run_.output, result_, ds.unit, ds.name, ds.unit_label, run_.protocol), result_.steps};
+  }
+
+ private:
+  const RunPlan& run_;
+  ParadigmResult result_;
+};
+
+class ParadigmStudy final : public Study {
+ public:
+  const char* name() const override { return "paradigm"; }
+  bool runsIn(const Manifest& m) const override { return m.kind == ExperimentKind::Paradigm; }
+  bool needsMethods() const override { return true; }
+
+  void planUnits(const Manifest& m, std::size_t queries, std::vector<WorkUnit>& units) const override {
+    const double nq = static_cast<double>(queries);
+    const double step_cost = m.attacks.space == AttackSpace::Image ? kImageCost : 1.0;
+    // A matched simulation needs its real detector's rates over all trials:
+    // such runs are cut by descriptor only.
+    const auto matched = std::count_if(m.methods.begin(), m.methods.end(),
+                                       [](const MethodSpec& s) { return s.matched_simulation; });
+    const double methods = static_cast<double>(m.methods.size() + static_cast<std::size_t>(matched));
+    const int block = matched ? m.trials : (m.trials + kTrialBlocks - 1) / kTrialBlocks;
+    for (int d = 0; d < static_cast<int>(m.descriptors.size()); ++d)
+      for (int b = 0; b < m.trials; b += block) {
+        const int e = std::min(m.trials, b + block);
+        units.push_back({fmt::format("paradigm-d{}-t{:04d}-{:04d}", d, b, e), name(), d, b, e,
+                         (e - b) * nq * methods * step_cost});
+      }
+  }
+
+  std::vector<UnitOutcome> execute(const StudyInputs& s, const std::vector<const WorkUnit*>& units) const override {
+    const auto t0 = Clock::now();
+    ParadigmInputs in = paradigmInputs(s.manifest, s.inputs, s.methods);
+    in.trial_begin = units.front()->begin;
+    in.trial_end = units.back()->end;
+    ProgressBar bar(s.log, "trials");
+    auto result = runParadigm(in, [&](int done, int count) { bar(done, count); });
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (result.attacked_images > 0 && s.log)
+      *s.log << fmt::format("  image space: {} attacked images described in {:.1f} s ({:.1f} images/s, "
+                            "attacks and simulation included)\n",
+                            result.attacked_images, seconds, result.attacked_images / seconds);
+    addMatchedSimulations(s.registry, s.manifest, in, result, s.log);
+    std::vector<UnitOutcome> out;
+    for (const WorkUnit* block : units) {
+      ParadigmPart part{result.methods, {}};
+      long long steps = 0;
+      for (const auto& cell : result.cells[0]) {
+        part.cells.push_back(sliceTrials(cell, in.trial_begin, block->begin, block->end));
+        steps += static_cast<long long>(part.cells.back().errors.size());
+      }
+      out.push_back({std::move(part), steps});
+    }
+    return out;
+  }
+
+  std::unique_ptr<StudyMerge> merger(const RunPlan& run) const override { return std::make_unique<ParadigmMerge>(run); }
+
+  Json payloadJson(const PartPayload& payload) const override {
+    const auto& p = std::get<ParadigmPart>(payload);
+    Json cells = Json::array();
+    for (const auto& c : p.cells) cells.push_back(cellJson(c));
+    return Json{{"methods", p.methods}, {"cells", cells}};
+  }
+  PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const override {
+    ParadigmPart p;
+    p.methods = j.at("methods").get<std::vector<std::string>>();
+    for (const auto& c : j.at("cells")) p.cells.push_back(cellFrom(c, file));
+    return p;
+  }
+};
+
+}  // namespace
+
+const Study& paradigmStudy() {
+  static const ParadigmStudy study;
+  return study;
+}
+
+}  // namespace advpr

@@ -1,0 +1,76 @@
+// Internal to libadvpr_core: an experiment kind as the run stage sees it.
+// A study plans a run's work units, computes them into parts, merges the
+// parts and writes its results; the stage (plan.cpp, execute.cpp, merge.cpp)
+// only loops over the registered studies. Each kind is one file under
+// run/studies/ and one line in studies.cpp (docs/architecture.md).
+#pragma once
+#include "describe/run_inputs.hpp"
+#include "run/part.hpp"
+#include "run/plan.hpp"
+
+#include <advpr/detector.hpp>
+#include <advpr/manifest.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace advpr {
+
+struct MethodFactory;
+
+// One descriptor group's loaded inputs, shared by the group's units.
+struct StudyInputs {
+  const RunPlan& run;
+  const Manifest& manifest;  // cut to the group's descriptor (all of them for descriptor -1)
+  const RunInputs& inputs;
+  const std::vector<MethodFactory>& methods;  // built when a study of the group needsMethods()
+  Registry& registry;
+  std::ostream* log;
+};
+
+struct UnitOutcome {
+  PartPayload payload;
+  long long steps = 0;  // what the unit computed: query steps, ablation samples, scored queries
+};
+
+// What a study's merge adds to the run: its part of the printed summary and the record's steps.
+struct StudyOutput {
+  std::string table;
+  long long steps = 0;
+};
+
+// Receives the run's parts of one study in plan order, then writes the results.
+class StudyMerge {
+ public:
+  virtual ~StudyMerge() = default;
+  virtual void add(const WorkUnit& unit, const Part& part) = 0;
+  virtual StudyOutput write() = 0;
+};
+
+class Study {
+ public:
+  virtual ~Study() = default;
+  // The unit kind, and the experiment kind (manifest `kind:`) whose record counts its steps.
+  virtual const char* name() const = 0;
+  // Does a run of this manifest have units of this study?
+  virtual bool runsIn(const Manifest& m) const = 0;
+  // Appends the run's units, each with a relative cost estimate (only the balance between shards depends on it).
+  virtual void planUnits(const Manifest& m, std::size_t queries, std::vector<WorkUnit>& units) const = 0;
+  virtual bool needsMethods() const = 0;
+  // Computes contiguous units of one descriptor group (each begins where the
+  // previous ends) as one call: one outcome per unit, in order.
+  virtual std::vector<UnitOutcome> execute(const StudyInputs& in, const std::vector<const WorkUnit*>& units) const = 0;
+  virtual std::unique_ptr<StudyMerge> merger(const RunPlan& run) const = 0;
+  virtual Json payloadJson(const PartPayload& payload) const = 0;
+  virtual PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const = 0;
+};
+
+// The registered studies, in the order their results are written.
+const std::vector<const Study*>& studies();
+// Fails naming `where` (a plan or part file) and the known studies when none has that name.
+const Study& studyNamed(const std::string& name, const std::string& where = "internal");
+
+}  // namespace advpr

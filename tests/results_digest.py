@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""Digests of an advpr output folder, to prove a refactoring changed no result.
+
+`results_digest.py write FOLDER OUT.json` records a sha256 per file;
+`results_digest.py check FOLDER RECORDED.json` compares a new run against it.
+record.json loses its provenance (host, times, git hash, paths) first, as in
+distributed_compare.py; lock files and the rendered report's images (whose
+metadata name matplotlib's version) are left out.
+"""
+import hashlib
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import distributed_compare  # noqa: E402
+
+VOLATILE = distributed_compare.VOLATILE | {"git_hash", "overrides", "manifest_file"}
+VOLATILE_DESCRIPTOR = distributed_compare.VOLATILE_DESCRIPTOR | {"reference_features", "query_features"}
+SKIPPED_SUFFIXES = (".lock", ".png", ".svg", ".html")
+
+
+def normalised_record(path):
+    r = distributed_compare.record(path, VOLATILE, VOLATILE_DESCRIPTOR)
+    return json.dumps(r, sort_keys=True).encode()
+
+
+def digests(root):
+    out = {}
+    for folder, _, names in os.walk(root):
+        for name in names:
+            if name.endswith(SKIPPED_SUFFIXES) or name in ("manifest.resolved.yaml", "plan.json"):
+                continue
+            path = os.path.join(folder, name)
+            rel = os.path.relpath(path, root)
+            data = normalised_record(path) if name == "record.json" else open(path, "rb").read()
+            out[rel] = hashlib.sha256(data).hexdigest()
+    return dict(sorted(out.items()))
+
+
+def main(argv):
+    if len(argv) != 4 or argv[1] not in ("write", "check"):
+        sys.exit(__doc__)
+    now = digests(argv[2])
+    if not now:
+        sys.exit(f"{argv[2]} holds no results")
+    if argv[1] == "write":
+        with open(argv[3], "w") as f:
+            json.dump(now, f, indent=1)
+            f.write("\n")
+        return
+    with open(argv[3]) as f:
+        recorded = json.load(f)
+    problems = [f"only recorded: {p}" for p in recorded if p not in now]
+    problems += [f"new file: {p}" for p in now if p not in recorded]
+    problems += [f"differs: {p}" for p in now if p in recorded and now[p] != recorded[p]]
+    for line in problems:
+        print(f"{argv[2]}: {line}")
+    if problems:
+        sys.exit(1)
+    print(f"{argv[2]}: {len(now)} files identical to {argv[3]}")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
