@@ -17,7 +17,7 @@ option(ADVPR_BUILD_BENCH "Build the benchmarks" ON)
 option(ADVPR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ADVPR_FUZZ "Build only the kernel and the libFuzzer targets (clang)" OFF)
 if(ADVPR_SANITIZE OR ADVPR_FUZZ)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(ADVPR_FUZZ)
@@ -73,10 +73,10 @@ endif()
 # --- install: headers, core library, CLI, plugins, tools, CMake package ---
 include(CMakePackageConfigHelpers)
 install(DIRECTORY core/include/advpr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS advpr_core EXPORT advprTargets
+install(TARGETS advpr_api advpr_core EXPORT advprTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS advpr_image_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # found beside libadvpr_core
+install(TARGETS advpr_image_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # found beside libadvpr_api
 install(EXPORT advprTargets NAMESPACE advpr:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/advpr)
 configure_package_config_file(cmake/advprConfig.cmake.in
   ${PROJECT_BINARY_DIR}/advprConfig.cmake

@@ -2,6 +2,7 @@
 #include <advpr/conformance.hpp>
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
+#include <advpr/results.hpp>
 #include <advpr/interrupt.hpp>
 #include <advpr/large_buffers.hpp>
 #include <advpr/registry.hpp>
@@ -225,7 +226,7 @@ int dispatch(int argc, char** argv, const MpiSession& mpi) {
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
-  advpr::installInterruptHandlers();
+  advpr::installSignalHandlers();
   try {
     if (command == "run" || command == "validate") {
       if (wantsHelp(argc, argv) || argc < 3) {

@@ -10,6 +10,7 @@ if(ADVPR_HAVE_TORCH)
   find_package(Torch REQUIRED)
   add_executable(advpr_bench_fgsm fgsm_bench.cpp)
   target_link_libraries(advpr_bench_fgsm PRIVATE advpr::core ${TORCH_LIBRARIES})
+  target_include_directories(advpr_bench_fgsm PRIVATE ${PROJECT_SOURCE_DIR}/plugins)
 endif()
 
 add_executable(advpr_bench_descriptor descriptor_bench.cpp)

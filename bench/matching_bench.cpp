@@ -3,7 +3,7 @@
 // full pass. Run: build/bin/advpr_bench_matching
 #include "../tests/test_support.hpp"
 
-#include <advpr/matching.hpp>
+#include <advpr/reference_index.hpp>
 #include <advpr/rng.hpp>
 
 #include <benchmark/benchmark.h>
@@ -18,7 +18,7 @@ using test_support::randomMatrix;
 namespace {
 struct Fixture {
   advpr::FeatureMatrix ref = randomMatrix(3576, 512, 1), query = randomMatrix(64, 512, 2);
-  advpr::Matcher matcher{ref, query, advpr::MatchMetric::Euclidean};
+  advpr::ReferenceIndex matcher{ref, query, advpr::MatchMetric::Euclidean};
 };
 Fixture& fixture() {
   static Fixture f;
@@ -51,7 +51,7 @@ BENCHMARK(BM_FullPass);
 struct Batch {
   std::vector<advpr::FeatureRow> values;
   std::vector<std::vector<int>> locations;
-  std::vector<advpr::Matcher::PerturbedQuery> queries;
+  std::vector<advpr::ReferenceIndex::PerturbedQuery> queries;
   double pairs = 0;
 };
 Batch makeBatch(int share) {

@@ -19,7 +19,7 @@ values uniform over the reference's range, as experiments/common/paradigm.yaml):
             components P of the references (m ops per reference)
 
 A reference survives when its bound is below the query's final second-best
-key (what Matcher returns; against the best key alone -- enough for the
+key (what ReferenceIndex returns; against the best key alone -- enough for the
 index -- in brackets). Rounding slack, which a real kernel must add, is
 left out: it only makes more references survive.
 

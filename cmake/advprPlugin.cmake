@@ -3,7 +3,12 @@
 # Used in-tree and, through the installed CMake package, by third parties.
 function(advpr_add_plugin name)
   add_library(advpr_${name} MODULE ${ARGN})
-  target_link_libraries(advpr_${name} PRIVATE advpr::core)
+  # Plugins see the plugin API only (advpr::api), never the kernel: an
+  # undefined symbol -- a call into the kernel -- fails the link, not a run.
+  target_link_libraries(advpr_${name} PRIVATE advpr::api)
+  if(NOT ADVPR_SANITIZE AND NOT ADVPR_FUZZ)  # sanitizer runtimes resolve at load time
+    target_link_options(advpr_${name} PRIVATE -Wl,--no-undefined)
+  endif()
   set_target_properties(advpr_${name} PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
   if(DEFINED ADVPR_PLUGIN_OUTPUT_DIR)
     set_target_properties(advpr_${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ADVPR_PLUGIN_OUTPUT_DIR})

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Builds the test suite with AddressSanitizer + UndefinedBehaviorSanitizer
-# (g++, build-asan/, without the LibTorch-based fgsm plugin, whose tests run
-# in the normal build) and runs it. Any sanitizer report fails a test.
+# (g++, build-asan/, without the LibTorch-based plugins and the benchmarks,
+# whose code the normal build tests) and runs it. Any sanitizer report fails
+# a test. -O1 -g1: half the compile time of -O2 -g; reports keep function
+# names and line numbers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADVPR_SANITIZE=ON -DADVPR_WITH_TORCH=OFF \
-  -DADVPR_BUILD_BENCH=OFF >/dev/null
+source scripts/compiler-cache.sh
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+  -DADVPR_SANITIZE=ON -DADVPR_WITH_TORCH=OFF -DADVPR_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 cmake --build build-asan -j"$(nproc)"
 # Leak checking is off: OpenCV's and glib's one-time allocations would drown real reports.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1

@@ -71,6 +71,8 @@ add_test(NAME oracle_detectors
 set_tests_properties(oracle_detectors PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME plugin_faults
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_faults.sh ${PROJECT_BINARY_DIR}/bin/advpr ${PROJECT_SOURCE_DIR})
+# No include runs up the kernel's layers; plugins include the plugin API alone (docs/architecture.md).
+add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME report_fixture
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_fixture.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 
@@ -78,6 +80,7 @@ if(ADVPR_HAVE_TORCH)
   find_package(Torch REQUIRED)
   add_executable(advpr_fgsm_tests fgsm_test.cpp)
   target_link_libraries(advpr_fgsm_tests PRIVATE advpr::core ${TORCH_LIBRARIES} GTest::gtest GTest::gtest_main)
+  target_include_directories(advpr_fgsm_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins)
   target_compile_definitions(advpr_fgsm_tests PRIVATE ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
   add_dependencies(advpr_fgsm_tests advpr_attack_fgsm advpr_descriptor_torchscript advpr_descriptor_onnx)
   gtest_discover_tests(advpr_fgsm_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
@@ -92,3 +95,10 @@ add_test(NAME defences_matchers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/defences_matchers.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared)
 add_test(NAME image_batches
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/image_batches.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared)
+
+# The longest tests start first (a fresh build directory has no timings for
+# ctest to order by): with -j2 the short ones fill the other core meanwhile.
+set_tests_properties(exported_descriptors PROPERTIES COST 150)
+set_tests_properties(image_batches PROPERTIES COST 90)
+set_tests_properties(cli_end_to_end PROPERTIES COST 55)
+set_tests_properties(export_parity PROPERTIES COST 25)

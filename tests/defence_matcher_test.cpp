@@ -30,7 +30,7 @@ struct World {
         d.reference(r, c) = static_cast<float>(rng.uniform());
         d.query(r, c) = d.reference(r, c) + noise * static_cast<float>(rng.normal());
       }
-    d.matcher = std::make_unique<advpr::Matcher>(d.reference, d.query, advpr::MatchMetric::Euclidean);
+    d.index = std::make_unique<advpr::ReferenceIndex>(d.reference, d.query, advpr::MatchMetric::Euclidean);
     in.descriptors = &descs;
     for (int i = 0; i < n; ++i) in.reference_position.push_back(i), in.query_position.push_back(i);
     in.attacks = {{"reference", make<advpr::Attack>(advpr::PluginKind::Attack, "reference")}};
@@ -110,7 +110,7 @@ advpr::DescriptorData defended(const advpr::DescriptorData& bare, std::shared_pt
   if (defence->appliesToReference())
     for (int r = 0; r < d.reference.rows(); ++r) defence->transformFeatures(d.reference.row(r), rng);
   for (int r = 0; r < d.query.rows(); ++r) defence->transformFeatures(d.query.row(r), rng);
-  d.matcher = std::make_unique<advpr::Matcher>(d.reference, d.query, advpr::MatchMetric::Euclidean);
+  d.index = std::make_unique<advpr::ReferenceIndex>(d.reference, d.query, advpr::MatchMetric::Euclidean);
   d.value_min = bare.reference.minCoeff();
   d.value_max = bare.reference.maxCoeff();
   d.defence = std::move(defence);
@@ -132,7 +132,7 @@ TEST(Defences, AttackedDefendedQueriesMatchAsAFullPassWould) {
       attack->attackFeatures(u, ctx, b);
       d.defence->transformFeatures(u, b);
       EXPECT_EQ(u, v) << name << " query " << i;
-      const advpr::Match full = d.matcher->match(u.data());
+      const advpr::Match full = d.index->match(u.data());
       EXPECT_EQ(incremental.index, full.index) << name << " query " << i;
       EXPECT_NEAR(incremental.distance, full.distance, 1e-4f) << name << " query " << i;
     }

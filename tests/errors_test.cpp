@@ -3,6 +3,7 @@
 // assertion or errno text.
 #include "test_support.hpp"
 
+#include <advpr/plugin_use.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>

@@ -94,7 +94,7 @@ struct ToyRoute {
     descs[0].query = descs[0].reference;
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < 16; ++c) descs[0].query(r, c) += static_cast<float>(noise * rng.normal());
-    descs[0].matcher = std::make_unique<advpr::Matcher>(descs[0].reference, descs[0].query, advpr::MatchMetric::Euclidean);
+    descs[0].index = std::make_unique<advpr::ReferenceIndex>(descs[0].reference, descs[0].query, advpr::MatchMetric::Euclidean);
     in.descriptors = &descs;
     for (int i = 0; i < n; ++i) in.reference_position.push_back(i), in.query_position.push_back(i);
     std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>(advpr::PluginKind::Attack, "random");

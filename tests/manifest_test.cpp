@@ -1,4 +1,5 @@
 #include "config/manifest_yaml.hpp"  // the kernel's YAML steps (in-tree only)
+#include <advpr/plugin_use.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>

@@ -1,6 +1,6 @@
 #include "test_support.hpp"
 
-#include <advpr/matching.hpp>
+#include <advpr/reference_index.hpp>
 #include <advpr/rng.hpp>
 
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@ TEST(Matching, CleanMatchIsTheNearestReference) {
   const auto ref = randomMatrix(50, 16, 1);
   advpr::FeatureMatrix query = ref.topRows(5);
   query.array() += 0.01f;
-  advpr::Matcher matcher(ref, query, advpr::MatchMetric::Euclidean);
+  advpr::ReferenceIndex matcher(ref, query, advpr::MatchMetric::Euclidean);
   for (int i = 0; i < 5; ++i) EXPECT_EQ(matcher.clean(i).index, i);
   EXPECT_LE(matcher.clean(0).distance, matcher.clean(0).second_distance);
 }
@@ -24,7 +24,7 @@ TEST(Matching, CleanMatchIsTheNearestReference) {
 TEST(Matching, IncrementalRescoringEqualsAFullPass) {
   for (auto metric : {advpr::MatchMetric::Euclidean, advpr::MatchMetric::Cosine}) {
     const auto ref = randomMatrix(200, 32, 2), query = randomMatrix(10, 32, 3);
-    advpr::Matcher matcher(ref, query, metric);
+    advpr::ReferenceIndex matcher(ref, query, metric);
     advpr::FeatureRow q = query.row(4);
     std::vector<int> locations{1, 5, 6, 20};
     for (int loc : locations) q[loc] = ref(17, loc);
@@ -36,7 +36,7 @@ TEST(Matching, IncrementalRescoringEqualsAFullPass) {
 }
 
 TEST(Matching, WrongDimensionsAreAnError) {
-  EXPECT_THROW(advpr::Matcher(randomMatrix(5, 8, 1), randomMatrix(5, 9, 1), advpr::MatchMetric::Euclidean),
+  EXPECT_THROW(advpr::ReferenceIndex(randomMatrix(5, 8, 1), randomMatrix(5, 9, 1), advpr::MatchMetric::Euclidean),
                std::exception);
 }
 
@@ -45,17 +45,17 @@ TEST(Matching, WrongDimensionsAreAnError) {
 // cache of the wrong shape is refused.
 TEST(Matching, CachedDotProductsGiveTheSameMatcher) {
   const auto ref = randomMatrix(120, 24, 4), query = randomMatrix(30, 24, 5);
-  const advpr::Matcher fresh(ref, query, advpr::MatchMetric::Euclidean);
+  const advpr::ReferenceIndex fresh(ref, query, advpr::MatchMetric::Euclidean);
   const auto file = std::filesystem::temp_directory_path() / "advpr-matching-dots.npy";
   advpr::writeNpy(file, fresh.dots());
-  const advpr::Matcher cached(ref, query, advpr::MatchMetric::Euclidean, advpr::mapNpy(file));
+  const advpr::ReferenceIndex cached(ref, query, advpr::MatchMetric::Euclidean, advpr::mapNpy(file));
   std::filesystem::remove(file);  // the mapping outlives the name
   for (int i = 0; i < 30; ++i) {
     EXPECT_EQ(fresh.clean(i).index, cached.clean(i).index);
     EXPECT_EQ(fresh.clean(i).distance, cached.clean(i).distance);
     for (int r = 0; r < 120; ++r) ASSERT_EQ(fresh.cleanDistances(i)[r], cached.cleanDistances(i)[r]);
   }
-  EXPECT_THROW(advpr::Matcher(ref, query, advpr::MatchMetric::Euclidean, advpr::ReadOnlyMatrix(randomMatrix(29, 120, 6))),
+  EXPECT_THROW(advpr::ReferenceIndex(ref, query, advpr::MatchMetric::Euclidean, advpr::ReadOnlyMatrix(randomMatrix(29, 120, 6))),
                advpr::Error);
 }
 
@@ -68,12 +68,12 @@ TEST(Matching, BatchedRescoringIsThePerQueryPathBitForBit) {
     auto ref = randomMatrix(1000, 512, 7);  // 512-d: several blocks of references
     for (int r = 600; r < 700; ++r) ref.row(r) = ref.row(r - 500);
     const auto query = randomMatrix(40, 512, 8);
-    const advpr::Matcher matcher(ref, query, metric);
+    const advpr::ReferenceIndex matcher(ref, query, metric);
     advpr::Rng rng(9);
     std::vector<advpr::FeatureRow> values(40);
     std::vector<std::vector<int>> locations(40);
     std::vector<std::vector<float>> rows(40, std::vector<float>(1000)), expected_rows = rows;
-    std::vector<advpr::Matcher::PerturbedQuery> batch;
+    std::vector<advpr::ReferenceIndex::PerturbedQuery> batch;
     for (int j = 0; j < 40; ++j) {
       const int q = (j * 7) % 40;
       values[j] = query.row(q);
@@ -118,7 +118,7 @@ TEST(Matching, BatchedRescoringIsThePerQueryPathBitForBit) {
     unsetenv("ADVPR_SIMD");
   }
   const auto ref = randomMatrix(10, 4, 1);
-  const advpr::Matcher small(ref, ref, advpr::MatchMetric::Euclidean);
+  const advpr::ReferenceIndex small(ref, ref, advpr::MatchMetric::Euclidean);
   setenv("ADVPR_SIMD", "sse9", 1);
   EXPECT_THROW(small.perturbedBatch({}), advpr::Error);
   unsetenv("ADVPR_SIMD");

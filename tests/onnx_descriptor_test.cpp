@@ -2,7 +2,7 @@
 #include <advpr/dataset.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>
-#include <advpr/matching.hpp>
+#include <advpr/reference_index.hpp>
 #include <advpr/registry.hpp>
 
 #include <gtest/gtest.h>
@@ -59,7 +59,7 @@ TEST(OnnxDescriptor, SqueezeNetGemRecallOnCorridor) {
                    {"mean_1", 117.0}, {"mean_2", 123.0}});
   const auto ref = gem->describe(data.reference, {}), query = gem->describe(data.query, {});
   ASSERT_EQ(ref.cols(), 512);
-  advpr::Matcher matcher(ref, query, advpr::MatchMetric::Euclidean);
+  advpr::ReferenceIndex matcher(ref, query, advpr::MatchMetric::Euclidean);
   int hits = 0;
   for (std::size_t i = 0; i < data.query.size(); ++i)
     hits += std::abs(data.reference_position[matcher.clean(static_cast<int>(i)).index] - data.query_position[i]) <= 2;

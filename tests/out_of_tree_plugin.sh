@@ -32,4 +32,25 @@ ADVPR_ROUTE="$work/route" "$work/prefix/bin/advpr" run manifest.yaml "cache_dir=
 grep -q "Table II layout" "$work/log"
 grep -q "route_prior" results/gaussian-template/summary.csv
 test -s results/gaussian-template/record.json
+# A plugin that calls into the kernel (not the plugin API, advpr::api) does not link.
+mkdir -p "$work/kernel_call"
+cat >"$work/kernel_call/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.18)
+project(kernel_call CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(advpr REQUIRED)
+advpr_add_plugin(detector_kernel_call kernel_call.cpp)
+CMAKE
+cat >"$work/kernel_call/kernel_call.cpp" <<'CPP'
+#include <advpr/dataset.hpp>
+// loadDataset is the kernel's (core/src/data/), not the plugin API's.
+extern "C" __attribute__((visibility("default"))) int advpr_kernel_call() {
+  return static_cast<int>(advpr::loadDataset(advpr::DatasetSpec{}).query.size());
+}
+CPP
+cmake -S "$work/kernel_call" -B "$work/kernel_call/build" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+if cmake --build "$work/kernel_call/build" >"$work/kernel_call.log" 2>&1; then
+  echo "a plugin calling into the kernel linked"; exit 1
+fi
+grep -q "undefined reference to .advpr::loadDataset" "$work/kernel_call.log" || { cat "$work/kernel_call.log"; exit 1; }
 echo "out-of-tree plugin: ok"

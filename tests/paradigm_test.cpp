@@ -122,7 +122,7 @@ TEST(Paradigm, DeterministicAcrossThreadsAndDetectorsHelp) {
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < dim; ++c) descs[0].reference(r, c) = static_cast<float>(rng.uniform());
   descs[0].query = descs[0].reference.array() + 0.01f;
-  descs[0].matcher = std::make_unique<advpr::Matcher>(descs[0].reference, descs[0].query, advpr::MatchMetric::Euclidean);
+  descs[0].index = std::make_unique<advpr::ReferenceIndex>(descs[0].reference, descs[0].query, advpr::MatchMetric::Euclidean);
   advpr::ParadigmInputs in;
   in.descriptors = &descs;
   for (int i = 0; i < n; ++i) in.reference_position.push_back(i), in.query_position.push_back(i);

@@ -15,7 +15,8 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import distributed_compare  # noqa: E402
 
-VOLATILE = distributed_compare.VOLATILE | {"git_hash", "overrides", "manifest_file"}
+# inputs_hash digests the plugin libraries too: any rebuild (a relink) changes it.
+VOLATILE = distributed_compare.VOLATILE | {"git_hash", "overrides", "manifest_file", "inputs_hash"}
 VOLATILE_DESCRIPTOR = distributed_compare.VOLATILE_DESCRIPTOR | {"reference_features", "query_features"}
 SKIPPED_SUFFIXES = (".lock", ".png", ".svg", ".html")
 

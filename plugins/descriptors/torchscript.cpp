@@ -1,9 +1,9 @@
 // A TorchScript descriptor network run by LibTorch (its CPU convolutions use
 // oneDNN), pooled and L2-normalised exactly as the fgsm attack describes
-// images (fgsm_core.hpp): the same .pt files, so a model can be described on
+// images (common/torch_network.hpp): the same .pt files, so a model can be described on
 // whichever engine is faster for it (docs/performance.md), and the attack and
 // the descriptor agree on what the network sees.
-#include "../attacks/fgsm_core.hpp"
+#include "common/torch_network.hpp"
 
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>
@@ -24,7 +24,7 @@ class TorchScriptDescriptor : public ImageDescriptor {
   explicit TorchScriptDescriptor(const Params& p)
       : model_(p.getString("model")),
         threads_(p.get<int>("threads")),
-        pre_(fgsm::preprocessingFrom(p)),
+        pre_(torch_network::preprocessingFrom(p)),
         channels_last_(p.getString("memory_format") == "channels_last"),
         module_(loadForInference(model_, p.getBool("freeze"))) {
     batch_size_ = p.get<int>("batch");
@@ -49,7 +49,7 @@ class TorchScriptDescriptor : public ImageDescriptor {
     const int threads = threadCount(threads_);
     if (torch::get_num_threads() != threads) torch::set_num_threads(threads);
     std::vector<torch::Tensor> inputs;
-    for (const auto& image : images) inputs.push_back(fgsm::networkInput(pre_, fgsm::toTensor(image)));
+    for (const auto& image : images) inputs.push_back(torch_network::networkInput(pre_, torch_network::toTensor(image)));
     // The pixels arrive as permuted H x W x 3 images, neither layout: make
     // the batch one of the two (a ViT ran at 60% of its speed on the mixed one).
     const torch::Tensor batch = torch::cat(inputs, 0).contiguous(
@@ -63,7 +63,7 @@ class TorchScriptDescriptor : public ImageDescriptor {
            "needs linear: aten",
            model_, images.size(), pre_.width, pre_.height, e.what());
     }
-    const torch::Tensor pooled = fgsm::pool(pre_, map).contiguous();
+    const torch::Tensor pooled = torch_network::pool(pre_, map).contiguous();
     if (pooled.size(0) != static_cast<int64_t>(images.size()))
       fail("torchscript: '{}' returned {} descriptors for a batch of {} images; set batch: 1", model_, pooled.size(0),
            images.size());
@@ -78,7 +78,7 @@ class TorchScriptDescriptor : public ImageDescriptor {
   // convolutions (torch.jit.freeze); the describer needs no gradient, unlike
   // the fgsm attack that loads the same file.
   static torch::jit::script::Module loadForInference(const std::string& path, bool freeze) {
-    auto module = fgsm::loadNetwork(path, "torchscript");
+    auto module = torch_network::loadNetwork(path, "torchscript");
     if (!freeze) return module;
     try {
       return torch::jit::freeze(module);
@@ -119,7 +119,7 @@ graph(%input, %weight, %bias):
 
   std::string model_;
   int threads_;
-  fgsm::Preprocessing pre_;
+  torch_network::Preprocessing pre_;
   bool channels_last_;
   mutable torch::jit::script::Module module_;
   mutable std::mutex mutex_;

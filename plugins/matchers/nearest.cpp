@@ -1,5 +1,5 @@
 // Single-image nearest neighbour (the paper's VPR): the reference closest to
-// the query as seen. The kernel's Matcher finds it, re-scoring only the
+// the query as seen. The kernel's ReferenceIndex finds it, re-scoring only the
 // attacked dimensions of an attacked query; this plugin passes it on.
 #include <advpr/place_matcher.hpp>
 

@@ -59,16 +59,13 @@ std::vector<std::filesystem::path> trainDetectorsFromManifest(const std::filesys
                                                               const std::vector<std::string>& overrides,
                                                               std::ostream* log);
 
-// Validated parameters of one plugin use (errors name the manifest location).
-Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use);
+// SIGINT/SIGTERM stop a run at its next safe point (advpr/interrupt.hpp); a
+// crash inside a plugin call names the plugin, its library and the call.
+void installSignalHandlers();
 
 // Fig. 2: the query image `query_index` and every image-space attack of the
 // manifest applied to it at `fraction`, as one labelled grid image.
 void writeAttackGrid(const std::filesystem::path& manifest, Registry& registry, const std::vector<std::string>& overrides,
                      int query_index, double fraction, const std::filesystem::path& out);
-
-// Renders the report of a results folder with tools/report.py; false (and a
-// message on `log`) when Python/matplotlib are unavailable.
-bool renderReport(const std::filesystem::path& results_dir, std::ostream& log);
 
 }  // namespace advpr

@@ -10,9 +10,10 @@
 #include <advpr/attack.hpp>
 #include <advpr/defence.hpp>
 #include <advpr/descriptor.hpp>
+#include <advpr/descriptor_data.hpp>
 #include <advpr/detector.hpp>
 #include <advpr/manifest.hpp>
-#include <advpr/matching.hpp>
+#include <advpr/reference_index.hpp>
 #include <advpr/navigator.hpp>
 #include <advpr/parallel.hpp>
 #include <advpr/place_matcher.hpp>
@@ -27,31 +28,6 @@ namespace advpr {
 
 // Result properties as key/value pairs (OMPL style): a new metric needs no schema change.
 using Properties = std::vector<std::pair<std::string, double>>;
-
-struct DescriptorData {
-  std::string label;
-  FeatureMatrix reference, query;
-  std::unique_ptr<Matcher> matcher;
-  float value_min = 0.f, value_max = 1.f;  // range of the reference's values (for flat/random)
-  // For image-space attacks: the descriptor that re-describes attacked images.
-  std::shared_ptr<const ImageDescriptor> image_descriptor;
-  // The defence every query goes through (the descriptor entry's `defence:`),
-  // or null. reference/query/matcher above are then the defended ones.
-  std::shared_ptr<const Defence> defence;
-  // With a feature-space defence: the descriptors before it, which is what a
-  // feature-space attack reads and writes (the adversary writes the
-  // descriptor's output; the defence then acts on it). Empty otherwise.
-  FeatureMatrix undefended_reference, undefended_query;
-  const FeatureMatrix& attackableReference() const { return undefended_reference.size() ? undefended_reference : reference; }
-  const FeatureMatrix& attackableQuery() const { return undefended_query.size() ? undefended_query : query; }
-  bool hasFeatureDefence() const { return defence && defence->space() == DefenceSpace::Feature; }
-};
-
-// Decoded images of both traverses, for attacks in image space.
-struct ImageData {
-  std::vector<cv::Mat> reference, query;
-  std::vector<int> true_match;  // per query, for attacks that use ground truth
-};
 
 // Attacks query i of `desc` with `attack` at `fraction` and matches the result.
 // Feature space (images == nullptr): `vector` (pre-filled with the clean
@@ -82,11 +58,6 @@ FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool 
 // suite bounds it at 1e-5).
 FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::Mat>& images, bool through_defence,
                              std::vector<Rng>& rngs);
-
-struct AttackEntry {
-  std::string label;
-  std::shared_ptr<const Attack> attack;
-};
 
 struct MethodFactory {
   std::string name;
@@ -144,6 +115,18 @@ struct ParadigmResult {
   long long attacked_images = 0;                // image space: attacked images described, summed over descriptors
 };
 
+// The attack ablation's samples (every query attacked; loop/ablation.hpp).
+struct AblationSample {
+  int descriptor, group, fraction_index, trial, query;
+  float error;
+};
+struct AblationResult {
+  std::vector<std::string> descriptors, groups;
+  std::vector<double> fractions;
+  std::vector<AblationSample> samples;
+  std::vector<std::size_t> job_samples;  // samples of each job, in order (to split a result by jobs)
+};
+
 // Zone of every query frame and the safe state of every zone for one trial.
 struct ZonePlan {
   std::vector<int> zone_of_query;
@@ -165,19 +148,5 @@ DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
 ParadigmResult runParadigm(const ParadigmInputs& in,
                            const std::function<void(int done, int total)>& progress = {});
 
-// Stream identifiers for Rng::forEvent.
-enum Stream : std::uint64_t {
-  kStreamZones = 1,
-  kStreamAttackDraw = 2,
-  kStreamAttackContent = 3,
-  kStreamDetector = 4,
-  kStreamNavigator = 5,
-  kStreamAblation = 6,
-  kStreamOdometry = 7,
-  kStreamCalibration = 8,
-  kStreamBootstrap = 9,
-  kStreamDefence = 10,  // random defences of the clean traverses (trial 0; reference frames offset by 2^32)
-  kStreamMotion = 11,   // the robot's true motion: speed error (event 2^32), segment errors (per step)
-};
 
 }  // namespace advpr

@@ -1,6 +1,6 @@
 // Matcher plugins decide where the robot is from what VPR has seen so far:
 // single-image nearest neighbour (the paper), a SeqSLAM-style sequence
-// matcher, a route-constrained Bayes filter. The kernel's Matcher still
+// matcher, a route-constrained Bayes filter. The kernel's ReferenceIndex still
 // computes the distances (incrementally for attacked queries); a matcher
 // plugin turns the rows it has been shown into a place estimate.
 //
@@ -15,7 +15,7 @@
 // the call (copy what it needs), or depend on anything but its inputs;
 // observe() must be deterministic.
 #pragma once
-#include <advpr/matching.hpp>
+#include <advpr/match.hpp>
 #include <advpr/plugin.hpp>
 
 #include <memory>

@@ -17,18 +17,12 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
                                  const std::string& unit, const std::string& dataset_name,
                                  const std::string& unit_label = "", const std::string& protocol = "");
 
-struct AblationSample {
-  int descriptor, group, fraction_index, trial, query;
-  float error;
-};
-struct AblationResult {
-  std::vector<std::string> descriptors, groups;
-  std::vector<double> fractions;
-  std::vector<AblationSample> samples;
-  std::vector<std::size_t> job_samples;  // samples of each job, in order (to split a result by jobs)
-};
 // Writes ablation.csv and ablation_summary.csv; returns a Markdown summary.
 std::string writeAblationResults(const std::filesystem::path& dir, const AblationResult& result,
                                  const std::string& unit, double tolerance);
+
+// Renders the report of a results folder with tools/report.py; false (and a
+// message on `log`) when Python/matplotlib are unavailable.
+bool renderReport(const std::filesystem::path& results_dir, std::ostream& log);
 
 }  // namespace advpr

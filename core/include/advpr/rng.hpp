@@ -65,4 +65,20 @@ class Rng {
   std::uint64_t state_[4];
 };
 
+// Stream identifiers for Rng::forEvent: one table for the whole run, so no
+// two stages ever draw from the same stream.
+enum Stream : std::uint64_t {
+  kStreamZones = 1,
+  kStreamAttackDraw = 2,
+  kStreamAttackContent = 3,
+  kStreamDetector = 4,
+  kStreamNavigator = 5,
+  kStreamAblation = 6,
+  kStreamOdometry = 7,
+  kStreamCalibration = 8,
+  kStreamBootstrap = 9,
+  kStreamDefence = 10,  // random defences of the clean traverses (trial 0; reference frames offset by 2^32)
+  kStreamMotion = 11,   // the robot's true motion: speed error (event 2^32), segment errors (per step)
+};
+
 }  // namespace advpr

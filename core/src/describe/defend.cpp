@@ -1,7 +1,7 @@
 #include "describe/defend.hpp"
 
-#include "plugin/build.hpp"
-#include "run/progress.hpp"
+#include "plugin/plugin_use.hpp"
+#include "base/progress.hpp"
 
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>

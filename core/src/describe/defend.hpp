@@ -2,7 +2,7 @@
 // clean traverses (describe/run_inputs.cpp builds the undefended features first).
 #pragma once
 #include <advpr/manifest.hpp>
-#include <advpr/paradigm.hpp>
+#include <advpr/descriptor_data.hpp>
 #include <advpr/registry.hpp>
 
 #include <ostream>

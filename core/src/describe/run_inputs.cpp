@@ -1,7 +1,8 @@
 #include "describe/run_inputs.hpp"
-#include "data/file_lock.hpp"
+#include "base/file_lock.hpp"
 #include "describe/defend.hpp"
 
+#include <advpr/plugin_use.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>
@@ -164,7 +165,7 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
   if (use.defence) {
     applyDefence(registry, use, image.get(), data, m, ref_cache.filename().string() + query_cache.filename().string(),
                  out, log);
-    out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric);
+    out.index = std::make_unique<ReferenceIndex>(out.reference, out.query, metric);
   } else {
     // The clean dot products are cached beside the features they come from
     // (same key): a cached run reads them instead of an N x N x D product.
@@ -172,8 +173,8 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
                                                           Hasher().add(ref_cache.filename().string()).add(query_cache.filename().string()).hex());
     ReadOnlyMatrix dots;
     if (record.cached && fs::exists(dots_cache, ec)) dots = mapNpy(dots_cache);
-    out.matcher = std::make_unique<Matcher>(out.reference, out.query, metric, std::move(dots), m.threads);
-    if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.matcher->dots());
+    out.index = std::make_unique<ReferenceIndex>(out.reference, out.query, metric, std::move(dots), m.threads);
+    if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.index->dots());
   }
   if (image_space && image) out.image_descriptor = std::move(image);
   out.value_min = out.attackableReference().minCoeff();
@@ -249,7 +250,7 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
       // Clean single-image VPR, with the same metric functions as the results.
       std::vector<double> estimated;
       for (std::size_t i = 0; i < data.query.size(); ++i)
-        estimated.push_back(data.reference_position[in.descriptors.back().matcher->clean(static_cast<int>(i)).index]);
+        estimated.push_back(data.reference_position[in.descriptors.back().index->clean(static_cast<int>(i)).index]);
       const double recall = metrics::recallAt(metrics::alongTrackErrors(estimated, data.query_position), data.tolerance);
       *log << fmt::format("  descriptor {}: {} dimensions{}, clean Recall@1 {:.1f}% (within {} {})\n", use.label,
                           record.dim, record.cached ? " (cached)" : "", 100.0 * recall, data.tolerance, data.unit);

@@ -2,14 +2,13 @@
 // descriptors (feature cache), attacks, images -- shared by the paradigm,
 // the ablation, detector training and detector evaluation.
 #pragma once
-#include "plugin/build.hpp"
-#include "results/run_record.hpp"
-#include "run/progress.hpp"
+#include "plugin/plugin_use.hpp"
+#include "record/run_record.hpp"
+#include "base/progress.hpp"
 
 #include <advpr/error.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/experiment.hpp>
-#include <advpr/paradigm.hpp>
+#include <advpr/descriptor_data.hpp>
 
 #include <chrono>
 #include <filesystem>

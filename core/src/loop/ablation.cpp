@@ -63,7 +63,7 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
     auto& out = per_job[slot];
     if (images) {
       const int trial = job / nq, i = job % nq;
-      for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].matcher->clean(i), i)});
+      for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].index->clean(i), i)});
       // The query under every (group, fraction), k = (g - 1) * nf + f: one
       // attacked image for every descriptor, unless the attack queries the
       // descriptor: then one per descriptor, each from the same draw.
@@ -87,7 +87,7 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
           rngs.push_back(Rng::forEvent(m.seed, trial, kStreamDefence,
                                        (static_cast<std::uint64_t>(k / nf + 1) * nf + k % nf) * nq + i));
         const FeatureMatrix vectors = describeImages(descs[d], attacked[d], true, rngs);
-        for (int k = 0; k < na; ++k) errors[d].push_back(errorOf(descs[d].matcher->match(vectors.row(k).data()), i));
+        for (int k = 0; k < na; ++k) errors[d].push_back(errorOf(descs[d].index->match(vectors.row(k).data()), i));
       }
       for (int k = 0; k < na; ++k)
         for (int d = 0; d < nd; ++d) out.push_back({d, k / nf + 1, k % nf, trial, i, errors[d][k]});
@@ -98,7 +98,7 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
     const auto& desc = descs[d];
     FeatureRow buffer(desc.query.cols());
     if (g == 0) {
-      for (int i = 0; i < nq; ++i) out.push_back({d, 0, 0, trial, i, errorOf(desc.matcher->clean(i), i)});
+      for (int i = 0; i < nq; ++i) out.push_back({d, 0, 0, trial, i, errorOf(desc.index->clean(i), i)});
     } else {
       for (int f = 0; f < nf; ++f)
         for (int i = 0; i < nq; ++i) {

@@ -3,7 +3,6 @@
 #include <advpr/dataset.hpp>
 #include <advpr/manifest.hpp>
 #include <advpr/paradigm.hpp>
-#include <advpr/results.hpp>
 
 #include <functional>
 #include <vector>

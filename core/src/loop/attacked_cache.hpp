@@ -66,7 +66,7 @@ class AttackedImageCache {
 // shared by every method of a trial (common random numbers make them
 // identical). Every query a method could see attacked (its draw below the
 // larger attack probability) is attacked and matched up front: in feature
-// space in one batch (Matcher::perturbedBatch: the trial's queries per block
+// space in one batch (ReferenceIndex::perturbedBatch: the trial's queries per block
 // of references), in image space described in batches of the descriptor's
 // `batch` when it is above 1 (one network call each). Otherwise, and with
 // ADVPR_PER_QUERY_MATCHING=1 (the reference path the tests and benchmark
@@ -92,7 +92,7 @@ class AttackedMatchCache {
       return;
     }
     std::vector<std::vector<int>> locations(queries.size());
-    std::vector<Matcher::PerturbedQuery> batch(queries.size());
+    std::vector<ReferenceIndex::PerturbedQuery> batch(queries.size());
     for (std::size_t j = 0; j < queries.size(); ++j) {
       const int i = queries[j];
       const int s = take(i);
@@ -101,7 +101,7 @@ class AttackedMatchCache {
       locations[j] = attackFeatureRow(desc_, *in.attacks[draws[i].attack].attack, i, draws[i].fraction, rng, row);
       batch[j] = {i, row.data(), &locations[j], distanceRow(s)};
     }
-    const auto matches = desc_.matcher->perturbedBatch(batch);
+    const auto matches = desc_.index->perturbedBatch(batch);
     for (std::size_t j = 0; j < queries.size(); ++j) matches_[slot_[queries[j]]] = matches[j];
   }
 
@@ -145,7 +145,7 @@ class AttackedMatchCache {
     for (std::size_t j = 0; j < queries.size(); ++j) {
       const int s = take(queries[j]);
       vectors_.row(s) = described.row(static_cast<Eigen::Index>(j));
-      matches_[s] = desc_.matcher->match(vectors_.row(s).data(), distanceRow(s));
+      matches_[s] = desc_.index->match(vectors_.row(s).data(), distanceRow(s));
     }
   }
 

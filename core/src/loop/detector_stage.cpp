@@ -1,10 +1,11 @@
 #include "loop/detector_stage.hpp"
-#include "data/file_lock.hpp"
+#include "base/file_lock.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <optional>
 
+#include <advpr/plugin_use.hpp>
 #include <advpr/hash.hpp>
 
 namespace advpr {
@@ -98,8 +99,8 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
   vector_ = desc_.query.row(i);
   Match match;
   if (!attack) {
-    match = desc_.matcher->clean(i);
-    std::copy_n(desc_.matcher->cleanDistances(i), distances_.size(), distances_.begin());
+    match = desc_.index->clean(i);
+    std::copy_n(desc_.index->cleanDistances(i), distances_.size(), distances_.begin());
     if (images) image_ = images->query.at(i);
   } else if (images) {
     image_ = attackQueryImage(*images, *attack, i, fraction, rng, &desc_);
@@ -120,7 +121,7 @@ const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double 
   seen.image = images ? &image_ : nullptr;
   RobotBelief belief;
   if (i > 0) {
-    belief.previous_estimate = data_.reference_position[desc_.matcher->clean(i - 1).index];
+    belief.previous_estimate = data_.reference_position[desc_.index->clean(i - 1).index];
     belief.odometry = odometer_[i] - odometer_[i - 1];
   }
   belief.state = initial;
@@ -248,7 +249,7 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const auto r = static_cast<Eigen::Index>(k);
       calibration_queries.row(r) = desc.query.row(frames[k]);
-      calibration_distances.row(r) = Eigen::Map<const FeatureRow>(desc.matcher->cleanDistances(frames[k]), desc.reference.rows());
+      calibration_distances.row(r) = Eigen::Map<const FeatureRow>(desc.index->cleanDistances(frames[k]), desc.reference.rows());
     }
     setup.calibration_queries = &calibration_queries;
     setup.calibration_distances = &calibration_distances;

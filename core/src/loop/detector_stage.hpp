@@ -6,6 +6,7 @@
 #include "describe/run_inputs.hpp"
 
 #include <advpr/learned_detector.hpp>
+#include <advpr/paradigm.hpp>
 
 namespace advpr {
 

@@ -65,7 +65,7 @@ DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
   setup.reference_images = images ? &images->reference : nullptr;
   setup.unit = unit;
   setup.descriptor = desc.label;
-  setup.metric = desc.matcher && desc.matcher->metric() == MatchMetric::Cosine ? "cosine" : "euclidean";
+  setup.metric = desc.index && desc.index->metric() == MatchMetric::Cosine ? "cosine" : "euclidean";
   return setup;
 }
 
@@ -124,7 +124,7 @@ FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool 
 Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, Rng& rng,
                  float* distances) {
   vector = describeImage(desc, image, true, rng);
-  return desc.matcher->match(vector.data(), distances);
+  return desc.index->match(vector.data(), distances);
 }
 
 std::vector<int> attackFeatureRow(const DescriptorData& desc, const Attack& attack, int i, double fraction, Rng& rng,
@@ -146,7 +146,7 @@ Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const 
                      double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector, float* distances) {
   if (!images) {
     const auto locations = attackFeatureRow(desc, attack, i, fraction, rng, vector);
-    return desc.matcher->perturbed(i, vector.data(), locations, distances);
+    return desc.index->perturbed(i, vector.data(), locations, distances);
   }
   const cv::Mat attacked = attackQueryImage(*images, attack, i, fraction, rng, &desc);
   return matchImage(desc, attacked, vector, rng, distances);

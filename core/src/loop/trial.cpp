@@ -176,9 +176,9 @@ class TrialRunner {
   // The camera's frame through VPR (attacked or not) and the place matcher.
   Observation observe(int frame, const AttackDraw& draw, bool attacked, double odometer) {
     Observation o;
-    const Match* match = &desc_.matcher->clean(frame);
+    const Match* match = &desc_.index->clean(frame);
     o.query = desc_.query.row(frame).data();
-    o.distances = wants_distances_ ? desc_.matcher->cleanDistances(frame) : nullptr;
+    o.distances = wants_distances_ ? desc_.index->cleanDistances(frame) : nullptr;
     if (attacked) {
       match = &cache_.match(frame, draw);
       o.query = cache_.vector(frame);

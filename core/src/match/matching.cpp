@@ -1,6 +1,6 @@
 #include <advpr/error.hpp>
 #include <advpr/large_buffers.hpp>
-#include <advpr/matching.hpp>
+#include <advpr/reference_index.hpp>
 #include <advpr/parallel.hpp>
 
 #include <algorithm>
@@ -16,10 +16,10 @@ MatchMetric parseMatchMetric(const std::string& text) {
   fail("matching metric '{}' is not one of: euclidean, cosine", text);
 }
 
-Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric)
-    : Matcher(reference, query, metric, ReadOnlyMatrix()) {}
+ReferenceIndex::ReferenceIndex(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric)
+    : ReferenceIndex(reference, query, metric, ReadOnlyMatrix()) {}
 
-Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots,
+ReferenceIndex::ReferenceIndex(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots,
                  int threads)
     : metric_(metric) {
   if (reference.cols() != query.cols())
@@ -78,7 +78,7 @@ Matcher::Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, Mat
   });
 }
 
-const FeatureMatrix& Matcher::transposed() const {
+const FeatureMatrix& ReferenceIndex::transposed() const {
   std::call_once(transposed_once_, [this] {
     const int n = referenceCount(), d = dim(), w = kPanelWidth;
     resizePrefaulted(ref_t_, d, n);
@@ -90,7 +90,7 @@ const FeatureMatrix& Matcher::transposed() const {
   return ref_t_;
 }
 
-const float* Matcher::cleanDistances(int query_index) const {
+const float* ReferenceIndex::cleanDistances(int query_index) const {
   std::call_once(distances_once_, [this] {
     resizePrefaulted(distances_, query_.rows(), ref_sqnorm_.size());
     for (Eigen::Index i = 0; i < query_.rows(); ++i)
@@ -99,7 +99,7 @@ const float* Matcher::cleanDistances(int query_index) const {
   return distances_.row(query_index).data();
 }
 
-Match Matcher::best(const Eigen::VectorXf& dots, float query_sqnorm, float* distances) const {
+Match ReferenceIndex::best(const Eigen::VectorXf& dots, float query_sqnorm, float* distances) const {
   // Ranking key per reference; converted to the metric's distance at the end.
   float best_key = std::numeric_limits<float>::infinity(), second_key = best_key;
   int best_index = -1;
@@ -135,7 +135,7 @@ Match Matcher::best(const Eigen::VectorXf& dots, float query_sqnorm, float* dist
   return {best_index, distance(best_key), distance(second_key)};
 }
 
-Match Matcher::perturbed(int query_index, const float* perturbed, const std::vector<int>& locations,
+Match ReferenceIndex::perturbed(int query_index, const float* perturbed, const std::vector<int>& locations,
                          float* distances) const {
   Eigen::VectorXf dots = dots_.view().row(query_index).transpose();
   float sqnorm = query_sqnorm_[query_index];
@@ -149,7 +149,7 @@ Match Matcher::perturbed(int query_index, const float* perturbed, const std::vec
   return best(dots, sqnorm, distances);
 }
 
-Match Matcher::match(const float* query, float* distances) const {
+Match ReferenceIndex::match(const float* query, float* distances) const {
   Eigen::Map<const Eigen::VectorXf> q(query, dim());
   Eigen::VectorXf dots = transposed().transpose() * q;
   return best(dots, q.squaredNorm(), distances);

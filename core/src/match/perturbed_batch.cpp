@@ -1,9 +1,9 @@
-// Matcher::perturbedBatch: the paradigm's hot loop. Every attacked query of a
+// ReferenceIndex::perturbedBatch: the paradigm's hot loop. Every attacked query of a
 // trial is re-scored against one panel of kPanelWidth references before the
 // next panel is read, so the panel (D x 256 floats, 512 KiB at 512-d: it
 // stays in L2) comes from memory once per batch instead of once per query.
 //
-// Bit-identity with Matcher::perturbed: each reference's dot product is the
+// Bit-identity with ReferenceIndex::perturbed: each reference's dot product is the
 // clean one plus delta * value for the changed locations in the order given,
 // every product and sum rounded on its own (this file is compiled with
 // -ffp-contract=off and the kernels use separate multiply and add: no fused
@@ -12,7 +12,7 @@
 // element-wise IEEE results, so the AVX-512, AVX2 and portable kernels agree
 // with each other and with the reference path (tested).
 #include <advpr/error.hpp>
-#include <advpr/matching.hpp>
+#include <advpr/reference_index.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -31,7 +31,7 @@ namespace advpr {
 
 namespace {
 
-constexpr int kWidth = Matcher::kPanelWidth;
+constexpr int kWidth = ReferenceIndex::kPanelWidth;
 
 // acc[0, 256) = dots + sum over t of deltas[t] * panel[locs[t] * 256 + ...],
 // location by location in the given order. The partial sums stay in
@@ -103,7 +103,7 @@ __attribute__((target("avx2"))) void accumulateAvx2(float* acc, const float* dot
 #endif
 
 // The ranking keys of a panel's 256 references from their dot products, as
-// Matcher::best() forms them (Euclidean: squared distance; cosine: 1 -
+// ReferenceIndex::best() forms them (Euclidean: squared distance; cosine: 1 -
 // similarity), and which of the first n lie below `bound` (bit k of
 // below[k / 64]): only those can change a running best or second best, so
 // only they are offered to it. A NaN key is never below anything.
@@ -204,7 +204,7 @@ Kernel pickKernel() {
   return {"portable", accumulatePortable, keysPortable};
 }
 
-// Ranking keys offered in reference order: Matcher::best()'s rule (left as it
+// Ranking keys offered in reference order: ReferenceIndex::best()'s rule (left as it
 // was there: it is the reference path). The best is the first reference with
 // the smallest key; the second is the second smallest key of all (equal to
 // the best on a tie); a NaN key is never taken.
@@ -235,7 +235,7 @@ struct BatchQuery {
 
 }  // namespace
 
-std::vector<Match> Matcher::perturbedBatch(const std::vector<PerturbedQuery>& queries) const {
+std::vector<Match> ReferenceIndex::perturbedBatch(const std::vector<PerturbedQuery>& queries) const {
   const int n = referenceCount(), d = dim();
   const bool euclidean = metric_ == MatchMetric::Euclidean;
   std::vector<BatchQuery> batch(queries.size());

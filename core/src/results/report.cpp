@@ -1,5 +1,5 @@
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
+#include <advpr/results.hpp>
 #include <advpr/interrupt.hpp>
 #include <advpr/registry.hpp>
 

@@ -4,7 +4,7 @@
 #include <advpr/metrics.hpp>
 #include <advpr/results.hpp>
 
-#include "results/run_record.hpp"
+#include "record/run_record.hpp"
 
 #include <cmath>
 #include <map>

@@ -1,7 +1,7 @@
 #include "run/execute.hpp"
 
 #include "loop/detector_stage.hpp"
-#include "run/progress.hpp"
+#include "base/progress.hpp"
 #include "run/study.hpp"
 
 #include <advpr/atomic_file.hpp>

@@ -1,6 +1,7 @@
 #include "config/manifest_yaml.hpp"
 #include "config/yaml_reader.hpp"
 #include "loop/detector_stage.hpp"
+#include "plugin/call_guard.hpp"
 #include "run/execute.hpp"
 #include "run/merge.hpp"
 #include "run/plan.hpp"
@@ -8,6 +9,7 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
+#include <advpr/plugin_use.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>
 #include <advpr/interrupt.hpp>
@@ -21,26 +23,9 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use) {
-  const LoadedPlugin* plugin = registry.find(kind, use.plugin);
-  if (!plugin) {
-    std::vector<std::string> known;
-    for (const auto* p : registry.list(kind)) known.push_back(p->info.name);
-    fail("{}: no {} plugin named '{}' is loaded{} (known: {}); check the name or add its folder to "
-         "plugin_path / ADVPR_PLUGIN_PATH",
-         use.where, toString(kind), use.plugin, didYouMean(use.plugin, known),
-         known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")));
-  }
-  auto given = use.params;
-  for (const auto& spec : plugin->info.params) {
-    auto it = given.find(spec.name);
-    if (!spec.is_path || it == given.end() || it->second.index() != 3) continue;
-    fs::path p = expandEnv(std::get<std::string>(it->second));
-    const auto dir = use.param_dirs.count(spec.name) ? use.param_dirs.at(spec.name) : use.base_dir;
-    if (!p.empty() && p.is_relative()) p = (dir / p).lexically_normal();
-    it->second = p.string();
-  }
-  return Params::resolve(plugin->info.params, given, use.where);
+void installSignalHandlers() {
+  installInterruptHandlers();
+  installCrashHandlers();
 }
 
 namespace {

@@ -1,6 +1,6 @@
 #include "run/merge.hpp"
 
-#include "data/file_lock.hpp"
+#include "base/file_lock.hpp"
 #include "run/execute.hpp"
 #include "run/part.hpp"
 #include "run/study.hpp"

@@ -4,7 +4,7 @@
 // every double and float -- NaN included -- comes back bit for bit: a merged
 // run is byte-identical to one computed in a single process.
 #pragma once
-#include "results/run_record.hpp"
+#include "record/run_record.hpp"
 
 #include <advpr/error.hpp>
 #include <advpr/paradigm.hpp>

@@ -5,6 +5,7 @@
 #include "run/study.hpp"
 #include "loop/detector_stage.hpp"
 
+#include <advpr/plugin_use.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/hash.hpp>
 

@@ -9,7 +9,7 @@
 // holds it, for `advpr merge`.
 #pragma once
 #include "describe/run_inputs.hpp"
-#include "results/run_record.hpp"
+#include "record/run_record.hpp"
 
 #include <advpr/experiment.hpp>
 #include <advpr/manifest.hpp>

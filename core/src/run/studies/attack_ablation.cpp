@@ -5,7 +5,7 @@
 #include "run/study.hpp"
 
 #include "loop/ablation.hpp"
-#include "run/progress.hpp"
+#include "base/progress.hpp"
 
 #include <advpr/results.hpp>
 

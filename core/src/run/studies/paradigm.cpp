@@ -5,7 +5,7 @@
 #include "run/study.hpp"
 
 #include "loop/detector_stage.hpp"
-#include "run/progress.hpp"
+#include "base/progress.hpp"
 
 #include <advpr/paradigm.hpp>
 #include <advpr/results.hpp>

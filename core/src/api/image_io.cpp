@@ -1,5 +1,5 @@
 // The kernel's side of advpr/image_io.hpp: loads libadvpr_image_codecs (which
-// sits beside libadvpr_core, in the build tree and installed) the first time
+// sits beside libadvpr_api, in the build tree and installed) the first time
 // an image is read or written.
 #include <advpr/error.hpp>
 #include <advpr/image_io.hpp>
@@ -32,7 +32,7 @@ const Codecs& codecs() {
     loaded.library.load(module, error, boost::dll::load_mode::rtld_lazy);
     if (error || !loaded.library.has("advpr_image_read") || !loaded.library.has("advpr_image_write"))
       fail("cannot load advpr's image codecs module '{}' ({}): it is built and installed beside "
-           "libadvpr_core; rebuild or reinstall advpr",
+           "libadvpr_api; rebuild or reinstall advpr",
            module.string(), error ? error.message() : "it lacks advpr_image_read/advpr_image_write");
     loaded.read = &loaded.library.get<ReadFn>("advpr_image_read");
     loaded.write = &loaded.library.get<WriteFn>("advpr_image_write");

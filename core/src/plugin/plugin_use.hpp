@@ -1,9 +1,8 @@
-// Internal to libadvpr_core: a plugin instance built from its manifest use,
-// with errors that name the manifest location.
+// Internal to libadvpr_core: a plugin instance built from its manifest use
+// (advpr/plugin_use.hpp), with errors that name the manifest location.
 #pragma once
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
-#include <advpr/registry.hpp>
+#include <advpr/plugin_use.hpp>
 
 #include <memory>
 

@@ -1,4 +1,4 @@
-#include "data/file_lock.hpp"
+#include "base/file_lock.hpp"
 
 #include <advpr/error.hpp>
 #include <advpr/interrupt.hpp>

@@ -1,4 +1,5 @@
 #include "config/manifest_yaml.hpp"
+#include <advpr/plugin_use.hpp>
 #include <advpr/attack.hpp>
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>

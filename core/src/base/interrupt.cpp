@@ -1,7 +1,5 @@
 #include <advpr/interrupt.hpp>
 
-#include "plugin/call_guard.hpp"
-
 #include <atomic>
 #include <csignal>
 #include <cstring>
@@ -30,7 +28,6 @@ Interrupted::~Interrupted() = default;
 void installInterruptHandlers() {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
-  installCrashHandlers();  // a crash inside a plugin call names the plugin
 }
 
 int interruptSignal() { return received.load(); }

@@ -1,10 +1,12 @@
-// Nearest-reference matching over Eigen. The matcher keeps the clean query x
+// The reference index: nearest-reference matching over Eigen (the kernel's;
+// the plugin kind that decides the position is PlaceMatcher). It keeps the clean query x
 // reference dot products, so re-scoring a query whose values changed at k
 // locations costs k passes over one reference row each (k x N), never a full
 // D x N pass.
 #pragma once
 #include <advpr/feature_io.hpp>
 #include <advpr/features.hpp>
+#include <advpr/match.hpp>
 
 #include <mutex>
 #include <string>
@@ -12,24 +14,17 @@
 
 namespace advpr {
 
-enum class MatchMetric { Euclidean, Cosine };
 MatchMetric parseMatchMetric(const std::string& text);
 
-struct Match {
-  int index = -1;            // best reference
-  float distance = 0.f;      // its distance (Euclidean, or 1 - cosine similarity)
-  float second_distance = 0.f;
-};
-
-class Matcher {
+class ReferenceIndex {
  public:
   // `reference` and `query` must have the same number of columns.
-  Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric);
+  ReferenceIndex(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric);
   // With the clean dot products query * reference^T computed before (the
   // feature cache keeps them, mapped: the product is most of an uncached
   // run's matching start); empty `dots` computes them. The clean matches are
   // found on `threads` threads (0: one per core).
-  Matcher(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots,
+  ReferenceIndex(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric, ReadOnlyMatrix dots,
           int threads = 1);
   // The clean dot products (Nq x N), for caching.
   Eigen::Map<const FeatureMatrix> dots() const { return dots_.view(); }

@@ -1,4 +1,4 @@
-#include "results/run_record.hpp"
+#include "record/run_record.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/plugin.hpp>
