@@ -66,7 +66,14 @@ add_library(advpr_core SHARED
   src/match/matching.cpp
   src/match/perturbed_batch.cpp
   src/plugin/call_guard.cpp
-  src/plugin/conformance.cpp
+  src/conformance/attack.cpp
+  src/conformance/common.cpp
+  src/conformance/defence.cpp
+  src/conformance/descriptor.cpp
+  src/conformance/detector.cpp
+  src/conformance/matcher.cpp
+  src/conformance/navigator.cpp
+  src/conformance/suite.cpp
   src/plugin/plugin_use.cpp
   src/plugin/registry.cpp
   src/metrics/metrics.cpp

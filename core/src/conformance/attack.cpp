@@ -1,0 +1,102 @@
+// The attack contract: feature and image attacks change only what they say, stay in range, repeat.
+#include "conformance/common.hpp"
+
+namespace advpr::conformance {
+
+namespace {
+
+void checkFeatureAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v) {
+  auto attack = makeAs<Attack>(p, given);
+  const int dim = 40;
+  const FeatureMatrix reference = randomMatrix(12, dim, 1), query = randomMatrix(8, dim, 2);
+  const FeatureMatrix reference_copy = reference;
+  const bool patch = given.count("placement") && std::get<std::string>(given.at("placement")) == "patch";
+  for (double fraction : {0.1, 0.25, 0.5, 1.0}) {
+    FeatureAttackContext ctx{reference, query, 5, fraction, -1.f, 1.f};
+    FeatureRow q = query.row(5), again = query.row(5);
+    Rng rng(77), rng2(77);
+    auto locations = attack->attackFeatures(q, ctx, rng);
+    auto locations2 = attack->attackFeatures(again, ctx, rng2);
+    const std::string tag = fmt::format("{} {} fraction {}", p.info.name, Params::resolve(p.info.params, given, "").canonical(), fraction);
+    if (locations != locations2 || q != again) v.push_back(tag + ": not deterministic for one seed");
+    const auto expected = static_cast<std::size_t>(std::max<long>(1, std::lround(fraction * dim)));
+    if (locations.size() != expected)
+      v.push_back(fmt::format("{}: reported {} locations, expected round(fraction*D) = {}", tag, locations.size(), expected));
+    if (!sortedUnique(locations)) v.push_back(tag + ": locations not sorted and unique");
+    std::set<int> reported(locations.begin(), locations.end());
+    for (int i = 0; i < dim; ++i)
+      if (!reported.count(i) && q[i] != query(5, i)) v.push_back(fmt::format("{}: changed unreported location {}", tag, i));
+    for (int loc : locations)
+      if (loc < 0 || loc >= dim) v.push_back(fmt::format("{}: location {} out of range", tag, loc));
+    if (patch && !locations.empty() && locations.back() - locations.front() + 1 != static_cast<int>(locations.size()))
+      v.push_back(tag + ": patch locations are not contiguous");
+    if (reference != reference_copy) v.push_back(tag + ": wrote the reference database");
+  }
+}
+
+void checkImageAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v) {
+  auto attack = makeAs<Attack>(p, given);
+  const int rows = 24, cols = 32;
+  std::vector<cv::Mat> reference{randomImage(rows, cols, 3), randomImage(rows, cols, 4)};
+  std::vector<cv::Mat> query{randomImage(rows, cols, 5), randomImage(rows, cols, 6), randomImage(rows, cols, 7)};
+  std::vector<cv::Mat> reference_copy;
+  for (const auto& r : reference) reference_copy.push_back(r.clone());
+  const bool patch = given.count("placement") && std::get<std::string>(given.at("placement")) == "patch";
+  for (double fraction : {0.1, 0.4}) {
+    ImageAttackContext ctx{reference, query, 2, fraction};
+    int queries = 0;
+    if (attack->queriesDescriptor())
+      ctx.describe = [&queries](const cv::Mat& image, bool, Rng&) {
+        ++queries;  // a 4x4 grey thumbnail: cheap, and it moves with every pixel
+        cv::Mat grey, small;
+        cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+        cv::resize(grey, small, {4, 4}, 0, 0, cv::INTER_AREA);
+        FeatureRow row(16);
+        for (int k = 0; k < 16; ++k) row[k] = small.at<uchar>(k / 4, k % 4) / 255.f;
+        return row;
+      };
+    cv::Mat image = query[2].clone();
+    Rng rng(5);
+    auto locations = attack->attackImage(image, ctx, rng);
+    const std::string tag = fmt::format("{} image fraction {}", p.info.name, fraction);
+    if (!sortedUnique(locations)) v.push_back(tag + ": pixel locations not sorted and unique");
+    std::set<int> reported(locations.begin(), locations.end());
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        if (!reported.count(r * cols + c) && image.at<cv::Vec3b>(r, c) != query[2].at<cv::Vec3b>(r, c))
+          v.push_back(fmt::format("{}: changed unreported pixel ({}, {})", tag, r, c));
+    const double share = static_cast<double>(locations.size()) / (rows * cols);
+    if (std::abs(share - fraction) > 0.05) v.push_back(fmt::format("{}: attacked {:.3f} of pixels, asked {}", tag, share, fraction));
+    if (patch && !locations.empty()) {
+      int top = rows, bottom = -1, left = cols, right = -1;
+      for (int loc : locations) {
+        top = std::min(top, loc / cols), bottom = std::max(bottom, loc / cols);
+        left = std::min(left, loc % cols), right = std::max(right, loc % cols);
+      }
+      if ((bottom - top + 1) * (right - left + 1) != static_cast<int>(locations.size()))
+        v.push_back(tag + ": patch pixels are not one rectangle");
+    }
+    for (std::size_t i = 0; i < reference.size(); ++i)
+      if (cv::norm(reference[i], reference_copy[i], cv::NORM_INF) != 0) v.push_back(tag + ": wrote a reference image");
+    if (attack->queriesDescriptor() && queries == 0) v.push_back(tag + ": says it queries the descriptor but never did");
+    cv::Mat again = query[2].clone();
+    Rng rng2(5);
+    attack->attackImage(again, ctx, rng2);
+    if (cv::norm(image, again, cv::NORM_INF) != 0) v.push_back(tag + ": not deterministic for one seed");
+  }
+}
+
+}  // namespace
+
+Violations checkAttack(const LoadedPlugin& p) {
+  Violations v;
+  for (const auto& given : variants(p)) {
+    auto attack = makeAs<Attack>(p, given);
+    if (!attack) return {p.info.name + ": does not implement advpr::Attack"};
+    if (supports(attack->space(), AttackSpace::Feature)) checkFeatureAttack(p, given, v);
+    if (supports(attack->space(), AttackSpace::Image)) checkImageAttack(p, given, v);
+  }
+  return v;
+}
+
+}  // namespace advpr::conformance
