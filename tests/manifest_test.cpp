@@ -4,6 +4,7 @@
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
 #include <advpr/manifest.hpp>
+#include <advpr/plugin.hpp>
 
 #include <gtest/gtest.h>
 
@@ -222,3 +223,31 @@ TEST(ExpandEnv, DefaultsAndValues) {
 }
 
 }  // namespace
+
+// One name table per enum: what toString prints is what a manifest parses,
+// and an unknown name lists every name of the table.
+template <typename Enum>
+void expectRoundTrip() {
+  const auto names = advpr::enumNames<Enum>();
+  ASSERT_FALSE(names.empty());
+  for (const auto& name : names) {
+    const auto value = advpr::enumFromName<Enum>(name);
+    ASSERT_TRUE(value.has_value()) << name;
+    EXPECT_EQ(advpr::toString(*value), name);
+  }
+  EXPECT_FALSE(advpr::enumFromName<Enum>("no-such-name").has_value());
+}
+
+TEST(Manifest, EveryEnumNameParsesBackToItsValue) {
+  expectRoundTrip<advpr::ExperimentKind>();
+  expectRoundTrip<advpr::RejectedEstimate>();
+  expectRoundTrip<advpr::ZoneAllocation>();
+  expectRoundTrip<advpr::AblationGroups>();
+  expectRoundTrip<advpr::AttackSpace>();
+  expectRoundTrip<advpr::PluginKind>();
+  const auto message = parseError(std::string(kMinimal) + "scenario:\n  rejected_estimate: guess\n");
+  EXPECT_NE(message.find("'guess' is not one of: dead_reckoning, hold_last, accept, exclude"), std::string::npos)
+      << message;
+  EXPECT_NE(parseError(std::string(kMinimal) + "kind: census\n").find("paradigm, attack_ablation, detector_evaluation"),
+            std::string::npos);
+}

@@ -15,7 +15,7 @@ import sys
 LAYERS = {"base": 0, "api": 1, "config": 2, "data": 2, "match": 2, "metrics": 2, "record": 2, "codecs": 2,
           "plugin": 3, "conformance": 3, "describe": 4, "loop": 5, "results": 6, "run": 7}
 PUBLIC = {
-    "base": "atomic_file error hash interrupt large_buffers parallel version",
+    "base": "enum_names atomic_file error hash interrupt large_buffers parallel version",
     "api": "params rng features match attack attack_space location_attack defence descriptor detector learned_detector "
            "navigator place_matcher plugin preprocessing image_io feature_io dataset",
     "config": "manifest", "data": "synthetic", "match": "reference_index", "metrics": "metrics roc",

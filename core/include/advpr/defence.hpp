@@ -16,6 +16,7 @@
 // type, or the vector's length; keep state between calls (transforms are
 // const and run in parallel).
 #pragma once
+#include <advpr/enum_names.hpp>
 #include <advpr/features.hpp>
 #include <advpr/plugin.hpp>
 #include <advpr/rng.hpp>
@@ -54,3 +55,5 @@ class Defence : public PluginBase {
 cv::Mat defendImage(const Defence& defence, const cv::Mat& image, Rng& rng, const std::string& what);
 
 }  // namespace advpr
+
+ADVPR_ENUM_NAMES(DefenceSpace, {DefenceSpace::Image, "image"}, {DefenceSpace::Feature, "feature"});

@@ -3,6 +3,7 @@
 // attacks of the paper (flat, random, query, reference) differ only in the
 // source, so each plugin implements fillFeatures()/fillPixels() alone.
 #pragma once
+#include <advpr/enum_names.hpp>
 #include <advpr/attack.hpp>
 
 #include <string>
@@ -47,3 +48,5 @@ class LocationAttack : public Attack {
 };
 
 }  // namespace advpr
+
+ADVPR_ENUM_NAMES(Placement, {Placement::Noise, "noise"}, {Placement::Patch, "patch"});

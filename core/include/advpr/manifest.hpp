@@ -4,6 +4,7 @@
 // declared specs when the experiment is built (see experiment.hpp). YAML
 // itself stays inside the kernel (config/manifest_yaml.hpp).
 #pragma once
+#include <advpr/enum_names.hpp>
 #include <advpr/attack_space.hpp>
 #include <advpr/dataset.hpp>
 #include <advpr/params.hpp>
@@ -223,3 +224,11 @@ std::vector<SweepPoint> sweepPoints(const std::filesystem::path& file, const std
 std::string expandEnv(const std::string& text);
 
 }  // namespace advpr
+
+ADVPR_ENUM_NAMES(RejectedEstimate, {RejectedEstimate::DeadReckoning, "dead_reckoning"},
+                 {RejectedEstimate::HoldLast, "hold_last"}, {RejectedEstimate::Accept, "accept"},
+                 {RejectedEstimate::Exclude, "exclude"});
+ADVPR_ENUM_NAMES(ZoneAllocation, {ZoneAllocation::Independent, "independent"}, {ZoneAllocation::Balanced, "balanced"});
+ADVPR_ENUM_NAMES(AblationGroups, {AblationGroups::Each, "each"}, {AblationGroups::Random, "random"});
+ADVPR_ENUM_NAMES(ExperimentKind, {ExperimentKind::Paradigm, "paradigm"}, {ExperimentKind::AttackAblation, "attack_ablation"},
+                 {ExperimentKind::DetectorEvaluation, "detector_evaluation"});

@@ -1,6 +1,7 @@
 // A single-image match, as plugins see it (PlaceMatcher, detectors): the
 // best reference of a query and the distances that rank it.
 #pragma once
+#include <advpr/enum_names.hpp>
 
 namespace advpr {
 
@@ -13,3 +14,5 @@ struct Match {
 };
 
 }  // namespace advpr
+
+ADVPR_ENUM_NAMES(MatchMetric, {MatchMetric::Euclidean, "euclidean"}, {MatchMetric::Cosine, "cosine"});

@@ -2,6 +2,7 @@
 // choices, doc); the kernel validates manifest values against them before a
 // plugin is constructed, so plugins receive only well-typed, in-range values.
 #pragma once
+#include <advpr/enum_names.hpp>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -86,3 +87,6 @@ class Params {
 };
 
 }  // namespace advpr
+
+ADVPR_ENUM_NAMES(ParamType, {ParamType::Bool, "bool"}, {ParamType::Int, "int"}, {ParamType::Double, "double"},
+                 {ParamType::String, "string"});

@@ -3,6 +3,7 @@
 // adds one PluginInfo per component it provides. Use ADVPR_EXPORT_PLUGINS to
 // define both.
 #pragma once
+#include <advpr/enum_names.hpp>
 #include <advpr/params.hpp>
 #include <advpr/version.hpp>
 
@@ -70,6 +71,10 @@ PluginInfo makePluginInfo(PluginKind kind, std::string name, std::string summary
 }
 
 }  // namespace advpr
+
+ADVPR_ENUM_NAMES(PluginKind, {PluginKind::Descriptor, "descriptor"}, {PluginKind::Attack, "attack"},
+                 {PluginKind::Detector, "detector"}, {PluginKind::Navigator, "navigator"},
+                 {PluginKind::Defence, "defence"}, {PluginKind::Matcher, "matcher"});
 
 #define ADVPR_PLUGIN_SYMBOL_ABI "advpr_plugin_abi_version"
 #define ADVPR_PLUGIN_SYMBOL_REGISTER "advpr_register_plugins"

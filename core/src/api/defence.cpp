@@ -3,7 +3,7 @@
 
 namespace advpr {
 
-const char* toString(DefenceSpace space) { return space == DefenceSpace::Image ? "image" : "feature"; }
+const char* toString(DefenceSpace space) { return enumName(space); }
 
 cv::Mat Defence::transformImage(const cv::Mat&, Rng&) const {
   fail("this defence works on descriptors, not images (space: feature)");

@@ -11,14 +11,7 @@ bool supports(AttackSpace declared, AttackSpace wanted) {
   return (static_cast<int>(declared) & static_cast<int>(wanted)) != 0;
 }
 
-const char* toString(AttackSpace space) {
-  switch (space) {
-    case AttackSpace::Feature: return "feature";
-    case AttackSpace::Image: return "image";
-    case AttackSpace::Both: return "both";
-  }
-  return "?";
-}
+const char* toString(AttackSpace space) { return enumName(space); }
 
 std::vector<int> Attack::attackFeatures(Eigen::Ref<FeatureRow>, const FeatureAttackContext&,
                                         Rng&) const {
@@ -34,13 +27,12 @@ bool LocationAttack::fillPixels(cv::Mat&, const std::vector<int>&, const ImageAt
 }
 
 Placement parsePlacement(const std::string& text) {
-  if (text == "noise") return Placement::Noise;
-  if (text == "patch") return Placement::Patch;
-  fail("placement '{}' is not one of: noise, patch", text);
+  if (const auto p = enumFromName<Placement>(text)) return *p;
+  fail("placement '{}' is not one of: {}", text, fmt::join(enumNames<Placement>(), ", "));
 }
 
 ParamSpec placementParam() {
-  return stringParam("placement", "noise", {"noise", "patch"},
+  return stringParam("placement", "noise", enumNames<Placement>(),
                      "noise: scattered locations; patch: one contiguous block/rectangle");
 }
 

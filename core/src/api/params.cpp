@@ -6,15 +6,7 @@
 
 namespace advpr {
 
-const char* toString(ParamType type) {
-  switch (type) {
-    case ParamType::Bool: return "bool";
-    case ParamType::Int: return "int";
-    case ParamType::Double: return "double";
-    case ParamType::String: return "string";
-  }
-  return "?";
-}
+const char* toString(ParamType type) { return enumName(type); }
 
 std::string toString(const ParamValue& value) {
   struct Visitor {

@@ -3,6 +3,7 @@
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/manifest.hpp>
+#include <advpr/match.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -221,11 +222,8 @@ ScenarioSpec parseScenario(YamlReader r) {
   s.attack_probability_safe = p.getDouble("safe", s.attack_probability_safe, 0, 1);
   s.attack_probability_unsafe = p.getDouble("unsafe", s.attack_probability_unsafe, 0, 1);
   p.finish();
-  s.rejected_estimate = r.getEnum("rejected_estimate", s.rejected_estimate,
-                                  {RejectedEstimate::DeadReckoning, RejectedEstimate::HoldLast,
-                                   RejectedEstimate::Accept, RejectedEstimate::Exclude});
-  s.zone_allocation =
-      r.getEnum("zone_allocation", s.zone_allocation, {ZoneAllocation::Independent, ZoneAllocation::Balanced});
+  s.rejected_estimate = r.getEnum("rejected_estimate", s.rejected_estimate);
+  s.zone_allocation = r.getEnum("zone_allocation", s.zone_allocation);
   YamlReader odo = r.child("odometry");
   s.odometry.drift = odo.getDouble("drift", s.odometry.drift, 0.0, 1.0);
   s.odometry.jitter = odo.getDouble("jitter", s.odometry.jitter, 0.0, 1.0);
@@ -365,7 +363,7 @@ void emitDataset(YAML::Emitter& out, const DatasetSpec& d) {
 }
 
 void parseAttacks(YamlReader attacks, AttackSpec& a) {
-  a.space = attacks.getEnum("space", a.space, {AttackSpace::Feature, AttackSpace::Image});
+  a.space = attacks.getEnum("space", a.space);
   auto fraction = attacks.getDoubleList("fraction", {a.fraction_min, a.fraction_max}, 0.0, 1.0);
   if (fraction.size() != 2 || fraction[0] > fraction[1] || fraction[0] <= 0.0)
     fail("{} must be [min, max] with 0 < min <= max <= 1", attacks.where("fraction"));
@@ -454,7 +452,7 @@ void parseAblation(YamlReader ablation, AblationSpec& a) {
   a.with_paradigm = ablation.getBool("with_paradigm", a.with_paradigm);
   a.trials = static_cast<int>(ablation.getInt("trials", a.trials, 1, 100000));
   a.fractions = ablation.getDoubleList("fractions", a.fractions, 1e-9, 1.0);
-  a.choose = ablation.getEnum("choose", a.choose, {AblationGroups::Each, AblationGroups::Random});
+  a.choose = ablation.getEnum("choose", a.choose);
   ablation.finish();
 }
 
@@ -483,8 +481,7 @@ const std::vector<ManifestKey>& manifestKeys() {
        [](E& out, const Manifest& m) { out << m.name; }},
       {"kind",
        [](YamlReader& r, const char* k, Manifest& m) {
-         m.kind = r.getEnum(k, m.kind,
-                            {ExperimentKind::Paradigm, ExperimentKind::AttackAblation, ExperimentKind::DetectorEvaluation});
+         m.kind = r.getEnum(k, m.kind);
        },
        [](E& out, const Manifest& m) { out << toString(m.kind); }},
       {"seed", [](YamlReader& r, const char* k, Manifest& m) { m.seed = static_cast<std::uint64_t>(r.getInt(k, 1, 0, INT64_MAX)); },
@@ -514,7 +511,7 @@ const std::vector<ManifestKey>& manifestKeys() {
        [](E& out, const Manifest& m) { out << m.report; }},
       {"dataset", [](YamlReader& r, const char* k, Manifest& m) { m.dataset = parseDataset(r.child(k)); },
        [](E& out, const Manifest& m) { emitDataset(out, m.dataset); }},
-      {"matching", [](YamlReader& r, const char* k, Manifest& m) { m.matching = r.getChoice(k, m.matching, {"euclidean", "cosine"}); },
+      {"matching", [](YamlReader& r, const char* k, Manifest& m) { m.matching = r.getChoice(k, m.matching, enumNames<MatchMetric>()); },
        [](E& out, const Manifest& m) { out << m.matching; }},
       {"descriptors", [](YamlReader& r, const char* k, Manifest& m) { m.descriptors = parsePluginList(r, k, true); },
        [](E& out, const Manifest& m) { emitPluginList(out, m.descriptors); }},
@@ -609,30 +606,10 @@ std::string resolvedManifestYaml(const Manifest& m) {
   return std::string(out.c_str()) + "\n";
 }
 
-const char* toString(RejectedEstimate mode) {
-  switch (mode) {
-    case RejectedEstimate::DeadReckoning: return "dead_reckoning";
-    case RejectedEstimate::HoldLast: return "hold_last";
-    case RejectedEstimate::Accept: return "accept";
-    case RejectedEstimate::Exclude: return "exclude";
-  }
-  return "?";
-}
-
-const char* toString(ExperimentKind kind) {
-  switch (kind) {
-    case ExperimentKind::Paradigm: return "paradigm";
-    case ExperimentKind::AttackAblation: return "attack_ablation";
-    case ExperimentKind::DetectorEvaluation: return "detector_evaluation";
-  }
-  return "?";
-}
-
-const char* toString(AblationGroups groups) { return groups == AblationGroups::Random ? "random" : "each"; }
-
-const char* toString(ZoneAllocation mode) {
-  return mode == ZoneAllocation::Balanced ? "balanced" : "independent";
-}
+const char* toString(RejectedEstimate mode) { return enumName(mode); }
+const char* toString(ExperimentKind kind) { return enumName(kind); }
+const char* toString(AblationGroups groups) { return enumName(groups); }
+const char* toString(ZoneAllocation mode) { return enumName(mode); }
 
 Split CalibrationSpec::splitOf(int query_index, int frames) const {
   if (folds > 1) {

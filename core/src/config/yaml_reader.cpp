@@ -215,9 +215,9 @@ std::vector<std::string> YamlReader::getStringList(const std::string& key) {
 }
 
 std::string YamlReader::getChoice(const std::string& key, const std::string& def,
-                                  std::initializer_list<const char*> choices) {
+                                  const std::vector<std::string>& choices) {
   const std::string v = getString(key, def);
-  for (const char* c : choices)
+  for (const auto& c : choices)
     if (v == c) return v;
   fail("{} = '{}' is not one of: {}", where(key), v, fmt::join(choices, ", "));
 }

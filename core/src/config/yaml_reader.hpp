@@ -36,18 +36,14 @@ class YamlReader {
   bool getBool(const std::string& key, bool def);
   std::vector<double> getDoubleList(const std::string& key, std::vector<double> def, double min, double max);
   std::vector<std::string> getStringList(const std::string& key);
-  std::string getChoice(const std::string& key, const std::string& def, std::initializer_list<const char*> choices);
-  // One of `values`, named by toString(value) in the manifest: modes become
-  // enums here, at the boundary, never string compares further in.
+  std::string getChoice(const std::string& key, const std::string& def, const std::vector<std::string>& choices);
+  // Modes become enums here, at the boundary, never string compares further in.
   template <typename Enum>
-  Enum getEnum(const std::string& key, Enum def, std::initializer_list<Enum> values) {
-    const std::string v = getString(key, toString(def));
-    std::vector<std::string> names;
-    for (Enum e : values) {
-      if (v == toString(e)) return e;
-      names.push_back(toString(e));
-    }
-    fail("{} = '{}' is not one of: {}", where(key), v, fmt::join(names, ", "));
+  // A name from the enum's table (advpr/enum_names.hpp).
+  Enum getEnum(const std::string& key, Enum def) {
+    const std::string v = getString(key, enumName(def));
+    if (const auto e = enumFromName<Enum>(v)) return *e;
+    fail("{} = '{}' is not one of: {}", where(key), v, fmt::join(enumNames<Enum>(), ", "));
   }
   // Keys of this mapping that were never read are errors.
   void finish() const;

@@ -65,7 +65,7 @@ DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
   setup.reference_images = images ? &images->reference : nullptr;
   setup.unit = unit;
   setup.descriptor = desc.label;
-  setup.metric = desc.index && desc.index->metric() == MatchMetric::Cosine ? "cosine" : "euclidean";
+  setup.metric = enumName(desc.index ? desc.index->metric() : MatchMetric::Euclidean);
   return setup;
 }
 

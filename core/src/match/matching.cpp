@@ -11,9 +11,8 @@
 namespace advpr {
 
 MatchMetric parseMatchMetric(const std::string& text) {
-  if (text == "euclidean") return MatchMetric::Euclidean;
-  if (text == "cosine") return MatchMetric::Cosine;
-  fail("matching metric '{}' is not one of: euclidean, cosine", text);
+  if (const auto metric = enumFromName<MatchMetric>(text)) return *metric;
+  fail("matching metric '{}' is not one of: {}", text, fmt::join(enumNames<MatchMetric>(), ", "));
 }
 
 ReferenceIndex::ReferenceIndex(const FeatureMatrix& reference, const FeatureMatrix& query, MatchMetric metric)

@@ -39,17 +39,7 @@ Registry::~Registry() {
   libraries_.reset();
 }
 
-const char* toString(PluginKind kind) {
-  switch (kind) {
-    case PluginKind::Descriptor: return "descriptor";
-    case PluginKind::Attack: return "attack";
-    case PluginKind::Detector: return "detector";
-    case PluginKind::Navigator: return "navigator";
-    case PluginKind::Defence: return "defence";
-    case PluginKind::Matcher: return "matcher";
-  }
-  return "?";
-}
+const char* toString(PluginKind kind) { return enumName(kind); }
 
 namespace {
 class CollectingRegistrar : public PluginRegistrar {
