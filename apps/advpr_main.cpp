@@ -220,6 +220,60 @@ advpr::ShardSpec parseShard(const std::string& text) {
   advpr::fail("--shard '{}': expected K/N with 1 <= K <= N, e.g. --shard 2/4", text);
 }
 
+// advpr run | validate MANIFEST [key=value ...] [--force] [-m] [--shard K/N]
+int runOrValidate(const std::string& command, int argc, char** argv, const MpiSession& mpi) {
+  if (wantsHelp(argc, argv) || argc < 3) {
+    std::cout << (command == "run" ? kRunHelp : kValidateHelp);
+    return argc < 3 ? 2 : 0;
+  }
+  advpr::RunOptions options;
+  bool shard_given = false;
+  for (int i = 3; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--force") options.force = true;
+    else if (arg == "-m" || arg == "--multirun") options.multirun = true;
+    else if (arg == "--shard" || arg.rfind("--shard=", 0) == 0) {
+      if (arg == "--shard" && i + 1 >= argc) advpr::fail("--shard needs K/N, e.g. --shard 2/4");
+      options.shard = parseShard(arg == "--shard" ? argv[++i] : arg.substr(8));
+      shard_given = true;
+    } else options.overrides.push_back(arg);
+  }
+  if (mpi.active() && mpi.size() > 1) {
+    if (shard_given) advpr::fail("--shard and mpirun both split the work: use one of them");
+    options.shard = {mpi.rank(), mpi.size()};
+    options.barrier = mpi.barrier();
+  } else {
+    MpiSession::refuseUnsupportedLaunch();
+  }
+  advpr::Registry registry;
+  if (command == "validate") {
+    const int runs = advpr::validateManifestFile(argv[2], registry, options.overrides);
+    std::cout << fmt::format("{}: valid ({} run{})\n", argv[2], runs, runs == 1 ? "" : "s");
+    return 0;
+  }
+  options.log = &std::cerr;
+  for (const auto& out : advpr::runManifestFile(argv[2], registry, options)) std::cout << out.string() << "\n";
+  return 0;
+}
+
+// advpr attack-grid MANIFEST OUT.png [query=N] [fraction=F] [key=value ...]
+int attackGrid(int argc, char** argv) {
+  if (wantsHelp(argc, argv) || argc < 4) return std::cout << kGridHelp, argc < 4 ? 2 : 0;
+  int query = 0;
+  double fraction = 0.4;
+  std::vector<std::string> overrides;
+  for (int i = 4; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("query=", 0) == 0) query = std::stoi(arg.substr(6));
+    else if (arg.rfind("fraction=", 0) == 0) fraction = std::stod(arg.substr(9));
+    else overrides.push_back(arg);
+  }
+  advpr::Registry registry;
+  advpr::writeAttackGrid(argv[2], registry, overrides, query, fraction, argv[3]);
+  std::cout << argv[3] << "\n";
+  return 0;
+}
+
 int dispatch(int argc, char** argv, const MpiSession& mpi) {
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     std::cout << kUsage;
@@ -228,40 +282,7 @@ int dispatch(int argc, char** argv, const MpiSession& mpi) {
   const std::string command = argv[1];
   advpr::installSignalHandlers();
   try {
-    if (command == "run" || command == "validate") {
-      if (wantsHelp(argc, argv) || argc < 3) {
-        std::cout << (command == "run" ? kRunHelp : kValidateHelp);
-        return argc < 3 ? 2 : 0;
-      }
-      advpr::RunOptions options;
-      bool shard_given = false;
-      for (int i = 3; i < argc; ++i) {
-        const std::string arg = argv[i];
-        if (arg == "--force") options.force = true;
-        else if (arg == "-m" || arg == "--multirun") options.multirun = true;
-        else if (arg == "--shard" || arg.rfind("--shard=", 0) == 0) {
-          if (arg == "--shard" && i + 1 >= argc) advpr::fail("--shard needs K/N, e.g. --shard 2/4");
-          options.shard = parseShard(arg == "--shard" ? argv[++i] : arg.substr(8));
-          shard_given = true;
-        } else options.overrides.push_back(arg);
-      }
-      if (mpi.active() && mpi.size() > 1) {
-        if (shard_given) advpr::fail("--shard and mpirun both split the work: use one of them");
-        options.shard = {mpi.rank(), mpi.size()};
-        options.barrier = mpi.barrier();
-      } else {
-        MpiSession::refuseUnsupportedLaunch();
-      }
-      advpr::Registry registry;
-      if (command == "validate") {
-        const int runs = advpr::validateManifestFile(argv[2], registry, options.overrides);
-        std::cout << fmt::format("{}: valid ({} run{})\n", argv[2], runs, runs == 1 ? "" : "s");
-        return 0;
-      }
-      options.log = &std::cerr;
-      for (const auto& out : advpr::runManifestFile(argv[2], registry, options)) std::cout << out.string() << "\n";
-      return 0;
-    }
+    if (command == "run" || command == "validate") return runOrValidate(command, argc, argv, mpi);
     if (command == "merge") {
       if (wantsHelp(argc, argv) || argc < 3) return std::cout << kMergeHelp, argc < 3 ? 2 : 0;
       const std::vector<std::filesystem::path> folders(argv + 3, argv + argc);
@@ -288,22 +309,7 @@ int dispatch(int argc, char** argv, const MpiSession& mpi) {
       if (wantsHelp(argc, argv) || argc < 3) return std::cout << kReportHelp, argc < 3 ? 2 : 0;
       return advpr::renderReport(argv[2], std::cerr) ? 0 : 1;
     }
-    if (command == "attack-grid") {
-      if (wantsHelp(argc, argv) || argc < 4) return std::cout << kGridHelp, argc < 4 ? 2 : 0;
-      int query = 0;
-      double fraction = 0.4;
-      std::vector<std::string> overrides;
-      for (int i = 4; i < argc; ++i) {
-        const std::string arg = argv[i];
-        if (arg.rfind("query=", 0) == 0) query = std::stoi(arg.substr(6));
-        else if (arg.rfind("fraction=", 0) == 0) fraction = std::stod(arg.substr(9));
-        else overrides.push_back(arg);
-      }
-      advpr::Registry registry;
-      advpr::writeAttackGrid(argv[2], registry, overrides, query, fraction, argv[3]);
-      std::cout << argv[3] << "\n";
-      return 0;
-    }
+    if (command == "attack-grid") return attackGrid(argc, argv);
     if (command == "generate-route") {
       if (wantsHelp(argc, argv)) return std::cout << kGenerateHelp, 0;
       return generateRoute(argc, argv);

@@ -52,6 +52,9 @@ target_link_libraries(advpr_api
 add_library(advpr_core SHARED
   src/run/attack_grid.cpp
   src/config/manifest.cpp
+  src/config/manifest_load.cpp
+  src/config/manifest_sections.cpp
+  src/config/sweep.cpp
   src/config/yaml_reader.cpp
   src/data/dataset.cpp
   src/data/synthetic.cpp

@@ -29,6 +29,7 @@ add_executable(advpr_tests
   dataset_test.cpp
   feature_io_test.cpp
   honest_loop_test.cpp
+  study_extension_test.cpp
   manifest_test.cpp
   matching_test.cpp
   metrics_test.cpp

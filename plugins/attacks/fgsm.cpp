@@ -107,8 +107,7 @@ class FgsmAttack : public Attack {
 
 ADVPR_EXPORT_PLUGINS(registrar) {
   using namespace advpr;
-  auto info = makePluginInfo<FgsmAttack>(
-      PluginKind::Attack, "fgsm",
+  auto info = pluginInfo<FgsmAttack>("fgsm",
       "FGSM/PGD on a TorchScript descriptor: epsilon * sign(grad) of a triplet loss, in pixel units",
       {pathParam("model", "", "TorchScript network (.pt): 1x3xHxW -> 1xCxhxw, or 1xD with pooling: none"),
        doubleParam("epsilon", 4.0, 0.0, 255.0, "L-infinity budget in pixel units (0-255)"),

@@ -27,8 +27,7 @@ class FlatAttack : public LocationAttack {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::FlatAttack>(
-      advpr::PluginKind::Attack, "flat",
+  registrar.add<advpr::FlatAttack>("flat",
       "selected locations all set to one random value (uniform over the reference's value range)",
-      {advpr::placementParam()}));
+      {advpr::placementParam()});
 }

@@ -30,8 +30,7 @@ class QueryAttack : public LocationAttack {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::QueryAttack>(
-      advpr::PluginKind::Attack, "query",
+  registrar.add<advpr::QueryAttack>("query",
       "selected locations copied from a random previous query of the traverse",
-      {advpr::placementParam()}));
+      {advpr::placementParam()});
 }

@@ -27,8 +27,7 @@ class RandomAttack : public LocationAttack {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::RandomAttack>(
-      advpr::PluginKind::Attack, "random",
+  registrar.add<advpr::RandomAttack>("random",
       "each selected location set to its own random value (uniform over the reference's value range)",
-      {advpr::placementParam()}));
+      {advpr::placementParam()});
 }

@@ -29,8 +29,7 @@ class ReferenceAttack : public LocationAttack {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::ReferenceAttack>(
-      advpr::PluginKind::Attack, "reference",
+  registrar.add<advpr::ReferenceAttack>("reference",
       "selected locations copied from a random reference (the reference database is read-only)",
-      {advpr::placementParam()}));
+      {advpr::placementParam()});
 }

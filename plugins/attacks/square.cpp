@@ -142,8 +142,7 @@ class SquareAttack : public Attack {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::SquareAttack>(
-      advpr::PluginKind::Attack, "square",
+  registrar.add<advpr::SquareAttack>("square",
       "Square Attack (L-inf, score-based black box): queries the descriptor only, within a query budget",
       {advpr::doubleParam("epsilon", 16.0, 1.0, 255.0, "largest change of a pixel value (8-bit units)"),
        advpr::intParam("queries", 200, 1, 1000000, "descriptor calls allowed per image (the clean image's included)"),
@@ -152,5 +151,5 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        advpr::boolParam("adaptive", false, "query through the robot's defence (an adversary who knows it)"),
        advpr::intParam("eot", 1, 1, 1000, "calls averaged per score when adaptive (expectation over transformations)"),
        advpr::doubleParam("p_init", 0.05, 0.001, 1.0, "first square's share of the attacked region"),
-       advpr::placementParam()}));
+       advpr::placementParam()});
 }

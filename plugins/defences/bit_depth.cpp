@@ -27,7 +27,6 @@ class BitDepthDefence : public ImageDefence {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::BitDepthDefence>(
-      advpr::PluginKind::Defence, "bit_depth", "reduces every query image to fewer bits per channel (image defence)",
-      {advpr::intParam("bits", 4, 1, 8, "bits kept per channel"), advpr::onReferenceParam(true)}));
+  registrar.add<advpr::BitDepthDefence>("bit_depth", "reduces every query image to fewer bits per channel (image defence)",
+      {advpr::intParam("bits", 4, 1, 8, "bits kept per channel"), advpr::onReferenceParam(true)});
 }

@@ -35,8 +35,7 @@ class ClipDefence : public Defence {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::ClipDefence>(
-      advpr::PluginKind::Defence, "clip", "clips every query descriptor to the reference's value range (feature defence)",
+  registrar.add<advpr::ClipDefence>("clip", "clips every query descriptor to the reference's value range (feature defence)",
       {advpr::stringParam("range", "dimension", {"dimension", "global"},
-                          "the range of each dimension over the reference, or of all its values")}));
+                          "the range of each dimension over the reference, or of all its values")});
 }

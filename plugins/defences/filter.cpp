@@ -40,10 +40,8 @@ class MedianDefence : public ImageDefence {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::BlurDefence>(
-      advpr::PluginKind::Defence, "blur", "Gaussian blur of every query image (image defence)",
-      {advpr::doubleParam("sigma", 1.0, 0.1, 20.0, "standard deviation in pixels"), advpr::onReferenceParam(true)}));
-  registrar.add(advpr::makePluginInfo<advpr::MedianDefence>(
-      advpr::PluginKind::Defence, "median", "median filter of every query image (image defence, feature squeezing)",
-      {advpr::intParam("size", 3, 3, 15, "odd window side in pixels"), advpr::onReferenceParam(true)}));
+  registrar.add<advpr::BlurDefence>("blur", "Gaussian blur of every query image (image defence)",
+      {advpr::doubleParam("sigma", 1.0, 0.1, 20.0, "standard deviation in pixels"), advpr::onReferenceParam(true)});
+  registrar.add<advpr::MedianDefence>("median", "median filter of every query image (image defence, feature squeezing)",
+      {advpr::intParam("size", 3, 3, 15, "odd window side in pixels"), advpr::onReferenceParam(true)});
 }

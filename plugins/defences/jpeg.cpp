@@ -24,8 +24,7 @@ class JpegDefence : public ImageDefence {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::JpegDefence>(
-      advpr::PluginKind::Defence, "jpeg", "re-encodes every query image as JPEG (image defence)",
+  registrar.add<advpr::JpegDefence>("jpeg", "re-encodes every query image as JPEG (image defence)",
       {advpr::intParam("quality", 75, 1, 100, "JPEG quality (lower removes more, and more of the scene)"),
-       advpr::onReferenceParam(true)}));
+       advpr::onReferenceParam(true)});
 }

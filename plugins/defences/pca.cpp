@@ -50,9 +50,8 @@ class PcaDefence : public Defence {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::PcaDefence>(
-      advpr::PluginKind::Defence, "pca",
+  registrar.add<advpr::PcaDefence>("pca",
       "projects every descriptor onto the reference's leading PCA subspace (feature defence)",
       {advpr::intParam("components", 0, 0, 100000, "components kept; 0: as many as `energy` needs"),
-       advpr::doubleParam("energy", 0.9, 0.01, 1.0, "share of the reference's variance kept (when components is 0)")}));
+       advpr::doubleParam("energy", 0.9, 0.01, 1.0, "share of the reference's variance kept (when components is 0)")});
 }

@@ -54,13 +54,11 @@ class NoiseDefence : public ImageDefence {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::ResizePadDefence>(
-      advpr::PluginKind::Defence, "resize_pad",
+  registrar.add<advpr::ResizePadDefence>("resize_pad",
       "random resize and zero padding of every query image (image defence, Xie et al. 2018)",
       {advpr::doubleParam("min_scale", 0.85, 0.1, 1.0, "smallest scale drawn (uniform in [min_scale, 1])"),
-       advpr::onReferenceParam(false)}));
-  registrar.add(advpr::makePluginInfo<advpr::NoiseDefence>(
-      advpr::PluginKind::Defence, "noise", "additive Gaussian noise on every query image (image defence)",
+       advpr::onReferenceParam(false)});
+  registrar.add<advpr::NoiseDefence>("noise", "additive Gaussian noise on every query image (image defence)",
       {advpr::doubleParam("sigma", 8.0, 0.0, 128.0, "standard deviation in 8-bit pixel units"),
-       advpr::onReferenceParam(false)}));
+       advpr::onReferenceParam(false)});
 }

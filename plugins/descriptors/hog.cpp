@@ -44,11 +44,10 @@ class HogDescriptor : public ImageDescriptor {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::HogDescriptor>(
-      advpr::PluginKind::Descriptor, "hog",
+  registrar.add<advpr::HogDescriptor>("hog",
       "whole-image HOG on a resized grey image, L2-normalised",
       {advpr::intParam("width", 64, 16, 1024, "resized width (multiple of cell)"),
        advpr::intParam("height", 32, 16, 1024, "resized height (multiple of cell)"),
        advpr::intParam("cell", 8, 2, 64, "HOG cell size in pixels (blocks are 2x2 cells)"),
-       advpr::intParam("bins", 9, 2, 36, "orientation bins")}));
+       advpr::intParam("bins", 9, 2, 36, "orientation bins")});
 }

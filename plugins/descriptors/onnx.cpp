@@ -210,8 +210,7 @@ class OnnxDescriptor : public ImageDescriptor {
 
 ADVPR_EXPORT_PLUGINS(registrar) {
   using namespace advpr;
-  auto info = makePluginInfo<OnnxDescriptor>(
-      PluginKind::Descriptor, "onnx",
+  auto info = pluginInfo<OnnxDescriptor>("onnx",
       "an ONNX network run by OpenCV DNN, its feature map pooled (none, mean, max, GeM, NetVLAD) and L2-normalised",
       [] {
         std::vector<ParamSpec> specs{pathParam("model", "", "the .onnx file"),

@@ -46,8 +46,7 @@ class PrecomputedDescriptor : public Descriptor {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::PrecomputedDescriptor>(
-      advpr::PluginKind::Descriptor, "precomputed",
+  registrar.add<advpr::PrecomputedDescriptor>("precomputed",
       "reads per-frame features from the dataset's .npy/.csv files",
-      {advpr::boolParam("l2_normalise", false, "L2-normalise each feature row")}));
+      {advpr::boolParam("l2_normalise", false, "L2-normalise each feature row")});
 }

@@ -49,10 +49,9 @@ class ThumbnailDescriptor : public ImageDescriptor {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::ThumbnailDescriptor>(
-      advpr::PluginKind::Descriptor, "thumbnail",
+  registrar.add<advpr::ThumbnailDescriptor>("thumbnail",
       "patch-normalised downsampled grey thumbnail (SeqSLAM-style), width*height dimensions",
       {advpr::intParam("width", 32, 1, 1024, "thumbnail width in pixels"),
        advpr::intParam("height", 16, 1, 1024, "thumbnail height in pixels"),
-       advpr::intParam("patch", 8, 0, 1024, "patch-normalisation block size; 0 = off")}));
+       advpr::intParam("patch", 8, 0, 1024, "patch-normalisation block size; 0 = off")});
 }

@@ -131,8 +131,7 @@ graph(%input, %weight, %bias):
 
 ADVPR_EXPORT_PLUGINS(registrar) {
   using namespace advpr;
-  auto info = makePluginInfo<TorchScriptDescriptor>(
-      PluginKind::Descriptor, "torchscript",
+  auto info = pluginInfo<TorchScriptDescriptor>("torchscript",
       "a TorchScript network run by LibTorch, its feature map pooled (GeM, mean, none) and L2-normalised",
       {pathParam("model", "", "TorchScript network (.pt): Bx3xHxW -> BxCxhxw, or BxD with pooling: none"),
        stringParam("pooling", "gem", {"gem", "mean", "none"},

@@ -88,12 +88,11 @@ class FeatureStatistics : public ClonableDetector<FeatureStatistics> {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::FeatureStatistics>(
-      advpr::PluginKind::Detector, "feature_statistics",
+  registrar.add<advpr::FeatureStatistics>("feature_statistics",
       "flags queries whose descriptor values lie outside the reference's distribution (z-scores or PCA Mahalanobis)",
       {advpr::stringParam("statistic", "zscore", {"zscore", "mahalanobis"}, "which out-of-distribution score"),
        advpr::doubleParam("z", 3.0, 0.0, 1000.0, "zscore: |z| beyond which a dimension counts as outside"),
        advpr::intParam("components", 16, 1, 100000, "mahalanobis: leading PCA components of the reference"),
        advpr::doubleParam("reference_fpr", 0.05, 0.0, 1.0,
-                          "threshold = the score exceeded by this share of reference frames")}));
+                          "threshold = the score exceeded by this share of reference frames")});
 }

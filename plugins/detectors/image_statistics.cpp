@@ -116,8 +116,7 @@ class ImageStatistics : public ClonableDetector<ImageStatistics, LearnedDetector
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::ImageStatistics>(
-      advpr::PluginKind::Detector, "image_statistics",
+  registrar.add<advpr::ImageStatistics>("image_statistics",
       "learned image-space detector: entropy, contrast, GLCM and sharpness statistics -> OpenCV ml classifier",
-      advpr::learnedDetectorParams()));
+      advpr::learnedDetectorParams());
 }

@@ -93,8 +93,7 @@ std::vector<ParamSpec> specs() {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::IntegrityMonitor>(
-      advpr::PluginKind::Detector, "integrity_monitor",
+  registrar.add<advpr::IntegrityMonitor>("integrity_monitor",
       "learned VPR integrity monitor: distance-row statistics -> OpenCV ml classifier (advpr train-detector)",
-      advpr::specs()));
+      advpr::specs());
 }

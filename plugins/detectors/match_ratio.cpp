@@ -27,8 +27,7 @@ class MatchRatioDetector : public ClonableDetector<MatchRatioDetector> {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::MatchRatioDetector>(
-      advpr::PluginKind::Detector, "match_ratio",
+  registrar.add<advpr::MatchRatioDetector>("match_ratio",
       "flags queries whose best/second-best match distance ratio exceeds a threshold",
-      {advpr::doubleParam("threshold", 0.9, 0.0, 1.0, "ratio above which a query is flagged")}));
+      {advpr::doubleParam("threshold", 0.9, 0.0, 1.0, "ratio above which a query is flagged")});
 }

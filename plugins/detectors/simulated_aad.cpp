@@ -32,11 +32,10 @@ class SimulatedAad : public ClonableDetector<SimulatedAad> {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::SimulatedAad>(
-      advpr::PluginKind::Detector, "simulated_aad",
+  registrar.add<advpr::SimulatedAad>("simulated_aad",
       "simulated AAD: detects attacked queries with probability tp, flags clean ones with probability fp",
       {advpr::doubleParam("tp", 0.75, 0.0, 1.0, "true-positive rate"),
        advpr::doubleParam("fp", 0.25, 0.0, 1.0, "false-positive rate"),
        advpr::doubleParam("fp_wrong_match", -1.0, -1.0, 1.0,
-                          "false-positive rate on clean steps whose match is wrong (-1: fp, as the paper)")}));
+                          "false-positive rate on clean steps whose match is wrong (-1: fp, as the paper)")});
 }

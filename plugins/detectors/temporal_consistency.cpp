@@ -38,11 +38,10 @@ class TemporalConsistency : public ClonableDetector<TemporalConsistency> {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::TemporalConsistency>(
-      advpr::PluginKind::Detector, "temporal_consistency",
+  registrar.add<advpr::TemporalConsistency>("temporal_consistency",
       "flags a VPR estimate that jumps away from the last accepted estimate + odometry",
       {advpr::doubleParam("tolerance", 5.0, 0.0, 1e12, "allowed jump at zero distance driven (route units)"),
        advpr::doubleParam("drift_allowance", 0.15, 0.0, 10.0, "extra allowed jump per unit driven since the fix"),
        advpr::intParam("max_consecutive", 5, 0, 1000000,
-                       "accept again after this many flags in a row (0: never)")}));
+                       "accept again after this many flags in a row (0: never)")});
 }

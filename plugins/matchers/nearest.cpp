@@ -17,6 +17,5 @@ class NearestMatcher : public ClonableMatcher<NearestMatcher> {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::NearestMatcher>(
-      advpr::PluginKind::Matcher, "nearest", "single-image nearest neighbour (the paper's matching; the default)", {}));
+  registrar.add<advpr::NearestMatcher>("nearest", "single-image nearest neighbour (the paper's matching; the default)", {});
 }

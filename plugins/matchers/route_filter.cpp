@@ -84,13 +84,12 @@ class RouteFilter : public ClonableMatcher<RouteFilter> {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::RouteFilter>(
-      advpr::PluginKind::Matcher, "route_filter",
+  registrar.add<advpr::RouteFilter>("route_filter",
       "discrete Bayes (HMM) filter along the reference route, moved by odometry, weighted by the distance row",
       {advpr::doubleParam("motion_noise", 0.2, 0.0, 10.0, "spread of a move, as a share of the frames driven"),
        advpr::doubleParam("min_spread", 1.0, 0.1, 1000.0, "smallest spread of a move, in reference frames"),
        advpr::doubleParam("anywhere", 0.001, 0.0, 1.0, "probability of being anywhere after a move (recovers from a wrong fix)"),
        advpr::doubleParam("sharpness", 0.5, 0.01, 1000.0,
                           "likelihood exp(-sharpness w (d - d_min) / (mean d - d_min)), w = reference frames driven since the last view"),
-       advpr::intParam("exclusion", 5, 0, 100000, "references around the best left out of the runner-up")}));
+       advpr::intParam("exclusion", 5, 0, 100000, "references around the best left out of the runner-up")});
 }

@@ -105,13 +105,12 @@ class SeqSlamMatcher : public ClonableMatcher<SeqSlamMatcher> {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::SeqSlamMatcher>(
-      advpr::PluginKind::Matcher, "seqslam",
+  registrar.add<advpr::SeqSlamMatcher>("seqslam",
       "SeqSLAM sequence matching: contrast-enhanced rows, best trajectory over the last L queries (Milford & Wyeth 2012)",
       {advpr::intParam("length", 10, 1, 1000, "queries in the sequence (L)"),
        advpr::intParam("window", 10, 2, 10000, "references in the contrast-enhancement window"),
        advpr::doubleParam("v_min", 0.8, 0.0, 10.0, "slowest trajectory, reference frames per frame driven (odometer)"),
        advpr::doubleParam("v_max", 1.2, 0.0, 10.0, "fastest trajectory"),
        advpr::intParam("v_steps", 5, 1, 100, "velocities tried between v_min and v_max"),
-       advpr::intParam("exclusion", 5, 0, 100000, "references around the best left out of the runner-up")}));
+       advpr::intParam("exclusion", 5, 0, 100000, "references around the best left out of the runner-up")});
 }

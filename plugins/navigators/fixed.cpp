@@ -19,7 +19,6 @@ class FixedNavigator : public Navigator {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::FixedNavigator>(
-      advpr::PluginKind::Navigator, "fixed", "keeps one operating state throughout (the baseline)",
-      {advpr::stringParam("state", "", {}, "state to hold; empty = the scenario's initial state")}));
+  registrar.add<advpr::FixedNavigator>("fixed", "keeps one operating state throughout (the baseline)",
+      {advpr::stringParam("state", "", {}, "state to hold; empty = the scenario's initial state")});
 }

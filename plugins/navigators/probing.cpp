@@ -62,9 +62,8 @@ class ProbingNavigator : public Navigator {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::ProbingNavigator>(
-      advpr::PluginKind::Navigator, "probing",
+  registrar.add<advpr::ProbingNavigator>("probing",
       "counts detections; past a threshold probes each state and keeps the one with fewest detections",
       {advpr::intParam("threshold", 10, 0, 100000, "detections that trigger probing (count must exceed it)"),
-       advpr::intParam("probe_length", 10, 1, 100000, "steps spent in each state while probing")}));
+       advpr::intParam("probe_length", 10, 1, 100000, "steps spent in each state while probing")});
 }

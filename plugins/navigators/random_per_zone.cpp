@@ -31,7 +31,6 @@ class RandomPerZoneNavigator : public Navigator {
 }  // namespace advpr
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<advpr::RandomPerZoneNavigator>(
-      advpr::PluginKind::Navigator, "random_per_zone",
-      "new random state at each zone start (diagnostic: it is told the zone boundaries)", {}));
+  registrar.add<advpr::RandomPerZoneNavigator>("random_per_zone",
+      "new random state at each zone start (diagnostic: it is told the zone boundaries)", {});
 }

@@ -36,7 +36,6 @@ class GaussianAttack : public advpr::LocationAttack {
 }  // namespace
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<GaussianAttack>(
-      advpr::PluginKind::Attack, "gaussian", "adds N(0, sigma^2) noise to the selected feature locations",
-      {advpr::placementParam(), advpr::doubleParam("sigma", 0.5, 0.0, 1e6, "noise standard deviation")}));
+  registrar.add<GaussianAttack>("gaussian", "adds N(0, sigma^2) noise to the selected feature locations",
+      {advpr::placementParam(), advpr::doubleParam("sigma", 0.5, 0.0, 1e6, "noise standard deviation")});
 }

@@ -41,8 +41,7 @@ class PercentileDetector : public advpr::ClonableDetector<PercentileDetector> {
 }  // namespace example
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<example::PercentileDetector>(
-      advpr::PluginKind::Detector, "percentile_threshold",
+  registrar.add<example::PercentileDetector>("percentile_threshold",
       "template: flags a best distance above the clean calibration queries' (1 - target_fpr) quantile",
-      {advpr::doubleParam("target_fpr", 0.05, 0.001, 0.5, "share of clean calibration queries above the threshold")}));
+      {advpr::doubleParam("target_fpr", 0.05, 0.001, 0.5, "share of clean calibration queries above the threshold")});
 }

@@ -38,9 +38,8 @@ class RoutePriorDetector : public advpr::ClonableDetector<RoutePriorDetector> {
 }  // namespace example
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<example::RoutePriorDetector>(
-      advpr::PluginKind::Detector, "route_prior",
+  registrar.add<example::RoutePriorDetector>("route_prior",
       "template: flags a far match when a reference near the odometry's prediction is almost as close",
       {advpr::doubleParam("window", 5.0, 0.0, 1e12, "route distance around the predicted position"),
-       advpr::doubleParam("margin", 0.05, 0.0, 10.0, "flag when the predicted place is within this relative distance")}));
+       advpr::doubleParam("margin", 0.05, 0.0, 10.0, "flag when the predicted place is within this relative distance")});
 }

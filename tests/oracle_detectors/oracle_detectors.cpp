@@ -59,10 +59,8 @@ class CommandedPosition : public advpr::ClonableDetector<CommandedPosition> {
 }  // namespace oracle
 
 ADVPR_EXPORT_PLUGINS(registrar) {
-  registrar.add(advpr::makePluginInfo<oracle::FrameOracle>(
-      advpr::PluginKind::Detector, "frame_oracle", "cheat: the true position from where the query row lives",
-      {advpr::doubleParam("tolerance", 3.0, 0.0, 1e12, "flag a match farther than this from the position")}));
-  registrar.add(advpr::makePluginInfo<oracle::CommandedPosition>(
-      advpr::PluginKind::Detector, "commanded_position", "cheat: the position as the sum of commanded advances",
-      {advpr::doubleParam("tolerance", 3.0, 0.0, 1e12, "flag a match farther than this from the position")}));
+  registrar.add<oracle::FrameOracle>("frame_oracle", "cheat: the true position from where the query row lives",
+      {advpr::doubleParam("tolerance", 3.0, 0.0, 1e12, "flag a match farther than this from the position")});
+  registrar.add<oracle::CommandedPosition>("commanded_position", "cheat: the position as the sum of commanded advances",
+      {advpr::doubleParam("tolerance", 3.0, 0.0, 1e12, "flag a match farther than this from the position")});
 }

@@ -45,6 +45,9 @@ struct ImageAttackContext {
 
 class Attack : public PluginBase {
  public:
+  static constexpr PluginKind kPluginKind = PluginKind::Attack;  // registrar.add<T>() reads it
+
+ public:
   virtual AttackSpace space() const = 0;
   // An attack that needs the query's true reference (e.g. FGSM's maximum-
   // effect mode) says so; only then does the kernel fill true_reference.

@@ -32,6 +32,9 @@ const char* toString(DefenceSpace space);  // "image", "feature"
 
 class Defence : public PluginBase {
  public:
+  static constexpr PluginKind kPluginKind = PluginKind::Defence;  // registrar.add<T>() reads it
+
+ public:
   virtual DefenceSpace space() const = 0;
   // Is the reference traverse described through the same transformation?
   // (A blur of both keeps them comparable; a random resize-and-pad is a

@@ -29,6 +29,9 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 
 class Descriptor : public PluginBase {
  public:
+  static constexpr PluginKind kPluginKind = PluginKind::Descriptor;  // registrar.add<T>() reads it
+
+ public:
   // Length of the vectors describe() returns (valid after fit()).
   virtual int dim() const = 0;
   // Learns from the reference traverse; default: nothing to learn.

@@ -126,6 +126,9 @@ struct DetectionReport {
 
 class Detector : public PluginBase {
  public:
+  static constexpr PluginKind kPluginKind = PluginKind::Detector;  // registrar.add<T>() reads it
+
+ public:
   virtual bool usesGroundTruth() const { return false; }
   // Does detect() read DetectionInput::image? (Then attacks must be in image space.)
   virtual bool needsImages() const { return false; }

@@ -32,6 +32,9 @@ struct NavigatorObservation {
 
 class Navigator : public PluginBase {
  public:
+  static constexpr PluginKind kPluginKind = PluginKind::Navigator;  // registrar.add<T>() reads it
+
+ public:
   virtual bool needsZoneOracle() const { return false; }
   virtual void reset(const NavigatorSetup& setup) = 0;
   // Index into setup.states for this step; called before every step.

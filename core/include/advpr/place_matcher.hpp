@@ -45,6 +45,9 @@ struct PlaceEstimate {
 
 class PlaceMatcher : public PluginBase {
  public:
+  static constexpr PluginKind kPluginKind = PluginKind::Matcher;  // registrar.add<T>() reads it
+
+ public:
   // Does observe() read MatcherObservation::distances? (Single-image matching does not.)
   virtual bool needsDistances() const { return true; }
   // Called once per descriptor with the map, before any traverse.

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace advpr {
@@ -49,24 +50,41 @@ std::unique_ptr<Derived> takeAs(std::unique_ptr<Base>& from) {
   return std::unique_ptr<Derived>(typed);
 }
 
-class PluginRegistrar {
- public:
-  virtual ~PluginRegistrar() = default;
-  virtual void add(PluginInfo info) = 0;
-};
-
-// Helper for the common case: one concrete class constructed from Params.
+// The common case: one concrete class constructed from Params. Its kind comes
+// from the interface it implements (each declares `kPluginKind`), as in ROS
+// class_loader: a detector cannot be registered as an attack by a typo.
 template <typename Concrete>
-PluginInfo makePluginInfo(PluginKind kind, std::string name, std::string summary,
-                          std::vector<ParamSpec> params) {
+PluginInfo pluginInfo(std::string name, std::string summary, std::vector<ParamSpec> params) {
+  static_assert(std::is_base_of_v<PluginBase, Concrete>, "a plugin implements an advpr interface");
   PluginInfo info;
-  info.kind = kind;
+  info.kind = Concrete::kPluginKind;
   info.name = std::move(name);
   info.summary = std::move(summary);
   info.params = std::move(params);
   info.create = [](const Params& p) -> std::unique_ptr<PluginBase> {
     return std::make_unique<Concrete>(p);
   };
+  return info;
+}
+
+class PluginRegistrar {
+ public:
+  virtual ~PluginRegistrar() = default;
+  virtual void add(PluginInfo info) = 0;
+  // registrar.add<MyDetector>("name", "summary", {params...})
+  template <typename Concrete>
+  void add(std::string name, std::string summary, std::vector<ParamSpec> params) {
+    add(pluginInfo<Concrete>(std::move(name), std::move(summary), std::move(params)));
+  }
+};
+
+// The same with the kind written out (plugins written before pluginInfo); a
+// kind that is not the interface's fails when the registry loads the library.
+template <typename Concrete>
+PluginInfo makePluginInfo(PluginKind kind, std::string name, std::string summary,
+                          std::vector<ParamSpec> params) {
+  PluginInfo info = pluginInfo<Concrete>(std::move(name), std::move(summary), std::move(params));
+  info.kind = kind;
   return info;
 }
 

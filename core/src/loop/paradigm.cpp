@@ -153,17 +153,19 @@ Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const 
 }
 
 
-ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(int, int)>& progress) {
+namespace {
+
+// The inputs checked; returns, per descriptor, whether some method reads distance rows.
+std::vector<char> checkedInputs(const ParadigmInputs& in) {
   if (!in.descriptors || in.descriptors->empty()) fail("the paradigm needs at least one descriptor");
   if (in.attacks.empty()) fail("the paradigm needs at least one attack");
   if (in.methods.empty()) fail("the paradigm needs at least one method");
   const auto& descs = *in.descriptors;
-  const int nq = static_cast<int>(in.query_position.size());
+  const auto nq = static_cast<Eigen::Index>(in.query_position.size());
   for (const auto& d : descs)
     if (d.query.rows() != nq || d.reference.rows() != static_cast<Eigen::Index>(in.reference_position.size()))
       fail("descriptor '{}' has {}/{} rows for {}/{} reference/query frames", d.label, d.reference.rows(),
            d.query.rows(), in.reference_position.size(), nq);
-
   std::vector<char> keep_distances(descs.size(), 0);
   for (const auto& m : in.methods) {
     if (m.matcher && m.matcher->needsDistances()) std::fill(keep_distances.begin(), keep_distances.end(), 1);
@@ -177,7 +179,42 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
         fail("the detector of method '{}' looks at query images, so it needs attacks.space: image", m.name);
     }
   }
+  return keep_distances;
+}
 
+// What a trial's every method and descriptor shares: zones, odometry, true motion, attack draws.
+TrialPlan trialPlan(const ParadigmInputs& in, int trial) {
+  TrialPlan plan{planZones(in.query_position, in.scenario.zones, static_cast<int>(in.scenario.states.size()),
+                           in.scenario.zone_allocation, in.seed, trial),
+                 {},
+                 odometerReadings(in.query_position, in.scenario.odometry, in.seed, trial),
+                 TrueMotion(in.scenario.motion, in.seed, trial)};
+  for (int i = 0; i < static_cast<int>(in.query_position.size()); ++i) plan.draws.push_back(drawAttack(in, trial, i));
+  return plan;
+}
+
+using TrialOutcomes = std::vector<std::vector<std::vector<TrialOutcome>>>;  // [trial][descriptor][method]
+
+// The outcomes in trial order, cell by cell.
+void collect(TrialOutcomes& per_trial, ParadigmResult& result, std::size_t descriptors, std::size_t methods) {
+  result.cells.assign(descriptors, std::vector<CellResult>(methods));
+  for (auto& trial : per_trial)
+    for (std::size_t d = 0; d < descriptors; ++d)
+      for (std::size_t m = 0; m < methods; ++m) {
+        auto& cell = result.cells[d][m];
+        auto& outcome = trial[d][m];
+        result.steps += static_cast<long long>(outcome.errors.size());
+        cell.errors.insert(cell.errors.end(), outcome.errors.begin(), outcome.errors.end());
+        cell.trial_steps.push_back(outcome.errors.size());
+        cell.trials.push_back(std::move(outcome.metrics));
+      }
+}
+
+}  // namespace
+
+ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(int, int)>& progress) {
+  const std::vector<char> keep_distances = checkedInputs(in);
+  const auto& descs = *in.descriptors;
   ParadigmResult result;
   for (const auto& d : descs) result.descriptors.push_back(d.label);
   for (const auto& m : in.methods) result.methods.push_back(m.name);
@@ -185,8 +222,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   if (first < 0 || last > in.trials || first > last)
     fail("internal: trial range [{}, {}) outside 0..{}", first, last, in.trials);
   const int count = last - first;
-  std::vector<std::vector<std::vector<TrialOutcome>>> per_trial(
-      count, std::vector<std::vector<TrialOutcome>>(descs.size(), std::vector<TrialOutcome>(in.methods.size())));
+  TrialOutcomes per_trial(count, std::vector<std::vector<TrialOutcome>>(descs.size(), std::vector<TrialOutcome>(in.methods.size())));
 
   const char* per_query = std::getenv("ADVPR_PER_QUERY_MATCHING");
   const bool batched = !(per_query && std::string(per_query) == "1");
@@ -195,12 +231,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   std::mutex progress_mutex;
   parallelFor(count, in.threads, [&](int slot) {
     const int trial = first + slot;
-    TrialPlan plan{planZones(in.query_position, in.scenario.zones, static_cast<int>(in.scenario.states.size()),
-                             in.scenario.zone_allocation, in.seed, trial),
-                   {},
-                   odometerReadings(in.query_position, in.scenario.odometry, in.seed, trial),
-                   TrueMotion(in.scenario.motion, in.seed, trial)};
-    for (int i = 0; i < nq; ++i) plan.draws.push_back(drawAttack(in, trial, i));
+    const TrialPlan plan = trialPlan(in, trial);
     AttackedImageCache image_cache(in, trial);
     for (std::size_t d = 0; d < descs.size(); ++d) {
       // A method runs on the descriptor as listed or on its defended copy;
@@ -223,19 +254,8 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
       progress(done, count);
     }
   });
-
   result.attacked_images = attacked_images;
-  result.cells.assign(descs.size(), std::vector<CellResult>(in.methods.size()));
-  for (int t = 0; t < count; ++t)
-    for (std::size_t d = 0; d < descs.size(); ++d)
-      for (std::size_t m = 0; m < in.methods.size(); ++m) {
-        auto& cell = result.cells[d][m];
-        auto& outcome = per_trial[t][d][m];
-        result.steps += static_cast<long long>(outcome.errors.size());
-        cell.errors.insert(cell.errors.end(), outcome.errors.begin(), outcome.errors.end());
-        cell.trial_steps.push_back(outcome.errors.size());
-        cell.trials.push_back(std::move(outcome.metrics));
-      }
+  collect(per_trial, result, descs.size(), in.methods.size());
   return result;
 }
 

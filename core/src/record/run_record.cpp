@@ -47,29 +47,11 @@ DescriptorRecord descriptorRecordFrom(const Json& j) {
   return r;
 }
 
-Json toJson(const DatasetRecord& r) {
-  return Json{{"name", r.name},           {"reference_frames", r.reference_frames},
-              {"query_frames", r.query_frames}, {"unit", r.unit},
-              {"unit_note", r.unit_note}, {"unit_label", r.unit_label},
-              {"tolerance", number(r.tolerance)}};
-}
-
-DatasetRecord datasetRecordFrom(const Json& j) {
-  DatasetRecord r;
-  r.name = j.at("name").get<std::string>();
-  r.reference_frames = j.at("reference_frames").get<std::size_t>();
-  r.query_frames = j.at("query_frames").get<std::size_t>();
-  r.unit = j.at("unit").get<std::string>();
-  r.unit_note = j.at("unit_note").get<std::string>();
-  r.unit_label = j.at("unit_label").get<std::string>();
-  r.tolerance = j.at("tolerance").get<double>();
-  return r;
-}
-
+// The identity's fields stay at the top level of record.json, where readers find them.
 std::string recordJson(const RunRecord& r) {
   Json descriptors = Json::array();
   for (const auto& d : r.descriptors) descriptors.push_back(toJson(d));
-  Json dataset = toJson(r.dataset);
+  Json dataset = r.run.dataset;
   dataset.erase("unit_label");  // derived from unit and unit_note
   const Json j{{"advpr_version", kVersion},
                {"git_hash", ADVPR_GIT_HASH},
@@ -79,23 +61,23 @@ std::string recordJson(const RunRecord& r) {
                {"started", r.started},
                {"finished", r.finished},
                {"seconds", number(r.seconds)},
-               {"seed", r.seed},
-               {"trials", r.trials},
-               {"threads", r.threads},
+               {"seed", r.run.seed},
+               {"trials", r.run.trials},
+               {"threads", r.run.threads},
                {"hardware_threads", std::thread::hardware_concurrency()},
-               {"manifest_file", r.manifest_file},
-               {"overrides", r.overrides},
-               {"sweep_point", r.sweep_point},
-               {"kind", r.kind},
+               {"manifest_file", r.run.manifest_file},
+               {"overrides", r.run.overrides},
+               {"sweep_point", r.run.sweep_point},
+               {"kind", r.run.kind},
                {"dataset", dataset},
                {"descriptors", descriptors},
                {"steps", r.steps},
                {"simulation_seconds", number(r.simulation_seconds)},
                {"steps_per_second", number(r.simulation_seconds > 0 ? r.steps / r.simulation_seconds : 0.0)},
                {"work_units", r.work_units},
-               {"manifest_hash", r.manifest_hash},
-               {"inputs_hash", r.inputs_hash},
-               {"resolved_manifest", r.resolved_manifest},
+               {"manifest_hash", r.run.manifest_hash},
+               {"inputs_hash", r.run.inputs_hash},
+               {"resolved_manifest", r.run.resolved_manifest},
                {"complete", true}};
   return j.dump(2) + "\n";
 }

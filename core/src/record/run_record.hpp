@@ -30,27 +30,44 @@ struct DatasetRecord {
   double tolerance = 0;
 };
 
-struct RunRecord {
-  std::string host, started, finished;
-  double seconds = 0;  // compute time of the run's work units, summed over processes
+// What identifies a run, set once when it is planned: the plan carries it to
+// every process and the merge writes it into the record (one struct, no field copies).
+struct RunIdentity {
+  std::string sweep_point;
+  std::vector<std::string> overrides;
+  std::string manifest_file, kind, manifest_hash, inputs_hash, resolved_manifest;
   std::uint64_t seed = 0;
   int trials = 0, threads = 0;
-  std::string manifest_file;
-  std::vector<std::string> overrides;
-  std::string sweep_point, kind;
   DatasetRecord dataset;
+};
+
+struct RunRecord {
+  RunIdentity run;
+  std::string host, started, finished;
+  double seconds = 0;  // compute time of the run's work units, summed over processes
   std::vector<DescriptorRecord> descriptors;
   long long steps = 0;
   double simulation_seconds = 0;
   std::size_t work_units = 1;
   std::vector<std::string> hosts;  // every host that computed a part of it
-  std::string manifest_hash, inputs_hash, resolved_manifest;
 };
 
 Json toJson(const DescriptorRecord& r);
 DescriptorRecord descriptorRecordFrom(const Json& j);
-Json toJson(const DatasetRecord& r);
-DatasetRecord datasetRecordFrom(const Json& j);
+// JSON member by member, each key the member's name: nlohmann's
+// NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE for the ordered Json advpr writes (in
+// 3.11 the library's macro serves nlohmann::json only). Fields in order.
+#define ADVPR_JSON_FIELDS(Type, ...)                                                                   \
+  inline void to_json(Json& nlohmann_json_j, const Type& nlohmann_json_t) {                         \
+    NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(NLOHMANN_JSON_TO, __VA_ARGS__))                           \
+  }                                                                                                    \
+  inline void from_json(const Json& nlohmann_json_j, Type& nlohmann_json_t) {                       \
+    NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(NLOHMANN_JSON_FROM, __VA_ARGS__))                         \
+  }
+
+ADVPR_JSON_FIELDS(DatasetRecord, name, reference_frames, query_frames, unit, unit_note, unit_label, tolerance)
+ADVPR_JSON_FIELDS(RunIdentity, sweep_point, overrides, manifest_file, kind, manifest_hash, inputs_hash, seed, trials,
+                  threads, dataset, resolved_manifest)
 // record.json's text (version, ABI, hardware threads and "complete": true added).
 std::string recordJson(const RunRecord& r);
 

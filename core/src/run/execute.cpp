@@ -51,8 +51,8 @@ void writeParts(const RunPlan& run, const std::vector<const WorkUnit*>& units, s
     Part part;
     part.unit = unit.id;
     part.study = unit.study;
-    part.manifest_hash = run.manifest_hash;
-    part.inputs_hash = run.inputs_hash;
+    part.manifest_hash = run.id.manifest_hash;
+    part.inputs_hash = run.id.inputs_hash;
     part.host = hostName();
     part.started = started;
     part.descriptors = inputs.records;
@@ -100,8 +100,8 @@ std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit) {
   if (!fs::exists(file, ec)) return std::nullopt;
   try {
     Part p = readPart(file);
-    if (p.unit == unit.id && p.study == unit.study && p.manifest_hash == run.manifest_hash &&
-        p.inputs_hash == run.inputs_hash)
+    if (p.unit == unit.id && p.study == unit.study && p.manifest_hash == run.id.manifest_hash &&
+        p.inputs_hash == run.id.inputs_hash)
       return p;
   } catch (const Error&) {
     // unreadable (another advpr, a damaged disk): computed again
@@ -121,7 +121,7 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
   registry.loadDefault(m.plugin_path);
   ensureDirectory(m.output, "output folder");
   if (log)
-    *log << fmt::format("advpr run {}{}{}\n", m.name, run.sweep_point.empty() ? "" : " [" + run.sweep_point + "]",
+    *log << fmt::format("advpr run {}{}{}\n", m.name, run.id.sweep_point.empty() ? "" : " [" + run.id.sweep_point + "]",
                         pending.size() == run.units.size() ? ""
                                                            : fmt::format(" ({} of its {} work units)", pending.size(),
                                                                          run.units.size()));

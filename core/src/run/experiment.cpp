@@ -59,48 +59,84 @@ void reportMerged(const RunPlan& run, std::ostream* log) {
 
 }  // namespace
 
-std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, const RunOptions& options) {
+namespace {
+
+void checkShardOptions(const RunOptions& options) {
   const ShardSpec& shard = options.shard;
   if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count)
     fail("shard {} of {} does not exist: --shard K/N takes 1 <= K <= N", shard.index + 1, shard.count);
-  const bool sharded = shard.count > 1;
-  if (sharded && options.force && !options.barrier)
+  if (shard.count > 1 && options.force && !options.barrier)
     fail("--force with --shard: shards start at different times, so none may clear the others' work; remove the "
          "output folder instead, or use --force under mpirun");
+}
+
+// The plan, with finished runs announced (and cleared with --force), written
+// to plan.json -- the same bytes from every shard -- before any unit runs.
+PlannedManifest planRuns(const fs::path& file, Registry& registry, const RunOptions& options) {
   PlannedManifest planned = planManifest(file, registry, options.overrides, options.multirun);
   const Plan& plan = planned.plan;
-  std::vector<Finished> finished;
-  for (const auto& run : plan.runs) {
-    finished.push_back(finishedRun(run));
-    announceFinished(run, finished.back(), options);
-  }
-  if (shard.index == 0 && options.force) {
+  for (const auto& run : plan.runs) announceFinished(run, finishedRun(run), options);
+  if (options.shard.index == 0 && options.force)
     for (const auto& run : plan.runs) clearRun(run);
-    std::fill(finished.begin(), finished.end(), Finished::No);
-  }
   ensureDirectory(plan.base_output, "output folder");
-  writeFileAtomic(planFile(plan.base_output), planJson(plan));  // the same bytes from every shard
+  writeFileAtomic(planFile(plan.base_output), planJson(plan));
   if (options.barrier) options.barrier();
+  return planned;
+}
 
+// This shard's units of each run.
+std::vector<std::vector<std::size_t>> unitsOfThisShard(const Plan& plan, const ShardSpec& shard, std::ostream* log) {
   std::vector<std::vector<std::size_t>> mine(plan.runs.size());
-  for (const auto& [r, u] : unitsOfShard(plan, shard.index, shard.count)) mine[r].push_back(u);
-  if (options.log && sharded)
-    *options.log << fmt::format("shard {}/{}: {} of {} work units\n", shard.index + 1, shard.count,
-                                [&] { std::size_t n = 0; for (const auto& m : mine) n += m.size(); return n; }(),
-                                [&] { std::size_t n = 0; for (const auto& r : plan.runs) n += r.units.size(); return n; }());
+  std::size_t count = 0, total = 0;
+  for (const auto& [r, u] : unitsOfShard(plan, shard.index, shard.count)) {
+    mine[r].push_back(u);
+    ++count;
+  }
+  for (const auto& r : plan.runs) total += r.units.size();
+  if (log && shard.count > 1)
+    *log << fmt::format("shard {}/{}: {} of {} work units\n", shard.index + 1, shard.count, count, total);
+  return mine;
+}
+
+// Under MPI, after every rank computed its units: shard 0 merges every run.
+bool mergeAfterBarrier(const Plan& plan, const RunOptions& options) {
+  options.barrier();
+  if (options.shard.index != 0) return false;
+  bool merged_any = false;
+  std::vector<std::string> missing;
+  for (const auto& run : plan.runs)
+    if (mergeRun(run, options.log, &missing) == MergeOutcome::Merged) {
+      merged_any = true;
+      reportMerged(run, options.log);
+    }
+  if (!missing.empty())
+    fail("after every rank finished, {} work units have no part ({}); re-run to compute them", missing.size(),
+         fmt::join(missing, ", "));
+  return merged_any;
+}
+
+}  // namespace
+
+std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, const RunOptions& options) {
+  checkShardOptions(options);
+  const ShardSpec& shard = options.shard;
+  const bool sharded = shard.count > 1;
+  PlannedManifest planned = planRuns(file, registry, options);
+  const Plan& plan = planned.plan;
+  const auto mine = unitsOfThisShard(plan, shard, options.log);
   bool merged_any = false;
   std::vector<std::string> waiting;
   for (std::size_t r = 0; r < plan.runs.size(); ++r) {
     const RunPlan& run = plan.runs[r];
     if (finishedRun(run) == Finished::Same) {
-      if (options.log && !sharded) *options.log << fmt::format("skipping finished run {} ({})\n", run.output.string(), run.sweep_point);
+      if (options.log && !sharded) *options.log << fmt::format("skipping finished run {} ({})\n", run.output.string(), run.id.sweep_point);
       std::error_code ec;
       if (!sharded && run.report && options.log && !fs::exists(run.output / "report" / "report.html", ec))
         renderReport(run.output, *options.log);  // an interrupted report is rebuilt
       continue;
     }
     if (options.log && plan.sweep && !mine[r].empty())
-      *options.log << fmt::format("[sweep {}/{}] {}\n", r + 1, plan.runs.size(), run.sweep_point);
+      *options.log << fmt::format("[sweep {}/{}] {}\n", r + 1, plan.runs.size(), run.id.sweep_point);
     executeUnits(run, planned.prepared[r], mine[r], registry, options.log);
     if (options.barrier) continue;  // shard 0 merges after everyone is done
     const MergeOutcome outcome = mergeRun(run, options.log);
@@ -111,19 +147,8 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
     if (outcome == MergeOutcome::MissingParts) waiting.push_back(run.output.string());
   }
   if (options.barrier) {
-    options.barrier();
+    merged_any = mergeAfterBarrier(plan, options);
     if (shard.index != 0) return {};
-    std::vector<std::string> missing;
-    for (const auto& run : plan.runs) {
-      const MergeOutcome outcome = mergeRun(run, options.log, &missing);
-      if (outcome == MergeOutcome::Merged) {
-        merged_any = true;
-        reportMerged(run, options.log);
-      }
-    }
-    if (!missing.empty())
-      fail("after every rank finished, {} work units have no part ({}); re-run to compute them", missing.size(),
-           fmt::join(missing, ", "));
   }
   if (!waiting.empty() && options.log)
     *options.log << fmt::format("shard {}/{} done; {} run(s) wait for other shards' parts ({}). The last shard to "

@@ -15,36 +15,13 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::string>* missing) {
-  ensureDirectory(run.output, "output folder");
-  const FileLock lock(run.output / ".merge.lock", "merging " + run.output.string(), log);
-  if (finishedRun(run) == Finished::Same) return MergeOutcome::AlreadyFinished;
-  // Each part decoded once: checked and kept.
-  std::vector<std::string> absent;
-  std::vector<Part> parts;
-  for (const auto& unit : run.units) {
-    auto part = validPart(run, unit);
-    if (part) parts.push_back(std::move(*part));
-    else absent.push_back(unit.id);
-  }
-  if (!absent.empty()) {
-    if (missing) missing->insert(missing->end(), absent.begin(), absent.end());
-    return MergeOutcome::MissingParts;
-  }
+namespace {
 
+// The run's record: its plan's identity, and the parts' hosts, times and descriptors.
+RunRecord recordOf(const RunPlan& run, const std::vector<Part>& parts) {
   RunRecord record;
+  record.run = run.id;
   record.host = hostName();
-  record.seed = run.seed;
-  record.trials = run.trials;
-  record.threads = run.threads;
-  record.manifest_file = run.manifest_file;
-  record.overrides = run.overrides;
-  record.sweep_point = run.sweep_point;
-  record.kind = run.kind;
-  record.dataset = run.dataset;
-  record.manifest_hash = run.manifest_hash;
-  record.inputs_hash = run.inputs_hash;
-  record.resolved_manifest = run.resolved_manifest;
   record.work_units = run.units.size();
   std::set<std::string> hosts;
   record.started = parts.front().started;
@@ -66,8 +43,12 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::st
   record.hosts.assign(hosts.begin(), hosts.end());
   for (const auto& d : descriptors)
     if (d) record.descriptors.push_back(*d);
+  return record;
+}
 
-  // Each study's parts in plan order, then each study's results in the registered order.
+// Each study's parts in plan order, then each study's results written in the
+// registered order; returns the printed summary and sets the record's steps.
+std::string writeStudies(const RunPlan& run, const std::vector<Part>& parts, RunRecord& record) {
   std::vector<std::pair<const Study*, std::unique_ptr<StudyMerge>>> merges;
   for (const Study* study : studies()) merges.emplace_back(study, nullptr);
   for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -82,9 +63,32 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::st
     if (!merge) continue;
     const StudyOutput out = merge->write();
     table += out.table;
-    if (run.kind == study->name()) record.steps = out.steps;  // the experiment kind's own study counts the steps
+    if (run.id.kind == study->name()) record.steps = out.steps;  // the experiment kind's own study counts the steps
   }
-  writeFileAtomic(run.output / "manifest.resolved.yaml", run.resolved_manifest);
+  return table;
+}
+
+}  // namespace
+
+MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::string>* missing) {
+  ensureDirectory(run.output, "output folder");
+  const FileLock lock(run.output / ".merge.lock", "merging " + run.output.string(), log);
+  if (finishedRun(run) == Finished::Same) return MergeOutcome::AlreadyFinished;
+  // Each part decoded once: checked and kept.
+  std::vector<std::string> absent;
+  std::vector<Part> parts;
+  for (const auto& unit : run.units) {
+    auto part = validPart(run, unit);
+    if (part) parts.push_back(std::move(*part));
+    else absent.push_back(unit.id);
+  }
+  if (!absent.empty()) {
+    if (missing) missing->insert(missing->end(), absent.begin(), absent.end());
+    return MergeOutcome::MissingParts;
+  }
+  RunRecord record = recordOf(run, parts);
+  const std::string table = writeStudies(run, parts, record);
+  writeFileAtomic(run.output / "manifest.resolved.yaml", run.id.resolved_manifest);
   // Written last: its presence marks the run as finished.
   writeFileAtomic(run.output / "record.json", recordJson(record));
   std::error_code ec;

@@ -27,7 +27,8 @@ struct ParadigmPart {  // one descriptor's cells, per method, for the unit's tri
 struct DetectorEvaluationPart {  // its Markdown table; its files wait in filesDir()
   std::string table;
 };
-using PartPayload = std::variant<ParadigmPart, AblationResult, DetectorEvaluationPart>;
+// A study registered from outside the kernel's list (registerStudy) carries JSON.
+using PartPayload = std::variant<ParadigmPart, AblationResult, DetectorEvaluationPart, Json>;
 
 struct Part {
   std::string unit, study, manifest_hash, inputs_hash, host, started, finished;

@@ -85,73 +85,6 @@ std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
   return units;
 }
 
-// Hydra-style multirun: with -m, `key=a,b,c` (commas outside brackets and
-// quotes) is a sweep over a, b and c; the other overrides apply to every run.
-struct Multirun {
-  std::vector<std::string> plain;                         // overrides for every run
-  std::vector<std::pair<std::string, YAML::Node>> swept;  // key -> list of values
-};
-
-std::vector<std::string> splitTopLevelCommas(const std::string& text) {
-  std::vector<std::string> values;
-  int depth = 0;
-  char quote = 0;
-  std::string current;
-  for (char c : text) {
-    if (quote) quote = c == quote ? 0 : quote;
-    else if (c == '"' || c == '\'') quote = c;
-    else if (c == '[' || c == '{') ++depth;
-    else if (c == ']' || c == '}') --depth;
-    if (c == ',' && depth == 0 && !quote) {
-      values.push_back(current);
-      current.clear();
-    } else {
-      current += c;
-    }
-  }
-  values.push_back(current);
-  return values;
-}
-
-Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun) {
-  Multirun out;
-  for (const auto& o : overrides) {
-    const auto eq = o.find('=');
-    const auto values = multirun && eq != std::string::npos ? splitTopLevelCommas(o.substr(eq + 1))
-                                                            : std::vector<std::string>{};
-    if (values.size() < 2) {
-      out.plain.push_back(o);
-      continue;
-    }
-    YAML::Node list(YAML::NodeType::Sequence);
-    for (const auto& v : values) {
-      try {
-        list.push_back(YAML::Load(v));
-      } catch (const YAML::Exception& e) {
-        fail("multirun override '{}': value '{}' is not valid YAML ({})", o, v, e.msg);
-      }
-    }
-    out.swept.emplace_back(o.substr(0, eq), list);
-  }
-  return out;
-}
-
-Json unitJson(const WorkUnit& u) {
-  return Json{{"id", u.id}, {"study", u.study}, {"descriptor", u.descriptor},
-              {"begin", u.begin}, {"end", u.end}, {"cost", u.cost}};
-}
-
-WorkUnit unitFrom(const Json& j, const fs::path& plan_file) {
-  WorkUnit u;
-  u.id = j.at("id").get<std::string>();
-  u.study = studyNamed(j.at("study").get<std::string>(), plan_file.string()).name();
-  u.descriptor = j.at("descriptor").get<int>();
-  u.begin = j.at("begin").get<int>();
-  u.end = j.at("end").get<int>();
-  u.cost = j.at("cost").get<double>();
-  return u;
-}
-
 }  // namespace
 
 PlannedManifest planManifest(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides,
@@ -181,18 +114,18 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     prepared.listed.hashes = hashTraverses(data, m.cache_dir);
     RunPlan run;
     run.output = m.output;
-    run.sweep_point = points[i].label;
-    run.overrides = run_overrides;
-    run.manifest_file = m.file.string();
-    run.kind = toString(m.kind);
-    run.resolved_manifest = resolvedManifestYaml(m);
-    run.manifest_hash = Hasher().add(run.resolved_manifest).hex();
-    run.inputs_hash = inputsHash(registry, m, prepared.listed.hashes);
-    run.seed = m.seed;
-    run.trials = m.trials;
-    run.threads = m.threads;
+    run.id.sweep_point = points[i].label;
+    run.id.overrides = run_overrides;
+    run.id.manifest_file = m.file.string();
+    run.id.kind = toString(m.kind);
+    run.id.resolved_manifest = resolvedManifestYaml(m);
+    run.id.manifest_hash = Hasher().add(run.id.resolved_manifest).hex();
+    run.id.inputs_hash = inputsHash(registry, m, prepared.listed.hashes);
+    run.id.seed = m.seed;
+    run.id.trials = m.trials;
+    run.id.threads = m.threads;
     run.report = m.report;
-    run.dataset = {data.name, data.reference.size(), data.query.size(), data.unit, data.unit_note, data.unitLabel(),
+    run.id.dataset = {data.name, data.reference.size(), data.query.size(), data.unit, data.unit_note, data.unitLabel(),
                    data.tolerance};
     for (const auto& d : m.descriptors) run.descriptors.push_back(d.label);
     run.units = unitsOf(m, data.query.size());
@@ -210,16 +143,8 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
 std::string planJson(const Plan& plan) {
   Json runs = Json::array();
   for (const auto& r : plan.runs) {
-    Json units = Json::array();
-    for (const auto& u : r.units) units.push_back(unitJson(u));
-    runs.push_back(Json{{"output", r.output.string()},       {"sweep_point", r.sweep_point},
-                        {"overrides", r.overrides},          {"manifest_file", r.manifest_file},
-                        {"kind", r.kind},                    {"manifest_hash", r.manifest_hash},
-                        {"inputs_hash", r.inputs_hash},      {"seed", r.seed},
-                        {"trials", r.trials},                {"threads", r.threads},
-                        {"report", r.report},                {"dataset", toJson(r.dataset)},
-                        {"descriptors", r.descriptors},      {"units", units},
-                        {"resolved_manifest", r.resolved_manifest}, {"protocol", r.protocol}});
+    runs.push_back(Json{{"output", r.output.string()}, {"identity", r.id},     {"report", r.report},
+                        {"descriptors", r.descriptors},     {"units", r.units}, {"protocol", r.protocol}});
   }
   return Json{{"format", kPlanFormat},
               {"base_output", plan.base_output.string()},
@@ -246,21 +171,12 @@ Plan readPlan(const fs::path& plan_file) {
     for (const auto& r : j.at("runs")) {
       RunPlan run;
       run.output = r.at("output").get<std::string>();
-      run.sweep_point = r.at("sweep_point").get<std::string>();
-      run.overrides = r.at("overrides").get<std::vector<std::string>>();
-      run.manifest_file = r.at("manifest_file").get<std::string>();
-      run.kind = r.at("kind").get<std::string>();
-      run.manifest_hash = r.at("manifest_hash").get<std::string>();
-      run.inputs_hash = r.at("inputs_hash").get<std::string>();
-      run.resolved_manifest = r.at("resolved_manifest").get<std::string>();
+      run.id = r.at("identity").get<RunIdentity>();
       run.protocol = r.value("protocol", std::string());
-      run.seed = r.at("seed").get<std::uint64_t>();
-      run.trials = r.at("trials").get<int>();
-      run.threads = r.at("threads").get<int>();
       run.report = r.at("report").get<bool>();
-      run.dataset = datasetRecordFrom(r.at("dataset"));
       run.descriptors = r.at("descriptors").get<std::vector<std::string>>();
-      for (const auto& u : r.at("units")) run.units.push_back(unitFrom(u, plan_file));
+      run.units = r.at("units").get<std::vector<WorkUnit>>();
+      for (const auto& u : run.units) studyNamed(u.study, plan_file.string());  // one this advpr knows
       plan.runs.push_back(std::move(run));
     }
     return plan;
@@ -295,8 +211,8 @@ fs::path partFile(const RunPlan& run, const WorkUnit& unit) { return partsDir(ru
 Finished finishedRun(const RunPlan& run) {
   const auto record = finishedRecord(run.output);
   if (!record) return Finished::No;
-  if (record->manifest_hash != run.manifest_hash) return Finished::OtherConfiguration;
-  return record->inputs_hash == run.inputs_hash ? Finished::Same : Finished::StaleInputs;
+  if (record->manifest_hash != run.id.manifest_hash) return Finished::OtherConfiguration;
+  return record->inputs_hash == run.id.inputs_hash ? Finished::Same : Finished::StaleInputs;
 }
 
 }  // namespace advpr

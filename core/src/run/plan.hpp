@@ -28,16 +28,13 @@ struct WorkUnit {
   double cost = 0;  // relative estimate: query steps x methods, x kImageCost in image space
 };
 
+ADVPR_JSON_FIELDS(WorkUnit, id, study, descriptor, begin, end, cost)
+
 // One sweep point: what executing and merging it needs, as data.
 struct RunPlan {
+  RunIdentity id;  // written into the run's record by the merge
   std::filesystem::path output;
-  std::string sweep_point;
-  std::vector<std::string> overrides;
-  std::string manifest_file, kind, manifest_hash, inputs_hash, resolved_manifest;
-  std::uint64_t seed = 0;
-  int trials = 0, threads = 0;
   bool report = false;
-  DatasetRecord dataset;
   std::vector<std::string> descriptors;
   std::vector<WorkUnit> units;
   // Where the run's detectors train and are evaluated (docs/detectors.md); "" without detectors.

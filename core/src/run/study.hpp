@@ -70,6 +70,9 @@ class Study {
 
 // The registered studies, in the order their results are written.
 const std::vector<const Study*>& studies();
+// Adds a study after the kernel's own (an experiment kind defined outside
+// run/studies/, e.g. by a test); its payload is Json. Fails on a taken name.
+void registerStudy(const Study& study);
 // Fails naming `where` (a plan or part file) and the known studies when none has that name.
 const Study& studyNamed(const std::string& name, const std::string& where = "internal");
 

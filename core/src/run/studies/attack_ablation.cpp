@@ -37,7 +37,7 @@ class AblationMerge final : public StudyMerge {
     }
   }
   StudyOutput write() override {
-    const auto& ds = run_.dataset;
+    const auto& ds = run_.id.dataset;
     return {fmt::format("\n## Attack ablation (every query attacked; errors in {})\n\n", ds.unit_label) +
                 writeAblationResults(run_.output, result_, ds.unit, ds.tolerance),
             static_cast<long long>(result_.samples.size())};

@@ -184,7 +184,7 @@ class ParadigmMerge final : public StudyMerge {
     result_.steps += part.steps;
   }
   StudyOutput write() override {
-    const auto& ds = run_.dataset;
+    const auto& ds = run_.id.dataset;
     return {writeParadigmResults(run_.output, result_, ds.unit, ds.name, ds.unit_label, run_.protocol), result_.steps};
   }
 

@@ -10,9 +10,19 @@ const Study& paradigmStudy();
 const Study& detectorEvaluationStudy();
 const Study& attackAblationStudy();
 
-const std::vector<const Study*>& studies() {
-  static const std::vector<const Study*> all{&paradigmStudy(), &detectorEvaluationStudy(), &attackAblationStudy()};
+namespace {
+std::vector<const Study*>& registered() {
+  static std::vector<const Study*> all{&paradigmStudy(), &detectorEvaluationStudy(), &attackAblationStudy()};
   return all;
+}
+}  // namespace
+
+const std::vector<const Study*>& studies() { return registered(); }
+
+void registerStudy(const Study& study) {
+  for (const Study* s : registered())
+    if (std::string(s->name()) == study.name()) fail("a study named '{}' is registered already", study.name());
+  registered().push_back(&study);
 }
 
 const Study& studyNamed(const std::string& name, const std::string& where) {

@@ -1,0 +1,187 @@
+// Loading a manifest: its base files merged under it, strict YAML checks
+// (duplicate keys, unterminated quotes), key=value overrides, ${VAR} expansion.
+#include "config/manifest_yaml.hpp"
+#include "config/manifest_sections.hpp"
+#include "config/yaml_reader.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/manifest.hpp>
+
+#include <cstdlib>
+#include <regex>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+std::string expandEnv(const std::string& text) {
+  static const std::regex var(R"(\$\{([A-Za-z_][A-Za-z0-9_]*)(:-([^}]*))?\})");
+  std::string out;
+  auto begin = std::sregex_iterator(text.begin(), text.end(), var);
+  std::size_t last = 0;
+  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    out += text.substr(last, m.position() - last);
+    const char* value = std::getenv(m[1].str().c_str());
+    out += (value && *value) ? std::string(value) : m[3].str();
+    last = m.position() + m.length();
+  }
+  return out + text.substr(last);
+}
+
+namespace {
+
+// Rebinds `cur` to the child `part` (a key, a list index, or the `name` of a
+// list item), creating mappings as needed.
+YAML::Node descend(YAML::Node cur, const std::string& part, const std::string& override_text) {
+  if (cur.IsSequence()) {
+    for (std::size_t i = 0; i < cur.size(); ++i)
+      if (std::to_string(i) == part || (cur[i].IsMap() && cur[i]["name"] && cur[i]["name"].Scalar() == part))
+        return cur[i];
+    fail("override '{}': no list item '{}' (use an index or an item's name)", override_text, part);
+  }
+  if (cur.IsScalar()) fail("override '{}': '{}' is inside a scalar value", override_text, part);
+  return cur[part];
+}
+
+// Where yaml-cpp is lenient, a manifest must not be: a key written twice in
+// one mapping (yaml-cpp keeps the first) and a quoted string never closed
+// (yaml-cpp reads to the end of the file) are errors.
+void checkStrictYaml(const YAML::Node& node, const std::string& text, const fs::path& file,
+                     std::vector<YAML::Node>& ancestors) {
+  if (node.IsMap() || node.IsSequence()) {
+    // An alias can point at a mapping that contains it: a cycle every later
+    // walk (merging, parsing) would follow forever.
+    for (const auto& a : ancestors)
+      if (a.is(node))
+        fail("{}:{}: a YAML alias refers to a mapping or list that contains it (a cycle); copy the values instead",
+             file.string(), node.Mark().line + 1);
+    if (ancestors.size() >= 64) fail("{}:{}: the YAML nests more than 64 levels deep", file.string(), node.Mark().line + 1);
+  }
+  struct Push {
+    std::vector<YAML::Node>& stack;
+    Push(std::vector<YAML::Node>& s, const YAML::Node& n) : stack(s) { stack.push_back(n); }
+    ~Push() { stack.pop_back(); }
+  } push(ancestors, node);
+  if (node.IsMap()) {
+    std::map<std::string, int> seen;
+    for (const auto& kv : node) {
+      const int line = kv.first.Mark().line + 1;
+      if (!kv.first.IsScalar() || kv.first.Scalar().empty())
+        fail("{}:{}: a mapping key is empty or not a plain name; write `name: value`", file.string(), line);
+      const std::string key = kv.first.Scalar();
+      if (auto [it, fresh] = seen.emplace(key, line); !fresh)
+        fail("{}:{}: key '{}' appears twice in one mapping (first on line {}); keep one", file.string(), line, key,
+             it->second);
+      checkStrictYaml(kv.first, text, file, ancestors);
+      checkStrictYaml(kv.second, text, file, ancestors);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) checkStrictYaml(item, text, file, ancestors);
+  } else if (node.IsScalar() && node.Tag() == "!") {
+    // A quoted scalar: its closing quote must exist before the end of the file.
+    const auto at = static_cast<std::size_t>(std::max(0, node.Mark().pos));
+    if (at >= text.size() || (text[at] != '"' && text[at] != '\'')) return;
+    const char quote = text[at];
+    for (std::size_t i = at + 1; i < text.size(); ++i) {
+      if (quote == '"' && text[i] == '\\') {
+        ++i;
+      } else if (text[i] == quote) {
+        if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') ++i;  // '' is an escaped quote
+        else return;
+      }
+    }
+    fail("{}:{}: a quoted string opened here is never closed; add the closing {}", file.string(),
+         node.Mark().line + 1, quote);
+  }
+}
+
+void applyOverride(YAML::Node& root, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    fail("override '{}' must look like key.path=value (e.g. trials=10)", text);
+  const std::string path = text.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    fail("override '{}': value is not valid YAML ({})", text, e.msg);
+  }
+  std::vector<YAML::Node> ancestors;
+  checkStrictYaml(value, text.substr(eq + 1), "command-line override '" + text + "'", ancestors);
+  addYamlSource(value, text, {}, true);
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  YAML::Node cur = root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = descend(cur, parts[i], text);
+    cur.reset(next);
+  }
+  if (cur.IsSequence()) {
+    YAML::Node item = descend(cur, parts.back(), text);
+    item = value;
+  } else {
+    cur[parts.back()] = value;
+  }
+}
+
+// `over` laid on `base`: mappings merge key by key, anything else replaces.
+// Values are shared, not cloned, so each keeps its source (file and line) for
+// error messages and for resolving the relative paths it holds.
+YAML::Node deepMerge(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return over;
+  YAML::Node out(YAML::NodeType::Map);
+  for (const auto& kv : base) out[kv.first.Scalar()] = kv.second;
+  for (const auto& kv : over) {
+    const std::string key = kv.first.Scalar();
+    const YAML::Node& merged = out;
+    out[key] = merged[key].IsDefined() ? deepMerge(merged[key], kv.second) : kv.second;
+  }
+  return out;
+}
+
+YAML::Node loadYamlFile(const fs::path& file, int depth) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) fail("manifest '{}' does not exist", file.string());
+  if (depth > 8) fail("{}: 'base' manifests nest more than 8 deep (a cycle?)", file.string());
+  YAML::Node root;
+  try {
+    const std::string text = readFile(file);
+    root = YAML::Load(text);
+    std::vector<YAML::Node> ancestors;
+    checkStrictYaml(root, text, file, ancestors);
+  } catch (const YAML::Exception& e) {
+    fail("{}:{}:{}: YAML syntax error: {}", file.string(), e.mark.line + 1, e.mark.column + 1, e.msg);
+  }
+  if (!root.IsMap()) fail("{}: a manifest must be a YAML mapping (key: value lines)", file.string());
+  addYamlSource(root, file.string(), file.has_parent_path() ? file.parent_path() : fs::path("."), false);
+  if (YAML::Node bases = static_cast<const YAML::Node&>(root)["base"]) {
+    // Shared settings: the base files' keys (later bases win), then this file's.
+    // A relative path resolves against the folder of the file that wrote it.
+    std::vector<std::string> list;
+    if (bases.IsScalar()) list.push_back(bases.Scalar());
+    else if (bases.IsSequence())
+      for (const auto& b : bases) {
+        if (!b.IsScalar()) fail("{}: each 'base' entry must be a file name", locationOf(b, file));
+        list.push_back(b.Scalar());
+      }
+    else fail("{}: 'base' must be a file name or a list of them", locationOf(bases, file));
+    YAML::Node merged(YAML::NodeType::Map);
+    for (const auto& b : list) merged = deepMerge(merged, loadYamlFile(resolvePath(b, file.parent_path()), depth + 1));
+    root.remove("base");
+    root = deepMerge(merged, root);
+  }
+  return root;
+}
+
+}  // namespace
+
+YAML::Node loadManifestYaml(const fs::path& file, const std::vector<std::string>& overrides) {
+  clearYamlSources();
+  YAML::Node root = loadYamlFile(file, 0);
+  for (const auto& o : overrides) applyOverride(root, o);
+  return root;
+}
+
+}  // namespace advpr
