@@ -58,12 +58,14 @@ grep -q '"space"\|space: image' "$work/img1/manifest.resolved.yaml"
 echo "cli end to end: ok"
 # Real detectors: train-detector writes models that record their training;
 # a detector evaluation writes ROC/AUC; matched simulations join Table II.
+# 100 bootstrap resamples, not 1000: the intervals' width is not under test here, and
+# the resampling is most of this run's time (4 minutes of the ASan suite).
 "$advpr" train-detector "$src/experiments/detector-evaluation-default.yaml" "cache_dir=$work/cache" \
-  "output=$work/detectors" >"$work/models" 2>/dev/null
+  evaluation.bootstrap=100 "output=$work/detectors" >"$work/models" 2>/dev/null
 grep -q "integrity--thumbnail-32x24.yml" "$work/models"
 grep -q "calibration_frames" "$work/detectors/detectors/integrity--thumbnail-32x24.yml"
 "$advpr" run "$src/experiments/detector-evaluation-default.yaml" report=false "cache_dir=$work/cache" \
-  "output=$work/detectors" 2>"$work/log_eval" >/dev/null
+  evaluation.bootstrap=100 "output=$work/detectors" 2>"$work/log_eval" >/dev/null
 grep -q "up to date" "$work/log_eval"  # the models just trained are reused
 for f in roc.csv detector_evaluation.csv detector_evaluation.md detector_scores.csv record.json; do
   test -s "$work/detectors/$f" || { echo "missing $f"; exit 1; }
