@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang-14, ASan + UBSan, -O1 -g1 like the
-# sanitizer suite: 40% less compile time than -O2 -g) into build-fuzz and
+# Builds the libFuzzer targets (clang-14, ASan + UBSan; -O1 measured no
+# faster to compile here than RelWithDebInfo) into build-fuzz and
 # runs each for FUZZ_SECONDS (default 45) from its seed corpus in fuzz/corpus,
 # with a fixed FUZZ_SEED (default 1) so a run repeats the same inputs: CI's
 # shorter run is a prefix of a longer one made before committing.
@@ -11,8 +11,7 @@ cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-45}
 seed=${FUZZ_SEED:-1}
 source scripts/compiler-cache.sh
-CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
-  -DADVPR_FUZZ=ON "${launcher[@]}" >/dev/null
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADVPR_FUZZ=ON "${launcher[@]}" >/dev/null
 cmake --build build-fuzz -j"$(nproc)" >/dev/null
 mkdir -p build-fuzz/findings
 targets=(manifest npy feature_csv positions_csv)
