@@ -25,7 +25,7 @@ struct WorkUnit {
   std::string study;  // the study that plans, computes and merges it (run/study.hpp)
   int descriptor = -1;  // index into the run's descriptors; -1: all of them
   int begin = 0, end = 0;  // paradigm: trials [begin, end); ablation: its jobs [begin, end)
-  double cost = 0;  // relative estimate: query steps x methods, x kImageCost in image space
+  double cost = 0;  // relative estimate: query steps x methods, x kImageStepCost in image space (run/study.hpp)
 };
 
 ADVPR_JSON_FIELDS(WorkUnit, id, study, descriptor, begin, end, cost)

@@ -21,6 +21,16 @@ namespace advpr {
 
 struct MethodFactory;
 
+// Shared by the studies' cost estimates (only the balance between shards depends on them).
+// Work is cut into this many blocks per descriptor, whatever the number of
+// processes: enough units to keep 8+ ranks busy on a one-descriptor run, few
+// enough that a part's fixed cost stays small.
+constexpr int kUnitBlocks = 8;
+// An image-space step attacks and describes an image: roughly this many
+// feature-space steps (measured on the Corridor CNN manifests).
+constexpr double kImageStepCost = 200.0;
+inline double stepCost(const Manifest& m) { return m.attacks.space == AttackSpace::Image ? kImageStepCost : 1.0; }
+
 // One descriptor group's loaded inputs, shared by the group's units.
 struct StudyInputs {
   const RunPlan& run;

@@ -13,9 +13,6 @@ namespace advpr {
 
 namespace {
 
-constexpr int kJobBlocks = 8;  // as the paradigm's trial blocks
-// An image-space job describes every attacked image with every descriptor: each roughly this many feature-space steps.
-constexpr double kImageCost = 200.0;
 // Every ablation sample is an attacked match (an incremental re-score over
 // all references); a paradigm step is mostly a cached clean match: measured
 // on Nordland's Table II, 106 us per ablation sample vs 5 us per step.
@@ -64,7 +61,7 @@ class AttackAblationStudy final : public Study {
     const double fractions = static_cast<double>(m.ablation.fractions.size());
     const double groups = m.ablation.choose == AblationGroups::Each ? static_cast<double>(m.attacks.list.size()) : 1.0;
     auto addBlocks = [&](int d, int jobs, double job_cost) {
-      const int block = (jobs + kJobBlocks - 1) / kJobBlocks;
+      const int block = (jobs + kUnitBlocks - 1) / kUnitBlocks;
       for (int b = 0; b < jobs; b += block) {
         const int e = std::min(jobs, b + block);
         units.push_back({fmt::format("ablation-{}-j{:04d}-{:04d}", d < 0 ? "all" : "d" + std::to_string(d), b, e),
@@ -72,7 +69,7 @@ class AttackAblationStudy final : public Study {
       }
     };
     if (m.attacks.space == AttackSpace::Image)
-      addBlocks(-1, ablationJobs(m, nd, static_cast<int>(queries)), groups * fractions * nd * kImageCost);
+      addBlocks(-1, ablationJobs(m, nd, static_cast<int>(queries)), groups * fractions * nd * kImageStepCost);
     else
       for (int d = 0; d < nd; ++d)
         addBlocks(d, ablationJobs(m, 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);

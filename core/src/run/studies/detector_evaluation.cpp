@@ -14,9 +14,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// An image-space query attacks and describes an image: roughly this many feature-space queries.
-constexpr double kImageCost = 200.0;
-
 // Copies the files the unit wrote into the run folder.
 void moveFilesIntoRun(const fs::path& from, const fs::path& to) {
   std::error_code ec;
@@ -52,7 +49,7 @@ class DetectorEvaluationStudy final : public Study {
   bool needsMethods() const override { return true; }
 
   void planUnits(const Manifest& m, std::size_t queries, std::vector<WorkUnit>& units) const override {
-    const double step_cost = m.attacks.space == AttackSpace::Image ? kImageCost : 1.0;
+    const double step_cost = stepCost(m);
     const double scored = static_cast<double>(m.attacks.list.size() * m.evaluation.fractions.size() * m.methods.size());
     units.push_back({"detector_evaluation", name(), -1, 0, 0,
                      static_cast<double>(queries) * scored * static_cast<double>(m.descriptors.size()) * step_cost});

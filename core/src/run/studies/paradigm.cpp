@@ -16,14 +16,6 @@ namespace advpr {
 
 namespace {
 
-// Trials are cut into this many blocks per descriptor, whatever the number
-// of processes: enough units to keep 8+ ranks busy on a one-descriptor run,
-// few enough that a part's fixed cost stays small.
-constexpr int kTrialBlocks = 8;
-// An image-space step attacks and describes an image: roughly this many
-// feature-space steps (measured on the Corridor CNN manifests).
-constexpr double kImageCost = 200.0;
-
 ParadigmInputs paradigmInputs(const Manifest& m, const RunInputs& inputs, const std::vector<MethodFactory>& methods) {
   ParadigmInputs in;
   in.descriptors = &inputs.descriptors;
@@ -201,13 +193,13 @@ class ParadigmStudy final : public Study {
 
   void planUnits(const Manifest& m, std::size_t queries, std::vector<WorkUnit>& units) const override {
     const double nq = static_cast<double>(queries);
-    const double step_cost = m.attacks.space == AttackSpace::Image ? kImageCost : 1.0;
+    const double step_cost = stepCost(m);
     // A matched simulation needs its real detector's rates over all trials:
     // such runs are cut by descriptor only.
     const auto matched = std::count_if(m.methods.begin(), m.methods.end(),
                                        [](const MethodSpec& s) { return s.matched_simulation; });
     const double methods = static_cast<double>(m.methods.size() + static_cast<std::size_t>(matched));
-    const int block = matched ? m.trials : (m.trials + kTrialBlocks - 1) / kTrialBlocks;
+    const int block = matched ? m.trials : (m.trials + kUnitBlocks - 1) / kUnitBlocks;
     for (int d = 0; d < static_cast<int>(m.descriptors.size()); ++d)
       for (int b = 0; b < m.trials; b += block) {
         const int e = std::min(m.trials, b + block);
