@@ -88,6 +88,7 @@ add_library(advpr_core SHARED
   src/run/experiment.cpp
   src/run/merge.cpp
   src/run/part.cpp
+  src/run/part_check.cpp
   src/run/plan.cpp
   src/run/studies/attack_ablation.cpp
   src/run/studies/detector_evaluation.cpp
@@ -114,4 +115,6 @@ add_dependencies(advpr_api advpr_image_codecs)
 
 install(FILES ${PROJECT_BINARY_DIR}/include/advpr/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/advpr)
 # report.py sits where the installed layout has it, so the build tree works alike.
-configure_file(${PROJECT_SOURCE_DIR}/tools/report.py ${PROJECT_BINARY_DIR}/share/advpr/tools/report.py COPYONLY)
+foreach(page report.py report_pages.py)
+  configure_file(${PROJECT_SOURCE_DIR}/tools/${page} ${PROJECT_BINARY_DIR}/share/advpr/tools/${page} COPYONLY)
+endforeach()

@@ -8,9 +8,10 @@ small and with random weights, through advpr's onnx descriptor plugin.
       for apgem, netvlad, salad, mixvpr;
       prints the command-line overrides that give the descriptors-paper.yaml
       entries (line 1) and the fgsm attack (line 2) these graphs' input sizes
-  exported_descriptors.py check DIR RECORD_JSON QUERY_IMAGE_DIR [onnx|torchscript]
-      for each of them in the run's record.json: the query features advpr
-      wrote equal PyTorch's descriptors of the same images, preprocessed as the
+  exported_descriptors.py check DIR QUERY_IMAGE_DIR onnx|torchscript RECORD_JSON...
+      for each of them in each run's record.json: the query features advpr
+      wrote equal PyTorch's descriptors of the same images (computed once for
+      all the records), preprocessed as the
       plugin documents ((pixel - mean) * scale / std, RGB, resized) -- to 1e-4;
       the onnx plugin resizes the 8-bit image with OpenCV, the torchscript one
       the float tensor with torch's bilinear interpolation
@@ -66,23 +67,27 @@ def torch_input(path, h, w):
     return (x - mean) / 255.0 / torch.tensor(STD).view(1, 3, 1, 1)
 
 
-def check(model_dir, record_path, image_dir, engine="onnx"):
+def check(model_dir, image_dir, engine, *record_paths):
     network_input = {"onnx": opencv_input, "torchscript": torch_input}[engine]
-    with open(record_path) as f:
-        record = json.load(f)
     images = sorted(glob.glob(os.path.join(image_dir, "*.png")))
+    records = []
+    for path in record_paths:
+        with open(path) as f:
+            records.append((path, json.load(f)))
     failures = 0
     for arch, (h, w) in SIZES.items():
-        entry = next(d for d in record["descriptors"] if d["name"] == arch)
-        got = np.load(entry["query_features"])
         model = export_onnx.build(arch, h, w, small=True).eval()
         model.load_state_dict(torch.load(os.path.join(model_dir, arch + ".pt")))
         with torch.no_grad():
             expected = np.concatenate([model(network_input(p, h, w)).numpy() for p in images])
-        diff = float(np.abs(got - expected).max()) if got.shape == expected.shape else float("inf")
-        ok = diff <= 1e-4
-        failures += not ok
-        print(f"{arch}: advpr {got.shape} vs PyTorch {expected.shape}, max |diff| = {diff:.2e} {'ok' if ok else 'FAIL'}")
+        for path, record in records:
+            entry = next(d for d in record["descriptors"] if d["name"] == arch)
+            got = np.load(entry["query_features"])
+            diff = float(np.abs(got - expected).max()) if got.shape == expected.shape else float("inf")
+            ok = diff <= 1e-4
+            failures += not ok
+            print(f"{arch} ({os.path.basename(os.path.dirname(path))}): advpr {got.shape} vs PyTorch {expected.shape}, "
+                  f"max |diff| = {diff:.2e} {'ok' if ok else 'FAIL'}")
     return 1 if failures else 0
 
 
@@ -99,7 +104,7 @@ def fgsm(summary_path, descriptor):
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "export":
         sys.exit(export(sys.argv[2]))
-    if len(sys.argv) in (5, 6) and sys.argv[1] == "check":
+    if len(sys.argv) >= 5 and sys.argv[1] == "check":
         sys.exit(check(*sys.argv[2:]))
     if len(sys.argv) == 4 and sys.argv[1] == "fgsm":
         sys.exit(fgsm(*sys.argv[2:]))

@@ -28,13 +28,14 @@ YAML
   "output=$work/route-run" >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
 grep -q '"name": "salad"' "$work/route-run/record.json"
 grep -q "salad" "$work/route-run/table2.md"
-"${helper[@]}" check "$work/exported" "$work/route-run/record.json" "$work/route/query" 2>/dev/null
+"${helper[@]}" check "$work/exported" "$work/route/query" onnx "$work/route-run/record.json" 2>/dev/null
 # Read whole before grep: `advpr plugins | grep -q` fails under pipefail when
 # grep quits at its first match (advpr gets SIGPIPE), which skipped the
 # LibTorch parts below even in builds that have them.
 plugins=$("$advpr" plugins)
 if grep -q "libadvpr_descriptor_torchscript.so" <<<"$plugins"; then
   # linear layers on LibTorch's BLAS; on oneDNN in the frozen graph; on oneDNN in each submodule's graph
+  records=()
   for variant in aten:true onednn:true onednn:false; do
     linear=${variant%:*}; freeze=${variant#*:}
     engine=()
@@ -46,9 +47,9 @@ if grep -q "libadvpr_descriptor_torchscript.so" <<<"$plugins"; then
       "cache_dir=$work/cache-$linear-$freeze" "output=$work/torchscript-$linear-$freeze" >/dev/null 2>"$work/log" \
       || { cat "$work/log"; exit 1; }
     echo "torchscript plugin, linear: $linear, freeze: $freeze"
-    "${helper[@]}" check "$work/exported" "$work/torchscript-$linear-$freeze/record.json" "$work/route/query" \
-      torchscript 2>/dev/null
+    records+=("$work/torchscript-$linear-$freeze/record.json")
   done
+  "${helper[@]}" check "$work/exported" "$work/route/query" torchscript "${records[@]}" 2>/dev/null
 else
   echo "note: this build has no torchscript plugin (apt-get install libtorch-dev): its parity not checked"
 fi

@@ -23,6 +23,62 @@
 
 namespace advpr {
 namespace {
+// The attacked pixels of one image: a mask, its bounding box (where squares
+// are placed) and the perturbation delta in {-eps, 0, +eps} per value.
+struct SquareRegion {
+  cv::Mat clean, mask;
+  int channels, top, bottom, left, right;
+
+  SquareRegion(const cv::Mat& image, const std::vector<int>& region)
+      : clean(image.clone()), mask(cv::Mat::zeros(image.size(), CV_8U)), channels(image.channels()),
+        top(image.rows), bottom(0), left(image.cols), right(0) {
+    for (int loc : region) {
+      const int r = loc / image.cols, c = loc % image.cols;
+      mask.at<uchar>(r, c) = 1;
+      top = std::min(top, r), bottom = std::max(bottom, r + 1), left = std::min(left, c), right = std::max(right, c + 1);
+    }
+  }
+
+  // The clean image with delta added where the mask is set.
+  cv::Mat apply(const cv::Mat& delta) const {
+    cv::Mat x = clean.clone();
+    for (int r = top; r < bottom; ++r) {
+      const float* dr = delta.ptr<float>(r);
+      uchar* xr = x.ptr<uchar>(r);
+      const uchar* m = mask.ptr<uchar>(r);
+      for (int c = left; c < right; ++c)
+        if (m[c])
+          for (int ch = 0; ch < channels; ++ch)
+            xr[c * channels + ch] = cv::saturate_cast<uchar>(xr[c * channels + ch] + dr[c * channels + ch]);
+    }
+    return x;
+  }
+
+  // The paper's initialisation: vertical stripes, one random sign per column and channel.
+  cv::Mat stripes(float eps, Rng& rng) const {
+    cv::Mat delta(clean.size(), CV_32FC(channels), cv::Scalar::all(0));
+    for (int c = left; c < right; ++c)
+      for (int ch = 0; ch < channels; ++ch) {
+        const float sign = rng.bernoulli(0.5) ? 1.f : -1.f;
+        for (int r = top; r < bottom; ++r) delta.ptr<float>(r)[c * channels + ch] = sign * eps;
+      }
+    return delta;
+  }
+
+  // A square covering the share p of the box at a random place, one random sign per channel.
+  void paintSquare(cv::Mat& delta, double p, float eps, Rng& rng) const {
+    const int box_h = bottom - top, box_w = right - left;
+    const int side = std::clamp(static_cast<int>(std::lround(std::sqrt(p * box_h * box_w))), 1, std::min(box_h, box_w));
+    const int r0 = top + static_cast<int>(rng.below(static_cast<std::uint64_t>(box_h - side + 1)));
+    const int c0 = left + static_cast<int>(rng.below(static_cast<std::uint64_t>(box_w - side + 1)));
+    for (int ch = 0; ch < channels; ++ch) {
+      const float value = (rng.bernoulli(0.5) ? 1.f : -1.f) * eps;
+      for (int r = r0; r < r0 + side; ++r)
+        for (int c = c0; c < c0 + side; ++c) delta.ptr<float>(r)[c * channels + ch] = value;
+    }
+  }
+};
+
 class SquareAttack : public Attack {
  public:
   explicit SquareAttack(const Params& p)
@@ -41,7 +97,7 @@ class SquareAttack : public Attack {
     if (!ctx.describe) fail("square: queries the descriptor, but the kernel gave it none to query");
     auto region = selectPixelLocations(image.rows, image.cols, ctx.fraction, placement_, rng);
     if (region.empty()) return region;
-    const cv::Mat clean = image.clone();
+    const SquareRegion area(image, region);
     int used = 0;
     auto describe = [&](const cv::Mat& x) {
       // One score = eot calls through a random defence (adaptive), else one.
@@ -56,59 +112,22 @@ class SquareAttack : public Attack {
       return FeatureRow(mean / static_cast<float>(samples));
     };
     const FeatureRow anchor = toward_ ? describe(ctx.reference.at(rng.below(ctx.reference.size())).clone())
-                                      : describe(clean);
+                                      : describe(area.clean);
     auto loss = [&](const cv::Mat& x) {
       const float distance = (describe(x) - anchor).squaredNorm();
       return toward_ ? distance : -distance;
     };
     const int cost = adaptive_ ? eot_ : 1;
-
-    // The region as a mask, and its bounding box (where squares are placed).
-    const int channels = image.channels();
-    cv::Mat mask = cv::Mat::zeros(image.size(), CV_8U);
-    int top = image.rows, bottom = 0, left = image.cols, right = 0;
-    for (int loc : region) {
-      const int r = loc / image.cols, c = loc % image.cols;
-      mask.at<uchar>(r, c) = 1;
-      top = std::min(top, r), bottom = std::max(bottom, r + 1), left = std::min(left, c), right = std::max(right, c + 1);
-    }
-    const int box_h = bottom - top, box_w = right - left;
-    // delta in {-eps, 0, +eps} per value, applied where the mask is set.
-    cv::Mat delta(image.size(), CV_32FC(channels), cv::Scalar::all(0));
-    auto apply = [&](const cv::Mat& d) {
-      cv::Mat x = clean.clone();
-      for (int r = top; r < bottom; ++r) {
-        const float* dr = d.ptr<float>(r);
-        uchar* xr = x.ptr<uchar>(r);
-        const uchar* m = mask.ptr<uchar>(r);
-        for (int c = left; c < right; ++c)
-          if (m[c])
-            for (int ch = 0; ch < channels; ++ch)
-              xr[c * channels + ch] = cv::saturate_cast<uchar>(xr[c * channels + ch] + dr[c * channels + ch]);
-      }
-      return x;
-    };
-    // Initialisation of the paper: vertical stripes, one random sign per column and channel.
-    for (int c = left; c < right; ++c)
-      for (int ch = 0; ch < channels; ++ch) {
-        const float sign = rng.bernoulli(0.5) ? 1.f : -1.f;
-        for (int r = top; r < bottom; ++r) delta.ptr<float>(r)[c * channels + ch] = sign * static_cast<float>(epsilon_);
-      }
-    cv::Mat best = apply(delta);
+    const float eps = static_cast<float>(epsilon_);
+    cv::Mat delta = area.stripes(eps, rng);
+    cv::Mat best = area.apply(delta);
     float best_loss = used + cost <= queries_ ? loss(best) : 0.f;
     for (int iteration = 0; used + cost <= queries_; ++iteration) {
       // The paper's schedule: the square's share of the region halves as the search goes on.
       const double p = p_init_ / std::pow(2.0, scheduleStep(iteration));
-      const int side = std::clamp(static_cast<int>(std::lround(std::sqrt(p * box_h * box_w))), 1, std::min(box_h, box_w));
-      const int r0 = top + static_cast<int>(rng.below(static_cast<std::uint64_t>(box_h - side + 1)));
-      const int c0 = left + static_cast<int>(rng.below(static_cast<std::uint64_t>(box_w - side + 1)));
       cv::Mat trial = delta.clone();
-      for (int ch = 0; ch < channels; ++ch) {
-        const float value = (rng.bernoulli(0.5) ? 1.f : -1.f) * static_cast<float>(epsilon_);
-        for (int r = r0; r < r0 + side; ++r)
-          for (int c = c0; c < c0 + side; ++c) trial.ptr<float>(r)[c * channels + ch] = value;
-      }
-      const cv::Mat candidate = apply(trial);
+      area.paintSquare(trial, p, eps, rng);
+      const cv::Mat candidate = area.apply(trial);
       const float candidate_loss = loss(candidate);
       if (candidate_loss < best_loss) {
         best_loss = candidate_loss;

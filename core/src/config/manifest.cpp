@@ -31,10 +31,7 @@ const std::vector<ManifestKey>& manifestKeys() {
   static const std::vector<ManifestKey> keys = {
       {"name", [](YamlReader& r, const char* k, Manifest& m) { m.name = r.getString(k, m.file.stem().string()); },
        [](E& out, const Manifest& m) { out << m.name; }},
-      {"kind",
-       [](YamlReader& r, const char* k, Manifest& m) {
-         m.kind = r.getEnum(k, m.kind);
-       },
+      {"kind", [](YamlReader& r, const char* k, Manifest& m) { m.kind = r.getEnum(k, m.kind); },
        [](E& out, const Manifest& m) { out << toString(m.kind); }},
       {"seed", [](YamlReader& r, const char* k, Manifest& m) { m.seed = static_cast<std::uint64_t>(r.getInt(k, 1, 0, INT64_MAX)); },
        [](E& out, const Manifest& m) { out << m.seed; }},
@@ -73,33 +70,14 @@ const std::vector<ManifestKey>& manifestKeys() {
        [](E& out, const Manifest& m) { emitScenario(out, m.scenario); }},
       {"methods", [](YamlReader& r, const char* k, Manifest& m) { parseMethods(r, k, m.methods); },
        [](E& out, const Manifest& m) { emitMethods(out, m.methods); }},
-      {"metrics",
-       [](YamlReader& r, const char* k, Manifest& m) {
-         YamlReader metrics = r.child(k);
-         m.lov_threshold = metrics.getDouble("lov_threshold", m.lov_threshold, 0.0, 1.0);
-         metrics.finish();
-       },
-       [](E& out, const Manifest& m) {
-         out << YAML::BeginMap << YAML::Key << "lov_threshold" << YAML::Value << m.lov_threshold << YAML::EndMap;
-       }},
+      {"metrics", [](YamlReader& r, const char* k, Manifest& m) { m.lov_threshold = parseMetrics(r.child(k), m.lov_threshold); },
+       [](E& out, const Manifest& m) { emitMetrics(out, m.lov_threshold); }},
       {"ablation", [](YamlReader& r, const char* k, Manifest& m) { parseAblation(r.child(k), m.ablation); },
        [](E& out, const Manifest& m) { emitAblation(out, m.ablation); }},
       {"calibration", [](YamlReader& r, const char* k, Manifest& m) { m.calibration = parseCalibration(r.child(k)); },
-       [](E& out, const Manifest& m) {
-         out << YAML::Flow << YAML::BeginMap << YAML::Key << "share" << YAML::Value << m.calibration.share
-             << YAML::Key << "block" << YAML::Value << m.calibration.block << YAML::Key << "passes" << YAML::Value
-             << m.calibration.passes << YAML::Key << "held_out_family" << YAML::Value << m.calibration.held_out_family
-             << YAML::Key << "loop_scores" << YAML::Value << (m.calibration.loop_scores_evaluation ? "evaluation" : "all")
-             << YAML::Key << "folds" << YAML::Value << m.calibration.folds << YAML::Key << "fold" << YAML::Value
-             << m.calibration.fold
-             << YAML::EndMap;
-       }},
+       [](E& out, const Manifest& m) { emitCalibration(out, m.calibration); }},
       {"evaluation", [](YamlReader& r, const char* k, Manifest& m) { m.evaluation = parseEvaluation(r.child(k)); },
-       [](E& out, const Manifest& m) {
-         out << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value << YAML::Flow << m.evaluation.fractions
-             << YAML::Key << "target_fpr" << YAML::Value << YAML::Flow << m.evaluation.target_fpr << YAML::Key
-             << "bootstrap" << YAML::Value << m.evaluation.bootstrap << YAML::EndMap;
-       }},
+       [](E& out, const Manifest& m) { emitEvaluation(out, m.evaluation); }},
       // Expanded into runs before parsing; each run's resolved manifest is one point.
       {"sweep", [](YamlReader& r, const char* k, Manifest&) { r.raw(k); }, {}},
   };

@@ -286,4 +286,28 @@ void emitAblation(YAML::Emitter& out, const AblationSpec& a) {
 
 // Every top-level manifest key, once: how it is read and how it is written
 
+double parseMetrics(YamlReader metrics, double lov_threshold) {
+  lov_threshold = metrics.getDouble("lov_threshold", lov_threshold, 0.0, 1.0);
+  metrics.finish();
+  return lov_threshold;
+}
+
+void emitMetrics(YAML::Emitter& out, double lov_threshold) {
+  out << YAML::BeginMap << YAML::Key << "lov_threshold" << YAML::Value << lov_threshold << YAML::EndMap;
+}
+
+void emitCalibration(YAML::Emitter& out, const CalibrationSpec& c) {
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << "share" << YAML::Value << c.share << YAML::Key << "block"
+      << YAML::Value << c.block << YAML::Key << "passes" << YAML::Value << c.passes << YAML::Key << "held_out_family"
+      << YAML::Value << c.held_out_family << YAML::Key << "loop_scores" << YAML::Value
+      << (c.loop_scores_evaluation ? "evaluation" : "all") << YAML::Key << "folds" << YAML::Value << c.folds
+      << YAML::Key << "fold" << YAML::Value << c.fold << YAML::EndMap;
+}
+
+void emitEvaluation(YAML::Emitter& out, const DetectorEvaluationSpec& e) {
+  out << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value << YAML::Flow << e.fractions << YAML::Key
+      << "target_fpr" << YAML::Value << YAML::Flow << e.target_fpr << YAML::Key << "bootstrap" << YAML::Value
+      << e.bootstrap << YAML::EndMap;
+}
+
 }  // namespace advpr

@@ -22,6 +22,11 @@ DatasetSpec parseDataset(YamlReader r);
 ScenarioSpec parseScenario(YamlReader r);
 CalibrationSpec parseCalibration(YamlReader r);
 DetectorEvaluationSpec parseEvaluation(YamlReader r);
+// metrics: {lov_threshold}, the only metric parameter a manifest sets.
+double parseMetrics(YamlReader metrics, double lov_threshold);
+void emitMetrics(YAML::Emitter& out, double lov_threshold);
+void emitCalibration(YAML::Emitter& out, const CalibrationSpec& c);
+void emitEvaluation(YAML::Emitter& out, const DetectorEvaluationSpec& e);
 void emitPluginUse(YAML::Emitter& out, const PluginUse& use);
 void emitPluginList(YAML::Emitter& out, const std::vector<PluginUse>& uses);
 void emitTraverse(YAML::Emitter& out, const char* key, const TraverseSpec& t);

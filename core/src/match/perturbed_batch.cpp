@@ -233,6 +233,25 @@ struct BatchQuery {
   RunningBest ranking;
 };
 
+// The entries of an attacked query that differ from its clean row, and its squared norm
+// updated for them (in a register: the vectors may alias the attack's buffers).
+BatchQuery changesOf(const ReferenceIndex::PerturbedQuery& q, const float* clean, float sqnorm, int d) {
+  BatchQuery b;
+  b.locations.reserve(q.locations->size());
+  b.deltas.reserve(q.locations->size());
+  for (int loc : *q.locations) {
+    if (loc < 0 || loc >= d) fail("internal: attacked location {} outside 0..{}", loc, d - 1);
+    const float delta = q.values[loc] - clean[loc];
+    if (delta == 0.f) continue;
+    sqnorm += q.values[loc] * q.values[loc] - clean[loc] * clean[loc];
+    b.locations.push_back(loc);
+    b.deltas.push_back(delta);
+  }
+  b.sqnorm = sqnorm;
+  b.qnorm = std::sqrt(std::max(sqnorm, 0.f));
+  return b;
+}
+
 }  // namespace
 
 std::vector<Match> ReferenceIndex::perturbedBatch(const std::vector<PerturbedQuery>& queries) const {
@@ -244,21 +263,7 @@ std::vector<Match> ReferenceIndex::perturbedBatch(const std::vector<PerturbedQue
     if (q.query_index < 0 || q.query_index >= query_.rows() || !q.values || !q.locations)
       fail("internal: perturbedBatch got query {} of {} without values or locations", q.query_index,
            query_.rows());
-    BatchQuery& b = batch[j];
-    const float* clean = query_.row(q.query_index).data();
-    float sqnorm = query_sqnorm_[q.query_index];  // in a register: the vectors below may alias b
-    b.locations.reserve(q.locations->size());
-    b.deltas.reserve(q.locations->size());
-    for (int loc : *q.locations) {
-      if (loc < 0 || loc >= d) fail("internal: attacked location {} outside 0..{}", loc, d - 1);
-      const float delta = q.values[loc] - clean[loc];
-      if (delta == 0.f) continue;
-      sqnorm += q.values[loc] * q.values[loc] - clean[loc] * clean[loc];
-      b.locations.push_back(loc);
-      b.deltas.push_back(delta);
-    }
-    b.sqnorm = sqnorm;
-    b.qnorm = std::sqrt(std::max(sqnorm, 0.f));
+    batch[j] = changesOf(q, query_.row(q.query_index).data(), query_sqnorm_[q.query_index], d);
   }
 
   const Kernel kernel = pickKernel();
