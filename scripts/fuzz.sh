@@ -14,7 +14,7 @@ source scripts/compiler-cache.sh
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADVPR_FUZZ=ON "${launcher[@]}" >/dev/null
 cmake --build build-fuzz -j"$(nproc)" >/dev/null
 mkdir -p build-fuzz/findings
-targets=(manifest npy feature_csv positions_csv)
+targets=(manifest npy feature_csv positions_csv part)
 passed=0
 for target in "${targets[@]}"; do
   corpus=build-fuzz/corpus/$target

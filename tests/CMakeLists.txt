@@ -30,6 +30,7 @@ add_executable(advpr_tests
   feature_io_test.cpp
   honest_loop_test.cpp
   study_extension_test.cpp
+  part_check_test.cpp
   manifest_test.cpp
   matching_test.cpp
   metrics_test.cpp
@@ -61,6 +62,11 @@ add_test(NAME cli_interrupts
 add_test(NAME cli_distributed
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_distributed.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR}
           $<IF:$<BOOL:${ADVPR_MPI_FOUND}>,ON,OFF>)
+add_test(NAME cluster_workflow
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster_workflow.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+add_test(NAME slurm_cluster
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_cluster.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli_permissions
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_permissions.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_permissions PROPERTIES SKIP_RETURN_CODE 77)

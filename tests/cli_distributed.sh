@@ -32,7 +32,8 @@ mv "$work/out" "$work/partA"
 "$advpr" run "$manifest" "${args[@]}" --shard 2/2 >/dev/null 2>&1
 test ! -e "$work/out/record.json"
 if "$advpr" merge "$work/out" 2>"$work/err" >/dev/null; then echo "merge without shard 1's parts succeeded"; exit 1; fi
-grep -q "have no part" "$work/err"
+grep -q "have no usable part" "$work/err"
+grep -q "missing shards: 1 (of 2)" "$work/err"
 "$advpr" merge "$work/out" "$work/partA" >/dev/null 2>&1
 compare "$work/single" "$work/out"
 rm -rf "$work/out" "$work/partA"
@@ -41,12 +42,16 @@ rm -rf "$work/out" "$work/partA"
 if "$advpr" run "$manifest" "${args[@]}" --shard 4/3 2>"$work/err" >/dev/null; then exit 1; fi
 grep -q "expected K/N with 1 <= K <= N" "$work/err"
 
-# SLURM: the array script for each task with the variables SLURM sets, then the merge script.
-for id in 5 6 7; do
-  SLURM_ARRAY_TASK_ID=$id SLURM_ARRAY_TASK_MIN=5 SLURM_ARRAY_TASK_COUNT=3 ADVPR="$advpr" \
+# SLURM: the array script for each task with the variables SLURM sets, then
+# the merge script (tests/slurm_cluster.sh runs them on a real cluster).
+for id in 3 1 2; do
+  SLURM_ARRAY_TASK_ID=$id SLURM_ARRAY_TASK_MIN=1 SLURM_ARRAY_TASK_MAX=3 ADVPR_SHARDS=3 ADVPR="$advpr" \
     bash "$src/scripts/slurm/array.sbatch" "$manifest" "${args[@]}" >/dev/null 2>"$work/log_slurm$id"
 done
-grep -q "shard 1/3" "$work/log_slurm5"
+grep -q "shard 1/3" "$work/log_slurm1"
+grep -q "shard 3/3" "$work/log_slurm3"
+if SLURM_ARRAY_TASK_ID=4 ADVPR_SHARDS=3 bash "$src/scripts/slurm/array.sbatch" "$manifest" 2>"$work/err"; then exit 1; fi
+grep -q "array task 4 is not a shard of 3" "$work/err"
 ADVPR="$advpr" bash "$src/scripts/slurm/merge.sbatch" "$work/out" >/dev/null 2>&1
 compare "$work/single" "$work/out"
 rm -rf "$work/out"

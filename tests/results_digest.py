@@ -16,7 +16,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import distributed_compare  # noqa: E402
 
 # inputs_hash digests the plugin libraries too: any rebuild (a relink) changes it.
-VOLATILE = distributed_compare.VOLATILE | {"git_hash", "overrides", "manifest_file", "inputs_hash"}
+# result_hash (issue 24) is a key added after the digests were recorded.
+VOLATILE = distributed_compare.VOLATILE | {"git_hash", "overrides", "manifest_file", "inputs_hash", "result_hash"}
 VOLATILE_DESCRIPTOR = distributed_compare.VOLATILE_DESCRIPTOR | {"reference_features", "query_features"}
 SKIPPED_SUFFIXES = (".lock", ".png", ".svg", ".html")
 

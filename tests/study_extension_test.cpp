@@ -46,17 +46,20 @@ class QueryCensus final : public advpr::Study {
     for (int d = 0; d < static_cast<int>(m.descriptors.size()); ++d)
       units.push_back({"census-d" + std::to_string(d), name(), d, 0, 1, static_cast<double>(queries)});
   }
-  std::vector<advpr::UnitOutcome> execute(const advpr::StudyInputs& in,
-                                          const std::vector<const advpr::WorkUnit*>& units) const override {
-    std::vector<advpr::UnitOutcome> out;
-    for (std::size_t u = 0; u < units.size(); ++u) {
-      const auto& desc = in.inputs.descriptors.front();
-      double sum = 0;
-      const int n = static_cast<int>(desc.query.rows());
-      for (int i = 0; i < n; ++i) sum += desc.index->clean(i).distance;
-      out.push_back({advpr::Json{{"descriptor", desc.label}, {"queries", n}, {"mean_distance", sum / n}}, n});
-    }
-    return out;
+  advpr::Json shape(const advpr::Manifest&, std::size_t queries) const override {
+    return advpr::Json{{"queries", queries}};
+  }
+  std::string problemIn(const advpr::RunPlan& run, const advpr::WorkUnit&, const advpr::Part& part) const override {
+    const auto& j = std::get<advpr::Json>(part.payload);
+    return j.at("queries") == run.shapes.at(name()).at("queries") ? "" : "another traverse's census";
+  }
+  advpr::UnitOutcome execute(const advpr::StudyInputs& in, const advpr::WorkUnit&,
+                             const advpr::UnitProgress&) const override {
+    const auto& desc = in.inputs.descriptors.front();
+    double sum = 0;
+    const int n = static_cast<int>(desc.query.rows());
+    for (int i = 0; i < n; ++i) sum += desc.index->clean(i).distance;
+    return {advpr::Json{{"descriptor", desc.label}, {"queries", n}, {"mean_distance", sum / n}}, n};
   }
   std::unique_ptr<advpr::StudyMerge> merger(const advpr::RunPlan& run) const override {
     return std::make_unique<CensusMerge>(run);

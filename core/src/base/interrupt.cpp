@@ -19,8 +19,8 @@ extern "C" void onSignal(int signal) {
 }  // namespace
 
 Interrupted::Interrupted(int signal)
-    : Error(fmt::format("interrupted by {}: the run stopped before it finished; results of finished runs are kept, "
-                        "nothing of this one was written -- run the same command again to resume",
+    : Error(fmt::format("interrupted by {}: the run stopped before it finished; results of finished runs and "
+                        "the parts of finished work units are kept -- run the same command again to resume",
                         signal == SIGTERM ? "SIGTERM" : "SIGINT")),
       signal_(signal) {}
 Interrupted::~Interrupted() = default;

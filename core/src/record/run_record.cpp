@@ -76,6 +76,7 @@ std::string recordJson(const RunRecord& r) {
                {"steps_per_second", number(r.simulation_seconds > 0 ? r.steps / r.simulation_seconds : 0.0)},
                {"work_units", r.work_units},
                {"manifest_hash", r.run.manifest_hash},
+               {"result_hash", r.run.result_hash},
                {"inputs_hash", r.run.inputs_hash},
                {"resolved_manifest", r.run.resolved_manifest},
                {"complete", true}};
@@ -90,6 +91,7 @@ std::optional<RecordStatus> finishedRecord(const std::filesystem::path& dir) {
   if (!j.is_object() || !j.contains("complete") || j["complete"] != true) return std::nullopt;
   RecordStatus s;
   if (j.contains("manifest_hash") && j["manifest_hash"].is_string()) s.manifest_hash = j["manifest_hash"];
+  if (j.contains("result_hash") && j["result_hash"].is_string()) s.result_hash = j["result_hash"];
   if (j.contains("inputs_hash") && j["inputs_hash"].is_string()) s.inputs_hash = j["inputs_hash"];
   return s;
 }

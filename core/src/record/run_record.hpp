@@ -36,6 +36,9 @@ struct RunIdentity {
   std::string sweep_point;
   std::vector<std::string> overrides;
   std::string manifest_file, kind, manifest_hash, inputs_hash, resolved_manifest;
+  // The manifest's hash without paths, cache, output and threads (run/plan.cpp
+  // resultHash): with inputs_hash, what a part's and a finished run's numbers depend on.
+  std::string result_hash;
   std::uint64_t seed = 0;
   int trials = 0, threads = 0;
   DatasetRecord dataset;
@@ -66,14 +69,14 @@ DescriptorRecord descriptorRecordFrom(const Json& j);
   }
 
 ADVPR_JSON_FIELDS(DatasetRecord, name, reference_frames, query_frames, unit, unit_note, unit_label, tolerance)
-ADVPR_JSON_FIELDS(RunIdentity, sweep_point, overrides, manifest_file, kind, manifest_hash, inputs_hash, seed, trials,
-                  threads, dataset, resolved_manifest)
+ADVPR_JSON_FIELDS(RunIdentity, sweep_point, overrides, manifest_file, kind, manifest_hash, result_hash, inputs_hash, seed,
+                  trials, threads, dataset, resolved_manifest)
 // record.json's text (version, ABI, hardware threads and "complete": true added).
 std::string recordJson(const RunRecord& r);
 
 // The fields of a finished record.json that decide whether a run is done.
 struct RecordStatus {
-  std::string manifest_hash, inputs_hash;
+  std::string manifest_hash, result_hash, inputs_hash;
 };
 // nullopt when the folder holds no complete record (absent, unreadable, half-written).
 std::optional<RecordStatus> finishedRecord(const std::filesystem::path& dir);

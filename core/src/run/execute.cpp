@@ -2,6 +2,7 @@
 
 #include "loop/detector_stage.hpp"
 #include "base/progress.hpp"
+#include "run/part_check.hpp"
 #include "run/study.hpp"
 
 #include <advpr/atomic_file.hpp>
@@ -27,48 +28,47 @@ Manifest manifestOfDescriptor(const Manifest& m, int d) {
   return sub;
 }
 
-// The last of the pending units from k on that continue k's block range
-// (same study, each beginning where the previous ends): they run as one call.
-std::size_t lastContiguous(const RunPlan& run, const std::vector<std::size_t>& pending, std::size_t k,
-                           std::size_t end) {
-  std::size_t last = k;
-  while (last + 1 < end && run.units[pending[last + 1]].study == run.units[pending[k]].study &&
-         run.units[pending[last + 1]].begin == run.units[pending[last]].end)
-    ++last;
-  return last;
+// A unit's part: its outcome, the run's identity, its host and times
+// (the group's set-up is charged to the group's first unit).
+Part partOf(const RunPlan& run, const WorkUnit& unit, UnitOutcome outcome, const RunInputs& inputs,
+            const std::string& started, double seconds, double setup_seconds) {
+  Part part;
+  part.unit = unit.id;
+  part.study = unit.study;
+  part.result_hash = run.id.result_hash;
+  part.inputs_hash = run.id.inputs_hash;
+  part.host = hostName();
+  part.started = started;
+  part.descriptors = inputs.records;
+  part.steps = outcome.steps;
+  part.payload = std::move(outcome.payload);
+  part.simulation_seconds = seconds;
+  part.seconds = seconds + setup_seconds;
+  part.finished = utcTimestamp();
+  return part;
 }
 
-// One call's units written as parts, each with its share of the call's time
-// (by its trials or jobs; the group's set-up goes to the group's first call).
-void writeParts(const RunPlan& run, const std::vector<const WorkUnit*>& units, std::vector<UnitOutcome>& outcomes,
-                const RunInputs& inputs, const std::string& started, double seconds, double setup_seconds) {
-  if (outcomes.size() != units.size())
-    fail("internal: study '{}' returned {} outcomes for {} units", units.front()->study, outcomes.size(), units.size());
-  const double span = units.back()->end - units.front()->begin;
-  for (std::size_t i = 0; i < units.size(); ++i) {
-    const WorkUnit& unit = *units[i];
-    const double share = span > 0 ? (unit.end - unit.begin) / span : 1.0 / static_cast<double>(units.size());
-    Part part;
-    part.unit = unit.id;
-    part.study = unit.study;
-    part.manifest_hash = run.id.manifest_hash;
-    part.inputs_hash = run.id.inputs_hash;
-    part.host = hostName();
-    part.started = started;
-    part.descriptors = inputs.records;
-    part.steps = outcomes[i].steps;
-    part.payload = std::move(outcomes[i].payload);
-    part.simulation_seconds = seconds * share;
-    part.seconds = (seconds + setup_seconds) * share;
-    part.finished = utcTimestamp();
-    writePart(partFile(run, unit), part);
+// Progress over a stretch of one study's units: each unit reports its own
+// (done, count); the line shows the stretch's sum.
+class StretchProgress {
+ public:
+  StretchProgress(std::ostream* log, const std::string& what, int total) : bar_(log, what), total_(total) {}
+  UnitProgress unit(int count) {
+    const int offset = offset_;
+    offset_ += count;
+    return [this, offset](int done, int) { bar_(static_cast<std::size_t>(offset + done), static_cast<std::size_t>(total_)); };
   }
-}
+
+ private:
+  ProgressBar bar_;
+  int total_, offset_ = 0;
+};
 
 // The pending units [g, end) of one descriptor: its inputs loaded (and its
-// detectors fitted) once, then each contiguous stretch of a study as one call.
-void executeGroup(const RunPlan& run, const PreparedRun& prepared, const std::vector<std::size_t>& pending,
-                  std::size_t g, std::size_t end, Registry& registry, std::ostream* log) {
+// detectors fitted) once, then each unit computed and its part written as it
+// finishes, so an interrupted process loses only the unit in flight.
+std::size_t executeGroup(const RunPlan& run, const PreparedRun& prepared, const std::vector<std::size_t>& pending,
+                         std::size_t g, std::size_t end, Registry& registry, std::ostream* log) {
   const std::string started = utcTimestamp();
   const auto t0 = Clock::now();
   const Manifest sub = manifestOfDescriptor(prepared.manifest, run.units[pending[g]].descriptor);
@@ -78,45 +78,51 @@ void executeGroup(const RunPlan& run, const PreparedRun& prepared, const std::ve
   const auto methods = needs_methods ? buildMethods(registry, sub, inputs, log) : std::vector<MethodFactory>{};
   double setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const StudyInputs in{run, sub, inputs, methods, registry, log};
+  std::size_t written = 0;
   for (std::size_t k = g; k < end;) {
-    const std::size_t last = lastContiguous(run, pending, k, end);
-    std::vector<const WorkUnit*> units;
-    for (std::size_t b = k; b <= last; ++b) units.push_back(&run.units[pending[b]]);
-    const auto u0 = Clock::now();
-    auto outcomes = studyNamed(units.front()->study).execute(in, units);
-    writeParts(run, units, outcomes, inputs, started, std::chrono::duration<double>(Clock::now() - u0).count(),
-               setup_seconds);
-    setup_seconds = 0;  // charged to the group's first call
-    checkInterrupt();
-    k = last + 1;
+    const std::string& study = run.units[pending[k]].study;
+    std::size_t last = k;
+    int total = 0;
+    for (; last < end && run.units[pending[last]].study == study; ++last)
+      total += run.units[pending[last]].end - run.units[pending[last]].begin;
+    StretchProgress progress(log, study, total);
+    for (; k < last; ++k) {
+      const WorkUnit& unit = run.units[pending[k]];
+      const auto u0 = Clock::now();
+      UnitOutcome outcome = studyNamed(study).execute(in, unit, progress.unit(unit.end - unit.begin));
+      const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
+      writePart(partFile(run, unit), partOf(run, unit, std::move(outcome), inputs, started, seconds, setup_seconds));
+      ++written;
+      setup_seconds = 0;  // charged to the group's first unit
+      checkInterrupt();
+    }
   }
+  return written;
 }
 
 }  // namespace
 
-std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit) {
+std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit, std::ostream* log) {
   const fs::path file = partFile(run, unit);
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return std::nullopt;
-  try {
-    Part p = readPart(file);
-    if (p.unit == unit.id && p.study == unit.study && p.manifest_hash == run.id.manifest_hash &&
-        p.inputs_hash == run.id.inputs_hash)
-      return p;
-  } catch (const Error&) {
-    // unreadable (another advpr, a damaged disk): computed again
+  PartCheck check = checkPart(run, unit, file);
+  if (!check.problem.empty()) {
+    const fs::path moved = setAside(run, file);
+    if (log) *log << fmt::format("set aside {} (computed again): {}\n", moved.string(), check.problem);
   }
-  return std::nullopt;
+  return std::move(check.part);
 }
-
-bool partDone(const RunPlan& run, const WorkUnit& unit) { return validPart(run, unit).has_value(); }
 
 std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const std::vector<std::size_t>& units,
                          Registry& registry, std::ostream* log) {
   std::vector<std::size_t> pending;
   for (std::size_t u : units)
-    if (!partDone(run, run.units[u])) pending.push_back(u);
-  if (pending.empty()) return 0;
+    if (!validPart(run, run.units[u], log)) pending.push_back(u);
+  if (pending.empty()) {
+    if (log && !units.empty())
+      *log << fmt::format("{}: all {} of this process's work units have parts; nothing to compute\n",
+                          run.output.string(), units.size());
+    return 0;
+  }
   const Manifest& m = prepared.manifest;
   registry.loadDefault(m.plugin_path);
   ensureDirectory(m.output, "output folder");
@@ -126,12 +132,21 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
                                                            : fmt::format(" ({} of its {} work units)", pending.size(),
                                                                          run.units.size()));
   // Consecutive units of one descriptor form a group that loads its inputs once.
-  for (std::size_t g = 0; g < pending.size();) {
-    const int d = run.units[pending[g]].descriptor;
-    std::size_t end = g;
-    while (end < pending.size() && run.units[pending[end]].descriptor == d) ++end;
-    executeGroup(run, prepared, pending, g, end, registry, log);
-    g = end;
+  std::size_t written = 0;
+  try {
+    for (std::size_t g = 0; g < pending.size();) {
+      const int d = run.units[pending[g]].descriptor;
+      std::size_t end = g;
+      while (end < pending.size() && run.units[pending[end]].descriptor == d) ++end;
+      written += executeGroup(run, prepared, pending, g, end, registry, log);
+      g = end;
+    }
+  } catch (const Interrupted&) {
+    if (log)
+      *log << fmt::format("\ninterrupted: {} of this process's {} pending work units finished and were kept in {}; "
+                          "run the same command again to compute the rest\n",
+                          written, pending.size(), partsDir(run).string());
+    throw;
   }
   return pending.size();
 }

@@ -1,7 +1,7 @@
 // Internal to libadvpr_core: computes work units of a plan and writes each
-// one's part. Units of one descriptor share its loaded features and fitted
-// detectors; contiguous trial blocks run as one paradigm call (so a process
-// keeps all its cores busy) and are split into their parts afterwards.
+// one's part as soon as it finishes. Units of one descriptor share its loaded
+// features and fitted detectors; each unit is one study call (its trials or
+// jobs over all the process's threads).
 #pragma once
 #include "run/part.hpp"
 #include "run/plan.hpp"
@@ -13,10 +13,9 @@
 
 namespace advpr {
 
-// The unit's part if it is present, readable and of this configuration and
-// inputs (anything else is computed again).
-std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit);
-bool partDone(const RunPlan& run, const WorkUnit& unit);
+// The unit's part if it is present and usable (run/part_check.hpp); an
+// unusable one is set aside, said on `log`, and the unit computed again.
+std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit, std::ostream* log);
 
 // Computes `units` (indices into run.units) that have no valid part yet.
 // Returns how many it computed.

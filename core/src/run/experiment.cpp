@@ -4,6 +4,7 @@
 #include "plugin/call_guard.hpp"
 #include "run/execute.hpp"
 #include "run/merge.hpp"
+#include "run/part_check.hpp"
 #include "run/plan.hpp"
 
 #include <advpr/atomic_file.hpp>
@@ -18,6 +19,8 @@
 #include <advpr/results.hpp>
 
 #include <algorithm>
+#include <map>
+#include <set>
 
 namespace advpr {
 
@@ -33,7 +36,7 @@ namespace {
 void announceFinished(const RunPlan& run, Finished finished, const RunOptions& options) {
   if (finished == Finished::OtherConfiguration && !options.force)
     fail("{} already holds the finished results of a different configuration (its record.json has another "
-         "manifest_hash); choose another output=..., or pass --force to replace them",
+         "result_hash); choose another output=..., or pass --force to replace them",
          run.output.string());
   if (finished == Finished::StaleInputs && options.log)
     *options.log << fmt::format("re-running {}: its data or plugin files changed since it finished\n",
@@ -78,8 +81,14 @@ PlannedManifest planRuns(const fs::path& file, Registry& registry, const RunOpti
   for (const auto& run : plan.runs) announceFinished(run, finishedRun(run), options);
   if (options.shard.index == 0 && options.force)
     for (const auto& run : plan.runs) clearRun(run);
+  planned.plan.command = {fs::absolute(file).lexically_normal().string(), options.overrides, options.multirun,
+                          options.shard.count};
   ensureDirectory(plan.base_output, "output folder");
-  writeFileAtomic(planFile(plan.base_output), planJson(plan));
+  // Written once: a shard that finds the same plan leaves it (no last-writer race, no rewrite per task).
+  const fs::path plan_file = planFile(plan.base_output);
+  const std::string text = planJson(plan);
+  std::error_code ec;
+  if (!fs::exists(plan_file, ec) || readFile(plan_file) != text) writeFileAtomic(plan_file, text);
   if (options.barrier) options.barrier();
   return planned;
 }
@@ -98,20 +107,72 @@ std::vector<std::vector<std::size_t>> unitsOfThisShard(const Plan& plan, const S
   return mine;
 }
 
+// One word of a shell command, quoted when it needs to be.
+std::string shellWord(const std::string& word) {
+  if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                                              "_-+=./:,@%") == std::string::npos)
+    return word;
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+// The command that computes shard k (0-based) of the plan's N again.
+std::string shardCommand(const PlanCommand& c, int k) {
+  std::string cmd = "advpr run " + shellWord(c.manifest);
+  for (const auto& o : c.overrides) cmd += " " + shellWord(o);
+  if (c.multirun) cmd += " -m";
+  if (c.shards > 1) cmd += fmt::format(" --shard {}/{}", k + 1, c.shards);
+  return cmd;
+}
+
+// Fails naming every unit without a usable part, why, the shard that owns
+// it, and the commands that compute those shards again.
+[[noreturn]] void failMissing(const Plan& plan, const fs::path& output,
+                              const std::vector<std::pair<std::size_t, MissingPart>>& missing, bool merge_hint) {
+  const int n = std::max(1, plan.command.shards);
+  std::map<std::pair<std::size_t, std::string>, int> owner;
+  for (int k = 0; k < n; ++k)
+    for (const auto& [r, u] : unitsOfShard(plan, k, n)) owner[{r, plan.runs[r].units[u].id}] = k;
+  std::set<int> shards;
+  std::string lines;
+  std::size_t total = 0;
+  for (const auto& run : plan.runs) total += run.units.size();
+  for (const auto& [r, m] : missing) {
+    const int k = owner.count({r, m.unit}) ? owner[{r, m.unit}] : 0;
+    shards.insert(k);
+    lines += fmt::format("\n  {}{} (shard {}/{}): {}", plan.runs.size() > 1 ? plan.runs[r].output.filename().string() + "/" : "",
+                         m.unit, k + 1, n, m.problem.empty() ? "absent" : m.problem);
+  }
+  std::vector<int> numbers;
+  std::string commands;
+  for (int k : shards) {
+    numbers.push_back(k + 1);
+    commands += "\n  " + shardCommand(plan.command, k);
+  }
+  fail("cannot merge {}: {} of {} work units have no usable part:{}\nmissing shards: {} (of {}); compute them again "
+       "with:{}{}",
+       output.string(), missing.size(), total, lines, fmt::join(numbers, ","), n, commands,
+       merge_hint ? fmt::format("\nthen run advpr merge {} (or pass it the output folders that hold their parts)",
+                                output.string())
+                  : "");
+}
+
 // Under MPI, after every rank computed its units: shard 0 merges every run.
 bool mergeAfterBarrier(const Plan& plan, const RunOptions& options) {
   options.barrier();
   if (options.shard.index != 0) return false;
   bool merged_any = false;
-  std::vector<std::string> missing;
-  for (const auto& run : plan.runs)
-    if (mergeRun(run, options.log, &missing) == MergeOutcome::Merged) {
+  std::vector<std::pair<std::size_t, MissingPart>> missing;
+  for (std::size_t r = 0; r < plan.runs.size(); ++r) {
+    std::vector<MissingPart> absent;
+    if (mergeRun(plan.runs[r], options.log, &absent) == MergeOutcome::Merged) {
       merged_any = true;
-      reportMerged(run, options.log);
+      reportMerged(plan.runs[r], options.log);
     }
-  if (!missing.empty())
-    fail("after every rank finished, {} work units have no part ({}); re-run to compute them", missing.size(),
-         fmt::join(missing, ", "));
+    for (auto& m : absent) missing.emplace_back(r, std::move(m));
+  }
+  if (!missing.empty()) failMissing(plan, plan.base_output, missing, false);
   return merged_any;
 }
 
@@ -163,6 +224,51 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
   return outputs;
 }
 
+namespace {
+
+// The unit's part in `run` (relocated to the merge's folder): the one there
+// if usable (an unusable one is set aside), else the first usable copy in a
+// folder given to merge, copied in. Returns why there is none.
+std::optional<MissingPart> gatherPart(const RunPlan& run, const WorkUnit& unit, const fs::path& rel,
+                                      const std::vector<fs::path>& folders) {
+  const fs::path here = partFile(run, unit);
+  const PartCheck own = checkPart(run, unit, here);
+  if (own.part) return std::nullopt;
+  std::vector<std::string> problems;
+  if (!own.problem.empty())  // out of the way of a good copy, kept for a look
+    problems.push_back(fmt::format("{} (set aside as {})", own.problem, setAside(run, here).string()));
+  for (const auto& folder : folders) {
+    RunPlan there = run;
+    there.output = (folder / rel).lexically_normal();
+    const fs::path file = partFile(there, unit);
+    std::error_code ec;
+    if (fs::exists(here, ec) && fs::exists(file, ec) && fs::equivalent(here, file, ec)) continue;
+    const PartCheck copy = checkPart(there, unit, file);
+    if (copy.part) {
+      ensureDirectory(here.parent_path(), "parts folder");
+      writeFileAtomic(here, readFile(file));
+      return std::nullopt;
+    }
+    if (!copy.problem.empty()) problems.push_back(copy.problem);
+  }
+  return MissingPart{unit.id, fmt::format("{}", fmt::join(problems, "; "))};
+}
+
+// Learned detectors' models trained by the shards (each finds its own, keyed).
+void gatherDetectors(const fs::path& output, const fs::path& from) {
+  std::error_code ec;
+  if (!fs::is_directory(from / "detectors", ec) || fs::equivalent(from, output, ec)) return;
+  for (const auto& entry : fs::recursive_directory_iterator(from / "detectors")) {
+    if (!entry.is_regular_file() || entry.path().extension() == ".lock") continue;
+    const fs::path target = output / "detectors" / fs::relative(entry.path(), from / "detectors");
+    if (fs::exists(target, ec)) continue;
+    ensureDirectory(target.parent_path(), "output folder");
+    writeFileAtomic(target, readFile(entry.path()));
+  }
+}
+
+}  // namespace
+
 std::vector<fs::path> mergeShards(const fs::path& output, const std::vector<fs::path>& part_folders, std::ostream* log) {
   fs::path plan_path = planFile(output);
   std::error_code ec;
@@ -172,40 +278,33 @@ std::vector<fs::path> mergeShards(const fs::path& output, const std::vector<fs::
       writeFileAtomic(plan_path, readFile(planFile(folder)));
     }
   Plan plan = readPlan(plan_path);
-  std::vector<std::string> missing;
+  std::vector<std::pair<std::size_t, MissingPart>> missing;
   std::vector<fs::path> outputs;
   bool merged_any = false;
-  for (auto& run : plan.runs) {
+  for (std::size_t r = 0; r < plan.runs.size(); ++r) {
+    RunPlan& run = plan.runs[r];
     // The plan names folders as the shards saw them; here they sit under `output`.
     fs::path rel = run.output.lexically_relative(plan.base_output);
     if (rel.empty() || *rel.begin() == "..") rel = ".";
     run.output = (output / rel).lexically_normal();
-    for (const auto& folder : part_folders) {
-      const fs::path from = (folder / rel).lexically_normal();
-      for (const char* sub : {"parts", "detectors"}) {
-        if (!fs::is_directory(from / sub, ec) || fs::equivalent(from, run.output, ec)) continue;
-        for (const auto& entry : fs::recursive_directory_iterator(from / sub)) {
-          if (!entry.is_regular_file() || entry.path().extension() == ".lock") continue;
-          const fs::path target = run.output / sub / fs::relative(entry.path(), from / sub);
-          if (fs::exists(target, ec)) continue;
-          ensureDirectory(target.parent_path(), "output folder");
-          writeFileAtomic(target, readFile(entry.path()));
-        }
+    std::vector<MissingPart> absent;
+    if (finishedRun(run) != Finished::Same) {
+      for (const auto& folder : part_folders) gatherDetectors(run.output, (folder / rel).lexically_normal());
+      for (const auto& unit : run.units)
+        if (auto m = gatherPart(run, unit, rel, part_folders)) absent.push_back(std::move(*m));
+    }
+    if (absent.empty()) {
+      const MergeOutcome outcome = mergeRun(run, log, &absent);
+      if (outcome == MergeOutcome::Merged) {
+        merged_any = true;
+        reportMerged(run, log);
       }
+      if (outcome == MergeOutcome::AlreadyFinished && log) *log << fmt::format("{} is merged already\n", run.output.string());
     }
-    const MergeOutcome outcome = mergeRun(run, log, &missing);
-    if (outcome == MergeOutcome::Merged) {
-      merged_any = true;
-      reportMerged(run, log);
-    }
-    if (outcome == MergeOutcome::AlreadyFinished && log)
-      *log << fmt::format("{} is merged already\n", run.output.string());
+    for (auto& m : absent) missing.emplace_back(r, std::move(m));
     outputs.push_back(run.output);
   }
-  if (!missing.empty())
-    fail("cannot merge {}: {} work units have no part ({}); run the shards that own them (advpr run ... --shard K/N "
-         "resumes), or pass the output folders that hold their parts",
-         output.string(), missing.size(), fmt::join(missing, ", "));
+  if (!missing.empty()) failMissing(plan, output, missing, true);
   if (plan.sweep && plan.report && log && merged_any) renderReport(output, *log);
   return outputs;
 }

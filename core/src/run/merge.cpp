@@ -3,6 +3,7 @@
 #include "base/file_lock.hpp"
 #include "run/execute.hpp"
 #include "run/part.hpp"
+#include "run/part_check.hpp"
 #include "run/study.hpp"
 
 #include <advpr/atomic_file.hpp>
@@ -68,19 +69,38 @@ std::string writeStudies(const RunPlan& run, const std::vector<Part>& parts, Run
   return table;
 }
 
+// Everything in the parts is in the results now: the run's own part files go,
+// and the folder if nothing else is in it (never a file advpr did not write).
+void removeParts(const RunPlan& run) {
+  std::error_code ec;
+  for (const auto& unit : run.units) {
+    fs::remove(partFile(run, unit), ec);
+    fs::remove_all(filesDir(partFile(run, unit)), ec);
+  }
+  fs::remove(partsDir(run), ec);  // only when empty
+}
+
 }  // namespace
 
-MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::string>* missing) {
+MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<MissingPart>* missing) {
   ensureDirectory(run.output, "output folder");
   const FileLock lock(run.output / ".merge.lock", "merging " + run.output.string(), log);
   if (finishedRun(run) == Finished::Same) return MergeOutcome::AlreadyFinished;
-  // Each part decoded once: checked and kept.
-  std::vector<std::string> absent;
+  // Each part decoded and checked once; an unusable one is set aside and counts as missing.
+  std::vector<MissingPart> absent;
   std::vector<Part> parts;
   for (const auto& unit : run.units) {
-    auto part = validPart(run, unit);
-    if (part) parts.push_back(std::move(*part));
-    else absent.push_back(unit.id);
+    const fs::path file = partFile(run, unit);
+    PartCheck check = checkPart(run, unit, file);
+    if (check.part) {
+      parts.push_back(std::move(*check.part));
+      continue;
+    }
+    if (!check.problem.empty()) {
+      const fs::path moved = setAside(run, file);
+      check.problem += fmt::format(" (set aside as {})", moved.string());
+    }
+    absent.push_back({unit.id, check.problem});
   }
   if (!absent.empty()) {
     if (missing) missing->insert(missing->end(), absent.begin(), absent.end());
@@ -91,8 +111,7 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::st
   writeFileAtomic(run.output / "manifest.resolved.yaml", run.id.resolved_manifest);
   // Written last: its presence marks the run as finished.
   writeFileAtomic(run.output / "record.json", recordJson(record));
-  std::error_code ec;
-  fs::remove_all(partsDir(run), ec);  // everything in them is in the results now
+  removeParts(run);
   if (log) *log << "\n" << table << "\n" << fmt::format("  results in {} ({:.1f} s of work)\n", run.output.string(), record.seconds);
   return MergeOutcome::Merged;
 }

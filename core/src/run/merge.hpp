@@ -3,6 +3,7 @@
 // manifest order) and writes the result files, manifest.resolved.yaml and,
 // last, record.json -- the same bytes whichever processes computed the parts.
 #pragma once
+#include "run/part_check.hpp"
 #include "run/plan.hpp"
 
 #include <ostream>
@@ -14,7 +15,8 @@ namespace advpr {
 enum class MergeOutcome { Merged, AlreadyFinished, MissingParts };
 
 // Under a lock on the run folder, so shards finishing together merge once.
-// `missing` (if set) receives the ids of absent parts.
-MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<std::string>* missing = nullptr);
+// Unusable parts are set aside (run/part_check.hpp); `missing` (if set)
+// receives every unit without a usable part and why.
+MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<MissingPart>* missing = nullptr);
 
 }  // namespace advpr

@@ -12,6 +12,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -24,14 +25,15 @@ struct ParadigmPart {  // one descriptor's cells, per method, for the unit's tri
   std::vector<std::string> methods;
   std::vector<CellResult> cells;
 };
-struct DetectorEvaluationPart {  // its Markdown table; its files wait in filesDir()
+struct DetectorEvaluationPart {  // its Markdown table and the files it wrote (path in the run folder -> bytes)
   std::string table;
+  std::map<std::string, std::string> files;
 };
 // A study registered from outside the kernel's list (registerStudy) carries JSON.
 using PartPayload = std::variant<ParadigmPart, AblationResult, DetectorEvaluationPart, Json>;
 
 struct Part {
-  std::string unit, study, manifest_hash, inputs_hash, host, started, finished;
+  std::string unit, study, result_hash, inputs_hash, host, started, finished;
   double seconds = 0, simulation_seconds = 0;
   long long steps = 0;
   std::vector<DescriptorRecord> descriptors;  // the descriptors this unit described
@@ -39,9 +41,15 @@ struct Part {
 };
 
 void writePart(const std::filesystem::path& file, const Part& part);
-// Fails naming the file when it is not a readable part.
+// Fails naming the file and what is wrong when it is not an intact part:
+// truncated, damaged (its checksum does not match), of another format.
 Part readPart(const std::filesystem::path& file);
-// Where a unit that writes files of its own (detector evaluation) puts them until the merge.
+// The same from a part file's bytes (`file` only names it in errors).
+Part partFromBytes(const std::string& bytes, const std::filesystem::path& file);
+// A part file's bytes around a CBOR body, its checksum filled in (writePart's
+// envelope; fuzz/fuzz_part.cpp feeds the reader bodies this way).
+std::string partEnvelope(const std::string& body);
+// Where a unit that writes files of its own (detector evaluation) puts them while it runs.
 std::filesystem::path filesDir(const std::filesystem::path& part_file);
 
 // Raw bytes of trivially copyable values, for a payload's large arrays.

@@ -20,8 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// 2: units name their study (run/study.hpp).
-constexpr const char* kPlanFormat = "advpr-plan/2";
+// 3: each run holds its studies' part shapes (Study::shape) and the part identity (result_hash).
+constexpr const char* kPlanFormat = "advpr-plan/3";
 
 // What a finished run depends on besides its resolved manifest: the bytes of
 // every data file, of every plugin library it loads and of every file a
@@ -69,6 +69,50 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
     if (method.defence) addUse(PluginKind::Defence, *method.defence);
   }
   return h.hex();
+}
+
+// The manifest as its numbers see it: where it reads and writes (output,
+// cache, plugin folders, the data's and every path parameter's location --
+// their bytes are in inputs_hash) and how many threads compute it (no number
+// depends on it) left out. Parts and finished runs are keyed by its hash, so
+// shards on nodes with other mount points, caches, working directories or
+// thread counts merge, and a resumed run reuses every finished part.
+std::string resultHash(const Registry& registry, const Manifest& m) {
+  Manifest r = m;
+  r.output.clear();
+  r.cache_dir.clear();
+  r.plugin_path.clear();
+  r.threads = 0;
+  r.report = false;
+  for (TraverseSpec* t : {&r.dataset.reference, &r.dataset.query, &r.dataset.calibration}) {
+    t->images.clear();
+    t->features.clear();
+    t->positions.clear();
+  }
+  auto withoutPaths = [&](PluginKind kind, PluginUse& use) {
+    if (const LoadedPlugin* plugin = registry.find(kind, use.plugin))
+      for (const auto& spec : plugin->info.params)
+        if (spec.is_path && use.params.count(spec.name)) use.params[spec.name] = std::string();
+  };
+  auto optional = [&](PluginKind kind, std::optional<PluginUse>& use) {
+    if (use) withoutPaths(kind, *use);
+  };
+  for (auto& d : r.descriptors) {
+    withoutPaths(PluginKind::Descriptor, d);
+    if (d.defence) {  // shared with the manifest: a copy
+      auto copy = std::make_shared<PluginUse>(*d.defence);
+      withoutPaths(PluginKind::Defence, *copy);
+      d.defence = copy;
+    }
+  }
+  for (auto& a : r.attacks.list) withoutPaths(PluginKind::Attack, a);
+  for (auto& method : r.methods) {
+    withoutPaths(PluginKind::Navigator, method.navigator);
+    optional(PluginKind::Detector, method.detector);
+    optional(PluginKind::Matcher, method.matcher);
+    optional(PluginKind::Defence, method.defence);
+  }
+  return Hasher().add("result").add(resolvedManifestYaml(r)).hex();
 }
 
 std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
@@ -120,6 +164,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     run.id.kind = toString(m.kind);
     run.id.resolved_manifest = resolvedManifestYaml(m);
     run.id.manifest_hash = Hasher().add(run.id.resolved_manifest).hex();
+    run.id.result_hash = resultHash(registry, m);
     run.id.inputs_hash = inputsHash(registry, m, prepared.listed.hashes);
     run.id.seed = m.seed;
     run.id.trials = m.trials;
@@ -129,6 +174,8 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
                    data.tolerance};
     for (const auto& d : m.descriptors) run.descriptors.push_back(d.label);
     run.units = unitsOf(m, data.query.size());
+    for (const Study* study : studies())
+      if (study->runsIn(m)) run.shapes[study->name()] = study->shape(m, data.query.size());
     // Stated where a real (not simulated) detector is run: simulated ones train on nothing.
     if (std::any_of(m.methods.begin(), m.methods.end(), [&](const MethodSpec& s) {
           return s.detector && !build<Detector>(registry, PluginKind::Detector, *s.detector)->usesGroundTruth();
@@ -144,9 +191,11 @@ std::string planJson(const Plan& plan) {
   Json runs = Json::array();
   for (const auto& r : plan.runs) {
     runs.push_back(Json{{"output", r.output.string()}, {"identity", r.id},     {"report", r.report},
-                        {"descriptors", r.descriptors},     {"units", r.units}, {"protocol", r.protocol}});
+                        {"descriptors", r.descriptors},     {"units", r.units}, {"protocol", r.protocol},
+                        {"shapes", r.shapes}});
   }
   return Json{{"format", kPlanFormat},
+              {"command", plan.command},
               {"base_output", plan.base_output.string()},
               {"sweep", plan.sweep},
               {"report", plan.report},
@@ -165,6 +214,7 @@ Plan readPlan(const fs::path& plan_file) {
       fail("{}: format '{}' is not {}; merge it with the advpr that wrote it", plan_file.string(),
            j.at("format").dump(), kPlanFormat);
     Plan plan;
+    plan.command = j.at("command").get<PlanCommand>();
     plan.base_output = j.at("base_output").get<std::string>();
     plan.sweep = j.at("sweep").get<bool>();
     plan.report = j.at("report").get<bool>();
@@ -176,6 +226,7 @@ Plan readPlan(const fs::path& plan_file) {
       run.report = r.at("report").get<bool>();
       run.descriptors = r.at("descriptors").get<std::vector<std::string>>();
       run.units = r.at("units").get<std::vector<WorkUnit>>();
+      run.shapes = r.at("shapes");
       for (const auto& u : run.units) studyNamed(u.study, plan_file.string());  // one this advpr knows
       plan.runs.push_back(std::move(run));
     }
@@ -211,7 +262,7 @@ fs::path partFile(const RunPlan& run, const WorkUnit& unit) { return partsDir(ru
 Finished finishedRun(const RunPlan& run) {
   const auto record = finishedRecord(run.output);
   if (!record) return Finished::No;
-  if (record->manifest_hash != run.id.manifest_hash) return Finished::OtherConfiguration;
+  if (record->result_hash != run.id.result_hash) return Finished::OtherConfiguration;
   return record->inputs_hash == run.id.inputs_hash ? Finished::Same : Finished::StaleInputs;
 }
 

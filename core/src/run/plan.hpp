@@ -39,9 +39,20 @@ struct RunPlan {
   std::vector<WorkUnit> units;
   // Where the run's detectors train and are evaluated (docs/detectors.md); "" without detectors.
   std::string protocol;
+  Json shapes = Json::object();  // per study: what its parts hold (Study::shape)
 };
 
+// How the plan was started, for the command that computes missing units.
+struct PlanCommand {
+  std::string manifest;                // absolute path
+  std::vector<std::string> overrides;  // the user's key=value arguments
+  bool multirun = false;
+  int shards = 1;                      // N of --shard K/N (or MPI ranks)
+};
+ADVPR_JSON_FIELDS(PlanCommand, manifest, overrides, multirun, shards)
+
 struct Plan {
+  PlanCommand command;
   std::filesystem::path base_output;
   bool sweep = false;  // several runs: the base folder gets an overview report
   bool report = false;

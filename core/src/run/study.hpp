@@ -12,6 +12,7 @@
 #include <advpr/manifest.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -40,6 +41,8 @@ struct StudyInputs {
   Registry& registry;
   std::ostream* log;
 };
+
+using UnitProgress = std::function<void(int done, int count)>;
 
 struct UnitOutcome {
   PartPayload payload;
@@ -70,9 +73,15 @@ class Study {
   // Appends the run's units, each with a relative cost estimate (only the balance between shards depends on it).
   virtual void planUnits(const Manifest& m, std::size_t queries, std::vector<WorkUnit>& units) const = 0;
   virtual bool needsMethods() const = 0;
-  // Computes contiguous units of one descriptor group (each begins where the
-  // previous ends) as one call: one outcome per unit, in order.
-  virtual std::vector<UnitOutcome> execute(const StudyInputs& in, const std::vector<const WorkUnit*>& units) const = 0;
+  // What its parts must hold in this run (plan.json "shapes"), for problemIn.
+  virtual Json shape(const Manifest& m, std::size_t queries) const = 0;
+  // Why `part` cannot be `unit`'s: an index, a length or a name that does not
+  // fit the plan (run.shapes[name()]); "" when it fits. A part is checked
+  // before it is resumed from or merged, so a bad one never reaches a writer.
+  virtual std::string problemIn(const RunPlan& run, const WorkUnit& unit, const Part& part) const = 0;
+  // Computes one unit of the group `in` was loaded for, reporting (done, count)
+  // of its trials or jobs; its part is written when it returns.
+  virtual UnitOutcome execute(const StudyInputs& in, const WorkUnit& unit, const UnitProgress& progress) const = 0;
   virtual std::unique_ptr<StudyMerge> merger(const RunPlan& run) const = 0;
   virtual Json payloadJson(const PartPayload& payload) const = 0;
   virtual PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const = 0;

@@ -5,7 +5,6 @@
 #include "run/study.hpp"
 
 #include "loop/ablation.hpp"
-#include "base/progress.hpp"
 
 #include <advpr/results.hpp>
 
@@ -17,6 +16,37 @@ namespace {
 // all references); a paradigm step is mostly a cached clean match: measured
 // on Nordland's Table II, 106 us per ablation sample vs 5 us per step.
 constexpr double kAttackedMatchCost = 20.0;
+
+// Why the samples cannot be jobs [begin, end) of the run's ablation; "" when they can.
+// Feature space (one descriptor per unit): job = trial x groups + group, with
+// the queries once (clean group) or once per share. Image space: job =
+// trial x queries + query, each descriptor under clean and every (group, share).
+std::string samplesProblem(const AblationResult& a, const WorkUnit& unit, const Json& shape) {
+  const int nq = shape.at("query_frames").get<int>(), nd = shape.at("descriptors").get<int>();
+  const int ng = static_cast<int>(a.groups.size()), nf = static_cast<int>(a.fractions.size());
+  const int trials = shape.at("trials").get<int>();
+  const bool image = shape.at("image_space").get<bool>();
+  if (nq < 1 || ng < 1 || nd < 1) return fmt::format("a plan of {} queries, {} groups and {} descriptors", nq, ng, nd);
+  std::size_t at = 0;
+  for (int job = unit.begin; job < unit.end; ++job) {
+    const int trial = image ? job / nq : job / ng;
+    const std::size_t count = image ? static_cast<std::size_t>(nd) * (1 + (ng - 1) * nf)
+                                    : static_cast<std::size_t>(job % ng == 0 ? nq : nf * nq);
+    for (std::size_t k = 0; k < count; ++k, ++at) {
+      if (at >= a.samples.size()) return fmt::format("{} samples, fewer than jobs {}..{} have", a.samples.size(), unit.begin, unit.end);
+      const AblationSample& x = a.samples[at];
+      const bool fits = x.trial == trial && x.trial < trials && x.group >= 0 && x.group < ng && x.fraction_index >= 0 &&
+                        x.fraction_index < nf && x.query >= 0 && x.query < nq && x.descriptor >= 0 &&
+                        x.descriptor < (image ? nd : 1) && (image ? x.query == job % nq : x.group == job % ng) &&
+                        !(x.error < 0);
+      if (!fits)
+        return fmt::format("sample {} (descriptor {}, group {}, share {}, trial {}, query {}) is not one of job {}'s", at,
+                           x.descriptor, x.group, x.fraction_index, x.trial, x.query, job);
+    }
+  }
+  if (at != a.samples.size()) return fmt::format("{} samples, more than jobs {}..{} have ({})", a.samples.size(), unit.begin, unit.end, at);
+  return "";
+}
 
 class AblationMerge final : public StudyMerge {
  public:
@@ -75,30 +105,36 @@ class AttackAblationStudy final : public Study {
         addBlocks(d, ablationJobs(m, 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);
   }
 
-  std::vector<UnitOutcome> execute(const StudyInputs& s, const std::vector<const WorkUnit*>& units) const override {
-    const int first_job = units.front()->begin;
-    ProgressBar bar(s.log, "attack ablation");
-    const AblationResult result =
-        runAblation(s.manifest, s.inputs.data(), s.inputs.descriptors, s.inputs.attacks, s.inputs.imageData(),
-                    [&](int done, int count) { bar(done, count); }, first_job, units.back()->end);
-    std::vector<UnitOutcome> out;
-    std::size_t offset = 0;
-    for (const WorkUnit* block : units) {
-      AblationResult part;
-      part.descriptors = result.descriptors;
-      part.groups = result.groups;
-      part.fractions = result.fractions;
-      for (int j = block->begin - first_job; j < block->end - first_job; ++j) {
-        const std::size_t n = result.job_samples[static_cast<std::size_t>(j)];
-        part.samples.insert(part.samples.end(), result.samples.begin() + static_cast<long>(offset),
-                            result.samples.begin() + static_cast<long>(offset + n));
-        part.job_samples.push_back(n);
-        offset += n;
-      }
-      const auto steps = static_cast<long long>(part.samples.size());
-      out.push_back({std::move(part), steps});
-    }
-    return out;
+  Json shape(const Manifest& m, std::size_t queries) const override {
+    std::vector<std::string> groups{"clean"};
+    if (m.ablation.choose == AblationGroups::Each)
+      for (const auto& a : m.attacks.list) groups.push_back(a.label);
+    else
+      groups.push_back("random");
+    return Json{{"groups", groups},
+                {"fractions", m.ablation.fractions},
+                {"trials", m.ablation.trials},
+                {"descriptors", m.descriptors.size()},
+                {"query_frames", queries},
+                {"image_space", m.attacks.space == AttackSpace::Image}};
+  }
+
+  std::string problemIn(const RunPlan& run, const WorkUnit& unit, const Part& part) const override {
+    const Json& shape = run.shapes.at(name());
+    const auto& a = std::get<AblationResult>(part.payload);
+    if (a.groups != shape.at("groups").get<std::vector<std::string>>())
+      return fmt::format("its attack groups ({}) are not the run's", fmt::join(a.groups, ", "));
+    if (a.fractions != shape.at("fractions").get<std::vector<double>>()) return "its attacked shares are not the run's";
+    if (static_cast<long long>(a.samples.size()) != part.steps)
+      return fmt::format("it counts {} samples and holds {}", part.steps, a.samples.size());
+    return samplesProblem(a, unit, shape);
+  }
+
+  UnitOutcome execute(const StudyInputs& s, const WorkUnit& unit, const UnitProgress& progress) const override {
+    AblationResult part = runAblation(s.manifest, s.inputs.data(), s.inputs.descriptors, s.inputs.attacks,
+                                      s.inputs.imageData(), progress, unit.begin, unit.end);
+    const auto steps = static_cast<long long>(part.samples.size());
+    return {std::move(part), steps};
   }
 
   std::unique_ptr<StudyMerge> merger(const RunPlan& run) const override { return std::make_unique<AblationMerge>(run); }

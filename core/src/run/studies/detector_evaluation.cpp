@@ -14,25 +14,37 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Copies the files the unit wrote into the run folder.
-void moveFilesIntoRun(const fs::path& from, const fs::path& to) {
+// The files a unit wrote, by path relative to `dir`, read into its part (which then merges anywhere).
+std::map<std::string, std::string> filesIn(const fs::path& dir) {
+  std::map<std::string, std::string> files;
   std::error_code ec;
-  if (!fs::is_directory(from, ec)) return;
-  for (const auto& entry : fs::recursive_directory_iterator(from)) {
-    if (!entry.is_regular_file()) continue;
-    if (entry.path().extension() == ".lock") continue;
-    const fs::path target = to / fs::relative(entry.path(), from);
-    ensureDirectory(target.parent_path(), "output folder");
-    writeFileAtomic(target, readFile(entry.path()));
-  }
+  if (!fs::is_directory(dir, ec)) return files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    if (entry.is_regular_file() && entry.path().extension() != ".lock")
+      files[fs::relative(entry.path(), dir).generic_string()] = readFile(entry.path());
+  return files;
+}
+
+// A path a part may write in the run folder: relative, without "..".
+bool insideRun(const std::string& path) {
+  const fs::path p(path);
+  if (p.empty() || p.is_absolute()) return false;
+  for (const auto& piece : p)
+    if (piece == "..") return false;
+  return true;
 }
 
 class DetectorEvaluationMerge final : public StudyMerge {
  public:
   explicit DetectorEvaluationMerge(const RunPlan& run) : run_(run) {}
-  void add(const WorkUnit& unit, const Part& part) override {
-    moveFilesIntoRun(filesDir(partFile(run_, unit)), run_.output);
-    out_.table = std::get<DetectorEvaluationPart>(part.payload).table;
+  void add(const WorkUnit&, const Part& part) override {
+    const auto& p = std::get<DetectorEvaluationPart>(part.payload);
+    for (const auto& [path, bytes] : p.files) {
+      const fs::path target = run_.output / path;
+      ensureDirectory(target.parent_path(), "output folder");
+      writeFileAtomic(target, bytes);
+    }
+    out_.table = p.table;
     out_.steps = part.steps;
   }
   StudyOutput write() override { return out_; }
@@ -55,27 +67,43 @@ class DetectorEvaluationStudy final : public Study {
                      static_cast<double>(queries) * scored * static_cast<double>(m.descriptors.size()) * step_cost});
   }
 
-  std::vector<UnitOutcome> execute(const StudyInputs& s, const std::vector<const WorkUnit*>& units) const override {
-    std::vector<UnitOutcome> out;
-    for (const WorkUnit* unit : units) {
-      const fs::path files = filesDir(partFile(s.run, *unit));
-      ensureDirectory(files, "parts folder");
-      long long scored = 0;
-      std::string table = runDetectorEvaluation(s.manifest, s.inputs, s.methods, files, scored, s.log);
-      out.push_back({DetectorEvaluationPart{std::move(table)}, scored});
-    }
-    return out;
+  UnitOutcome execute(const StudyInputs& s, const WorkUnit& unit, const UnitProgress&) const override {
+    const fs::path files = filesDir(partFile(s.run, unit));
+    ensureDirectory(files, "parts folder");
+    long long scored = 0;
+    std::string table = runDetectorEvaluation(s.manifest, s.inputs, s.methods, files, scored, s.log);
+    DetectorEvaluationPart part{std::move(table), filesIn(files)};
+    std::error_code ec;
+    fs::remove_all(files, ec);  // in the part now
+    return {std::move(part), scored};
   }
 
   std::unique_ptr<StudyMerge> merger(const RunPlan& run) const override {
     return std::make_unique<DetectorEvaluationMerge>(run);
   }
 
+  Json shape(const Manifest&, std::size_t) const override { return Json::object(); }
+
+  std::string problemIn(const RunPlan&, const WorkUnit&, const Part& part) const override {
+    const auto& p = std::get<DetectorEvaluationPart>(part.payload);
+    for (const auto& [path, bytes] : p.files)
+      if (!insideRun(path)) return fmt::format("it would write '{}', outside the run folder", path);
+    if (!p.files.count("detector_evaluation.csv")) return "it holds no detector_evaluation.csv";
+    return "";
+  }
+
   Json payloadJson(const PartPayload& payload) const override {
-    return Json{{"table", std::get<DetectorEvaluationPart>(payload).table}};
+    const auto& p = std::get<DetectorEvaluationPart>(payload);
+    Json files = Json::object();
+    for (const auto& [path, bytes] : p.files)
+      files[path] = Json::binary_t(std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
+    return Json{{"table", p.table}, {"files", files}};
   }
   PartPayload payloadFrom(const Json& j, const fs::path&) const override {
-    return DetectorEvaluationPart{j.at("table").get<std::string>()};
+    DetectorEvaluationPart p{j.at("table").get<std::string>(), {}};
+    for (const auto& [path, bytes] : j.at("files").items())
+      p.files[path] = std::string(bytes.get_binary().begin(), bytes.get_binary().end());
+    return p;
   }
 };
 

@@ -1,7 +1,6 @@
 // Study "paradigm": the paper's experiment paradigm (Table II, Figs. 5-6).
-// Trials are cut into blocks per descriptor; contiguous blocks run as one
-// loop call and are split into their parts afterwards; the merge
-// concatenates every cell's trials in trial order.
+// Trials are cut into blocks per descriptor, each one loop call and one
+// part; the merge concatenates every cell's trials in trial order.
 #include "run/study.hpp"
 
 #include "loop/detector_stage.hpp"
@@ -11,6 +10,8 @@
 #include <advpr/results.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace advpr {
 
@@ -106,22 +107,6 @@ void addMatchedSimulations(const Registry& registry, const Manifest& m, const Pa
   }
 }
 
-// Trials [begin, end) of a one-descriptor cell computed for trials from `first`.
-CellResult sliceTrials(const CellResult& cell, int first, int begin, int end) {
-  CellResult out;
-  std::size_t offset = 0;
-  for (int t = 0; t < begin - first; ++t) offset += cell.trial_steps[static_cast<std::size_t>(t)];
-  for (int t = begin - first; t < end - first; ++t) {
-    const auto steps = cell.trial_steps[static_cast<std::size_t>(t)];
-    out.trials.push_back(cell.trials[static_cast<std::size_t>(t)]);
-    out.trial_steps.push_back(steps);
-    out.errors.insert(out.errors.end(), cell.errors.begin() + static_cast<long>(offset),
-                      cell.errors.begin() + static_cast<long>(offset + steps));
-    offset += steps;
-  }
-  return out;
-}
-
 Json cellJson(const CellResult& cell) {
   Json trials = Json::array();
   for (const auto& properties : cell.trials) {
@@ -150,6 +135,33 @@ CellResult cellFrom(const Json& j, const std::filesystem::path& file) {
   cell.errors = valuesOf<float>(j.at("errors"), file);
   for (auto s : valuesOf<std::uint64_t>(j.at("trial_steps"), file)) cell.trial_steps.push_back(static_cast<std::size_t>(s));
   return cell;
+}
+
+// The property `key` of one trial; NaN when absent.
+double propertyOf(const Properties& trial, const char* key) {
+  for (const auto& [k, v] : trial)
+    if (k == key) return v;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+// Why a cell cannot hold trials [begin, end) of a run over `queries` frames; "" when it can.
+std::string cellProblem(const CellResult& cell, const WorkUnit& unit, double queries) {
+  const auto trials = static_cast<std::size_t>(unit.end - unit.begin);
+  if (cell.trials.size() != trials || cell.trial_steps.size() != trials)
+    return fmt::format("{} trials and {} step counts, not the unit's {}", cell.trials.size(), cell.trial_steps.size(),
+                       trials);
+  std::size_t errors = 0;
+  for (std::size_t t = 0; t < trials; ++t) {
+    // A trial's errors are its steps less the excluded ones (TrialRecord::outcome).
+    const double steps = propertyOf(cell.trials[t], "steps");
+    const double excluded = std::round(propertyOf(cell.trials[t], "excluded_share") * steps);
+    if (!(steps >= 1 && steps <= queries) || static_cast<double>(cell.trial_steps[t]) != steps - excluded)
+      return fmt::format("trial {} has {} errors for {} steps ({} excluded) on a {}-frame traverse",
+                         unit.begin + static_cast<int>(t), cell.trial_steps[t], steps, excluded, queries);
+    errors += cell.trial_steps[t];
+  }
+  if (errors != cell.errors.size()) return fmt::format("{} errors, its trials count {}", cell.errors.size(), errors);
+  return "";
 }
 
 class ParadigmMerge final : public StudyMerge {
@@ -208,30 +220,48 @@ class ParadigmStudy final : public Study {
       }
   }
 
-  std::vector<UnitOutcome> execute(const StudyInputs& s, const std::vector<const WorkUnit*>& units) const override {
+  Json shape(const Manifest& m, std::size_t queries) const override {
+    std::vector<std::string> methods;  // as the loop names them: a matched simulation after its method
+    for (const auto& spec : m.methods) {
+      methods.push_back(spec.name);
+      if (spec.matched_simulation) methods.push_back(spec.name + "_sim");
+    }
+    return Json{{"methods", methods}, {"query_frames", queries}};
+  }
+
+  std::string problemIn(const RunPlan& run, const WorkUnit& unit, const Part& part) const override {
+    const Json& shape = run.shapes.at(name());
+    const auto& p = std::get<ParadigmPart>(part.payload);
+    if (p.methods != shape.at("methods").get<std::vector<std::string>>())
+      return fmt::format("its methods ({}) are not the run's", fmt::join(p.methods, ", "));
+    if (p.cells.size() != p.methods.size())
+      return fmt::format("{} cells for {} methods", p.cells.size(), p.methods.size());
+    long long steps = 0;
+    for (std::size_t k = 0; k < p.cells.size(); ++k) {
+      const std::string problem = cellProblem(p.cells[k], unit, shape.at("query_frames").get<double>());
+      if (!problem.empty()) return fmt::format("method {}: {}", p.methods[k], problem);
+      steps += static_cast<long long>(p.cells[k].errors.size());
+    }
+    if (steps != part.steps) return fmt::format("it counts {} steps, its cells hold {}", part.steps, steps);
+    return "";
+  }
+
+  UnitOutcome execute(const StudyInputs& s, const WorkUnit& unit, const UnitProgress& progress) const override {
     const auto t0 = Clock::now();
     ParadigmInputs in = paradigmInputs(s.manifest, s.inputs, s.methods);
-    in.trial_begin = units.front()->begin;
-    in.trial_end = units.back()->end;
-    ProgressBar bar(s.log, "trials");
-    auto result = runParadigm(in, [&](int done, int count) { bar(done, count); });
+    in.trial_begin = unit.begin;
+    in.trial_end = unit.end;
+    auto result = runParadigm(in, progress);
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     if (result.attacked_images > 0 && s.log)
       *s.log << fmt::format("  image space: {} attacked images described in {:.1f} s ({:.1f} images/s, "
                             "attacks and simulation included)\n",
                             result.attacked_images, seconds, result.attacked_images / seconds);
     addMatchedSimulations(s.registry, s.manifest, in, result, s.log);
-    std::vector<UnitOutcome> out;
-    for (const WorkUnit* block : units) {
-      ParadigmPart part{result.methods, {}};
-      long long steps = 0;
-      for (const auto& cell : result.cells[0]) {
-        part.cells.push_back(sliceTrials(cell, in.trial_begin, block->begin, block->end));
-        steps += static_cast<long long>(part.cells.back().errors.size());
-      }
-      out.push_back({std::move(part), steps});
-    }
-    return out;
+    ParadigmPart part{result.methods, std::move(result.cells[0])};
+    long long steps = 0;
+    for (const auto& cell : part.cells) steps += static_cast<long long>(cell.errors.size());
+    return {std::move(part), steps};
   }
 
   std::unique_ptr<StudyMerge> merger(const RunPlan& run) const override { return std::make_unique<ParadigmMerge>(run); }
