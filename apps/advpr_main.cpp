@@ -26,7 +26,7 @@ const char* kUsage = R"(advpr -- adversarial attacks and detection in visual pla
 usage: advpr <command> [arguments]
 
 commands:
-  run MANIFEST [key=value ...] [--force] [--shard K/N]
+  run MANIFEST [key=value ...] [--force] [-m] [--shard K/N]
                                            run an experiment (every sweep point), or one shard of it
   merge OUT [PART_FOLDER ...]              merge the shards' parts into OUT's results
   validate MANIFEST [key=value ...]        check a manifest, its plugins, parameters and data
@@ -67,10 +67,14 @@ rank 0 merges. docs/distributed.md: MPI, SLURM arrays, shared caches.
 const char* kMergeHelp = R"(usage: advpr merge OUT [PART_FOLDER ...]
 
 Writes the results of a sharded run: OUT is the manifest's output folder
-(holding plan.json, written by every shard). Parts are read from OUT and,
-when shards wrote to separate folders (no shared filesystem), from each
-PART_FOLDER (another shard's output folder, same layout). Fails naming the
-work units whose parts are still missing; finished runs are left as they are.
+(holding plan.json, written by the first shard). Parts are read from OUT
+and, when shards wrote to separate folders (no shared filesystem, other
+paths, caches or thread counts), from each PART_FOLDER (another shard's
+output folder, same layout). Every part is checked first: a damaged,
+truncated, foreign or mislabelled one is set aside (OUT/parts/rejected/) and
+a usable copy from a PART_FOLDER takes its place. Fails naming each unit
+still missing, why, the shard that owns it and the command that computes it
+again; finished runs are left as they are.
 )";
 
 const char* kValidateHelp = R"(usage: advpr validate MANIFEST [key.path=value ...]
@@ -196,8 +200,15 @@ int generateRoute(int argc, char** argv) {
   advpr::SyntheticRouteSpec spec;
   for (int i = 3; i < argc; ++i) {
     std::string arg = argv[i];
-    if (arg.rfind("frames=", 0) == 0) spec.frames = std::stoi(arg.substr(7));
-    else if (arg.rfind("seed=", 0) == 0) spec.seed = std::stoull(arg.substr(5));
+    // Whole numbers only ("frames=abc" was "unexpected error: stoi"), frames bounded so the panorama's width fits.
+    auto whole = [&](const std::string& digits, unsigned long long most) {
+      if (digits.empty() || digits.size() > 19 || digits.find_first_not_of("0123456789") != std::string::npos ||
+          std::stoull(digits) > most)
+        advpr::fail("generate-route: '{}' needs a whole number from 0 to {}", arg, most);
+      return std::stoull(digits);
+    };
+    if (arg.rfind("frames=", 0) == 0) spec.frames = static_cast<int>(whole(arg.substr(7), advpr::kMaxSyntheticFrames));
+    else if (arg.rfind("seed=", 0) == 0) spec.seed = whole(arg.substr(5), UINT64_MAX);
     else advpr::fail("generate-route: unknown argument '{}' (expected frames=N or seed=S)", arg);
   }
   advpr::generateSyntheticRoute(argv[2], spec);
@@ -205,17 +216,16 @@ int generateRoute(int argc, char** argv) {
   return 0;
 }
 
-// "K/N" (1 <= K <= N) -> shard K-1 of N.
+// "K/N" (1 <= K <= N, digits only: "1/3x" and "3/3/3" are refused) -> shard K-1 of N.
 advpr::ShardSpec parseShard(const std::string& text) {
   const auto slash = text.find('/');
-  try {
-    if (slash != std::string::npos) {
-      std::size_t used = 0;
-      const int k = std::stoi(text.substr(0, slash), &used);
-      const int n = std::stoi(text.substr(slash + 1));
-      if (used == slash && k >= 1 && n >= 1 && k <= n) return {k - 1, n};
-    }
-  } catch (const std::exception&) {
+  auto number = [](const std::string& digits) {
+    if (digits.empty() || digits.size() > 6 || digits.find_first_not_of("0123456789") != std::string::npos) return -1;
+    return std::stoi(digits);
+  };
+  if (slash != std::string::npos) {
+    const int k = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
+    if (k >= 1 && n >= 1 && k <= n) return {k - 1, n};
   }
   advpr::fail("--shard '{}': expected K/N with 1 <= K <= N, e.g. --shard 2/4", text);
 }

@@ -5,7 +5,10 @@
 #pragma once
 #include <advpr/error.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <functional>
 #include <string>
 
@@ -50,7 +53,20 @@ class MpiSession {
   int size() const { return size_; }
   std::function<void()> barrier() const {
 #ifdef ADVPR_WITH_MPI
-    if (active_) return [] { MPI_Barrier(MPI_COMM_WORLD); };
+    // MPI_Barrier busy-polls in Open MPI: a rank that finished first would
+    // take a core from the ranks (or threads) still working. A non-blocking
+    // barrier tested with growing sleeps (1 to 50 ms) waits without spinning.
+    if (active_)
+      return [] {
+        MPI_Request request;
+        MPI_Ibarrier(MPI_COMM_WORLD, &request);
+        int done = 0;
+        for (int wait_ms = 1;; wait_ms = std::min(2 * wait_ms, 50)) {
+          MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+          if (done) return;
+          std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));
+        }
+      };
 #endif
     return {};
   }

@@ -89,6 +89,7 @@ add_library(advpr_core SHARED
   src/run/merge.cpp
   src/run/part.cpp
   src/run/part_check.cpp
+  src/run/unit_queue.cpp
   src/run/plan.cpp
   src/run/studies/attack_ablation.cpp
   src/run/studies/detector_evaluation.cpp

@@ -24,6 +24,22 @@ target_link_libraries(fixture_faulty_detectors PRIVATE advpr::core)
 set_target_properties(fixture_faulty_detectors PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-faulty
   OUTPUT_NAME faulty_detectors PREFIX "lib")
 
+# Libraries whose registration throws an int / a std::exception, alone in their folder.
+foreach(kind int std)
+  add_library(fixture_throwing_registration_${kind} MODULE fixtures/throwing_registration.cpp)
+  target_link_libraries(fixture_throwing_registration_${kind} PRIVATE advpr::core)
+  set_target_properties(fixture_throwing_registration_${kind} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-registration
+    OUTPUT_NAME throwing_registration_${kind} PREFIX "lib")
+endforeach()
+target_compile_definitions(fixture_throwing_registration_int PRIVATE THROW_INT)
+
+# Attacks that return NaN, a location past the vector or a resized image (tests/plugin_outputs.sh).
+add_library(fixture_faulty_attacks MODULE fixtures/faulty_attacks.cpp)
+target_link_libraries(fixture_faulty_attacks PRIVATE advpr::core)
+set_target_properties(fixture_faulty_attacks PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-faulty-attacks
+  OUTPUT_NAME faulty_attacks PREFIX "lib")
+
 add_executable(advpr_tests
   conformance_test.cpp
   dataset_test.cpp
@@ -47,9 +63,11 @@ target_link_libraries(advpr_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTes
 target_include_directories(advpr_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(advpr_tests PRIVATE
   ADVPR_FIXTURE_DIR="${FIXTURE_DIR}"
+  ADVPR_REGISTRATION_FIXTURE_DIR="${PROJECT_BINARY_DIR}/lib/test-fixtures-registration"
   ADVPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-add_dependencies(advpr_tests advpr fixture_failing_descriptor fixture_faulty_detectors)
+add_dependencies(advpr_tests advpr fixture_failing_descriptor fixture_faulty_detectors fixture_faulty_attacks
+  fixture_throwing_registration_int fixture_throwing_registration_std)
 foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator broken_defence_matcher)
   add_dependencies(advpr_tests fixture_${fixture})
 endforeach()
@@ -67,6 +85,10 @@ add_test(NAME cluster_workflow
 add_test(NAME slurm_cluster
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_cluster.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME plugin_outputs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_outputs.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+add_test(NAME bad_input
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:advpr>)
 add_test(NAME cli_permissions
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_permissions.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_permissions PROPERTIES SKIP_RETURN_CODE 77)

@@ -39,8 +39,10 @@ compare "$work/single" "$work/out"
 rm -rf "$work/out" "$work/partA"
 
 # A bad --shard is a clear error.
-if "$advpr" run "$manifest" "${args[@]}" --shard 4/3 2>"$work/err" >/dev/null; then exit 1; fi
-grep -q "expected K/N with 1 <= K <= N" "$work/err"
+for bad in 4/3 1/3x 3/3/3 0/2 /2 1/ -1/2; do
+  if "$advpr" run "$manifest" "${args[@]}" --shard "$bad" 2>"$work/err" >/dev/null; then echo "--shard $bad accepted"; exit 1; fi
+  grep -q "expected K/N with 1 <= K <= N" "$work/err"
+done
 
 # SLURM: the array script for each task with the variables SLURM sets, then
 # the merge script (tests/slurm_cluster.sh runs them on a real cluster).

@@ -119,13 +119,14 @@ advpr::DescriptorData defended(const advpr::DescriptorData& bare, std::shared_pt
 
 TEST(Defences, AttackedDefendedQueriesMatchAsAFullPassWould) {
   World w(120, 20, 0.05f);
-  const auto attack = make<advpr::Attack>(advpr::PluginKind::Attack, "random");
+  const std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>(advpr::PluginKind::Attack, "random");
+  const advpr::AttackEntry entry{"random", attack, "random", ""};
   for (const char* name : {"clip", "pca"}) {
     const auto d = defended(w.descs[0], make<advpr::Defence>(advpr::PluginKind::Defence, name));
     for (int i = 0; i < 40; ++i) {
       advpr::Rng a(i), b(i);
       advpr::FeatureRow v = d.query.row(i);
-      const advpr::Match incremental = advpr::attackAndMatch(d, nullptr, *attack, i, 0.3, a, v);
+      const advpr::Match incremental = advpr::attackAndMatch(d, nullptr, entry, i, 0.3, a, v);
       // By hand: attack the undefended descriptor, defend it, match it in one pass.
       advpr::FeatureRow u = d.undefended_query.row(i);
       advpr::FeatureAttackContext ctx{d.undefended_reference, d.undefended_query, i, 0.3, d.value_min, d.value_max};

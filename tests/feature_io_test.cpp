@@ -6,6 +6,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -38,6 +41,58 @@ TEST(FeatureIo, ReadsFloat64AndFortranOrderNpy) {
   EXPECT_FLOAT_EQ(m(0, 1), 2.0f);
   EXPECT_FLOAT_EQ(m(2, 0), 5.0f);
   EXPECT_EQ(advpr::FeatureMatrix(advpr::mapNpy(tmp("f.npy")).view()), m);  // converted, not mapped
+}
+
+namespace {
+// A version-1 .npy of the float64 values `column_major` (3 x 2, stored in
+// Fortran order) under `header`, padded as numpy.save pads it.
+std::string npyWithHeader(std::string header, const std::vector<double>& values) {
+  header.append(64 - (10 + header.size() + 1) % 64, ' ');
+  header += '\n';
+  std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + char(header.size()) + char(0) + header;
+  for (double v : values) bytes.append(reinterpret_cast<const char*>(&v), 8);
+  return bytes;
+}
+}  // namespace
+
+// Headers NumPy writes or reads (numpy.lib.format parses them with
+// ast.literal_eval): any spacing, key order, quotes and trailing commas. The
+// compact 'fortran_order':True was read as C order before (issue 28).
+TEST(FeatureIo, NpyHeadersFollowNumPysGrammar) {
+  const std::vector<double> fortran_values{1.0, 3.0, 5.0, 2.0, 4.0, 6.0};
+  for (const std::string header : {
+           "{'descr': '<f8', 'fortran_order': True, 'shape': (3, 2), }",  // what numpy.save writes
+           "{'descr':'<f8','fortran_order':True,'shape':(3,2)}",         // compact
+           "{'shape': (3, 2), 'fortran_order': True, 'descr': '<f8'}",  // any key order
+           "{\"descr\": \"<f8\", \"fortran_order\": True, \"shape\": (3, 2,),}",
+           "{ 'descr' :\t'<f8' ,\n 'fortran_order' : True , 'shape' : ( 3 , 2 ) , }"}) {
+    advpr::writeFileAtomic(tmp("g.npy"), npyWithHeader(header, fortran_values));
+    const auto m = advpr::readNpy(tmp("g.npy"));
+    ASSERT_EQ(m.rows(), 3) << header;
+    EXPECT_FLOAT_EQ(m(0, 1), 2.0f) << header;
+    EXPECT_FLOAT_EQ(m(2, 0), 5.0f) << header;
+  }
+  const std::vector<double> c_values{1.0, 2.0, 3.0, 4.0, 5.0, 6.0};
+  advpr::writeFileAtomic(tmp("c.npy"), npyWithHeader("{'descr':'<f8','fortran_order':False,'shape':(3,2)}", c_values));
+  EXPECT_FLOAT_EQ(advpr::readNpy(tmp("c.npy"))(0, 1), 2.0f);
+  // Refused, each naming what is wrong.
+  const std::vector<std::pair<std::string, std::string>> refused{
+      {"{'descr': '|O', 'fortran_order': False, 'shape': (3, 2), }", "object dtype"},
+      {"{'descr': [('a', '<f4')], 'fortran_order': False, 'shape': (3, 2), }", "structured dtype"},
+      {"{'descr': '<f8', 'fortran_order': Yes, 'shape': (3, 2), }", "True or False"},
+      {"{'descr': '<f8', 'fortran_order': False, 'shape': (3, 2), 'extra': 1}", "the key 'extra'"},
+      {"{'descr': '<f8', 'shape': (3, 2)}", "without 'descr', 'fortran_order' and 'shape'"},
+      {"{'descr': '<f8', 'fortran_order': False, 'shape': (3, 2x), }", "in the shape"},
+      {"{'descr': '<f8', 'fortran_order': False, 'shape': (3, 2), } trailing", "after the closing"}};
+  for (const auto& [header, expected] : refused) {
+    advpr::writeFileAtomic(tmp("r.npy"), npyWithHeader(header, c_values));
+    try {
+      advpr::readNpy(tmp("r.npy"));
+      ADD_FAILURE() << "accepted: " << header;
+    } catch (const advpr::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(FeatureIo, BadFilesGiveClearErrors) {

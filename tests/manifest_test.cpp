@@ -6,6 +6,7 @@
 #include <advpr/manifest.hpp>
 #include <advpr/plugin.hpp>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -102,6 +103,24 @@ TEST(Manifest, MalformedYamlNamesTheLine) {
   const auto message = parseError("name: x\ndataset: {reference: [\n");
   EXPECT_NE(message.find("YAML syntax error"), std::string::npos) << message;
   EXPECT_NE(message.find("bad.yaml:"), std::string::npos) << message;
+}
+
+// Issue 28: a "billion laughs" of aliases took 347 s of CPU before its error,
+// a 25 MB generated list grew past 1.3 GB. Both are refused at once, naming the limit.
+TEST(Manifest, AliasBombsAndHugeFilesAreRefusedNamingTheLimit) {
+  std::string bomb = "name: lol\nl0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level <= 9; ++level) {
+    bomb += fmt::format("l{}: &l{} [", level, level);
+    for (int k = 0; k < 10; ++k) bomb += fmt::format("{}*l{}", k ? ", " : "", level - 1);
+    bomb += "]\n";
+  }
+  auto message = parseError(bomb);
+  EXPECT_NE(message.find("once its YAML aliases are expanded"), std::string::npos) << message;
+  EXPECT_NE(message.find("ADVPR_MAX_MANIFEST_VALUES"), std::string::npos) << message;
+  std::string huge = "name: huge\nitems:\n";
+  while (huge.size() < (5u << 20)) huge += "  - 12345678\n";
+  message = parseError(huge);
+  EXPECT_NE(message.find("ADVPR_MAX_MANIFEST_BYTES"), std::string::npos) << message;
 }
 
 TEST(Manifest, OverridesByPathIndexAndName) {

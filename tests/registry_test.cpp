@@ -46,6 +46,16 @@ TEST(Registry, RefusesAPluginBuiltForAnotherAbi) {
   EXPECT_NE(message.find("rebuild"), std::string::npos) << message;
 }
 
+TEST(Registry, ARegistrationThatThrowsNamesTheLibrary) {
+  for (const char* kind : {"int", "std"}) {
+    advpr::Registry registry;
+    const std::string library = std::string(ADVPR_REGISTRATION_FIXTURE_DIR "/libthrowing_registration_") + kind + ".so";
+    const auto message = errorOf([&] { registry.loadLibrary(library); });
+    EXPECT_NE(message.find("libthrowing_registration_"), std::string::npos) << message;
+    EXPECT_NE(message.find(kind == std::string("int") ? "not an exception" : "boom"), std::string::npos) << message;
+  }
+}
+
 TEST(Registry, RefusesALibraryThatIsNotAPlugin) {
   advpr::Registry registry;
   const auto message = errorOf([&] { registry.loadLibrary(ADVPR_FIXTURE_DIR "/libnot_a_plugin.so"); });

@@ -45,6 +45,7 @@ struct ImageData {
 struct AttackEntry {
   std::string label;
   std::shared_ptr<const Attack> attack;
+  std::string plugin, library;  // where it came from, for errors about what it returned
 };
 
 }  // namespace advpr

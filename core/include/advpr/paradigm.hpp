@@ -37,13 +37,13 @@ using Properties = std::vector<std::pair<std::string, double>>;
 // A defence of desc acts on the attacked image or vector, drawing from `rng`
 // after the attack.
 // With `distances` set, the distance to every reference is written there too.
-Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int query_index,
+Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const AttackEntry& attack, int query_index,
                      double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector, float* distances = nullptr);
 // The two halves of the image-space path, for callers that attack an image
 // once and describe it with several descriptors. An attack that queries the
 // descriptor (Attack::queriesDescriptor()) needs `target`, the descriptor it
 // attacks, and so one image per descriptor.
-cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int query_index, double fraction, Rng& rng,
+cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& attack, int query_index, double fraction, Rng& rng,
                          const DescriptorData* target = nullptr);
 // Describes `image` (through desc's defence, drawing from `rng`) into `vector` and matches it.
 Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, Rng& rng,

@@ -6,6 +6,10 @@
 #include <filesystem>
 
 namespace advpr {
+// The most frames a synthetic route holds: its panorama (frames x step pixels
+// wide, 48 high, 3 bytes each) stays within OpenCV's int sizes and ~1 GB.
+constexpr int kMaxSyntheticFrames = 1000000;
+
 struct SyntheticRouteSpec {
   int frames = 300;
   int width = 64, height = 48;

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -92,6 +93,114 @@ ReadOnlyMatrix mapNpy(const fs::path& path) {
   return out;
 }
 
+namespace {
+
+struct NpyHeader {
+  std::string descr;
+  bool fortran_order = false;
+  std::vector<long long> shape;
+};
+
+// NumPy's header is a Python dict literal that numpy.lib.format reads with
+// ast.literal_eval: the keys 'descr', 'fortran_order' and 'shape' exactly, in
+// any order, with any whitespace, either quote and optional trailing commas.
+// This reads that grammar (not a pattern search, which took
+// 'fortran_order':True without a space for False and read the array transposed).
+class NpyHeaderReader {
+ public:
+  NpyHeaderReader(std::string_view text, const fs::path& path) : text_(text), path_(path) {}
+
+  NpyHeader read() {
+    NpyHeader h;
+    bool descr = false, fortran = false, shape = false;
+    expect('{', "a '{'");
+    while (!take('}')) {
+      const std::string key = quoted();
+      expect(':', "':' after a key");
+      if (key == "descr") {
+        if (peek() == '[') bad("a structured dtype (a list of fields); features must be one float32 or float64 array");
+        h.descr = quoted(), descr = true;
+      } else if (key == "fortran_order") {
+        h.fortran_order = boolean(), fortran = true;
+      } else if (key == "shape") {
+        h.shape = tuple(), shape = true;
+      } else {
+        bad(fmt::format("the key '{}' (NumPy writes and reads only 'descr', 'fortran_order' and 'shape')", key));
+      }
+      if (!take(',')) {
+        expect('}', "',' or '}'");
+        break;
+      }
+    }
+    skipSpace();
+    if (pos_ != text_.size()) bad("text after the closing '}'");
+    if (!descr || !fortran || !shape) bad("a dict without 'descr', 'fortran_order' and 'shape'");
+    return h;
+  }
+
+ private:
+  [[noreturn]] void bad(const std::string& what) const {
+    fail("'{}': its .npy header is not NumPy's: {} (at character {} of \"{}\"); re-save it with numpy.save",
+         path_.string(), what, pos_, std::string(text_.substr(0, 120)));
+  }
+  void skipSpace() {
+    while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+  }
+  char peek() {
+    skipSpace();
+    return pos_ < text_.size() ? text_[pos_] : '\0';
+  }
+  bool take(char c) {
+    if (peek() != c) return false;
+    ++pos_;
+    return true;
+  }
+  void expect(char c, const char* what) {
+    if (!take(c)) bad(fmt::format("expected {}", what));
+  }
+  std::string quoted() {
+    const char quote = peek();
+    if (quote != '\'' && quote != '"') bad("expected a quoted string");
+    const std::size_t start = ++pos_;
+    while (pos_ < text_.size() && text_[pos_] != quote) ++pos_;
+    if (pos_ >= text_.size()) bad("an unterminated string");
+    return std::string(text_.substr(start, pos_++ - start));
+  }
+  bool boolean() {
+    skipSpace();
+    for (const auto& [word, value] : {std::pair<std::string_view, bool>{"True", true}, {"False", false}})
+      if (text_.substr(pos_, word.size()) == word) {
+        pos_ += word.size();
+        return value;
+      }
+    bad("expected True or False");
+  }
+  std::vector<long long> tuple() {
+    std::vector<long long> out;
+    expect('(', "a '(' opening the shape");
+    while (!take(')')) {
+      skipSpace();
+      const std::size_t start = pos_;
+      while (pos_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+      const std::string digits(text_.substr(start, pos_ - start));
+      if (digits.empty() || digits.size() > 12)
+        bad(fmt::format("a shape entry '{}' that is not a whole number of sensible size", digits));
+      out.push_back(std::stoll(digits));
+      if (!take(',')) {
+        expect(')', "',' or ')' in the shape");
+        break;
+      }
+    }
+    return out;
+  }
+
+  std::string_view text_;
+  const fs::path& path_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace
+
 NpyLayout parseNpyHeader(std::string_view bytes, const fs::path& path) {
   if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0)
     fail("'{}' is not a NumPy .npy file (bad magic); save features with numpy.save", path.string());
@@ -107,30 +216,17 @@ NpyLayout parseNpyHeader(std::string_view bytes, const fs::path& path) {
     offset = 12;
   }
   if (offset + header_len > bytes.size()) fail("'{}': truncated .npy header", path.string());
-  const std::string header(bytes.substr(offset, header_len));
-  std::smatch m;
-  if (!std::regex_search(header, m, std::regex("'descr':\\s*'([^']+)'")))
-    fail("'{}': .npy header has no dtype", path.string());
-  const std::string descr = m[1];
-  const bool fortran = header.find("'fortran_order': True") != std::string::npos;
-  if (!std::regex_search(header, m, std::regex("'shape':\\s*\\(([^)]*)\\)")))
-    fail("'{}': .npy header has no shape", path.string());
-  std::vector<long long> shape;
-  std::stringstream dims(m[1].str());
-  for (std::string part; std::getline(dims, part, ',');) {
-    const auto first = part.find_first_not_of(" \t");
-    if (first == std::string::npos) continue;  // the trailing comma of "(N,)"
-    const auto last = part.find_last_not_of(" \t");
-    const std::string digits = part.substr(first, last - first + 1);
-    if (digits.empty() || digits.size() > 12 || digits.find_first_not_of("0123456789") != std::string::npos)
-      fail("'{}': .npy shape entry '{}' is not a whole number of sensible size; re-save the array with numpy.save",
-           path.string(), digits);
-    shape.push_back(std::stoll(digits));
-  }
+  const NpyHeader parsed = NpyHeaderReader(bytes.substr(offset, header_len), path).read();
+  const std::string& descr = parsed.descr;
+  const bool fortran = parsed.fortran_order;
+  const std::vector<long long>& shape = parsed.shape;
   if (shape.size() != 2)
     fail("'{}' holds a {}-D array; features must be 2-D (frames x dimensions): reshape to (N, D)",
          path.string(), shape.size());
   std::size_t item;
+  if (descr.find('O') != std::string::npos)
+    fail("'{}' has object dtype ('{}': pickled Python objects); advpr reads numbers only: save a float array "
+         "(numpy.save(path, numpy.asarray(x, dtype=numpy.float32)))", path.string(), descr);
   if (descr == "<f4") item = 4;
   else if (descr == "<f8") item = 8;
   else

@@ -5,6 +5,7 @@
 #include "config/yaml_reader.hpp"
 
 #include <advpr/atomic_file.hpp>
+#include <advpr/interrupt.hpp>
 #include <advpr/manifest.hpp>
 
 #include <cstdlib>
@@ -31,6 +32,20 @@ std::string expandEnv(const std::string& text) {
 
 namespace {
 
+// A manifest is a few hundred values; these bound what a hostile or broken
+// file costs before its error (a "billion laughs" of aliases repeating lists
+// of lists, a generated 25 MB list). Raise them with the environment variables.
+std::size_t limitFromEnv(const char* name, std::size_t fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  const std::string text(v);
+  if (text.find_first_not_of("0123456789") != std::string::npos || text.size() > 15)
+    fail("{}='{}' must be a whole number", name, text);
+  return static_cast<std::size_t>(std::stoull(text));
+}
+std::size_t maxManifestBytes() { return limitFromEnv("ADVPR_MAX_MANIFEST_BYTES", 4u << 20); }
+std::size_t maxManifestValues() { return limitFromEnv("ADVPR_MAX_MANIFEST_VALUES", 200000); }
+
 // Rebinds `cur` to the child `part` (a key, a list index, or the `name` of a
 // list item), creating mappings as needed.
 YAML::Node descend(YAML::Node cur, const std::string& part, const std::string& override_text) {
@@ -47,8 +62,23 @@ YAML::Node descend(YAML::Node cur, const std::string& part, const std::string& o
 // Where yaml-cpp is lenient, a manifest must not be: a key written twice in
 // one mapping (yaml-cpp keeps the first) and a quoted string never closed
 // (yaml-cpp reads to the end of the file) are errors.
-void checkStrictYaml(const YAML::Node& node, const std::string& text, const fs::path& file,
-                     std::vector<YAML::Node>& ancestors) {
+struct StrictWalk {
+  const std::string& text;
+  const fs::path& file;
+  std::vector<YAML::Node> ancestors;
+  std::size_t values = 0, limit = maxManifestValues();
+};
+
+void checkStrictYaml(const YAML::Node& node, StrictWalk& walk) {
+  const std::string& text = walk.text;
+  const fs::path& file = walk.file;
+  std::vector<YAML::Node>& ancestors = walk.ancestors;
+  // Every value counted as often as aliases repeat it: what later walks (merging, parsing) will visit.
+  if (++walk.values > walk.limit)
+    fail("{}: holds more than {} values once its YAML aliases are expanded (a manifest has a few hundred; aliases "
+         "repeating lists of lists grow exponentially); set ADVPR_MAX_MANIFEST_VALUES to allow more",
+         file.string(), walk.limit);
+  if (walk.values % 4096 == 0) checkInterrupt();  // SIGINT/SIGTERM honoured while a large file is checked
   if (node.IsMap() || node.IsSequence()) {
     // An alias can point at a mapping that contains it: a cycle every later
     // walk (merging, parsing) would follow forever.
@@ -73,11 +103,11 @@ void checkStrictYaml(const YAML::Node& node, const std::string& text, const fs::
       if (auto [it, fresh] = seen.emplace(key, line); !fresh)
         fail("{}:{}: key '{}' appears twice in one mapping (first on line {}); keep one", file.string(), line, key,
              it->second);
-      checkStrictYaml(kv.first, text, file, ancestors);
-      checkStrictYaml(kv.second, text, file, ancestors);
+      checkStrictYaml(kv.first, walk);
+      checkStrictYaml(kv.second, walk);
     }
   } else if (node.IsSequence()) {
-    for (const auto& item : node) checkStrictYaml(item, text, file, ancestors);
+    for (const auto& item : node) checkStrictYaml(item, walk);
   } else if (node.IsScalar() && node.Tag() == "!") {
     // A quoted scalar: its closing quote must exist before the end of the file.
     const auto at = static_cast<std::size_t>(std::max(0, node.Mark().pos));
@@ -107,8 +137,10 @@ void applyOverride(YAML::Node& root, const std::string& text) {
   } catch (const YAML::Exception& e) {
     fail("override '{}': value is not valid YAML ({})", text, e.msg);
   }
-  std::vector<YAML::Node> ancestors;
-  checkStrictYaml(value, text.substr(eq + 1), "command-line override '" + text + "'", ancestors);
+  const std::string value_text = text.substr(eq + 1);
+  const fs::path where = "command-line override '" + text + "'";
+  StrictWalk walk{value_text, where, {}};
+  checkStrictYaml(value, walk);
   addYamlSource(value, text, {}, true);
   std::vector<std::string> parts;
   std::stringstream ss(path);
@@ -147,10 +179,15 @@ YAML::Node loadYamlFile(const fs::path& file, int depth) {
   if (depth > 8) fail("{}: 'base' manifests nest more than 8 deep (a cycle?)", file.string());
   YAML::Node root;
   try {
+    const std::size_t size = fs::file_size(file, ec), limit = maxManifestBytes();
+    if (!ec && size > limit)
+      fail("{}: {} bytes, more than a manifest's limit of {} (a manifest is a few kilobytes; put large lists "
+           "in a data file); set ADVPR_MAX_MANIFEST_BYTES to allow more", file.string(), size, limit);
     const std::string text = readFile(file);
+    checkInterrupt();
     root = YAML::Load(text);
-    std::vector<YAML::Node> ancestors;
-    checkStrictYaml(root, text, file, ancestors);
+    StrictWalk walk{text, file, {}};
+    checkStrictYaml(root, walk);
   } catch (const YAML::Exception& e) {
     fail("{}:{}:{}: YAML syntax error: {}", file.string(), e.mark.line + 1, e.mark.column + 1, e.msg);
   }

@@ -38,6 +38,12 @@ std::string frameName(int i) { return fmt::format("frame-{:05d}.png", i); }
 void generateSyntheticRoute(const fs::path& dir, const SyntheticRouteSpec& spec) {
   if (spec.frames < 2 || spec.width < 8 || spec.height < 8 || spec.step < 1)
     fail("synthetic route needs >= 2 frames of at least 8x8 pixels and step >= 1");
+  // In 64 bits: frames x step overflowed int (UBSan) and then OpenCV's sizes.
+  const long long panorama_width = static_cast<long long>(spec.frames) * spec.step + spec.width + 8;
+  if (spec.frames > kMaxSyntheticFrames || spec.width > 4096 || spec.height > 4096 || spec.step > 4096 ||
+      panorama_width * spec.height * 3 > (1LL << 31))
+    fail("synthetic route of {} frames of {}x{} pixels, step {}: too large (at most {} frames and a 2 GB panorama)",
+         spec.frames, spec.width, spec.height, spec.step, kMaxSyntheticFrames);
   const std::string stamp = fmt::format("frames={} size={}x{} step={} seed={}\n", spec.frames, spec.width,
                                         spec.height, spec.step, spec.seed);
   std::error_code ec;

@@ -191,7 +191,8 @@ std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& 
     std::shared_ptr<const Attack> attack = build<Attack>(registry, PluginKind::Attack, use);
     if (!supports(attack->space(), wanted))
       fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, toString(m.attacks.space));
-    out.push_back({use.label, attack});
+    const LoadedPlugin* loaded = registry.find(PluginKind::Attack, use.plugin);
+    out.push_back({use.label, attack, use.plugin, loaded ? loaded->library.string() : std::string()});
   }
   return out;
 }

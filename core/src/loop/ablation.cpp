@@ -34,8 +34,8 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
   auto draw = [&](int trial, int g, int f, int i) {
     return Rng::forEvent(m.seed, trial, kStreamAblation, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
   };
-  auto attackFor = [&](int g, Rng& rng) -> const Attack& {
-    return *attacks[each ? g - 1 : static_cast<int>(rng.below(attacks.size()))].attack;
+  auto attackFor = [&](int g, Rng& rng) -> const AttackEntry& {
+    return attacks[each ? g - 1 : static_cast<int>(rng.below(attacks.size()))];
   };
   auto errorOf = [&](const Match& match, int i) {
     return static_cast<float>(std::abs(data.reference_position[match.index] - data.query_position[i]));
@@ -73,8 +73,8 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
         const int g = k / nf + 1, f = k % nf;
         for (int d = 0; d < nd; ++d) {
           Rng rng = draw(trial, g, f, i);
-          const Attack& attack = attackFor(g, rng);
-          attacked[d][k] = d > 0 && !attack.queriesDescriptor()
+          const AttackEntry& attack = attackFor(g, rng);
+          attacked[d][k] = d > 0 && !attack.attack->queriesDescriptor()
                                ? attacked[0][k]
                                : attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
         }
@@ -103,7 +103,7 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
       for (int f = 0; f < nf; ++f)
         for (int i = 0; i < nq; ++i) {
           Rng rng = draw(trial, g, f, i);
-          const Attack& attack = attackFor(g, rng);
+          const AttackEntry& attack = attackFor(g, rng);
           buffer = desc.query.row(i);
           out.push_back({d, g, f, trial, i, errorOf(attackAndMatch(desc, nullptr, attack, i, r.fractions[f], rng, buffer), i)});
         }

@@ -16,7 +16,7 @@ namespace advpr {
 // where it now differs from the clean query the matcher holds. With a
 // feature defence the attack writes the undefended descriptor and the
 // defence (drawing from `rng` after the attack) then acts on all of it.
-std::vector<int> attackFeatureRow(const DescriptorData& desc, const Attack& attack, int i, double fraction, Rng& rng,
+std::vector<int> attackFeatureRow(const DescriptorData& desc, const AttackEntry& attack, int i, double fraction, Rng& rng,
                                   Eigen::Ref<FeatureRow> vector);
 
 // Everything one trial needs about the attack at query i, drawn once and
@@ -45,8 +45,8 @@ class AttackedImageCache {
   // The attacked image of query i against `target` (only attacks that query
   // the descriptor depend on it).
   const cv::Mat& image(int i, const AttackDraw& draw, const DescriptorData& target) {
-    const Attack& attack = *in_.attacks[draw.attack].attack;
-    auto& images = images_[attack.queriesDescriptor() ? &target : nullptr];
+    const AttackEntry& attack = in_.attacks[draw.attack];
+    auto& images = images_[attack.attack->queriesDescriptor() ? &target : nullptr];
     if (images.empty()) images.resize(in_.query_position.size());  // nothing is allocated in feature space
     cv::Mat& image = images[i];
     if (image.empty()) {
@@ -98,7 +98,7 @@ class AttackedMatchCache {
       const int s = take(i);
       auto row = vectors_.row(s);
       Rng rng = Rng::forEvent(in.seed, trial, kStreamAttackContent, i);
-      locations[j] = attackFeatureRow(desc_, *in.attacks[draws[i].attack].attack, i, draws[i].fraction, rng, row);
+      locations[j] = attackFeatureRow(desc_, in.attacks[draws[i].attack], i, draws[i].fraction, rng, row);
       batch[j] = {i, row.data(), &locations[j], distanceRow(s)};
     }
     const auto matches = desc_.index->perturbedBatch(batch);
@@ -117,7 +117,7 @@ class AttackedMatchCache {
         ++described_;
       } else {
         Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-        matches_[s] = attackAndMatch(desc_, nullptr, *in_.attacks[draw.attack].attack, i, draw.fraction, rng, row,
+        matches_[s] = attackAndMatch(desc_, nullptr, in_.attacks[draw.attack], i, draw.fraction, rng, row,
                                      distances);
       }
     }

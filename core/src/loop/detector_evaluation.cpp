@@ -72,7 +72,7 @@ std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const 
     std::vector<std::vector<double>> tune_clean(nd), clean(nd);
     std::vector<std::vector<std::vector<std::vector<double>>>> attacked(
         nd, std::vector<std::vector<std::vector<double>>>(in.attacks.size(), std::vector<std::vector<double>>(fractions.size())));
-    auto scoreAll = [&](ExampleBuilder& from, int i, const Attack* attack, double fraction, Rng& rng, int trial,
+    auto scoreAll = [&](ExampleBuilder& from, int i, const AttackEntry* attack, double fraction, Rng& rng, int trial,
                         auto&& store) {
       // Ground truth only for detectors that simulate; the example is the same for all.
       const DetectionInput& input = from.build(i, attack, fraction, rng, true);
@@ -102,7 +102,7 @@ std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const 
           // Attack content keyed by (attack, share, query): the same for every detector.
           const int trial = static_cast<int>(a * 1000 + fi + 1);
           Rng rng = Rng::forEvent(m.seed, static_cast<std::uint64_t>(trial), kStreamAttackContent, i);
-          scoreAll(builder, i, in.attacks[a].attack.get(), fractions[fi], rng, trial, [&](std::size_t k, double s) {
+          scoreAll(builder, i, &in.attacks[a], fractions[fi], rng, trial, [&](std::size_t k, double s) {
             attacked[k][a][fi].push_back(s);
             scores_csv += fmt::format("{},{},{},{},{},evaluation,1,{}\n", dlabel, scored_methods[k]->name,
                                       in.attacks[a].label, fractions[fi], i, s);

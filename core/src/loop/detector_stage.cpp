@@ -93,7 +93,7 @@ ExampleBuilder::ExampleBuilder(const Manifest& m, const RunInputs& in, std::size
       odometer_(odometerReadings(data_.query_position, m.scenario.odometry, m.seed, 0)),
       vector_(desc_.query.cols()), distances_(desc_.reference.rows()) {}
 
-const DetectionInput& ExampleBuilder::build(int i, const Attack* attack, double fraction, Rng& rng,
+const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, double fraction, Rng& rng,
                                             bool ground_truth) {
   const ImageData* images = images_;
   vector_ = desc_.query.row(i);
@@ -190,7 +190,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       labels.push_back(0);
       const auto& attack = training_attacks[rng.below(training_attacks.size())];
       const double fraction = rng.uniform(m.attacks.fraction_min, m.attacks.fraction_max);
-      rows.push_back(learned.features(builder.build(i, attack.attack.get(), fraction, rng, false)));
+      rows.push_back(learned.features(builder.build(i, &attack, fraction, rng, false)));
       labels.push_back(1);
     }
   FeatureMatrix x(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(names.size()));

@@ -19,7 +19,7 @@ class ExampleBuilder {
  public:
   ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc, Split split);
   // attack == nullptr: the clean query. `rng` draws the attack's content.
-  const DetectionInput& build(int query, const Attack* attack, double fraction, Rng& rng, bool ground_truth);
+  const DetectionInput& build(int query, const AttackEntry* attack, double fraction, Rng& rng, bool ground_truth);
 
  private:
   const Manifest& m_;

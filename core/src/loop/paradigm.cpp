@@ -69,9 +69,38 @@ DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
   return setup;
 }
 
-cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, double fraction, Rng& rng,
+namespace {
+
+// "attack 'flat-noise' (plugin flat, libadvpr_attack_flat.so)"
+std::string attackOrigin(const AttackEntry& entry) {
+  return fmt::format("attack '{}' (plugin {}{})", entry.label, entry.plugin,
+                     entry.library.empty() ? "" : ", " + entry.library);
+}
+
+// What an attack returned where it enters the loop: locations inside the
+// vector and every value finite (a NaN would match no reference at all and
+// index the positions with -1). `locations` null: checked after the defence.
+void checkAttackedRow(const AttackEntry& entry, const DescriptorData& desc, int i, const Eigen::Ref<FeatureRow>& vector,
+                      const std::vector<int>* locations) {
+  const int dim = static_cast<int>(vector.size());
+  if (locations)
+    for (int loc : *locations)
+      if (loc < 0 || loc >= dim)
+        fail("{} on query {} of descriptor '{}': returned location {}, outside the vector's 0..{}", attackOrigin(entry), i,
+             desc.label, loc, dim - 1);
+  for (int k = 0; k < dim; ++k)
+    if (!std::isfinite(vector[k]))
+      fail("{} on query {} of descriptor '{}': {} {} at dimension {}; every value must stay finite",
+           attackOrigin(entry), i, desc.label, locations ? "wrote" : "then the descriptor's defence gave", vector[k], k);
+}
+
+}  // namespace
+
+cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& entry, int i, double fraction, Rng& rng,
                          const DescriptorData* target) {
-  cv::Mat image = images.query.at(i).clone();
+  const Attack& attack = *entry.attack;
+  const cv::Mat& clean = images.query.at(i);
+  cv::Mat image = clean.clone();
   ImageAttackContext ctx{images.reference, images.query, i, fraction};
   if (attack.usesGroundTruth()) ctx.true_reference = images.true_match.at(i);
   if (attack.queriesDescriptor()) {
@@ -81,6 +110,11 @@ cv::Mat attackQueryImage(const ImageData& images, const Attack& attack, int i, d
     };
   }
   attack.attackImage(image, ctx, rng);
+  if (image.size() != clean.size() || image.type() != clean.type())
+    fail("{} on query {}{}: returned a {}x{} image of type {} for its {}x{} image of type {}; an image attack must "
+         "keep the image's size and type", attackOrigin(entry), i,
+         target ? fmt::format(" of descriptor '{}'", target->label) : std::string(), image.cols, image.rows,
+         image.type(), clean.cols, clean.rows, clean.type());
   return image;
 }
 
@@ -103,6 +137,12 @@ FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::M
     if (part.rows() != static_cast<Eigen::Index>(seen.size()) || part.cols() != dim)
       fail("descriptor '{}' gave {} x {} features for {} attacked images, {} dimensions for the traverse", desc.label,
            part.rows(), part.cols(), seen.size(), dim);
+    if (!part.allFinite())
+      for (Eigen::Index r = 0; r < part.rows(); ++r)
+        for (Eigen::Index k = 0; k < part.cols(); ++k)
+          if (!std::isfinite(part(r, k)))
+            fail("descriptor '{}' gave {} at dimension {} for image {} of a batch of {}; a descriptor must return "
+                 "finite values", desc.label, part(r, k), k, begin + static_cast<std::size_t>(r), seen.size());
     described.middleRows(static_cast<Eigen::Index>(begin), part.rows()) = part;
   }
   if (defended && desc.hasFeatureDefence())
@@ -127,22 +167,28 @@ Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<Fe
   return desc.index->match(vector.data(), distances);
 }
 
-std::vector<int> attackFeatureRow(const DescriptorData& desc, const Attack& attack, int i, double fraction, Rng& rng,
+std::vector<int> attackFeatureRow(const DescriptorData& desc, const AttackEntry& entry, int i, double fraction, Rng& rng,
                                   Eigen::Ref<FeatureRow> vector) {
+  const Attack& attack = *entry.attack;
   FeatureAttackContext ctx{desc.attackableReference(), desc.attackableQuery(), i, fraction, desc.value_min,
                            desc.value_max};
-  if (!desc.hasFeatureDefence()) return attack.attackFeatures(vector, ctx, rng);
+  if (!desc.hasFeatureDefence()) {
+    auto locations = attack.attackFeatures(vector, ctx, rng);
+    checkAttackedRow(entry, desc, i, vector, &locations);
+    return locations;
+  }
   vector = desc.undefended_query.row(i);
-  attack.attackFeatures(vector, ctx, rng);
+  auto written = attack.attackFeatures(vector, ctx, rng);
+  checkAttackedRow(entry, desc, i, vector, &written);
   desc.defence->transformFeatures(vector, rng);
+  checkAttackedRow(entry, desc, i, vector, nullptr);  // after the defence: the defence's doing
   std::vector<int> changed;
   for (int k = 0; k < vector.size(); ++k)
     if (vector[k] != desc.query(i, k)) changed.push_back(k);
   return changed;
 }
 
-
-Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const Attack& attack, int i,
+Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const AttackEntry& attack, int i,
                      double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector, float* distances) {
   if (!images) {
     const auto locations = attackFeatureRow(desc, attack, i, fraction, rng, vector);

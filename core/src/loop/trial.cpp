@@ -205,6 +205,9 @@ class TrialRunner {
              describe(matcher_call_), e.reference, row.reference_count, e.score, e.second_score);
       o.believed = Match{e.reference, e.score, e.second_score};
     }
+    if (o.believed.index < 0 || o.believed.index >= static_cast<int>(in_.reference_position.size()))
+      fail("internal: step {} of trial {} matched reference {} of {} (method '{}', descriptor '{}')", step_, trial_,
+           o.believed.index, in_.reference_position.size(), method_.name, desc_.label);
     o.position = in_.reference_position[o.believed.index];
     if (!detector_) return o;  // only a detector reads the query and its image
     seen_query_.assign(o.query, o.query + desc_.query.cols());

@@ -183,7 +183,17 @@ void Registry::loadLibrary(const fs::path& library) {
          canonical.string(), abi, kAbiVersion);
 
   CollectingRegistrar registrar;
-  lib.get<void(PluginRegistrar&)>(ADVPR_PLUGIN_SYMBOL_REGISTER)(registrar);
+  // A library's registration runs its code: whatever it throws names the library.
+  try {
+    lib.get<void(PluginRegistrar&)>(ADVPR_PLUGIN_SYMBOL_REGISTER)(registrar);
+  } catch (const Error& e) {
+    fail("plugin library '{}' failed while registering its plugins: {}", canonical.string(), e.what());
+  } catch (const std::exception& e) {
+    fail("plugin library '{}' threw while registering its plugins: {}", canonical.string(), e.what());
+  } catch (...) {
+    fail("plugin library '{}' threw something that is not an exception (e.g. an int) while registering its plugins; "
+         "fix its ADVPR_EXPORT_PLUGINS block", canonical.string());
+  }
   if (registrar.infos.empty()) fail("plugin library '{}' registered no plugins", canonical.string());
   // Check every name before adding any, so a failed load leaves no half state.
   for (const auto& info : registrar.infos) ensureNameFree(info, canonical);

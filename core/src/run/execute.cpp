@@ -64,40 +64,74 @@ class StretchProgress {
   int total_, offset_ = 0;
 };
 
-// The pending units [g, end) of one descriptor: its inputs loaded (and its
-// detectors fitted) once, then each unit computed and its part written as it
-// finishes, so an interrupted process loses only the unit in flight.
-std::size_t executeGroup(const RunPlan& run, const PreparedRun& prepared, const std::vector<std::size_t>& pending,
-                         std::size_t g, std::size_t end, Registry& registry, std::ostream* log) {
-  const std::string started = utcTimestamp();
-  const auto t0 = Clock::now();
-  const Manifest sub = manifestOfDescriptor(prepared.manifest, run.units[pending[g]].descriptor);
-  const RunInputs inputs = loadRunInputs(registry, sub, log, &prepared.listed);
-  bool needs_methods = false;
-  for (std::size_t k = g; k < end; ++k) needs_methods |= studyNamed(run.units[pending[k]].study).needsMethods();
-  const auto methods = needs_methods ? buildMethods(registry, sub, inputs, log) : std::vector<MethodFactory>{};
-  double setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  const StudyInputs in{run, sub, inputs, methods, registry, log};
-  std::size_t written = 0;
-  for (std::size_t k = g; k < end;) {
-    const std::string& study = run.units[pending[k]].study;
+}  // namespace
+
+// One descriptor group of one run, loaded: its inputs (and fitted detectors, once a unit needs them).
+struct UnitExecutor::Group {
+  const RunPlan* run;
+  int descriptor;
+  Manifest manifest;
+  RunInputs inputs;
+  std::vector<MethodFactory> methods;
+  bool with_methods = false;
+  std::string started;
+  double setup_seconds = 0;  // charged to the group's first unit
+};
+
+UnitExecutor::UnitExecutor(Registry& registry, std::ostream* log) : registry_(registry), log_(log) {}
+UnitExecutor::~UnitExecutor() = default;
+
+UnitExecutor::Group& UnitExecutor::groupFor(const RunPlan& run, const PreparedRun& prepared, const WorkUnit& unit) {
+  if (!group_ || group_->run != &run || group_->descriptor != unit.descriptor) {
+    group_.reset();  // one group's features at a time
+    const auto t0 = Clock::now();
+    Manifest sub = manifestOfDescriptor(prepared.manifest, unit.descriptor);
+    RunInputs inputs = loadRunInputs(registry_, sub, log_, &prepared.listed);
+    group_ = std::make_unique<Group>(Group{&run, unit.descriptor, std::move(sub), std::move(inputs), {}, false,
+                                           utcTimestamp(), std::chrono::duration<double>(Clock::now() - t0).count()});
+  }
+  if (studyNamed(unit.study).needsMethods() && !group_->with_methods) {
+    const auto t0 = Clock::now();
+    group_->methods = buildMethods(registry_, group_->manifest, group_->inputs, log_);
+    group_->with_methods = true;
+    group_->setup_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  return *group_;
+}
+
+void UnitExecutor::compute(const RunPlan& run, const PreparedRun& prepared, const WorkUnit& unit,
+                           const UnitProgress& progress) {
+  Group& group = groupFor(run, prepared, unit);
+  const StudyInputs in{run, group.manifest, group.inputs, group.methods, registry_, log_};
+  const auto u0 = Clock::now();
+  UnitOutcome outcome = studyNamed(unit.study).execute(in, unit, progress);
+  const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
+  writePart(partFile(run, unit),
+            partOf(run, unit, std::move(outcome), group.inputs, group.started, seconds, group.setup_seconds));
+  group.setup_seconds = 0;
+  ++computed_;
+  checkInterrupt();
+}
+
+namespace {
+
+// Computes the pending units in order, each stretch of one study under one progress line.
+void computeAll(UnitExecutor& executor, const RunPlan& run, const PreparedRun& prepared,
+                const std::vector<std::size_t>& pending, std::ostream* log) {
+  for (std::size_t k = 0; k < pending.size();) {
+    const WorkUnit& first = run.units[pending[k]];
     std::size_t last = k;
     int total = 0;
-    for (; last < end && run.units[pending[last]].study == study; ++last)
+    for (; last < pending.size() && run.units[pending[last]].study == first.study &&
+           run.units[pending[last]].descriptor == first.descriptor;
+         ++last)
       total += run.units[pending[last]].end - run.units[pending[last]].begin;
-    StretchProgress progress(log, study, total);
+    StretchProgress progress(log, first.study, total);
     for (; k < last; ++k) {
       const WorkUnit& unit = run.units[pending[k]];
-      const auto u0 = Clock::now();
-      UnitOutcome outcome = studyNamed(study).execute(in, unit, progress.unit(unit.end - unit.begin));
-      const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();
-      writePart(partFile(run, unit), partOf(run, unit, std::move(outcome), inputs, started, seconds, setup_seconds));
-      ++written;
-      setup_seconds = 0;  // charged to the group's first unit
-      checkInterrupt();
+      executor.compute(run, prepared, unit, progress.unit(unit.end - unit.begin));
     }
   }
-  return written;
 }
 
 }  // namespace
@@ -131,21 +165,15 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
                         pending.size() == run.units.size() ? ""
                                                            : fmt::format(" ({} of its {} work units)", pending.size(),
                                                                          run.units.size()));
-  // Consecutive units of one descriptor form a group that loads its inputs once.
-  std::size_t written = 0;
+  // Consecutive units of one descriptor share its loaded inputs.
+  UnitExecutor executor(registry, log);
   try {
-    for (std::size_t g = 0; g < pending.size();) {
-      const int d = run.units[pending[g]].descriptor;
-      std::size_t end = g;
-      while (end < pending.size() && run.units[pending[end]].descriptor == d) ++end;
-      written += executeGroup(run, prepared, pending, g, end, registry, log);
-      g = end;
-    }
+    computeAll(executor, run, prepared, pending, log);
   } catch (const Interrupted&) {
     if (log)
       *log << fmt::format("\ninterrupted: {} of this process's {} pending work units finished and were kept in {}; "
                           "run the same command again to compute the rest\n",
-                          written, pending.size(), partsDir(run).string());
+                          executor.computed(), pending.size(), partsDir(run).string());
     throw;
   }
   return pending.size();

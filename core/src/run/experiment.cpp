@@ -5,6 +5,7 @@
 #include "run/execute.hpp"
 #include "run/merge.hpp"
 #include "run/part_check.hpp"
+#include "run/unit_queue.hpp"
 #include "run/plan.hpp"
 
 #include <advpr/atomic_file.hpp>
@@ -19,6 +20,7 @@
 #include <advpr/results.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <map>
 #include <set>
 
@@ -73,11 +75,26 @@ void checkShardOptions(const RunOptions& options) {
          "output folder instead, or use --force under mpirun");
 }
 
+// A run writes, replaces and deletes result files in its output folder:
+// never the filesystem root or the home folder itself (output=/ as root wrote
+// trials.csv into /).
+void checkOutputFolder(const fs::path& output) {
+  std::error_code ec;
+  const fs::path folder = fs::weakly_canonical(fs::absolute(output), ec);
+  const char* home = std::getenv("HOME");
+  const bool is_home = home && *home && !ec && folder == fs::weakly_canonical(fs::path(home), ec);
+  if (folder == folder.root_path() || is_home)
+    fail("output={}: that is {}; advpr writes, replaces and deletes result files in its output folder: give it a "
+         "folder of its own (e.g. output=results/NAME)", output.string(), is_home ? "your home folder" : "the filesystem root");
+}
+
 // The plan, with finished runs announced (and cleared with --force), written
 // to plan.json -- the same bytes from every shard -- before any unit runs.
 PlannedManifest planRuns(const fs::path& file, Registry& registry, const RunOptions& options) {
   PlannedManifest planned = planManifest(file, registry, options.overrides, options.multirun);
   const Plan& plan = planned.plan;
+  checkOutputFolder(plan.base_output);
+  for (const auto& run : plan.runs) checkOutputFolder(run.output);
   for (const auto& run : plan.runs) announceFinished(run, finishedRun(run), options);
   if (options.shard.index == 0 && options.force)
     for (const auto& run : plan.runs) clearRun(run);
@@ -89,6 +106,7 @@ PlannedManifest planRuns(const fs::path& file, Registry& registry, const RunOpti
   const std::string text = planJson(plan);
   std::error_code ec;
   if (!fs::exists(plan_file, ec) || readFile(plan_file) != text) writeFileAtomic(plan_file, text);
+  if (options.barrier && options.shard.index == 0) UnitQueue(plan.base_output).reset();
   if (options.barrier) options.barrier();
   return planned;
 }
@@ -178,19 +196,54 @@ bool mergeAfterBarrier(const Plan& plan, const RunOptions& options) {
 
 }  // namespace
 
-std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, const RunOptions& options) {
-  checkShardOptions(options);
+namespace {
+
+// Under MPI: every rank takes the next unit from the shared queue until it is empty.
+void computeFromQueue(const PlannedManifest& planned, Registry& registry, const RunOptions& options) {
+  const Plan& plan = planned.plan;
+  const auto order = queueOrder(plan);
+  const UnitQueue queue(plan.base_output);
+  UnitExecutor executor(registry, options.log);
+  std::vector<bool> opened(plan.runs.size(), false);
+  const auto checkSignals = [](int, int) { checkInterrupt(); };
+  try {
+    for (std::size_t i = queue.take(); i < order.size(); i = queue.take()) {
+      const auto [r, u] = order[i];
+      const RunPlan& run = plan.runs[r];
+      if (finishedRun(run) == Finished::Same || validPart(run, run.units[u], options.log)) continue;
+      if (!opened[r]) {
+        registry.loadDefault(planned.prepared[r].manifest.plugin_path);
+        ensureDirectory(run.output, "output folder");
+        opened[r] = true;
+      }
+      executor.compute(run, planned.prepared[r], run.units[u], checkSignals);
+      if (options.log)
+        *options.log << fmt::format("  rank {}/{}: {}{} done ({} of {} units handed out)\n", options.shard.index + 1,
+                                    options.shard.count, plan.sweep ? run.output.filename().string() + "/" : "",
+                                    run.units[u].id, i + 1, order.size());
+    }
+  } catch (const Interrupted&) {
+    if (options.log)
+      *options.log << fmt::format("\ninterrupted: the {} work units this rank finished were kept; run the same "
+                                  "command again to compute the rest\n", executor.computed());
+    throw;
+  }
+}
+
+// Without a barrier (one process, or one of N shards): this shard's units of
+// each run, then each run whose parts are all present is merged.
+bool computeShard(const PlannedManifest& planned, Registry& registry, const RunOptions& options) {
+  const Plan& plan = planned.plan;
   const ShardSpec& shard = options.shard;
   const bool sharded = shard.count > 1;
-  PlannedManifest planned = planRuns(file, registry, options);
-  const Plan& plan = planned.plan;
   const auto mine = unitsOfThisShard(plan, shard, options.log);
   bool merged_any = false;
   std::vector<std::string> waiting;
   for (std::size_t r = 0; r < plan.runs.size(); ++r) {
     const RunPlan& run = plan.runs[r];
     if (finishedRun(run) == Finished::Same) {
-      if (options.log && !sharded) *options.log << fmt::format("skipping finished run {} ({})\n", run.output.string(), run.id.sweep_point);
+      if (options.log && !sharded) *options.log << fmt::format("skipping finished run {}{}\n", run.output.string(),
+                                                               run.id.sweep_point.empty() ? "" : " (" + run.id.sweep_point + ")");
       std::error_code ec;
       if (!sharded && run.report && options.log && !fs::exists(run.output / "report" / "report.html", ec))
         renderReport(run.output, *options.log);  // an interrupted report is rebuilt
@@ -199,7 +252,6 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
     if (options.log && plan.sweep && !mine[r].empty())
       *options.log << fmt::format("[sweep {}/{}] {}\n", r + 1, plan.runs.size(), run.id.sweep_point);
     executeUnits(run, planned.prepared[r], mine[r], registry, options.log);
-    if (options.barrier) continue;  // shard 0 merges after everyone is done
     const MergeOutcome outcome = mergeRun(run, options.log);
     if (outcome == MergeOutcome::Merged) {
       merged_any = true;
@@ -207,15 +259,29 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
     }
     if (outcome == MergeOutcome::MissingParts) waiting.push_back(run.output.string());
   }
-  if (options.barrier) {
-    merged_any = mergeAfterBarrier(plan, options);
-    if (shard.index != 0) return {};
-  }
   if (!waiting.empty() && options.log)
     *options.log << fmt::format("shard {}/{} done; {} run(s) wait for other shards' parts ({}). The last shard to "
                                 "finish merges them, or run: advpr merge {}\n",
                                 shard.index + 1, shard.count, waiting.size(), fmt::join(waiting, ", "),
                                 plan.base_output.string());
+  return merged_any;
+}
+
+}  // namespace
+
+std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, const RunOptions& options) {
+  checkShardOptions(options);
+  PlannedManifest planned = planRuns(file, registry, options);
+  const Plan& plan = planned.plan;
+  bool merged_any = false;
+  if (options.barrier) {
+    computeFromQueue(planned, registry, options);
+    merged_any = mergeAfterBarrier(plan, options);
+    if (options.shard.index != 0) return {};
+    UnitQueue(plan.base_output).remove();
+  } else {
+    merged_any = computeShard(planned, registry, options);
+  }
   // A sweep also gets an overview page (metric vs swept value) in its base folder.
   if (plan.sweep && plan.report && options.log && merged_any && allFinished(plan))
     renderReport(plan.base_output, *options.log);
