@@ -257,7 +257,7 @@ int runOrValidate(const std::string& command, int argc, char** argv, const MpiSe
   }
   advpr::Registry registry;
   if (command == "validate") {
-    const int runs = advpr::validateManifestFile(argv[2], registry, options.overrides);
+    const int runs = advpr::validateManifestFile(argv[2], registry, options.overrides, options.multirun);
     std::cout << fmt::format("{}: valid ({} run{})\n", argv[2], runs, runs == 1 ? "" : "s");
     return 0;
   }

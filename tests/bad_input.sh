@@ -25,4 +25,19 @@ src=$(cd "$(dirname "$0")/.." && pwd)
 refused "that is the filesystem root" "$advpr" run "$src/experiments/default.yaml" trials=1 report=false output=/
 refused "that is your home folder" env HOME="$work/home" "$advpr" run "$src/experiments/default.yaml" trials=1 \
   report=false "cache_dir=$work/cache" "output=$work/home/."
+# validate -m reads what run -m reads; a nested plugin that does not exist stops the run before anything is written.
+"$advpr" validate "$src/experiments/default.yaml" -m seed=1,2 >"$work/out" 2>&1 || { cat "$work/out"; echo "FAIL: validate -m"; exit 1; }
+grep -q "valid (2 runs)" "$work/out" || { cat "$work/out"; echo "FAIL: validate -m did not expand seed=1,2"; exit 1; }
+refused "nodefence" "$advpr" run "$src/experiments/default.yaml" trials=1 report=false "cache_dir=$work/cache" \
+  "output=$work/nested" "descriptors.1.defence={plugin: nodefence}"
+[ ! -e "$work/nested" ] || { ls -R "$work/nested"; echo "FAIL: a refused run left files"; exit 1; }
+
+# A truncated cache file is computed again with a warning (it was a hard error), and the numbers are the same.
+"$advpr" run "$src/experiments/default.yaml" trials=2 report=false "cache_dir=$work/cache" "output=$work/first" >/dev/null 2>&1
+npy=$(ls "$work/cache"/*query*.npy | head -1)
+truncate -s 100 "$npy"
+"$advpr" run "$src/experiments/default.yaml" trials=2 report=false "cache_dir=$work/cache" "output=$work/second" \
+  >/dev/null 2>"$work/err" || { cat "$work/err"; echo "FAIL: a truncated cache file stopped the run"; exit 1; }
+grep -q "are unreadable" "$work/err" || { cat "$work/err"; echo "FAIL: no warning about the cache file"; exit 1; }
+cmp "$work/first/trials.csv" "$work/second/trials.csv"
 echo "bad input: all refused clearly"

@@ -93,6 +93,12 @@ TEST(Dataset, PositionCsvRejectsNonFiniteAndDuplicateRowsAndSkipsABom) {
   }
   const auto e = errorWith("name,x,y\n0,0,1\n1,3,9\n1,3,4.5\n2,3,4.5\n");
   EXPECT_NE(e.find("q.csv:4: frame '1' is listed twice (first on line 3)"), std::string::npos) << e;
+  // Trailing garbage is not a number (stod read "0abc" as 0: issue 28).
+  for (const char* bad : {"0abc", "1.5x", "", "3 4"}) {
+    const auto g = errorWith(std::string("name,x,y\n0,0,1\n1,") + bad + ",9\n2,3,4.5\n");
+    EXPECT_NE(g.find("q.csv:3: x and y must be numbers"), std::string::npos) << bad << ": " << g;
+  }
+  EXPECT_EQ(errorWith("name,x,y\n0, 0 ,1\n1,3,9\n2,3,4.5\n"), "") << "spaces around a number";
 }
 
 TEST(Dataset, MissingFoldersAndBadPatternsAreClearErrors) {

@@ -95,6 +95,18 @@ TEST(FeatureIo, NpyHeadersFollowNumPysGrammar) {
   }
 }
 
+TEST(FeatureIo, CsvCellsAreWholeNumbers) {
+  EXPECT_EQ(advpr::parseFeatureCsv("1, 2.5 ,3e-2\n4,5,6\n", "ok.csv")(0, 1), 2.5f);
+  for (const char* bad : {"1.23abc", "1,,", "0x"}) {
+    try {
+      advpr::parseFeatureCsv(std::string("1,2,3\n") + bad + ",2,3\n", "bad.csv");
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const advpr::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.csv:2: '"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(FeatureIo, BadFilesGiveClearErrors) {
   advpr::writeFileAtomic(tmp("bad.npy"), "not numpy at all");
   try {

@@ -123,6 +123,24 @@ TEST(Manifest, AliasBombsAndHugeFilesAreRefusedNamingTheLimit) {
   EXPECT_NE(message.find("ADVPR_MAX_MANIFEST_BYTES"), std::string::npos) << message;
 }
 
+TEST(Manifest, EvaluationListsAndResamplesAreCheckedAtParse) {
+  const std::string text = std::string(kMinimal) + "kind: detector_evaluation\n";
+  EXPECT_NE(parseError(text, {"evaluation.fractions=[]"}).find("'evaluation.fractions' is empty"), std::string::npos)
+      << parseError(text, {"evaluation.fractions=[]"});
+  EXPECT_NE(parseError(text, {"evaluation.fractions=[0.3, 0.3]"}).find("lists 0.3 twice"), std::string::npos);
+  EXPECT_NE(parseError(text, {"evaluation.bootstrap=0"}).find("bootstrap"), std::string::npos);
+  EXPECT_EQ(parseError(text, {"evaluation.fractions=[0.3]", "evaluation.bootstrap=20"}), "");
+}
+
+TEST(Manifest, NonUtf8BytesAreNamedWithLineAndColumn) {
+  const auto message = parseError(std::string(kMinimal) + "# caf\xe9\n");
+  EXPECT_NE(message.find("is not UTF-8"), std::string::npos) << message;
+  EXPECT_NE(message.find("bad.yaml:"), std::string::npos) << message;
+  EXPECT_NE(message.find(":6: byte 0xE9"), std::string::npos) << message;
+  EXPECT_EQ(parseError(std::string(kMinimal) + "# caf\xc3\xa9 \xe2\x82\xac\n"), "") << "UTF-8 is fine";
+  EXPECT_NE(parseError(kMinimal, {"name=caf\xe9"}).find("command-line override 'name'"), std::string::npos);
+}
+
 TEST(Manifest, OverridesByPathIndexAndName) {
   const auto file = writeManifest("ok.yaml", kMinimal);
   const auto m = advpr::parseManifest(

@@ -51,7 +51,7 @@ std::vector<std::filesystem::path> mergeShards(const std::filesystem::path& outp
 // Parses every sweep point and checks plugins, parameters and data paths
 // without computing anything. Returns the number of runs it would make.
 int validateManifestFile(const std::filesystem::path& file, Registry& registry,
-                         const std::vector<std::string>& overrides);
+                         const std::vector<std::string>& overrides, bool multirun = false);
 
 // Trains the learned detectors of a manifest (first sweep point's settings
 // with `overrides`); returns the model files written.

@@ -3,6 +3,8 @@
 #include <advpr/feature_io.hpp>
 #include <advpr/large_buffers.hpp>
 
+#include "base/strict_number.hpp"
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -282,15 +284,16 @@ FeatureMatrix parseFeatureCsv(const std::string& text, const fs::path& path) {
     std::vector<float> row;
     std::stringstream cells(line);
     bool numeric = true;
+    std::string bad;
     for (std::string cell; std::getline(cells, cell, ',');) {
-      char* end = nullptr;
-      const float v = std::strtof(cell.c_str(), &end);
-      if (end == cell.c_str()) numeric = false;
-      row.push_back(v);
+      const auto v = strictFloat(cell);
+      if (!v && numeric) numeric = false, bad = cell;
+      row.push_back(v.value_or(0.f));
     }
     if (!numeric) {
       if (rows.empty() && line_no == 1) continue;  // header line
-      fail("{}:{}: non-numeric value in feature CSV", path.string(), line_no);
+      fail("{}:{}: '{}' is not a number (a feature CSV holds numbers only, one row per frame)", path.string(),
+           line_no, bad);
     }
     if (!rows.empty() && row.size() != rows.front().size())
       fail("{}:{}: row has {} values, earlier rows have {}", path.string(), line_no, row.size(),

@@ -46,6 +46,25 @@ std::size_t limitFromEnv(const char* name, std::size_t fallback) {
 std::size_t maxManifestBytes() { return limitFromEnv("ADVPR_MAX_MANIFEST_BYTES", 4u << 20); }
 std::size_t maxManifestValues() { return limitFromEnv("ADVPR_MAX_MANIFEST_VALUES", 200000); }
 
+// The first byte that is not UTF-8 (a Latin-1 "é" passed validate, then the
+// record's JSON failed with "invalid UTF-8 byte"), as line and column; none: valid.
+void checkUtf8(const std::string& text, const std::string& where) {
+  int line = 1, column = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const int extra = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2 : (c >> 3) == 0x1E ? 3 : -1;
+    bool ok = extra >= 0 && i + static_cast<std::size_t>(extra) < text.size() + (extra == 0 ? 1 : 0);
+    for (int k = 1; ok && k <= extra; ++k) ok = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
+    if (ok && extra == 1) ok = c >= 0xC2;  // no overlong two-byte forms
+    if (!ok)
+      fail("{}:{}:{}: byte 0x{:02X} is not UTF-8 (save the file as UTF-8; a Latin-1 or Windows-1252 text editor "
+           "writes such bytes for accented letters)", where, line, column, c);
+    if (c == '\n') ++line, column = 1;
+    else ++column;
+    i += static_cast<std::size_t>(extra) + 1;
+  }
+}
+
 // Rebinds `cur` to the child `part` (a key, a list index, or the `name` of a
 // list item), creating mappings as needed.
 YAML::Node descend(YAML::Node cur, const std::string& part, const std::string& override_text) {
@@ -138,6 +157,7 @@ void applyOverride(YAML::Node& root, const std::string& text) {
     fail("override '{}': value is not valid YAML ({})", text, e.msg);
   }
   const std::string value_text = text.substr(eq + 1);
+  checkUtf8(value_text, "command-line override '" + path + "'");
   const fs::path where = "command-line override '" + text + "'";
   StrictWalk walk{value_text, where, {}};
   checkStrictYaml(value, walk);
@@ -184,6 +204,7 @@ YAML::Node loadYamlFile(const fs::path& file, int depth) {
       fail("{}: {} bytes, more than a manifest's limit of {} (a manifest is a few kilobytes; put large lists "
            "in a data file); set ADVPR_MAX_MANIFEST_BYTES to allow more", file.string(), size, limit);
     const std::string text = readFile(file);
+    checkUtf8(text, file.string());
     checkInterrupt();
     root = YAML::Load(text);
     StrictWalk walk{text, file, {}};

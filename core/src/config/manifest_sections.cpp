@@ -140,7 +140,16 @@ DetectorEvaluationSpec parseEvaluation(YamlReader r) {
   DetectorEvaluationSpec e;
   e.fractions = r.getDoubleList("fractions", e.fractions, 1e-9, 1.0);
   e.target_fpr = r.getDoubleList("target_fpr", e.target_fpr, 1e-9, 1.0);
-  e.bootstrap = static_cast<int>(r.getInt("bootstrap", e.bootstrap, 0, 1000000));
+  // Found at validate time, not after computing (an empty list failed in rocCurve; duplicates made duplicate keys).
+  for (const char* key : {"fractions", "target_fpr"}) {
+    const auto& list = std::string(key) == "fractions" ? e.fractions : e.target_fpr;
+    if (list.empty()) fail("{} is empty: give at least one value, e.g. [0.3]", r.where(key));
+    for (std::size_t i = 0; i < list.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (list[i] == list[j]) fail("{} lists {} twice; keep one", r.where(key), list[i]);
+  }
+  // A 95% interval from fewer resamples is no interval (0 gave a zero-width "95% CI").
+  e.bootstrap = static_cast<int>(r.getInt("bootstrap", e.bootstrap, 20, 1000000));
   r.finish();
   return e;
 }

@@ -1,5 +1,7 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/dataset.hpp>
+
+#include "base/strict_number.hpp"
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/parallel.hpp>
@@ -68,12 +70,9 @@ std::map<std::string, PositionRow> parsePositionCsv(const std::string& text, con
     if (line_no == 1 && cells.size() >= 1 && cells[0] == "name") continue;
     if (cells.size() < 3)
       fail("{}:{}: expected name,x,y[,t], got '{}'", path.string(), line_no, line);
-    PositionRow row{};
-    try {
-      row = {std::stod(cells[1]), std::stod(cells[2])};
-    } catch (const std::exception&) {
-      fail("{}:{}: x and y must be numbers, got '{}'", path.string(), line_no, line);
-    }
+    const auto x = strictDouble(cells[1]), y = strictDouble(cells[2]);
+    if (!x || !y) fail("{}:{}: x and y must be numbers, got '{}'", path.string(), line_no, line);
+    const PositionRow row{*x, *y};
     if (!std::isfinite(row.x) || !std::isfinite(row.y))
       fail("{}:{}: x and y must be finite numbers, got '{}'; fix or drop the row", path.string(), line_no, line);
     if (auto [it, fresh] = first_line.emplace(cells[0], line_no); !fresh)
@@ -136,7 +135,11 @@ std::vector<double> framePositions(const Traverse& t, const DatasetSpec& spec, c
       fail("{}: frame name '{}' does not match positions.pattern '{}' (its first group must be "
            "the frame number)",
            where, name, spec.frame_pattern);
-    out.push_back(std::stod(m[1].str()) * spec.scale);
+    const auto number = strictDouble(m[1].str());
+    if (!number)
+      fail("{}: frame name '{}': positions.pattern '{}' captures '{}', not a number (its first group must be the "
+           "frame number, e.g. frame-(\\d+))", where, name, spec.frame_pattern, m[1].str());
+    out.push_back(*number * spec.scale);
   }
   return out;
 }

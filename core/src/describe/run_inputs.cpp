@@ -127,15 +127,29 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
   // Ranks or array tasks that start together: one describes, the others wait
   // for its files (written atomically) and read them.
   std::optional<FileLock> lock;
-  if (!cached()) {
+  auto takeLock = [&] {
     ensureDirectory(m.cache_dir, "feature cache folder");
     lock.emplace(fs::path(query_cache).replace_extension(".lock"), "features of " + use.label, log);
-  }
-  if (cached()) {
-    std::tie(out.reference, out.query) =
-        sideBySide([&] { return readNpy(ref_cache); }, [&] { return readNpy(query_cache); });
+  };
+  if (!cached()) takeLock();
+  // A damaged cache file (truncated by a full disk, a killed copy) is computed again, not a hard error.
+  auto readCache = [&] {
+    try {
+      std::tie(out.reference, out.query) =
+          sideBySide([&] { return readNpy(ref_cache); }, [&] { return readNpy(query_cache); });
+      return true;
+    } catch (const Error& e) {
+      if (log) *log << fmt::format("  warning: cached features of {} are unreadable ({}); computing them again\n",
+                                   use.label, e.what());
+      fs::remove(ref_cache, ec);
+      fs::remove(query_cache, ec);
+      return false;
+    }
+  };
+  if (cached() && readCache()) {
     record.cached = true;
   } else {
+    if (!lock) takeLock();
     descriptor->fit(data.reference);
     ProgressBar ref_bar(log, use.label + " reference");
     out.reference = descriptor->describe(data.reference, std::ref(ref_bar));

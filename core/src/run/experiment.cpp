@@ -384,11 +384,15 @@ std::vector<fs::path> trainDetectorsFromManifest(const fs::path& file, Registry&
   return trainDetectors(registry, m, inputs, log);
 }
 
-int validateManifestFile(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides) {
-  YAML::Node root = loadManifestYaml(file, overrides);
+int validateManifestFile(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides,
+                         bool multirun) {
+  // -m as `run -m` reads it: key=a,b,c overrides become a sweep.
+  const Multirun split = splitMultirun(overrides, multirun);
+  YAML::Node root = loadManifestYaml(file, split.plain);
+  for (const auto& [key, values] : split.swept) root["sweep"][key] = values;
   const auto points = expandSweep(root, file);
   for (const auto& point : points) {
-    auto all = overrides;
+    auto all = split.plain;
     all.insert(all.end(), point.overrides.begin(), point.overrides.end());
     const Manifest m = parseManifest(loadManifestYaml(file, all), file);
     registry.loadDefault(m.plugin_path);

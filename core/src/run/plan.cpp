@@ -115,6 +115,24 @@ std::string resultHash(const Registry& registry, const Manifest& m) {
   return Hasher().add("result").add(resolvedManifestYaml(r)).hex();
 }
 
+// Every plugin the run names, nested ones included, resolved before anything
+// is written or computed (an unknown defence of descriptor 1 failed only
+// after descriptor 0's units ran, leaving plan.json behind).
+void checkPluginUses(const Registry& registry, const Manifest& m) {
+  auto check = [&](PluginKind kind, const PluginUse& use) { (void)resolvePluginParams(registry, kind, use); };
+  for (const auto& d : m.descriptors) {
+    check(PluginKind::Descriptor, d);
+    if (d.defence) check(PluginKind::Defence, *d.defence);
+  }
+  for (const auto& a : m.attacks.list) check(PluginKind::Attack, a);
+  for (const auto& method : m.methods) {
+    check(PluginKind::Navigator, method.navigator);
+    if (method.detector) check(PluginKind::Detector, *method.detector);
+    if (method.matcher) check(PluginKind::Matcher, *method.matcher);
+    if (method.defence) check(PluginKind::Defence, *method.defence);
+  }
+}
+
 std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
   std::vector<WorkUnit> units;
   for (const Study* study : studies())
@@ -153,6 +171,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     prepared.manifest = as_base ? base : parseManifest(loadManifestYaml(file, run_overrides), file);
     const Manifest& m = prepared.manifest;
     registry.loadDefault(m.plugin_path);
+    checkPluginUses(registry, m);
     prepared.listed.data = std::make_shared<const Dataset>(loadDataset(m.dataset));
     const Dataset& data = *prepared.listed.data;
     prepared.listed.hashes = hashTraverses(data, m.cache_dir);

@@ -1,0 +1,32 @@
+// Internal: a whole text cell read as a number, or nothing. strtod's grammar
+// with spaces around it allowed and nothing else: "1.23abc" and "0abc" are
+// not numbers (strtod and stod stop early and call them 1.23 and 0).
+#pragma once
+#include <cctype>
+#include <cstdlib>
+#include <optional>
+#include <string>
+
+namespace advpr {
+
+namespace detail {
+template <typename T, typename Parse>
+std::optional<T> strictParse(const std::string& cell, Parse parse) {
+  const char* begin = cell.c_str();
+  char* end = nullptr;
+  const T value = parse(begin, &end);
+  if (end == begin) return std::nullopt;
+  while (*end && std::isspace(static_cast<unsigned char>(*end))) ++end;
+  if (*end) return std::nullopt;
+  return value;
+}
+}  // namespace detail
+
+inline std::optional<double> strictDouble(const std::string& cell) {
+  return detail::strictParse<double>(cell, [](const char* s, char** e) { return std::strtod(s, e); });
+}
+inline std::optional<float> strictFloat(const std::string& cell) {
+  return detail::strictParse<float>(cell, [](const char* s, char** e) { return std::strtof(s, e); });
+}
+
+}  // namespace advpr
