@@ -96,8 +96,14 @@ grep -q "tp: 0.9" "$work/multi/run001/manifest.resolved.yaml"
 detectors=$("$advpr" plugins detector)
 grep -q "integrity_monitor" <<<"$detectors"
 ! grep -q "^attack" <<<"$detectors"
-# The Python loader reads the sweep into one table, one block of rows per run.
+# The Python loader reads the sweep into one table, one block of rows per run, a column per swept key.
 table=$(python3 "$src/tools/load_results.py" "$work/multi")
-grep -q "^run000,methods.aad_75.detector.params.tp=0.6,paradigm" <<<"$table"
-grep -q "^run001,methods.aad_75.detector.params.tp=0.9,paradigm,.*,aad_75,detector_tpr," <<<"$table"
+grep -q "^run,kind,seed,dataset,unit,methods.aad_75.detector.params.tp,descriptor,method,metric,attack,value" <<<"$table"
+grep -q "^run001,paradigm,.*,0.9,.*,aad_75,detector_tpr,," <<<"$table"
+# The manifest's method order (resolved manifest), which the loader must keep.
+order=$(/usr/bin/python3 -c "
+import sys, yaml
+print(','.join(m['name'] for m in yaml.safe_load(open(sys.argv[1]))['methods']))" \
+  "$work/multi/run000/manifest.resolved.yaml")
+/usr/bin/python3 "$src/tests/load_results_check.py" "$src" "$work/multi" "$order"
 echo "cli multirun and plugin kinds: ok"

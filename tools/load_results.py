@@ -1,26 +1,51 @@
 #!/usr/bin/env python3
-"""Reads an advpr results folder, or a sweep's folder of runs, into one table.
+"""Reads an advpr results folder, or a sweep's folder of runs, into one long table.
 
+    import sys; sys.path.insert(0, "tools")
     from load_results import load
-    table = load("results/table2-corridor")           # pandas.DataFrame if pandas is installed
-    rows = load("results/fig6-lov-corridor", as_rows=True)  # plain list of dicts
+    summary = load("results/fig6-lov-corridor")                # pandas.DataFrame (Debian: python3-pandas)
+    trials = load("results/fig6-lov-corridor", table="trials")  # one row per trial x metric
+    rows = load("results/table2-corridor", as_rows=True)        # plain list of dicts, no pandas needed
 
-One row per descriptor x method x metric of every run's summary.csv (and of
-detector_evaluation.csv for detector evaluations), with the run's folder, its
-sweep point, seed and dataset from record.json, so sweeps line up side by
-side. Run as a script it prints the table as CSV:
-
-    python3 tools/load_results.py results/fig6-lov-corridor > all.csv
+Tables: `summary` (summary.csv: per descriptor x method x metric), `trials`
+(trials.csv: the same per trial) and `evaluation` (detector_evaluation.csv).
+Every row carries its run's folder, kind, seed, data set and unit, and one
+column per swept key (`scenario.zones`, ...: numbers where every value is one),
+so the points of a sweep line up side by side. A metric named per attack
+(`detector_tpr:flat-noise`) is split into `metric` and `attack`; detector
+evaluations give `attack` and `share` as columns. With pandas, `descriptor`,
+`method` and `attack` are ordered categoricals in the manifest's order (a
+pivot keeps the paper's column order, not the alphabet's).
 """
+import argparse
 import csv
 import json
 import os
+import re
+import signal
 import sys
+
+TABLES = {"summary": "summary.csv", "trials": "trials.csv", "evaluation": "detector_evaluation.csv"}
+# A sweep point is written "key=value,key2=value2"; a value may hold commas (a list), a key never does.
+_NEXT_KEY = re.compile(r",(?=[A-Za-z_][\w.\-]*=)")
+
+
+def sweep_values(label):
+    """{'scenario.zones': '4', 'methods.aad.detector.params.tp': '0.9'} from a run's sweep_point."""
+    if not label:
+        return {}
+    out = {}
+    for part in _NEXT_KEY.split(label):
+        key, _, value = part.partition("=")
+        out[key] = value
+    return out
 
 
 def _runs(folder):
     if os.path.exists(os.path.join(folder, "record.json")):
         return [folder]
+    if not os.path.isdir(folder):
+        raise FileNotFoundError(f"{folder}: no such folder")
     runs = sorted(os.path.join(folder, d) for d in os.listdir(folder)
                   if os.path.exists(os.path.join(folder, d, "record.json")))
     if not runs:
@@ -28,48 +53,101 @@ def _runs(folder):
     return runs
 
 
-def _rows_of(run):
+def _split_metric(row):
+    metric, _, attack = row["metric"].partition(":")
+    return metric, attack
+
+
+def _rows_of(run, table):
     with open(os.path.join(run, "record.json")) as f:
         record = json.load(f)
     if not record.get("complete"):
         return []
-    common = {"run": os.path.basename(os.path.normpath(run)), "sweep_point": record.get("sweep_point", ""),
-              "kind": record.get("kind", ""), "seed": record.get("seed"),
-              "dataset": record.get("dataset", {}).get("name", ""), "unit": record.get("dataset", {}).get("unit", "")}
+    common = {"run": os.path.basename(os.path.normpath(run)), "kind": record.get("kind", ""),
+              "seed": record.get("seed"), "dataset": record.get("dataset", {}).get("name", ""),
+              "unit": record.get("dataset", {}).get("unit", "")}
+    common.update(sweep_values(record.get("sweep_point", "")))
+    path = os.path.join(run, TABLES[table])
+    if not os.path.exists(path):
+        return []
     rows = []
-    summary = os.path.join(run, "summary.csv")
-    if os.path.exists(summary):
-        with open(summary, newline="") as f:
-            for r in csv.DictReader(f):
-                rows.append(dict(common, descriptor=r["descriptor"], method=r["method"], metric=r["metric"],
-                                 value=float(r["value"])))
-    evaluation = os.path.join(run, "detector_evaluation.csv")
-    if os.path.exists(evaluation):
-        with open(evaluation, newline="") as f:
-            for r in csv.DictReader(f):
-                rows.append(dict(common, descriptor=r["descriptor"], method=r["detector"],
-                                 metric=f"{r['metric']}[{r['attack']},{r['fraction']}]", value=float(r["value"])))
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            if table == "evaluation":
+                rows.append(dict(common, descriptor=r["descriptor"], method=r["detector"], attack=r["attack"],
+                                 share=r["fraction"], metric=r["metric"], value=float(r["value"])))
+                continue
+            metric, attack = _split_metric(r)
+            row = dict(common, descriptor=r["descriptor"], method=r["method"], metric=metric, attack=attack)
+            if table == "trials":
+                row["trial"] = int(r["trial"])
+            row["value"] = float(r["value"])
+            rows.append(row)
     return rows
 
 
-def load(folder, as_rows=False):
-    rows = [row for run in _runs(folder) for row in _rows_of(run)]
+def _numeric(values):
+    try:
+        return [float(v) for v in values]
+    except (TypeError, ValueError):
+        return None
+
+
+def _frame(rows, sweep_keys):
+    import pandas
+    frame = pandas.DataFrame(rows)
+    for key in sweep_keys:  # numbers where every value is one
+        numbers = _numeric(frame[key].tolist())
+        if numbers is not None:
+            frame[key] = numbers
+    for column in ("descriptor", "method", "attack"):
+        if column in frame:  # first appearance = the order the run wrote them = the manifest's
+            order = list(dict.fromkeys(frame[column].tolist()))
+            frame[column] = pandas.Categorical(frame[column], categories=order, ordered=True)
+    return frame
+
+
+def load(folder, table="summary", as_rows=False):
+    """The runs under `folder` as one long table (see the module's help)."""
+    if table not in TABLES:
+        raise ValueError(f"table must be one of {', '.join(TABLES)}, not {table!r}")
+    runs = _runs(folder)
+    rows = [row for run in runs for row in _rows_of(run, table)]
+    sweep_keys = list(dict.fromkeys(k for run in runs for k in sweep_values(_sweep_point(run))))
+    for row in rows:  # every row has every swept key (a run may not sweep all)
+        for key in sweep_keys:
+            row.setdefault(key, "")
     if as_rows:
         return rows
     try:
-        import pandas
+        import pandas  # noqa: F401
     except ImportError:
         return rows
-    return pandas.DataFrame(rows)
+    return _frame(rows, sweep_keys)
+
+
+def _sweep_point(run):
+    with open(os.path.join(run, "record.json")) as f:
+        return json.load(f).get("sweep_point", "")
 
 
 def main(argv):
-    if len(argv) != 2:
-        print(__doc__, file=sys.stderr)
-        return 2
-    rows = load(argv[1], as_rows=True)
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `load_results.py F | head` ends quietly
+    parser = argparse.ArgumentParser(
+        prog="load_results.py", description="Print an advpr results folder (or a sweep of them) as one long CSV.",
+        epilog="Columns: run, kind, seed, dataset, unit, one per swept key, descriptor, method, metric, attack, "
+               "[share | trial], value.")
+    parser.add_argument("folder", help="a run's output folder, or a sweep's (holding run000, run001, ...)")
+    parser.add_argument("--table", choices=sorted(TABLES), default="summary",
+                        help="summary.csv (default), trials.csv (per trial) or detector_evaluation.csv")
+    args = parser.parse_args(argv[1:])
+    try:
+        rows = load(args.folder, table=args.table, as_rows=True)
+    except FileNotFoundError as e:
+        print(f"load_results.py: {e}", file=sys.stderr)
+        return 1
     if not rows:
-        print(f"{argv[1]}: no finished runs", file=sys.stderr)
+        print(f"{args.folder}: no finished runs with {TABLES[args.table]}", file=sys.stderr)
         return 1
     writer = csv.DictWriter(sys.stdout, fieldnames=list(rows[0].keys()))
     writer.writeheader()
