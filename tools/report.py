@@ -44,7 +44,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 # Beside this file (the build tree and the installed share/advpr/tools alike).
-from report_pages import md_to_html, read_csv, save, sweep_report, write_page  # noqa: E402
+from report_pages import (MEDIAN, in_order, md_to_html, panel_grid, paper_order, read_csv, save,  # noqa: E402
+                          split_axis, sweep_report, write_page)
 
 FIGURES = {
     "fig3_attack_types": "Fig. 3 - along-track error per attack type (noise vs patch)",
@@ -122,29 +123,22 @@ def unit_of(record):
     return f"{unit} ({note})" if note else unit
 
 
-def split_axis(ax, values):
-    """The paper's split linear/logarithmic axis: linear near zero, log above."""
-    top = max([v for v in values if v > 0] or [1.0])
-    ax.set_yscale("symlog", linthresh=max(1.0, top / 100.0))
-    ax.set_ylim(bottom=0)
-
-
 def fig3(rows, out, unit):
     fractions = sorted({float(r["fraction"]) for r in rows if r["attack"] != "clean"})
     if not fractions:
         return "ablation.csv has no attacked groups"
     target = min(fractions, key=lambda f: abs(f - 0.4))
-    descriptors = sorted({r["descriptor"] for r in rows})
-    fig, axes = plt.subplots(1, len(descriptors), figsize=(6 * len(descriptors), 4.5), squeeze=False)
-    for ax, d in zip(axes[0], descriptors):
+    descriptors = in_order(r["descriptor"] for r in rows)
+    fig, axes = panel_grid(len(descriptors))
+    for ax, d in zip(axes, descriptors):
         groups = defaultdict(list)
         for r in rows:
             if r["descriptor"] == d and (r["attack"] == "clean" or abs(float(r["fraction"]) - target) < 1e-9):
                 groups[r["attack"]].append(float(r["error"]))
-        names = ["clean"] + sorted(g for g in groups if g != "clean")
+        names = ["clean"] + paper_order(g for g in groups if g != "clean")
         data = [groups[n] for n in names]
         colours = ["#bbbbbb" if n == "clean" else ("#d95f02" if "patch" in n else "#1b9e77") for n in names]
-        box = ax.boxplot(data, patch_artist=True, showfliers=True, flierprops={"markersize": 2})
+        box = ax.boxplot(data, patch_artist=True, showfliers=True, flierprops={"markersize": 2}, medianprops=MEDIAN)
         for patch, c in zip(box["boxes"], colours):
             patch.set_facecolor(c)
         ax.set_xticks(range(1, len(names) + 1), names, rotation=45, ha="right")
@@ -152,26 +146,28 @@ def fig3(rows, out, unit):
         ax.set_title(f"{d} ({100 * target:.0f}% attacked)")
         ax.set_ylabel(f"along-track error ({unit})")
         ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
     save(fig, out, "fig3_attack_types")
     return None
 
 
 def fig4(rows, out, unit):
-    descriptors = sorted({r["descriptor"] for r in rows})
-    fig, axes = plt.subplots(1, len(descriptors), figsize=(6 * len(descriptors), 4.5), squeeze=False)
-    for ax, d in zip(axes[0], descriptors):
+    descriptors = in_order(r["descriptor"] for r in rows)
+    fig, axes = panel_grid(len(descriptors))
+    for ax, d in zip(axes, descriptors):
         by_fraction = defaultdict(list)  # pooled over attack types = type drawn uniformly per query
         for r in rows:
             if r["descriptor"] == d and r["attack"] != "clean":
                 by_fraction[float(r["fraction"])].append(float(r["error"]))
         fr = sorted(by_fraction)
-        ax.boxplot([by_fraction[f] for f in fr], showfliers=True, flierprops={"markersize": 2})
+        ax.boxplot([by_fraction[f] for f in fr], showfliers=True, flierprops={"markersize": 2}, medianprops=MEDIAN)
         ax.set_xticks(range(1, len(fr) + 1), [f"{100 * f:.0f}%" for f in fr])
         split_axis(ax, [v for f in fr for v in by_fraction[f]])
         ax.set_title(d)
         ax.set_xlabel("share of the query representation attacked")
         ax.set_ylabel(f"along-track error ({unit})")
         ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
     save(fig, out, "fig4_attack_fraction")
     return None
 
@@ -192,23 +188,26 @@ def note_simulated(path):
 
 
 def fig5(rows, out):
-    descriptor = rows[0]["descriptor"]
-    methods, values = [], defaultdict(lambda: defaultdict(list))
+    """One row of three panels per descriptor: with real detectors in the loop their flags change the
+    robot's states, so the attack metrics differ between descriptors."""
+    descriptors = in_order(r["descriptor"] for r in rows)
+    methods = in_order(r["method"] for r in rows)
+    values = defaultdict(lambda: defaultdict(list))  # (descriptor, metric) -> method -> per-trial values
     for r in rows:
-        if r["descriptor"] != descriptor:
-            continue
-        if r["method"] not in methods:
-            methods.append(r["method"])
-        values[r["metric"]][r["method"]].append(float(r["value"]))
+        values[(r["descriptor"], r["metric"])][r["method"]].append(float(r["value"]))
     panels = [("attacked_share", "% of queries attacked", 100), ("unsafe_share", "% of queries at the unsafe state", 100),
               ("longest_attack", "longest continuous attack (queries)", 1)]
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
-    for ax, (key, label, scale) in zip(axes, panels):
-        ax.boxplot([[scale * v for v in values[key][m]] for m in methods], showfliers=True, flierprops={"markersize": 2})
-        ax.set_xticks(range(1, len(methods) + 1), [method_label(m) for m in methods], rotation=45, ha="right")
-        ax.set_ylabel(label)
-        ax.grid(axis="y", alpha=0.3)
-    fig.suptitle(f"over trials ({descriptor}; the attack metrics do not depend on the descriptor)")
+    fig, axes = plt.subplots(len(descriptors), 3, figsize=(16, 4.8 * len(descriptors)), squeeze=False)
+    for row, d in zip(axes, descriptors):
+        for ax, (key, label, scale) in zip(row, panels):
+            ax.boxplot([[scale * v for v in values[(d, key)][m]] for m in methods], showfliers=True,
+                       flierprops={"markersize": 2}, medianprops=MEDIAN)
+            ax.set_xticks(range(1, len(methods) + 1), [method_label(m) for m in methods], rotation=45, ha="right")
+            ax.set_ylabel(label)
+            ax.set_title(d, fontsize=10)
+            ax.grid(axis="y", alpha=0.3)
+    fig.suptitle("attack metrics over trials, per descriptor (a detector's flags change the states the robot is in)")
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_figheight()))  # room for the title
     save(fig, out, "fig5_attack_metrics")
     return None
 

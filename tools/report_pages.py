@@ -1,6 +1,6 @@
-"""What report.py's pages share: CSV and figure I/O, the Markdown-to-HTML helper,
-and the sweep page (a folder of run000, run001, ...). report.py imports it
-from the folder it sits in."""
+"""What report.py's pages share: CSV and figure I/O, the figures' axes, order
+and layout, the Markdown-to-HTML helper, and the sweep page (a folder of
+run000, run001, ...). report.py imports it from the folder it sits in."""
 import csv
 import html
 import json
@@ -19,6 +19,46 @@ def save(fig, out, name):
     for ext in ("png", "svg"):
         fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=120, bbox_inches="tight")
     plt.close(fig)
+
+
+def split_axis(ax, values):
+    """The paper's split linear/logarithmic axis: linear near zero, log above."""
+    top = max([v for v in values if v > 0] or [1.0])
+    ax.set_yscale("symlog", linthresh=max(1.0, top / 100.0))
+    ax.set_ylim(bottom=0)
+
+
+# The paper's order of attack families (Sec. III-A), noise before patch within each.
+PAPER_FAMILIES = ["flat", "random", "query", "reference"]
+
+
+def in_order(values):
+    """Distinct values in the order the run wrote them (the manifest's)."""
+    return list(dict.fromkeys(values))
+
+
+def paper_order(attacks):
+    """Attacks in the paper's family order (flat, random, query, reference), others after, each as written."""
+    def rank(name):
+        family = name.split("-")[0]
+        return PAPER_FAMILIES.index(family) if family in PAPER_FAMILIES else len(PAPER_FAMILIES)
+    written = in_order(attacks)
+    return sorted(written, key=lambda a: (rank(a), written.index(a)))
+
+
+def panel_grid(count, width=6.0, height=4.5, columns=2):
+    """One panel per item in a grid at most `columns` wide, each panel full size (fonts stay readable)."""
+    cols = min(columns, count)
+    rows = (count + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows), squeeze=False)
+    flat = [ax for row in axes for ax in row]
+    for ax in flat[count:]:
+        ax.set_visible(False)
+    return fig, flat[:count]
+
+
+# Boxes of one colour with the median drawn over them in black, so it shows in every box.
+MEDIAN = {"color": "black", "linewidth": 2.0}
 
 
 def write_page(out, parts, summary):
