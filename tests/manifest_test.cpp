@@ -92,7 +92,7 @@ TEST(Manifest, UnknownKeyNamesFileLineAndKey) {
 
 TEST(Manifest, WrongTypeAndOutOfRangeAreErrors) {
   auto message = parseError(std::string(kMinimal) + "seed: many\n");
-  EXPECT_NE(message.find("key 'seed' must be a integer"), std::string::npos) << message;
+  EXPECT_NE(message.find("key 'seed' must be an integer"), std::string::npos) << message;
   message = parseError(std::string(kMinimal) + "scenario:\n  attack_probability: {safe: 1.5}\n");
   EXPECT_NE(message.find("scenario.attack_probability.safe' = 1.5 is out of range [0, 1]"), std::string::npos) << message;
   message = parseError(kMinimal, {"attacks.fraction=[0.6, 0.2]"});
@@ -139,6 +139,20 @@ TEST(Manifest, NonUtf8BytesAreNamedWithLineAndColumn) {
   EXPECT_NE(message.find(":6: byte 0xE9"), std::string::npos) << message;
   EXPECT_EQ(parseError(std::string(kMinimal) + "# caf\xc3\xa9 \xe2\x82\xac\n"), "") << "UTF-8 is fine";
   EXPECT_NE(parseError(kMinimal, {"name=caf\xe9"}).find("command-line override 'name'"), std::string::npos);
+}
+
+TEST(Manifest, ResolvedManifestWritesNumbersAsWritten) {
+  const auto file = writeManifest("numbers.yaml", kMinimal);
+  const auto m = advpr::parseManifest(
+      advpr::loadManifestYaml(file, {"attacks.fraction=[0.1, 0.3]", "scenario.attack_probability.safe=0.1"}), file);
+  const std::string yaml = advpr::resolvedManifestYaml(m);
+  EXPECT_NE(yaml.find("fraction: [0.1, 0.3]"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("safe: 0.1,"), std::string::npos) << yaml;
+  EXPECT_EQ(yaml.find("0000000"), std::string::npos) << "float noise (0.10000000000000001): " << yaml;
+  // And the text reads back as the same numbers.
+  const auto again = advpr::parseManifest(YAML::Load(yaml), file);
+  EXPECT_EQ(again.attacks.fraction_min, 0.1);
+  EXPECT_EQ(again.scenario.attack_probability_safe, 0.1);
 }
 
 TEST(Manifest, OverridesByPathIndexAndName) {

@@ -125,7 +125,7 @@ TEST(Params, ResolveFillsDefaultsAndRejectsBadValues) {
   EXPECT_EQ(p.canonical(), "mode=noise;n=3;tp=1");
   EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"tp", 1.5}}, "m.yaml:3"); }).find("m.yaml:3: parameter 'tp' = 1.5 is out of range [0, 1]"), std::string::npos);
   EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"mode", std::string("blob")}}, "x"); }).find("not one of: noise, patch"), std::string::npos);
-  EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"n", 2.5}}, "x"); }).find("must be a int"), std::string::npos);
+  EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"n", 2.5}}, "x"); }).find("must be an int"), std::string::npos);
   EXPECT_NE(errorOf([&] { advpr::Params::resolve(specs, {{"typo", 1.0}}, "x"); }).find("unknown parameter 'typo'"), std::string::npos);
 }
 

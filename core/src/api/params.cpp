@@ -55,13 +55,17 @@ std::string rangeText(const ParamSpec& spec) {
   return fmt::format("[{}, {}]", spec.min ? fmt::format("{}", *spec.min) : "-inf",
                      spec.max ? fmt::format("{}", *spec.max) : "inf");
 }
+// "an integer", "a string" ("must be a integer" read badly).
+std::string withArticle(const std::string& noun) {
+  return (!noun.empty() && std::string("aeiou").find(noun[0]) != std::string::npos ? "an " : "a ") + noun;
+}
 }  // namespace
 
 std::optional<std::string> checkParam(const ParamSpec& spec, const ParamValue& value) {
   ParamType got = typeOf(value);
   // An integer literal is a valid double.
   if (got != spec.type && !(spec.type == ParamType::Double && got == ParamType::Int))
-    return fmt::format("parameter '{}' must be a {}, got {} '{}'", spec.name, toString(spec.type),
+    return fmt::format("parameter '{}' must be {}, got {} '{}'", spec.name, withArticle(toString(spec.type)),
                        toString(got), toString(value));
   if (spec.type == ParamType::Int || spec.type == ParamType::Double) {
     double x = got == ParamType::Int ? static_cast<double>(std::get<std::int64_t>(value))

@@ -28,14 +28,15 @@ class ProgressBar {
       const std::size_t decile = total ? 10 * done / total : 10;
       if (decile == last_decile_ && done < total) return;
       last_decile_ = decile;
-      *log_ << fmt::format("  {} {}/{}{}\n", what_, done, total, eta(done, total)) << std::flush;
+      *log_ << fmt::format("  {} {}/{}{}{}\n", what_, done, total, rate(done), eta(done, total)) << std::flush;
       return;
     }
     const auto now = Clock::now();
     if (done < total && now - last_ < std::chrono::milliseconds(500)) return;
     last_ = now;
-    *log_ << fmt::format("\r  {} {}/{} ({:.0f}%){}   ", what_, done, total, 100.0 * done / std::max<std::size_t>(total, 1),
-                         eta(done, total))
+    // "\033[K" clears to the end of the line: a shorter line leaves nothing of the longer one behind.
+    *log_ << fmt::format("\r\033[K  {} {}/{} ({:.0f}%){}{}", what_, done, total,
+                         100.0 * done / std::max<std::size_t>(total, 1), rate(done), eta(done, total))
           << (done >= total ? "\n" : "") << std::flush;
   }
 
@@ -49,6 +50,14 @@ class ProgressBar {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     const auto left = static_cast<long long>(elapsed / done * (total - done) + 0.5);
     return left >= 60 ? fmt::format(", ETA {}m {:02d}s", left / 60, left % 60) : fmt::format(", ETA {}s", left);
+  }
+
+  // ", 840/s" (", 2.5/s" below 10 a second); "" before the first item is done.
+  std::string rate(std::size_t done) const {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    if (done == 0 || elapsed <= 0) return "";
+    const double per_second = done / elapsed;
+    return per_second >= 10 ? fmt::format(", {:.0f}/s", per_second) : fmt::format(", {:.2g}/s", per_second);
   }
 
   std::size_t last_decile_ = 99;

@@ -3,6 +3,8 @@
 // evaluation, attacks, methods and ablation (config/manifest_sections.hpp).
 #include "config/manifest_sections.hpp"
 
+#include <type_traits>
+
 #include <advpr/match.hpp>
 
 #include <algorithm>
@@ -154,6 +156,23 @@ DetectorEvaluationSpec parseEvaluation(YamlReader r) {
   return e;
 }
 
+namespace {
+// Numbers as their shortest round-trip text: 0.1, not yaml-cpp's 0.10000000000000001.
+template <typename T>
+auto num(T v) {
+  if constexpr (std::is_floating_point_v<T>) return fmt::format("{}", v);
+  else return v;
+}
+struct NumberList {
+  const std::vector<double>& values;
+};
+YAML::Emitter& operator<<(YAML::Emitter& out, const NumberList& list) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (double v : list.values) out << num(v);
+  return out << YAML::EndSeq;
+}
+}  // namespace
+
 void emitPluginUse(YAML::Emitter& out, const PluginUse& use) {
   out << YAML::BeginMap << YAML::Key << "plugin" << YAML::Value << use.plugin << YAML::Key << "name"
       << YAML::Value << use.label << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
@@ -187,9 +206,9 @@ void emitDataset(YAML::Emitter& out, const DatasetSpec& d) {
   if (d.hasCalibration()) emitTraverse(out, "calibration", d.calibration);
   out << YAML::Key << "positions" << YAML::Value << YAML::BeginMap << YAML::Key << "from" << YAML::Value
       << d.positions_from << YAML::Key << "pattern" << YAML::Value << d.frame_pattern << YAML::Key << "scale"
-      << YAML::Value << d.scale << YAML::Key << "unit" << YAML::Value << d.unit << YAML::Key << "unit_note"
+      << YAML::Value << num(d.scale) << YAML::Key << "unit" << YAML::Value << d.unit << YAML::Key << "unit_note"
       << YAML::Value << d.unit_note << YAML::EndMap;
-  out << YAML::Key << "tolerance" << YAML::Value << d.tolerance << YAML::Key << "stride" << YAML::Value << d.stride
+  out << YAML::Key << "tolerance" << YAML::Value << num(d.tolerance) << YAML::Key << "stride" << YAML::Value << d.stride
       << YAML::EndMap;
 }
 
@@ -206,7 +225,7 @@ void parseAttacks(YamlReader attacks, AttackSpec& a) {
 
 void emitAttacks(YAML::Emitter& out, const AttackSpec& a) {
   out << YAML::BeginMap << YAML::Key << "space" << YAML::Value << toString(a.space) << YAML::Key << "fraction"
-      << YAML::Value << YAML::Flow << YAML::BeginSeq << a.fraction_min << a.fraction_max << YAML::EndSeq
+      << YAML::Value << YAML::Flow << YAML::BeginSeq << num(a.fraction_min) << num(a.fraction_max) << YAML::EndSeq
       << YAML::Key << "list" << YAML::Value;
   emitPluginList(out, a.list);
   out << YAML::EndMap;
@@ -220,15 +239,15 @@ void emitScenario(YAML::Emitter& out, const ScenarioSpec& s) {
         << "advance" << YAML::Value << state.advance << YAML::EndMap;
   out << YAML::EndSeq << YAML::Key << "initial_state" << YAML::Value << s.initial_state;
   out << YAML::Key << "attack_probability" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "safe"
-      << YAML::Value << s.attack_probability_safe << YAML::Key << "unsafe" << YAML::Value
-      << s.attack_probability_unsafe << YAML::EndMap;
+      << YAML::Value << num(s.attack_probability_safe) << YAML::Key << "unsafe" << YAML::Value
+      << num(s.attack_probability_unsafe) << YAML::EndMap;
   out << YAML::Key << "rejected_estimate" << YAML::Value << toString(s.rejected_estimate);
   out << YAML::Key << "zone_allocation" << YAML::Value << toString(s.zone_allocation);
   out << YAML::Key << "odometry" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "drift"
-      << YAML::Value << s.odometry.drift << YAML::Key << "jitter" << YAML::Value << s.odometry.jitter
+      << YAML::Value << num(s.odometry.drift) << YAML::Key << "jitter" << YAML::Value << num(s.odometry.jitter)
       << YAML::EndMap;
   out << YAML::Key << "motion" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "speed"
-      << YAML::Value << s.motion.speed << YAML::Key << "segment" << YAML::Value << s.motion.segment << YAML::EndMap;
+      << YAML::Value << num(s.motion.speed) << YAML::Key << "segment" << YAML::Value << num(s.motion.segment) << YAML::EndMap;
   out << YAML::Key << "start" << YAML::Value << (s.start_known ? "known" : "unknown") << YAML::EndMap;
 }
 
@@ -289,7 +308,7 @@ void parseAblation(YamlReader ablation, AblationSpec& a) {
 
 void emitAblation(YAML::Emitter& out, const AblationSpec& a) {
   out << YAML::BeginMap << YAML::Key << "with_paradigm" << YAML::Value << a.with_paradigm << YAML::Key << "trials"
-      << YAML::Value << a.trials << YAML::Key << "fractions" << YAML::Value << YAML::Flow << a.fractions
+      << YAML::Value << a.trials << YAML::Key << "fractions" << YAML::Value << NumberList{a.fractions}
       << YAML::Key << "choose" << YAML::Value << toString(a.choose) << YAML::EndMap;
 }
 
@@ -302,11 +321,11 @@ double parseMetrics(YamlReader metrics, double lov_threshold) {
 }
 
 void emitMetrics(YAML::Emitter& out, double lov_threshold) {
-  out << YAML::BeginMap << YAML::Key << "lov_threshold" << YAML::Value << lov_threshold << YAML::EndMap;
+  out << YAML::BeginMap << YAML::Key << "lov_threshold" << YAML::Value << num(lov_threshold) << YAML::EndMap;
 }
 
 void emitCalibration(YAML::Emitter& out, const CalibrationSpec& c) {
-  out << YAML::Flow << YAML::BeginMap << YAML::Key << "share" << YAML::Value << c.share << YAML::Key << "block"
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << "share" << YAML::Value << num(c.share) << YAML::Key << "block"
       << YAML::Value << c.block << YAML::Key << "passes" << YAML::Value << c.passes << YAML::Key << "held_out_family"
       << YAML::Value << c.held_out_family << YAML::Key << "loop_scores" << YAML::Value
       << (c.loop_scores_evaluation ? "evaluation" : "all") << YAML::Key << "folds" << YAML::Value << c.folds
@@ -314,8 +333,8 @@ void emitCalibration(YAML::Emitter& out, const CalibrationSpec& c) {
 }
 
 void emitEvaluation(YAML::Emitter& out, const DetectorEvaluationSpec& e) {
-  out << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value << YAML::Flow << e.fractions << YAML::Key
-      << "target_fpr" << YAML::Value << YAML::Flow << e.target_fpr << YAML::Key << "bootstrap" << YAML::Value
+  out << YAML::BeginMap << YAML::Key << "fractions" << YAML::Value << NumberList{e.fractions} << YAML::Key
+      << "target_fpr" << YAML::Value << NumberList{e.target_fpr} << YAML::Key << "bootstrap" << YAML::Value
       << e.bootstrap << YAML::EndMap;
 }
 

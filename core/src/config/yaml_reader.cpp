@@ -146,11 +146,12 @@ YamlReader YamlReader::child(const std::string& key) {
 namespace {
 template <typename T>
 T scalarAs(const YAML::Node& n, const std::string& where, const char* type) {
-  if (!n.IsScalar()) fail("{} must be a {}, got a {}", where, type, n.IsSequence() ? "list" : "mapping");
+  const std::string article = std::string("aeiou").find(type[0]) != std::string::npos ? "an" : "a";
+  if (!n.IsScalar()) fail("{} must be {} {}, got a {}", where, article, type, n.IsSequence() ? "list" : "mapping");
   try {
     return n.as<T>();
   } catch (const YAML::Exception&) {
-    fail("{} must be a {}, got '{}'", where, type, n.Scalar());
+    fail("{} must be {} {}, got '{}'", where, article, type, n.Scalar());
   }
 }
 }  // namespace
