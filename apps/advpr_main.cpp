@@ -11,6 +11,7 @@
 #include "mpi_session.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -30,6 +31,8 @@ commands:
                                            run an experiment (every sweep point), or one shard of it
   merge OUT [PART_FOLDER ...]              merge the shards' parts into OUT's results
   validate MANIFEST [key=value ...]        check a manifest, its plugins, parameters and data
+  plan MANIFEST [key=value ...] [--shards N]
+                                           its work units and estimated compute, per shard
   train-detector MANIFEST [key=value ...]  train the manifest's learned detectors on its calibration split
   plugins [KIND]                           list loaded plugins (of one kind), their parameters and origin
   check-plugin LIB.so                      run the conformance suite on a plugin library
@@ -75,6 +78,17 @@ truncated, foreign or mislabelled one is set aside (OUT/parts/rejected/) and
 a usable copy from a PART_FOLDER takes its place. Fails naming each unit
 still missing, why, the shard that owns it and the command that computes it
 again; finished runs are left as they are.
+)";
+
+const char* kPlanHelp = R"(usage: advpr plan MANIFEST [key.path=value ...] [-m] [--shards N]
+
+Plans the manifest as `run` would (every plugin and the data checked) and
+prints its work units and their estimated compute at one thread, in total and
+for each of N shards, from the planner's cost model at this project's
+measured speed (features cached; describing traverses with a CNN comes on
+top). The last line, slurm_time=H:MM:SS, is a SLURM time limit for the
+largest shard: three times its estimate, at least 10 minutes
+(scripts/slurm/submit.sh uses it when no --time is given). Writes nothing.
 )";
 
 const char* kValidateHelp = R"(usage: advpr validate MANIFEST [key.path=value ...]
@@ -230,14 +244,35 @@ advpr::ShardSpec parseShard(const std::string& text) {
   advpr::fail("--shard '{}': expected K/N with 1 <= K <= N, e.g. --shard 2/4", text);
 }
 
+// "1:05:00" for 3900 s.
+std::string clock(double seconds) {
+  const auto s = static_cast<long long>(std::ceil(seconds));
+  return fmt::format("{}:{:02d}:{:02d}", s / 3600, s / 60 % 60, s % 60);
+}
+
+// advpr plan: the estimate, one line per shard, then slurm_time=.
+int printPlan(const std::string& manifest, advpr::Registry& registry, const advpr::RunOptions& options, int shards) {
+  const auto e = advpr::estimatePlan(manifest, registry, options.overrides, options.multirun, shards);
+  std::cout << fmt::format("{}: {} run{}, {} work units, about {} of compute at one thread\n", manifest, e.runs,
+                           e.runs == 1 ? "" : "s", e.units, clock(e.seconds));
+  double largest = 0;
+  for (std::size_t k = 0; k < e.shard_seconds.size() && shards > 1; ++k)
+    std::cout << fmt::format("  shard {}/{}: {} units, about {}\n", k + 1, shards, e.shard_units[k],
+                             clock(e.shard_seconds[k]));
+  for (double s : e.shard_seconds) largest = std::max(largest, s);
+  std::cout << fmt::format("slurm_time={}\n", clock(std::max(600.0, 3 * largest)));
+  return 0;
+}
+
 // advpr run | validate MANIFEST [key=value ...] [--force] [-m] [--shard K/N]
 int runOrValidate(const std::string& command, int argc, char** argv, const MpiSession& mpi) {
   if (wantsHelp(argc, argv) || argc < 3) {
-    std::cout << (command == "run" ? kRunHelp : kValidateHelp);
+    std::cout << (command == "run" ? kRunHelp : command == "plan" ? kPlanHelp : kValidateHelp);
     return argc < 3 ? 2 : 0;
   }
   advpr::RunOptions options;
   bool shard_given = false;
+  int shards = 1;
   for (int i = 3; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--force") options.force = true;
@@ -246,6 +281,12 @@ int runOrValidate(const std::string& command, int argc, char** argv, const MpiSe
       if (arg == "--shard" && i + 1 >= argc) advpr::fail("--shard needs K/N, e.g. --shard 2/4");
       options.shard = parseShard(arg == "--shard" ? argv[++i] : arg.substr(8));
       shard_given = true;
+    } else if (command == "plan" && (arg == "--shards" || arg.rfind("--shards=", 0) == 0)) {
+      if (arg == "--shards" && i + 1 >= argc) advpr::fail("--shards needs a number, e.g. --shards 8");
+      const std::string n = arg == "--shards" ? std::string(argv[++i]) : arg.substr(9);
+      if (n.empty() || n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos || std::stoi(n) < 1)
+        advpr::fail("--shards '{}': expected a number of shards of at least 1, e.g. --shards 8", n);
+      shards = std::stoi(n);
     } else options.overrides.push_back(arg);
   }
   if (mpi.active() && mpi.size() > 1) {
@@ -256,6 +297,7 @@ int runOrValidate(const std::string& command, int argc, char** argv, const MpiSe
     MpiSession::refuseUnsupportedLaunch();
   }
   advpr::Registry registry;
+  if (command == "plan") return printPlan(argv[2], registry, options, shards);
   if (command == "validate") {
     const int runs = advpr::validateManifestFile(argv[2], registry, options.overrides, options.multirun);
     std::cout << fmt::format("{}: valid ({} run{})\n", argv[2], runs, runs == 1 ? "" : "s");
@@ -292,7 +334,7 @@ int dispatch(int argc, char** argv, const MpiSession& mpi) {
   const std::string command = argv[1];
   advpr::installSignalHandlers();
   try {
-    if (command == "run" || command == "validate") return runOrValidate(command, argc, argv, mpi);
+    if (command == "run" || command == "validate" || command == "plan") return runOrValidate(command, argc, argv, mpi);
     if (command == "merge") {
       if (wantsHelp(argc, argv) || argc < 3) return std::cout << kMergeHelp, argc < 3 ? 2 : 0;
       const std::vector<std::filesystem::path> folders(argv + 3, argv + argc);

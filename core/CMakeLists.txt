@@ -87,6 +87,7 @@ add_library(advpr_core SHARED
   src/run/execute.cpp
   src/run/experiment.cpp
   src/run/merge.cpp
+  src/run/merge_shards.cpp
   src/run/part.cpp
   src/run/part_check.cpp
   src/run/unit_queue.cpp

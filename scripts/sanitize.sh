@@ -13,5 +13,7 @@ cmake --build build-asan -j"$(nproc)"
 # Leak checking is off: OpenCV's and glib's one-time allocations would drown real reports.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# The export tests run Python (PyTorch), not advpr code: the normal build runs them.
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E "export_parity|exported_descriptors"
+# The export tests run Python (PyTorch), not advpr code; out_of_tree_plugin
+# builds a plugin with CMake and slurm_cluster drives SLURM's daemons: the
+# normal build runs them, and what advpr code they reach, other tests reach here.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E "export_parity|exported_descriptors|out_of_tree_plugin|slurm_cluster"

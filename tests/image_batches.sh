@@ -5,7 +5,8 @@
 # image described alone, on first use),
 # with random image and feature defences and a matcher that reads distance
 # rows. Corridor (../shared, skipped when absent): the SqueezeNet onnx
-# descriptor with batch 16 gives the matches and errors of batch 1, paradigm
+# descriptor (at 160x120: the batching, not the network's size, is under
+# test) with batch 16 gives the matches and errors of batch 1, paradigm
 # and ablation (its vectors differ by OpenCV's batch rounding, ~1e-7).
 set -euo pipefail
 advpr=$1; src=$2; shared=$3
@@ -36,8 +37,8 @@ fi
 for batch in 1 16; do
   "$advpr" run "$src/experiments/image-space-corridor.yaml" trials=2 report=false "cache_dir=$work/cache" \
     "output=$work/corridor-$batch" ablation.trials=1 "ablation.fractions=[0.4]" \
-    "descriptors=[{plugin: onnx, name: squeezenet-gem, params: {model: $models/squeezenet1_0_features.onnx, width: 320,
-                   height: 240, swap_rb: false, scale: 1.0, mean_0: 104, mean_1: 117, mean_2: 123, batch: $batch}}]" \
+    "descriptors=[{plugin: onnx, name: squeezenet-gem, params: {model: $models/squeezenet1_0_features.onnx, width: 160,
+                   height: 120, swap_rb: false, scale: 1.0, mean_0: 104, mean_1: 117, mean_2: 123, batch: $batch}}]" \
     >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
 done
 same "$work/corridor-1" "$work/corridor-16" trials.csv table2.csv ablation.csv

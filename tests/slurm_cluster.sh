@@ -100,6 +100,9 @@ out=$("$src/scripts/slurm/submit.sh" --hold --cpus-per-task=1 -- 3 "$manifest" "
 echo "$out"
 array=$(sed -n 's/^array job \([0-9]*\).*/\1/p' <<<"$out"); merge=$(sed -n 's/.*merge job \([0-9]*\).*/\1/p' <<<"$out")
 [ -n "$array" ] && [ -n "$merge" ] || fail "submit.sh printed no job ids"
+# No --time given: the plan's estimate (3x the largest shard, at least 10 minutes).
+limit=$(squeue -h -j "$array" -o %l | head -1)
+[ "$limit" = "10:00" ] || fail "the array's time limit is '$limit', not the plan's 10:00"
 scancel "${array}_2"
 scontrol release "${array}_1" "${array}_3" "$merge"
 wait_for "$array" "$merge"

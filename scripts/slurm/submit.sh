@@ -6,10 +6,11 @@
 #   scripts/slurm/submit.sh N MANIFEST OUTPUT [key=value ...]      (no sbatch options)
 #
 # Options before `--` go to both sbatch calls (--account, --partition,
-# --cpus-per-task, --time, --mem ...): nothing is hardcoded, the site's
-# defaults apply to what you leave out. Arguments after it go to advpr; OUTPUT
-# replaces the manifest's output folder. With --cpus-per-task each task runs
-# that many threads.
+# --cpus-per-task, --time, --mem ...): nothing is hardcoded. Without --time
+# the limit is three times the plan's estimate for the largest shard (`advpr
+# plan ... --shards N`, at least 10 minutes); what else you leave out is your
+# site's default. Arguments after it go to advpr; OUTPUT replaces the
+# manifest's output folder. With --cpus-per-task each task runs that many threads.
 #
 # ADVPR_TASKS=2,4 submits only those array tasks (a partial resubmission: the
 # shard is always the task id of a fixed N, so any subset can be rerun); the
@@ -32,6 +33,14 @@ advpr=$(realpath "$advpr")
 manifest=$(realpath "$manifest")
 case "$output" in /*) ;; *) output="$PWD/$output" ;; esac
 tasks=${ADVPR_TASKS:-1-$n}
+# No --time given: the plan's estimate for the largest shard, three times over
+# (advpr plan; at least 10 minutes). Planning also checks the manifest, its
+# plugins and data before anything is queued.
+if ! printf '%s\n' "${sbatch_options[@]}" | grep -qE '^(--time(=|$)|-t)'; then
+  limit=$("$advpr" plan "$manifest" output="$output" "$@" --shards "$n" | sed -n 's/^slurm_time=//p')
+  [ -n "$limit" ] || { echo "submit.sh: advpr plan gave no time estimate" >&2; exit 2; }
+  sbatch_options+=("--time=$limit")
+fi
 # What the merge job prints for a resubmission: this very command, with the missing tasks.
 resubmit=$(printf '%q ' "$here/submit.sh" "${sbatch_options[@]}" -- "$n" "$manifest" "$output" "$@")
 export ADVPR="$advpr" ADVPR_SHARDS="$n" ADVPR_RESUBMIT="$resubmit"

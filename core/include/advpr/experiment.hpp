@@ -48,6 +48,22 @@ std::vector<std::filesystem::path> mergeShards(const std::filesystem::path& outp
                                                const std::vector<std::filesystem::path>& part_folders,
                                                std::ostream* log);
 
+// What a manifest's plan costs, before anything runs (`advpr plan`, and
+// scripts/slurm/submit.sh's default time limit): the runs' work units and
+// their estimated compute at one thread, in total and for each of N shards.
+struct PlanEstimate {
+  std::size_t runs = 0, units = 0;
+  double seconds = 0;
+  std::vector<double> shard_seconds;
+  std::vector<std::size_t> shard_units;
+};
+// Seconds per unit of the planner's cost model (a feature-space query step),
+// measured on this project's 2-core machine (Nordland thumbnails, features
+// cached): an estimate for time limits, not a promise.
+constexpr double kSecondsPerCostUnit = 5e-6;
+PlanEstimate estimatePlan(const std::filesystem::path& file, Registry& registry,
+                          const std::vector<std::string>& overrides, bool multirun, int shards);
+
 // Parses every sweep point and checks plugins, parameters and data paths
 // without computing anything. Returns the number of runs it would make.
 int validateManifestFile(const std::filesystem::path& file, Registry& registry,

@@ -13,6 +13,83 @@ int ablationJobs(const Manifest& m, int descriptors, int queries) {
   return m.attacks.space == AttackSpace::Image ? m.ablation.trials * queries : descriptors * m.ablation.trials * groups;
 }
 
+namespace {
+
+// One ablation's jobs: what every job reads, and how it computes its samples.
+struct AblationJobs {
+  const Manifest& m;
+  const Dataset& data;
+  const std::vector<DescriptorData>& descs;
+  const std::vector<AttackEntry>& attacks;
+  const ImageData* images;
+  const AblationResult& r;
+  bool each;
+  int nq, ng, nf, nd, trials;
+
+  // The draw for (trial, group, fraction, query): the same for every descriptor.
+  Rng draw(int trial, int g, int f, int i) const {
+    return Rng::forEvent(m.seed, trial, kStreamAblation, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
+  }
+  const AttackEntry& attackFor(int g, Rng& rng) const {
+    return attacks[each ? g - 1 : static_cast<int>(rng.below(attacks.size()))];
+  }
+  float errorOf(const Match& match, int i) const {
+    return static_cast<float>(std::abs(data.reference_position[match.index] - data.query_position[i]));
+  }
+
+  // Image space, job = (trial, query): the query under every (group, fraction),
+  // k = (g - 1) * nf + f, one attacked image for every descriptor -- unless the
+  // attack queries the descriptor: then one per descriptor, each from the same draw.
+  void imageJob(int job, std::vector<AblationSample>& out) const {
+    const int trial = job / nq, i = job % nq;
+    for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].index->clean(i), i)});
+    const int na = (ng - 1) * nf;
+    std::vector<std::vector<cv::Mat>> attacked(nd, std::vector<cv::Mat>(na));
+    for (int k = 0; k < na; ++k) {
+      const int g = k / nf + 1, f = k % nf;
+      for (int d = 0; d < nd; ++d) {
+        Rng rng = draw(trial, g, f, i);
+        const AttackEntry& attack = attackFor(g, rng);
+        attacked[d][k] = d > 0 && !attack.attack->queriesDescriptor()
+                             ? attacked[0][k]
+                             : attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
+      }
+    }
+    // Each descriptor describes its images in batches (describeImages).
+    std::vector<std::vector<float>> errors(nd);
+    for (int d = 0; d < nd; ++d) {
+      std::vector<Rng> rngs;
+      for (int k = 0; k < na; ++k)
+        rngs.push_back(Rng::forEvent(m.seed, trial, kStreamDefence,
+                                     (static_cast<std::uint64_t>(k / nf + 1) * nf + k % nf) * nq + i));
+      const FeatureMatrix vectors = describeImages(descs[d], attacked[d], true, rngs);
+      for (int k = 0; k < na; ++k) errors[d].push_back(errorOf(descs[d].index->match(vectors.row(k).data()), i));
+    }
+    for (int k = 0; k < na; ++k)
+      for (int d = 0; d < nd; ++d) out.push_back({d, k / nf + 1, k % nf, trial, i, errors[d][k]});
+  }
+
+  // Feature space, job = (descriptor, trial, group): every query, clean or at every share.
+  void featureJob(int job, std::vector<AblationSample>& out) const {
+    const int d = job / (trials * ng), trial = job / ng % trials, g = job % ng;
+    const auto& desc = descs[d];
+    FeatureRow buffer(desc.query.cols());
+    if (g == 0) {
+      for (int i = 0; i < nq; ++i) out.push_back({d, 0, 0, trial, i, errorOf(desc.index->clean(i), i)});
+      return;
+    }
+    for (int f = 0; f < nf; ++f)
+      for (int i = 0; i < nq; ++i) {
+        Rng rng = draw(trial, g, f, i);
+        const AttackEntry& attack = attackFor(g, rng);
+        buffer = desc.query.row(i);
+        out.push_back({d, g, f, trial, i, errorOf(attackAndMatch(desc, nullptr, attack, i, r.fractions[f], rng, buffer), i)});
+      }
+  }
+};
+
+}  // namespace
+
 AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
                            const std::vector<AttackEntry>& attacks, const ImageData* images,
                            const std::function<void(int done, int total)>& progress, int job_begin, int job_end) {
@@ -25,26 +102,11 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
   else
     r.groups.push_back("random");
   r.fractions = m.ablation.fractions;
-  const int nq = static_cast<int>(data.query.size());
-  const int ng = static_cast<int>(r.groups.size()), nf = static_cast<int>(r.fractions.size());
-  // Samples are stored by job index, so the result does not depend on the
-  // thread count. The draw for (trial, group, fraction, query) is the same for
-  // every descriptor.
-  const int trials = m.ablation.trials;
-  auto draw = [&](int trial, int g, int f, int i) {
-    return Rng::forEvent(m.seed, trial, kStreamAblation, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
-  };
-  auto attackFor = [&](int g, Rng& rng) -> const AttackEntry& {
-    return attacks[each ? g - 1 : static_cast<int>(rng.below(attacks.size()))];
-  };
-  auto errorOf = [&](const Match& match, int i) {
-    return static_cast<float>(std::abs(data.reference_position[match.index] - data.query_position[i]));
-  };
-  const int nd = static_cast<int>(descs.size());
-  // Feature space: one job per (descriptor, trial, group), in the order the
-  // samples are written. Image space: one job per (trial, query), each
-  // attacked image described by every descriptor.
-  const int all_jobs = images ? trials * nq : nd * trials * ng;
+  const AblationJobs jobs_of{m, data, descs, attacks, images, r, each, static_cast<int>(data.query.size()),
+                             static_cast<int>(r.groups.size()), static_cast<int>(r.fractions.size()),
+                             static_cast<int>(descs.size()), m.ablation.trials};
+  // Samples are stored by job index, so the result does not depend on the thread count.
+  const int all_jobs = images ? jobs_of.trials * jobs_of.nq : jobs_of.nd * jobs_of.trials * jobs_of.ng;
   const int first = job_begin, last = job_end < 0 ? all_jobs : job_end;
   if (first < 0 || last > all_jobs || first > last)
     fail("internal: ablation jobs [{}, {}) outside 0..{}", first, last, all_jobs);
@@ -52,63 +114,13 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
   std::vector<std::vector<AblationSample>> per_job(jobs);
   std::atomic<int> finished{0};
   std::mutex progress_mutex;
-  auto reportProgress = [&] {
+  parallelFor(jobs, m.threads, [&](int slot) {
+    if (images) jobs_of.imageJob(first + slot, per_job[slot]);
+    else jobs_of.featureJob(first + slot, per_job[slot]);
     const int done = ++finished;
     if (!progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex);
     progress(done, jobs);
-  };
-  parallelFor(jobs, m.threads, [&](int slot) {
-    const int job = first + slot;
-    auto& out = per_job[slot];
-    if (images) {
-      const int trial = job / nq, i = job % nq;
-      for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].index->clean(i), i)});
-      // The query under every (group, fraction), k = (g - 1) * nf + f: one
-      // attacked image for every descriptor, unless the attack queries the
-      // descriptor: then one per descriptor, each from the same draw.
-      const int na = (ng - 1) * nf;
-      std::vector<std::vector<cv::Mat>> attacked(nd, std::vector<cv::Mat>(na));
-      for (int k = 0; k < na; ++k) {
-        const int g = k / nf + 1, f = k % nf;
-        for (int d = 0; d < nd; ++d) {
-          Rng rng = draw(trial, g, f, i);
-          const AttackEntry& attack = attackFor(g, rng);
-          attacked[d][k] = d > 0 && !attack.attack->queriesDescriptor()
-                               ? attacked[0][k]
-                               : attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
-        }
-      }
-      // Each descriptor describes its images in batches (describeImages).
-      std::vector<std::vector<float>> errors(nd);
-      for (int d = 0; d < nd; ++d) {
-        std::vector<Rng> rngs;
-        for (int k = 0; k < na; ++k)
-          rngs.push_back(Rng::forEvent(m.seed, trial, kStreamDefence,
-                                       (static_cast<std::uint64_t>(k / nf + 1) * nf + k % nf) * nq + i));
-        const FeatureMatrix vectors = describeImages(descs[d], attacked[d], true, rngs);
-        for (int k = 0; k < na; ++k) errors[d].push_back(errorOf(descs[d].index->match(vectors.row(k).data()), i));
-      }
-      for (int k = 0; k < na; ++k)
-        for (int d = 0; d < nd; ++d) out.push_back({d, k / nf + 1, k % nf, trial, i, errors[d][k]});
-      reportProgress();
-      return;
-    }
-    const int d = job / (trials * ng), trial = job / ng % trials, g = job % ng;
-    const auto& desc = descs[d];
-    FeatureRow buffer(desc.query.cols());
-    if (g == 0) {
-      for (int i = 0; i < nq; ++i) out.push_back({d, 0, 0, trial, i, errorOf(desc.index->clean(i), i)});
-    } else {
-      for (int f = 0; f < nf; ++f)
-        for (int i = 0; i < nq; ++i) {
-          Rng rng = draw(trial, g, f, i);
-          const AttackEntry& attack = attackFor(g, rng);
-          buffer = desc.query.row(i);
-          out.push_back({d, g, f, trial, i, errorOf(attackAndMatch(desc, nullptr, attack, i, r.fractions[f], rng, buffer), i)});
-        }
-    }
-    reportProgress();
   });
   for (auto& job : per_job) {
     r.samples.insert(r.samples.end(), job.begin(), job.end());

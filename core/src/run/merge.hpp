@@ -19,4 +19,12 @@ enum class MergeOutcome { Merged, AlreadyFinished, MissingParts };
 // receives every unit without a usable part and why.
 MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<MissingPart>* missing = nullptr);
 
+// After a merge: the run's report (when it asks for one); a signal that came
+// meanwhile stops here, the run's results being complete (run/merge_shards.cpp).
+void reportMerged(const RunPlan& run, std::ostream* log);
+// Fails naming every unit without a usable part ((run, part) pairs), why, the
+// shard that owns it, and the commands that compute those shards again.
+[[noreturn]] void failMissing(const Plan& plan, const std::filesystem::path& output,
+                              const std::vector<std::pair<std::size_t, MissingPart>>& missing, bool merge_hint);
+
 }  // namespace advpr
