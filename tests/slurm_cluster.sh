@@ -25,6 +25,9 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; for f in "$work"/*.log "$work"/run/*.log; do [ -f "$f" ] && { echo "== $f"; tail -20 "$f"; }; done; exit 1; }
+# The machine cannot host a cluster (daemons refuse to start, the node never
+# comes up): a skip that says why, not a failure of advpr.
+no_cluster() { echo "skip: no one-node SLURM cluster here: $*"; tail -5 "$work/slurmctld.log" "$work/slurmd.log" 2>/dev/null; exit 77; }
 
 # munge: its own key and socket.
 mkdir -p "$work/munge"; chmod 700 "$work/munge"
@@ -67,17 +70,17 @@ NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$memory State=UNKNOWN
 PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="$work/slurm.conf"
-slurmctld -i 2>>"$work/slurmctld.log" || fail "slurmctld did not start"
+slurmctld -i 2>>"$work/slurmctld.log" || no_cluster "slurmctld did not start"
 for _ in $(seq 1 50); do [ -s "$work/slurmctld.pid" ] && break; sleep 0.1; done
 pids+=("$(cat "$work/slurmctld.pid")")
-slurmd -N "$host" 2>>"$work/slurmd.log" || fail "slurmd did not start"
+slurmd -N "$host" 2>>"$work/slurmd.log" || no_cluster "slurmd did not start"
 for _ in $(seq 1 50); do [ -s "$work/slurmd.pid" ] && break; sleep 0.1; done
 pids+=("$(cat "$work/slurmd.pid")")
 for _ in $(seq 1 100); do
   sinfo -h -o %t 2>/dev/null | grep -qE '^(idle|mix|alloc)' && break
   sleep 0.2
 done
-sinfo -h -o %t | grep -qE '^(idle|mix|alloc)' || fail "the node did not come up: $(sinfo 2>&1)"
+sinfo -h -o %t | grep -qE '^(idle|mix|alloc)' || no_cluster "the node did not come up: $(sinfo 2>&1)"
 echo "cluster up: $(sinfo -h -o '%P %D %t %c')"
 
 wait_for() {  # JOB...: until none of them is pending or running
