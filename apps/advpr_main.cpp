@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -206,6 +207,15 @@ int listPlugins(const std::string& kind) {
   return 0;
 }
 
+// Digits only, at most `most` ("1/3x", "frames=abc", "-5" are not numbers; stoi read "3x" as 3).
+std::optional<unsigned long long> wholeNumber(const std::string& digits, unsigned long long most) {
+  if (digits.empty() || digits.size() > 19 || digits.find_first_not_of("0123456789") != std::string::npos)
+    return std::nullopt;
+  const unsigned long long value = std::stoull(digits);
+  if (value > most) return std::nullopt;
+  return value;
+}
+
 int generateRoute(int argc, char** argv) {
   if (argc < 3) {
     std::cerr << kGenerateHelp;
@@ -216,10 +226,9 @@ int generateRoute(int argc, char** argv) {
     std::string arg = argv[i];
     // Whole numbers only ("frames=abc" was "unexpected error: stoi"), frames bounded so the panorama's width fits.
     auto whole = [&](const std::string& digits, unsigned long long most) {
-      if (digits.empty() || digits.size() > 19 || digits.find_first_not_of("0123456789") != std::string::npos ||
-          std::stoull(digits) > most)
-        advpr::fail("generate-route: '{}' needs a whole number from 0 to {}", arg, most);
-      return std::stoull(digits);
+      const auto value = wholeNumber(digits, most);
+      if (!value) advpr::fail("generate-route: '{}' needs a whole number from 0 to {}", arg, most);
+      return *value;
     };
     if (arg.rfind("frames=", 0) == 0) spec.frames = static_cast<int>(whole(arg.substr(7), advpr::kMaxSyntheticFrames));
     else if (arg.rfind("seed=", 0) == 0) spec.seed = whole(arg.substr(5), UINT64_MAX);
@@ -233,10 +242,7 @@ int generateRoute(int argc, char** argv) {
 // "K/N" (1 <= K <= N, digits only: "1/3x" and "3/3/3" are refused) -> shard K-1 of N.
 advpr::ShardSpec parseShard(const std::string& text) {
   const auto slash = text.find('/');
-  auto number = [](const std::string& digits) {
-    if (digits.empty() || digits.size() > 6 || digits.find_first_not_of("0123456789") != std::string::npos) return -1;
-    return std::stoi(digits);
-  };
+  auto number = [](const std::string& digits) { return static_cast<int>(wholeNumber(digits, 999999).value_or(0)); };
   if (slash != std::string::npos) {
     const int k = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
     if (k >= 1 && n >= 1 && k <= n) return {k - 1, n};
@@ -245,7 +251,7 @@ advpr::ShardSpec parseShard(const std::string& text) {
 }
 
 // "1:05:00" for 3900 s.
-std::string clock(double seconds) {
+std::string hoursMinutesSeconds(double seconds) {
   const auto s = static_cast<long long>(std::ceil(seconds));
   return fmt::format("{}:{:02d}:{:02d}", s / 3600, s / 60 % 60, s % 60);
 }
@@ -254,13 +260,13 @@ std::string clock(double seconds) {
 int printPlan(const std::string& manifest, advpr::Registry& registry, const advpr::RunOptions& options, int shards) {
   const auto e = advpr::estimatePlan(manifest, registry, options.overrides, options.multirun, shards);
   std::cout << fmt::format("{}: {} run{}, {} work units, about {} of compute at one thread\n", manifest, e.runs,
-                           e.runs == 1 ? "" : "s", e.units, clock(e.seconds));
+                           e.runs == 1 ? "" : "s", e.units, hoursMinutesSeconds(e.seconds));
   double largest = 0;
   for (std::size_t k = 0; k < e.shard_seconds.size() && shards > 1; ++k)
     std::cout << fmt::format("  shard {}/{}: {} units, about {}\n", k + 1, shards, e.shard_units[k],
-                             clock(e.shard_seconds[k]));
+                             hoursMinutesSeconds(e.shard_seconds[k]));
   for (double s : e.shard_seconds) largest = std::max(largest, s);
-  std::cout << fmt::format("slurm_time={}\n", clock(std::max(600.0, 3 * largest)));
+  std::cout << fmt::format("slurm_time={}\n", hoursMinutesSeconds(std::max(600.0, 3 * largest)));
   return 0;
 }
 
@@ -284,9 +290,8 @@ int runOrValidate(const std::string& command, int argc, char** argv, const MpiSe
     } else if (command == "plan" && (arg == "--shards" || arg.rfind("--shards=", 0) == 0)) {
       if (arg == "--shards" && i + 1 >= argc) advpr::fail("--shards needs a number, e.g. --shards 8");
       const std::string n = arg == "--shards" ? std::string(argv[++i]) : arg.substr(9);
-      if (n.empty() || n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos || std::stoi(n) < 1)
-        advpr::fail("--shards '{}': expected a number of shards of at least 1, e.g. --shards 8", n);
-      shards = std::stoi(n);
+      shards = static_cast<int>(wholeNumber(n, 999999).value_or(0));
+      if (shards < 1) advpr::fail("--shards '{}': expected a number of shards of at least 1, e.g. --shards 8", n);
     } else options.overrides.push_back(arg);
   }
   if (mpi.active() && mpi.size() > 1) {

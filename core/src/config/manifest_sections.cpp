@@ -143,13 +143,14 @@ DetectorEvaluationSpec parseEvaluation(YamlReader r) {
   e.fractions = r.getDoubleList("fractions", e.fractions, 1e-9, 1.0);
   e.target_fpr = r.getDoubleList("target_fpr", e.target_fpr, 1e-9, 1.0);
   // Found at validate time, not after computing (an empty list failed in rocCurve; duplicates made duplicate keys).
-  for (const char* key : {"fractions", "target_fpr"}) {
-    const auto& list = std::string(key) == "fractions" ? e.fractions : e.target_fpr;
+  auto checkList = [&](const char* key, const std::vector<double>& list) {
     if (list.empty()) fail("{} is empty: give at least one value, e.g. [0.3]", r.where(key));
     for (std::size_t i = 0; i < list.size(); ++i)
-      for (std::size_t j = 0; j < i; ++j)
-        if (list[i] == list[j]) fail("{} lists {} twice; keep one", r.where(key), list[i]);
-  }
+      if (std::find(list.begin(), list.begin() + static_cast<long>(i), list[i]) != list.begin() + static_cast<long>(i))
+        fail("{} lists {} twice; keep one", r.where(key), list[i]);
+  };
+  checkList("fractions", e.fractions);
+  checkList("target_fpr", e.target_fpr);
   // A 95% interval from fewer resamples is no interval (0 gave a zero-width "95% CI").
   e.bootstrap = static_cast<int>(r.getInt("bootstrap", e.bootstrap, 20, 1000000));
   r.finish();

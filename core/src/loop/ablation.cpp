@@ -8,6 +8,15 @@
 
 namespace advpr {
 
+std::vector<std::string> ablationGroups(const Manifest& m) {
+  std::vector<std::string> groups{"clean"};
+  if (m.ablation.choose == AblationGroups::Each)
+    for (const auto& a : m.attacks.list) groups.push_back(a.label);
+  else
+    groups.push_back("random");
+  return groups;
+}
+
 int ablationJobs(const Manifest& m, int descriptors, int queries) {
   const int groups = m.ablation.choose == AblationGroups::Each ? static_cast<int>(m.attacks.list.size()) + 1 : 2;
   return m.attacks.space == AttackSpace::Image ? m.ablation.trials * queries : descriptors * m.ablation.trials * groups;
@@ -95,12 +104,10 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
                            const std::function<void(int done, int total)>& progress, int job_begin, int job_end) {
   AblationResult r;
   for (const auto& d : descs) r.descriptors.push_back(d.label);
-  r.groups.push_back("clean");
+  r.groups = ablationGroups(m);
   const bool each = m.ablation.choose == AblationGroups::Each;
-  if (each)
-    for (const auto& a : attacks) r.groups.push_back(a.label);
-  else
-    r.groups.push_back("random");
+  if (each && attacks.size() + 1 != r.groups.size())
+    fail("internal: {} attacks built for the manifest's {}", attacks.size(), r.groups.size() - 1);
   r.fractions = m.ablation.fractions;
   const AblationJobs jobs_of{m, data, descs, attacks, images, r, each, static_cast<int>(data.query.size()),
                              static_cast<int>(r.groups.size()), static_cast<int>(r.fractions.size()),

@@ -19,6 +19,8 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
                            const std::vector<AttackEntry>& attacks, const ImageData* images,
                            const std::function<void(int done, int total)>& progress = {}, int job_begin = 0,
                            int job_end = -1);
+// The ablation's groups: "clean", then each attack by its label (choose: each) or "random".
+std::vector<std::string> ablationGroups(const Manifest& m);
 // How many jobs runAblation has for `descriptors` descriptors and `queries` query frames.
 int ablationJobs(const Manifest& m, int descriptors, int queries);
 

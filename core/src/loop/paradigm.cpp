@@ -1,4 +1,5 @@
 #include <advpr/error.hpp>
+#include <advpr/feature_io.hpp>
 #include <advpr/interrupt.hpp>
 #include <advpr/metrics.hpp>
 #include <advpr/paradigm.hpp>
@@ -138,11 +139,8 @@ FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::M
       fail("descriptor '{}' gave {} x {} features for {} attacked images, {} dimensions for the traverse", desc.label,
            part.rows(), part.cols(), seen.size(), dim);
     if (!part.allFinite())
-      for (Eigen::Index r = 0; r < part.rows(); ++r)
-        for (Eigen::Index k = 0; k < part.cols(); ++k)
-          if (!std::isfinite(part(r, k)))
-            fail("descriptor '{}' gave {} at dimension {} for image {} of a batch of {}; a descriptor must return "
-                 "finite values", desc.label, part(r, k), k, begin + static_cast<std::size_t>(r), seen.size());
+      checkFinite(part, fmt::format("descriptor '{}' on attacked images {}..{} (rows of this batch)", desc.label, begin,
+                                    end - 1));
     described.middleRows(static_cast<Eigen::Index>(begin), part.rows()) = part;
   }
   if (defended && desc.hasFeatureDefence())

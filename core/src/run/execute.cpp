@@ -137,12 +137,8 @@ void computeAll(UnitExecutor& executor, const RunPlan& run, const PreparedRun& p
 }  // namespace
 
 std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit, std::ostream* log) {
-  const fs::path file = partFile(run, unit);
-  PartCheck check = checkPart(run, unit, file);
-  if (!check.problem.empty()) {
-    const fs::path moved = setAside(run, file);
-    if (log) *log << fmt::format("set aside {} (computed again): {}\n", moved.string(), check.problem);
-  }
+  PartCheck check = checkOwnPart(run, unit);
+  if (!check.problem.empty() && log) *log << fmt::format("computed again: {}\n", check.problem);
   return std::move(check.part);
 }
 

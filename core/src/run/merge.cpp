@@ -1,7 +1,6 @@
 #include "run/merge.hpp"
 
 #include "base/file_lock.hpp"
-#include "run/execute.hpp"
 #include "run/part.hpp"
 #include "run/part_check.hpp"
 #include "run/study.hpp"
@@ -90,17 +89,9 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<Missing
   std::vector<MissingPart> absent;
   std::vector<Part> parts;
   for (const auto& unit : run.units) {
-    const fs::path file = partFile(run, unit);
-    PartCheck check = checkPart(run, unit, file);
-    if (check.part) {
-      parts.push_back(std::move(*check.part));
-      continue;
-    }
-    if (!check.problem.empty()) {
-      const fs::path moved = setAside(run, file);
-      check.problem += fmt::format(" (set aside as {})", moved.string());
-    }
-    absent.push_back({unit.id, check.problem});
+    PartCheck check = checkOwnPart(run, unit);
+    if (check.part) parts.push_back(std::move(*check.part));
+    else absent.push_back({unit.id, check.problem});
   }
   if (!absent.empty()) {
     if (missing) missing->insert(missing->end(), absent.begin(), absent.end());

@@ -86,11 +86,10 @@ namespace {
 std::optional<MissingPart> gatherPart(const RunPlan& run, const WorkUnit& unit, const fs::path& rel,
                                       const std::vector<fs::path>& folders) {
   const fs::path here = partFile(run, unit);
-  const PartCheck own = checkPart(run, unit, here);
+  const PartCheck own = checkOwnPart(run, unit);  // a bad one goes out of the way of a good copy
   if (own.part) return std::nullopt;
   std::vector<std::string> problems;
-  if (!own.problem.empty())  // out of the way of a good copy, kept for a look
-    problems.push_back(fmt::format("{} (set aside as {})", own.problem, setAside(run, here).string()));
+  if (!own.problem.empty()) problems.push_back(own.problem);
   for (const auto& folder : folders) {
     RunPlan there = run;
     there.output = (folder / rel).lexically_normal();

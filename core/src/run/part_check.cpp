@@ -49,4 +49,11 @@ fs::path setAside(const RunPlan& run, const fs::path& file) {
   return target;
 }
 
+PartCheck checkOwnPart(const RunPlan& run, const WorkUnit& unit) {
+  const fs::path file = partFile(run, unit);
+  PartCheck check = checkPart(run, unit, file);
+  if (!check.problem.empty()) check.problem += fmt::format(" (set aside as {})", setAside(run, file).string());
+  return check;
+}
+
 }  // namespace advpr

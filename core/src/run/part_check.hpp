@@ -23,6 +23,10 @@ PartCheck checkPart(const RunPlan& run, const WorkUnit& unit, const std::filesys
 // Moves an unusable part (and its files) to <run>/parts/rejected/; returns where it went.
 std::filesystem::path setAside(const RunPlan& run, const std::filesystem::path& file);
 
+// The unit's own part (in run's parts folder) checked; an unusable one is set
+// aside, and the problem says where it went.
+PartCheck checkOwnPart(const RunPlan& run, const WorkUnit& unit);
+
 // A unit without a usable part, and why ("" when no file was there).
 struct MissingPart {
   std::string unit, problem;

@@ -6,7 +6,6 @@
 #include <advpr/error.hpp>
 
 #include <algorithm>
-#include <numeric>
 
 namespace advpr {
 

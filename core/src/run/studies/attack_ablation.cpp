@@ -106,12 +106,7 @@ class AttackAblationStudy final : public Study {
   }
 
   Json shape(const Manifest& m, std::size_t queries) const override {
-    std::vector<std::string> groups{"clean"};
-    if (m.ablation.choose == AblationGroups::Each)
-      for (const auto& a : m.attacks.list) groups.push_back(a.label);
-    else
-      groups.push_back("random");
-    return Json{{"groups", groups},
+    return Json{{"groups", ablationGroups(m)},
                 {"fractions", m.ablation.fractions},
                 {"trials", m.ablation.trials},
                 {"descriptors", m.descriptors.size()},
