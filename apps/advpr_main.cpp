@@ -36,7 +36,7 @@ commands:
                                            its work units and estimated compute, per shard
   train-detector MANIFEST [key=value ...]  train the manifest's learned detectors on its calibration split
   plugins [KIND]                           list loaded plugins (of one kind), their parameters and origin
-  check-plugin LIB.so                      run the conformance suite on a plugin library
+  check-plugin LIB.so|FILE.py              run the conformance suite on a plugin library or script
   report RESULTS_DIR                       render figures, tables and report.html
   generate-route DIR [frames=N] [seed=S]   write the synthetic route of the default experiment
   attack-grid MANIFEST OUT.png [query=N] [fraction=F] [key=value ...]
@@ -109,9 +109,10 @@ its training data, split and seed. `advpr run` trains missing or outdated
 models by itself; this command retrains them.
 )";
 
-const char* kCheckHelp = R"(usage: advpr check-plugin LIB.so
+const char* kCheckHelp = R"(usage: advpr check-plugin LIB.so|FILE.py
 
-Loads one plugin library (yours, built against the installed advpr) and runs
+Loads one plugin library (yours, built against the installed advpr) or one
+plugin script (a .py file, docs/python.md) and runs
 the conformance suite on every plugin it registers: parameters checked on
 construction, determinism for a seed, and its kind's contract (an attack
 changes exactly the locations it reports and never the reference; a
@@ -122,11 +123,12 @@ when all conform, 1 otherwise.
 
 int checkPluginLibrary(const char* library) {
   advpr::Registry registry;
+  // The installed plugins are known (not loaded) first: a plugin script needs its loader.
+  registry.loadDirectory(advpr::installedFile(std::filesystem::path("lib") / "advpr" / "plugins"));
   registry.loadLibrary(library);
   const auto canonical = std::filesystem::canonical(library);
   int failures = 0, checked = 0;
-  for (const auto* p : registry.all()) {
-    if (p->library != canonical) continue;
+  for (const auto* p : registry.from(canonical)) {
     ++checked;
     const std::string id = fmt::format("{} {}", advpr::toString(p->info.kind), p->info.name);
     if (auto missing = advpr::conformance::missingExampleFile(*p)) {

@@ -25,5 +25,8 @@ int interruptSignal();
 void noteInterrupt(int signal);
 // Throws Interrupted once a signal has been received.
 void checkInterrupt();
+// Forgets a signal handled by the caller: a process that goes on after an
+// interrupted run (Python, having raised KeyboardInterrupt) can run again.
+void clearInterrupt();
 
 }  // namespace advpr

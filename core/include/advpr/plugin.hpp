@@ -96,6 +96,13 @@ ADVPR_ENUM_NAMES(PluginKind, {PluginKind::Descriptor, "descriptor"}, {PluginKind
 
 #define ADVPR_PLUGIN_SYMBOL_ABI "advpr_plugin_abi_version"
 #define ADVPR_PLUGIN_SYMBOL_REGISTER "advpr_register_plugins"
+// A script loader (libadvpr_script_loader_<ext>.so) reads plugin scripts of
+// one extension: it exports the ABI symbol and
+//   extern "C" void advpr_load_script(const char* path, advpr::PluginRegistrar&);
+#define ADVPR_SCRIPT_SYMBOL_LOAD "advpr_load_script"
+namespace advpr {
+inline constexpr const char* kScriptLoaderPrefix = "libadvpr_script_loader_";
+}
 
 // Defines the two exported entry points. The body receives `registrar`.
 #define ADVPR_EXPORT_PLUGINS(registrar)                                                  \

@@ -5,6 +5,7 @@
 #include <advpr/plugin.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -24,16 +25,19 @@ class Registry {
   Registry(const Registry&) = delete;
   Registry& operator=(const Registry&) = delete;
 
-  // Loads one plugin library. Throws advpr::Error when the file is not an
-  // advpr plugin, was built for another ABI, or claims a name already taken.
+  // Loads one plugin library, or one plugin script (a .py file, read by the
+  // script loader for its extension found on the plugin path: docs/python.md).
+  // Throws advpr::Error when the file is not an advpr plugin, was built for
+  // another ABI, or claims a name already taken.
   void loadLibrary(const std::filesystem::path& library);
-  // Finds every lib*.so in `dir` (not recursive); a missing dir is skipped.
+  // Finds every lib*.so and plugin script (*.py not starting with '_') in
+  // `dir` (not recursive); a missing dir is skipped.
   // A library seen before (same path, size, mtime and ABI: its names are in
   // the plugin index, $ADVPR_PLUGIN_INDEX or ~/.cache/advpr/plugin-index) is
   // loaded only when one of its plugins is asked for, so a run does not pay
   // for libraries it does not use (LibTorch's dlopen alone is ~0.7 s).
   void loadDirectory(const std::filesystem::path& dir);
-  // Loads the default search path: <exe>/../lib/advpr/plugins, then every
+  // Loads the default search path: <prefix>/lib/advpr/plugins (installedFile), then every
   // directory of $ADVPR_PLUGIN_PATH (':'-separated), then `extra`.
   void loadDefault(const std::vector<std::filesystem::path>& extra = {});
   // Adds a plugin compiled into the caller (tests).
@@ -47,6 +51,8 @@ class Registry {
   const LoadedPlugin* find(PluginKind kind, const std::string& name) const;
   std::vector<const LoadedPlugin*> list(PluginKind kind) const;
   std::vector<const LoadedPlugin*> all() const;
+  // The plugins loaded from one library or script (canonical path); loads nothing.
+  std::vector<const LoadedPlugin*> from(const std::filesystem::path& library) const;
   // How many plugin libraries are loaded into the process (not deferred).
   std::size_t loadedLibraries() const;
 
@@ -64,6 +70,11 @@ class Registry {
   std::unique_ptr<PluginBase> createBase(PluginKind kind, const std::string& name,
                                          const Params& params) const;
   void ensureNameFree(const PluginInfo& info, const std::filesystem::path& origin) const;
+  void admit(const std::filesystem::path& canonical, const char* what,
+             const std::function<void(PluginRegistrar&)>& registration);
+  void loadScript(const std::filesystem::path& canonical);
+  static bool isScriptName(const std::string& file_name);
+  static bool isScript(const std::filesystem::path& file);
   void deferOrLoad(const std::filesystem::path& library);
   void loadAllDeferred() const;
   struct Libraries;
@@ -73,5 +84,9 @@ class Registry {
 
 // Directory of the running executable (for locating plugins and tools).
 std::filesystem::path executableDir();
+// An installed file, `relative` to the prefix (lib/advpr/plugins,
+// share/advpr/tools/report.py): beside the advpr program when it runs, else
+// beside the libadvpr_core in use (advpr imported from Python).
+std::filesystem::path installedFile(const std::filesystem::path& relative);
 
 }  // namespace advpr

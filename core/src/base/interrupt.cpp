@@ -37,6 +37,8 @@ void noteInterrupt(int signal) {
   received.compare_exchange_strong(none, signal);
 }
 
+void clearInterrupt() { received.store(0); }
+
 void checkInterrupt() {
   if (const int s = received.load()) throw Interrupted(s);
 }

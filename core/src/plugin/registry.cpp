@@ -17,6 +17,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <functional>
 
 namespace advpr {
 
@@ -28,6 +29,11 @@ struct Registry::Libraries {
   std::set<fs::path> known;   // loaded or deferred
   // Plugins of libraries not loaded yet, from the plugin index: name -> library.
   std::map<std::pair<PluginKind, std::string>, fs::path> deferred;
+  // Script loaders found on the plugin path: extension (".py") -> library
+  // (libadvpr_script_loader_py.so), loaded when a script of theirs is.
+  std::map<std::string, fs::path> script_loaders;
+  std::map<std::string, boost::dll::shared_library> loader_handles;
+  std::vector<fs::path> unloadable_scripts;  // scripts no loader on the path reads (for messages)
 };
 
 Registry::Registry() : libraries_(std::make_unique<Libraries>()) {}
@@ -163,6 +169,7 @@ void Registry::loadLibrary(const fs::path& library) {
   const fs::path canonical = fs::canonical(library, ec);
   if (ec) fail("plugin library '{}' does not exist", library.string());
   if (libraries_->loaded.count(canonical)) return;
+  if (isScript(canonical)) return loadScript(canonical);
 
   checkElfFile(canonical);  // before dlopen: mapping a truncated file can crash the loader
   boost::dll::shared_library lib;
@@ -182,28 +189,68 @@ void Registry::loadLibrary(const fs::path& library) {
          "the plugin against the installed advpr",
          canonical.string(), abi, kAbiVersion);
 
+  auto& registerPlugins = lib.get<void(PluginRegistrar&)>(ADVPR_PLUGIN_SYMBOL_REGISTER);
+  admit(canonical, "plugin library", [&](PluginRegistrar& registrar) { registerPlugins(registrar); });
+  libraries_->handles.push_back(std::move(lib));
+}
+
+// What a library's or script's registration adds: every name checked before
+// any is added, so a failed load leaves no half state.
+void Registry::admit(const fs::path& canonical, const char* what,
+                     const std::function<void(PluginRegistrar&)>& registration) {
   CollectingRegistrar registrar;
-  // A library's registration runs its code: whatever it throws names the library.
+  // Registration runs the plugin's code: whatever it throws names the file.
   try {
-    lib.get<void(PluginRegistrar&)>(ADVPR_PLUGIN_SYMBOL_REGISTER)(registrar);
+    registration(registrar);
   } catch (const Error& e) {
-    fail("plugin library '{}' failed while registering its plugins: {}", canonical.string(), e.what());
+    fail("{} '{}' failed while registering its plugins: {}", what, canonical.string(), e.what());
   } catch (const std::exception& e) {
-    fail("plugin library '{}' threw while registering its plugins: {}", canonical.string(), e.what());
+    fail("{} '{}' threw while registering its plugins: {}", what, canonical.string(), e.what());
   } catch (...) {
-    fail("plugin library '{}' threw something that is not an exception (e.g. an int) while registering its plugins; "
-         "fix its ADVPR_EXPORT_PLUGINS block", canonical.string());
+    fail("{} '{}' threw something that is not an exception (e.g. an int) while registering its plugins; "
+         "fix its ADVPR_EXPORT_PLUGINS block", what, canonical.string());
   }
-  if (registrar.infos.empty()) fail("plugin library '{}' registered no plugins", canonical.string());
-  // Check every name before adding any, so a failed load leaves no half state.
+  if (registrar.infos.empty()) fail("{} '{}' registered no plugins", what, canonical.string());
   for (const auto& info : registrar.infos) ensureNameFree(info, canonical);
   for (auto it = libraries_->deferred.begin(); it != libraries_->deferred.end();)
     it = it->second == canonical ? libraries_->deferred.erase(it) : std::next(it);
   writeIndex(canonical, registrar.infos);
-  libraries_->handles.push_back(std::move(lib));
   libraries_->loaded.insert(canonical);
   libraries_->known.insert(canonical);
   for (auto& info : registrar.infos) add(std::move(info), canonical);
+}
+
+// A plugin written in a scripting language: the loader library for its
+// extension (libadvpr_script_loader_<ext>.so on the plugin path) reads it.
+// The loader exports the ABI symbol and
+//   void advpr_load_script(const char* path, advpr::PluginRegistrar&).
+void Registry::loadScript(const fs::path& canonical) {
+  const std::string ext = canonical.extension().string();
+  auto found = libraries_->script_loaders.find(ext);
+  if (found == libraries_->script_loaders.end())
+    fail("cannot load plugin script '{}': no loader for '{}' files is on the plugin path (libadvpr_script_loader_{}.so); "
+         "build advpr with its {} support (docs/python.md), or remove the file from the plugin path",
+         canonical.string(), ext, ext.substr(1), ext.substr(1));
+  auto handle = libraries_->loader_handles.find(ext);
+  if (handle == libraries_->loader_handles.end()) {
+    checkElfFile(found->second);
+    boost::dll::shared_library lib;
+    boost::system::error_code load_error;
+    lib.load(found->second.string(), load_error, boost::dll::load_mode::rtld_lazy | boost::dll::load_mode::rtld_global);
+    if (load_error)
+      fail("cannot load the script loader '{}': {}; rebuild advpr", found->second.string(), load_error.message());
+    if (!lib.has(ADVPR_PLUGIN_SYMBOL_ABI) || !lib.has(ADVPR_SCRIPT_SYMBOL_LOAD))
+      fail("'{}' is not an advpr script loader: it exports no {}()/{}()", found->second.string(),
+           ADVPR_PLUGIN_SYMBOL_ABI, ADVPR_SCRIPT_SYMBOL_LOAD);
+    const int abi = lib.get<int()>(ADVPR_PLUGIN_SYMBOL_ABI)();
+    if (abi != kAbiVersion)
+      fail("script loader '{}' was built for advpr ABI version {}, this advpr has ABI version {}; rebuild it",
+           found->second.string(), abi, kAbiVersion);
+    handle = libraries_->loader_handles.emplace(ext, std::move(lib)).first;
+  }
+  auto& loadFile = handle->second.get<void(const char*, PluginRegistrar&)>(ADVPR_SCRIPT_SYMBOL_LOAD);
+  const std::string path = canonical.string();
+  admit(canonical, "plugin script", [&](PluginRegistrar& registrar) { loadFile(path.c_str(), registrar); });
 }
 
 void Registry::deferOrLoad(const fs::path& library) {
@@ -235,20 +282,53 @@ std::size_t Registry::loadedLibraries() const { return libraries_->loaded.size()
 void Registry::loadDirectory(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
-  std::vector<fs::path> libs;
+  std::vector<fs::path> libs, scripts;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const auto name = entry.path().filename().string();
-    if (entry.is_regular_file() && name.rfind("lib", 0) == 0 && entry.path().extension() == ".so")
+    if (!entry.is_regular_file()) continue;
+    if (name.rfind(kScriptLoaderPrefix, 0) == 0 && entry.path().extension() == ".so") {
+      const std::string ext = "." + entry.path().stem().string().substr(std::strlen(kScriptLoaderPrefix));
+      libraries_->script_loaders.emplace(ext, fs::canonical(entry.path()));  // the first one found wins
+    } else if (name.rfind("lib", 0) == 0 && entry.path().extension() == ".so") {
       libs.push_back(entry.path());
+    } else if (isScriptName(name)) {
+      scripts.push_back(entry.path());
+    }
   }
   std::sort(libs.begin(), libs.end());  // deterministic order, deterministic errors
+  std::sort(scripts.begin(), scripts.end());
   for (const auto& lib : libs) deferOrLoad(lib);
+  for (const auto& script : scripts) {
+    if (libraries_->script_loaders.count(script.extension().string()))
+      deferOrLoad(script);
+    else
+      libraries_->unloadable_scripts.push_back(script);
+  }
 }
+
+// Python plugin files (my_detector.py); names starting with '_' or '.' are
+// helpers a plugin imports (_common.py, __init__.py), not plugins.
+bool Registry::isScriptName(const std::string& name) {
+  return name.size() > 3 && name.compare(name.size() - 3, 3, ".py") == 0 && name[0] != '_' && name[0] != '.';
+}
+bool Registry::isScript(const fs::path& file) { return file.extension() == ".py"; }
 
 fs::path executableDir() { return fs::path(boost::dll::program_location().parent_path().string()); }
 
+// <prefix> of this libadvpr_core (<prefix>/lib/libadvpr_core.so): where the
+// kernel finds its plugins and tools when the program is not advpr's own
+// (python3 importing advpr).
+fs::path kernelPrefix() { return fs::path(boost::dll::this_line_location().parent_path().parent_path().string()); }
+
+fs::path installedFile(const fs::path& relative) {
+  const fs::path beside_program = (executableDir() / ".." / relative).lexically_normal();
+  std::error_code ec;
+  if (fs::exists(beside_program, ec)) return beside_program;
+  return (kernelPrefix() / relative).lexically_normal();
+}
+
 void Registry::loadDefault(const std::vector<fs::path>& extra) {
-  loadDirectory(executableDir() / ".." / "lib" / "advpr" / "plugins");
+  loadDirectory(installedFile(fs::path("lib") / "advpr" / "plugins"));
   if (const char* env = std::getenv("ADVPR_PLUGIN_PATH")) {
     std::stringstream stream(env);
     std::string dir;
@@ -289,15 +369,27 @@ std::vector<const LoadedPlugin*> Registry::all() const {
   return out;
 }
 
+std::vector<const LoadedPlugin*> Registry::from(const fs::path& library) const {
+  std::vector<const LoadedPlugin*> out;
+  for (const auto& [key, plugin] : plugins_)
+    if (plugin.library == library) out.push_back(&plugin);
+  return out;
+}
+
 std::unique_ptr<PluginBase> Registry::createBase(PluginKind kind, const std::string& name,
                                                  const Params& params) const {
   const LoadedPlugin* plugin = find(kind, name);
   if (!plugin) {
     std::vector<std::string> known;
     for (const auto* p : list(kind)) known.push_back(p->info.name);
+    std::string scripts;
+    if (!libraries_->unloadable_scripts.empty())
+      scripts = fmt::format("; {} plugin script(s) on the plugin path were not read, since this advpr has no loader "
+                            "for them (e.g. {}: build it with Python support, docs/python.md)",
+                            libraries_->unloadable_scripts.size(), libraries_->unloadable_scripts.front().string());
     fail("no {} plugin named '{}' is loaded (known: {}); check the name, or add its directory "
-         "to ADVPR_PLUGIN_PATH",
-         toString(kind), name, known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")));
+         "to ADVPR_PLUGIN_PATH{}",
+         toString(kind), name, known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")), scripts);
   }
   return plugin->info.create(params);
 }

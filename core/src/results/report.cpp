@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 namespace {
 fs::path reportScript() {
   if (const char* env = std::getenv("ADVPR_REPORT_SCRIPT")) return env;
-  return (executableDir() / ".." / "share" / "advpr" / "tools" / "report.py").lexically_normal();
+  return installedFile(fs::path("share") / "advpr" / "tools" / "report.py");
 }
 
 std::string shellQuote(const std::string& s) {

@@ -1,0 +1,18 @@
+# The advpr Python package: python/advpr (pure Python: plugin decorators,
+# results as DataFrames, the run/validate door) and its compiled part
+# advpr._advpr (the kernel). It lies in <prefix>/lib/advpr/python, in the
+# build tree and once installed: PYTHONPATH=<prefix>/lib/advpr/python.
+set(ADVPR_PYTHON_DIR ${PROJECT_BINARY_DIR}/lib/advpr/python/advpr)
+file(GLOB advpr_python_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/advpr CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/advpr/*.py)
+foreach(source ${advpr_python_sources})
+  configure_file(advpr/${source} ${ADVPR_PYTHON_DIR}/${source} COPYONLY)
+endforeach()
+
+pybind11_add_module(advpr_python_module MODULE door.cpp)
+set_target_properties(advpr_python_module PROPERTIES OUTPUT_NAME _advpr LIBRARY_OUTPUT_DIRECTORY ${ADVPR_PYTHON_DIR}
+  INSTALL_RPATH "$ORIGIN/../../..")
+target_link_libraries(advpr_python_module PRIVATE advpr_core)
+
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/advpr DESTINATION lib/advpr/python FILES_MATCHING PATTERN "*.py")
+install(TARGETS advpr_python_module LIBRARY DESTINATION lib/advpr/python/advpr)

@@ -1,0 +1,89 @@
+"""The kernel's commands for Python: run, validate, plugins (advpr._advpr)."""
+import os
+
+from .results import load_runs
+
+
+def _kernel():
+    from . import _advpr  # the compiled kernel; imported on first use so plugin files need not load it
+    return _advpr
+
+
+class Error(RuntimeError):
+    """An advpr error (a bad manifest, a missing file, a plugin that failed): the message says where and how to fix it."""
+
+
+def _overrides(overrides, keywords):
+    if isinstance(overrides, str):
+        overrides = [overrides]
+    out = [str(o) for o in overrides or ()]
+    for key, value in keywords.items():
+        if isinstance(value, bool):
+            value = "true" if value else "false"
+        elif isinstance(value, (list, tuple)):
+            value = "[" + ",".join(str(v) for v in value) + "]"
+        out.append(f"{key}={value}")
+    return out
+
+
+def _call(fn, *args):
+    kernel = _kernel()
+    try:
+        return fn(kernel)(*args)
+    except kernel.Error as e:
+        raise Error(str(e)) from None
+
+
+class Results:
+    """The output folders of a run (one per sweep point) and their tables."""
+
+    def __init__(self, folders):
+        self.folders = [os.fspath(f) for f in folders]
+
+    @property
+    def folder(self):
+        return self.folders[0] if len(self.folders) == 1 else os.path.commonpath(self.folders)
+
+    def table(self, name="summary", as_rows=False):
+        return load_runs(self.folders, name, as_rows)
+
+    summary = property(lambda self: self.table("summary"), doc="summary.csv of every run: a DataFrame")
+    trials = property(lambda self: self.table("trials"), doc="trials.csv of every run: one row per trial x metric")
+    evaluation = property(lambda self: self.table("evaluation"), doc="detector_evaluation.csv of every run")
+
+    def __repr__(self):
+        return f"advpr.Results({self.folder!r}, runs={len(self.folders)})"
+
+
+def run(manifest, overrides=(), *, force=False, multirun=False, progress=True, **keywords):
+    """Runs a manifest as `advpr run` does; `keywords` are overrides (trials=5,
+    **{"scenario.zones": 4}). Returns its Results. Progress goes to stderr."""
+    folders = _call(lambda k: k.run, os.fspath(manifest), _overrides(overrides, keywords), force, multirun, progress)
+    return Results(folders)
+
+
+def validate(manifest, overrides=(), *, multirun=False, **keywords):
+    """Checks a manifest, its plugins, parameters and data; returns the number of runs it makes."""
+    return _call(lambda k: k.validate, os.fspath(manifest), _overrides(overrides, keywords), multirun)
+
+
+def plugins(kind=None, plugin_path=()):
+    """Every plugin on the plugin path (and `plugin_path`), as a DataFrame when
+    pandas is there (else a list of dicts): kind, name, summary, library, params."""
+    found = _call(lambda k: k.plugins, [os.fspath(p) for p in plugin_path])
+    if kind is not None:
+        found = [p for p in found if p["kind"] == kind]
+    try:
+        import pandas
+    except ImportError:
+        return found
+    return pandas.DataFrame(found, columns=["kind", "name", "summary", "library", "params"])
+
+
+def live(config, overrides=(), **keywords):
+    """A live pipeline (docs/python.md, "Live pipeline") from a stream config."""
+    kernel = _kernel()
+    try:
+        return kernel.LivePipeline(os.fspath(config), _overrides(overrides, keywords))
+    except kernel.Error as e:
+        raise Error(str(e)) from None
