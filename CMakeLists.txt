@@ -36,7 +36,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 set(ADVPR_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/advpr/plugins)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs objdetect dnn ml)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs objdetect dnn ml videoio)
 find_package(Boost 1.70 REQUIRED COMPONENTS filesystem)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)

@@ -1,5 +1,6 @@
-add_executable(advpr advpr_main.cpp)
-target_link_libraries(advpr PRIVATE advpr::core)
+add_executable(advpr advpr_main.cpp stream_command.cpp)
+# opencv_videoio: `advpr stream --input VIDEO` (OpenCV VideoCapture, ffmpeg underneath).
+target_link_libraries(advpr PRIVATE advpr::core opencv_videoio nlohmann_json::nlohmann_json)
 # MPI is optional, like LibTorch: with Open MPI found, `mpirun -n N advpr run M`
 # spreads a run's work units over the ranks (docs/distributed.md).
 option(ADVPR_WITH_MPI "Build MPI support into the advpr command when MPI is found" ON)

@@ -9,6 +9,7 @@
 #include <advpr/synthetic.hpp>
 
 #include "mpi_session.hpp"
+#include "stream_command.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,6 +38,7 @@ commands:
   train-detector MANIFEST [key=value ...]  train the manifest's learned detectors on its calibration split
   plugins [KIND]                           list loaded plugins (of one kind), their parameters and origin
   check-plugin LIB.so|FILE.py              run the conformance suite on a plugin library or script
+  stream MANIFEST --input VIDEO|FOLDER|-   the live pipeline on frames arriving one at a time (JSON lines)
   report RESULTS_DIR                       render figures, tables and report.html
   generate-route DIR [frames=N] [seed=S]   write the synthetic route of the default experiment
   attack-grid MANIFEST OUT.png [query=N] [fraction=F] [key=value ...]
@@ -369,6 +371,7 @@ int dispatch(int argc, char** argv, const MpiSession& mpi) {
       return advpr::renderReport(argv[2], std::cerr) ? 0 : 1;
     }
     if (command == "attack-grid") return attackGrid(argc, argv);
+    if (command == "stream") return advpr_cli::streamCommand(argc, argv);
     if (command == "generate-route") {
       if (wantsHelp(argc, argv)) return std::cout << kGenerateHelp, 0;
       return generateRoute(argc, argv);

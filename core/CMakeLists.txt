@@ -95,7 +95,8 @@ add_library(advpr_core SHARED
   src/run/studies/attack_ablation.cpp
   src/run/studies/detector_evaluation.cpp
   src/run/studies/paradigm.cpp
-  src/run/studies/studies.cpp)
+  src/run/studies/studies.cpp
+  src/live/live_pipeline.cpp)
 advpr_kernel_library(core)
 # Matching rounds every product and sum on its own, whatever -march a user
 # builds with, so the batched and the per-query paths agree bit for bit.

@@ -57,8 +57,9 @@ add_executable(advpr_tests
   defence_matcher_test.cpp
   registry_test.cpp
   attack_source_test.cpp
-  onnx_descriptor_test.cpp)
-target_link_libraries(advpr_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTest::gtest_main)
+  onnx_descriptor_test.cpp
+  live_pipeline_test.cpp)
+target_link_libraries(advpr_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTest::gtest_main opencv_videoio)
 # Kernel-internal headers (config/manifest_yaml.hpp): the suite tests the kernel's own steps.
 target_include_directories(advpr_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(advpr_tests PRIVATE

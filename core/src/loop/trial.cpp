@@ -1,5 +1,7 @@
 #include "loop/trial.hpp"
 
+#include "loop/position_tracker.hpp"
+
 #include "plugin/call_guard.hpp"
 
 #include <advpr/error.hpp>
@@ -37,36 +39,6 @@ double atFrame(const std::vector<double>& values, double at) {
 
 namespace {
 
-// The robot's position estimate: the last accepted fix moved on by the
-// (drifting) odometer, or -- before any fix, when the start is unknown -- the
-// median of a uniform prior over the part of the route it can still be on.
-class PositionTracker {
- public:
-  explicit PositionTracker(const ParadigmInputs& in)
-      : route_start_(*std::min_element(in.reference_position.begin(), in.reference_position.end())),
-        route_end_(*std::max_element(in.reference_position.begin(), in.reference_position.end())) {
-    if (in.scenario.start_known) fix_ = in.query_position.front();
-  }
-  const std::optional<double>& lastFix() const { return fix_; }
-  // `odometer`: the reading now.
-  double odometrySinceFix(double odometer) const { return odometer - fix_odometer_; }
-  void accept(double position, double odometer) {
-    fix_ = position;
-    fix_odometer_ = odometer;
-  }
-  double deadReckoning(double odometer) const {
-    const double driven = odometrySinceFix(odometer);
-    if (fix_) return *fix_ + driven;
-    return std::min(route_end_, 0.5 * (route_start_ + std::max(0.0, driven) + route_end_));
-  }
-  double hold() const { return fix_ ? *fix_ : 0.5 * (route_start_ + route_end_); }
-
- private:
-  double route_start_, route_end_;
-  std::optional<double> fix_;
-  double fix_odometer_ = 0.0;
-};
-
 // What VPR gave at one step: the single-image match (clean or attacked) and
 // what the robot believes from it (its place matcher's estimate, if any).
 struct Observation {
@@ -83,7 +55,8 @@ class TrialRunner {
               const MethodFactory& method, const TrialPlan& plan, AttackedMatchCache& cache,
               AttackedImageCache& image_cache, int trial)
       : in_(in), sc_(in.scenario), desc_(desc), method_(method), plan_(plan), cache_(cache),
-        image_cache_(image_cache), trial_(trial), tracker_(in) {
+        image_cache_(image_cache), trial_(trial),
+        tracker_(in.reference_position, in.scenario.start_known ? std::optional<double>(in.query_position.front()) : std::nullopt) {
     detector_call_ = call("detector", method.detector_origin);
     navigator_call_ = call("navigator", method.navigator_origin);
     matcher_call_ = call("matcher", method.matcher_origin);
@@ -246,13 +219,7 @@ class TrialRunner {
 
   // The robot's position after this step; empty: excluded from the errors.
   std::optional<double> estimate(const Observation& o, bool rejected, double odometer) {
-    if (!rejected || sc_.rejected_estimate == RejectedEstimate::Accept) {
-      tracker_.accept(o.position, odometer);
-      return o.position;
-    }
-    if (sc_.rejected_estimate == RejectedEstimate::DeadReckoning) return tracker_.deadReckoning(odometer);
-    if (sc_.rejected_estimate == RejectedEstimate::HoldLast) return tracker_.hold();
-    return std::nullopt;
+    return tracker_.update(o.position, rejected, sc_.rejected_estimate, odometer);
   }
 
   const ParadigmInputs& in_;

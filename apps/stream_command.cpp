@@ -1,0 +1,196 @@
+#include "stream_command.hpp"
+
+#include <advpr/error.hpp>
+#include <advpr/image_io.hpp>
+#include <advpr/interrupt.hpp>
+#include <advpr/live.hpp>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <optional>
+
+namespace advpr_cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kStreamHelp = R"(usage: advpr stream MANIFEST --input VIDEO|CAMERA|FOLDER|- [options] [key=value ...]
+       advpr stream MANIFEST --batch [options] [key=value ...]
+
+Runs the live pipeline -- descriptor -> (defence) -> place matcher ->
+detector -> navigator -- of one descriptor and one method of a paradigm
+manifest on frames arriving one at a time, against the map of the
+manifest's reference traverse (built, and its detector fitted, as a run of
+the manifest would: features cached alike). Writes one JSON line per frame:
+frame, name, reference, reference_name, position (the VPR estimate),
+distance, estimate (the robot's position after the detector; null when
+excluded), flagged, score, state, latency_ms.
+
+  --input VIDEO     a video file (OpenCV VideoCapture: avi, mp4, mkv, ...)
+  --input N         camera N (where the machine has one)
+  --input FOLDER    the images of a folder (jpg, png, ppm, bmp), in name order
+  --input -         image paths on standard input, one per line
+  --batch           the manifest's query traverse as a run sees it (its
+                    descriptor stage and reference index), for comparison
+  --odometry FILE   the distance driven before each frame, one number per
+                    line, in the map's unit (default: --advance per frame)
+  --advance D       the distance driven between frames (default 1; the
+                    first frame has 0)
+  --descriptor D    the manifest's descriptor to run (default: the first)
+  --method M        the manifest's method to run (default: the first)
+  --frames N        stop after N frames
+)";
+
+using FrameSource = std::function<std::optional<std::pair<cv::Mat, std::string>>()>;
+
+bool isImageFile(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".ppm" || ext == ".pgm" || ext == ".bmp";
+}
+
+FrameSource folderSource(const fs::path& folder) {
+  auto files = std::make_shared<std::vector<fs::path>>();
+  for (const auto& e : fs::directory_iterator(folder))
+    if (e.is_regular_file() && isImageFile(e.path())) files->push_back(e.path());
+  std::sort(files->begin(), files->end());
+  if (files->empty()) advpr::fail("--input '{}': the folder holds no images (jpg, png, ppm, pgm, bmp)", folder.string());
+  auto next = std::make_shared<std::size_t>(0);
+  return [files, next]() -> std::optional<std::pair<cv::Mat, std::string>> {
+    if (*next >= files->size()) return std::nullopt;
+    const fs::path& p = (*files)[(*next)++];
+    return std::make_pair(advpr::readImage(p), p.filename().string());
+  };
+}
+
+FrameSource stdinSource() {
+  return []() -> std::optional<std::pair<cv::Mat, std::string>> {
+    std::string line;
+    while (std::getline(std::cin, line)) {
+      if (line.empty()) continue;
+      return std::make_pair(advpr::readImage(line), fs::path(line).filename().string());
+    }
+    return std::nullopt;
+  };
+}
+
+FrameSource videoSource(const std::string& input) {
+  auto capture = std::make_shared<cv::VideoCapture>();
+  const bool camera = !input.empty() && std::all_of(input.begin(), input.end(), ::isdigit);
+  if (camera ? !capture->open(std::stoi(input)) : !capture->open(input))
+    advpr::fail("--input '{}': OpenCV cannot open it as a {} (is the codec installed? ffmpeg decodes what OpenCV's "
+                "VideoCapture reads)", input, camera ? "camera" : "video");
+  auto index = std::make_shared<int>(0);
+  return [capture, index]() -> std::optional<std::pair<cv::Mat, std::string>> {
+    cv::Mat frame;
+    if (!capture->read(frame) || frame.empty()) return std::nullopt;
+    return std::make_pair(frame, std::to_string((*index)++));
+  };
+}
+
+std::function<double(int)> odometrySource(const std::string& file, double advance) {
+  if (file.empty()) return [advance](int frame) { return frame == 0 ? 0.0 : advance; };
+  std::ifstream in(file);
+  if (!in) advpr::fail("--odometry '{}': cannot read it", file);
+  auto values = std::make_shared<std::vector<double>>();
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    char* end = nullptr;
+    const double v = std::strtod(line.c_str(), &end);
+    if (end == line.c_str() || *end != '\0' || !std::isfinite(v))
+      advpr::fail("--odometry '{}' line {}: '{}' is not a finite number (one distance per line)", file, n, line);
+    values->push_back(v);
+  }
+  return [values, file](int frame) {
+    if (frame >= static_cast<int>(values->size()))
+      advpr::fail("--odometry '{}' has {} values; frame {} has none (one line per frame)", file, values->size(), frame);
+    return (*values)[static_cast<std::size_t>(frame)];
+  };
+}
+
+nlohmann::ordered_json toJson(const advpr::LiveStep& s, const std::string& name) {
+  nlohmann::ordered_json j;
+  j["frame"] = s.step;
+  j["name"] = name;
+  j["reference"] = s.reference;
+  j["reference_name"] = s.reference_name;
+  j["position"] = s.position;
+  j["distance"] = s.distance;
+  j["estimate"] = s.estimate ? nlohmann::ordered_json(*s.estimate) : nlohmann::ordered_json(nullptr);
+  j["flagged"] = s.flagged;
+  j["score"] = s.score ? nlohmann::ordered_json(*s.score) : nlohmann::ordered_json(nullptr);
+  j["state"] = s.state_name;
+  j["latency_ms"] = s.latency_ms;
+  return j;
+}
+
+}  // namespace
+
+int streamCommand(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i)
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) return std::cout << kStreamHelp, 0;
+  if (argc < 3) return std::cout << kStreamHelp, 2;
+  advpr::LiveOptions options;
+  options.log = &std::cerr;
+  std::string input, odometry_file;
+  double advance = 1.0;
+  bool batch = false;
+  long frames = -1;
+  for (int i = 3; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&](const char* flag) {
+      if (i + 1 >= argc) advpr::fail("{} needs a value (advpr stream --help)", flag);
+      return std::string(argv[++i]);
+    };
+    if (arg == "--input") input = value("--input");
+    else if (arg == "--batch") batch = true;
+    else if (arg == "--odometry") odometry_file = value("--odometry");
+    else if (arg == "--advance") advance = std::stod(value("--advance"));
+    else if (arg == "--descriptor") options.descriptor = value("--descriptor");
+    else if (arg == "--method") options.method = value("--method");
+    else if (arg == "--frames") frames = std::stol(value("--frames"));
+    else if (arg.rfind("--", 0) == 0) advpr::fail("advpr stream: unknown option '{}' (advpr stream --help)", arg);
+    else options.overrides.push_back(arg);
+  }
+  if (batch == !input.empty()) advpr::fail("advpr stream: give one of --input SOURCE or --batch (advpr stream --help)");
+  advpr::Registry registry;
+  advpr::LivePipeline pipeline(argv[2], registry, options);
+  const auto odometry = odometrySource(odometry_file, advance);
+  FrameSource source;
+  if (!batch) {
+    std::error_code ec;
+    source = input == "-" ? stdinSource() : fs::is_directory(input, ec) ? folderSource(input) : videoSource(input);
+  }
+  std::cerr << fmt::format("advpr stream: descriptor {}, method {}, map of {} references ({})\n",
+                           pipeline.descriptorLabel(), pipeline.methodName(), pipeline.referenceCount(), pipeline.unit());
+  for (int frame = 0; frames < 0 || frame < frames; ++frame) {
+    advpr::checkInterrupt();
+    advpr::LiveStep step;
+    std::string name;
+    if (batch) {
+      if (frame >= pipeline.batchQueryCount()) break;
+      step = pipeline.stepBatchFrame(frame, odometry(frame));
+      name = std::to_string(frame);
+    } else {
+      auto next = source();
+      if (!next) break;
+      name = next->second;
+      step = pipeline.step(next->first, odometry(frame));
+    }
+    std::cout << toJson(step, name).dump() << "\n" << std::flush;
+  }
+  return 0;
+}
+
+}  // namespace advpr_cli
