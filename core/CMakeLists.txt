@@ -30,6 +30,7 @@ endfunction()
 # (cmake/advprPlugin.cmake): a plugin that calls into the kernel does not link.
 add_library(advpr_api SHARED
   src/base/atomic_file.cpp
+  src/base/did_you_mean.cpp
   src/base/error.cpp
   src/base/file_lock.cpp
   src/base/hash.cpp

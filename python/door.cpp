@@ -5,8 +5,10 @@
 #include <advpr/error.hpp>
 #include <advpr/experiment.hpp>
 #include <advpr/interrupt.hpp>
+#include <advpr/live.hpp>
 #include <advpr/registry.hpp>
 
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -91,6 +93,66 @@ py::list plugins(const std::vector<std::string>& plugin_path) {
   return out;
 }
 
+// The live pipeline with the registry its plugins came from.
+class Live {
+ public:
+  Live(const std::string& manifest, const std::vector<std::string>& overrides, const std::string& descriptor,
+       const std::string& method) {
+    advpr::LiveOptions options;
+    options.overrides = overrides;
+    options.descriptor = descriptor;
+    options.method = method;
+    options.log = &std::cerr;
+    py::gil_scoped_release release;
+    pipeline_ = std::make_unique<advpr::LivePipeline>(manifest, registry_, options);
+  }
+  // image: H x W (grey) or H x W x 3 (BGR, as OpenCV and cv2 give it), uint8; read in place.
+  py::dict step(const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& image, double odometry) {
+    if (image.ndim() != 2 && !(image.ndim() == 3 && (image.shape(2) == 3 || image.shape(2) == 1)))
+      throw advpr::Error("LivePipeline.step: the image is H x W or H x W x 3 (BGR) uint8");
+    const int channels = image.ndim() == 3 ? static_cast<int>(image.shape(2)) : 1;
+    const cv::Mat frame(static_cast<int>(image.shape(0)), static_cast<int>(image.shape(1)), CV_8UC(channels),
+                        const_cast<std::uint8_t*>(image.data()));
+    advpr::LiveStep s;
+    {
+      py::gil_scoped_release release;
+      s = pipeline_->step(frame, odometry);
+    }
+    return toDict(s);
+  }
+  py::dict stepBatch(int frame, double odometry) {
+    advpr::LiveStep s;
+    {
+      py::gil_scoped_release release;
+      s = pipeline_->stepBatchFrame(frame, odometry);
+    }
+    return toDict(s);
+  }
+  void reset() {
+    py::gil_scoped_release release;
+    pipeline_->reset();
+  }
+  const advpr::LivePipeline& pipeline() const { return *pipeline_; }
+
+ private:
+  static py::dict toDict(const advpr::LiveStep& s) {
+    py::dict d;
+    d["frame"] = s.step;
+    d["reference"] = s.reference;
+    d["reference_name"] = s.reference_name;
+    d["position"] = s.position;
+    d["distance"] = s.distance;
+    d["estimate"] = s.estimate ? py::object(py::float_(*s.estimate)) : py::object(py::none());
+    d["flagged"] = s.flagged;
+    d["score"] = s.score ? py::object(py::float_(*s.score)) : py::object(py::none());
+    d["state"] = s.state_name;
+    d["latency_ms"] = s.latency_ms;
+    return d;
+  }
+  advpr::Registry registry_;
+  std::unique_ptr<advpr::LivePipeline> pipeline_;
+};
+
 }  // namespace
 
 PYBIND11_MODULE(_advpr, m) {
@@ -109,5 +171,16 @@ PYBIND11_MODULE(_advpr, m) {
         py::arg("progress"));
   m.def("validate", &validate, py::arg("manifest"), py::arg("overrides"), py::arg("multirun"));
   m.def("plugins", &plugins, py::arg("plugin_path"));
+  py::class_<Live>(m, "LivePipeline")
+      .def(py::init<const std::string&, const std::vector<std::string>&, const std::string&, const std::string&>(),
+           py::arg("manifest"), py::arg("overrides"), py::arg("descriptor"), py::arg("method"))
+      .def("step", &Live::step, py::arg("image"), py::arg("odometry") = 1.0)
+      .def("step_batch", &Live::stepBatch, py::arg("frame"), py::arg("odometry") = 1.0)
+      .def("reset", &Live::reset)
+      .def_property_readonly("descriptor", [](const Live& l) { return l.pipeline().descriptorLabel(); })
+      .def_property_readonly("method", [](const Live& l) { return l.pipeline().methodName(); })
+      .def_property_readonly("unit", [](const Live& l) { return l.pipeline().unit(); })
+      .def_property_readonly("reference_count", [](const Live& l) { return l.pipeline().referenceCount(); })
+      .def_property_readonly("batch_frames", [](const Live& l) { return l.pipeline().batchQueryCount(); });
   m.attr("abi_version") = advpr::kAbiVersion;
 }

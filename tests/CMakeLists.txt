@@ -132,3 +132,11 @@ set_tests_properties(exported_descriptors PROPERTIES COST 150)
 set_tests_properties(image_batches PROPERTIES COST 90)
 set_tests_properties(cli_end_to_end PROPERTIES COST 55)
 set_tests_properties(export_parity PROPERTIES COST 25)
+
+add_test(NAME live_stream
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_stream.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+if(ADVPR_HAVE_PYTHON)
+  add_test(NAME python_plugins
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_plugins.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR}
+            ${PROJECT_BINARY_DIR}/lib/advpr/python)
+endif()

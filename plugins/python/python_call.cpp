@@ -52,7 +52,7 @@ void raiseFromPython(const PluginSource& source, const char* method, py::error_a
   int line = source.line;
   try {
     auto where = py::module_::import("advpr.plugin")
-                     .attr("_where")(error.value(), source.file, source.cls.get(), method)
+                     .attr("_where")(error.value(), source.file, source.cls.get(), method, error.trace())
                      .cast<py::tuple>();
     file = where[0].cast<std::string>();
     line = where[1].cast<int>();

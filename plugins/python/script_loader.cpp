@@ -141,7 +141,7 @@ void loadScript(const char* path, PluginRegistrar& registrar) {
   } catch (py::error_already_set& e) {
     std::string where = e.what();
     try {
-      auto w = py::module_::import("advpr.plugin").attr("_where")(e.value(), path).cast<py::tuple>();
+      auto w = py::module_::import("advpr.plugin").attr("_where")(e.value(), path, py::none(), py::none(), e.trace()).cast<py::tuple>();
       where = fmt::format("{}:{}: {}\n{}", w[0].cast<std::string>(), w[1].cast<int>(), py::str(e.value()).cast<std::string>(),
                           w[2].cast<std::string>());
     } catch (py::error_already_set&) {

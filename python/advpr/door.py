@@ -80,10 +80,10 @@ def plugins(kind=None, plugin_path=()):
     return pandas.DataFrame(found, columns=["kind", "name", "summary", "library", "params"])
 
 
-def live(config, overrides=(), **keywords):
-    """A live pipeline (docs/python.md, "Live pipeline") from a stream config."""
-    kernel = _kernel()
-    try:
-        return kernel.LivePipeline(os.fspath(config), _overrides(overrides, keywords))
-    except kernel.Error as e:
-        raise Error(str(e)) from None
+def live(manifest, overrides=(), *, descriptor="", method="", **keywords):
+    """The live pipeline of one descriptor and one method of a paradigm manifest
+    (docs/python.md, "Live pipeline"): pipeline.step(image, odometry) -> dict
+    with reference, position, estimate, flagged, score, state, latency_ms, for
+    a BGR (or grey) uint8 image as cv2 gives it; step_batch(frame, odometry)
+    is the manifest's query frame as a run sees it."""
+    return _call(lambda k: k.LivePipeline, os.fspath(manifest), _overrides(overrides, keywords), descriptor, method)

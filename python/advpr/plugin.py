@@ -160,14 +160,15 @@ def _load(path):
     return [r for r in found if r["file"] == path] or found
 
 
-def _where(exc, plugin_file, cls=None, method=None):
+def _where(exc, plugin_file, cls=None, method=None, tb=None):
     """(file, line, text) of an exception: the innermost frame in the plugin's
     file (else the innermost frame; else, raised where advpr called it, the
     method's definition), and the whole traceback."""
-    frames = traceback.extract_tb(exc.__traceback__)
+    tb = tb if tb is not None else exc.__traceback__
+    frames = traceback.extract_tb(tb)
     mine = [f for f in frames if os.path.abspath(f.filename) == plugin_file]
     frame = (mine or frames or [None])[-1]
-    text = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)).rstrip()
+    text = "".join(traceback.format_exception(type(exc), exc, tb)).rstrip()
     if frame is not None:
         return frame.filename, frame.lineno, text
     file, line = _method_line(cls, method) if cls is not None and method else ("", 0)

@@ -1,3 +1,4 @@
+#include "base/did_you_mean.hpp"
 #include <advpr/error.hpp>
 #include <advpr/params.hpp>
 
@@ -92,7 +93,7 @@ Params Params::resolve(const std::vector<ParamSpec>& specs,
     if (!spec) {
       std::vector<std::string> known;
       for (const auto& s : specs) known.push_back(s.name);
-      fail("{}: unknown parameter '{}' (known: {})", where, name,
+      fail("{}: unknown parameter '{}'{} (known: {})", where, name, didYouMean(name, known),
            known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")));
     }
     if (auto problem = checkParam(*spec, value)) fail("{}: {}", where, *problem);

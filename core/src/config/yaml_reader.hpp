@@ -1,6 +1,7 @@
 // Typed, located access to one YAML mapping of a manifest. Every read records
 // the key; finish() rejects the keys nobody read, so typos are errors.
 #pragma once
+#include "base/did_you_mean.hpp"
 #include <advpr/error.hpp>
 #include <advpr/params.hpp>
 
@@ -74,7 +75,5 @@ void addYamlSource(const YAML::Node& root, std::string label, std::filesystem::p
 std::string locationOf(const YAML::Node& n, const std::filesystem::path& file);
 // The folder of the file that wrote `n`, or `fallback` (overrides, unknown).
 std::filesystem::path sourceDirOf(const YAML::Node& n, const std::filesystem::path& fallback);
-// "; did you mean 'x'?" for the closest of `known` to `word`, or "".
-std::string didYouMean(const std::string& word, const std::vector<std::string>& known);
 
 }  // namespace advpr

@@ -7,7 +7,6 @@
 #include "plugin/plugin_use.hpp"
 
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
 
 #include <chrono>
 #include <cmath>

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# `advpr stream` (issue 25): the live pipeline on the default experiment's
+# synthetic route, frames from a folder and from paths on standard input,
+# against --batch (the query traverse as a run's descriptor stage and
+# reference index see it): the same reference, estimate, flag and state at
+# every frame. Refusals: a simulated detector (ground truth), an unreadable
+# video, a method that does not exist. (tests/live_pipeline_test.cpp streams
+# a Gardens Point video.)
+# usage: live_stream.sh ADVPR SOURCE_DIR
+set -euo pipefail
+advpr=$(realpath "$1"); src=$(realpath "$2")
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+export ADVPR_PLUGIN_INDEX="$work/index" ADVPR_ROUTE="$work/route"
+fail() { echo "FAIL: $*"; exit 1; }
+"$advpr" generate-route "$work/route" frames=90 > /dev/null
+common=(cache_dir="$work/cache" --descriptor hog-64x48)
+# A real detector in the live manifest: temporal consistency with the probing navigator.
+methods='methods=[{name: temporal, detector: {plugin: temporal_consistency, params: {tolerance: 3}}, navigator: {plugin: probing, params: {threshold: 2, probe_length: 3}}}]'
+"$advpr" stream "$src/experiments/default.yaml" --batch "${common[@]}" "$methods" > "$work/batch.jsonl" 2> "$work/log.txt" \
+  || { cat "$work/log.txt"; fail "stream --batch"; }
+"$advpr" stream "$src/experiments/default.yaml" --input "$work/route/query" "${common[@]}" "$methods" > "$work/folder.jsonl" 2>/dev/null
+ls "$work"/route/query/*.png | "$advpr" stream "$src/experiments/default.yaml" --input - "${common[@]}" "$methods" > "$work/stdin.jsonl" 2>/dev/null
+python3 - "$work" <<'PY' || fail "the streamed frames differ from the batch run"
+import json, sys
+work = sys.argv[1]
+def lines(name):
+    return [json.loads(l) for l in open(f"{work}/{name}.jsonl")]
+batch, folder, stdin = lines("batch"), lines("folder"), lines("stdin")
+assert len(batch) == len(folder) == len(stdin) == 90, (len(batch), len(folder), len(stdin))
+keys = ("reference", "estimate", "flagged", "state")
+for b, f, s in zip(batch, folder, stdin):
+    for k in keys:
+        assert b[k] == f[k] == s[k], (b["frame"], k, b[k], f[k], s[k])
+    assert abs(b["score"] - f["score"]) <= 1e-6 * max(1, abs(b["score"])), (b, f)
+    assert f["latency_ms"] > 0
+assert any(b["flagged"] for b in batch), "the detector never flagged: the test could not see a flag differ"
+assert len({b["state"] for b in batch}) == 2, "the probing navigator never changed state"
+print("stream: %d frames, %d flagged, the same as the batch run" % (len(batch), sum(b["flagged"] for b in batch)))
+PY
+expect_error() {  # expect_error TEXT ARGS...: the command fails and says TEXT
+  local text=$1; shift
+  if "$advpr" stream "$src/experiments/default.yaml" "$@" > "$work/out.txt" 2>&1; then fail "stream $* succeeded"; fi
+  grep -qF "$text" "$work/out.txt" || { cat "$work/out.txt"; fail "stream $*: no '$text'"; }
+}
+expect_error "its detector is simulated" --batch cache_dir="$work/cache" --method aad_50
+expect_error "OpenCV cannot open it as a video" --input "$work/none.avi" cache_dir="$work/cache"
+expect_error "no method named 'nope'" --batch --method nope
+expect_error "give one of --input SOURCE or --batch" cache_dir="$work/cache"
+echo "live stream: ok"

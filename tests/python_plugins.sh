@@ -1,0 +1,114 @@
+#!/usr/bin/env bash
+# Plugins written in Python and `import advpr` (issue 25, docs/python.md):
+#  - both examples pass `advpr check-plugin FILE.py`;
+#  - a Python detector that raises, or returns NaN, is an error naming the
+#    file and line, the plugin, the method, the trial and the step, with the
+#    Python traceback; a mistyped parameter gets "did you mean";
+#  - helper modules beside plugin files ('_' prefix) are imported, not read
+#    as plugins; a navigator and a defence in Python run in the loop;
+#  - results are the same bytes for 1 and 2 threads, and from Python;
+#  - `import advpr`: run (with overrides), validate, plugins, load;
+#  - Table II on Corridor with both examples (skipped without ../shared).
+# usage: python_plugins.sh ADVPR SOURCE_DIR PYTHON_DIR
+set -euo pipefail
+advpr=$(realpath "$1"); src=$(realpath "$2"); pydir=$(realpath "$3")
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+export ADVPR_PLUGIN_INDEX="$work/index" PYTHONPATH="$pydir" ADVPR_ROUTE="$work/route"
+fail() { echo "FAIL: $*"; exit 1; }
+
+for example in isolation_forest_detector gradient_attack; do
+  "$advpr" check-plugin "$src/examples/python/$example.py" > "$work/check.txt" || { cat "$work/check.txt"; fail "$example does not conform"; }
+  grep -q ": conforms" "$work/check.txt" || fail "$example: no plugin checked"
+done
+"$advpr" check-plugin "$src/tests/fixtures/python/uses_helper.py" > "$work/check.txt" || { cat "$work/check.txt"; fail "uses_helper.py"; }
+grep -q "navigator py_alternate: conforms" "$work/check.txt" || fail "the navigator importing a helper does not conform"
+
+"$advpr" generate-route "$work/route" frames=120 > /dev/null
+manifest() {  # manifest NAME DETECTOR_PARAMS -> a small paradigm on the synthetic route with one Python method
+  cat > "$work/$1.yaml" <<YAML
+base: [$src/experiments/default.yaml]
+name: $1
+output: $work/out-$1
+trials: 3
+ablation: {with_paradigm: false}
+descriptors: [{plugin: thumbnail, name: thumb, params: {width: 32, height: 24, patch: 4}}]
+methods:
+  - {name: faulty, detector: {plugin: py_faulty, params: $2}, navigator: {plugin: fixed, params: {state: fast}}}
+YAML
+}
+export ADVPR_PLUGIN_PATH="$src/tests/fixtures/python"
+
+manifest raising "{mode: raise, at: 3}"
+if "$advpr" run "$work/raising.yaml" > "$work/raise.txt" 2>&1; then fail "a raising Python detector did not fail the run"; fi
+for part in "faulty_detector.py:7" "python detector 'py_faulty'" "raised ValueError in detect()" "deliberate failure at step 3" \
+            "method 'faulty'" "descriptor 'thumb'" "step 3" "Traceback (most recent call last)" "_fail_deep"; do
+  grep -qF "$part" "$work/raise.txt" || { cat "$work/raise.txt"; fail "the error of a raising detector does not say '$part'"; }
+done
+grep -qE "trial [0-9]+" "$work/raise.txt" || fail "the error does not name the trial"
+
+manifest nan '{mode: "nan", at: 2}'
+if "$advpr" run "$work/nan.yaml" > "$work/nan.txt" 2>&1; then fail "a NaN score did not fail the run"; fi
+grep -qF "non-finite score (nan) at step 2" "$work/nan.txt" || { cat "$work/nan.txt"; fail "no non-finite score message"; }
+grep -qE "faulty_detector.py:[0-9]+" "$work/nan.txt" || fail "the NaN error does not name the file and line"
+
+manifest typo "{mod: raise}"
+if "$advpr" validate "$work/typo.yaml" > "$work/typo.txt" 2>&1; then fail "a mistyped Python parameter validated"; fi
+grep -q "did you mean 'mode'" "$work/typo.txt" || { cat "$work/typo.txt"; fail "no 'did you mean' for a Python parameter"; }
+"$advpr" plugins detector > "$work/plugins.txt"
+grep -A2 "py_faulty" "$work/plugins.txt" | grep -qF "mode (string, default raise one of {raise, nan})" \
+  || { grep -A3 py_faulty "$work/plugins.txt"; fail "advpr plugins does not list the Python detector's parameters"; }
+
+# A navigator and a defence written in Python, in the loop; the same bytes for 1 and 2 threads and from Python.
+cat > "$work/kinds.yaml" <<YAML
+base: [$src/experiments/default.yaml]
+name: kinds
+trials: 4
+ablation: {with_paradigm: false}
+descriptors: [{plugin: thumbnail, name: thumb, params: {width: 32, height: 24, patch: 4}, defence: {plugin: py_clip}}]
+methods:
+  - {name: alternate, navigator: {plugin: py_alternate, params: {period: 4}}}
+  - {name: faulty_never, detector: {plugin: py_faulty, params: {at: 100000}}, navigator: {plugin: py_alternate}}
+YAML
+"$advpr" run "$work/kinds.yaml" output="$work/k1" threads=1 > /dev/null 2>&1 || fail "the Python navigator/defence run failed"
+"$advpr" run "$work/kinds.yaml" output="$work/k2" threads=2 > /dev/null 2>&1
+cmp "$work/k1/trials.csv" "$work/k2/trials.csv" || fail "Python plugins: trials.csv differs between 1 and 2 threads"
+/usr/bin/python3 - "$work" <<'PY' || fail "import advpr"
+import sys, advpr
+work = sys.argv[1]
+r = advpr.run(f"{work}/kinds.yaml", output=f"{work}/k3", threads=2, progress=False)
+assert open(f"{work}/k3/trials.csv").read() == open(f"{work}/k1/trials.csv").read(), "from Python: other bytes"
+s = r.summary
+assert list(s["method"].cat.categories) == ["alternate", "faulty_never"], s["method"].cat.categories
+assert (s["metric"] == "mean_error").sum() == 2
+t = r.trials
+assert sorted(t["trial"].unique()) == [0, 1, 2, 3]
+assert advpr.validate(f"{work}/kinds.yaml", ["trials=2"]) == 1
+p = advpr.plugins("navigator")
+assert "py_alternate" in set(p["name"]), p
+try:
+    advpr.run(f"{work}/kinds.yaml", **{"methods.alternate.navigator.params.period": 0}, progress=False)
+    raise SystemExit("a bad override ran")
+except advpr.Error as e:
+    assert "period" in str(e), e
+print("import advpr: ok")
+PY
+
+# Table II on Corridor with the two examples (scikit-learn detector, PyTorch attack).
+if [ -d "$src/../shared/data/corridor" ]; then
+  unset ADVPR_PLUGIN_PATH
+  "$advpr" run "$src/examples/python/table2-corridor-python.yaml" output="$work/t2" trials=4 > "$work/t2.txt" 2>&1 \
+    || { tail -20 "$work/t2.txt"; fail "Table II with the Python examples"; }
+  /usr/bin/python3 - "$work/t2" <<'PY' || fail "Table II with the Python examples: results"
+import sys, advpr
+s = advpr.load(sys.argv[1])
+tpr = s[(s.metric == "detector_tpr") & (s.method == "py_forest")]
+assert set(tpr.attack) >= {"", "py-gradient"}, tpr
+assert ((tpr.value >= 0) & (tpr.value <= 1)).all()
+fpr = s[(s.metric == "detector_fpr") & (s.method == "py_forest")].value
+assert len(fpr) == 1 and 0 <= float(fpr.iloc[0]) <= 0.5, fpr
+print("Table II with Python plugins: ok", float(fpr.iloc[0]))
+PY
+else
+  echo "../shared/data/corridor is absent: skipping Table II with the Python examples"
+fi
+echo "python plugins: ok"
