@@ -15,3 +15,6 @@ endif()
 
 add_executable(advpr_bench_descriptor descriptor_bench.cpp)
 target_link_libraries(advpr_bench_descriptor PRIVATE advpr::core)
+# The live pipeline's per-frame latency and a Python detector's overhead (docs/performance.md).
+add_executable(advpr_bench_live live_latency.cpp)
+target_link_libraries(advpr_bench_live PRIVATE advpr::core)

@@ -4,12 +4,15 @@ set -euo pipefail
 packages=(cmake g++ make pkg-config git libeigen3-dev libopencv-dev libboost-dev libboost-filesystem-dev
           libyaml-cpp-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
           libtorch-dev python3-torch python3-torchvision python3-onnx python3-opencv libopenblas0-pthread
-          clang-14 libclang-rt-14-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin ccache slurm-wlm munge python3-pandas python3-yaml)
+          clang-14 libclang-rt-14-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin ccache slurm-wlm munge python3-pandas python3-yaml
+          python3-dev pybind11-dev python3-sklearn)
 # LibTorch is optional for the build (fgsm plugin) and python3-torch for tools/export; CI tests both.
 # ccache (optional) keeps compiled objects between builds and CI runs (scripts/compiler-cache.sh).
 # Open MPI is optional too (`mpirun -n N advpr run`); nlohmann-json writes and reads every JSON file.
 # slurm-wlm + munge: tests/slurm_cluster.sh starts a one-node cluster on this machine (skipped without them).
 # python3-pandas (+ python3-yaml): tools/load_results.py gives DataFrames; tests/load_results_check.py checks them.
+# python3-dev + pybind11-dev: plugins written in Python and `import advpr` (docs/python.md; optional for the
+# build); python3-sklearn: the scikit-learn example detector its test runs.
 # libopenblas0-pthread: Debian's torch calls the system BLAS for Linear/matmul, and the
 # netlib reference BLAS it gets otherwise is ~30x slower (a ViT forward: 33 s instead of ~2 s).
 missing=()

@@ -16,4 +16,6 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # The export tests run Python (PyTorch), not advpr code; out_of_tree_plugin
 # builds a plugin with CMake and slurm_cluster drives SLURM's daemons: the
 # normal build runs them, and what advpr code they reach, other tests reach here.
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E "export_parity|exported_descriptors|out_of_tree_plugin|slurm_cluster"
+# LivePipeline.Cnn describes 600 Gardens Point frames with SqueezeNet (minutes under
+# ASan); LivePipeline's HOG test runs the same pipeline code.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E "export_parity|exported_descriptors|out_of_tree_plugin|slurm_cluster|LivePipeline.Cnn"

@@ -53,4 +53,15 @@ if cmake --build "$work/kernel_call/build" >"$work/kernel_call.log" 2>&1; then
   echo "a plugin calling into the kernel linked"; exit 1
 fi
 grep -q "undefined reference to .advpr::loadDataset" "$work/kernel_call.log" || { cat "$work/kernel_call.log"; exit 1; }
+# The installed Python package (built with pybind11) finds the installed kernel's plugins, and the
+# installed advpr reads a plugin written in Python.
+if [ -d "$work/prefix/lib/advpr/python/advpr" ]; then
+  PYTHONPATH="$work/prefix/lib/advpr/python" /usr/bin/python3 -c "
+import advpr, sys
+p = advpr.plugins()
+assert any(l.startswith(sys.argv[1]) for l in p.library), list(p.library)[:3]" "$work/prefix/lib/advpr/plugins" \
+    || { echo "the installed Python package does not find the installed plugins"; exit 1; }
+  "$work/prefix/bin/advpr" check-plugin "$src/examples/python/match_ratio_detector.py" > "$work/check_py"
+  grep -q "py_match_ratio: conforms" "$work/check_py" || { cat "$work/check_py"; echo "the installed advpr does not read a Python plugin"; exit 1; }
+fi
 echo "out-of-tree plugin: ok"

@@ -318,7 +318,12 @@ fs::path executableDir() { return fs::path(boost::dll::program_location().parent
 // <prefix> of this libadvpr_core (<prefix>/lib/libadvpr_core.so): where the
 // kernel finds its plugins and tools when the program is not advpr's own
 // (python3 importing advpr).
-fs::path kernelPrefix() { return fs::path(boost::dll::this_line_location().parent_path().parent_path().string()); }
+fs::path kernelPrefix() {
+  // Canonical first: the loader may have found the library as <module>/../../../libadvpr_core.so.0.
+  std::error_code ec;
+  const fs::path library = fs::weakly_canonical(fs::path(boost::dll::this_line_location().string()), ec);
+  return library.parent_path().parent_path();
+}
 
 fs::path installedFile(const fs::path& relative) {
   const fs::path beside_program = (executableDir() / ".." / relative).lexically_normal();
