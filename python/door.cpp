@@ -29,6 +29,7 @@ class KernelSignals {
     advpr::installInterruptHandlers();
   }
   ~KernelSignals() {
+    advpr::clearInterrupt();  // handled: raised as KeyboardInterrupt
     sigaction(SIGINT, &int_, nullptr);
     sigaction(SIGTERM, &term_, nullptr);
   }
@@ -56,6 +57,7 @@ std::vector<std::string> run(const std::string& manifest, const std::vector<std:
 
 int validate(const std::string& manifest, const std::vector<std::string>& overrides, bool multirun) {
   py::gil_scoped_release release;
+  KernelSignals signals;
   advpr::Registry registry;
   return advpr::validateManifestFile(manifest, registry, overrides, multirun);
 }

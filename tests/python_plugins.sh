@@ -23,6 +23,9 @@ done
 "$advpr" check-plugin "$src/tests/fixtures/python/uses_helper.py" > "$work/check.txt" || { cat "$work/check.txt"; fail "uses_helper.py"; }
 grep -q "navigator py_alternate: conforms" "$work/check.txt" || fail "the navigator importing a helper does not conform"
 
+"$advpr" check-plugin "$src/tests/fixtures/python/image_kinds.py" > "$work/check.txt" || { cat "$work/check.txt"; fail "image_kinds.py"; }
+[ "$(grep -c ': conforms' "$work/check.txt")" = 3 ] || { cat "$work/check.txt"; fail "image attack, image defence, matcher"; }
+
 "$advpr" generate-route "$work/route" frames=120 > /dev/null
 manifest() {  # manifest NAME DETECTOR_PARAMS -> a small paradigm on the synthetic route with one Python method
   cat > "$work/$1.yaml" <<YAML
@@ -90,7 +93,41 @@ try:
     raise SystemExit("a bad override ran")
 except advpr.Error as e:
     assert "period" in str(e), e
+# Ctrl-C during a run: it stops at its next safe point and raises KeyboardInterrupt; the next run runs.
+import os, signal, threading
+threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+try:
+    advpr.run(f"{work}/kinds.yaml", output=f"{work}/k-interrupted", trials=20000, progress=False)
+    raise SystemExit("the interrupted run finished: make it longer")
+except KeyboardInterrupt as e:
+    assert "interrupted by SIGINT" in str(e), e
+assert advpr.validate(f"{work}/kinds.yaml") == 1
 print("import advpr: ok")
+PY
+
+# Image space: a Python image attack and image defence in the loop, and a Python matcher that does what
+# single-image matching does -- the same trials as the kernel's own nearest neighbour.
+cat > "$work/image.yaml" <<YAML
+base: [$src/experiments/default.yaml]
+name: image
+output: $work/image
+trials: 3
+ablation: {with_paradigm: false}
+attacks: {space: image, list: [{plugin: py_black_patch, name: patch}]}
+descriptors: [{plugin: thumbnail, name: thumb, params: {width: 32, height: 24, patch: 4}, defence: {plugin: py_quantise, params: {bits: 5}}}]
+methods:
+  - {name: kernel_nearest, navigator: {plugin: fixed, params: {state: fast}}}
+  - {name: python_nearest, matcher: {plugin: py_nearest}, navigator: {plugin: fixed, params: {state: fast}}}
+YAML
+"$advpr" run "$work/image.yaml" > "$work/image.txt" 2>&1 || { tail "$work/image.txt"; fail "the image-space run with Python plugins"; }
+python3 - "$work/image/trials.csv" <<'PY' || fail "the Python matcher differs from single-image matching"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+by = {}
+for r in rows:
+    by.setdefault(r["method"], {})[(r["descriptor"], r["trial"], r["metric"])] = r["value"]
+assert by["kernel_nearest"] == by["python_nearest"], "python_nearest != kernel_nearest"
+assert any(k[2] == "attacked_share" and float(v) > 0 for k, v in by["kernel_nearest"].items()), "no attack happened"
 PY
 
 # Table II on Corridor with the two examples (scikit-learn detector, PyTorch attack).
