@@ -44,6 +44,8 @@ find_package(fmt REQUIRED)
 # hand-built format strings and substring reads do not survive a new field.
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(Threads REQUIRED)
+# The results database (`advpr db`, docs/results-db.md): one SQLite file across studies.
+find_package(SQLite3 REQUIRED)
 
 execute_process(COMMAND git rev-parse --short=12 HEAD
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -112,4 +114,4 @@ install(FILES ${PROJECT_BINARY_DIR}/advprConfig.cmake
               cmake/advprPlugin.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/advpr)
 install(PROGRAMS tools/report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/advpr/tools)
-install(FILES tools/report_pages.py DESTINATION ${CMAKE_INSTALL_DATADIR}/advpr/tools)
+install(FILES tools/report_pages.py tools/db_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/advpr/tools)

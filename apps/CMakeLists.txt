@@ -1,4 +1,4 @@
-add_executable(advpr advpr_main.cpp stream_command.cpp)
+add_executable(advpr advpr_main.cpp stream_command.cpp db_command.cpp)
 # opencv_videoio: `advpr stream --input VIDEO` (OpenCV VideoCapture, ffmpeg underneath).
 target_link_libraries(advpr PRIVATE advpr::core opencv_videoio nlohmann_json::nlohmann_json)
 # MPI is optional, like LibTorch: with Open MPI found, `mpirun -n N advpr run M`

@@ -6,10 +6,12 @@
 #include <advpr/interrupt.hpp>
 #include <advpr/large_buffers.hpp>
 #include <advpr/registry.hpp>
+#include <advpr/results_db.hpp>
 #include <advpr/synthetic.hpp>
 
 #include "mpi_session.hpp"
 #include "stream_command.hpp"
+#include "db_command.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -29,7 +31,7 @@ const char* kUsage = R"(advpr -- adversarial attacks and detection in visual pla
 usage: advpr <command> [arguments]
 
 commands:
-  run MANIFEST [key=value ...] [--force] [-m] [--shard K/N]
+  run MANIFEST [key=value ...] [--force] [-m] [--shard K/N] [--db[=FILE]]
                                            run an experiment (every sweep point), or one shard of it
   merge OUT [PART_FOLDER ...]              merge the shards' parts into OUT's results
   validate MANIFEST [key=value ...]        check a manifest, its plugins, parameters and data
@@ -39,6 +41,7 @@ commands:
   plugins [KIND]                           list loaded plugins (of one kind), their parameters and origin
   check-plugin LIB.so|FILE.py              run the conformance suite on a plugin library or script
   stream MANIFEST --input VIDEO|FOLDER|-   the live pipeline on frames arriving one at a time (JSON lines)
+  db add|list|query|report ...             the results database across studies (advpr db --help)
   report RESULTS_DIR                       render figures, tables and report.html
   generate-route DIR [frames=N] [seed=S]   write the synthetic route of the default experiment
   attack-grid MANIFEST OUT.png [query=N] [fraction=F] [key=value ...]
@@ -49,7 +52,7 @@ commands:
 manifest's plugin_path.
 )";
 
-const char* kRunHelp = R"(usage: advpr run MANIFEST [key.path=value ...] [--force] [-m] [--shard K/N]
+const char* kRunHelp = R"(usage: advpr run MANIFEST [key.path=value ...] [--force] [-m] [--shard K/N] [--db[=FILE]]
 
 Runs the experiment a manifest declares, once per point of its sweep block,
 writing results (CSV, JSON, Markdown tables, record.json with seed, version,
@@ -68,6 +71,7 @@ and writes each unit's part under <run>/parts/; the shard that completes a
 run's parts merges it (or `advpr merge OUT`), giving the same bytes as one
 process. Under `mpirun -n N` (built with MPI) rank r is shard r+1 of N and
 rank 0 merges. docs/distributed.md: MPI, SLURM arrays, shared caches.
+--db adds the finished runs to the results database (advpr db --help).
 )";
 
 const char* kMergeHelp = R"(usage: advpr merge OUT [PART_FOLDER ...]
@@ -283,9 +287,12 @@ int runOrValidate(const std::string& command, int argc, char** argv, const MpiSe
   advpr::RunOptions options;
   bool shard_given = false;
   int shards = 1;
+  std::optional<std::filesystem::path> database;  // run --db[=FILE]: add the finished runs
   for (int i = 3; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--force") options.force = true;
+    else if (command == "run" && arg == "--db") database = advpr::db::defaultDatabase();
+    else if (command == "run" && arg.rfind("--db=", 0) == 0) database = arg.substr(5);
     else if (arg == "-m" || arg == "--multirun") options.multirun = true;
     else if (arg == "--shard" || arg.rfind("--shard=", 0) == 0) {
       if (arg == "--shard" && i + 1 >= argc) advpr::fail("--shard needs K/N, e.g. --shard 2/4");
@@ -313,7 +320,10 @@ int runOrValidate(const std::string& command, int argc, char** argv, const MpiSe
     return 0;
   }
   options.log = &std::cerr;
-  for (const auto& out : advpr::runManifestFile(argv[2], registry, options)) std::cout << out.string() << "\n";
+  const auto folders = advpr::runManifestFile(argv[2], registry, options);
+  for (const auto& out : folders) std::cout << out.string() << "\n";
+  // Every shard returns every run's folder; the merging process's records are the complete ones.
+  if (database && (!mpi.active() || mpi.rank() == 0)) return advpr_cli::addToDatabase(*database, folders);
   return 0;
 }
 
@@ -372,6 +382,7 @@ int dispatch(int argc, char** argv, const MpiSession& mpi) {
     }
     if (command == "attack-grid") return attackGrid(argc, argv);
     if (command == "stream") return advpr_cli::streamCommand(argc, argv);
+    if (command == "db") return advpr_cli::dbCommand(argc, argv);
     if (command == "generate-route") {
       if (wantsHelp(argc, argv)) return std::cout << kGenerateHelp, 0;
       return generateRoute(argc, argv);

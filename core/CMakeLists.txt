@@ -97,7 +97,9 @@ add_library(advpr_core SHARED
   src/run/studies/detector_evaluation.cpp
   src/run/studies/paradigm.cpp
   src/run/studies/studies.cpp
-  src/live/live_pipeline.cpp)
+  src/live/live_pipeline.cpp
+  src/db/results_db.cpp
+  src/db/sqlite.cpp)
 advpr_kernel_library(core)
 # Matching rounds every product and sum on its own, whatever -march a user
 # builds with, so the batched and the per-query paths agree bit for bit.
@@ -107,7 +109,7 @@ set_source_files_properties(src/match/matching.cpp src/match/perturbed_batch.cpp
 set_source_files_properties(src/record/run_record.cpp PROPERTIES COMPILE_DEFINITIONS ADVPR_GIT_HASH="${ADVPR_GIT_HASH}")
 target_link_libraries(advpr_core
   PUBLIC advpr_api
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json SQLite::SQLite3 Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads)
 
 # OpenCV's codecs in a module of their own, loaded on first use (advpr/image_io.hpp):
 # linking them into the kernel cost every run 0.17 s of start-up.
@@ -119,6 +121,6 @@ add_dependencies(advpr_api advpr_image_codecs)
 
 install(FILES ${PROJECT_BINARY_DIR}/include/advpr/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/advpr)
 # report.py sits where the installed layout has it, so the build tree works alike.
-foreach(page report.py report_pages.py)
+foreach(page report.py report_pages.py db_report.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/${page} ${PROJECT_BINARY_DIR}/share/advpr/tools/${page} COPYONLY)
 endforeach()

@@ -5,7 +5,7 @@ packages=(cmake g++ make pkg-config git libeigen3-dev libopencv-dev libboost-dev
           libyaml-cpp-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
           libtorch-dev python3-torch python3-torchvision python3-onnx python3-opencv libopenblas0-pthread
           clang-14 libclang-rt-14-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin ccache slurm-wlm munge python3-pandas python3-yaml
-          python3-dev pybind11-dev python3-sklearn)
+          python3-dev pybind11-dev python3-sklearn libsqlite3-dev chromium)
 # LibTorch is optional for the build (fgsm plugin) and python3-torch for tools/export; CI tests both.
 # ccache (optional) keeps compiled objects between builds and CI runs (scripts/compiler-cache.sh).
 # Open MPI is optional too (`mpirun -n N advpr run`); nlohmann-json writes and reads every JSON file.

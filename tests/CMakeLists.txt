@@ -140,3 +140,6 @@ if(ADVPR_HAVE_PYTHON)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_plugins.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR}
             ${PROJECT_BINARY_DIR}/lib/advpr/python)
 endif()
+add_test(NAME db_report
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/db_report.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+set_tests_properties(db_report PROPERTIES SKIP_RETURN_CODE 77)

@@ -13,13 +13,13 @@ import re
 import sys
 
 LAYERS = {"base": 0, "api": 1, "config": 2, "data": 2, "match": 2, "metrics": 2, "record": 2, "codecs": 2,
-          "plugin": 3, "conformance": 3, "describe": 4, "loop": 5, "live": 6, "results": 6, "run": 7}
+          "plugin": 3, "conformance": 3, "describe": 4, "loop": 5, "live": 6, "results": 6, "run": 7, "db": 7}
 PUBLIC = {
     "base": "enum_names atomic_file error hash interrupt large_buffers parallel version",
     "api": "params rng features match attack attack_space location_attack defence descriptor detector learned_detector "
            "navigator place_matcher plugin preprocessing image_io feature_io dataset",
     "config": "manifest", "data": "synthetic", "match": "reference_index", "metrics": "metrics roc",
-    "plugin": "registry plugin_use conformance", "describe": "descriptor_data", "loop": "paradigm", "live": "live", "results": "results", "run": "experiment",
+    "plugin": "registry plugin_use conformance", "describe": "descriptor_data", "loop": "paradigm", "live": "live", "results": "results", "run": "experiment", "db": "results_db",
 }
 HEADER_LAYER = {f"advpr/{h}.hpp": folder for folder, names in PUBLIC.items() for h in names.split()}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]')

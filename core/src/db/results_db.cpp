@@ -1,0 +1,436 @@
+#include <advpr/results_db.hpp>
+
+#include "db/sqlite.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace advpr::db {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kSchemaName = "advpr-results-db";
+
+// Version 1. One row per run; every number a row of a long table keyed by
+// what it describes, so a new metric, attack or sweep key needs no new column.
+const char* kSchema = R"(
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE runs(
+  run_id INTEGER PRIMARY KEY,
+  result_hash TEXT NOT NULL, inputs_hash TEXT NOT NULL, manifest_hash TEXT NOT NULL,
+  name TEXT NOT NULL, kind TEXT NOT NULL, folder TEXT NOT NULL, manifest_file TEXT, sweep_point TEXT,
+  dataset TEXT, unit TEXT, seed INTEGER, trials INTEGER,
+  git_hash TEXT, advpr_version TEXT, host TEXT, started TEXT, finished TEXT, seconds REAL,
+  resolved_manifest TEXT NOT NULL, record_json TEXT NOT NULL, added TEXT NOT NULL,
+  UNIQUE(result_hash, inputs_hash));
+CREATE TABLE sweep_keys(run_id INTEGER NOT NULL REFERENCES runs, key TEXT NOT NULL, value TEXT NOT NULL, number REAL,
+  PRIMARY KEY(run_id, key));
+CREATE TABLE metrics(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, method TEXT, metric TEXT NOT NULL,
+  attack TEXT NOT NULL, value REAL);
+CREATE TABLE trials(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, method TEXT, trial INTEGER NOT NULL,
+  metric TEXT NOT NULL, attack TEXT NOT NULL, value REAL);
+CREATE TABLE evaluation(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, detector TEXT, attack TEXT,
+  share REAL, metric TEXT NOT NULL, value REAL);
+CREATE TABLE ablation(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, attack TEXT, share REAL,
+  metric TEXT NOT NULL, value REAL);
+CREATE INDEX metrics_run ON metrics(run_id);
+CREATE INDEX trials_run ON trials(run_id);
+CREATE INDEX evaluation_run ON evaluation(run_id);
+CREATE INDEX ablation_run ON ablation(run_id);
+)";
+
+// Opens (creating on first use) and checks that the file is this schema.
+void openSchema(Connection& c) {
+  std::set<std::string> tables;
+  auto list = c.prepare("SELECT name FROM sqlite_master WHERE type = 'table'");
+  while (list.step()) tables.insert(list.text(0));
+  if (tables.empty()) {
+    Transaction t(c);
+    c.exec(kSchema);
+    auto meta = c.prepare("INSERT INTO meta(key, value) VALUES (?, ?)");
+    meta.bind(1, std::string("schema")).bind(2, fmt::format("{}/{}", kSchemaName, kSchemaVersion)).run();
+    t.commit();
+    return;
+  }
+  if (!tables.count("meta"))
+    fail("'{}' is an SQLite database, but not an advpr results database (it has no meta table; tables: {}); "
+         "point --db at another file", c.file().string(), fmt::join(tables, ", "));
+  auto meta = c.prepare("SELECT value FROM meta WHERE key = 'schema'");
+  const std::string schema = meta.step() ? meta.text(0) : "";
+  const std::string ours = fmt::format("{}/{}", kSchemaName, kSchemaVersion);
+  if (schema != ours) {
+    if (schema.rfind(std::string(kSchemaName) + "/", 0) == 0)
+      fail("results database '{}' has schema {}, this advpr reads {}; add the runs to a new file (--db), or use the "
+           "advpr that wrote it", c.file().string(), schema, ours);
+    fail("'{}' is an SQLite database, but not an advpr results database (meta 'schema' is '{}'); point --db at another "
+         "file", c.file().string(), schema);
+  }
+}
+
+// A comma-separated file as rows of fields ("quoted, fields" and "" kept).
+std::vector<std::vector<std::string>> readCsv(const fs::path& file) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(readFile(file));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::vector<std::string> fields(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char ch = line[i];
+      if (quoted && ch == '"' && i + 1 < line.size() && line[i + 1] == '"') fields.back() += '"', ++i;
+      else if (ch == '"') quoted = !quoted;
+      else if (ch == ',' && !quoted) fields.emplace_back();
+      else fields.back() += ch;
+    }
+    rows.push_back(std::move(fields));
+  }
+  return rows;
+}
+
+// Rows of a results CSV by column name; a missing file is no rows.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int column(const std::string& name, const fs::path& file) const {
+    auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) fail("{}: no column '{}' (header: {})", file.string(), name, fmt::join(header, ","));
+    return static_cast<int>(it - header.begin());
+  }
+};
+std::optional<Table> readTable(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return std::nullopt;
+  auto rows = readCsv(file);
+  if (rows.empty()) fail("{}: empty; the run that wrote it did not finish writing: run it again", file.string());
+  Table t{rows.front(), {rows.begin() + 1, rows.end()}};
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    if (t.rows[r].size() != t.header.size())
+      fail("{}:{}: {} fields, the header has {}", file.string(), r + 2, t.rows[r].size(), t.header.size());
+  return t;
+}
+
+// A stored number: finite values as REAL, anything else (nan, empty) as NULL.
+void bindNumber(Statement& s, int i, const std::string& text, const fs::path& file) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size()) {
+    if (text != "nan" && text != "-nan" && !text.empty())
+      fail("{}: '{}' is not a number", file.string(), text);
+    s.bindNull(i);
+  } else if (!std::isfinite(v)) {
+    s.bindNull(i);
+  } else {
+    s.bind(i, v);
+  }
+}
+
+// A share attacked: a number, or "all" (pooled over every share), stored as NULL.
+void bindShare(Statement& s, int i, const std::string& text, const fs::path& file) {
+  if (text == "all") s.bindNull(i);
+  else bindNumber(s, i, text, file);
+}
+
+// "detector_tpr:flat-noise" -> ("detector_tpr", "flat-noise").
+std::pair<std::string, std::string> splitMetric(const std::string& metric) {
+  const auto colon = metric.find(':');
+  if (colon == std::string::npos) return {metric, ""};
+  return {metric.substr(0, colon), metric.substr(colon + 1)};
+}
+
+// "a.b=4,c=[0.1, 0.2]" -> {a.b: 4, c: [0.1, 0.2]} (a value may hold commas, a key never does).
+std::vector<std::pair<std::string, std::string>> sweepValues(const std::string& label) {
+  std::vector<std::pair<std::string, std::string>> out;
+  static const std::regex next_key(R"(,(?=[A-Za-z_][\w.\-]*=))");
+  for (std::sregex_token_iterator it(label.begin(), label.end(), next_key, -1), end; it != end; ++it) {
+    const std::string part = *it;
+    const auto eq = part.find('=');
+    if (eq != std::string::npos) out.emplace_back(part.substr(0, eq), part.substr(eq + 1));
+  }
+  return out;
+}
+
+std::string now() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return text;
+}
+
+// The finished runs under `folder`, or why there are none.
+std::vector<fs::path> runsUnder(const fs::path& folder, std::string& why) {
+  std::error_code ec;
+  if (fs::exists(folder / "record.json", ec)) return {folder};
+  if (!fs::is_directory(folder, ec)) {
+    why = "no such folder";
+    return {};
+  }
+  std::vector<fs::path> runs;
+  for (const auto& e : fs::directory_iterator(folder))
+    if (e.is_directory() && fs::exists(e.path() / "record.json", ec)) runs.push_back(e.path());
+  std::sort(runs.begin(), runs.end());
+  if (runs.empty()) why = "no record.json here or in its subfolders: not an advpr results folder";
+  return runs;
+}
+
+// Adds one run; false when the database holds it already.
+bool addRun(Connection& c, const fs::path& run) {
+  const fs::path record_file = run / "record.json";
+  nlohmann::json record;
+  try {
+    record = nlohmann::json::parse(readFile(record_file));
+  } catch (const nlohmann::json::exception& e) {
+    fail("{}: not valid JSON ({})", record_file.string(), e.what());
+  }
+  auto text = [&](const char* key) {
+    return record.contains(key) && record[key].is_string() ? record[key].get<std::string>() : std::string();
+  };
+  for (const char* key : {"result_hash", "inputs_hash", "manifest_hash", "resolved_manifest"})
+    if (text(key).empty()) fail("{}: no '{}'; it was written by an older advpr: run the manifest again", record_file.string(), key);
+  auto known = c.prepare("SELECT run_id FROM runs WHERE result_hash = ? AND inputs_hash = ?");
+  known.bind(1, text("result_hash")).bind(2, text("inputs_hash"));
+  if (known.step()) return false;
+
+  Transaction t(c);
+  auto insert = c.prepare(
+      "INSERT INTO runs(result_hash, inputs_hash, manifest_hash, name, kind, folder, manifest_file, sweep_point, "
+      "dataset, unit, seed, trials, git_hash, advpr_version, host, started, finished, seconds, resolved_manifest, "
+      "record_json, added) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  const auto& dataset = record.value("dataset", nlohmann::json::object());
+  std::error_code ec;
+  const std::string resolved = text("resolved_manifest");
+  std::string name = fs::path(run).filename().string();
+  static const std::regex name_line(R"(^name: *([^\n]+))");
+  std::smatch match;
+  if (std::regex_search(resolved, match, name_line)) name = match[1];
+  insert.bind(1, text("result_hash")).bind(2, text("inputs_hash")).bind(3, text("manifest_hash")).bind(4, name);
+  insert.bind(5, text("kind")).bind(6, fs::weakly_canonical(run, ec).string()).bind(7, text("manifest_file"));
+  insert.bind(8, text("sweep_point")).bind(9, dataset.value("name", std::string()));
+  insert.bind(10, dataset.value("unit", std::string()));
+  insert.bind(11, static_cast<std::int64_t>(record.value("seed", std::uint64_t{0})));
+  insert.bind(12, static_cast<std::int64_t>(record.value("trials", 0)));
+  insert.bind(13, text("git_hash")).bind(14, text("advpr_version")).bind(15, text("host")).bind(16, text("started"));
+  insert.bind(17, text("finished")).bind(18, record.value("seconds", 0.0)).bind(19, resolved);
+  insert.bind(20, record.dump()).bind(21, now());
+  insert.run();
+  const std::int64_t id = c.lastInsertId();
+
+  auto sweep = c.prepare("INSERT INTO sweep_keys(run_id, key, value, number) VALUES (?,?,?,?)");
+  for (const auto& [key, value] : sweepValues(text("sweep_point"))) {
+    sweep.bind(1, id).bind(2, key).bind(3, value);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (!value.empty() && end == value.c_str() + value.size() && std::isfinite(v)) sweep.bind(4, v);
+    sweep.run();
+  }
+  if (auto summary = readTable(run / "summary.csv")) {
+    const fs::path file = run / "summary.csv";
+    auto s = c.prepare("INSERT INTO metrics(run_id, descriptor, method, metric, attack, value) VALUES (?,?,?,?,?,?)");
+    const int d = summary->column("descriptor", file), m = summary->column("method", file),
+              k = summary->column("metric", file), v = summary->column("value", file);
+    for (const auto& row : summary->rows) {
+      const auto [metric, attack] = splitMetric(row[k]);
+      s.bind(1, id).bind(2, row[d]).bind(3, row[m]).bind(4, metric).bind(5, attack);
+      bindNumber(s, 6, row[v], file);
+      s.run();
+    }
+  }
+  if (auto trials = readTable(run / "trials.csv")) {
+    const fs::path file = run / "trials.csv";
+    auto s = c.prepare("INSERT INTO trials(run_id, descriptor, method, trial, metric, attack, value) VALUES (?,?,?,?,?,?,?)");
+    const int d = trials->column("descriptor", file), m = trials->column("method", file),
+              n = trials->column("trial", file), k = trials->column("metric", file), v = trials->column("value", file);
+    for (const auto& row : trials->rows) {
+      const auto [metric, attack] = splitMetric(row[k]);
+      s.bind(1, id).bind(2, row[d]).bind(3, row[m]).bind(4, static_cast<std::int64_t>(std::atoll(row[n].c_str())));
+      s.bind(5, metric).bind(6, attack);
+      bindNumber(s, 7, row[v], file);
+      s.run();
+    }
+  }
+  if (auto evaluation = readTable(run / "detector_evaluation.csv")) {
+    const fs::path file = run / "detector_evaluation.csv";
+    auto s = c.prepare("INSERT INTO evaluation(run_id, descriptor, detector, attack, share, metric, value) VALUES (?,?,?,?,?,?,?)");
+    const int d = evaluation->column("descriptor", file), det = evaluation->column("detector", file),
+              a = evaluation->column("attack", file), f = evaluation->column("fraction", file),
+              k = evaluation->column("metric", file), v = evaluation->column("value", file);
+    for (const auto& row : evaluation->rows) {
+      s.bind(1, id).bind(2, row[d]).bind(3, row[det]).bind(4, row[a]);
+      bindShare(s, 5, row[f], file);
+      s.bind(6, row[k]);
+      bindNumber(s, 7, row[v], file);
+      s.run();
+    }
+  }
+  if (auto ablation = readTable(run / "ablation_summary.csv")) {
+    const fs::path file = run / "ablation_summary.csv";
+    auto s = c.prepare("INSERT INTO ablation(run_id, descriptor, attack, share, metric, value) VALUES (?,?,?,?,?,?)");
+    const int d = ablation->column("descriptor", file), a = ablation->column("attack", file),
+              f = ablation->column("fraction", file), k = ablation->column("metric", file),
+              v = ablation->column("value", file);
+    for (const auto& row : ablation->rows) {
+      s.bind(1, id).bind(2, row[d]).bind(3, row[a]);
+      bindShare(s, 4, row[f], file);
+      s.bind(5, row[k]);
+      bindNumber(s, 6, row[v], file);
+      s.run();
+    }
+  }
+  t.commit();
+  return true;
+}
+
+struct TableQuery {
+  const char* select;
+  std::vector<std::string> columns;  // what filters may name (besides sweep keys: names with a '.')
+};
+const std::map<std::string, TableQuery>& tableQueries() {
+  static const std::map<std::string, TableQuery> q = {
+      {"runs",
+       {"SELECT r.run_id, r.name, r.kind, r.dataset, r.unit, r.seed, r.trials, r.sweep_point, r.git_hash, r.host, "
+        "r.finished, r.folder FROM runs r",
+        {"run_id", "name", "kind", "dataset", "host", "git_hash"}}},
+      {"summary",
+       {"SELECT r.run_id, r.name, r.kind, r.dataset, r.sweep_point, x.descriptor, x.method, x.metric, x.attack, x.value "
+        "FROM metrics x JOIN runs r USING(run_id)",
+        {"run_id", "name", "kind", "dataset", "descriptor", "method", "metric", "attack"}}},
+      {"trials",
+       {"SELECT r.run_id, r.name, r.kind, r.dataset, r.sweep_point, x.descriptor, x.method, x.trial, x.metric, x.attack, "
+        "x.value FROM trials x JOIN runs r USING(run_id)",
+        {"run_id", "name", "kind", "dataset", "descriptor", "method", "metric", "attack", "trial"}}},
+      {"evaluation",
+       {"SELECT r.run_id, r.name, r.dataset, r.sweep_point, x.descriptor, x.detector, x.attack, x.share, x.metric, "
+        "x.value FROM evaluation x JOIN runs r USING(run_id)",
+        {"run_id", "name", "dataset", "descriptor", "detector", "attack", "share", "metric"}}},
+      {"ablation",
+       {"SELECT r.run_id, r.name, r.dataset, r.sweep_point, x.descriptor, x.attack, x.share, x.metric, x.value "
+        "FROM ablation x JOIN runs r USING(run_id)",
+        {"run_id", "name", "dataset", "descriptor", "attack", "share", "metric"}}},
+  };
+  return q;
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
+  if (out.empty()) out.emplace_back();
+  return out;
+}
+
+}  // namespace
+
+fs::path defaultDatabase() {
+  if (const char* db = std::getenv("ADVPR_DB"); db && *db) return db;
+  if (const char* xdg = std::getenv("XDG_DATA_HOME"); xdg && *xdg) return fs::path(xdg) / "advpr" / "results.sqlite";
+  const char* home = std::getenv("HOME");
+  return fs::path(home ? home : ".") / ".local" / "share" / "advpr" / "results.sqlite";
+}
+
+AddSummary addRuns(const fs::path& database, const std::vector<fs::path>& folders, std::ostream* log) {
+  Connection c(database);
+  openSchema(c);
+  AddSummary summary;
+  for (const auto& folder : folders) {
+    std::string why;
+    const auto runs = runsUnder(folder, why);
+    if (runs.empty()) summary.skipped.push_back(fmt::format("{}: {}", folder.string(), why));
+    for (const auto& run : runs) {
+      nlohmann::json record;
+      try {
+        record = nlohmann::json::parse(readFile(run / "record.json"));
+      } catch (const nlohmann::json::exception& e) {
+        fail("{}: not valid JSON ({})", (run / "record.json").string(), e.what());
+      }
+      if (!record.value("complete", false)) {
+        summary.skipped.push_back(fmt::format("{}: not finished (record.json says complete: false)", run.string()));
+        continue;
+      }
+      const bool added = addRun(c, run);
+      ++(added ? summary.added : summary.unchanged);
+      if (log) *log << fmt::format("  {} {}\n", added ? "added" : "held already", run.string());
+    }
+  }
+  return summary;
+}
+
+std::vector<std::string> queryColumns(const std::string& table) {
+  auto it = tableQueries().find(table);
+  if (it == tableQueries().end()) return {};
+  return it->second.columns;
+}
+
+void query(const fs::path& database, const std::string& table,
+           const std::vector<std::pair<std::string, std::string>>& filters, std::ostream& out) {
+  auto it = tableQueries().find(table);
+  if (it == tableQueries().end())
+    fail("advpr db query: no table '{}'; one of runs, summary, trials, evaluation, ablation", table);
+  std::error_code ec;
+  if (!fs::exists(database, ec))
+    fail("results database '{}' does not exist; `advpr db add RESULTS_FOLDER` makes it", database.string());
+  Connection c(database);
+  openSchema(c);
+  std::string sql = it->second.select;
+  std::vector<std::string> binds;
+  std::string where;
+  for (const auto& [key, value] : filters) {
+    const auto values = splitList(value);
+    std::string marks;
+    for (std::size_t i = 0; i < values.size(); ++i) marks += i ? ",?" : "?";
+    const auto& columns = it->second.columns;
+    if (key == "share" && value == "all") {  // pooled over every share: stored as NULL
+      where += fmt::format("{}x.share IS NULL", where.empty() ? " WHERE " : " AND ");
+      continue;
+    }
+    if (std::find(columns.begin(), columns.end(), key) != columns.end()) {
+      const bool of_run = key == "run_id" || key == "name" || key == "kind" || key == "dataset" || key == "host" ||
+                          key == "git_hash";
+      where += fmt::format("{}{}.{} IN ({})", where.empty() ? " WHERE " : " AND ", of_run ? "r" : "x", key, marks);
+    } else if (key.find('.') != std::string::npos) {
+      where += fmt::format("{}EXISTS (SELECT 1 FROM sweep_keys k WHERE k.run_id = r.run_id AND k.key = ? AND k.value IN ({}))",
+                           where.empty() ? " WHERE " : " AND ", marks);
+      binds.push_back(key);
+    } else {
+      fail("advpr db query: '{}' is not a column of {} ({}) nor a swept key (a dotted manifest key, e.g. scenario.zones)",
+           key, table, fmt::join(columns, ", "));
+    }
+    binds.insert(binds.end(), values.begin(), values.end());
+  }
+  auto s = c.prepare(sql + where + " ORDER BY r.run_id");
+  for (std::size_t i = 0; i < binds.size(); ++i) s.bind(static_cast<int>(i + 1), binds[i]);
+  for (int col = 0; col < s.columns(); ++col) out << (col ? "," : "") << s.columnName(col);
+  out << "\n";
+  while (s.step()) {
+    for (int col = 0; col < s.columns(); ++col) {
+      if (col) out << ",";
+      if (s.isNull(col)) continue;
+      // Numbers as written: the shortest text that reads back as the same double.
+      if (s.type(col) == SQLITE_FLOAT) out << fmt::format("{}", s.real(col));
+      else out << csvField(s.text(col));
+    }
+    out << "\n";
+  }
+}
+
+}  // namespace advpr::db

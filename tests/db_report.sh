@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The results database and its comparison page (issue 26): runs of two
+# studies and a sweep go in (`advpr db add`, `advpr run --db`), adding them
+# again changes nothing, queries filter by column and by swept key, a
+# foreign or damaged file is a clear error, and `advpr db report` renders a
+# page that headless Chromium loads without console errors or broken images
+# (its screenshot is kept in $ADVPR_SCREENSHOTS when set).
+# usage: db_report.sh ADVPR SOURCE_DIR
+set -euo pipefail
+advpr=$(realpath "$1"); src=$(realpath "$2")
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+export ADVPR_PLUGIN_INDEX="$work/index" ADVPR_ROUTE="$work/route"
+fail() { echo "FAIL: $*"; exit 1; }
+db="$work/results.sqlite"
+"$advpr" generate-route "$work/route" frames=120 > /dev/null
+common=(cache_dir="$work/cache" report=false)
+"$advpr" run "$src/experiments/default.yaml" output="$work/default" trials=6 "${common[@]}" --db="$db" > /dev/null 2> "$work/log" \
+  || { tail "$work/log"; fail "run --db"; }
+grep -q "1 run added" "$work/log" || { tail -3 "$work/log"; fail "run --db did not add its run"; }
+"$advpr" run "$src/experiments/detector-evaluation-default.yaml" output="$work/evaluation" "${common[@]}" evaluation.bootstrap=50 \
+  > /dev/null 2>&1 || fail "detector evaluation"
+"$advpr" run "$src/experiments/default.yaml" output="$work/sweep" trials=4 "${common[@]}" -m scenario.zones=2,4 > /dev/null 2>&1
+"$advpr" db add "$work/evaluation" "$work/sweep" "$work/nothing-here" --db "$db" 2> "$work/add.txt" || { cat "$work/add.txt"; fail "db add"; }
+grep -q "3 runs added, 0 held already" "$work/add.txt" || { cat "$work/add.txt"; fail "db add: counts"; }
+grep -q "skipped $work/nothing-here: no such folder" "$work/add.txt" || fail "db add does not name the folder it skipped"
+count() { "$advpr" db query "$@" --db "$db" | tail -n +2 | wc -l; }
+before=$(count trials)
+"$advpr" db add "$work/default" "$work/evaluation" "$work/sweep" --db "$db" 2> "$work/again.txt"
+grep -q "0 runs added, 4 held already" "$work/again.txt" || { cat "$work/again.txt"; fail "adding twice changed something"; }
+[ "$(count trials)" = "$before" ] || fail "adding twice changed the trials table"
+[ "$(count runs)" = 4 ] || fail "db list/query runs: $(count runs) runs"
+"$advpr" db list --db "$db" | grep -q "detector-evaluation-default" || fail "db list"
+
+# Typed, long-form rows: per trial, per attack, per share; filters by column and by swept key.
+[ "$(count trials run_id=1 method=baseline metric=mean_error)" = 12 ] || fail "6 trials x 2 descriptors of baseline"
+zones4=$(count summary scenario.zones=4 metric=mean_error method=baseline)
+[ "$zones4" = 2 ] || fail "the swept-key filter gave $zones4 rows, not 2 (one per descriptor)"
+"$advpr" db query summary metric=detector_tpr attack=flat-noise method=aad_75 --db "$db" > "$work/q.csv"
+[ "$(tail -n +2 "$work/q.csv" | wc -l)" = 6 ] || { cat "$work/q.csv"; fail "the attack column (3 paradigm runs x 2 descriptors)"; }
+"$advpr" db query evaluation metric=auc share=0.3 --db "$db" > "$work/e.csv"
+[ "$(tail -n +2 "$work/e.csv" | wc -l)" -gt 0 ] || fail "evaluation by share"
+if "$advpr" db query summary colour=red --db "$db" > "$work/bad.txt" 2>&1; then fail "an unknown filter column ran"; fi
+grep -q "'colour' is not a column of summary" "$work/bad.txt" || { cat "$work/bad.txt"; fail "unknown column message"; }
+if "$advpr" db query summary --db "$work/none.sqlite" > "$work/bad.txt" 2>&1; then fail "a missing database was queried"; fi
+grep -q "does not exist; \`advpr db add" "$work/bad.txt" || fail "missing database message"
+
+# Foreign and damaged files.
+echo "not a database" > "$work/text.sqlite"
+if "$advpr" db add "$work/default" --db "$work/text.sqlite" > "$work/bad.txt" 2>&1; then fail "a text file was used as a database"; fi
+grep -q "not an SQLite database or is damaged" "$work/bad.txt" || { cat "$work/bad.txt"; fail "text file message"; }
+/usr/bin/python3 -c "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]); c.execute('create table t(x)'); c.commit()" "$work/other.sqlite"
+if "$advpr" db add "$work/default" --db "$work/other.sqlite" > "$work/bad.txt" 2>&1; then fail "a foreign SQLite file was used"; fi
+grep -q "not an advpr results database (it has no meta table" "$work/bad.txt" || { cat "$work/bad.txt"; fail "foreign file message"; }
+
+# The comparison page, in headless Chromium.
+"$advpr" db report "$work/page/comparison.html" --db "$db" > /dev/null || fail "db report"
+for text in "Detectors outside the loop" "Methods in the loop" "Table II of each paradigm run" "detector-evaluation-default"; do
+  grep -q "$text" "$work/page/comparison.html" || fail "the page has no '$text'"
+done
+browser=$(command -v chromium || command -v chromium-browser || true)
+if [ -z "$browser" ]; then echo "chromium is absent: the page is not loaded in a browser (apt-get install chromium)"; exit 77; fi
+flags=(--headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1400,1800)
+timeout 120 "$browser" "${flags[@]}" --enable-logging=stderr --dump-dom "file://$work/page/comparison.html" > "$work/dom.html" 2> "$work/console.txt"
+check=$(grep -o 'selfcheck: [^<]*' "$work/dom.html" | tail -1)
+[[ "$check" == "selfcheck: errors=0 images=0 broken=0 rows="* ]] || { echo "$check"; fail "the page reports errors or broken images"; }
+rows=${check##*rows=}; [ "${rows%% *}" -gt 20 ] || fail "the page shows only $rows rows"
+if grep -E "CONSOLE.*(Uncaught|Error)" "$work/console.txt"; then fail "console errors"; fi
+timeout 120 "$browser" "${flags[@]}" --screenshot="$work/comparison.png" "file://$work/page/comparison.html" > /dev/null 2>&1
+[ -s "$work/comparison.png" ] || fail "no screenshot"
+if [ -n "${ADVPR_SCREENSHOTS:-}" ]; then mkdir -p "$ADVPR_SCREENSHOTS"; cp "$work/comparison.png" "$ADVPR_SCREENSHOTS/"; fi
+echo "results database and comparison page: ok ($check)"
