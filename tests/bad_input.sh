@@ -32,6 +32,20 @@ refused "nodefence" "$advpr" run "$src/experiments/default.yaml" trials=1 report
   "output=$work/nested" "descriptors.1.defence={plugin: nodefence}"
 [ ! -e "$work/nested" ] || { ls -R "$work/nested"; echo "FAIL: a refused run left files"; exit 1; }
 
+# Errors where they were made (issue 26, finding 7): an override's mistake names the override, a plugin
+# name names the `plugin` key, a parameter its own key; a manifest's own mistake names its file and line.
+refused "command-line override 'methods.aad_75.detector.params.tpp=0.5': key 'methods.4.detector.params.tpp'" \
+  "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.params.tpp=0.5
+refused "did you mean 'tp'" "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.params.tpp=0.5
+refused "command-line override 'methods.aad_75.detector.plugin=simulated_aadd': key 'methods.4.detector.plugin'" \
+  "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.plugin=simulated_aadd
+refused "key 'methods.4.detector.params.tp' (simulated_aad 'simulated_aad'): parameter 'tp' = 1.5 is out of range" \
+  "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.params.tp=1.5
+sed 's/tp: 0.75, fp: 0.25/tp: 0.75, fpp: 0.25/' "$src/experiments/default.yaml" > "$src/experiments/.bad-input-$$.yaml"
+trap 'rm -rf "$work" "$src/experiments/.bad-input-$$.yaml"' EXIT
+line=$(grep -n "fpp: 0.25" "$src/experiments/.bad-input-$$.yaml" | cut -d: -f1)
+refused ".bad-input-$$.yaml:$line: key 'methods.4.detector.params.fpp'" "$advpr" validate "$src/experiments/.bad-input-$$.yaml"
+
 # A truncated cache file is computed again with a warning (it was a hard error), and the numbers are the same.
 "$advpr" run "$src/experiments/default.yaml" trials=2 report=false "cache_dir=$work/cache" "output=$work/first" >/dev/null 2>&1
 npy=$(ls "$work/cache"/*query*.npy | head -1)

@@ -251,7 +251,10 @@ TEST(Manifest, PluginParametersAreCheckedAgainstTheirSpecs) {
     FAIL();
   } catch (const advpr::Error& e) {
     EXPECT_NE(std::string(e.what()).find("parameter 'tp' = 1.3 is out of range [0, 1]"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("ok.yaml"), std::string::npos) << e.what();
+    // The value came from the override, so the error names it, not the manifest's line (issue 26).
+    EXPECT_NE(std::string(e.what()).find("command-line override 'methods.aad.detector.params.tp=1.3'"),
+              std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("ok.yaml"), std::string::npos) << e.what();
   }
 }
 

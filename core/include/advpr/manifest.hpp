@@ -24,6 +24,8 @@ struct PluginUse {
   std::string label;   // name in results (defaults to the plugin name)
   std::map<std::string, ParamValue> params;
   std::string where;   // "file:line key" for error messages
+  std::string plugin_where;                          // where `plugin:` was written (a file line, or an override)
+  std::map<std::string, std::string> param_where;   // where each given parameter was written
   std::filesystem::path base_dir;  // folder of the file that wrote the params, for path parameters
   std::map<std::string, std::filesystem::path> param_dirs;  // per parameter (an override may set one)
   // Descriptor entries only: the defence every query goes through before VPR

@@ -19,6 +19,7 @@ PluginUse parsePluginUse(YamlReader r, bool with_defence) {
   if (with_defence && r.has("defence")) use.defence = std::make_shared<const PluginUse>(parsePluginUse(r.child("defence")));
   use.where = r.where();
   use.plugin = r.requireString("plugin");
+  use.plugin_where = fmt::format("{} ({} '{}')", r.where("plugin"), use.plugin, r.getString("name", use.plugin));
   use.label = r.getString("name", use.plugin);
   YamlReader params = r.child("params");
   for (const auto& kv : params.node()) {
@@ -33,7 +34,10 @@ PluginUse parsePluginUse(YamlReader r, bool with_defence) {
   }
   use.where = fmt::format("{} ({} '{}')", params.where(), use.plugin, use.label);
   use.base_dir = r.dirOf("params");
-  for (const auto& kv : params.node()) use.param_dirs[kv.first.Scalar()] = params.dirOf(kv.first.Scalar());
+  for (const auto& kv : params.node()) {
+    use.param_dirs[kv.first.Scalar()] = params.dirOf(kv.first.Scalar());
+    use.param_where[kv.first.Scalar()] = fmt::format("{} ({} '{}')", params.where(kv.first.Scalar()), use.plugin, use.label);
+  }
   r.finish();
   return use;
 }

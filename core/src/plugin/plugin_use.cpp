@@ -15,7 +15,7 @@ Params resolvePluginParams(const Registry& registry, PluginKind kind, const Plug
     for (const auto* p : registry.list(kind)) known.push_back(p->info.name);
     fail("{}: no {} plugin named '{}' is loaded{} (known: {}); check the name or add its folder to "
          "plugin_path / ADVPR_PLUGIN_PATH",
-         use.where, toString(kind), use.plugin, didYouMean(use.plugin, known),
+         use.plugin_where.empty() ? use.where : use.plugin_where, toString(kind), use.plugin, didYouMean(use.plugin, known),
          known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")));
   }
   auto given = use.params;
@@ -26,6 +26,12 @@ Params resolvePluginParams(const Registry& registry, PluginKind kind, const Plug
     const auto dir = use.param_dirs.count(spec.name) ? use.param_dirs.at(spec.name) : use.base_dir;
     if (!p.empty() && p.is_relative()) p = (dir / p).lexically_normal();
     it->second = p.string();
+  }
+  // Each given value checked where it was written (its manifest line, or the override that set it).
+  for (const auto& [name, value] : given) {
+    auto at = use.param_where.find(name);
+    if (at == use.param_where.end()) continue;
+    Params::resolve(plugin->info.params, {{name, value}}, at->second);
   }
   return Params::resolve(plugin->info.params, given, use.where);
 }

@@ -52,16 +52,25 @@ Part partOf(const RunPlan& run, const WorkUnit& unit, UnitOutcome outcome, const
 // (done, count); the line shows the stretch's sum.
 class StretchProgress {
  public:
-  StretchProgress(std::ostream* log, const std::string& what, int total) : bar_(log, what), total_(total) {}
-  UnitProgress unit(int count) {
+  StretchProgress(std::ostream* log, const std::string& what, int total, WorkProgress* work)
+      : bar_(log, what, [this] { return work_ ? work_->line(unit_cost_, unit_fraction_) : std::string(); }),
+        total_(total), work_(work) {}
+  UnitProgress unit(int count, double cost) {
     const int offset = offset_;
     offset_ += count;
-    return [this, offset](int done, int) { bar_(static_cast<std::size_t>(offset + done), static_cast<std::size_t>(total_)); };
+    unit_cost_ = cost;
+    unit_fraction_ = 0;
+    return [this, offset, count](int done, int) {
+      unit_fraction_ = count > 0 ? static_cast<double>(done) / count : 1.0;
+      bar_(static_cast<std::size_t>(offset + done), static_cast<std::size_t>(total_));
+    };
   }
 
  private:
   ProgressBar bar_;
   int total_, offset_ = 0;
+  WorkProgress* work_;
+  double unit_cost_ = 0, unit_fraction_ = 0;
 };
 
 }  // namespace
@@ -117,7 +126,7 @@ namespace {
 
 // Computes the pending units in order, each stretch of one study under one progress line.
 void computeAll(UnitExecutor& executor, const RunPlan& run, const PreparedRun& prepared,
-                const std::vector<std::size_t>& pending, std::ostream* log) {
+                const std::vector<std::size_t>& pending, std::ostream* log, WorkProgress* work) {
   for (std::size_t k = 0; k < pending.size();) {
     const WorkUnit& first = run.units[pending[k]];
     std::size_t last = k;
@@ -126,10 +135,11 @@ void computeAll(UnitExecutor& executor, const RunPlan& run, const PreparedRun& p
            run.units[pending[last]].descriptor == first.descriptor;
          ++last)
       total += run.units[pending[last]].end - run.units[pending[last]].begin;
-    StretchProgress progress(log, first.study, total);
+    StretchProgress progress(log, first.study, total, work);
     for (; k < last; ++k) {
       const WorkUnit& unit = run.units[pending[k]];
-      executor.compute(run, prepared, unit, progress.unit(unit.end - unit.begin));
+      executor.compute(run, prepared, unit, progress.unit(unit.end - unit.begin, unit.cost));
+      if (work) work->finish(unit.cost);
     }
   }
 }
@@ -143,10 +153,12 @@ std::optional<Part> validPart(const RunPlan& run, const WorkUnit& unit, std::ost
 }
 
 std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const std::vector<std::size_t>& units,
-                         Registry& registry, std::ostream* log) {
+                         Registry& registry, std::ostream* log, WorkProgress* work) {
   std::vector<std::size_t> pending;
-  for (std::size_t u : units)
+  for (std::size_t u : units) {
     if (!validPart(run, run.units[u], log)) pending.push_back(u);
+    else if (work) work->skip(run.units[u].cost);
+  }
   if (pending.empty()) {
     if (log && !units.empty())
       *log << fmt::format("{}: all {} of this process's work units have parts; nothing to compute\n",
@@ -164,7 +176,7 @@ std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const 
   // Consecutive units of one descriptor share its loaded inputs.
   UnitExecutor executor(registry, log);
   try {
-    computeAll(executor, run, prepared, pending, log);
+    computeAll(executor, run, prepared, pending, log, work);
   } catch (const Interrupted&) {
     if (log)
       *log << fmt::format("\ninterrupted: {} of this process's {} pending work units finished and were kept in {}; "

@@ -3,6 +3,7 @@
 // features and fitted detectors; each unit is one study call (its trials or
 // jobs over all the process's threads).
 #pragma once
+#include "base/progress.hpp"
 #include "run/part.hpp"
 #include "run/plan.hpp"
 #include "run/study.hpp"
@@ -39,8 +40,9 @@ class UnitExecutor {
 };
 
 // Computes `units` (indices into run.units) that have no valid part yet.
-// Returns how many it computed.
+// Returns how many it computed. `work`, when set, counts them (and the
+// skipped ones) for the progress lines' overall share and ETA.
 std::size_t executeUnits(const RunPlan& run, const PreparedRun& prepared, const std::vector<std::size_t>& units,
-                         Registry& registry, std::ostream* log);
+                         Registry& registry, std::ostream* log, WorkProgress* work = nullptr);
 
 }  // namespace advpr

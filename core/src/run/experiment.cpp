@@ -179,9 +179,18 @@ bool computeShard(const PlannedManifest& planned, Registry& registry, const RunO
   const auto mine = unitsOfThisShard(plan, shard, options.log);
   bool merged_any = false;
   std::vector<std::string> waiting;
+  // The whole of this process's work over every run of the sweep, for one overall ETA.
+  double total_cost = 0;
+  std::vector<bool> finished(plan.runs.size());
+  for (std::size_t r = 0; r < plan.runs.size(); ++r) {
+    finished[r] = finishedRun(plan.runs[r]) == Finished::Same;
+    if (!finished[r])
+      for (std::size_t u : mine[r]) total_cost += plan.runs[r].units[u].cost;
+  }
+  WorkProgress work(total_cost);
   for (std::size_t r = 0; r < plan.runs.size(); ++r) {
     const RunPlan& run = plan.runs[r];
-    if (finishedRun(run) == Finished::Same) {
+    if (finished[r]) {
       if (options.log && !sharded) *options.log << fmt::format("skipping finished run {}{}\n", run.output.string(),
                                                                run.id.sweep_point.empty() ? "" : " (" + run.id.sweep_point + ")");
       std::error_code ec;
@@ -191,7 +200,7 @@ bool computeShard(const PlannedManifest& planned, Registry& registry, const RunO
     }
     if (options.log && plan.sweep && !mine[r].empty())
       *options.log << fmt::format("[sweep {}/{}] {}\n", r + 1, plan.runs.size(), run.id.sweep_point);
-    executeUnits(run, planned.prepared[r], mine[r], registry, options.log);
+    executeUnits(run, planned.prepared[r], mine[r], registry, options.log, &work);
     const MergeOutcome outcome = mergeRun(run, options.log);
     if (outcome == MergeOutcome::Merged) {
       merged_any = true;
