@@ -31,6 +31,17 @@ ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=3 
 "$advpr" report "$work/sweep" 2>/dev/null
 test -s "$work/sweep/report/sweep_table2.png"
 grep -q "aad_75 \[tp = x\]" "$work/sweep/report/sweep_table2.md"
+# A sweep renders its overview once (not a report per point), unless report: all (issue 26, finding 4);
+# the overview links a point without a report to its folder and says how to render it.
+ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=2 ablation.with_paradigm=false \
+  "output=$work/overview" "cache_dir=$work/cache" -m scenario.zones=2,4 2>/dev/null >/dev/null
+test -s "$work/overview/report/report.html" || { echo "no sweep overview"; exit 1; }
+[ ! -e "$work/overview/run000/report" ] || { echo "a sweep point rendered its own report by default"; exit 1; }
+grep -q "advpr report $work/overview/run000" "$work/overview/report/report.html" || { echo "no hint to render a point"; exit 1; }
+ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=2 ablation.with_paradigm=false report=all \
+  "output=$work/every" "cache_dir=$work/cache" -m scenario.zones=2,4 2>/dev/null >/dev/null
+for run in run000 run001; do test -s "$work/every/$run/report/report.html" || { echo "report: all did not render $run"; exit 1; }; done
+grep -q "^report: all" "$work/every/run000/manifest.resolved.yaml" || { echo "report: all is not in the resolved manifest"; exit 1; }
 # A detector evaluation: ROC curves and the AUC-by-attack map.
 ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/detector-evaluation-default.yaml" report=false \
   'evaluation.fractions=[0.3]' evaluation.bootstrap=50 "output=$work/eval" "cache_dir=$work/cache" 2>/dev/null >/dev/null

@@ -48,6 +48,7 @@ function applyFilters(table) {
 window.addEventListener('load', function () {
   document.querySelectorAll('select[data-table]').forEach(function (s) {
     s.addEventListener('change', function () { applyFilters(s.dataset.table); });
+    applyFilters(s.dataset.table);
   });
   var images = document.querySelectorAll('img'), broken = 0;
   images.forEach(function (i) { if (!i.complete || i.naturalWidth === 0) broken++; });
@@ -83,14 +84,18 @@ def report_link(run, out_dir):
     return html.escape(os.path.relpath(target, out_dir))
 
 
-def table(table_id, columns, rows, filters):
-    """rows: (cells, data attributes, css class); filters: the data columns that get a select."""
+def table(table_id, columns, rows, filters, initial=None):
+    """rows: (cells, data attributes, css class); filters: the data columns that get a select; initial:
+    the value a select starts at (the page opens on the pooled rows, not all of them)."""
+    initial = initial or {}
     out = ['<div class="filters">']
     for column in filters:
         values = sorted({str(attrs[column]) for _, attrs, _ in rows})
-        options = "".join(f'<option value="{html.escape(v)}">{html.escape(v)}</option>' for v in values)
+        start = initial.get(column) if initial.get(column) in values else ""
+        options = "".join(f'<option value="{html.escape(v)}"{" selected" if v == start else ""}>{html.escape(v)}</option>'
+                          for v in values)
         out.append(f'<label>{html.escape(column)} <select data-table="{table_id}" data-column="{column}">'
-                   f'<option value="">all</option>{options}</select></label>')
+                   f'<option value="">(any)</option>{options}</select></label>')
     out.append(f'</div><div class="scroll"><table id="{table_id}"><thead><tr>')
     out += [f"<th>{html.escape(c)}</th>" for c in columns]
     out.append("</tr></thead><tbody>")
@@ -135,7 +140,7 @@ def offline_leaderboard(db, runs, out_dir):
                              "TPR @ FPR 5%", "FPR realised", "run"],
                  [(cells, a, "best" if auc == best[(a["dataset"], a["descriptor"], a["attack"], a["share"])] else "")
                   for auc, cells, a in rows],
-                 ["dataset", "descriptor", "attack", "share", "detector"])
+                 ["dataset", "descriptor", "attack", "share", "detector"], {"attack": "all", "share": "all"})
 
 
 def interval(values):

@@ -5,6 +5,7 @@ import csv
 import html
 import json
 import os
+import re
 import sys
 from collections import defaultdict
 
@@ -96,19 +97,110 @@ def md_to_html(text):
     return "\n".join(out)
 
 
+_NEXT_KEY = re.compile(r",(?=[A-Za-z_][\w.\-]*=)")  # a value may hold commas (a list), a key never does
+
+
+def sweep_values(label):
+    """{'scenario.zones': '4', 'methods.aad.detector.params.tp': '0.9'} from a run's sweep_point."""
+    out = {}
+    for part in _NEXT_KEY.split(label or ""):
+        key, sep, value = part.partition("=")
+        if sep:
+            out[key] = value
+    return out
+
+
+def _number(value):
+    try:
+        return float(value)
+    except ValueError:
+        return None
+
+
+def short(key):
+    return key.split(".")[-1] if key else key
+
+
+class SweepLayout:
+    """Which swept key goes where: x (the key with the most values, numeric first: a numeric axis), colour
+    (the next), facet rows (a third); more keys join the colour. Labels are the keys' last parts."""
+
+    def __init__(self, points):
+        self.keys = list(dict.fromkeys(k for p in points for k in p["values"]))
+        distinct = {k: list(dict.fromkeys(p["values"].get(k, "") for p in points)) for k in self.keys}
+        numeric = {k: all(_number(v) is not None for v in distinct[k]) for k in self.keys}
+        order = sorted(self.keys, key=lambda k: (-len(distinct[k]), not numeric[k], self.keys.index(k)))
+        self.x = order[0] if order else ""
+        self.facet = order[2] if len(order) > 2 and len(distinct[order[2]]) > 1 else ""
+        self.colour = [k for k in order[1:] if k != self.facet]
+        self.numeric = bool(self.x) and numeric[self.x]
+        values = distinct.get(self.x, [""])
+        self.x_values = sorted(values, key=_number) if self.numeric else values
+        self.facet_values = distinct[self.facet] if self.facet else [""]
+
+    def x_of(self, point):
+        v = point["values"].get(self.x, "")
+        return _number(v) if self.numeric else self.x_values.index(v)
+
+    def colour_of(self, point):
+        return ", ".join(f"{short(k)}={point['values'].get(k, '')}" for k in self.colour)
+
+    def columns(self, xs):
+        return [f"{x:g}" if self.numeric else str(self.x_values[int(x)]) for x in xs]
+
+    def axis(self, ax):
+        if not self.numeric:
+            ax.set_xticks(range(len(self.x_values)), self.x_values, rotation=30, ha="right")
+        ax.set_xlabel(self.x or "sweep point")
+
+
+# Distinct styles for many lines: 10 colours x 4 markers x 2 dash patterns before any repeats.
+def line_style(i):
+    return dict(color=plt.get_cmap("tab10")(i % 10), marker="osD^"[(i // 10) % 4], linestyle=["-", "--"][(i // 40) % 2])
+
+
 def sweep_report(results, runs):
-    """A sweep folder (run000, run001, ...): Recall@1 of attacked queries vs the swept value."""
+    """A sweep folder (run000, run001, ...): Recall@1 of attacked queries and Table II's metrics against the
+    swept keys, the points listed with links to their runs."""
     out = os.path.join(results, "report")
     os.makedirs(out, exist_ok=True)
     points = []
     for run in runs:
         record = json.load(open(os.path.join(results, run, "record.json")))
         label = record.get("sweep_point", run)
-        value = label.split("=", 1)[1] if label.count("=") == 1 else label
-        points.append((run, label, value, record))
-    recall = defaultdict(dict)  # descriptor -> value -> recall of attacked queries
-    for run, label, value, record in points:
-        path = os.path.join(results, run, "ablation_summary.csv")
+        points.append({"run": run, "label": label, "values": sweep_values(label), "record": record})
+    layout = SweepLayout(points)
+    unit = (points[0]["record"].get("dataset") or {}).get("unit", "") if points else ""
+    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>advpr sweep</title>"
+             "<style>.scroll{overflow-x:auto;max-width:100%} table{border-collapse:collapse;font-size:0.85em}"
+             "th,td{border:1px solid #ccc;padding:2px 6px;white-space:nowrap}</style></head>"
+             "<body style='font-family:sans-serif;max-width:1200px;margin:2em auto'>",
+             f"<h1>advpr sweep: {html.escape(os.path.basename(os.path.abspath(results)))}</h1>",
+             f"<p>{len(points)} points; x: <code>{html.escape(layout.x)}</code>"
+             + (f", colour: <code>{html.escape(', '.join(layout.colour))}</code>" if layout.colour else "")
+             + (f", rows: <code>{html.escape(layout.facet)}</code>" if layout.facet else "") + ".</p><ul>"]
+    for p in points:
+        page = os.path.join(results, p["run"], "report", "report.html")
+        link = f"../{p['run']}/report/report.html" if os.path.exists(page) else f"../{p['run']}/"
+        note = "" if os.path.exists(page) else \
+            f" (its own report: <code>advpr report {html.escape(os.path.join(results, p['run']))}</code>)"
+        parts.append(f"<li><a href='{link}'>{html.escape(p['run'])}</a>: {html.escape(p['label'])}{note}</li>")
+    parts.append("</ul>")
+    parts += sweep_recall(results, points, layout, out)
+    parts += sweep_table2(results, points, layout, out, unit)
+    return write_page(out, parts, f"sweep of {len(points)} runs")
+
+
+def _table(title, columns, rows):
+    md = [f"\n{title}\n", "| line | " + " | ".join(columns) + " |", "|---|" + "---:|" * len(columns)]
+    md += [f"| {name} | " + " | ".join("–" if v != v else f"{v:.2f}" for v in values) + " |" for name, values in rows]
+    return md
+
+
+def sweep_recall(results, points, layout, out):
+    series = defaultdict(dict)  # line label -> x -> recall (%)
+    for p in points:
+        path = os.path.join(results, p["run"], "ablation_summary.csv")
         if not os.path.exists(path):
             continue
         by_desc = defaultdict(list)
@@ -116,79 +208,78 @@ def sweep_report(results, runs):
             if r["metric"] == "recall_at_1" and r["attack"] != "clean":
                 by_desc[r["descriptor"]].append(float(r["value"]))
         for d, vals in by_desc.items():
-            recall[d][value] = 100 * sum(vals) / len(vals)
-    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>advpr sweep</title></head>"
-             "<body style='font-family:sans-serif;max-width:1100px;margin:2em auto'>",
-             f"<h1>advpr sweep: {html.escape(os.path.basename(os.path.abspath(results)))}</h1><ul>"]
-    for run, label, value, record in points:
-        parts.append(f"<li><a href='../{run}/report/report.html'>{html.escape(run)}</a>: {html.escape(label)}</li>")
-    parts.append("</ul>")
-    if recall:
-        values = [p[2] for p in points]
-        numeric = all(v.replace(".", "", 1).isdigit() for v in values)
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        md = ["| descriptor | " + " | ".join(values) + " |", "|---|" + "---:|" * len(values)]
-        for d in sorted(recall):
-            ys = [recall[d].get(v, float("nan")) for v in values]
-            xs = [float(v) for v in values] if numeric else list(range(len(values)))
-            ax.plot(xs, ys, marker="o", label=d)
-            md.append(f"| {d} | " + " | ".join(f"{y:.1f}" for y in ys) + " |")
-        if not numeric:
-            ax.set_xticks(range(len(values)), values, rotation=30, ha="right")
-        ax.set_xlabel(points[0][1].split("=", 1)[0] if points[0][1].count("=") == 1 else "sweep point")
-        ax.set_ylabel("Recall@1 of attacked queries (%)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        save(fig, out, "sweep_recall")
-        with open(os.path.join(out, "sweep_recall.md"), "w") as f:
-            f.write("Recall@1 (%) of attacked queries per swept value\n\n" + "\n".join(md) + "\n")
-        parts.append("<h2>Recall@1 vs swept value</h2><img src='sweep_recall.png' style='max-width:100%'>")
-        parts.append(md_to_html("\n".join(md)))
-    parts += sweep_table2(results, points, out)
-    return write_page(out, parts, f"sweep of {len(points)} runs")
+            name = d + (f" [{layout.colour_of(p)}]" if layout.colour else "")
+            series[name][layout.x_of(p)] = 100 * sum(vals) / len(vals)
+    if not series:
+        return []
+    xs = sorted({x for line in series.values() for x in line})
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for i, (name, line) in enumerate(series.items()):
+        ax.plot(xs, [line.get(x, float("nan")) for x in xs], label=name, **line_style(i))
+    layout.axis(ax)
+    ax.set_ylabel("Recall@1 of attacked queries (%)")
+    ax.set_ylim(0, 100)  # the whole range: a small change is not drawn as a cliff
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+    save(fig, out, "sweep_recall")
+    md = _table("Recall@1 (%) of attacked queries", layout.columns(xs),
+                [(name, [line.get(x, float("nan")) for x in xs]) for name, line in series.items()])
+    with open(os.path.join(out, "sweep_recall.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    return ["<h2>Recall@1 vs swept value</h2><img src='sweep_recall.png' style='max-width:100%'>",
+            "<div class='scroll'>" + md_to_html("\n".join(md)) + "</div>"]
 
 
 SWEEP_METRICS = [("mean_error", "mean along-track error", 1.0), ("attacked_share", "attacked (%)", 100.0),
                  ("completed_share", "traverses completed (%)", 100.0)]
 
 
-def sweep_table2(results, points, out):
-    """Table II's metrics (mean error, attacked share, completed share) vs the swept value, one line per
-    descriptor x method; a method whose own parameter is swept is labelled with that parameter."""
-    key = points[0][1].split("=", 1)[0] if points[0][1].count("=") == 1 else ""
-    swept_method, swept_param = "", key
-    if key.startswith("methods."):
-        swept_method, swept_param = key.split(".")[1], key.split(".")[-1]
-    series = defaultdict(dict)  # (descriptor, method) -> value -> {metric: v}
-    for run, label, value, record in points:
-        path = os.path.join(results, run, "summary.csv")
+def sweep_table2(results, points, layout, out, unit):
+    """Table II's metrics (mean error, attacked share, completed share) against x, one line per descriptor x
+    method (x colour key), one row of panels per facet value; a method whose own parameter is x is labelled
+    with it and drawn thicker."""
+    swept_method, swept_param = "", short(layout.x)
+    if layout.x.startswith("methods."):
+        swept_method = layout.x.split(".")[1]
+    label_of = lambda d, m: f"{d} / {m} [{swept_param} = x]" if m == swept_method else f"{d} / {m}"  # noqa: E731
+    series = defaultdict(lambda: defaultdict(dict))  # facet -> line -> x -> {metric: value}
+    for p in points:
+        path = os.path.join(results, p["run"], "summary.csv")
         if not os.path.exists(path):
             continue
+        facet = p["values"].get(layout.facet, "") if layout.facet else ""
         for r in read_csv(path):
             if r["metric"] in {m for m, _, _ in SWEEP_METRICS}:
-                series[(r["descriptor"], r["method"])].setdefault(value, {})[r["metric"]] = float(r["value"])
+                name = label_of(r["descriptor"], r["method"]) + (f" [{layout.colour_of(p)}]" if layout.colour else "")
+                series[facet][name].setdefault(layout.x_of(p), {})[r["metric"]] = float(r["value"])
     if not series:
         return []
-    values = [p[2] for p in points]
-    numeric = all(v.replace(".", "", 1).replace("-", "", 1).isdigit() for v in values)
-    xs = [float(v) for v in values] if numeric else list(range(len(values)))
-    label_of = lambda d, m: f"{d} / {m} [{swept_param} = x]" if m == swept_method else f"{d} / {m}"  # noqa: E731
-    fig, axes = plt.subplots(1, len(SWEEP_METRICS), figsize=(5 * len(SWEEP_METRICS), 4.2))
+    facets = [f for f in layout.facet_values if f in series]
+    fig, axes = plt.subplots(len(facets), len(SWEEP_METRICS), figsize=(5 * len(SWEEP_METRICS), 3.8 * len(facets)),
+                             squeeze=False)
+    names = list(dict.fromkeys(n for f in facets for n in series[f]))
     md = []
-    for ax, (metric, title, scale) in zip(axes, SWEEP_METRICS):
-        md += [f"\n{title}\n", "| descriptor / method | " + " | ".join(values) + " |", "|---|" + "---:|" * len(values)]
-        for (d, m), by_value in series.items():
-            ys = [scale * by_value.get(v, {}).get(metric, float("nan")) for v in values]
-            ax.plot(xs, ys, marker="o", lw=2.2 if m == swept_method else 1.0, label=label_of(d, m))
-            md.append(f"| {label_of(d, m)} | " + " | ".join(f"{y:.2f}" for y in ys) + " |")
-        if not numeric:
-            ax.set_xticks(range(len(values)), values, rotation=30, ha="right")
-        ax.set_xlabel(key or "sweep point")
-        ax.set_title(title)
-        ax.grid(alpha=0.3)
-    axes[-1].legend(fontsize=6, loc="best")
+    for row, facet in enumerate(facets):
+        xs = sorted({x for line in series[facet].values() for x in line})
+        for ax, (metric, title, scale) in zip(axes[row], SWEEP_METRICS):
+            rows = []
+            for name, line in series[facet].items():
+                ys = [scale * line.get(x, {}).get(metric, float("nan")) for x in xs]
+                ax.plot(xs, ys, lw=2.2 if f"[{swept_param} = x]" in name else 1.1, label=name,
+                        **line_style(names.index(name)))
+                rows.append((name, ys))
+            layout.axis(ax)
+            ax.set_ylabel(f"{title} ({unit})" if metric == "mean_error" and unit else title)
+            if metric != "mean_error":
+                ax.set_ylim(0, 100)
+            ax.set_title(title + (f" -- {short(layout.facet)} = {facet}" if layout.facet else ""), fontsize=10)
+            ax.grid(alpha=0.3)
+            md += _table(title + (f", {layout.facet} = {facet}" if layout.facet else ""), layout.columns(xs), rows)
+    handles, labels = axes[0][-1].get_legend_handles_labels()
+    fig.tight_layout()
+    fig.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 0.98), borderaxespad=0)
     save(fig, out, "sweep_table2")
     with open(os.path.join(out, "sweep_table2.md"), "w") as f:
         f.write("Table II metrics per swept value\n" + "\n".join(md) + "\n")
     return ["<h2>Table II metrics vs swept value</h2><img src='sweep_table2.png' style='max-width:100%'>",
-            md_to_html("\n".join(md))]
+            "<div class='scroll'>" + md_to_html("\n".join(md)) + "</div>"]

@@ -197,6 +197,10 @@ struct Manifest {
   std::filesystem::path cache_dir;
   std::vector<std::filesystem::path> plugin_path;
   bool report = true;
+  // `report: all`: in a sweep, every point's own report too; `report: true`
+  // renders a single run's report, and for a sweep its overview only (a
+  // point's report is ~3 s of plotting: `advpr report RUN` renders one).
+  bool report_points = false;
   DatasetSpec dataset;
   std::string matching = "euclidean";
   std::vector<PluginUse> descriptors;

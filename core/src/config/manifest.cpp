@@ -56,8 +56,16 @@ const std::vector<ManifestKey>& manifestKeys() {
          for (const auto& p : m.plugin_path) out << p.string();
          out << YAML::EndSeq;
        }},
-      {"report", [](YamlReader& r, const char* k, Manifest& m) { m.report = r.getBool(k, true); },
-       [](E& out, const Manifest& m) { out << m.report; }},
+      {"report",
+       [](YamlReader& r, const char* k, Manifest& m) {
+         const YAML::Node node = r.raw(k);
+         m.report_points = node && node.IsScalar() && node.Scalar() == "all";
+         m.report = m.report_points || r.getBool(k, true);
+       },
+       [](E& out, const Manifest& m) {
+         if (m.report_points) out << "all";
+         else out << m.report;
+       }},
       {"dataset", [](YamlReader& r, const char* k, Manifest& m) { m.dataset = parseDataset(r.child(k)); },
        [](E& out, const Manifest& m) { emitDataset(out, m.dataset); }},
       {"matching", [](YamlReader& r, const char* k, Manifest& m) { m.matching = r.getChoice(k, m.matching, enumNames<MatchMetric>()); },

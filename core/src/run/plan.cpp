@@ -84,6 +84,7 @@ std::string resultHash(const Registry& registry, const Manifest& m) {
   r.plugin_path.clear();
   r.threads = 0;
   r.report = false;
+  r.report_points = false;
   for (TraverseSpec* t : {&r.dataset.reference, &r.dataset.query, &r.dataset.calibration}) {
     t->images.clear();
     t->features.clear();
@@ -188,7 +189,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     run.id.seed = m.seed;
     run.id.trials = m.trials;
     run.id.threads = m.threads;
-    run.report = m.report;
+    run.report = m.report && (!plan.sweep || m.report_points);  // a sweep's overview is rendered once, at its end
     run.id.dataset = {data.name, data.reference.size(), data.query.size(), data.unit, data.unit_note, data.unitLabel(),
                    data.tolerance};
     for (const auto& d : m.descriptors) run.descriptors.push_back(d.label);
