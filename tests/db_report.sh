@@ -19,7 +19,10 @@ common=(cache_dir="$work/cache" report=false)
 grep -q "1 run added" "$work/log" || { tail -3 "$work/log"; fail "run --db did not add its run"; }
 "$advpr" run "$src/experiments/detector-evaluation-default.yaml" output="$work/evaluation" "${common[@]}" evaluation.bootstrap=50 \
   > /dev/null 2>&1 || fail "detector evaluation"
-"$advpr" run "$src/experiments/default.yaml" output="$work/sweep" trials=4 "${common[@]}" -m scenario.zones=2,4 > /dev/null 2>&1
+"$advpr" run "$src/experiments/default.yaml" output="$work/sweep" trials=4 "${common[@]}" -m scenario.zones=2,4 > /dev/null 2> "$work/sweep.log"
+# Progress (issue 26, finding 6): every stage's line carries the whole sweep's share, and an ETA once it has one.
+grep -qE "paradigm [0-9]+/4, [0-9.]+/s.*; all [0-9]+%" "$work/sweep.log" || { head "$work/sweep.log"; fail "no overall share in the progress lines"; }
+grep -qE "; all [0-9]+%, ETA [0-9]+s" "$work/sweep.log" || echo "note: the sweep was too short for an overall ETA"
 "$advpr" db add "$work/evaluation" "$work/sweep" "$work/nothing-here" --db "$db" 2> "$work/add.txt" || { cat "$work/add.txt"; fail "db add"; }
 grep -q "3 runs added, 0 held already" "$work/add.txt" || { cat "$work/add.txt"; fail "db add: counts"; }
 grep -q "skipped $work/nothing-here: no such folder" "$work/add.txt" || fail "db add does not name the folder it skipped"
