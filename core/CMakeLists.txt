@@ -91,6 +91,7 @@ add_library(advpr_core SHARED
   src/run/merge_shards.cpp
   src/run/part.cpp
   src/run/part_check.cpp
+  src/run/output_folder.cpp
   src/run/unit_queue.cpp
   src/run/plan.cpp
   src/run/studies/attack_ablation.cpp

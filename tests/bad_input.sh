@@ -25,6 +25,31 @@ src=$(cd "$(dirname "$0")/.." && pwd)
 refused "that is the filesystem root" "$advpr" run "$src/experiments/default.yaml" trials=1 report=false output=/
 refused "that is your home folder" env HOME="$work/home" "$advpr" run "$src/experiments/default.yaml" trials=1 \
   report=false "cache_dir=$work/cache" "output=$work/home/."
+# The output folder is the run's (issue 28, findings 1 and 5): a folder holding a user's files is refused
+# (and, with --force, used without touching them); a second run into a folder in use is refused naming
+# the first; --force replacing another kind of run removes the old run's result files, and only those.
+mkdir -p "$work/mine/parts" && echo "my notes" > "$work/mine/parts/t.txt"
+refused "holds files advpr did not write (parts/)" "$advpr" run "$src/experiments/default.yaml" trials=1 report=false \
+  "cache_dir=$work/cache" "output=$work/mine"
+"$advpr" run "$src/experiments/default.yaml" trials=1 report=false "cache_dir=$work/cache" "output=$work/mine" --force \
+  >/dev/null 2>&1 || { echo "FAIL: --force into a folder with a user's file"; exit 1; }
+[ "$(cat "$work/mine/parts/t.txt")" = "my notes" ] || { echo "FAIL: the user's file was touched"; exit 1; }
+"$advpr" run "$src/experiments/default.yaml" trials=400 report=false "cache_dir=$work/cache" "output=$work/busy" \
+  >/dev/null 2>&1 & first=$!
+for _ in $(seq 100); do [ -s "$work/busy/.advpr.lock" ] && break; sleep 0.1; done
+refused "is in use by another advpr (pid $first" "$advpr" run "$src/experiments/default.yaml" trials=2 report=false \
+  "cache_dir=$work/cache" "output=$work/busy"
+wait "$first"
+"$advpr" run "$src/experiments/detector-evaluation-default.yaml" report=false evaluation.bootstrap=20 calibration.block=2 \
+  "cache_dir=$work/cache" "output=$work/kinds" >/dev/null 2>&1
+echo "keep me" > "$work/kinds/notes.txt"
+"$advpr" run "$src/experiments/default.yaml" trials=1 report=false "cache_dir=$work/cache" "output=$work/kinds" --force \
+  >/dev/null 2>&1 || { echo "FAIL: --force over a detector evaluation"; exit 1; }
+for old in roc.csv detector_evaluation.csv detector_scores.csv; do
+  [ ! -e "$work/kinds/$old" ] || { echo "FAIL: --force left the old run's $old"; exit 1; }
+done
+[ -s "$work/kinds/trials.csv" ] && [ "$(cat "$work/kinds/notes.txt")" = "keep me" ] || { echo "FAIL: --force replaced the wrong files"; exit 1; }
+
 # validate -m reads what run -m reads; a nested plugin that does not exist stops the run before anything is written.
 "$advpr" validate "$src/experiments/default.yaml" -m seed=1,2 >"$work/out" 2>&1 || { cat "$work/out"; echo "FAIL: validate -m"; exit 1; }
 grep -q "valid (2 runs)" "$work/out" || { cat "$work/out"; echo "FAIL: validate -m did not expand seed=1,2"; exit 1; }
@@ -41,10 +66,18 @@ refused "command-line override 'methods.aad_75.detector.plugin=simulated_aadd': 
   "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.plugin=simulated_aadd
 refused "key 'methods.4.detector.params.tp' (simulated_aad 'simulated_aad'): parameter 'tp' = 1.5 is out of range" \
   "$advpr" validate "$src/experiments/default.yaml" methods.aad_75.detector.params.tp=1.5
-sed 's/tp: 0.75, fp: 0.25/tp: 0.75, fpp: 0.25/' "$src/experiments/default.yaml" > "$src/experiments/.bad-input-$$.yaml"
-trap 'rm -rf "$work" "$src/experiments/.bad-input-$$.yaml"' EXIT
-line=$(grep -n "fpp: 0.25" "$src/experiments/.bad-input-$$.yaml" | cut -d: -f1)
-refused ".bad-input-$$.yaml:$line: key 'methods.4.detector.params.fpp'" "$advpr" validate "$src/experiments/.bad-input-$$.yaml"
+cat > "$work/typo.yaml" <<YAML
+base: [$src/experiments/default.yaml]
+methods:
+  - {name: typo, detector: {plugin: simulated_aad, params: {fpp: 0.25}}, navigator: {plugin: fixed, params: {state: fast}}}
+YAML
+refused "typo.yaml:3: key 'methods.0.detector.params.fpp'" "$advpr" validate "$work/typo.yaml"
+
+# Deep nesting (issue 28: "YAML syntax error: bad file"): refused at once, naming the line and column.
+python3 -c "print('name: x\nseed: ' + '[' * 100000 + ']' * 100000)" > "$work/deep.yaml"
+refused "deep.yaml:2:71: nested more than 64 levels deep" timeout 10 "$advpr" validate "$work/deep.yaml"
+python3 -c "print('name: x\nseed:\n' + ''.join('  ' * (i + 1) + 'a:\n' for i in range(200)))" > "$work/deep2.yaml"
+refused "deep2.yaml:67: indented 130 spaces, more than 64 levels of nesting" timeout 10 "$advpr" validate "$work/deep2.yaml"
 
 # A truncated cache file is computed again with a warning (it was a hard error), and the numbers are the same.
 "$advpr" run "$src/experiments/default.yaml" trials=2 report=false "cache_dir=$work/cache" "output=$work/first" >/dev/null 2>&1

@@ -12,6 +12,7 @@
 #include <advpr/registry.hpp>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -108,6 +109,32 @@ TEST(Errors, ATruncatedPluginLibrarySaysSo) {
   const auto e = errorOf([&] { registry.loadLibrary(cut); });
   EXPECT_NE(e.find("libtruncated.so"), std::string::npos) << e;
   EXPECT_NE(e.find("the file is truncated or not a shared library"), std::string::npos) << e;
+}
+
+// Issue 28: a library of another architecture was "Bad file descriptor"; one that cannot be read "no ELF header".
+TEST(Errors, APluginLibraryOfAnotherArchitectureIsNamedAsSuch) {
+  const fs::path good = fs::path(ADVPR_FIXTURE_DIR) / "libduplicate_a.so";
+  std::ifstream in(good, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  bytes[18] = static_cast<char>(183);  // e_machine = EM_AARCH64, little-endian
+  bytes[19] = 0;
+  const fs::path arm = scratch() / "libarm64.so";
+  advpr::writeFileAtomic(arm, bytes);
+  advpr::Registry registry;
+  const auto e = errorOf([&] { registry.loadLibrary(arm); });
+  EXPECT_NE(e.find("libarm64.so': it is built for aarch64 (64-bit ARM), this advpr runs on x86-64"), std::string::npos)
+      << e;
+}
+
+TEST(Errors, AnUnreadablePluginLibrarySaysWhy) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root reads any file: the permission case needs another user";
+  const fs::path locked = scratch() / "liblocked.so";
+  fs::copy_file(fs::path(ADVPR_FIXTURE_DIR) / "libduplicate_a.so", locked, fs::copy_options::overwrite_existing);
+  fs::permissions(locked, fs::perms::none);
+  advpr::Registry registry;
+  const auto e = errorOf([&] { registry.loadLibrary(locked); });
+  fs::permissions(locked, fs::perms::owner_all);
+  EXPECT_NE(e.find("it cannot be read (Permission denied)"), std::string::npos) << e;
 }
 
 TEST(Errors, AnOutputPathThatIsAFileIsNamed) {

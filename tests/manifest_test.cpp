@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <filesystem>
 
 namespace fs = std::filesystem;
@@ -258,15 +260,40 @@ TEST(Manifest, PluginParametersAreCheckedAgainstTheirSpecs) {
   }
 }
 
+// The manifests advpr ships: those git tracks in experiments/ (a user's own
+// drafts beside them are not the test's business, issue 28), else every
+// .yaml there (a source tree without git).
+std::vector<fs::path> bundledManifests() {
+  const fs::path dir = fs::path(ADVPR_SOURCE_DIR) / "experiments";
+  std::vector<fs::path> out;
+  const std::string command = "git -C '" + std::string(ADVPR_SOURCE_DIR) + "' ls-files -- 'experiments/*.yaml' 2>/dev/null";
+  if (FILE* pipe = popen(command.c_str(), "r")) {
+    char line[4096];
+    while (fgets(line, sizeof line, pipe)) {
+      std::string name(line);
+      while (!name.empty() && (name.back() == '\n' || name.back() == '\r')) name.pop_back();
+      // Top level only: experiments/common/ holds base fragments, not whole manifests.
+      if (!name.empty() && name.find('/', std::string("experiments/").size()) == std::string::npos)
+        out.push_back(fs::path(ADVPR_SOURCE_DIR) / name);
+    }
+    pclose(pipe);
+  }
+  if (out.empty())
+    for (const auto& entry : fs::directory_iterator(dir))
+      if (entry.path().extension() == ".yaml" && entry.path().filename().string()[0] != '.') out.push_back(entry.path());
+  return out;
+}
+
 TEST(Manifest, EveryBundledExperimentValidates) {
   advpr::Registry registry;
   registry.loadDefault();
-  for (const auto& entry : fs::directory_iterator(fs::path(ADVPR_SOURCE_DIR) / "experiments")) {
-    if (entry.path().extension() != ".yaml") continue;
-    SCOPED_TRACE(entry.path().string());
-    const auto root = advpr::loadManifestYaml(entry.path(), {});
-    for (const auto& point : advpr::expandSweep(root, entry.path()))
-      EXPECT_NO_THROW(advpr::parseManifest(advpr::loadManifestYaml(entry.path(), point.overrides), entry.path()));
+  const auto manifests = bundledManifests();
+  ASSERT_GT(manifests.size(), 20u) << "the bundled manifests were not found";
+  for (const auto& file : manifests) {
+    SCOPED_TRACE(file.string());
+    const auto root = advpr::loadManifestYaml(file, {});
+    for (const auto& point : advpr::expandSweep(root, file))
+      EXPECT_NO_THROW(advpr::parseManifest(advpr::loadManifestYaml(file, point.overrides), file));
   }
 }
 

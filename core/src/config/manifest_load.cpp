@@ -193,6 +193,48 @@ YAML::Node deepMerge(const YAML::Node& base, const YAML::Node& over) {
   return out;
 }
 
+// yaml-cpp recurses once per level of nesting and reports a file nested
+// thousands deep as "bad file": refuse it first, naming where it went too deep.
+constexpr int kMaxNesting = 64;
+void checkNesting(const std::string& text, const fs::path& file) {
+  int flow = 0, line = 1, column = 0;
+  char quote = 0;
+  bool comment = false;
+  for (char ch : text) {
+    ++column;
+    if (ch == '\n') {
+      ++line, column = 0, comment = false;
+      if (quote == '\'') quote = 0;  // (a multi-line single-quoted scalar is rare in manifests; a miss costs nothing)
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (ch == quote) quote = 0;
+      continue;
+    }
+    if (ch == '"' || ch == '\'') quote = ch;
+    else if (ch == '#') comment = true;
+    else if (ch == '[' || ch == '{') {
+      if (++flow > kMaxNesting)
+        fail("{}:{}:{}: nested more than {} levels deep ('[' and '{{'); a manifest needs a handful -- is this the "
+             "file you meant?", file.string(), line, column, kMaxNesting);
+    } else if ((ch == ']' || ch == '}') && flow > 0) {
+      --flow;
+    }
+  }
+  // Block nesting: an indentation of more than kMaxNesting levels of two spaces.
+  std::size_t start = 0;
+  for (int n = 1; start < text.size(); ++n) {
+    const std::size_t end = text.find('\n', start);
+    const std::size_t indent = text.find_first_not_of(' ', start) - start;
+    if (indent > 2 * static_cast<std::size_t>(kMaxNesting) && indent < (end == std::string::npos ? text.size() : end) - start)
+      fail("{}:{}: indented {} spaces, more than {} levels of nesting; a manifest needs a handful -- is this the file "
+           "you meant?", file.string(), n, indent, kMaxNesting);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+}
+
 YAML::Node loadYamlFile(const fs::path& file, int depth) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) fail("manifest '{}' does not exist", file.string());
@@ -205,6 +247,7 @@ YAML::Node loadYamlFile(const fs::path& file, int depth) {
            "in a data file); set ADVPR_MAX_MANIFEST_BYTES to allow more", file.string(), size, limit);
     const std::string text = readFile(file);
     checkUtf8(text, file.string());
+    checkNesting(text, file);
     checkInterrupt();
     root = YAML::Load(text);
     StrictWalk walk{text, file, {}};

@@ -15,6 +15,7 @@
 
 #include <elf.h>
 
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -133,6 +134,26 @@ void Registry::add(PluginInfo info, const fs::path& origin) {
 }
 
 namespace {
+Elf64_Half machineOf(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  Elf64_Ehdr header{};
+  in.read(reinterpret_cast<char*>(&header), sizeof header);
+  return in && std::memcmp(header.e_ident, ELFMAG, SELFMAG) == 0 ? header.e_machine : Elf64_Half{EM_NONE};
+}
+
+std::string machineName(Elf64_Half machine) {
+  switch (machine) {
+    case EM_X86_64: return "x86-64";
+    case EM_AARCH64: return "aarch64 (64-bit ARM)";
+    case EM_386: return "i386";
+    case EM_ARM: return "32-bit ARM";
+    case EM_RISCV: return "RISC-V";
+    case EM_PPC64: return "POWER (ppc64)";
+    case EM_S390: return "s390x";
+    default: return fmt::format("ELF machine {}", machine);
+  }
+}
+
 // A shared library's ELF header and the tables it points to must lie inside
 // the file; otherwise the dynamic loader maps past its end (SIGBUS) or fails
 // with an errno that says nothing ("Bad file descriptor").
@@ -147,8 +168,19 @@ void checkElfFile(const fs::path& path) {
          "this advpr, or remove it from the plugin path",
          path.string(), why);
   };
+  if (!std::ifstream(path, std::ios::binary)) {
+    fail("cannot load plugin library '{}': it cannot be read ({}); check its permissions, or remove it from the "
+         "plugin path", path.string(), std::strerror(errno));
+  }
   if (!in || ec || std::memcmp(header.e_ident, ELFMAG, SELFMAG) != 0) bad("it has no ELF header");
   if (header.e_ident[EI_CLASS] != ELFCLASS64 || header.e_type != ET_DYN) bad("it is not a 64-bit shared object");
+  // The machine this advpr was built for: a library of another architecture fails dlopen with an errno
+  // that names something else ("Bad file descriptor").
+  const Elf64_Half own = machineOf(boost::dll::this_line_location().string());
+  if (own != EM_NONE && header.e_machine != own)
+    fail("cannot load plugin library '{}': it is built for {}, this advpr runs on {}; build it on (or for) this "
+         "machine, or remove it from the plugin path",
+         path.string(), machineName(header.e_machine), machineName(own));
   const auto end = [&](std::uint64_t offset, std::uint64_t count, std::uint64_t entry) {
     return offset + count * entry;
   };

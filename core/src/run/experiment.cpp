@@ -3,6 +3,7 @@
 #include "loop/detector_stage.hpp"
 #include "plugin/call_guard.hpp"
 #include "run/execute.hpp"
+#include "run/output_folder.hpp"
 #include "run/merge.hpp"
 #include "run/part_check.hpp"
 #include "run/unit_queue.hpp"
@@ -45,12 +46,8 @@ void announceFinished(const RunPlan& run, Finished finished, const RunOptions& o
                                 run.output.string());
 }
 
-// --force: the run starts over (its record and any parts go).
-void clearRun(const RunPlan& run) {
-  std::error_code ec;
-  fs::remove(run.output / "record.json", ec);
-  fs::remove_all(partsDir(run), ec);
-}
+// --force: the run starts over (its record, parts and result files go; nothing else in its folder).
+void clearRun(const RunPlan& run) { clearResultFiles(run.output); }
 
 bool allFinished(const Plan& plan) {
   return std::all_of(plan.runs.begin(), plan.runs.end(),
@@ -66,25 +63,14 @@ void checkShardOptions(const RunOptions& options) {
          "output folder instead, or use --force under mpirun");
 }
 
-// A run writes, replaces and deletes result files in its output folder:
-// never the filesystem root or the home folder itself (output=/ as root wrote
-// trials.csv into /).
-void checkOutputFolder(const fs::path& output) {
-  std::error_code ec;
-  const fs::path folder = fs::weakly_canonical(fs::absolute(output), ec);
-  const char* home = std::getenv("HOME");
-  const bool is_home = home && *home && !ec && folder == fs::weakly_canonical(fs::path(home), ec);
-  if (folder == folder.root_path() || is_home)
-    fail("output={}: that is {}; advpr writes, replaces and deletes result files in its output folder: give it a "
-         "folder of its own (e.g. output=results/NAME)", output.string(), is_home ? "your home folder" : "the filesystem root");
-}
-
 // The plan, with finished runs announced (and cleared with --force), written
 // to plan.json -- the same bytes from every shard -- before any unit runs.
-PlannedManifest planRuns(const fs::path& file, Registry& registry, const RunOptions& options) {
+// `claim` takes the output folder for this process from here to its last write.
+PlannedManifest planRuns(const fs::path& file, Registry& registry, const RunOptions& options,
+                         std::optional<OutputClaim>& claim) {
   PlannedManifest planned = planManifest(file, registry, options.overrides, options.multirun);
   const Plan& plan = planned.plan;
-  checkOutputFolder(plan.base_output);
+  claim.emplace(plan.base_output, options.shard.count > 1, options.force);
   for (const auto& run : plan.runs) checkOutputFolder(run.output);
   for (const auto& run : plan.runs) announceFinished(run, finishedRun(run), options);
   if (options.shard.index == 0 && options.force)
@@ -220,7 +206,8 @@ bool computeShard(const PlannedManifest& planned, Registry& registry, const RunO
 
 std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, const RunOptions& options) {
   checkShardOptions(options);
-  PlannedManifest planned = planRuns(file, registry, options);
+  std::optional<OutputClaim> claim;  // held until the last write (the sweep's overview included)
+  PlannedManifest planned = planRuns(file, registry, options, claim);
   const Plan& plan = planned.plan;
   bool merged_any = false;
   if (options.barrier) {

@@ -1,0 +1,144 @@
+#include "run/output_folder.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <algorithm>
+#include <ctime>
+#include <regex>
+
+namespace advpr {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The folder's lock; its text names the holder (pid, host, since when).
+constexpr const char* kLock = ".advpr.lock";
+
+// What advpr writes in an output folder: result files, its lock files, the
+// plan, parts, report, trained detectors, a sweep's run folders, and the
+// temporary files of an atomic write cut short.
+bool isAdvprEntry(const fs::path& entry) {
+  static const std::regex run_folder(R"(run\d{3,})"), temporary(R"(.*\.tmp\d*)");
+  const std::string name = entry.filename().string();
+  const auto& results = resultFileNames();
+  return std::find(results.begin(), results.end(), name) != results.end() || name == "plan.json" ||
+         name == "parts" || name == "report" || name == "detectors" || name == ".queue" || entry.extension() == ".lock" ||
+         std::regex_match(name, run_folder) || std::regex_match(name, temporary);
+}
+
+// parts/ holds work-unit parts (*.part), their locks and the rejected/ ones; anything else is a user's.
+bool isPartsFolder(const fs::path& parts) {
+  std::error_code ec;
+  for (const auto& e : fs::recursive_directory_iterator(parts, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_directory() ? name != "rejected" : !(e.path().extension() == ".part" || e.path().extension() == ".lock" ||
+                                                  name.find(".tmp") != std::string::npos))
+      return false;
+  }
+  return true;
+}
+
+// Up to three entries advpr did not write, for the message that refuses the folder.
+std::string foreignEntries(const fs::path& folder) {
+  std::string out;
+  int n = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(folder, ec)) {
+    if (isAdvprEntry(e.path()) && (e.path().filename() != "parts" || isPartsFolder(e.path()))) continue;
+    if (n++ == 3) return out + ", ...";
+    out += (out.empty() ? "" : ", ") + e.path().filename().string() + (e.is_directory() ? "/" : "");
+  }
+  return out;
+}
+
+std::string nowText() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return text;
+}
+
+}  // namespace
+
+void checkOutputFolder(const fs::path& output) {
+  std::error_code ec;
+  const fs::path folder = fs::weakly_canonical(fs::absolute(output), ec);
+  const char* home = std::getenv("HOME");
+  const bool is_home = home && *home && !ec && folder == fs::weakly_canonical(fs::path(home), ec);
+  if (folder == folder.root_path() || is_home)
+    fail("output={}: that is {}; advpr writes, replaces and deletes result files in its output folder: give it a "
+         "folder of its own (e.g. output=results/NAME)", output.string(), is_home ? "your home folder" : "the filesystem root");
+}
+
+const std::vector<std::string>& resultFileNames() {
+  static const std::vector<std::string> names = {
+      "record.json", "results.json", "manifest.resolved.yaml", "summary.csv", "trials.csv", "table2.csv", "table2.md",
+      "lov_curve.csv", "ablation.csv", "ablation.md", "ablation_summary.csv", "detector_evaluation.csv",
+      "detector_evaluation.md", "detector_scores.csv", "roc.csv"};
+  return names;
+}
+
+void clearResultFiles(const fs::path& folder) {
+  std::error_code ec;
+  for (const auto& name : resultFileNames()) fs::remove(folder / name, ec);
+  // Parts advpr wrote (and set aside), then the folders if that emptied them: a user's file there stays.
+  for (const fs::path dir : {folder / "parts" / "rejected", folder / "parts"}) {
+    std::vector<fs::path> mine;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.is_regular_file() && (e.path().extension() == ".part" || e.path().extension() == ".lock")) mine.push_back(e.path());
+    for (const auto& f : mine) fs::remove(f, ec);
+    if (fs::is_directory(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir, ec);
+  }
+  fs::remove_all(folder / "report", ec);  // rendered from the files above: stale without them
+}
+
+OutputClaim::OutputClaim(const fs::path& base_output, bool shared, bool allow_foreign) {
+  checkOutputFolder(base_output);
+  std::error_code ec;
+  const std::string foreign = fs::is_directory(base_output, ec) ? foreignEntries(base_output) : "";
+  if (!foreign.empty() && !allow_foreign)
+    fail("output folder '{}' holds files advpr did not write ({}); advpr replaces and deletes its result files in its "
+         "output folder, so it takes an empty or new one: choose another output=..., or pass --force to use this one "
+         "anyway", base_output.string(), foreign);
+  ensureDirectory(base_output, "output folder");
+  fd_ = ::open((base_output / kLock).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) fail("output folder '{}': cannot create its lock file {}", base_output.string(), kLock);
+  if (::flock(fd_, (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    std::string owner;
+    try {
+      owner = readFile(base_output / kLock);
+    } catch (const Error&) {
+    }
+    while (!owner.empty() && owner.back() == '\n') owner.pop_back();
+    fail("output folder '{}' is in use by another advpr ({}){}; wait for it to finish, or choose another output=...",
+         base_output.string(), owner.empty() ? "unknown" : owner,
+         shared ? "" : " -- shards of one plan share a folder, other runs do not");
+  }
+  // Who holds it, for the message another process gets (shards: the first one names them all).
+  struct stat st {};
+  if (!shared || (::fstat(fd_, &st) == 0 && st.st_size == 0)) {
+    char host[256] = "?";
+    ::gethostname(host, sizeof host - 1);
+    const std::string who = fmt::format("pid {} on {}, since {}{}\n", ::getpid(), host, nowText(), shared ? ", with other shards" : "");
+    if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, who.data(), who.size(), 0) < 0) {
+      // the lock holds without the note; only the message to another process is poorer
+    }
+  }
+}
+
+OutputClaim::~OutputClaim() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
+
+}  // namespace advpr
