@@ -221,6 +221,7 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
   // A sweep also gets an overview page (metric vs swept value) in its base folder.
   if (plan.sweep && plan.report && options.log && merged_any && allFinished(plan))
     renderReport(plan.base_output, *options.log);
+  checkInterrupt();  // a signal while the report rendered: the results are complete, the run still ends as interrupted
   std::vector<fs::path> outputs;
   for (const auto& run : plan.runs) outputs.push_back(run.output);
   return outputs;

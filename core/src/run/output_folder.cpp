@@ -6,6 +6,8 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <csignal>
+#include <cerrno>
 #include <unistd.h>
 
 #include <chrono>
@@ -101,6 +103,31 @@ void clearResultFiles(const fs::path& folder) {
   fs::remove_all(folder / "report", ec);  // rendered from the files above: stale without them
 }
 
+// Temporary files of atomic writes whose writer is gone (SIGKILL mid-write:
+// trials.csv.tmp<pid>, 2 MB each), in the folder and its run### folders.
+// Only while holding the folder alone: a shard elsewhere may be writing.
+void removeStaleTemporaries(const fs::path& base_output) {
+  static const std::regex temporary(R"((.+)\.tmp(\d+))");
+  std::vector<fs::path> folders = {base_output, base_output / "parts"};
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(base_output, ec))
+    if (e.is_directory() && std::regex_match(e.path().filename().string(), std::regex(R"(run\d{3,})")))
+      folders.insert(folders.end(), {e.path(), e.path() / "parts"});
+  for (const auto& folder : folders) {
+    std::vector<fs::path> stale;
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      std::smatch m;
+      const std::string name = e.path().filename().string();
+      if (!e.is_regular_file() || !std::regex_match(name, m, temporary)) continue;
+      const long pid = std::strtol(m[2].str().c_str(), nullptr, 10);
+      const bool alive = pid > 0 && pid <= INT32_MAX && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+      const fs::path target = folder / m[1].str();
+      if (!alive && (isAdvprEntry(target) || target.extension() == ".part")) stale.push_back(e.path());
+    }
+    for (const auto& f : stale) fs::remove(f, ec);
+  }
+}
+
 OutputClaim::OutputClaim(const fs::path& base_output, bool shared, bool allow_foreign) {
   checkOutputFolder(base_output);
   std::error_code ec;
@@ -125,6 +152,7 @@ OutputClaim::OutputClaim(const fs::path& base_output, bool shared, bool allow_fo
          base_output.string(), owner.empty() ? "unknown" : owner,
          shared ? "" : " -- shards of one plan share a folder, other runs do not");
   }
+  if (!shared) removeStaleTemporaries(base_output);
   // Who holds it, for the message another process gets (shards: the first one names them all).
   struct stat st {};
   if (!shared || (::fstat(fd_, &st) == 0 && st.st_size == 0)) {
