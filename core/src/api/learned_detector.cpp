@@ -169,10 +169,75 @@ std::string trainingEntry(const cv::FileStorage& fsr, const char* key) {
 
 bool allFinite(const cv::Mat& m) { return !m.empty() && cv::checkRange(m, true, nullptr, -1e30, 1e30); }
 
+// An opencv-matrix node read only once its declared size matches its data
+// (a model edited to `rows: 1000000000` made OpenCV allocate gigabytes).
+cv::Mat readMatrix(const cv::FileNode& node, const std::string& what, const fs::path& file) {
+  auto bad = [&](const std::string& why) {
+    fail("{}: the model's '{}' {} (the file was edited or damaged); retrain it with `advpr train-detector`",
+         file.string(), what, why);
+  };
+  if (!node.isMap() || !node["rows"].isInt() || !node["cols"].isInt() || !node["data"].isSeq())
+    bad("is not a matrix (rows, cols, dt, data)");
+  const long long rows = static_cast<int>(node["rows"]), cols = static_cast<int>(node["cols"]);
+  if (rows < 0 || cols < 0 || rows > 100000 || cols > 100000 || rows * cols > 10000000)
+    bad(fmt::format("declares {}x{} values", rows, cols));
+  if (static_cast<long long>(node["data"].size()) != rows * cols)
+    bad(fmt::format("declares {}x{} values but holds {}", rows, cols, node["data"].size()));
+  cv::Mat m;
+  node >> m;
+  return m;
+}
+
+// OpenCV's LogisticRegression::read trusts its input (the fuzzer crashed it
+// with a renamed `n_labels`): every entry it reads is checked first.
+void checkLogisticModel(const cv::FileNode& model, std::size_t features, const fs::path& file) {
+  auto bad = [&](const std::string& why) {
+    fail("{}: the model's logistic regression {} (the file was edited or damaged); retrain it with `advpr "
+         "train-detector`", file.string(), why);
+  };
+  if (!model.isMap()) bad("is not a mapping");
+  for (const char* key : {"alpha", "iterations", "norm", "train_method"})
+    if (!model[key].isReal() && !model[key].isInt()) bad(fmt::format("has no number '{}'", key));
+  auto matrix = [&](const char* key, int type, int rows, int cols) {
+    if (model[key].empty() || !model[key].isMap()) bad(fmt::format("has no matrix '{}'", key));
+    const cv::Mat m = readMatrix(model[key], key, file);
+    if (m.type() != type || m.rows != rows || m.cols != cols)
+      bad(fmt::format("matrix '{}' is {}x{} of type {}, not {}x{} of type {}", key, m.rows, m.cols, m.type(), rows, cols,
+                      type));
+  };
+  matrix("learnt_thetas", CV_32F, 1, static_cast<int>(features) + 1);
+  matrix("n_labels", CV_32S, 2, 1);
+  matrix("o_labels", CV_32S, 2, 1);
+}
+
 }  // namespace
+
+// What advpr writes is text that opens with FileStorage's YAML header and
+// `advpr_model:`; OpenCV's parser loops forever on some binary input (the
+// fuzzer found one), so nothing else reaches it.
+void checkModelText(const fs::path& file) {
+  std::error_code ec;
+  const auto size = fs::file_size(file, ec);
+  if (ec) fail("{}: cannot read the detector model ({})", file.string(), ec.message());
+  if (size > (std::uintmax_t{256} << 20))
+    fail("{}: {} bytes is not a detector model advpr wrote (they are kilobytes to a few megabytes); retrain it",
+         file.string(), size);
+  const std::string text = readFile(file);
+  static const std::string header = "%YAML:1.0\n---\nadvpr_model: ";
+  if (text.compare(0, header.size(), header) != 0)
+    fail("{}: not an advpr detector model (it does not open with advpr's model header); train one with `advpr "
+         "train-detector`", file.string());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    if (b < 0x20 && b != '\n' && b != '\r' && b != '\t')
+      fail("{}: byte {} is a control character (0x{:02x}): the model file is damaged; retrain it with `advpr "
+           "train-detector`", file.string(), i, b);
+  }
+}
 
 void LearnedDetector::loadModel(const fs::path& file) {
   auto c = std::make_shared<BinaryClassifier>();
+  checkModelText(file);
   try {
     cv::FileStorage fsr(file.string(), cv::FileStorage::READ);
     if (!fsr.isOpened() || fsr["advpr_model"].empty())
@@ -183,16 +248,20 @@ void LearnedDetector::loadModel(const fs::path& file) {
              file.string(), section);
     fsr["classifier"] >> c->kind;
     for (const auto& n : fsr["features"]) c->feature_names.push_back(static_cast<std::string>(n));
-    fsr["mean"] >> c->mean;
-    fsr["scale"] >> c->scale;
+    c->mean = readMatrix(fsr["mean"], "mean", file);
+    c->scale = readMatrix(fsr["scale"], "scale", file);
     if (c->kind != classifier_kind_)
       fail("{}: the model is a {} classifier, but this detector is configured with classifier: {}; retrain it or "
            "set classifier: {}", file.string(), c->kind, classifier_kind_, c->kind);
     if (c->kind == "random_trees") c->model = cv::ml::RTrees::create();
     else if (c->kind == "logistic_regression") c->model = cv::ml::LogisticRegression::create();
     else fail("{}: unknown classifier '{}'", file.string(), c->kind);
-    c->model->read(fsr["model"]);
     const auto names = featureNames();
+    if (c->feature_names != names)
+      fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
+           file.string(), c->feature_names.size(), names.size());
+    if (c->kind == "logistic_regression") checkLogisticModel(fsr["model"], names.size(), file);
+    c->model->read(fsr["model"]);
     if (c->feature_names != names || c->mean.cols != static_cast<int>(names.size()) || !c->model->isTrained())
       fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
            file.string(), c->feature_names.size(), names.size());
@@ -213,7 +282,11 @@ void LearnedDetector::loadModel(const fs::path& file) {
       refuse("descriptor dimension", trainingEntry(fsr, "descriptor_dim"), std::to_string(used_dim_));
     if (!used_dataset_.empty() && trainingEntry(fsr, "dataset") != used_dataset_)
       refuse("data set", trainingEntry(fsr, "dataset"), used_dataset_);
+  } catch (const Error&) {
+    throw;
   } catch (const cv::Exception& e) {
+    fail("{}: not a readable detector model ({}); retrain it with `advpr train-detector`", file.string(), e.what());
+  } catch (const std::exception& e) {  // OpenCV's parser throws std::length_error on some damaged files
     fail("{}: not a readable detector model ({}); retrain it with `advpr train-detector`", file.string(), e.what());
   }
   c->file = file.string();
@@ -228,7 +301,7 @@ std::string LearnedDetector::trainingKeyOf(const fs::path& file) {
     std::string key;
     if (fsr.isOpened() && !fsr["training"]["key"].empty()) fsr["training"]["key"] >> key;
     return key;
-  } catch (const cv::Exception&) {
+  } catch (const std::exception&) {  // cv::Exception, or the parser's std::length_error: unreadable, so untrained
     return "";
   }
 }
