@@ -44,6 +44,9 @@ void announceFinished(const RunPlan& run, Finished finished, const RunOptions& o
   if (finished == Finished::StaleInputs && options.log)
     *options.log << fmt::format("re-running {}: its data or plugin files changed since it finished\n",
                                 run.output.string());
+  if (finished == Finished::OlderVersion && options.log)
+    *options.log << fmt::format("re-running {}: an older advpr finished it (its record has no result_hash)\n",
+                                run.output.string());
 }
 
 // --force: the run starts over (its record, parts and result files go; nothing else in its folder).

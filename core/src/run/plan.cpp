@@ -282,6 +282,7 @@ fs::path partFile(const RunPlan& run, const WorkUnit& unit) { return partsDir(ru
 Finished finishedRun(const RunPlan& run) {
   const auto record = finishedRecord(run.output);
   if (!record) return Finished::No;
+  if (record->result_hash.empty()) return Finished::OlderVersion;
   if (record->result_hash != run.id.result_hash) return Finished::OtherConfiguration;
   return record->inputs_hash == run.id.inputs_hash ? Finished::Same : Finished::StaleInputs;
 }

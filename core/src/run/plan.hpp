@@ -85,7 +85,9 @@ std::filesystem::path partsDir(const RunPlan& run);
 std::filesystem::path partFile(const RunPlan& run, const WorkUnit& unit);
 
 // Is the run's folder finished with this configuration and these inputs?
-enum class Finished { No, Same, StaleInputs, OtherConfiguration };
+// OlderVersion: finished by an advpr that recorded no result_hash (before
+// issue 24): run again, as an unfinished run is, not refused as another configuration.
+enum class Finished { No, Same, StaleInputs, OtherConfiguration, OlderVersion };
 Finished finishedRun(const RunPlan& run);
 
 }  // namespace advpr
