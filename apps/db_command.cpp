@@ -1,10 +1,11 @@
 #include "db_command.hpp"
 
 #include <advpr/error.hpp>
+#include <advpr/interrupt.hpp>
 #include <advpr/registry.hpp>
+#include <advpr/results.hpp>
 #include <advpr/results_db.hpp>
 
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -58,19 +59,12 @@ fs::path takeDatabase(std::vector<std::string>& args) {
   return db;
 }
 
-std::string shellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 int report(const fs::path& db, const fs::path& out) {
   const fs::path script = advpr::installedFile(fs::path("share") / "advpr" / "tools" / "db_report.py");
-  const char* python = std::getenv("ADVPR_PYTHON");
-  const std::string command = fmt::format("{} {} {} {}", shellQuote(python ? python : "/usr/bin/python3"),
-                                          shellQuote(script.string()), shellQuote(db.string()), shellQuote(out.string()));
-  const int rc = std::system(command.c_str());
-  if (rc != 0) advpr::fail("advpr db report: '{}' failed (its message is above)", command);
+  const advpr::PythonToolRun run = advpr::runPythonTool(script, {db.string(), out.string()});
+  if (!run.error.empty()) advpr::fail("advpr db report: {}", run.error);
+  if (run.signal) throw advpr::Interrupted(run.signal);
+  if (run.exit_code != 0) advpr::fail("advpr db report: '{}' failed (its message is above)", run.command);
   std::cout << out.string() << "\n";
   return 0;
 }

@@ -44,7 +44,7 @@ class PythonAttack : public Attack {
   std::vector<int> attackFeatures(Eigen::Ref<FeatureRow> q, const FeatureAttackContext& ctx, Rng& rng) const override {
     const std::uint64_t seed = rng();
     return withPython(py_.source(), "attack_features", [&] {
-      py::object context = py::module_::import("advpr.plugin").attr("Context")(
+      py::object context = contextType()(
           py::arg("reference") = viewOf(&ctx.reference), py::arg("query") = viewOf(&ctx.query),
           py::arg("query_index") = ctx.query_index, py::arg("fraction") = ctx.fraction,
           py::arg("value_min") = ctx.value_min, py::arg("value_max") = ctx.value_max, py::arg("seed") = seed);
@@ -56,7 +56,7 @@ class PythonAttack : public Attack {
   std::vector<int> attackImage(cv::Mat& image, const ImageAttackContext& ctx, Rng& rng) const override {
     const std::uint64_t seed = rng();
     return withPython(py_.source(), "attack_image", [&] {
-      py::object context = py::module_::import("advpr.plugin").attr("Context")(
+      py::object context = contextType()(
           py::arg("lazy_reference") = lazyImages(&ctx.reference), py::arg("lazy_query") = lazyImages(&ctx.query),
           py::arg("query_index") = ctx.query_index, py::arg("fraction") = ctx.fraction,
           py::arg("true_reference") = ground_truth_ ? py::object(py::int_(ctx.true_reference)) : py::object(py::none()),

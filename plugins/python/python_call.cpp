@@ -4,6 +4,20 @@
 
 namespace advpr::python {
 
+namespace {
+py::object* context_type = nullptr;  // never released: the interpreter outlives every plugin
+py::object* step_type = nullptr;
+}  // namespace
+
+void cachePluginTypes() {
+  if (context_type) return;
+  auto module = py::module_::import("advpr.plugin");
+  context_type = new py::object(module.attr("Context"));
+  step_type = new py::object(module.attr("Step"));
+}
+const py::object& contextType() { return *context_type; }
+const py::object& stepType() { return *step_type; }
+
 PyRef::PyRef(py::object object) : object_(std::move(object)) {}
 PyRef::PyRef(const PyRef& other) {
   py::gil_scoped_acquire gil;

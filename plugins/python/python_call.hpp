@@ -93,6 +93,12 @@ class PythonInstance {
   PyRef instance_;
 };
 
+// advpr.plugin's Context and Step classes, looked up once when the first
+// script is loaded (loadScript, GIL held) rather than on every call.
+void cachePluginTypes();
+const py::object& contextType();
+const py::object& stepType();
+
 // NumPy views of advpr's buffers: no copy; read-only unless `writable`.
 py::array viewOf(const float* data, py::ssize_t n);
 py::array viewOf(const float* data, py::ssize_t rows, py::ssize_t cols);

@@ -19,7 +19,6 @@ class PythonDetector : public Detector {
       has_reset_ = py_.has("reset");
       if (!py_.has("detect")) fail("{} has no detect(self, step) method", describe(py_.source()));
       detect_ = PyRef(py_.object().attr("detect"));
-      step_type_ = PyRef(py::module_::import("advpr.plugin").attr("Step"));
     });
   }
   bool usesGroundTruth() const override { return ground_truth_; }
@@ -29,8 +28,7 @@ class PythonDetector : public Detector {
   void fit(const DetectorSetup& s) override {
     if (!has_fit_) return;
     withPython(py_.source(), "fit", [&] {
-      auto context = py::module_::import("advpr.plugin").attr("Context");
-      py::object setup = context(
+      py::object setup = contextType()(
           py::arg("reference") = viewOf(s.reference),
           py::arg("reference_position") = s.reference_position
                                               ? py::object(viewOf(s.reference_position->data(),
@@ -55,7 +53,7 @@ class PythonDetector : public Detector {
     const std::uint64_t seed = rng();
     return withPython(py_.source(), "detect", [&] {
       auto none = [] { return py::object(py::none()); };
-      py::object step = step_type_.get()(
+      py::object step = stepType()(
           in.step, viewOf(in.query, in.dim), in.distances ? py::object(viewOf(in.distances, in.reference_count)) : none(),
           in.matched_reference, in.matched_position, in.best_distance, in.second_distance,
           in.previous_estimate ? py::object(py::float_(*in.previous_estimate)) : none(), in.odometry, in.state,
@@ -81,7 +79,7 @@ class PythonDetector : public Detector {
 
  private:
   PythonInstance py_;
-  PyRef detect_, step_type_;
+  PyRef detect_;
   bool needs_distances_ = true, needs_images_ = false, ground_truth_ = false, has_fit_ = false, has_reset_ = false;
 };
 

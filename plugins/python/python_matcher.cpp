@@ -21,7 +21,7 @@ class PythonMatcher : public PlaceMatcher {
     if (!has_fit_) return;
     withPython(py_.source(), "fit", [&] {
       const auto n = static_cast<py::ssize_t>(s.reference_position ? s.reference_position->size() : 0);
-      py_.object().attr("fit")(py::module_::import("advpr.plugin").attr("Context")(
+      py_.object().attr("fit")(contextType()(
           py::arg("reference_position") = s.reference_position ? py::object(viewOf(s.reference_position->data(), n))
                                                                : py::object(py::none()),
           py::arg("unit") = s.unit));
@@ -32,7 +32,7 @@ class PythonMatcher : public PlaceMatcher {
   }
   PlaceEstimate observe(const MatcherObservation& o) override {
     return withPython(py_.source(), "observe", [&] {
-      py::object obs = py::module_::import("advpr.plugin").attr("Context")(
+      py::object obs = contextType()(
           py::arg("step") = o.step,
           py::arg("distances") = o.distances ? py::object(viewOf(o.distances, o.reference_count)) : py::object(py::none()),
           py::arg("reference_count") = o.reference_count, py::arg("nearest") = o.nearest.index,

@@ -18,7 +18,7 @@ class PythonNavigator : public Navigator {
   void reset(const NavigatorSetup& s) override {
     withPython(py_.source(), "reset", [&] {
       if (!py_.has("reset")) return;
-      py_.object().attr("reset")(py::module_::import("advpr.plugin").attr("Context")(
+      py_.object().attr("reset")(contextType()(
           py::arg("states") = s.states, py::arg("initial_state") = s.initial_state, py::arg("advances") = s.advances));
     });
   }
@@ -27,7 +27,7 @@ class PythonNavigator : public Navigator {
     return withPython(py_.source(), "decide", [&] {
       py::object detection = py::none();
       if (o.detection) detection = py::make_tuple(o.detection->attacked, o.detection->score);
-      py::object obs = py::module_::import("advpr.plugin").attr("Context")(
+      py::object obs = contextType()(
           py::arg("step") = o.step, py::arg("previous_state") = o.previous_state, py::arg("detection") = detection,
           py::arg("zone") = o.zone ? py::object(py::int_(*o.zone)) : py::object(py::none()), py::arg("seed") = seed);
       py::object result = py_.object().attr("decide")(obs);

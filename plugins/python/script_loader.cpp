@@ -138,6 +138,7 @@ void loadScript(const char* path, PluginRegistrar& registrar) {
   py::list registered;
   try {
     registered = py::module_::import("advpr.plugin").attr("_load")(path);
+    cachePluginTypes();
   } catch (py::error_already_set& e) {
     std::string where = e.what();
     try {

@@ -25,4 +25,16 @@ std::string writeAblationResults(const std::filesystem::path& dir, const Ablatio
 // message on `log`) when Python/matplotlib are unavailable.
 bool renderReport(const std::filesystem::path& results_dir, std::ostream& log);
 
+// Runs a Python tool (share/advpr/tools/*.py) with `arguments` under
+// $ADVPR_PYTHON (default /usr/bin/python3) as a child advpr waits for; a
+// SIGINT/SIGTERM advpr receives meanwhile is passed on (SIGKILL 5 s later).
+struct PythonToolRun {
+  bool started = false;
+  int exit_code = -1;
+  int signal = 0;       // SIGINT/SIGTERM that ended it (forwarded, or the child's own), else 0
+  std::string command;  // as a shell would write it, for messages
+  std::string error;    // why it could not be started or waited for
+};
+PythonToolRun runPythonTool(const std::filesystem::path& script, const std::vector<std::string>& arguments);
+
 }  // namespace advpr

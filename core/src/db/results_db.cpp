@@ -1,6 +1,7 @@
 #include <advpr/results_db.hpp>
 
 #include "db/sqlite.hpp"
+#include "record/run_record.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
@@ -8,10 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <ctime>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -164,12 +163,6 @@ std::vector<std::pair<std::string, std::string>> sweepValues(const std::string& 
   return out;
 }
 
-std::string now() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return text;
-}
 
 // The finished runs under `folder`, or why there are none.
 std::vector<fs::path> runsUnder(const fs::path& folder, std::string& why) {
@@ -185,6 +178,77 @@ std::vector<fs::path> runsUnder(const fs::path& folder, std::string& why) {
   std::sort(runs.begin(), runs.end());
   if (runs.empty()) why = "no record.json here or in its subfolders: not an advpr results folder";
   return runs;
+}
+
+// How a result file's columns become a table's typed columns.
+enum class Field {
+  Text,    // as written
+  Number,  // REAL, NULL where undefined
+  Share,   // REAL, NULL for "all" (pooled over every share)
+  Integer,
+  Metric,  // "detector_tpr:flat-noise" -> metric "detector_tpr", attack "flat-noise" (two columns)
+};
+struct ResultTable {
+  const char* file;   // in the run's folder; absent: no rows
+  const char* table;  // in the database
+  std::vector<std::pair<const char*, Field>> columns;  // CSV column -> its field, in the table's column order
+};
+const std::vector<ResultTable>& resultTables() {
+  static const std::vector<ResultTable> tables = {
+      {"summary.csv", "metrics",
+       {{"descriptor", Field::Text}, {"method", Field::Text}, {"metric", Field::Metric}, {"value", Field::Number}}},
+      {"trials.csv", "trials",
+       {{"descriptor", Field::Text}, {"method", Field::Text}, {"trial", Field::Integer}, {"metric", Field::Metric},
+        {"value", Field::Number}}},
+      {"detector_evaluation.csv", "evaluation",
+       {{"descriptor", Field::Text}, {"detector", Field::Text}, {"attack", Field::Text}, {"fraction", Field::Share},
+        {"metric", Field::Text}, {"value", Field::Number}}},
+      {"ablation_summary.csv", "ablation",
+       {{"descriptor", Field::Text}, {"attack", Field::Text}, {"fraction", Field::Share}, {"metric", Field::Text},
+        {"value", Field::Number}}},
+  };
+  return tables;
+}
+
+// The table's database columns for its CSV columns (a Metric is two; a fraction is the share).
+std::vector<std::string> databaseColumns(const ResultTable& t) {
+  std::vector<std::string> out{"run_id"};
+  for (const auto& [name, field] : t.columns) {
+    if (field == Field::Metric) out.insert(out.end(), {"metric", "attack"});
+    else out.push_back(field == Field::Share ? "share" : name);
+  }
+  return out;
+}
+
+void insertRows(Connection& c, std::int64_t id, const fs::path& run, const ResultTable& t) {
+  const fs::path file = run / t.file;
+  const auto rows = readTable(file);
+  if (!rows) return;
+  const auto columns = databaseColumns(t);
+  std::string marks;
+  for (std::size_t i = 0; i < columns.size(); ++i) marks += i ? ",?" : "?";
+  auto s = c.prepare(fmt::format("INSERT INTO {}({}) VALUES ({})", t.table, fmt::join(columns, ", "), marks));
+  std::vector<int> at;
+  for (const auto& [name, field] : t.columns) at.push_back(rows->column(name, file));
+  for (const auto& row : rows->rows) {
+    int i = 1;
+    s.bind(i++, id);
+    for (std::size_t k = 0; k < t.columns.size(); ++k) {
+      const std::string& text = row[static_cast<std::size_t>(at[k])];
+      switch (t.columns[k].second) {
+        case Field::Text: s.bind(i++, text); break;
+        case Field::Number: bindNumber(s, i++, text, file); break;
+        case Field::Share: bindShare(s, i++, text, file); break;
+        case Field::Integer: s.bind(i++, static_cast<std::int64_t>(std::atoll(text.c_str()))); break;
+        case Field::Metric: {
+          const auto [metric, attack] = splitMetric(text);
+          s.bind(i++, metric).bind(i++, attack);
+          break;
+        }
+      }
+    }
+    s.run();
+  }
 }
 
 // Adds one run; false when the database holds it already.
@@ -225,7 +289,7 @@ bool addRun(Connection& c, const fs::path& run) {
   insert.bind(12, static_cast<std::int64_t>(record.value("trials", 0)));
   insert.bind(13, text("git_hash")).bind(14, text("advpr_version")).bind(15, text("host")).bind(16, text("started"));
   insert.bind(17, text("finished")).bind(18, record.value("seconds", 0.0)).bind(19, resolved);
-  insert.bind(20, record.dump()).bind(21, now());
+  insert.bind(20, record.dump()).bind(21, utcTimestamp());
   insert.run();
   const std::int64_t id = c.lastInsertId();
 
@@ -237,59 +301,7 @@ bool addRun(Connection& c, const fs::path& run) {
     if (!value.empty() && end == value.c_str() + value.size() && std::isfinite(v)) sweep.bind(4, v);
     sweep.run();
   }
-  if (auto summary = readTable(run / "summary.csv")) {
-    const fs::path file = run / "summary.csv";
-    auto s = c.prepare("INSERT INTO metrics(run_id, descriptor, method, metric, attack, value) VALUES (?,?,?,?,?,?)");
-    const int d = summary->column("descriptor", file), m = summary->column("method", file),
-              k = summary->column("metric", file), v = summary->column("value", file);
-    for (const auto& row : summary->rows) {
-      const auto [metric, attack] = splitMetric(row[k]);
-      s.bind(1, id).bind(2, row[d]).bind(3, row[m]).bind(4, metric).bind(5, attack);
-      bindNumber(s, 6, row[v], file);
-      s.run();
-    }
-  }
-  if (auto trials = readTable(run / "trials.csv")) {
-    const fs::path file = run / "trials.csv";
-    auto s = c.prepare("INSERT INTO trials(run_id, descriptor, method, trial, metric, attack, value) VALUES (?,?,?,?,?,?,?)");
-    const int d = trials->column("descriptor", file), m = trials->column("method", file),
-              n = trials->column("trial", file), k = trials->column("metric", file), v = trials->column("value", file);
-    for (const auto& row : trials->rows) {
-      const auto [metric, attack] = splitMetric(row[k]);
-      s.bind(1, id).bind(2, row[d]).bind(3, row[m]).bind(4, static_cast<std::int64_t>(std::atoll(row[n].c_str())));
-      s.bind(5, metric).bind(6, attack);
-      bindNumber(s, 7, row[v], file);
-      s.run();
-    }
-  }
-  if (auto evaluation = readTable(run / "detector_evaluation.csv")) {
-    const fs::path file = run / "detector_evaluation.csv";
-    auto s = c.prepare("INSERT INTO evaluation(run_id, descriptor, detector, attack, share, metric, value) VALUES (?,?,?,?,?,?,?)");
-    const int d = evaluation->column("descriptor", file), det = evaluation->column("detector", file),
-              a = evaluation->column("attack", file), f = evaluation->column("fraction", file),
-              k = evaluation->column("metric", file), v = evaluation->column("value", file);
-    for (const auto& row : evaluation->rows) {
-      s.bind(1, id).bind(2, row[d]).bind(3, row[det]).bind(4, row[a]);
-      bindShare(s, 5, row[f], file);
-      s.bind(6, row[k]);
-      bindNumber(s, 7, row[v], file);
-      s.run();
-    }
-  }
-  if (auto ablation = readTable(run / "ablation_summary.csv")) {
-    const fs::path file = run / "ablation_summary.csv";
-    auto s = c.prepare("INSERT INTO ablation(run_id, descriptor, attack, share, metric, value) VALUES (?,?,?,?,?,?)");
-    const int d = ablation->column("descriptor", file), a = ablation->column("attack", file),
-              f = ablation->column("fraction", file), k = ablation->column("metric", file),
-              v = ablation->column("value", file);
-    for (const auto& row : ablation->rows) {
-      s.bind(1, id).bind(2, row[d]).bind(3, row[a]);
-      bindShare(s, 4, row[f], file);
-      s.bind(5, row[k]);
-      bindNumber(s, 6, row[v], file);
-      s.run();
-    }
-  }
+  for (const auto& table : resultTables()) insertRows(c, id, run, table);
   t.commit();
   return true;
 }

@@ -71,14 +71,7 @@ struct LivePipeline::State {
 
   template <typename F>
   auto guarded(PluginCall& c, const char* what, F&& f) -> decltype(f()) {
-    c.what = what;
-    c.step = step;
-    PluginCallScope scope(c);
-    try {
-      return f();
-    } catch (const std::exception& e) {
-      fail("{}: {}", describe(c), e.what());
-    }
+    return guardedCall(c, what, step, std::forward<F>(f));
   }
 
   LiveStep finish(const Match& nearest, double odometry, std::chrono::steady_clock::time_point start);

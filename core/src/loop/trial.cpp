@@ -118,16 +118,7 @@ class TrialRunner {
   // (or, through the crash handlers, a fatal signal) names the plugin and where.
   template <typename F>
   auto guarded(PluginCall& c, const char* what, F&& f) -> decltype(f()) {
-    c.what = what;
-    c.step = step_;
-    PluginCallScope scope(c);
-    try {
-      return f();
-    } catch (const Interrupted&) {
-      throw;
-    } catch (const std::exception& e) {
-      fail("{}: {}", describe(c), e.what());
-    }
+    return guardedCall(c, what, step_, std::forward<F>(f));
   }
 
   // The navigator chooses this step's state; true if it changed.

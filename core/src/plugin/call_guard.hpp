@@ -3,6 +3,10 @@
 // inside a plugin names the plugin, its kind and library, and where in the
 // run it happened, instead of "unexpected error" or a bare status 139.
 #pragma once
+#include <advpr/error.hpp>
+#include <advpr/interrupt.hpp>
+
+#include <exception>
 #include <string>
 
 namespace advpr {
@@ -35,6 +39,23 @@ class PluginCallScope {
  private:
   const PluginCall* previous_;
 };
+
+// Runs one plugin call `what` at `step` with the thread marked as inside it:
+// an exception (or, through the crash handlers, a fatal signal) names the
+// plugin and where; an interrupt passes through as it is.
+template <typename F>
+auto guardedCall(PluginCall& call, const char* what, int step, F&& f) -> decltype(f()) {
+  call.what = what;
+  call.step = step;
+  PluginCallScope scope(call);
+  try {
+    return f();
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail("{}: {}", describe(call), e.what());
+  }
+}
 
 // Installs the fatal-signal handlers once per process: they print the
 // thread's plugin call (if any) to stderr, then die of the same signal.

@@ -176,7 +176,7 @@ void checkElfFile(const fs::path& path) {
   if (header.e_ident[EI_CLASS] != ELFCLASS64 || header.e_type != ET_DYN) bad("it is not a 64-bit shared object");
   // The machine this advpr was built for: a library of another architecture fails dlopen with an errno
   // that names something else ("Bad file descriptor").
-  const Elf64_Half own = machineOf(boost::dll::this_line_location().string());
+  static const Elf64_Half own = machineOf(boost::dll::this_line_location().string());  // read once per process
   if (own != EM_NONE && header.e_machine != own)
     fail("cannot load plugin library '{}': it is built for {}, this advpr runs on {}; build it on (or for) this "
          "machine, or remove it from the plugin path",

@@ -1,5 +1,7 @@
 #include "run/output_folder.hpp"
 
+#include "record/run_record.hpp"
+
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 
@@ -10,10 +12,8 @@
 #include <cerrno>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <algorithm>
-#include <ctime>
 #include <regex>
 
 namespace advpr {
@@ -62,12 +62,6 @@ std::string foreignEntries(const fs::path& folder) {
   return out;
 }
 
-std::string nowText() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return text;
-}
 
 }  // namespace
 
@@ -156,9 +150,8 @@ OutputClaim::OutputClaim(const fs::path& base_output, bool shared, bool allow_fo
   // Who holds it, for the message another process gets (shards: the first one names them all).
   struct stat st {};
   if (!shared || (::fstat(fd_, &st) == 0 && st.st_size == 0)) {
-    char host[256] = "?";
-    ::gethostname(host, sizeof host - 1);
-    const std::string who = fmt::format("pid {} on {}, since {}{}\n", ::getpid(), host, nowText(), shared ? ", with other shards" : "");
+    const std::string who = fmt::format("pid {} on {}, since {}{}\n", ::getpid(), hostName(), utcTimestamp(),
+                                        shared ? ", with other shards" : "");
     if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, who.data(), who.size(), 0) < 0) {
       // the lock holds without the note; only the message to another process is poorer
     }
