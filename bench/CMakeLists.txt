@@ -6,15 +6,11 @@ else()
   message(STATUS "Google Benchmark not found: bench/matching_bench.cpp is not built (apt-get install libbenchmark-dev)")
 endif()
 
-if(ADVPR_HAVE_TORCH)
-  find_package(Torch REQUIRED)
-  add_executable(advpr_bench_fgsm fgsm_bench.cpp)
-  target_link_libraries(advpr_bench_fgsm PRIVATE advpr::core ${TORCH_LIBRARIES})
-  target_include_directories(advpr_bench_fgsm PRIVATE ${PROJECT_SOURCE_DIR}/plugins)
-endif()
-
 add_executable(advpr_bench_descriptor descriptor_bench.cpp)
 target_link_libraries(advpr_bench_descriptor PRIVATE advpr::core)
+# Gradient (and other image) attacks per second through the plugin (bench/gradient_attack_throughput.py).
+add_executable(advpr_bench_attack attack_bench.cpp)
+target_link_libraries(advpr_bench_attack PRIVATE advpr::core)
 # The live pipeline's per-frame latency and a Python detector's overhead (docs/performance.md).
 add_executable(advpr_bench_live live_latency.cpp)
 target_link_libraries(advpr_bench_live PRIVATE advpr::core)

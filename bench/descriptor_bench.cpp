@@ -7,34 +7,14 @@
 // key=value are the plugin's parameters (typed by its own parameter table).
 // Prints one line: "PLUGIN WxH: R img/s (N images, batch B)". Used by
 // bench/descriptor_throughput.py for the engine table of docs/performance.md.
+#include "plugin_args.hpp"
+
 #include <advpr/conformance.hpp>
 #include <advpr/descriptor.hpp>
-#include <advpr/error.hpp>
-#include <advpr/registry.hpp>
 
 #include <chrono>
-#include <cstdio>
 #include <iostream>
-#include <map>
-#include <string>
 #include <vector>
-
-namespace {
-
-using advpr::ParamValue;
-
-// `text` as a value of the parameter's type.
-ParamValue typed(advpr::ParamType type, const std::string& text) {
-  switch (type) {
-    case advpr::ParamType::Bool: return text == "true" || text == "1";
-    case advpr::ParamType::Int: return std::int64_t{std::stoll(text)};
-    case advpr::ParamType::Double: return std::stod(text);
-    case advpr::ParamType::String: break;
-  }
-  return text;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) try {
   if (argc < 3) {
@@ -42,31 +22,12 @@ int main(int argc, char** argv) try {
     return 2;
   }
   const std::string name = argv[1];
-  int width = 0, height = 0;
-  if (std::sscanf(argv[2], "%dx%d", &width, &height) != 2 || width <= 0 || height <= 0)
-    advpr::fail("size '{}' is not WIDTHxHEIGHT", argv[2]);
-  double seconds = 5.0;
-  int batch_images = 1;
   advpr::Registry registry;
   registry.loadDefault();
-  const auto* plugin = registry.find(advpr::PluginKind::Descriptor, name);
-  if (!plugin) advpr::fail("no descriptor plugin '{}' on the plugin path", name);
-  std::map<std::string, ParamValue> given;
-  for (int i = 3; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const auto eq = arg.find('=');
-    if (eq == std::string::npos) advpr::fail("argument '{}' is not key=value", arg);
-    const std::string key = arg.substr(0, eq), value = arg.substr(eq + 1);
-    if (key == "seconds") { seconds = std::stod(value); continue; }
-    if (key == "batch_images") { batch_images = std::stoi(value); continue; }
-    const advpr::ParamSpec* spec = nullptr;
-    for (const auto& s : plugin->info.params)
-      if (s.name == key) spec = &s;
-    if (!spec) advpr::fail("plugin '{}' has no parameter '{}'", name, key);
-    given[key] = typed(spec->type, value);
-  }
-  const auto params = advpr::Params::resolve(plugin->info.params, given, "command line");
-  auto descriptor = registry.create<advpr::Descriptor>(advpr::PluginKind::Descriptor, name, params);
+  const auto a = advpr::bench::parsePluginArgs(argc, argv, registry, advpr::PluginKind::Descriptor);
+  const int width = a.width, height = a.height, batch_images = a.batch_images;
+  const double seconds = a.seconds;
+  auto descriptor = registry.create<advpr::Descriptor>(advpr::PluginKind::Descriptor, name, a.params);
   auto* images_descriptor = dynamic_cast<advpr::ImageDescriptor*>(descriptor.get());
   if (!images_descriptor) advpr::fail("plugin '{}' does not describe images", name);
 

@@ -54,11 +54,14 @@ def python_rate(fn, x, seconds):
     return n / (time.perf_counter() - start)
 
 
-def advpr_engine(plugin, model, h, w, pooling, threads, *extra):
-    """Times the advpr plugin in its own process; returns img/s."""
-    args = [BENCH, plugin, f"{w}x{h}", f"model={model}", f"width={w}", f"height={h}", f"pooling={pooling}",
-            "batch=1", *extra]
-    if plugin == "torchscript":
+def advpr_engine(plugin, model, h, w, pooling, threads, *extra, bench=BENCH):
+    """Times the advpr plugin in its own process (`bench`: advpr_bench_descriptor,
+    or advpr_bench_attack for attacks); returns a function of the timing window
+    giving img/s."""
+    args = [bench, plugin, f"{w}x{h}", f"model={model}", f"width={w}", f"height={h}", f"pooling={pooling}", *extra]
+    if not any(e.startswith("batch=") for e in extra):
+        args.append("batch=1")
+    if plugin != "onnx":
         args.append(f"threads={threads}")
     env = dict(os.environ, OPENCV_FOR_THREADS_NUM=str(threads))
 

@@ -2,8 +2,9 @@
 # 2: detector interface v2 (fit/clone, distance rows, odometry, state, image); navigator advances
 # 3: defence and place-matcher plugin kinds; ImageAttackContext grows a descriptor oracle (black-box attacks)
 # 4: DetectionInput without the query's frame index; ground truth only for usesGroundTruth() detectors
-set(ADVPR_ABI_VERSION 4 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 4)
+# 5: Attack::imageBatchSize()/attackImages(): image attacks on several queries per call
+set(ADVPR_ABI_VERSION 5 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 5)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 # advpr::NAME for libadvpr_NAME.so: the public headers, and the kernel-only

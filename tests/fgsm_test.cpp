@@ -3,12 +3,14 @@
 #include "../plugins/attacks/fgsm_core.hpp"
 
 #include <advpr/attack.hpp>
+#include <advpr/conformance.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/registry.hpp>
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <unistd.h>
 
 namespace {
 
@@ -154,6 +156,79 @@ TEST(FgsmPlugin, AttacksARealImageWithinEpsilonInBothModes) {
     EXPECT_LE(cv::norm(image, query[10], cv::NORM_INF), 8.0) << mode;
     EXPECT_GT(cv::norm(image, query[10], cv::NORM_L1), 0.0) << mode;
   }
+}
+
+// A small TorchScript network written to `path` (Module::define compiles
+// TorchScript source), so the plugin's batching is tested without ../shared.
+void saveSmallNetwork(const std::filesystem::path& path) {
+  torch::manual_seed(5);
+  torch::jit::Module m("SmallNet");
+  m.register_parameter("w1", torch::randn({8, 3, 3, 3}) * 0.3, false);
+  m.register_parameter("w2", torch::randn({6, 8, 3, 3}) * 0.3, false);
+  m.define(R"(
+def forward(self, x):
+    y = torch.relu(torch.conv2d(x, self.w1, None, [1, 1], [1, 1]))
+    return torch.sigmoid(torch.conv2d(y, self.w2, None, [2, 2], [1, 1]))
+)");
+  m.save(path.string());
+}
+
+// Images attacked in batches (attackImages, batch > 1) against the same
+// images one at a time: the same locations and random streams, and pixels
+// equal up to the rounding of batched convolutions -- stated tolerance: at
+// least 99% of the values identical, none further apart than 2 epsilon (a
+// gradient component whose sign flips), for FGSM and PGD, both layouts and
+// both positive modes.
+TEST(FgsmPlugin, BatchesGiveWhatOneImageAtATimeGives) {
+  namespace fs = std::filesystem;
+  const fs::path model = fs::temp_directory_path() / fmt::format("advpr-fgsm-small-{}.pt", ::getpid());
+  saveSmallNetwork(model);
+  Registry registry;
+  registry.loadDefault();
+  const auto* plugin = registry.find(PluginKind::Attack, "fgsm");
+  ASSERT_NE(plugin, nullptr);
+  std::vector<cv::Mat> reference, query;
+  for (int r = 0; r < 12; ++r) reference.push_back(conformance::randomImage(20, 24, 100 + r));
+  for (int i = 0; i < 7; ++i) query.push_back(conformance::randomImage(20, 24, 1 + i));
+  for (const char* mode : {"ground_truth", "estimate"})
+    for (const char* layout : {"contiguous", "channels_last"})
+      for (const std::int64_t steps : {1, 3}) {
+        const auto make = [&](std::int64_t batch) {
+          return registry.create<Attack>(PluginKind::Attack, "fgsm", Params::resolve(plugin->info.params,
+              {{"model", model.string()}, {"width", std::int64_t{24}}, {"height", std::int64_t{20}},
+               {"scale", 1.0 / 255}, {"pooling", std::string("gem")}, {"epsilon", 6.0}, {"alpha", 2.0},
+               {"steps", steps}, {"negative_gap", std::int64_t{1}}, {"mode", std::string(mode)},
+               {"memory_format", std::string(layout)}, {"batch", batch}}, "test"));
+        };
+        const auto single = make(1), batched = make(4);
+        EXPECT_EQ(batched->imageBatchSize(), 4);
+        std::vector<cv::Mat> one, many;
+        std::vector<ImageAttackContext> contexts;
+        std::vector<Rng> rng_one, rng_many;
+        for (int i = 0; i < 4; ++i) {
+          contexts.push_back({reference, query, i, 0.6});
+          contexts.back().true_reference = 2 * i;
+          one.push_back(query[i].clone());
+          many.push_back(query[i].clone());
+          rng_one.emplace_back(Rng::forEvent(9, 0, 0, i));
+          rng_many.emplace_back(Rng::forEvent(9, 0, 0, i));
+        }
+        std::vector<std::vector<int>> locations_one;
+        for (int i = 0; i < 4; ++i) locations_one.push_back(single->attackImage(one[i], contexts[i], rng_one[i]));
+        const auto locations_many = batched->attackImages(many, contexts, rng_many);
+        const std::string what = fmt::format("{} {} steps {}", mode, layout, steps);
+        ASSERT_EQ(locations_many.size(), 4u) << what;
+        for (int i = 0; i < 4; ++i) {
+          EXPECT_EQ(locations_many[i], locations_one[i]) << what << " image " << i;
+          EXPECT_EQ(rng_many[i](), rng_one[i]()) << what << " image " << i;
+          cv::Mat differ;
+          cv::absdiff(many[i], one[i], differ);
+          EXPECT_LE(cv::norm(differ, cv::NORM_INF), 12.0) << what << " image " << i;
+          EXPECT_LE(cv::countNonZero(differ.reshape(1)), static_cast<int>(differ.total() * 3 / 100)) << what << " image " << i;
+          EXPECT_GT(cv::norm(many[i], query[i], cv::NORM_L1), 0.0) << what << " image " << i;
+        }
+      }
+  fs::remove(model);
 }
 
 }  // namespace

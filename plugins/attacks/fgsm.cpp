@@ -3,6 +3,8 @@
 // ground_truth, the maximum effect) or the network's own clean estimate (mode
 // estimate, no ground truth); negative = the closest reference, in the
 // network's descriptor space, at least negative_gap frames from the positive.
+// Images are attacked `batch` at a time (attackImages), the network frozen
+// (no weight gradients) and laid out as the engine parameters say.
 #include "fgsm_core.hpp"
 
 #include <advpr/location_attack.hpp>
@@ -10,6 +12,7 @@
 
 #include <torch/script.h>
 
+#include <algorithm>
 #include <mutex>
 
 namespace advpr {
@@ -24,35 +27,68 @@ class FgsmAttack : public Attack {
         epsilon_(p.getDouble("epsilon")),
         alpha_(p.getDouble("alpha")),
         steps_(p.get<int>("steps")),
+        batch_(p.get<int>("batch")),
         margin_(p.getDouble("margin")),
         gap_(p.get<int>("negative_gap")),
-        placement_(parsePlacement(p.getString("placement"))) {
-    pre_ = fgsm::preprocessingFrom(p);
-    module_ = fgsm::loadNetwork(model_path_, "fgsm");
-  }
+        placement_(parsePlacement(p.getString("placement"))),
+        pre_(fgsm::preprocessingFrom(p)),
+        engine_(fgsm::Engine::fromParams(p)),
+        module_(fgsm::loadEngine(model_path_, "fgsm", engine_)) {}
 
   AttackSpace space() const override { return AttackSpace::Image; }
   bool usesGroundTruth() const override { return uses_ground_truth_; }
+  int imageBatchSize() const override { return batch_; }
 
   std::vector<int> attackImage(cv::Mat& image, const ImageAttackContext& ctx, Rng& rng) const override {
+    std::vector<cv::Mat> images{image};
+    std::vector<ImageAttackContext> contexts{ctx};
+    std::vector<Rng> rngs{rng};
+    auto locations = attackImages(images, contexts, rngs);
+    image = images[0];
+    rng = rngs[0];
+    return std::move(locations[0]);
+  }
+
+  // One forward and backward pass per step for the whole batch; each image's
+  // draws (negative, then locations) come from its own stream in the order
+  // attackImage makes them, so a batch gives what one image at a time gives,
+  // up to the rounding of batched convolutions (tests/fgsm_test.cpp).
+  std::vector<std::vector<int>> attackImages(std::vector<cv::Mat>& images,
+                                             const std::vector<ImageAttackContext>& contexts,
+                                             std::vector<Rng>& rngs) const override {
+    if (images.empty()) return {};
+    if (contexts.size() != images.size() || rngs.size() != images.size())
+      fail("internal: fgsm got {} images, {} contexts and {} random streams", images.size(), contexts.size(),
+           rngs.size());
+    for (const auto& image : images)
+      if (image.size() != images[0].size() || image.type() != CV_8UC3)
+        fail("fgsm: a batch needs 8-bit colour images of one size; got {}x{} type {} beside {}x{}", image.cols,
+             image.rows, image.type(), images[0].cols, images[0].rows);
     std::lock_guard<std::mutex> lock(mutex_);  // one autograd graph at a time through the module
-    const torch::Tensor& refs = referenceDescriptors(ctx.reference);
-    const torch::Tensor pixels = fgsm::toTensor(image);
-    int positive = ctx.true_reference;
-    if (!uses_ground_truth_ || positive < 0) {
-      torch::NoGradGuard no_grad;
-      const auto q = fgsm::describe(network(), pre_, pixels);
-      positive = static_cast<int>((refs - q).norm(2, 1).argmin().item<int64_t>());
-    }
-    const int negative = pickNegative(refs, positive, rng);
+    engine_.useThreads();
+    const torch::Tensor& refs = referenceDescriptors(contexts[0].reference);
+    std::vector<torch::Tensor> pixel_list;
+    for (const auto& image : images) pixel_list.push_back(fgsm::toTensor(image));
+    const torch::Tensor pixels = torch::stack(pixel_list);
+    const auto positives = positivesOf(refs, pixels, contexts);
+    const int rows = images[0].rows, cols = images[0].cols, n = static_cast<int>(images.size());
+    std::vector<int64_t> negatives(n);
+    std::vector<std::vector<int>> locations(n);
     // The perturbation is confined to the selected pixels (all of them at fraction 1).
-    const auto locations = selectPixelLocations(image.rows, image.cols, ctx.fraction, placement_, rng);
-    torch::Tensor mask = torch::zeros({image.rows * image.cols}, torch::kFloat32);
-    for (int loc : locations) mask[loc] = 1.0f;
-    mask = mask.view({image.rows, image.cols, 1});
-    const torch::Tensor attacked = fgsm::attack(network(), pre_, pixels, refs[positive].unsqueeze(0),
-                                                refs[negative].unsqueeze(0), margin_, epsilon_, steps_, alpha_, mask);
-    fgsm::toImage(attacked).copyTo(image);
+    torch::Tensor mask = torch::zeros({n, rows * cols}, torch::kFloat32);
+    float* m = mask.data_ptr<float>();
+    for (int j = 0; j < n; ++j) {
+      negatives[j] = pickNegative(refs, static_cast<int>(positives[j]), rngs[j]);
+      locations[j] = selectPixelLocations(rows, cols, contexts[j].fraction, placement_, rngs[j]);
+      for (int loc : locations[j]) m[static_cast<std::size_t>(j) * rows * cols + loc] = 1.0f;
+    }
+    const auto rowsOf = [&](const std::vector<int64_t>& index) {
+      return refs.index_select(0, torch::tensor(index, torch::kInt64));
+    };
+    const torch::Tensor attacked =
+        fgsm::attack(network(), pre_, pixels, rowsOf(positives), rowsOf(negatives), margin_, epsilon_, steps_, alpha_,
+                     mask.view({n, rows, cols, 1}), engine_);
+    for (int j = 0; j < n; ++j) fgsm::toImage(attacked[j]).copyTo(images[j]);
     return locations;
   }
 
@@ -61,14 +97,35 @@ class FgsmAttack : public Attack {
     return [this](const torch::Tensor& x) { return module_.forward({x}).toTensor(); };
   }
 
-  // The network's descriptors of the reference images, computed once per reference set.
+  // The positive of each image: its true match, or (mode estimate, or no
+  // ground truth) the reference nearest to its clean descriptor.
+  std::vector<int64_t> positivesOf(const torch::Tensor& refs, const torch::Tensor& pixels,
+                                   const std::vector<ImageAttackContext>& contexts) const {
+    std::vector<int64_t> positives(contexts.size(), -1);
+    if (uses_ground_truth_)
+      for (std::size_t j = 0; j < contexts.size(); ++j) positives[j] = contexts[j].true_reference;
+    if (std::all_of(positives.begin(), positives.end(), [](int64_t p) { return p >= 0; })) return positives;
+    torch::NoGradGuard no_grad;
+    const auto q = fgsm::describe(network(), pre_, pixels, engine_);
+    for (std::size_t j = 0; j < contexts.size(); ++j)
+      if (positives[j] < 0) positives[j] = (refs - q[static_cast<int64_t>(j)]).norm(2, 1).argmin().item<int64_t>();
+    return positives;
+  }
+
+  // The network's descriptors of the reference images, computed once per
+  // reference set, `batch` images per pass.
   const torch::Tensor& referenceDescriptors(const std::vector<cv::Mat>& reference) const {
     if (reference.empty()) fail("fgsm: the reference traverse is empty");
     if (cached_for_ != &reference || cached_.size(0) != static_cast<int64_t>(reference.size())) {
       torch::NoGradGuard no_grad;
       std::vector<torch::Tensor> rows;
-      for (const auto& img : reference) rows.push_back(fgsm::describe(network(), pre_, fgsm::toTensor(img)));
-      cached_ = torch::cat(rows, 0);
+      for (std::size_t begin = 0; begin < reference.size(); begin += batch_) {
+        std::vector<torch::Tensor> pixels;
+        for (std::size_t r = begin; r < std::min(reference.size(), begin + batch_); ++r)
+          pixels.push_back(fgsm::toTensor(reference[r]));
+        rows.push_back(fgsm::describe(network(), pre_, torch::stack(pixels), engine_));
+      }
+      cached_ = torch::cat(rows, 0).contiguous();
       cached_for_ = &reference;
     }
     return cached_;
@@ -81,21 +138,23 @@ class FgsmAttack : public Attack {
       if (std::abs(r - positive) > gap_) far.push_back(r);
     if (far.empty()) fail("fgsm: no reference lies more than negative_gap = {} frames from the positive", gap_);
     if (random_negative_) return far[rng.below(far.size())];
-    const auto d = (refs - refs[positive].unsqueeze(0)).norm(2, 1);
+    const torch::Tensor d = (refs - refs[positive].unsqueeze(0)).norm(2, 1).contiguous();
+    const float* distance = d.data_ptr<float>();
     int best = far.front();
     for (int r : far)
-      if (d[r].item<float>() < d[best].item<float>()) best = r;
+      if (distance[r] < distance[best]) best = r;
     return best;
   }
 
   std::string model_path_;
   bool uses_ground_truth_, random_negative_;  // parsed once, not compared per image
   double epsilon_, alpha_;
-  int steps_;
+  int steps_, batch_;
   double margin_;
   int gap_;
   Placement placement_;
   fgsm::Preprocessing pre_;
+  fgsm::Engine engine_;
   mutable torch::jit::script::Module module_;
   mutable std::mutex mutex_;
   mutable torch::Tensor cached_;
@@ -118,10 +177,11 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        stringParam("negative", "hard", {"hard", "random"}, "negative: the closest far reference, or a random far one"),
        intParam("negative_gap", 10, 0, 1000000, "a negative is more than this many frames from the positive"),
        doubleParam("margin", 2.0, 0.0, 10.0, "triplet margin (2 never clips L2-normalised descriptors)"),
-       stringParam("pooling", "gem", {"gem", "mean", "none"},
-                   "pooling of the feature map; none: the network outputs the descriptor"),
-       doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent"),
+       intParam("batch", 1, 1, 4096,
+                "images attacked per forward/backward pass (faster over several cores: docs/performance.md)"),
        placementParam()});
+  for (auto& spec : torch_network::poolingParams()) info.params.push_back(std::move(spec));
+  for (auto& spec : torch_network::engineParams()) info.params.push_back(std::move(spec));
   for (auto& spec : imagePreprocessingParams()) info.params.push_back(std::move(spec));
   info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.ts.pt")},
                   {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},

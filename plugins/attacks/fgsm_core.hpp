@@ -1,14 +1,16 @@
-// FGSM / PGD on an image for a VPR descriptor network, in LibTorch: the
-// network, its preprocessing and pooling come from common/torch_network.hpp,
-// so the gradient reaches the original 0-255 pixels and epsilon means the
-// same for every model. Header-only so the tests can drive it with small
-// networks of their own.
+// FGSM / PGD on a batch of images for a VPR descriptor network, in LibTorch:
+// the network, its preprocessing and pooling come from
+// common/torch_network.hpp, so the gradient reaches the original 0-255
+// pixels and epsilon means the same for every model. Header-only so the
+// tests can drive it with small networks of their own.
 #pragma once
 #include "common/torch_network.hpp"
 
 namespace advpr::fgsm {
 
 using torch_network::describe;
+using torch_network::Engine;
+using torch_network::loadEngine;
 using torch_network::loadNetwork;
 using torch_network::Network;
 using torch_network::networkInput;
@@ -18,36 +20,45 @@ using torch_network::preprocessingFrom;
 using torch_network::toImage;
 using torch_network::toTensor;
 
-// Triplet loss the attack maximises: relu(d(q, positive) - d(q, negative) + margin).
+// Triplet loss the attack maximises, summed over the batch (B x D rows):
+// relu(d(q, positive) - d(q, negative) + margin). Each image's loss depends
+// on its own pixels only, so the sum's gradient is every image's own.
 inline torch::Tensor tripletLoss(const torch::Tensor& q, const torch::Tensor& positive, const torch::Tensor& negative,
                                  double margin) {
-  return torch::relu((q - positive).norm() - (q - negative).norm() + margin);
+  return torch::relu((q - positive).norm(2, 1) - (q - negative).norm(2, 1) + margin).sum();
 }
 
 inline torch::Tensor lossOf(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
-                            const torch::Tensor& positive, const torch::Tensor& negative, double margin) {
-  return tripletLoss(describe(net, pre, pixels), positive, negative, margin);
+                            const torch::Tensor& positive, const torch::Tensor& negative, double margin,
+                            const Engine& engine = {}) {
+  return tripletLoss(describe(net, pre, pixels, engine), positive, negative, margin);
 }
 
-// d loss / d pixels.
+// d loss / d pixels, of the pixels alone: autograd::grad, not backward(),
+// which would also compute (and accumulate) the gradient of every weight
+// that requires one.
 inline torch::Tensor gradient(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
-                              const torch::Tensor& positive, const torch::Tensor& negative, double margin) {
+                              const torch::Tensor& positive, const torch::Tensor& negative, double margin,
+                              const Engine& engine = {}) {
   torch::Tensor x = pixels.detach().clone().requires_grad_(true);
-  lossOf(net, pre, x, positive, negative, margin).backward();
-  return x.grad().detach();
+  const torch::Tensor loss = lossOf(net, pre, x, positive, negative, margin, engine);
+  return torch::autograd::grad({loss}, {x})[0].detach();
 }
 
 // steps == 1: FGSM, x + epsilon * sign(grad). steps > 1: PGD with step alpha,
 // projected back into the L-infinity ball of radius epsilon. Always clipped to
-// [0, 255]. `mask` (H x W x 1, 0/1) limits the pixels that may change.
+// [0, 255]. `pixels` H x W x 3 or B x H x W x 3, `positive`/`negative` one
+// row per image; `mask` (H x W x 1 or B x H x W x 1, 0/1) limits the pixels
+// that may change.
 inline torch::Tensor attack(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
                             const torch::Tensor& positive, const torch::Tensor& negative, double margin,
-                            double epsilon, int steps, double alpha, const torch::Tensor& mask) {
+                            double epsilon, int steps, double alpha, const torch::Tensor& mask,
+                            const Engine& engine = {}) {
   torch::Tensor x = pixels.detach().clone();
   if (epsilon <= 0) return x;
   const double step = steps == 1 ? epsilon : alpha;
   for (int s = 0; s < steps; ++s) {
-    x = x + step * gradient(net, pre, x, positive, negative, margin).sign() * mask;
+    x = x + step * gradient(net, pre, x, positive, negative, margin, engine).sign() * mask;
     x = torch::min(torch::max(x, pixels - epsilon), pixels + epsilon).clamp(0, 255);
   }
   return x;

@@ -7,11 +7,15 @@
 // (plugins never link each other) and the tests drive it with small networks.
 #pragma once
 #include <advpr/error.hpp>
+#include <advpr/large_buffers.hpp>
+#include <advpr/plugin.hpp>
 #include <advpr/preprocessing.hpp>
+#include <torch/csrc/jit/passes/subgraph_rewrite.h>
 #include <torch/script.h>
 #include <torch/torch.h>
 
 #include <functional>
+#include <thread>
 #include <opencv2/core.hpp>
 
 namespace advpr::torch_network {
@@ -60,9 +64,95 @@ inline torch::jit::script::Module loadNetwork(const std::string& path, const cha
   return module;
 }
 
-// The network's input (1 x 3 x height x width) for an H x W x 3 BGR 0-255 tensor.
+// Every aten::linear of the network becomes oneDNN's inner product on a
+// copy of its input: LibTorch runs linear layers through the system BLAS
+// (Debian's: OpenBLAS), which reaches ~55% of oneDNN's speed on a ViT's
+// 530 x 768 x 3072 products here (SALAD 1.2x, docs/performance.md). The
+// inputs and outputs stay dense tensors, so the other operations and the
+// pooling see what they saw; only the rounding of the products differs.
+// oneDNN's inner product has a backward pass, so gradients flow through it.
+inline void linearThroughOneDnn(torch::jit::script::Module& module) {
+  torch::jit::SubgraphRewriter rewriter;
+  rewriter.RegisterRewritePattern(R"IR(
+graph(%input, %weight, %bias):
+  %out = aten::linear(%input, %weight, %bias)
+  return (%out))IR",
+                                  R"IR(
+graph(%input, %weight, %bias):
+  %none : NoneType = prim::Constant()
+  %format : int = prim::Constant[value=0]()
+  %dense = aten::contiguous(%input, %format)
+  %onednn = aten::to_mkldnn(%dense, %none)
+  %product = aten::mkldnn_linear(%onednn, %weight, %bias)
+  %out = aten::to_dense(%product, %none)
+  return (%out))IR");
+  // runOnModule() reaches only the top module's methods: an unfrozen
+  // module calls its submodules' own graphs.
+  for (const auto& part : module.modules())
+    for (const auto& method : part.get_methods()) {
+      auto graph = torch::jit::toGraphFunction(method.function()).graph();
+      rewriter.runOnGraph(graph);
+    }
+}
+
+// How a plugin runs its network; the descriptor and the attack read the same
+// parameters (engineParams()), so a model runs the same way in both.
+struct Engine {
+  bool freeze = true;          // weights as constants, batch norms folded (torch.jit.freeze)
+  bool channels_last = false;  // the input batch NHWC: oneDNN keeps it through the convolutions
+  bool onednn_linear = true;   // linearThroughOneDnn
+  int threads = 0;             // LibTorch intra-op threads, 0 = every core
+  // LibTorch allocates every intermediate tensor anew; without this each
+  // pass page-faults its working set again (a 4 KiB fault costs ~15 us on
+  // this VM: SALAD's forward 0.47 -> 0.80 img/s, SqueezeNet's FGSM 1.9x,
+  // docs/performance.md).
+  bool keep_freed_memory = true;
+
+  static Engine fromParams(const Params& p) {
+    Engine e;
+    e.freeze = p.getBool("freeze");
+    e.channels_last = p.getString("memory_format") == "channels_last";
+    e.onednn_linear = p.getString("linear") == "onednn";
+    e.threads = p.get<int>("threads");
+    e.keep_freed_memory = p.getBool("keep_freed_memory");
+    return e;
+  }
+  // The batch in the layout the network is run in: the pixels arrive as
+  // permuted H x W x 3 images, neither layout (a ViT ran at 60% of its speed
+  // on the mixed one).
+  torch::Tensor layout(const torch::Tensor& batch) const {
+    return batch.contiguous(channels_last ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous);
+  }
+  // Only when it changes: set_num_threads on every call halved SqueezeNet's
+  // throughput (each call rebuilds LibTorch's thread state).
+  void useThreads() const {
+    const int wanted = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+    if (wanted > 0 && torch::get_num_threads() != wanted) torch::set_num_threads(wanted);
+  }
+};
+
+// The network of `path` made ready to run as `engine` says. Frozen, its
+// weights are constants: a gradient attack then computes the gradient of
+// the input only (no weight gradients) through folded batch norms.
+inline torch::jit::script::Module loadEngine(const std::string& path, const char* who, const Engine& engine) {
+  auto module = loadNetwork(path, who);
+  if (engine.keep_freed_memory) keepFreedMemory();
+  if (engine.freeze) {
+    try {
+      module = torch::jit::freeze(module);
+    } catch (const std::exception& e) {
+      fail("{}: LibTorch cannot freeze '{}' ({}); set freeze: false", who, path, e.what());
+    }
+  }
+  if (engine.onednn_linear) linearThroughOneDnn(module);
+  return module;
+}
+
+// The network's input (B x 3 x height x width) for H x W x 3 (B = 1) or
+// B x H x W x 3 BGR 0-255 pixels.
 inline torch::Tensor networkInput(const Preprocessing& pre, const torch::Tensor& pixels) {
-  torch::Tensor x = pixels.permute({2, 0, 1}).unsqueeze(0);
+  const torch::Tensor batch = pixels.dim() == 3 ? pixels.unsqueeze(0) : pixels;
+  torch::Tensor x = batch.permute({0, 3, 1, 2});
   if (pre.swap_rb) x = x.flip(1);
   if (x.size(2) != pre.height || x.size(3) != pre.width)
     x = torch::nn::functional::interpolate(
@@ -91,9 +181,32 @@ inline torch::Tensor pool(const Preprocessing& pre, const torch::Tensor& map) {
   return torch::nn::functional::normalize(pooled, torch::nn::functional::NormalizeFuncOptions().dim(1));
 }
 
-// L2-normalised descriptor (1 x C) of an H x W x 3 BGR 0-255 tensor.
-inline torch::Tensor describe(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels) {
-  return pool(pre, net(networkInput(pre, pixels)));
+// L2-normalised descriptors (B x C) of H x W x 3 (B = 1) or B x H x W x 3 BGR 0-255 pixels.
+inline torch::Tensor describe(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
+                              const Engine& engine = {}) {
+  return pool(pre, net(engine.layout(networkInput(pre, pixels))));
+}
+
+// The pooling parameters (Preprocessing::pooling, gem_p).
+inline std::vector<ParamSpec> poolingParams() {
+  return {stringParam("pooling", "gem", {"gem", "mean", "none"},
+                      "pooling of the feature map; none: the network outputs the descriptor"),
+          doubleParam("gem_p", 3.0, 0.1, 100.0, "GeM exponent")};
+}
+
+// The engine's parameters, shared by every plugin that runs a TorchScript network.
+inline std::vector<ParamSpec> engineParams() {
+  return {intParam("threads", 0, 0, 1024, "LibTorch intra-op threads; 0 = every core"),
+          boolParam("keep_freed_memory", true,
+                    "keep freed memory for reuse instead of returning it to the OS (process-wide glibc setting: "
+                    "blocks < 32 MB on the heap, up to 1 GB untrimmed); saves re-faulting every tensor's pages"),
+          stringParam("linear", "onednn", {"onednn", "aten"},
+                      "engine of the network's linear layers: onednn (oneDNN's inner product, 1.2x on SALAD) or aten "
+                      "(LibTorch's BLAS, as PyTorch runs them)"),
+          boolParam("freeze", true, "freeze the module (weights as constants, batch norms folded) before running it"),
+          stringParam("memory_format", "contiguous", {"contiguous", "channels_last"},
+                      "layout of the input batch: channels_last lets oneDNN keep NHWC through the convolutions "
+                      "(2-5x on SqueezeNet, slower on some ResNets: bench/ measures each)")};
 }
 
 }  // namespace advpr::torch_network

@@ -63,6 +63,16 @@ class Attack : public PluginBase {
   // returns the selected pixel indices (row * cols + col), sorted and unique.
   virtual std::vector<int> attackImage(cv::Mat& image, const ImageAttackContext& ctx,
                                        Rng& rng) const;
+  // An image attack that is faster on several images at once (a network's
+  // batch) says how many it takes per call; the kernel then hands it up to
+  // that many queries through attackImages(). 1: one image at a time.
+  virtual int imageBatchSize() const { return 1; }
+  // images[j] attacked as attackImage(images[j], contexts[j], rngs[j]) would
+  // (each draws from its own stream), returning each one's locations. The
+  // default calls attackImage on each in turn.
+  virtual std::vector<std::vector<int>> attackImages(std::vector<cv::Mat>& images,
+                                                     const std::vector<ImageAttackContext>& contexts,
+                                                     std::vector<Rng>& rngs) const;
 };
 
 }  // namespace advpr

@@ -45,6 +45,11 @@ Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const 
 // attacks, and so one image per descriptor.
 cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& attack, int query_index, double fraction, Rng& rng,
                          const DescriptorData* target = nullptr);
+// The same for several queries (fractions[j] and rngs[j] belong to
+// queries[j]), handed to the attack up to Attack::imageBatchSize() at a time.
+std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntry& attack,
+                                       const std::vector<int>& queries, const std::vector<double>& fractions,
+                                       std::vector<Rng>& rngs, const DescriptorData* target = nullptr);
 // Describes `image` (through desc's defence, drawing from `rng`) into `vector` and matches it.
 Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, Rng& rng,
                  float* distances = nullptr);
@@ -113,6 +118,7 @@ struct ParadigmResult {
   std::vector<std::vector<CellResult>> cells;  // [descriptor][method]
   long long steps = 0;                          // query steps simulated
   long long attacked_images = 0;                // image space: attacked images described, summed over descriptors
+  long long images_attacked = 0;                // image space: images the attacks made (shared by descriptors)
 };
 
 // The attack ablation's samples (every query attacked; loop/ablation.hpp).

@@ -22,6 +22,18 @@ std::vector<int> Attack::attackImage(cv::Mat&, const ImageAttackContext&, Rng&) 
   fail("this attack does not work in image space; set attacks.space: feature, or pick another attack");
 }
 
+std::vector<std::vector<int>> Attack::attackImages(std::vector<cv::Mat>& images,
+                                                   const std::vector<ImageAttackContext>& contexts,
+                                                   std::vector<Rng>& rngs) const {
+  if (contexts.size() != images.size() || rngs.size() != images.size())
+    fail("internal: attackImages got {} images, {} contexts and {} random streams", images.size(), contexts.size(),
+         rngs.size());
+  std::vector<std::vector<int>> locations;
+  locations.reserve(images.size());
+  for (std::size_t j = 0; j < images.size(); ++j) locations.push_back(attackImage(images[j], contexts[j], rngs[j]));
+  return locations;
+}
+
 bool LocationAttack::fillPixels(cv::Mat&, const std::vector<int>&, const ImageAttackContext&, Rng&) const {
   fail("this attack fills descriptor values only; set attacks.space: feature, or pick an image attack");
 }

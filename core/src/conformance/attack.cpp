@@ -83,6 +83,20 @@ void checkImageAttack(const LoadedPlugin& p, const std::map<std::string, ParamVa
     Rng rng2(5);
     attack->attackImage(again, ctx, rng2);
     if (cv::norm(image, again, cv::NORM_INF) != 0) v.push_back(tag + ": not deterministic for one seed");
+    // Several queries per call (attackImages) draw what one call per query
+    // draws: the same locations from each query's own stream.
+    if (attack->imageBatchSize() < 1) v.push_back(fmt::format("{}: imageBatchSize() {} below 1", tag, attack->imageBatchSize()));
+    std::vector<cv::Mat> batch{query[1].clone(), query[2].clone()};
+    std::vector<ImageAttackContext> contexts{ctx, ctx};
+    contexts[0].query_index = 1;
+    std::vector<Rng> streams{Rng(4), Rng(5)};
+    const auto batch_locations = attack->attackImages(batch, contexts, streams);
+    cv::Mat first = query[1].clone();
+    Rng rng4(4);
+    const auto first_locations = attack->attackImage(first, contexts[0], rng4);
+    if (batch_locations.size() != 2 || batch_locations[0] != first_locations || batch_locations[1] != locations)
+      v.push_back(tag + ": attackImages on two queries chose other pixels than attackImage on each");
+    else if (streams[1]() != rng()) v.push_back(tag + ": attackImages drew other random numbers than attackImage");
   }
 }
 

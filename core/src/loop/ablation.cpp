@@ -2,7 +2,9 @@
 
 #include <advpr/error.hpp>
 
+#include <algorithm>
 #include <atomic>
+#include <map>
 #include <cmath>
 #include <mutex>
 
@@ -49,7 +51,8 @@ struct AblationJobs {
   // Image space, job = (trial, query): the query under every (group, fraction),
   // k = (g - 1) * nf + f, one attacked image for every descriptor -- unless the
   // attack queries the descriptor: then one per descriptor, each from the same draw.
-  void imageJob(int job, std::vector<AblationSample>& out) const {
+  // `ahead`: images attacked before the job ran (attackAhead), by k.
+  void imageJob(int job, std::vector<AblationSample>& out, const std::map<int, cv::Mat>* ahead = nullptr) const {
     const int trial = job / nq, i = job % nq;
     for (int d = 0; d < nd; ++d) out.push_back({d, 0, 0, trial, i, errorOf(descs[d].index->clean(i), i)});
     const int na = (ng - 1) * nf;
@@ -59,9 +62,10 @@ struct AblationJobs {
       for (int d = 0; d < nd; ++d) {
         Rng rng = draw(trial, g, f, i);
         const AttackEntry& attack = attackFor(g, rng);
-        attacked[d][k] = d > 0 && !attack.attack->queriesDescriptor()
-                             ? attacked[0][k]
-                             : attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
+        const auto made = ahead ? ahead->find(k) : std::map<int, cv::Mat>::const_iterator();
+        if (d > 0 && !attack.attack->queriesDescriptor()) attacked[d][k] = attacked[0][k];
+        else if (ahead && d == 0 && made != ahead->end()) attacked[d][k] = made->second;
+        else attacked[d][k] = attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
       }
     }
     // Each descriptor describes its images in batches (describeImages).
@@ -76,6 +80,41 @@ struct AblationJobs {
     }
     for (int k = 0; k < na; ++k)
       for (int d = 0; d < nd; ++d) out.push_back({d, k / nf + 1, k % nf, trial, i, errors[d][k]});
+  }
+
+  // Image space: the images of jobs [begin, end) whose attack takes several
+  // images per call (Attack::imageBatchSize() > 1, not querying the
+  // descriptor), attacked in batches from the same draws imageJob makes;
+  // per job, by k.
+  std::vector<std::map<int, cv::Mat>> attackAhead(int begin, int end) const {
+    std::vector<std::map<int, cv::Mat>> ahead(end - begin);
+    struct Batch {
+      std::vector<int> queries, jobs, ks;
+      std::vector<double> fractions;
+      std::vector<Rng> rngs;
+    };
+    std::map<const AttackEntry*, Batch> batches;
+    for (int job = begin; job < end; ++job)
+      for (int k = 0; k < (ng - 1) * nf; ++k) {
+        const int trial = job / nq, i = job % nq, g = k / nf + 1, f = k % nf;
+        Rng rng = draw(trial, g, f, i);
+        const AttackEntry& attack = attackFor(g, rng);
+        if (attack.attack->imageBatchSize() <= 1 || attack.attack->queriesDescriptor()) continue;
+        Batch& b = batches[&attack];
+        b.queries.push_back(i), b.jobs.push_back(job), b.ks.push_back(k);
+        b.fractions.push_back(r.fractions[f]);
+        b.rngs.push_back(rng);
+      }
+    for (auto& [attack, b] : batches) {
+      auto made = attackQueryImages(*images, *attack, b.queries, b.fractions, b.rngs, &descs[0]);
+      for (std::size_t j = 0; j < made.size(); ++j) ahead[b.jobs[j] - begin][b.ks[j]] = std::move(made[j]);
+    }
+    return ahead;
+  }
+  bool batchesAttacks() const {
+    return std::any_of(attacks.begin(), attacks.end(), [](const AttackEntry& a) {
+      return a.attack->imageBatchSize() > 1 && !a.attack->queriesDescriptor();
+    });
   }
 
   // Feature space, job = (descriptor, trial, group): every query, clean or at every share.
@@ -121,14 +160,24 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
   std::vector<std::vector<AblationSample>> per_job(jobs);
   std::atomic<int> finished{0};
   std::mutex progress_mutex;
-  parallelFor(jobs, m.threads, [&](int slot) {
-    if (images) jobs_of.imageJob(first + slot, per_job[slot]);
-    else jobs_of.featureJob(first + slot, per_job[slot]);
-    const int done = ++finished;
-    if (!progress) return;
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    progress(done, jobs);
-  });
+  // Attacks that take batches attack a window of jobs at a time before the
+  // window's jobs run: the window bounds the images held, and progress
+  // still moves every window.
+  const bool batched = images && jobs_of.batchesAttacks();
+  const int window = batched ? 64 : std::max(jobs, 1);
+  for (int start = 0; start < jobs; start += window) {
+    const int stop = std::min(jobs, start + window);
+    const auto ahead = batched ? jobs_of.attackAhead(first + start, first + stop) : std::vector<std::map<int, cv::Mat>>();
+    parallelFor(stop - start, m.threads, [&](int slot) {
+      const int job = start + slot;
+      if (images) jobs_of.imageJob(first + job, per_job[job], ahead.empty() ? nullptr : &ahead[slot]);
+      else jobs_of.featureJob(first + job, per_job[job]);
+      const int done = ++finished;
+      if (!progress) return;
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(done, jobs);
+    });
+  }
   for (auto& job : per_job) {
     r.samples.insert(r.samples.end(), job.begin(), job.end());
     r.job_samples.push_back(job.size());

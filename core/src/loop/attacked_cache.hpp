@@ -52,14 +52,47 @@ class AttackedImageCache {
     if (image.empty()) {
       Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
       image = attackQueryImage(*in_.images, attack, i, draw.fraction, rng, &target);
+      ++made_;
     }
     return image;
+  }
+
+  // Attacks that take several images per call (Attack::imageBatchSize() > 1)
+  // and do not query the descriptor get every one of `queries` drawn for them
+  // at once, in batches, instead of one image on first use.
+  void attackAhead(const std::vector<int>& queries, const std::vector<AttackDraw>& draws) {
+    auto& images = images_[nullptr];
+    if (images.empty()) images.resize(in_.query_position.size());
+    for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
+      const Attack& attack = *in_.attacks[a].attack;
+      if (attack.imageBatchSize() <= 1 || attack.queriesDescriptor()) continue;
+      std::vector<int> todo;
+      std::vector<double> fractions;
+      std::vector<Rng> rngs;
+      for (const int i : queries)
+        if (draws[i].attack == static_cast<int>(a) && images[i].empty()) {
+          todo.push_back(i);
+          fractions.push_back(draws[i].fraction);
+          rngs.push_back(Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i));
+        }
+      auto attacked = attackQueryImages(*in_.images, in_.attacks[a], todo, fractions, rngs);
+      for (std::size_t j = 0; j < todo.size(); ++j) images[todo[j]] = std::move(attacked[j]);
+      made_ += static_cast<long long>(todo.size());
+    }
+  }
+  // How many images the attacks made.
+  long long madeImages() const { return made_; }
+  bool batchesAttacks() const {
+    return std::any_of(in_.attacks.begin(), in_.attacks.end(), [](const AttackEntry& a) {
+      return a.attack->imageBatchSize() > 1 && !a.attack->queriesDescriptor();
+    });
   }
 
  private:
   const ParadigmInputs& in_;
   int trial_;
   std::map<const DescriptorData*, std::vector<cv::Mat>> images_;  // [null]: shared by every descriptor
+  long long made_ = 0;
 };
 
 // Attacked vectors, matches and (when a detector reads them) distance rows,
@@ -77,20 +110,24 @@ class AttackedMatchCache {
                      bool keep_distances, const std::vector<AttackDraw>& draws, bool batched)
       : in_(in), desc_(desc), trial_(trial), images_(images), keep_distances_(keep_distances),
         slot_(desc_.query.rows(), -1) {
-    // Image space with a descriptor that describes one image per call: on
-    // first use, so only the images some method sees attacked are made and
-    // the network runs while the other trial thread attacks (up front, 18%
-    // more images and 28% fewer per second: docs/performance.md).
-    if (!batched || (images_ && imagesPerCall() <= 1)) return;
+    // Image space with a descriptor that describes one image per call and
+    // attacks that attack one: on first use, so only the images some method
+    // sees attacked are made and the network runs while the other trial
+    // thread attacks (up front, 18% more images and 28% fewer per second:
+    // docs/performance.md). Attacks that take batches attack up front.
+    if (!batched || (images_ && imagesPerCall() <= 1 && !images_->batchesAttacks())) return;
     const double p = std::max(in.scenario.attack_probability_safe, in.scenario.attack_probability_unsafe);
     std::vector<int> queries;
     for (int i = 0; i < static_cast<int>(draws.size()); ++i)
       if (draws[i].u < p) queries.push_back(i);
-    reserve(static_cast<int>(queries.size()));
     if (images_) {
+      images_->attackAhead(queries, draws);
+      if (imagesPerCall() <= 1) return;
+      reserve(static_cast<int>(queries.size()));
       matchImagesInBatches(queries, draws);
       return;
     }
+    reserve(static_cast<int>(queries.size()));
     std::vector<std::vector<int>> locations(queries.size());
     std::vector<ReferenceIndex::PerturbedQuery> batch(queries.size());
     for (std::size_t j = 0; j < queries.size(); ++j) {

@@ -97,26 +97,57 @@ void checkAttackedRow(const AttackEntry& entry, const DescriptorData& desc, int 
 
 }  // namespace
 
+std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntry& entry,
+                                       const std::vector<int>& queries, const std::vector<double>& fractions,
+                                       std::vector<Rng>& rngs, const DescriptorData* target) {
+  const Attack& attack = *entry.attack;
+  if (fractions.size() != queries.size() || rngs.size() != queries.size())
+    fail("internal: {} queries to attack with {} fractions and {} random streams", queries.size(), fractions.size(),
+         rngs.size());
+  if (attack.queriesDescriptor() && !target) fail("internal: an attack that queries the descriptor was run without one");
+  const std::size_t batch = static_cast<std::size_t>(std::max(1, attack.imageBatchSize()));
+  std::vector<cv::Mat> attacked;
+  attacked.reserve(queries.size());
+  for (std::size_t begin = 0; begin < queries.size(); begin += batch) {
+    const std::size_t end = std::min(queries.size(), begin + batch);
+    std::vector<cv::Mat> part;
+    std::vector<ImageAttackContext> contexts;
+    for (std::size_t j = begin; j < end; ++j) {
+      const int i = queries[j];
+      part.push_back(images.query.at(i).clone());
+      contexts.push_back({images.reference, images.query, i, fractions[j]});
+      if (attack.usesGroundTruth()) contexts.back().true_reference = images.true_match.at(i);
+      if (attack.queriesDescriptor())
+        contexts.back().describe = [target](const cv::Mat& im, bool through_defence, Rng& r) {
+          return describeImage(*target, im, through_defence, r);
+        };
+    }
+    std::vector<Rng> streams(rngs.begin() + begin, rngs.begin() + end);
+    if (part.size() == 1) attack.attackImage(part[0], contexts[0], streams[0]);
+    else attack.attackImages(part, contexts, streams);
+    if (part.size() != end - begin)
+      fail("{}: returned {} images for a batch of {}", attackOrigin(entry), part.size(), end - begin);
+    for (std::size_t j = begin; j < end; ++j) {
+      const cv::Mat& clean = images.query.at(queries[j]);
+      const cv::Mat& image = part[j - begin];
+      if (image.size() != clean.size() || image.type() != clean.type())
+        fail("{} on query {}{}: returned a {}x{} image of type {} for its {}x{} image of type {}; an image attack must "
+             "keep the image's size and type", attackOrigin(entry), queries[j],
+             target ? fmt::format(" of descriptor '{}'", target->label) : std::string(), image.cols, image.rows,
+             image.type(), clean.cols, clean.rows, clean.type());
+      attacked.push_back(image);
+      rngs[j] = streams[j - begin];  // each caller's stream goes on after the attack's draws
+    }
+  }
+  return attacked;
+}
+
 cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& entry, int i, double fraction, Rng& rng,
                          const DescriptorData* target) {
-  const Attack& attack = *entry.attack;
-  const cv::Mat& clean = images.query.at(i);
-  cv::Mat image = clean.clone();
-  ImageAttackContext ctx{images.reference, images.query, i, fraction};
-  if (attack.usesGroundTruth()) ctx.true_reference = images.true_match.at(i);
-  if (attack.queriesDescriptor()) {
-    if (!target) fail("internal: an attack that queries the descriptor was run without one");
-    ctx.describe = [target](const cv::Mat& im, bool through_defence, Rng& r) {
-      return describeImage(*target, im, through_defence, r);
-    };
-  }
-  attack.attackImage(image, ctx, rng);
-  if (image.size() != clean.size() || image.type() != clean.type())
-    fail("{} on query {}{}: returned a {}x{} image of type {} for its {}x{} image of type {}; an image attack must "
-         "keep the image's size and type", attackOrigin(entry), i,
-         target ? fmt::format(" of descriptor '{}'", target->label) : std::string(), image.cols, image.rows,
-         image.type(), clean.cols, clean.rows, clean.type());
-  return image;
+  std::vector<Rng> rngs{rng};
+  cv::Mat attacked = attackQueryImages(images, entry, {i}, {fraction}, rngs, target).front();
+  rng = rngs[0];
+  return attacked;
 }
 
 FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::Mat>& images, bool through_defence,
@@ -271,7 +302,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   const char* per_query = std::getenv("ADVPR_PER_QUERY_MATCHING");
   const bool batched = !(per_query && std::string(per_query) == "1");
   std::atomic<int> finished{0};
-  std::atomic<long long> attacked_images{0};
+  std::atomic<long long> attacked_images{0}, images_attacked{0};
   std::mutex progress_mutex;
   parallelFor(count, in.threads, [&](int slot) {
     const int trial = first + slot;
@@ -292,6 +323,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
       }
       for (const auto& [copy, cache] : caches) attacked_images += cache->describedImages();
     }
+    images_attacked += image_cache.madeImages();
     const int done = ++finished;
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
@@ -299,6 +331,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
     }
   });
   result.attacked_images = attacked_images;
+  result.images_attacked = images_attacked;
   collect(per_trial, result, descs.size(), in.methods.size());
   return result;
 }

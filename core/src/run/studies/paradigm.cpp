@@ -254,9 +254,10 @@ class ParadigmStudy final : public Study {
     auto result = runParadigm(in, progress);
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     if (result.attacked_images > 0 && s.log)
-      *s.log << fmt::format("  image space: {} attacked images described in {:.1f} s ({:.1f} images/s, "
-                            "attacks and simulation included)\n",
-                            result.attacked_images, seconds, result.attacked_images / seconds);
+      *s.log << fmt::format("  image space: {} images attacked ({:.2f}/s) and {} attacked images described in {:.1f} s "
+                            "({:.1f} images/s, attacks and simulation included)\n",
+                            result.images_attacked, result.images_attacked / seconds, result.attacked_images, seconds,
+                            result.attacked_images / seconds);
     addMatchedSimulations(s.registry, s.manifest, in, result, s.log);
     ParadigmPart part{result.methods, std::move(result.cells[0])};
     long long steps = 0;
