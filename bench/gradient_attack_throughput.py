@@ -106,16 +106,18 @@ def gem_describer(features, mean, scale):
     return describe
 
 
-def engines(model, h, w, pooling, extra, describe, steps, threads, batch):
+def engines(name, model, h, w, pooling, extra, describe, steps, threads, batch):
     warmup, min_calls = calls(steps)
     attack = [f"steps={steps}", f"epsilon={EPSILON}", f"alpha={ALPHA}", "negative_gap=0", f"warmup={warmup}",
               f"min_calls={min_calls}", *extra]
-    out = {"advpr": advpr_engine("fgsm", model, h, w, pooling, threads, *attack, bench=BENCH),
-           "advpr channels_last": advpr_engine("fgsm", model, h, w, pooling, threads, *attack,
-                                               "memory_format=channels_last", bench=BENCH),
-           "PyTorch": pytorch_engine(describe, h, w, steps, 1)}
+    # A ViT has one convolution (the patch embedding): its layout changes nothing there.
+    layouts = ("contiguous",) if name == "salad" else ("contiguous", "channels_last")
+    out = {"advpr" if layout == "contiguous" else f"advpr {layout}":
+           advpr_engine("fgsm", model, h, w, pooling, threads, *attack, f"memory_format={layout}", bench=BENCH)
+           for layout in layouts}
+    out["PyTorch"] = pytorch_engine(describe, h, w, steps, 1)
     if threads > 1 and batch > 1:
-        for layout in ("contiguous", "channels_last"):
+        for layout in layouts:
             out[f"advpr batch {batch}, {layout}"] = advpr_engine(
                 "fgsm", model, h, w, pooling, threads, *attack, f"memory_format={layout}", f"batch={batch}",
                 f"batch_images={batch}", bench=BENCH)
@@ -170,7 +172,7 @@ def main(argv):
             for steps in [int(s) for s in a.steps.split(",")]:
                 for threads in [int(t) for t in a.threads.split(",")]:
                     torch.set_num_threads(threads)
-                    timed = engines(path, h, w, pooling, extra, describe, steps, threads, a.batch)
+                    timed = engines(name, path, h, w, pooling, extra, describe, steps, threads, a.batch)
                     rates = {n: [] for n in timed}
                     ratio, batched_ratio = [], []
                     for _ in range(a.rounds):

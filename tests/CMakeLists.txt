@@ -114,6 +114,10 @@ if(ADVPR_HAVE_TORCH)
   target_compile_definitions(advpr_fgsm_tests PRIVATE ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
   add_dependencies(advpr_fgsm_tests advpr_attack_fgsm advpr_descriptor_torchscript advpr_descriptor_onnx)
   gtest_discover_tests(advpr_fgsm_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  # Table I and the epsilon sweep reproduce docs/results.md (issue 27).
+  add_test(NAME fgsm_recall
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fgsm_recall.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fgsm_recall PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()
 
 add_test(NAME export_parity COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_parity.sh ${PROJECT_SOURCE_DIR})

@@ -49,6 +49,21 @@ for old in roc.csv detector_evaluation.csv detector_scores.csv; do
   [ ! -e "$work/kinds/$old" ] || { echo "FAIL: --force left the old run's $old"; exit 1; }
 done
 [ -s "$work/kinds/trials.csv" ] && [ "$(cat "$work/kinds/notes.txt")" = "keep me" ] || { echo "FAIL: --force replaced the wrong files"; exit 1; }
+# `advpr merge` owns OUT as a run does: refused while another advpr holds it (a shard, a run).
+flock -x "$work/busy/.advpr.lock" sleep 30 & holder=$!
+for _ in $(seq 50); do ! flock -n -x "$work/busy/.advpr.lock" true 2>/dev/null && break; sleep 0.1; done
+refused "is in use by another advpr" "$advpr" merge "$work/busy"
+kill "$holder"; wait "$holder" 2>/dev/null || true
+# --force removes from report/ only what the report renderer listed as its own (report/.advpr-report).
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  "$advpr" run "$src/experiments/default.yaml" trials=1 "cache_dir=$work/cache" "output=$work/drawn" >/dev/null 2>&1
+  grep -qx "report.html" "$work/drawn/report/.advpr-report" || { echo "FAIL: report/.advpr-report lacks report.html"; exit 1; }
+  echo "my figure" > "$work/drawn/report/mine.txt"
+  "$advpr" run "$src/experiments/default.yaml" trials=2 report=false "cache_dir=$work/cache" "output=$work/drawn" --force \
+    >/dev/null 2>&1 || { echo "FAIL: --force over a run with a report"; exit 1; }
+  [ "$(cat "$work/drawn/report/mine.txt")" = "my figure" ] || { echo "FAIL: --force removed a user's file in report/"; exit 1; }
+  [ ! -e "$work/drawn/report/report.html" ] || { echo "FAIL: --force left the old run's report.html"; exit 1; }
+fi
 
 # validate -m reads what run -m reads; a nested plugin that does not exist stops the run before anything is written.
 "$advpr" validate "$src/experiments/default.yaml" -m seed=1,2 >"$work/out" 2>&1 || { cat "$work/out"; echo "FAIL: validate -m"; exit 1; }

@@ -7,9 +7,31 @@ import json
 import os
 import re
 import sys
+import time
 from collections import defaultdict
 
 import matplotlib.pyplot as plt
+
+STARTED = time.time()  # this render's start: the files written since are its own
+MADE_LIST = ".advpr-report"  # the report folder's files advpr made, one name a line
+
+
+def list_made(out):
+    """OUT/.advpr-report: the files this render wrote (modified since it
+    started) and those an earlier render listed that are still there -- what
+    advpr may remove from the folder (--force); a user's own files there are
+    never listed."""
+    listed = set()
+    try:
+        listed = {n for n in open(os.path.join(out, MADE_LIST)).read().split("\n") if n}
+    except OSError:
+        pass
+    made = {n for n in os.listdir(out) if n != MADE_LIST and os.path.isfile(os.path.join(out, n))
+            and (n in listed or os.path.getmtime(os.path.join(out, n)) >= STARTED - 1)}
+    with open(os.path.join(out, MADE_LIST + ".tmp"), "w") as f:
+        f.write("".join(n + "\n" for n in sorted(made)))
+    os.replace(os.path.join(out, MADE_LIST + ".tmp"), os.path.join(out, MADE_LIST))
+
 
 def read_csv(path):
     with open(path, newline="") as f:
@@ -68,6 +90,7 @@ def write_page(out, parts, summary):
     with open(os.path.join(out, "report.html.tmp"), "w") as f:
         f.write("\n".join(parts))
     os.replace(os.path.join(out, "report.html.tmp"), os.path.join(out, "report.html"))
+    list_made(out)
     print(f"report: {os.path.join(out, 'report.html')} ({summary})", file=sys.stderr)
     return 0
 

@@ -10,6 +10,7 @@
 #include <advpr/large_buffers.hpp>
 #include <advpr/plugin.hpp>
 #include <advpr/preprocessing.hpp>
+#include <torch/csrc/jit/ir/constants.h>
 #include <torch/csrc/jit/passes/subgraph_rewrite.h>
 #include <torch/script.h>
 #include <torch/torch.h>
@@ -95,6 +96,39 @@ graph(%input, %weight, %bias):
     }
 }
 
+// Every aten::clamp with constant numeric bounds (ReLU6 as a traced graph
+// writes it) becomes aten::hardtanh, as torchvision's ReLU6 is: the same
+// values forward, and a gradient of one kernel where clamp's is built from
+// two comparisons, a logical and and a where, each a full-size tensor
+// (MobileNetV2's 35 ReLU6 made its FGSM 1.4x slower than torchvision's,
+// docs/performance.md). Only at an input exactly on a bound do the
+// gradients differ (hardtanh's 0, clamp's 1).
+inline void clampAsHardtanh(torch::jit::script::Module& module) {
+  const auto clamp = c10::Symbol::fromQualString("aten::clamp");
+  const auto hardtanh = c10::Symbol::fromQualString("aten::hardtanh");
+  const auto numeric = [](const torch::jit::Value* v) {
+    const auto value = torch::jit::toIValue(v);
+    return value && (value->isDouble() || value->isInt());
+  };
+  std::function<void(torch::jit::Block*)> rewrite = [&](torch::jit::Block* block) {
+    std::vector<torch::jit::Node*> found;
+    for (auto* node : block->nodes()) {
+      for (auto* inner : node->blocks()) rewrite(inner);
+      if (node->kind() == clamp && node->inputs().size() == 3 && numeric(node->input(1)) && numeric(node->input(2)))
+        found.push_back(node);
+    }
+    for (auto* node : found) {
+      auto* replacement = block->owningGraph()->create(hardtanh, {node->input(0), node->input(1), node->input(2)}, 1);
+      replacement->insertBefore(node);
+      replacement->output()->setType(node->output()->type());
+      node->output()->replaceAllUsesWith(replacement->output());
+      node->destroy();
+    }
+  };
+  for (const auto& part : module.modules())
+    for (const auto& method : part.get_methods()) rewrite(torch::jit::toGraphFunction(method.function()).graph()->block());
+}
+
 // How a plugin runs its network; the descriptor and the attack read the same
 // parameters (engineParams()), so a model runs the same way in both.
 struct Engine {
@@ -145,6 +179,7 @@ inline torch::jit::script::Module loadEngine(const std::string& path, const char
     }
   }
   if (engine.onednn_linear) linearThroughOneDnn(module);
+  clampAsHardtanh(module);
   return module;
 }
 

@@ -2,6 +2,7 @@
 // checked, and merged; when units are missing, each named with why, its
 // shard and the command that computes it again.
 #include "run/merge.hpp"
+#include "run/output_folder.hpp"
 
 #include "run/part_check.hpp"
 
@@ -123,6 +124,9 @@ void gatherDetectors(const fs::path& output, const fs::path& from) {
 }  // namespace
 
 std::vector<fs::path> mergeShards(const fs::path& output, const std::vector<fs::path>& part_folders, std::ostream* log) {
+  // The merge owns OUT as a run does (issue 28): not while a run or its
+  // shards still write there, nor into a folder of files advpr did not write.
+  const OutputClaim claim(output, false, false);
   fs::path plan_path = planFile(output);
   std::error_code ec;
   for (const auto& folder : part_folders)

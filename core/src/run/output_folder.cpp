@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <algorithm>
 #include <regex>
+#include <sstream>
 
 namespace advpr {
 
@@ -62,6 +63,21 @@ std::string foreignEntries(const fs::path& folder) {
   return out;
 }
 
+// The files the report renderer listed as its own (tools/report_pages.py
+// list_made: report/.advpr-report), then the folder if that emptied it. A
+// report/ without the list is left: nothing in it is known to be advpr's.
+void clearReport(const fs::path& report) {
+  std::error_code ec;
+  const fs::path list = report / ".advpr-report";
+  if (!fs::is_regular_file(list, ec)) return;
+  std::istringstream names(readFile(list));
+  for (std::string name; std::getline(names, name);)
+    if (!name.empty() && name.find('/') == std::string::npos && name != "." && name != "..")
+      fs::remove(report / name, ec);
+  fs::remove(list, ec);
+  if (fs::is_empty(report, ec)) fs::remove(report, ec);
+}
+
 
 }  // namespace
 
@@ -94,7 +110,7 @@ void clearResultFiles(const fs::path& folder) {
     for (const auto& f : mine) fs::remove(f, ec);
     if (fs::is_directory(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir, ec);
   }
-  fs::remove_all(folder / "report", ec);  // rendered from the files above: stale without them
+  clearReport(folder / "report");  // rendered from the files above: stale without them
 }
 
 // Temporary files of atomic writes whose writer is gone (SIGKILL mid-write:
