@@ -5,7 +5,8 @@
 `results_digest.py check FOLDER RECORDED.json` compares a new run against it.
 record.json loses its provenance (host, times, git hash, paths) first, as in
 distributed_compare.py; lock files and the rendered report's images (whose
-metadata name matplotlib's version) are left out.
+metadata name matplotlib's version) are left out, and so is the report
+folder's list of its own files (report/.advpr-report, added in session 14).
 """
 import hashlib
 import json
@@ -31,7 +32,7 @@ def digests(root):
     out = {}
     for folder, _, names in os.walk(root):
         for name in names:
-            if name.endswith(SKIPPED_SUFFIXES) or name in ("manifest.resolved.yaml", "plan.json"):
+            if name.endswith(SKIPPED_SUFFIXES) or name in ("manifest.resolved.yaml", "plan.json", ".advpr-report"):
                 continue
             path = os.path.join(folder, name)
             rel = os.path.relpath(path, root)

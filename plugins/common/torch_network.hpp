@@ -8,6 +8,7 @@
 #pragma once
 #include <advpr/error.hpp>
 #include <advpr/large_buffers.hpp>
+#include <advpr/parallel.hpp>
 #include <advpr/plugin.hpp>
 #include <advpr/preprocessing.hpp>
 #include <torch/csrc/jit/ir/constants.h>
@@ -16,7 +17,6 @@
 #include <torch/torch.h>
 
 #include <functional>
-#include <thread>
 #include <opencv2/core.hpp>
 
 namespace advpr::torch_network {
@@ -160,8 +160,8 @@ struct Engine {
   // Only when it changes: set_num_threads on every call halved SqueezeNet's
   // throughput (each call rebuilds LibTorch's thread state).
   void useThreads() const {
-    const int wanted = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-    if (wanted > 0 && torch::get_num_threads() != wanted) torch::set_num_threads(wanted);
+    const int wanted = threadCount(threads);
+    if (torch::get_num_threads() != wanted) torch::set_num_threads(wanted);
   }
 };
 
