@@ -44,11 +44,13 @@ SHARED_CASES = [("squeezenet1_0_features", "squeezenet1_0_features.ts.pt", 240, 
 ARCHITECTURE_CASES = [("apgem", 224, 224), ("netvlad", 224, 224), ("mixvpr", 320, 320), ("salad", 322, 322)]
 
 
-def python_rate(fn, x, seconds):
-    for _ in range(3):  # warm up, as advpr_bench_descriptor does
+def python_rate(fn, x, seconds, warmup=3, min_calls=2):
+    """Calls of fn(x) per second: `warmup` untimed calls (as the advpr
+    benchmarks make), then calls until `seconds` and `min_calls` have passed."""
+    for _ in range(warmup):
         fn(x)
     n, start = 0, time.perf_counter()
-    while n < 2 or time.perf_counter() - start < seconds:
+    while n < min_calls or time.perf_counter() - start < seconds:
         fn(x)
         n += 1
     return n / (time.perf_counter() - start)

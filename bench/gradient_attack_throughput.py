@@ -29,7 +29,6 @@ import argparse
 import os
 import sys
 import tempfile
-import time
 
 import numpy as np
 import torch
@@ -38,7 +37,7 @@ import torchvision
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, "..")
 sys.path.insert(0, HERE)
-from descriptor_throughput import MODELS, advpr_engine  # noqa: E402
+from descriptor_throughput import MODELS, advpr_engine, python_rate  # noqa: E402
 
 BENCH = os.path.join(ROOT, "build", "bin", "advpr_bench_attack")
 EPSILON, ALPHA, MARGIN = 8.0, 1.0, 2.0
@@ -85,16 +84,7 @@ def pytorch_engine(describe, h, w, steps, batch):
     x0 = torch.from_numpy(np.random.RandomState(0).rand(batch, 3, h, w).astype(np.float32) * 255)
     attack = eager_attack(describe, x0, steps)
     warmup, min_calls = calls(steps)
-
-    def run(seconds):
-        for _ in range(warmup):
-            attack(None)
-        n, start = 0, time.perf_counter()
-        while n < min_calls or time.perf_counter() - start < seconds:
-            attack(None)
-            n += 1
-        return n * batch / (time.perf_counter() - start)
-    return run
+    return lambda seconds: python_rate(attack, None, seconds, warmup, min_calls) * batch
 
 
 def gem_describer(features, mean, scale):

@@ -65,6 +65,18 @@ inline torch::jit::script::Module loadNetwork(const std::string& path, const cha
   return module;
 }
 
+// Every graph of the module's methods, submodules' included: runOnModule()
+// reaches only the top module's methods, and an unfrozen module calls its
+// submodules' own graphs.
+inline void forEachGraph(torch::jit::script::Module& module,
+                         const std::function<void(std::shared_ptr<torch::jit::Graph>&)>& fn) {
+  for (const auto& part : module.modules())
+    for (const auto& method : part.get_methods()) {
+      auto graph = torch::jit::toGraphFunction(method.function()).graph();
+      fn(graph);
+    }
+}
+
 // Every aten::linear of the network becomes oneDNN's inner product on a
 // copy of its input: LibTorch runs linear layers through the system BLAS
 // (Debian's: OpenBLAS), which reaches ~55% of oneDNN's speed on a ViT's
@@ -87,13 +99,7 @@ graph(%input, %weight, %bias):
   %product = aten::mkldnn_linear(%onednn, %weight, %bias)
   %out = aten::to_dense(%product, %none)
   return (%out))IR");
-  // runOnModule() reaches only the top module's methods: an unfrozen
-  // module calls its submodules' own graphs.
-  for (const auto& part : module.modules())
-    for (const auto& method : part.get_methods()) {
-      auto graph = torch::jit::toGraphFunction(method.function()).graph();
-      rewriter.runOnGraph(graph);
-    }
+  forEachGraph(module, [&](std::shared_ptr<torch::jit::Graph>& graph) { rewriter.runOnGraph(graph); });
 }
 
 // Every aten::clamp with constant numeric bounds (ReLU6 as a traced graph
@@ -125,8 +131,7 @@ inline void clampAsHardtanh(torch::jit::script::Module& module) {
       node->destroy();
     }
   };
-  for (const auto& part : module.modules())
-    for (const auto& method : part.get_methods()) rewrite(torch::jit::toGraphFunction(method.function()).graph()->block());
+  forEachGraph(module, [&](std::shared_ptr<torch::jit::Graph>& graph) { rewrite(graph->block()); });
 }
 
 // How a plugin runs its network; the descriptor and the attack read the same

@@ -47,6 +47,10 @@ cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& attack, int
                          const DescriptorData* target = nullptr);
 // The same for several queries (fractions[j] and rngs[j] belong to
 // queries[j]), handed to the attack up to Attack::imageBatchSize() at a time.
+// The loop attacks ahead, in batches, with the attacks that take several
+// images per call and do not query the descriptor (whose images are then
+// the same for every descriptor).
+bool attacksAhead(const Attack& attack);
 std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntry& attack,
                                        const std::vector<int>& queries, const std::vector<double>& fractions,
                                        std::vector<Rng>& rngs, const DescriptorData* target = nullptr);

@@ -62,9 +62,9 @@ struct AblationJobs {
       for (int d = 0; d < nd; ++d) {
         Rng rng = draw(trial, g, f, i);
         const AttackEntry& attack = attackFor(g, rng);
-        const auto made = ahead ? ahead->find(k) : std::map<int, cv::Mat>::const_iterator();
+        const bool made_ahead = ahead && d == 0 && ahead->count(k);
         if (d > 0 && !attack.attack->queriesDescriptor()) attacked[d][k] = attacked[0][k];
-        else if (ahead && d == 0 && made != ahead->end()) attacked[d][k] = made->second;
+        else if (made_ahead) attacked[d][k] = ahead->at(k);
         else attacked[d][k] = attackQueryImage(*images, attack, i, r.fractions[f], rng, &descs[d]);
       }
     }
@@ -82,9 +82,8 @@ struct AblationJobs {
       for (int d = 0; d < nd; ++d) out.push_back({d, k / nf + 1, k % nf, trial, i, errors[d][k]});
   }
 
-  // Image space: the images of jobs [begin, end) whose attack takes several
-  // images per call (Attack::imageBatchSize() > 1, not querying the
-  // descriptor), attacked in batches from the same draws imageJob makes;
+  // Image space: the images of jobs [begin, end) whose attack attacks ahead
+  // (attacksAhead), attacked in batches from the same draws imageJob makes;
   // per job, by k.
   std::vector<std::map<int, cv::Mat>> attackAhead(int begin, int end) const {
     std::vector<std::map<int, cv::Mat>> ahead(end - begin);
@@ -99,7 +98,7 @@ struct AblationJobs {
         const int trial = job / nq, i = job % nq, g = k / nf + 1, f = k % nf;
         Rng rng = draw(trial, g, f, i);
         const AttackEntry& attack = attackFor(g, rng);
-        if (attack.attack->imageBatchSize() <= 1 || attack.attack->queriesDescriptor()) continue;
+        if (!attacksAhead(*attack.attack)) continue;
         Batch& b = batches[&attack];
         b.queries.push_back(i), b.jobs.push_back(job), b.ks.push_back(k);
         b.fractions.push_back(r.fractions[f]);
@@ -112,9 +111,7 @@ struct AblationJobs {
     return ahead;
   }
   bool batchesAttacks() const {
-    return std::any_of(attacks.begin(), attacks.end(), [](const AttackEntry& a) {
-      return a.attack->imageBatchSize() > 1 && !a.attack->queriesDescriptor();
-    });
+    return std::any_of(attacks.begin(), attacks.end(), [](const AttackEntry& a) { return attacksAhead(*a.attack); });
   }
 
   // Feature space, job = (descriptor, trial, group): every query, clean or at every share.

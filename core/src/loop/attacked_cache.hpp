@@ -57,15 +57,13 @@ class AttackedImageCache {
     return image;
   }
 
-  // Attacks that take several images per call (Attack::imageBatchSize() > 1)
-  // and do not query the descriptor get every one of `queries` drawn for them
-  // at once, in batches, instead of one image on first use.
+  // Attacks that attack ahead (attacksAhead) get every one of `queries`
+  // drawn for them at once, in batches, instead of one image on first use.
   void attackAhead(const std::vector<int>& queries, const std::vector<AttackDraw>& draws) {
     auto& images = images_[nullptr];
     if (images.empty()) images.resize(in_.query_position.size());
     for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
-      const Attack& attack = *in_.attacks[a].attack;
-      if (attack.imageBatchSize() <= 1 || attack.queriesDescriptor()) continue;
+      if (!attacksAhead(*in_.attacks[a].attack)) continue;
       std::vector<int> todo;
       std::vector<double> fractions;
       std::vector<Rng> rngs;
@@ -83,9 +81,8 @@ class AttackedImageCache {
   // How many images the attacks made.
   long long madeImages() const { return made_; }
   bool batchesAttacks() const {
-    return std::any_of(in_.attacks.begin(), in_.attacks.end(), [](const AttackEntry& a) {
-      return a.attack->imageBatchSize() > 1 && !a.attack->queriesDescriptor();
-    });
+    return std::any_of(in_.attacks.begin(), in_.attacks.end(),
+                       [](const AttackEntry& a) { return attacksAhead(*a.attack); });
   }
 
  private:

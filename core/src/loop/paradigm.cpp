@@ -142,6 +142,8 @@ std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntr
   return attacked;
 }
 
+bool attacksAhead(const Attack& attack) { return attack.imageBatchSize() > 1 && !attack.queriesDescriptor(); }
+
 cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& entry, int i, double fraction, Rng& rng,
                          const DescriptorData* target) {
   std::vector<Rng> rngs{rng};
