@@ -7,10 +7,15 @@ record.json loses its provenance (host, times, git hash, paths) first, as in
 distributed_compare.py; lock files and the rendered report's images (whose
 metadata name matplotlib's version) are left out, and so is the report
 folder's list of its own files (report/.advpr-report, added in session 14).
+A trained detector model (detectors/*.yml) loses its training key, which
+digests kAbiVersion (a model trained under another ABI is retrained, not
+reused): the ABI bump of issue 27 changed every key and nothing else, as the
+identical scores those models give show.
 """
 import hashlib
 import json
 import os
+import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -28,6 +33,10 @@ def normalised_record(path):
     return json.dumps(r, sort_keys=True).encode()
 
 
+def normalised_model(path):
+    return re.sub(rb"(?m)^   key: [0-9a-f]+\n", b"", open(path, "rb").read())
+
+
 def digests(root):
     out = {}
     for folder, _, names in os.walk(root):
@@ -36,7 +45,12 @@ def digests(root):
                 continue
             path = os.path.join(folder, name)
             rel = os.path.relpath(path, root)
-            data = normalised_record(path) if name == "record.json" else open(path, "rb").read()
+            if name == "record.json":
+                data = normalised_record(path)
+            elif os.path.basename(folder) == "detectors" and name.endswith(".yml"):
+                data = normalised_model(path)
+            else:
+                data = open(path, "rb").read()
             out[rel] = hashlib.sha256(data).hexdigest()
     return dict(sorted(out.items()))
 
