@@ -83,6 +83,7 @@ add_library(advpr_core SHARED
   src/plugin/registry.cpp
   src/metrics/metrics.cpp
   src/results/report.cpp
+  src/results/detector_evaluation_files.cpp
   src/results/results.cpp
   src/metrics/roc.cpp
   src/record/run_record.cpp

@@ -1,16 +1,66 @@
 // Internal to libadvpr_core: kind detector_evaluation. Every method's
 // detector scores the evaluation split's queries, clean and attacked by each
 // attack at each share; thresholds for the target FPRs come from the clean
-// calibration split. Writes detector_scores.csv, roc.csv,
-// detector_evaluation.csv (key/value) and .md; returns the Markdown.
+// tuning half of the calibration split. The result is data: the results
+// layer writes it (results/detector_evaluation_files.hpp).
 #pragma once
 #include "loop/detector_stage.hpp"
 
+#include <advpr/roc.hpp>
+
 namespace advpr {
 
-// The files go to `results_dir`; learned detectors' models stay under m.output.
-std::string runDetectorEvaluation(const Manifest& m, const RunInputs& in, const std::vector<MethodFactory>& methods,
-                                  const std::filesystem::path& results_dir,
-                                  long long& scored, std::ostream* log);
+// What detector evaluation reads: its own section of the manifest, the
+// described inputs and the methods with their detectors fitted.
+struct DetectorEvaluationInputs {
+  const RunInputs* inputs = nullptr;
+  const std::vector<MethodFactory>* methods = nullptr;
+  ExampleSettings examples;
+  std::vector<int> tuning_frames, evaluation_frames;  // splitFrames(Tune), splitFrames(Evaluation)
+  std::vector<double> fractions, target_fpr;          // evaluation.fractions, evaluation.target_fpr
+  int bootstrap = 1000;                               // evaluation.bootstrap
+  std::uint64_t seed = 1;
+  std::string protocol;                               // protocolDescription()
+};
+
+// One example scored by one detector. Trivially copyable: a part stores
+// them as bytes.
+struct DetectorScore {
+  std::int32_t descriptor, detector;  // indices into the result's names
+  std::int32_t attack, fraction;      // -1, -1: the clean query
+  std::int32_t query;
+  std::int32_t tuning;                // 1: the threshold-tuning split, 0: evaluation
+  double score;
+};
+
+// The rates at the threshold chosen on the tuning split for one target FPR,
+// measured on the evaluation split, with Wilson 95% intervals.
+struct OperatingPoint {
+  double target_fpr, threshold, tpr, tpr_low, tpr_high, fpr, fpr_low, fpr_high;
+};
+
+// One group of attacked examples against the clean ones: an attack at a
+// share, an attack over all shares, all attacks at a share, or everything.
+struct DetectionGroup {
+  std::string descriptor, detector, attack, fraction;  // attack, fraction: "all" when pooled
+  bool table_row = false;  // a row of the Markdown table (pooled over shares)
+  bool share_row = false;  // a cell of the AUC-by-share table (pooled over attacks)
+  double auc = 0, auc_low = 0, auc_high = 0, pr_auc = 0, pr_auc_low = 0, pr_auc_high = 0;
+  std::uint64_t clean_examples = 0, attacked_examples = 0;
+  std::vector<metrics::RocPoint> roc;
+  std::vector<OperatingPoint> points;  // one per target FPR
+};
+
+struct DetectorEvaluationResult {
+  std::string dataset, protocol;
+  std::uint64_t evaluation_queries = 0, tuning_queries = 0;
+  std::vector<double> fractions, target_fpr;
+  std::vector<std::string> descriptors, detectors, attacks;
+  std::vector<DetectorScore> scores;   // in the order they were scored
+  std::vector<DetectionGroup> groups;  // per descriptor, per detector, in the order the files list them
+};
+
+// `scored` counts the attacked examples built (each one scored by every detector).
+DetectorEvaluationResult evaluateDetectors(const DetectorEvaluationInputs& in, long long& scored, std::ostream* log);
 
 }  // namespace advpr

@@ -85,12 +85,17 @@ std::string protocolDescription(const Manifest& m) {
   return trainingSplitDescription(m) + family;
 }
 
-ExampleBuilder::ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc, Split split)
-    : m_(m), data_(onCalibrationTraverse(in, split) ? *in.calibration_dataset : in.data()),
+ExampleSettings exampleSettings(const Manifest& m) {
+  const int initial = m.scenario.initialStateIndex();
+  return {m.scenario.odometry, initial, m.scenario.states.at(initial).advance, m.dataset.tolerance, m.seed};
+}
+
+ExampleBuilder::ExampleBuilder(const ExampleSettings& settings, const RunInputs& in, std::size_t desc, Split split)
+    : settings_(settings), data_(onCalibrationTraverse(in, split) ? *in.calibration_dataset : in.data()),
       desc_(onCalibrationTraverse(in, split) ? in.calibration_descriptors.at(desc) : in.descriptors.at(desc)),
       images_(onCalibrationTraverse(in, split) ? (in.calibration_images ? &*in.calibration_images : nullptr)
                                                : in.imageData()),
-      odometer_(odometerReadings(data_.query_position, m.scenario.odometry, m.seed, 0)),
+      odometer_(odometerReadings(data_.query_position, settings.odometry, settings.seed, 0)),
       vector_(desc_.query.cols()), distances_(desc_.reference.rows()) {}
 
 const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, double fraction, Rng& rng,
@@ -108,7 +113,6 @@ const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, do
   } else {
     match = attackAndMatch(desc_, nullptr, *attack, i, fraction, rng, vector_, distances_.data());
   }
-  const int initial = m_.scenario.initialStateIndex();
   SeenQuery seen;
   seen.query = vector_.data();
   seen.dim = static_cast<int>(vector_.size());
@@ -124,12 +128,12 @@ const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, do
     belief.previous_estimate = data_.reference_position[desc_.index->clean(i - 1).index];
     belief.odometry = odometer_[i] - odometer_[i - 1];
   }
-  belief.state = initial;
-  belief.advance = m_.scenario.states[initial].advance;
+  belief.state = settings_.initial_state;
+  belief.advance = settings_.initial_advance;
   std::optional<DetectionTruth> truth;
   if (ground_truth)
     truth = DetectionTruth{attack != nullptr,
-                           std::abs(seen.matched_position - data_.query_position[i]) <= m_.dataset.tolerance};
+                           std::abs(seen.matched_position - data_.query_position[i]) <= settings_.tolerance};
   input_ = detectionInput(i, seen, belief, truth);
   return input_;
 }
@@ -173,7 +177,7 @@ fs::path modelPath(const Manifest& m, const std::string& method, const std::stri
 
 void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::string& method,
               LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
-  ExampleBuilder builder(m, in, d, Split::Train);
+  ExampleBuilder builder(exampleSettings(m), in, d, Split::Train);
   const auto frames = splitFrames(m, in, Split::Train);
   // The attacks it trains on: every one, or all but the held-out family.
   std::vector<AttackEntry> training_attacks;

@@ -10,6 +10,18 @@
 
 namespace advpr {
 
+// What an example reads of the manifest: the robot's odometer and its
+// state before the first decision, the seed, and the match tolerance (for
+// the ground truth only simulated detectors receive).
+struct ExampleSettings {
+  OdometrySpec odometry;
+  int initial_state = 0;
+  int initial_advance = 1;
+  double tolerance = 1;
+  std::uint64_t seed = 1;
+};
+ExampleSettings exampleSettings(const Manifest& m);
+
 // One detector input for frame i of the traverse that `split` lives on (the
 // calibration traverse for Train and Tune when the dataset has one, else the
 // query traverse) with descriptor `desc`, clean or attacked, built as the
@@ -17,12 +29,12 @@ namespace advpr {
 // estimate of frame i - 1 (no ground truth reaches a real detector).
 class ExampleBuilder {
  public:
-  ExampleBuilder(const Manifest& m, const RunInputs& in, std::size_t desc, Split split);
+  ExampleBuilder(const ExampleSettings& settings, const RunInputs& in, std::size_t desc, Split split);
   // attack == nullptr: the clean query. `rng` draws the attack's content.
   const DetectionInput& build(int query, const AttackEntry* attack, double fraction, Rng& rng, bool ground_truth);
 
  private:
-  const Manifest& m_;
+  ExampleSettings settings_;
   const Dataset& data_;
   const DescriptorData& desc_;
   const ImageData* images_;

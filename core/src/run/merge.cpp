@@ -72,10 +72,7 @@ std::string writeStudies(const RunPlan& run, const std::vector<Part>& parts, Run
 // and the folder if nothing else is in it (never a file advpr did not write).
 void removeParts(const RunPlan& run) {
   std::error_code ec;
-  for (const auto& unit : run.units) {
-    fs::remove(partFile(run, unit), ec);
-    fs::remove_all(filesDir(partFile(run, unit)), ec);
-  }
+  for (const auto& unit : run.units) fs::remove(partFile(run, unit), ec);
   fs::remove(partsDir(run), ec);  // only when empty
 }
 

@@ -55,7 +55,6 @@ Part partFromBody(const Json& j, const fs::path& file) {
 
 }  // namespace
 
-fs::path filesDir(const fs::path& part_file) { return fs::path(part_file).replace_extension(".files"); }
 
 std::string partEnvelope(const std::string& body) {
   const Json envelope{{"format", kFormat},

@@ -4,6 +4,7 @@
 // every double and float -- NaN included -- comes back bit for bit: a merged
 // run is byte-identical to one computed in a single process.
 #pragma once
+#include "loop/detector_evaluation.hpp"
 #include "record/run_record.hpp"
 
 #include <advpr/error.hpp>
@@ -25,12 +26,8 @@ struct ParadigmPart {  // one descriptor's cells, per method, for the unit's tri
   std::vector<std::string> methods;
   std::vector<CellResult> cells;
 };
-struct DetectorEvaluationPart {  // its Markdown table and the files it wrote (path in the run folder -> bytes)
-  std::string table;
-  std::map<std::string, std::string> files;
-};
 // A study registered from outside the kernel's list (registerStudy) carries JSON.
-using PartPayload = std::variant<ParadigmPart, AblationResult, DetectorEvaluationPart, Json>;
+using PartPayload = std::variant<ParadigmPart, AblationResult, DetectorEvaluationResult, Json>;
 
 struct Part {
   std::string unit, study, result_hash, inputs_hash, host, started, finished;
@@ -49,8 +46,6 @@ Part partFromBytes(const std::string& bytes, const std::filesystem::path& file);
 // A part file's bytes around a CBOR body, its checksum filled in (writePart's
 // envelope; fuzz/fuzz_part.cpp feeds the reader bodies this way).
 std::string partEnvelope(const std::string& body);
-// Where a unit that writes files of its own (detector evaluation) puts them while it runs.
-std::filesystem::path filesDir(const std::filesystem::path& part_file);
 
 // Raw bytes of trivially copyable values, for a payload's large arrays.
 template <typename T>

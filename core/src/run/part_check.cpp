@@ -44,8 +44,6 @@ fs::path setAside(const RunPlan& run, const fs::path& file) {
   std::error_code ec;
   fs::rename(file, target, ec);
   if (ec) fail("cannot move the unusable part {} to {}: {}", file.string(), target.string(), ec.message());
-  const fs::path files = filesDir(file);
-  if (fs::exists(files, ec)) fs::remove_all(files, ec);  // computed again with the unit
   return target;
 }
 

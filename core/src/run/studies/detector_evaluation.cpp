@@ -1,50 +1,39 @@
 // Study "detector_evaluation": every method's detector scored offline on the
 // evaluation split, clean and attacked (ROC, PR-AUC, rates at target FPRs;
-// loop/detector_evaluation.hpp). One unit; its files wait beside its part
-// until the merge moves them into the run folder.
+// loop/detector_evaluation.hpp). One unit; its part holds the result, which
+// the merge writes (results/detector_evaluation_files.hpp).
 #include "run/study.hpp"
 
 #include "loop/detector_evaluation.hpp"
-
-#include <advpr/atomic_file.hpp>
+#include "results/detector_evaluation_files.hpp"
 
 namespace advpr {
 
-namespace fs = std::filesystem;
-
 namespace {
 
-// The files a unit wrote, by path relative to `dir`, read into its part (which then merges anywhere).
-std::map<std::string, std::string> filesIn(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return files;
-  for (const auto& entry : fs::recursive_directory_iterator(dir))
-    if (entry.is_regular_file() && entry.path().extension() != ".lock")
-      files[fs::relative(entry.path(), dir).generic_string()] = readFile(entry.path());
-  return files;
-}
-
-// A path a part may write in the run folder: relative, without "..".
-bool insideRun(const std::string& path) {
-  const fs::path p(path);
-  if (p.empty() || p.is_absolute()) return false;
-  for (const auto& piece : p)
-    if (piece == "..") return false;
-  return true;
+DetectorEvaluationInputs evaluationInputs(const Manifest& m, const RunInputs& inputs,
+                                          const std::vector<MethodFactory>& methods) {
+  DetectorEvaluationInputs in;
+  in.inputs = &inputs;
+  in.methods = &methods;
+  in.examples = exampleSettings(m);
+  // Thresholds come from the tuning half of the calibration split, which the
+  // learned detectors did not train on (their training scores are overconfident).
+  in.tuning_frames = splitFrames(m, inputs, Split::Tune);
+  in.evaluation_frames = splitFrames(m, inputs, Split::Evaluation);
+  in.fractions = m.evaluation.fractions;
+  in.target_fpr = m.evaluation.target_fpr;
+  in.bootstrap = m.evaluation.bootstrap;
+  in.seed = m.seed;
+  in.protocol = protocolDescription(m);
+  return in;
 }
 
 class DetectorEvaluationMerge final : public StudyMerge {
  public:
   explicit DetectorEvaluationMerge(const RunPlan& run) : run_(run) {}
   void add(const WorkUnit&, const Part& part) override {
-    const auto& p = std::get<DetectorEvaluationPart>(part.payload);
-    for (const auto& [path, bytes] : p.files) {
-      const fs::path target = run_.output / path;
-      ensureDirectory(target.parent_path(), "output folder");
-      writeFileAtomic(target, bytes);
-    }
-    out_.table = p.table;
+    out_.table = writeDetectorEvaluation(run_.output, std::get<DetectorEvaluationResult>(part.payload));
     out_.steps = part.steps;
   }
   StudyOutput write() override { return out_; }
@@ -53,6 +42,31 @@ class DetectorEvaluationMerge final : public StudyMerge {
   const RunPlan& run_;
   StudyOutput out_;
 };
+
+Json groupJson(const DetectionGroup& g) {
+  return Json{{"descriptor", g.descriptor}, {"detector", g.detector}, {"attack", g.attack}, {"fraction", g.fraction},
+              {"table_row", g.table_row}, {"share_row", g.share_row}, {"auc", g.auc}, {"auc_low", g.auc_low},
+              {"auc_high", g.auc_high}, {"pr_auc", g.pr_auc}, {"pr_auc_low", g.pr_auc_low},
+              {"pr_auc_high", g.pr_auc_high}, {"clean_examples", g.clean_examples},
+              {"attacked_examples", g.attacked_examples}, {"roc", bytesOf(g.roc)}, {"points", bytesOf(g.points)}};
+}
+
+DetectionGroup groupFrom(const Json& j, const std::filesystem::path& file) {
+  DetectionGroup g;
+  for (auto [key, field] : {std::pair{"descriptor", &g.descriptor}, {"detector", &g.detector}, {"attack", &g.attack},
+                            {"fraction", &g.fraction}})
+    *field = j.at(key).get<std::string>();
+  g.table_row = j.at("table_row").get<bool>();
+  g.share_row = j.at("share_row").get<bool>();
+  for (auto [key, field] : {std::pair{"auc", &g.auc}, {"auc_low", &g.auc_low}, {"auc_high", &g.auc_high},
+                            {"pr_auc", &g.pr_auc}, {"pr_auc_low", &g.pr_auc_low}, {"pr_auc_high", &g.pr_auc_high}})
+    *field = j.at(key).get<double>();
+  g.clean_examples = j.at("clean_examples").get<std::uint64_t>();
+  g.attacked_examples = j.at("attacked_examples").get<std::uint64_t>();
+  g.roc = valuesOf<metrics::RocPoint>(j.at("roc"), file);
+  g.points = valuesOf<OperatingPoint>(j.at("points"), file);
+  return g;
+}
 
 class DetectorEvaluationStudy final : public Study {
  public:
@@ -67,15 +81,10 @@ class DetectorEvaluationStudy final : public Study {
                      static_cast<double>(queries) * scored * static_cast<double>(m.descriptors.size()) * step_cost});
   }
 
-  UnitOutcome execute(const StudyInputs& s, const WorkUnit& unit, const UnitProgress&) const override {
-    const fs::path files = filesDir(partFile(s.run, unit));
-    ensureDirectory(files, "parts folder");
+  UnitOutcome execute(const StudyInputs& s, const WorkUnit&, const UnitProgress&) const override {
     long long scored = 0;
-    std::string table = runDetectorEvaluation(s.manifest, s.inputs, s.methods, files, scored, s.log);
-    DetectorEvaluationPart part{std::move(table), filesIn(files)};
-    std::error_code ec;
-    fs::remove_all(files, ec);  // in the part now
-    return {std::move(part), scored};
+    auto result = evaluateDetectors(evaluationInputs(s.manifest, s.inputs, s.methods), scored, s.log);
+    return {std::move(result), scored};
   }
 
   std::unique_ptr<StudyMerge> merger(const RunPlan& run) const override {
@@ -84,26 +93,46 @@ class DetectorEvaluationStudy final : public Study {
 
   Json shape(const Manifest&, std::size_t) const override { return Json::object(); }
 
+  // The writer indexes the names by the scores' fields: a part must hold them.
   std::string problemIn(const RunPlan&, const WorkUnit&, const Part& part) const override {
-    const auto& p = std::get<DetectorEvaluationPart>(part.payload);
-    for (const auto& [path, bytes] : p.files)
-      if (!insideRun(path)) return fmt::format("it would write '{}', outside the run folder", path);
-    if (!p.files.count("detector_evaluation.csv")) return "it holds no detector_evaluation.csv";
-    return "";
+    const auto& r = std::get<DetectorEvaluationResult>(part.payload);
+    auto inside = [](std::int32_t i, std::size_t n) { return i >= 0 && static_cast<std::size_t>(i) < n; };
+    for (const auto& s : r.scores) {
+      const bool clean = s.attack == -1 && s.fraction == -1;
+      if (!inside(s.descriptor, r.descriptors.size()) || !inside(s.detector, r.detectors.size()) ||
+          !(clean || (inside(s.attack, r.attacks.size()) && inside(s.fraction, r.fractions.size()))))
+        return fmt::format("a score of query {} names a descriptor, detector, attack or share it does not list", s.query);
+    }
+    for (const auto& g : r.groups)
+      if (g.points.size() != r.target_fpr.size())
+        return fmt::format("group {} has {} operating points for {} target FPRs", g.attack, g.points.size(),
+                           r.target_fpr.size());
+    return r.groups.empty() ? "it holds no detector groups" : "";
   }
 
   Json payloadJson(const PartPayload& payload) const override {
-    const auto& p = std::get<DetectorEvaluationPart>(payload);
-    Json files = Json::object();
-    for (const auto& [path, bytes] : p.files)
-      files[path] = Json::binary_t(std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
-    return Json{{"table", p.table}, {"files", files}};
+    const auto& r = std::get<DetectorEvaluationResult>(payload);
+    Json groups = Json::array();
+    for (const auto& g : r.groups) groups.push_back(groupJson(g));
+    return Json{{"dataset", r.dataset}, {"protocol", r.protocol}, {"evaluation_queries", r.evaluation_queries},
+                {"tuning_queries", r.tuning_queries}, {"fractions", r.fractions}, {"target_fpr", r.target_fpr},
+                {"descriptors", r.descriptors}, {"detectors", r.detectors}, {"attacks", r.attacks},
+                {"scores", bytesOf(r.scores)}, {"groups", groups}};
   }
-  PartPayload payloadFrom(const Json& j, const fs::path&) const override {
-    DetectorEvaluationPart p{j.at("table").get<std::string>(), {}};
-    for (const auto& [path, bytes] : j.at("files").items())
-      p.files[path] = std::string(bytes.get_binary().begin(), bytes.get_binary().end());
-    return p;
+  PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const override {
+    DetectorEvaluationResult r;
+    r.dataset = j.at("dataset").get<std::string>();
+    r.protocol = j.at("protocol").get<std::string>();
+    r.evaluation_queries = j.at("evaluation_queries").get<std::uint64_t>();
+    r.tuning_queries = j.at("tuning_queries").get<std::uint64_t>();
+    r.fractions = j.at("fractions").get<std::vector<double>>();
+    r.target_fpr = j.at("target_fpr").get<std::vector<double>>();
+    for (auto [key, field] : {std::pair{"descriptors", &r.descriptors}, {"detectors", &r.detectors},
+                              {"attacks", &r.attacks}})
+      *field = j.at(key).get<std::vector<std::string>>();
+    r.scores = valuesOf<DetectorScore>(j.at("scores"), file);
+    for (const auto& g : j.at("groups")) r.groups.push_back(groupFrom(g, file));
+    return r;
   }
 };
 
