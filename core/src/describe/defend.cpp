@@ -16,20 +16,20 @@ namespace {
 // reference frames are offset so the two traverses never share a draw.
 constexpr std::uint64_t kReferenceOffset = std::uint64_t{1} << 32;
 
-Rng cleanDraw(const Manifest& m, const Traverse& t, std::size_t frame) {
-  return Rng::forEvent(m.seed, 0, kStreamDefence, (t.role == "reference" ? kReferenceOffset : 0) + frame);
+Rng cleanDraw(std::uint64_t seed, const Traverse& t, std::size_t frame) {
+  return Rng::forEvent(seed, 0, kStreamDefence, (t.role == "reference" ? kReferenceOffset : 0) + frame);
 }
 
-void transformRows(const Defence& defence, const Manifest& m, const Traverse& t, FeatureMatrix& rows) {
+void transformRows(const Defence& defence, std::uint64_t seed, const Traverse& t, FeatureMatrix& rows) {
   for (Eigen::Index r = 0; r < rows.rows(); ++r) {
-    Rng rng = cleanDraw(m, t, static_cast<std::size_t>(r));
+    Rng rng = cleanDraw(seed, t, static_cast<std::size_t>(r));
     auto row = rows.row(r);
     defence.transformFeatures(row, rng);
   }
 }
 
 FeatureMatrix describeDefended(const ImageDescriptor& descriptor, const Defence& defence, const Traverse& t,
-                               const Manifest& m, const std::string& what, std::ostream* log) {
+                               std::uint64_t seed, const std::string& what, std::ostream* log) {
   ProgressBar bar(log, what);
   const std::size_t n = t.images.size(), batch = 32;
   FeatureMatrix out;
@@ -37,7 +37,7 @@ FeatureMatrix describeDefended(const ImageDescriptor& descriptor, const Defence&
     std::vector<cv::Mat> images;
     for (std::size_t i = start; i < std::min(n, start + batch); ++i) {
       const cv::Mat image = readImage(t.images[i]);
-      Rng rng = cleanDraw(m, t, i);
+      Rng rng = cleanDraw(seed, t, i);
       images.push_back(defendImage(defence, image, rng, fmt::format("{}, image '{}'", what, t.images[i].string())));
     }
     const FeatureMatrix rows = descriptor.describeImages(images);
@@ -51,7 +51,7 @@ FeatureMatrix describeDefended(const ImageDescriptor& descriptor, const Defence&
 }  // namespace
 
 void applyDefence(const Registry& registry, const PluginUse& use, const ImageDescriptor* image_descriptor,
-                  const Dataset& data, const Manifest& m, const std::string& cache_key, DescriptorData& out,
+                  const Dataset& data, const DescribeSettings& settings, const std::string& cache_key, DescriptorData& out,
                   std::ostream* log) {
   const PluginUse& defence_use = *use.defence;
   const Params params = resolvePluginParams(registry, PluginKind::Defence, defence_use);
@@ -60,8 +60,8 @@ void applyDefence(const Registry& registry, const PluginUse& use, const ImageDes
     defence->fit(out.reference);
     out.undefended_reference = out.reference;
     out.undefended_query = out.query;
-    if (defence->appliesToReference()) transformRows(*defence, m, data.reference, out.reference);
-    transformRows(*defence, m, data.query, out.query);
+    if (defence->appliesToReference()) transformRows(*defence, settings.seed, data.reference, out.reference);
+    transformRows(*defence, settings.seed, data.query, out.query);
   } else {
     if (!image_descriptor)
       fail("{}: defence '{}' transforms images, but descriptor '{}' reads stored features; use a feature "
@@ -74,14 +74,14 @@ void applyDefence(const Registry& registry, const PluginUse& use, const ImageDes
     auto cached = [&](const Traverse& t, FeatureMatrix& rows) {
       Hasher h;
       h.add(cache_key).add(t.role).add(defence_use.plugin).add(params.canonical());
-      if (defence->isRandom()) h.add(std::to_string(m.seed));
-      const fs::path file = m.cache_dir / fmt::format("{}-{}-{}-{}.npy", use.plugin, defence_use.plugin, t.role, h.hex());
+      if (defence->isRandom()) h.add(std::to_string(settings.seed));
+      const fs::path file = settings.cache_dir / fmt::format("{}-{}-{}-{}.npy", use.plugin, defence_use.plugin, t.role, h.hex());
       std::error_code ec;
       if (fs::exists(file, ec)) {
         rows = readNpy(file);
         return;
       }
-      rows = describeDefended(*image_descriptor, *defence, t, m, fmt::format("{} {} ({})", use.label, t.role, defence_use.label), log);
+      rows = describeDefended(*image_descriptor, *defence, t, settings.seed, fmt::format("{} {} ({})", use.label, t.role, defence_use.label), log);
       writeNpy(file, rows);
     };
     if (defence->appliesToReference()) cached(data.reference, out.reference);

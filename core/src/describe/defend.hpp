@@ -1,6 +1,8 @@
 // Internal to libadvpr_core: a descriptor entry's `defence:` applied to the
 // clean traverses (describe/run_inputs.cpp builds the undefended features first).
 #pragma once
+#include "describe/describe_settings.hpp"
+
 #include <advpr/manifest.hpp>
 #include <advpr/descriptor_data.hpp>
 #include <advpr/registry.hpp>
@@ -16,7 +18,7 @@ namespace advpr {
 // image defence re-describes the transformed images with `image_descriptor`
 // (cached under `cache_key`). Sets out.defence; the caller builds the matcher.
 void applyDefence(const Registry& registry, const PluginUse& descriptor_use, const ImageDescriptor* image_descriptor,
-                  const Dataset& data, const Manifest& m, const std::string& cache_key, DescriptorData& out,
+                  const Dataset& data, const DescribeSettings& settings, const std::string& cache_key, DescriptorData& out,
                   std::ostream* log);
 
 }  // namespace advpr

@@ -88,18 +88,22 @@ TraverseHashes hashTraverses(const Dataset& data, const fs::path& cache_dir) {
   return {std::move(reference), std::move(query)};
 }
 
-DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
-                               const TraverseHashes& hashes, const Manifest& m, MatchMetric metric,
-                               DescriptorRecord& record, std::ostream* log, bool image_space) {
-  const auto start = Clock::now();
-  const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
-  auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use, params);
-  record = {use.label, use.plugin, params.canonical()};
-  if (use.defence)
-    record.params += fmt::format(" defence={}({})", use.defence->plugin,
-                                 resolvePluginParams(registry, PluginKind::Defence, *use.defence).canonical());
-  const std::string& ref_hash = hashes.reference;
-  // The key covers the content of files the descriptor reads (a model, centroids), not only their names.
+DescribeSettings describeSettings(const Manifest& m) {
+  return {m.file, m.cache_dir, parseMatchMetric(m.matching), m.threads, m.seed, m.attacks.space == AttackSpace::Image};
+}
+
+namespace {
+
+// The feature cache's two files for one descriptor. The key covers the
+// plugin, its parameters, the ABI, the content of files the descriptor reads
+// (a model, centroids; not only their names) and the traverse's content.
+struct FeatureCache {
+  fs::path reference, query;
+};
+
+FeatureCache featureCache(const Registry& registry, const PluginUse& use, const Params& params,
+                          const Descriptor& descriptor, const Dataset& data, const TraverseHashes& hashes,
+                          const fs::path& cache_dir) {
   Hasher files;
   const LoadedPlugin* plugin = registry.find(PluginKind::Descriptor, use.plugin);
   for (const auto& spec : plugin->info.params) {
@@ -112,90 +116,116 @@ DescriptorData describeDataset(const Registry& registry, const PluginUse& use, c
   auto cachePath = [&](const Traverse& t, const std::string& content) {
     Hasher h;
     h.add(key_base).add(t.role).add(content);
-    if (t.role == "query" && descriptor->fitsOnReference()) h.add(ref_hash);
-    return m.cache_dir / fmt::format("{}-{}-{}.npy", use.plugin, t.role, h.hex());
+    if (t.role == "query" && descriptor.fitsOnReference()) h.add(hashes.reference);
+    return cache_dir / fmt::format("{}-{}-{}.npy", use.plugin, t.role, h.hex());
   };
-  const fs::path ref_cache = cachePath(data.reference, ref_hash);
-  const fs::path query_cache = cachePath(data.query, hashes.query);
-  record.reference_features = ref_cache;
-  record.query_features = query_cache;
+  return {cachePath(data.reference, hashes.reference), cachePath(data.query, hashes.query)};
+}
 
-  DescriptorData out;
-  out.label = use.label;
+// Reads both cached files into `out`. A damaged cache file (truncated by a
+// full disk, a killed copy) is removed and computed again, not a hard error.
+bool readCachedFeatures(const FeatureCache& cache, const std::string& label, DescriptorData& out, std::ostream* log) {
   std::error_code ec;
-  auto cached = [&] { return fs::exists(ref_cache, ec) && fs::exists(query_cache, ec); };
+  if (!fs::exists(cache.reference, ec) || !fs::exists(cache.query, ec)) return false;
+  try {
+    std::tie(out.reference, out.query) =
+        sideBySide([&] { return readNpy(cache.reference); }, [&] { return readNpy(cache.query); });
+    return true;
+  } catch (const Error& e) {
+    if (log) *log << fmt::format("  warning: cached features of {} are unreadable ({}); computing them again\n", label,
+                                 e.what());
+    fs::remove(cache.reference, ec);
+    fs::remove(cache.query, ec);
+    return false;
+  }
+}
+
+// Finite values and one row per frame, naming the file the values came from.
+void checkDescribed(const DescriptorData& out, const Dataset& data, const std::string& label) {
+  auto source = [](const Traverse& t) {
+    return !t.features.empty() ? fmt::format("features file '{}'", t.features.string())
+                               : fmt::format("images in '{}'", t.images.empty() ? "" : t.images.front().parent_path().string());
+  };
+  checkFinite(out.reference, fmt::format("descriptor '{}' on the reference traverse ({})", label, source(data.reference)));
+  checkFinite(out.query, fmt::format("descriptor '{}' on the query traverse ({})", label, source(data.query)));
+  if (static_cast<std::size_t>(out.reference.rows()) != data.reference.size() ||
+      static_cast<std::size_t>(out.query.rows()) != data.query.size())
+    fail("descriptor '{}' returned {}/{} rows for {}/{} frames", label, out.reference.rows(), out.query.rows(),
+         data.reference.size(), data.query.size());
+}
+
+// The undefended index: the clean dot products are cached beside the
+// features they come from (same key), so a cached run reads them instead of
+// an N x N x D product.
+void indexFeatures(const PluginUse& use, const FeatureCache& cache, const DescribeSettings& settings, bool cached,
+                   DescriptorData& out) {
+  const fs::path dots_cache =
+      settings.cache_dir / fmt::format("{}-dots-{}.npy", use.plugin,
+                                       Hasher().add(cache.reference.filename().string()).add(cache.query.filename().string()).hex());
+  std::error_code ec;
+  ReadOnlyMatrix dots;
+  if (cached && fs::exists(dots_cache, ec)) dots = mapNpy(dots_cache);
+  out.index = std::make_unique<ReferenceIndex>(out.reference, out.query, settings.metric, std::move(dots), settings.threads);
+  if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.index->dots());
+}
+
+}  // namespace
+
+Described describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
+                          const TraverseHashes& hashes, const DescribeSettings& settings, std::ostream* log) {
+  const auto start = Clock::now();
+  const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
+  auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use, params);
+  Described described;
+  DescriptorRecord& record = described.record;
+  DescriptorData& out = described.features;
+  record = {use.label, use.plugin, params.canonical()};
+  if (use.defence)
+    record.params += fmt::format(" defence={}({})", use.defence->plugin,
+                                 resolvePluginParams(registry, PluginKind::Defence, *use.defence).canonical());
+  const FeatureCache cache = featureCache(registry, use, params, *descriptor, data, hashes, settings.cache_dir);
+  record.reference_features = cache.reference;
+  record.query_features = cache.query;
+  out.label = use.label;
   // Ranks or array tasks that start together: one describes, the others wait
   // for its files (written atomically) and read them.
   std::optional<FileLock> lock;
-  auto takeLock = [&] {
-    ensureDirectory(m.cache_dir, "feature cache folder");
-    lock.emplace(fs::path(query_cache).replace_extension(".lock"), "features of " + use.label, log);
-  };
-  if (!cached()) takeLock();
-  // A damaged cache file (truncated by a full disk, a killed copy) is computed again, not a hard error.
-  auto readCache = [&] {
-    try {
-      std::tie(out.reference, out.query) =
-          sideBySide([&] { return readNpy(ref_cache); }, [&] { return readNpy(query_cache); });
-      return true;
-    } catch (const Error& e) {
-      if (log) *log << fmt::format("  warning: cached features of {} are unreadable ({}); computing them again\n",
-                                   use.label, e.what());
-      fs::remove(ref_cache, ec);
-      fs::remove(query_cache, ec);
-      return false;
-    }
-  };
-  if (cached() && readCache()) {
-    record.cached = true;
-  } else {
-    if (!lock) takeLock();
+  std::error_code ec;
+  if (!fs::exists(cache.reference, ec) || !fs::exists(cache.query, ec)) {
+    ensureDirectory(settings.cache_dir, "feature cache folder");
+    lock.emplace(fs::path(cache.query).replace_extension(".lock"), "features of " + use.label, log);
+  }
+  record.cached = readCachedFeatures(cache, use.label, out, log);
+  if (!record.cached) {
+    if (!lock) lock.emplace(fs::path(cache.query).replace_extension(".lock"), "features of " + use.label, log);
     descriptor->fit(data.reference);
     ProgressBar ref_bar(log, use.label + " reference");
     out.reference = descriptor->describe(data.reference, std::ref(ref_bar));
     ProgressBar query_bar(log, use.label + " query");
     out.query = descriptor->describe(data.query, std::ref(query_bar));
   }
-  // Name the file the values came from: a feature file, or the image folder.
-  auto source = [](const Traverse& t) {
-    return !t.features.empty() ? fmt::format("features file '{}'", t.features.string())
-                               : fmt::format("images in '{}'", t.images.empty() ? "" : t.images.front().parent_path().string());
-  };
-  checkFinite(out.reference, fmt::format("descriptor '{}' on the reference traverse ({})", use.label, source(data.reference)));
-  checkFinite(out.query, fmt::format("descriptor '{}' on the query traverse ({})", use.label, source(data.query)));
-  if (static_cast<std::size_t>(out.reference.rows()) != data.reference.size() ||
-      static_cast<std::size_t>(out.query.rows()) != data.query.size())
-    fail("descriptor '{}' returned {}/{} rows for {}/{} frames", use.label, out.reference.rows(),
-         out.query.rows(), data.reference.size(), data.query.size());
+  checkDescribed(out, data, use.label);
   if (!record.cached) {
-    writeNpy(ref_cache, out.reference);
-    writeNpy(query_cache, out.query);
+    writeNpy(cache.reference, out.reference);
+    writeNpy(cache.query, out.query);
   }
   // Image-space attacks and image defences describe images with the fitted
   // descriptor (a cached run skipped fit(), so fit now).
   std::shared_ptr<ImageDescriptor> image = takeAs<ImageDescriptor>(descriptor);
-  const bool image_defence = use.defence && image;
-  if (image && record.cached && (image_space || image_defence)) image->fit(data.reference);
+  if (image && record.cached && (settings.image_space || (use.defence && image))) image->fit(data.reference);
   if (use.defence) {
-    applyDefence(registry, use, image.get(), data, m, ref_cache.filename().string() + query_cache.filename().string(),
-                 out, log);
-    out.index = std::make_unique<ReferenceIndex>(out.reference, out.query, metric);
+    applyDefence(registry, use, image.get(), data, settings,
+                 cache.reference.filename().string() + cache.query.filename().string(), out, log);
+    out.index = std::make_unique<ReferenceIndex>(out.reference, out.query, settings.metric);
   } else {
-    // The clean dot products are cached beside the features they come from
-    // (same key): a cached run reads them instead of an N x N x D product.
-    const fs::path dots_cache = m.cache_dir / fmt::format("{}-dots-{}.npy", use.plugin,
-                                                          Hasher().add(ref_cache.filename().string()).add(query_cache.filename().string()).hex());
-    ReadOnlyMatrix dots;
-    if (record.cached && fs::exists(dots_cache, ec)) dots = mapNpy(dots_cache);
-    out.index = std::make_unique<ReferenceIndex>(out.reference, out.query, metric, std::move(dots), m.threads);
-    if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.index->dots());
+    indexFeatures(use, cache, settings, record.cached, out);
   }
-  if (image_space && image) out.image_descriptor = std::move(image);
+  if (settings.image_space && image) out.image_descriptor = std::move(image);
   out.value_min = out.attackableReference().minCoeff();
   out.value_max = out.attackableReference().maxCoeff();
   record.dim = static_cast<int>(out.reference.cols());
   record.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  return out;
+  return described;
 }
 
 std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m) {
@@ -213,12 +243,13 @@ std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& 
 
 
 // Decoded images of both traverses and the true matches, for attacks.space: image.
-ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const Manifest& m) {
+ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& descs, const fs::path& manifest) {
   if (data.reference.images.empty() || data.query.images.empty())
-    fail("{}: attacks.space 'image' needs image traverses, the dataset gives feature files", m.file.string());
+    fail("{}: attacks.space 'image' needs image traverses, the dataset gives feature files", manifest.string());
   for (const auto& d : descs)
     if (!d.image_descriptor)
-      fail("{}: descriptor '{}' does not work on images; attacks.space 'image' needs image descriptors", m.file.string(), d.label);
+      fail("{}: descriptor '{}' does not work on images; attacks.space 'image' needs image descriptors", manifest.string(),
+           d.label);
   ImageData images;
   for (const auto& p : data.reference.images) images.reference.push_back(readImage(p));
   for (const auto& p : data.query.images) images.query.push_back(readImage(p));
@@ -226,52 +257,33 @@ ImageData loadImages(const Dataset& data, const std::vector<DescriptorData>& des
   return images;
 }
 
+namespace {
+
 // The held-out calibration traverse, as a dataset whose query it is (same map,
 // same positions rule), described by every descriptor through the feature cache.
-void loadCalibrationTraverse(const Registry& registry, const Manifest& m, MatchMetric metric, RunInputs& in,
-                             std::ostream* log) {
+void loadCalibrationTraverse(const Registry& registry, const Manifest& m, const DescribeSettings& settings,
+                             RunInputs& in, std::ostream* log) {
   DatasetSpec spec = m.dataset;
   spec.query = spec.calibration;
   in.calibration_dataset = std::make_shared<const Dataset>(loadDataset(spec));
   const Dataset& calibration = *in.calibration_dataset;
-  const TraverseHashes hashes = hashTraverses(calibration, m.cache_dir);
+  const TraverseHashes hashes = hashTraverses(calibration, settings.cache_dir);
   for (const auto& use : m.descriptors) {
-    DescriptorRecord record;
-    in.calibration_descriptors.push_back(describeDataset(registry, use, calibration, hashes, m, metric, record, nullptr,
-                                                         m.attacks.space == AttackSpace::Image));
-    in.calibration_records.push_back(record);
+    Described d = describeDataset(registry, use, calibration, hashes, settings, nullptr);
+    in.calibration_descriptors.push_back(std::move(d.features));
+    in.calibration_records.push_back(std::move(d.record));
   }
-  if (m.attacks.space == AttackSpace::Image) in.calibration_images = loadImages(calibration, in.calibration_descriptors, m);
+  if (settings.image_space)
+    in.calibration_images = loadImages(calibration, in.calibration_descriptors, settings.manifest);
   if (log)
     *log << fmt::format("  calibration traverse: {} frames against the map (held out from the loop: detectors "
                         "train and thresholds are chosen there)\n", calibration.query.size());
 }
 
-RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log, const ListedData* listed) {
-  RunInputs in;
-  in.dataset = listed ? listed->data : std::make_shared<const Dataset>(loadDataset(m.dataset));
-  const Dataset& data = *in.dataset;
-  // Every descriptor's cache key needs the traverses' content: read it once.
-  const TraverseHashes hashes = listed ? listed->hashes : hashTraverses(data, m.cache_dir);
-  if (log)
-    *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
-                        data.reference.size(), data.query.size(), data.unitLabel());
-  const MatchMetric metric = parseMatchMetric(m.matching);
-  for (const auto& use : m.descriptors) {
-    DescriptorRecord record;
-    in.descriptors.push_back(describeDataset(registry, use, data, hashes, m, metric, record, log, m.attacks.space == AttackSpace::Image));
-    in.records.push_back(record);
-    if (log) {
-      // Clean single-image VPR, with the same metric functions as the results.
-      std::vector<double> estimated;
-      for (std::size_t i = 0; i < data.query.size(); ++i)
-        estimated.push_back(data.reference_position[in.descriptors.back().index->clean(static_cast<int>(i)).index]);
-      const double recall = metrics::recallAt(metrics::alongTrackErrors(estimated, data.query_position), data.tolerance);
-      *log << fmt::format("  descriptor {}: {} dimensions{}, clean Recall@1 {:.1f}% (within {} {})\n", use.label,
-                          record.dim, record.cached ? " (cached)" : "", 100.0 * recall, data.tolerance, data.unit);
-    }
-  }
-  // Methods naming the same defence (plugin and parameters) share one defended copy.
+// Each method's defended copy of every descriptor; methods naming the same
+// defence (plugin and parameters) share one.
+void describeDefendedCopies(const Registry& registry, const Manifest& m, const DescribeSettings& settings,
+                            const TraverseHashes& hashes, RunInputs& in, std::ostream* log) {
   in.method_descriptors.resize(m.methods.size());
   std::map<std::string, std::shared_ptr<const std::vector<DescriptorData>>> copies;
   for (std::size_t k = 0; k < m.methods.size(); ++k) {
@@ -288,9 +300,7 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
                method.defence->where, method.name, use.label);
         PluginUse defended = use;
         defended.defence = std::make_shared<const PluginUse>(*method.defence);
-        DescriptorRecord record;
-        defended_descriptors->push_back(describeDataset(registry, defended, data, hashes, m, metric, record, nullptr,
-                                                        m.attacks.space == AttackSpace::Image));
+        defended_descriptors->push_back(describeDataset(registry, defended, in.data(), hashes, settings, nullptr).features);
       }
       copy = std::move(defended_descriptors);
     }
@@ -298,9 +308,40 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
     if (log)
       *log << fmt::format("  method {}: every descriptor through defence {}\n", method.name, method.defence->plugin);
   }
+}
+
+// Clean single-image VPR, with the same metric functions as the results.
+void logCleanRecall(const Dataset& data, const DescriptorData& d, const DescriptorRecord& record, std::ostream& log) {
+  std::vector<double> estimated;
+  for (std::size_t i = 0; i < data.query.size(); ++i)
+    estimated.push_back(data.reference_position[d.index->clean(static_cast<int>(i)).index]);
+  const double recall = metrics::recallAt(metrics::alongTrackErrors(estimated, data.query_position), data.tolerance);
+  log << fmt::format("  descriptor {}: {} dimensions{}, clean Recall@1 {:.1f}% (within {} {})\n", d.label, record.dim,
+                     record.cached ? " (cached)" : "", 100.0 * recall, data.tolerance, data.unit);
+}
+
+}  // namespace
+
+RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log, const ListedData* listed) {
+  const DescribeSettings settings = describeSettings(m);
+  RunInputs in;
+  in.dataset = listed ? listed->data : std::make_shared<const Dataset>(loadDataset(m.dataset));
+  const Dataset& data = *in.dataset;
+  // Every descriptor's cache key needs the traverses' content: read it once.
+  const TraverseHashes hashes = listed ? listed->hashes : hashTraverses(data, settings.cache_dir);
+  if (log)
+    *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
+                        data.reference.size(), data.query.size(), data.unitLabel());
+  for (const auto& use : m.descriptors) {
+    Described d = describeDataset(registry, use, data, hashes, settings, log);
+    if (log) logCleanRecall(data, d.features, d.record, *log);
+    in.descriptors.push_back(std::move(d.features));
+    in.records.push_back(std::move(d.record));
+  }
+  describeDefendedCopies(registry, m, settings, hashes, in, log);
   in.attacks = buildAttacks(registry, m);
-  if (m.attacks.space == AttackSpace::Image) in.images = loadImages(data, in.descriptors, m);
-  if (m.dataset.hasCalibration()) loadCalibrationTraverse(registry, m, metric, in, log);
+  if (settings.image_space) in.images = loadImages(data, in.descriptors, settings.manifest);
+  if (m.dataset.hasCalibration()) loadCalibrationTraverse(registry, m, settings, in, log);
   return in;
 }
 

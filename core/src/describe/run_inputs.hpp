@@ -2,6 +2,7 @@
 // descriptors (feature cache), attacks, images -- shared by the paradigm,
 // the ablation, detector training and detector evaluation.
 #pragma once
+#include "describe/describe_settings.hpp"
 #include "plugin/plugin_use.hpp"
 #include "record/run_record.hpp"
 #include "base/progress.hpp"
@@ -35,9 +36,15 @@ struct ListedData {
   TraverseHashes hashes;
 };
 
-DescriptorData describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
-                               const TraverseHashes& hashes, const Manifest& m, MatchMetric metric,
-                               DescriptorRecord& record, std::ostream* log, bool image_space);
+// One descriptor's features of both traverses (from the cache, or described
+// and cached), its defence applied and its reference index built, with what
+// the run record says of it.
+struct Described {
+  DescriptorData features;
+  DescriptorRecord record;
+};
+Described describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
+                          const TraverseHashes& hashes, const DescribeSettings& settings, std::ostream* log);
 std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m);
 
 struct RunInputs {

@@ -90,17 +90,21 @@ std::string fixed(double v) { return fmt::format("{:.2f}", v); }
 
 }  // namespace
 
-std::string writeParadigmResults(const std::filesystem::path& dir, const ParadigmResult& r,
-                                 const std::string& unit, const std::string& dataset_name,
-                                 const std::string& unit_label, const std::string& protocol) {
+namespace {
+
+// Each cell's summary over its trials, [descriptor][method].
+using Summaries = std::vector<std::vector<Properties>>;
+
+// trials.csv, summary.csv, lov_curve.csv and results.json: every trial's and
+// every cell's properties in key/value form.
+Summaries writeCellFiles(const std::filesystem::path& dir, const ParadigmResult& r, const std::string& unit) {
   std::string trials = "descriptor,method,trial,metric,value\n";
   std::string summary = "descriptor,method,metric,value\n";
   std::string lov = "descriptor,method,threshold,completed_share\n";
   Json cells = Json::array();
-  std::vector<std::vector<Properties>> summaries(r.descriptors.size());
+  Summaries summaries(r.descriptors.size());
   std::vector<double> thresholds;
   for (int t = 0; t <= 100; ++t) thresholds.push_back(t / 100.0);
-
   for (std::size_t d = 0; d < r.descriptors.size(); ++d)
     for (std::size_t m = 0; m < r.methods.size(); ++m) {
       const auto& cell = r.cells[d][m];
@@ -122,26 +126,40 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
       for (std::size_t i = 0; i < thresholds.size(); ++i)
         lov += fmt::format("{}{},{}\n", prefix, thresholds[i], completed[i]);
     }
-  const std::string json = Json{{"unit", unit}, {"cells", cells}}.dump(1) + "\n";
+  writeFileAtomic(dir / "trials.csv", trials);
+  writeFileAtomic(dir / "summary.csv", summary);
+  writeFileAtomic(dir / "lov_curve.csv", lov);
+  writeFileAtomic(dir / "results.json", Json{{"unit", unit}, {"cells", cells}}.dump(1) + "\n");
+  return summaries;
+}
 
-  // Table II: rows descriptor x mean/median/max, one column per method.
+bool simulated(const Summaries& summaries, std::size_t m) {
+  return !summaries.empty() && hasProperty(summaries[0][m], "simulated") && property(summaries[0][m], "simulated") > 0;
+}
+
+// A method's column heading: a method whose detector or navigator reads ground truth is a simulation, marked.
+std::vector<std::string> methodHeadings(const ParadigmResult& r, const Summaries& summaries) {
+  std::vector<std::string> headings;
+  for (std::size_t m = 0; m < r.methods.size(); ++m) headings.push_back(r.methods[m] + (simulated(summaries, m) ? " (sim.)" : ""));
+  return headings;
+}
+
+// "|---|---|" and one right-aligned column per method.
+std::string methodRule(const ParadigmResult& r) {
+  std::string rule = "\n|---|---|";
+  for (std::size_t m = 0; m < r.methods.size(); ++m) rule += "---:|";
+  return rule + "\n";
+}
+
+// Table II: rows descriptor x mean/median/max, one column per method; in Markdown and CSV.
+std::pair<std::string, std::string> errorTable(const ParadigmResult& r, const Summaries& summaries, const std::string& unit,
+                                               const std::string& dataset_name, const std::string& unit_label) {
   std::string md = fmt::format("## Table II layout -- {} (along-track error in {})\n\n| Descriptor | Error |", dataset_name,
                                unit_label.empty() ? unit : unit_label);
   std::string csv = "descriptor,statistic";
-  // A method whose detector or navigator reads ground truth is a simulation: marked in every table.
-  std::vector<std::string> headers;
-  bool any_simulated = false;
-  for (std::size_t m = 0; m < r.methods.size(); ++m) {
-    const bool simulated = !summaries.empty() && hasProperty(summaries[0][m], "simulated") &&
-                           property(summaries[0][m], "simulated") > 0;
-    any_simulated = any_simulated || simulated;
-    headers.push_back(r.methods[m] + (simulated ? " (sim.)" : ""));
-    md += " " + headers.back() + " |";
-    csv += "," + r.methods[m];
-  }
-  md += "\n|---|---|";
-  for (std::size_t m = 0; m < r.methods.size(); ++m) md += "---:|";
-  md += "\n";
+  for (const auto& h : methodHeadings(r, summaries)) md += " " + h + " |";
+  for (const auto& m : r.methods) csv += "," + m;
+  md += methodRule(r);
   csv += ",unit\n";
   const std::pair<const char*, const char*> rows[] = {{"Mean", "mean_error"}, {"Median", "median_error"}, {"Max", "max_error"}};
   for (std::size_t d = 0; d < r.descriptors.size(); ++d)
@@ -162,14 +180,20 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
       csv += fmt::format(",{}", hasProperty(summaries[0][m], "simulated") ? property(summaries[0][m], "simulated") : 0.0);
     csv += ",\n";
   }
-  if (any_simulated)
-    md += "\n(sim.): the method's detector or navigator reads ground truth -- a simulation, not a deployable method.\n";
-  if (!protocol.empty()) md += fmt::format("\nDetector protocol: {}.\n", protocol);
-  md += "\n| Descriptor | Share of steps (mean over trials) |";
-  for (const auto& h : headers) md += " " + h + " |";
-  md += "\n|---|---|";
-  for (std::size_t m = 0; m < r.methods.size(); ++m) md += "---:|";
-  md += "\n";
+  return {md, csv};
+}
+
+// A share as a percentage cell; "-" where the cell has no such property or it is undefined.
+std::string percentCell(const Properties& p, const std::string& key) {
+  return hasProperty(p, key) && std::isfinite(property(p, key)) ? fmt::format(" {:.1f} |", 100 * property(p, key))
+                                                                : std::string(" - |");
+}
+
+// Shares of steps and the detectors' measured rates, per descriptor, one column per method.
+std::string shareTable(const ParadigmResult& r, const Summaries& summaries) {
+  std::string md = "\n| Descriptor | Share of steps (mean over trials) |";
+  for (const auto& h : methodHeadings(r, summaries)) md += " " + h + " |";
+  md += methodRule(r);
   const std::pair<const char*, const char*> shares[] = {{"attacked %", "attacked_share"},
                                                         {"unsafe state %", "unsafe_share"},
                                                         {"rejected %", "rejected_share"},
@@ -183,19 +207,15 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
                                                            {"  FPR % on correct clean matches", "detector_fpr_correct_match"},
                                                            {"  FPR % on wrong clean matches", "detector_fpr_wrong_match"},
                                                            {"attacked runs detected %", "attacked_runs_detected"}};
-  auto cellText = [](const Properties& p, const std::string& key) {
-    return hasProperty(p, key) && std::isfinite(property(p, key)) ? fmt::format(" {:.1f} |", 100 * property(p, key))
-                                                                  : std::string(" - |");
-  };
   for (std::size_t d = 0; d < r.descriptors.size(); ++d) {
     for (const auto& [label, key] : shares) {
       md += fmt::format("| {} | {} |", label == shares[0].first ? r.descriptors[d] : "", label);
-      for (std::size_t m = 0; m < r.methods.size(); ++m) md += cellText(summaries[d][m], key);
+      for (std::size_t m = 0; m < r.methods.size(); ++m) md += percentCell(summaries[d][m], key);
       md += "\n";
     }
     for (const auto& [label, key] : detection) {
       md += fmt::format("|  | {} |", label);
-      for (std::size_t m = 0; m < r.methods.size(); ++m) md += cellText(summaries[d][m], key);
+      for (std::size_t m = 0; m < r.methods.size(); ++m) md += percentCell(summaries[d][m], key);
       md += "\n";
     }
     md += "|  | detection delay (steps to the first flag of an attacked run) |";
@@ -207,31 +227,43 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
     }
     md += "\n";
   }
-  // Where each detector's misses fall: its measured TPR per attack type.
+  return md;
+}
+
+// Where each detector's misses fall: its measured TPR per attack type ("" when no detector measured one).
+std::string tprByAttackTable(const ParadigmResult& r, const Summaries& summaries) {
   std::vector<std::string> attack_keys;
   for (const auto& row : summaries)
     for (const auto& cell : row)
       for (const auto& [k, v] : cell)
         if (k.rfind("detector_tpr:", 0) == 0 && std::find(attack_keys.begin(), attack_keys.end(), k) == attack_keys.end())
           attack_keys.push_back(k);
-  if (!attack_keys.empty()) {
-    md += "\n| Descriptor | Detector TPR % by attack |";
-    for (const auto& m : r.methods) md += " " + m + " |";
-    md += "\n|---|---|";
-    for (std::size_t m = 0; m < r.methods.size(); ++m) md += "---:|";
-    md += "\n";
-    for (std::size_t d = 0; d < r.descriptors.size(); ++d)
-      for (std::size_t a = 0; a < attack_keys.size(); ++a) {
-        md += fmt::format("| {} | {} |", a == 0 ? r.descriptors[d] : "", attack_keys[a].substr(13));
-        for (std::size_t m = 0; m < r.methods.size(); ++m) md += cellText(summaries[d][m], attack_keys[a]);
-        md += "\n";
-      }
-  }
+  if (attack_keys.empty()) return "";
+  std::string md = "\n| Descriptor | Detector TPR % by attack |";
+  for (const auto& m : r.methods) md += " " + m + " |";
+  md += methodRule(r);
+  for (std::size_t d = 0; d < r.descriptors.size(); ++d)
+    for (std::size_t a = 0; a < attack_keys.size(); ++a) {
+      md += fmt::format("| {} | {} |", a == 0 ? r.descriptors[d] : "", attack_keys[a].substr(13));
+      for (std::size_t m = 0; m < r.methods.size(); ++m) md += percentCell(summaries[d][m], attack_keys[a]);
+      md += "\n";
+    }
+  return md;
+}
 
-  writeFileAtomic(dir / "trials.csv", trials);
-  writeFileAtomic(dir / "summary.csv", summary);
-  writeFileAtomic(dir / "lov_curve.csv", lov);
-  writeFileAtomic(dir / "results.json", json);
+}  // namespace
+
+std::string writeParadigmResults(const std::filesystem::path& dir, const ParadigmResult& r,
+                                 const std::string& unit, const std::string& dataset_name,
+                                 const std::string& unit_label, const std::string& protocol) {
+  const Summaries summaries = writeCellFiles(dir, r, unit);
+  auto [md, csv] = errorTable(r, summaries, unit, dataset_name, unit_label);
+  bool any_simulated = false;
+  for (std::size_t m = 0; m < r.methods.size(); ++m) any_simulated = any_simulated || simulated(summaries, m);
+  if (any_simulated)
+    md += "\n(sim.): the method's detector or navigator reads ground truth -- a simulation, not a deployable method.\n";
+  if (!protocol.empty()) md += fmt::format("\nDetector protocol: {}.\n", protocol);
+  md += shareTable(r, summaries) + tprByAttackTable(r, summaries);
   writeFileAtomic(dir / "table2.csv", csv);
   writeFileAtomic(dir / "table2.md", md);
   return md;
