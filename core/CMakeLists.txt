@@ -71,6 +71,8 @@ add_library(advpr_core SHARED
   src/match/matching.cpp
   src/match/perturbed_batch.cpp
   src/plugin/call_guard.cpp
+  src/plugin/elf_check.cpp
+  src/plugin/plugin_index.cpp
   src/conformance/attack.cpp
   src/conformance/common.cpp
   src/conformance/defence.cpp
@@ -101,7 +103,9 @@ add_library(advpr_core SHARED
   src/run/studies/paradigm.cpp
   src/run/studies/studies.cpp
   src/live/live_pipeline.cpp
+  src/db/result_csv.cpp
   src/db/results_db.cpp
+  src/db/schema.cpp
   src/db/sqlite.cpp)
 advpr_kernel_library(core)
 # Matching rounds every product and sum on its own, whatever -march a user

@@ -90,11 +90,12 @@ DetectionReport LearnedDetector::detect(const DetectionInput& input, Rng&) {
   return {p > threshold_, p};
 }
 
-void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int>& labels, std::uint64_t seed,
-                            const Provenance& provenance, const fs::path& out) {
-  const auto names = featureNames();
-  if (examples.cols() != static_cast<Eigen::Index>(names.size()))
-    fail("training rows have {} features, the detector declares {}", examples.cols(), names.size());
+namespace {
+
+// At least 4 finite rows of the declared features, labelled both ways; returns the attacked count.
+int checkTrainingSet(const FeatureMatrix& examples, const std::vector<int>& labels, std::size_t features) {
+  if (examples.cols() != static_cast<Eigen::Index>(features))
+    fail("training rows have {} features, the detector declares {}", examples.cols(), features);
   if (examples.rows() != static_cast<Eigen::Index>(labels.size()) || examples.rows() < 4)
     fail("training needs at least 4 labelled examples, got {} rows and {} labels", examples.rows(), labels.size());
   int positives = 0;
@@ -102,26 +103,27 @@ void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int
   if (positives == 0 || positives == static_cast<int>(labels.size()))
     fail("training needs both clean and attacked examples ({} of {} attacked)", positives, labels.size());
   if (!examples.allFinite()) fail("training rows contain NaN or infinite features");
+  return positives;
+}
 
-  auto c = std::make_shared<BinaryClassifier>();
-  c->kind = classifier_kind_;
-  c->feature_names = names;
-  cv::Mat rows(static_cast<int>(examples.rows()), static_cast<int>(examples.cols()), CV_32F);
-  for (int r = 0; r < rows.rows; ++r)
-    for (int k = 0; k < rows.cols; ++k) rows.at<float>(r, k) = examples(r, k);
+// Each feature's mean and standard deviation over the training rows.
+void fitStandardisation(const cv::Mat& rows, BinaryClassifier& c) {
   cv::Mat mean, sd;
   cv::reduce(rows, mean, 0, cv::REDUCE_AVG);
   cv::Mat centred = rows - cv::repeat(mean, rows.rows, 1);
   cv::reduce(centred.mul(centred), sd, 0, cv::REDUCE_AVG);
   cv::sqrt(sd, sd);
   sd.setTo(1.0f, sd < 1e-12f);  // a constant feature stays at 0 after standardising
-  c->mean = mean;
-  c->scale = sd;
-  const cv::Mat x = c->standardise(rows);
+  c.mean = mean;
+  c.scale = sd;
+}
+
+// OpenCV's classifier of c.kind trained on standardised rows `x`.
+void fitModel(const cv::Mat& x, const std::vector<int>& labels, std::uint64_t seed, BinaryClassifier& c) {
   cv::Mat y(static_cast<int>(labels.size()), 1, CV_32F);
   for (int r = 0; r < y.rows; ++r) y.at<float>(r, 0) = static_cast<float>(labels[r]);
   cv::setRNGSeed(static_cast<int>(seed & 0x7fffffff));  // random trees draw from OpenCV's RNG
-  if (c->kind == "random_trees") {
+  if (c.kind == "random_trees") {
     auto rt = cv::ml::RTrees::create();
     rt->setMaxDepth(8);
     rt->setMinSampleCount(4);
@@ -129,7 +131,7 @@ void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int
     cv::Mat yi;
     y.convertTo(yi, CV_32S);
     rt->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, yi));
-    c->model = rt;
+    c.model = rt;
   } else {
     auto lr = cv::ml::LogisticRegression::create();
     lr->setLearningRate(0.1);
@@ -137,25 +139,46 @@ void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int
     lr->setRegularization(cv::ml::LogisticRegression::REG_L2);
     lr->setTrainMethod(cv::ml::LogisticRegression::BATCH);
     lr->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y));
-    c->model = lr;
+    c.model = lr;
   }
-  if (!c->model->isTrained()) fail("the {} classifier did not train", c->kind);
+  if (!c.model->isTrained()) fail("the {} classifier did not train", c.kind);
+}
 
+// The model file: features, standardisation, counts, provenance and OpenCV's model.
+std::string modelFileText(const BinaryClassifier& c, std::uint64_t seed, int examples, int attacked,
+                          const LearnedDetector::Provenance& provenance) {
   cv::FileStorage fsw(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fsw << "advpr_model" << 1 << "classifier" << c->kind << "seed" << std::to_string(seed);
+  fsw << "advpr_model" << 1 << "classifier" << c.kind << "seed" << std::to_string(seed);
   fsw << "features" << "[";
-  for (const auto& n : names) fsw << n;
+  for (const auto& n : c.feature_names) fsw << n;
   fsw << "]";
-  fsw << "mean" << c->mean << "scale" << c->scale;
-  fsw << "examples" << static_cast<int>(labels.size()) << "attacked_examples" << positives;
+  fsw << "mean" << c.mean << "scale" << c.scale;
+  fsw << "examples" << examples << "attacked_examples" << attacked;
   fsw << "training" << "{";
   // FileStorage reads a string opening with '[' or '{' as a structure: quote those.
   for (const auto& [k, v] : provenance) fsw << k << (!v.empty() && (v[0] == '[' || v[0] == '{') ? "'" + v + "'" : v);
   fsw << "}";
   fsw << "model" << "{";
-  c->model->write(fsw);
+  c.model->write(fsw);
   fsw << "}";
-  writeFileAtomic(out, fsw.releaseAndGetString());
+  return fsw.releaseAndGetString();
+}
+
+}  // namespace
+
+void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int>& labels, std::uint64_t seed,
+                            const Provenance& provenance, const fs::path& out) {
+  const auto names = featureNames();
+  const int positives = checkTrainingSet(examples, labels, names.size());
+  auto c = std::make_shared<BinaryClassifier>();
+  c->kind = classifier_kind_;
+  c->feature_names = names;
+  cv::Mat rows(static_cast<int>(examples.rows()), static_cast<int>(examples.cols()), CV_32F);
+  for (int r = 0; r < rows.rows; ++r)
+    for (int k = 0; k < rows.cols; ++k) rows.at<float>(r, k) = examples(r, k);
+  fitStandardisation(rows, *c);
+  fitModel(c->standardise(rows), labels, seed, *c);
+  writeFileAtomic(out, modelFileText(*c, seed, static_cast<int>(labels.size()), positives, provenance));
   classifier_ = std::move(c);
 }
 

@@ -1,5 +1,7 @@
 #include <advpr/results_db.hpp>
 
+#include "db/result_csv.hpp"
+#include "db/schema.hpp"
 #include "db/sqlite.hpp"
 #include "record/run_record.hpp"
 
@@ -21,107 +23,6 @@ namespace advpr::db {
 namespace fs = std::filesystem;
 
 namespace {
-
-const char* kSchemaName = "advpr-results-db";
-
-// Version 1. One row per run; every number a row of a long table keyed by
-// what it describes, so a new metric, attack or sweep key needs no new column.
-const char* kSchema = R"(
-CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE runs(
-  run_id INTEGER PRIMARY KEY,
-  result_hash TEXT NOT NULL, inputs_hash TEXT NOT NULL, manifest_hash TEXT NOT NULL,
-  name TEXT NOT NULL, kind TEXT NOT NULL, folder TEXT NOT NULL, manifest_file TEXT, sweep_point TEXT,
-  dataset TEXT, unit TEXT, seed INTEGER, trials INTEGER,
-  git_hash TEXT, advpr_version TEXT, host TEXT, started TEXT, finished TEXT, seconds REAL,
-  resolved_manifest TEXT NOT NULL, record_json TEXT NOT NULL, added TEXT NOT NULL,
-  UNIQUE(result_hash, inputs_hash));
-CREATE TABLE sweep_keys(run_id INTEGER NOT NULL REFERENCES runs, key TEXT NOT NULL, value TEXT NOT NULL, number REAL,
-  PRIMARY KEY(run_id, key));
-CREATE TABLE metrics(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, method TEXT, metric TEXT NOT NULL,
-  attack TEXT NOT NULL, value REAL);
-CREATE TABLE trials(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, method TEXT, trial INTEGER NOT NULL,
-  metric TEXT NOT NULL, attack TEXT NOT NULL, value REAL);
-CREATE TABLE evaluation(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, detector TEXT, attack TEXT,
-  share REAL, metric TEXT NOT NULL, value REAL);
-CREATE TABLE ablation(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, attack TEXT, share REAL,
-  metric TEXT NOT NULL, value REAL);
-CREATE INDEX metrics_run ON metrics(run_id);
-CREATE INDEX trials_run ON trials(run_id);
-CREATE INDEX evaluation_run ON evaluation(run_id);
-CREATE INDEX ablation_run ON ablation(run_id);
-)";
-
-// Opens (creating on first use) and checks that the file is this schema.
-void openSchema(Connection& c) {
-  std::set<std::string> tables;
-  auto list = c.prepare("SELECT name FROM sqlite_master WHERE type = 'table'");
-  while (list.step()) tables.insert(list.text(0));
-  if (tables.empty()) {
-    Transaction t(c);
-    c.exec(kSchema);
-    auto meta = c.prepare("INSERT INTO meta(key, value) VALUES (?, ?)");
-    meta.bind(1, std::string("schema")).bind(2, fmt::format("{}/{}", kSchemaName, kSchemaVersion)).run();
-    t.commit();
-    return;
-  }
-  if (!tables.count("meta"))
-    fail("'{}' is an SQLite database, but not an advpr results database (it has no meta table; tables: {}); "
-         "point --db at another file", c.file().string(), fmt::join(tables, ", "));
-  auto meta = c.prepare("SELECT value FROM meta WHERE key = 'schema'");
-  const std::string schema = meta.step() ? meta.text(0) : "";
-  const std::string ours = fmt::format("{}/{}", kSchemaName, kSchemaVersion);
-  if (schema != ours) {
-    if (schema.rfind(std::string(kSchemaName) + "/", 0) == 0)
-      fail("results database '{}' has schema {}, this advpr reads {}; add the runs to a new file (--db), or use the "
-           "advpr that wrote it", c.file().string(), schema, ours);
-    fail("'{}' is an SQLite database, but not an advpr results database (meta 'schema' is '{}'); point --db at another "
-         "file", c.file().string(), schema);
-  }
-}
-
-// A comma-separated file as rows of fields ("quoted, fields" and "" kept).
-std::vector<std::vector<std::string>> readCsv(const fs::path& file) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(readFile(file));
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::vector<std::string> fields(1);
-    bool quoted = false;
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      const char ch = line[i];
-      if (quoted && ch == '"' && i + 1 < line.size() && line[i + 1] == '"') fields.back() += '"', ++i;
-      else if (ch == '"') quoted = !quoted;
-      else if (ch == ',' && !quoted) fields.emplace_back();
-      else fields.back() += ch;
-    }
-    rows.push_back(std::move(fields));
-  }
-  return rows;
-}
-
-// Rows of a results CSV by column name; a missing file is no rows.
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int column(const std::string& name, const fs::path& file) const {
-    auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) fail("{}: no column '{}' (header: {})", file.string(), name, fmt::join(header, ","));
-    return static_cast<int>(it - header.begin());
-  }
-};
-std::optional<Table> readTable(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return std::nullopt;
-  auto rows = readCsv(file);
-  if (rows.empty()) fail("{}: empty; the run that wrote it did not finish writing: run it again", file.string());
-  Table t{rows.front(), {rows.begin() + 1, rows.end()}};
-  for (std::size_t r = 0; r < t.rows.size(); ++r)
-    if (t.rows[r].size() != t.header.size())
-      fail("{}:{}: {} fields, the header has {}", file.string(), r + 2, t.rows[r].size(), t.header.size());
-  return t;
-}
 
 // A stored number: finite values as REAL, anything else (nan, empty) as NULL.
 void bindNumber(Statement& s, int i, const std::string& text, const fs::path& file) {
@@ -334,13 +235,6 @@ const std::map<std::string, TableQuery>& tableQueries() {
         {"run_id", "name", "dataset", "descriptor", "attack", "share", "metric"}}},
   };
   return q;
-}
-
-std::string csvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
 }
 
 std::vector<std::string> splitList(const std::string& s) {

@@ -3,6 +3,9 @@
 #include <advpr/hash.hpp>
 #include <advpr/registry.hpp>
 
+#include "plugin/elf_check.hpp"
+#include "plugin/plugin_index.hpp"
+
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
 
@@ -12,8 +15,6 @@
 #include <optional>
 #include <set>
 #include <sstream>
-
-#include <elf.h>
 
 #include <cerrno>
 #include <cstring>
@@ -64,57 +65,6 @@ namespace {
        toString(kind), name, a.string(), b.string());
 }
 
-// The plugin index: for each library seen, the names it registers, valid
-// while its path, size, modification time and this advpr's ABI are the same.
-fs::path indexDir() {
-  if (const char* dir = std::getenv("ADVPR_PLUGIN_INDEX")) return dir;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return fs::path(xdg) / "advpr" / "plugin-index";
-  const char* home = std::getenv("HOME");
-  return fs::path(home ? home : ".") / ".cache" / "advpr" / "plugin-index";
-}
-
-std::string indexStamp(const fs::path& library) {
-  std::error_code ec;
-  const auto size = fs::file_size(library, ec);
-  const auto time = fs::last_write_time(library, ec).time_since_epoch().count();
-  return fmt::format("advpr-plugin-index/1 abi={} size={} mtime={}", kAbiVersion, size, time);
-}
-
-fs::path indexFile(const fs::path& library) { return indexDir() / (Hasher().add(library.string()).hex() + ".txt"); }
-
-using Names = std::vector<std::pair<PluginKind, std::string>>;
-
-std::optional<Names> readIndex(const fs::path& library) {
-  std::ifstream in(indexFile(library));
-  std::string stamp, path;
-  if (!std::getline(in, stamp) || stamp != indexStamp(library)) return std::nullopt;
-  if (!std::getline(in, path) || path != library.string()) return std::nullopt;
-  Names names;
-  int kind;
-  std::string name;
-  while (in >> kind >> name) {
-    if (kind < 0 || kind > static_cast<int>(kLastPluginKind)) return std::nullopt;
-    names.emplace_back(static_cast<PluginKind>(kind), name);
-  }
-  if (names.empty()) return std::nullopt;
-  return names;
-}
-
-// Best effort: without a writable cache the library is simply loaded every time.
-void writeIndex(const fs::path& library, const std::vector<PluginInfo>& infos) {
-  std::string text = indexStamp(library) + "\n" + library.string() + "\n";
-  for (const auto& info : infos) {
-    if (info.name.find_first_of(" \t\n") != std::string::npos) return;  // not representable: never deferred
-    text += fmt::format("{} {}\n", static_cast<int>(info.kind), info.name);
-  }
-  try {
-    std::error_code ec;
-    fs::create_directories(indexDir(), ec);
-    writeFileAtomic(indexFile(library), text);
-  } catch (const Error&) {
-  }
-}
-
 }  // namespace
 
 void Registry::ensureNameFree(const PluginInfo& info, const fs::path& origin) const {
@@ -132,69 +82,6 @@ void Registry::add(PluginInfo info, const fs::path& origin) {
   auto key = std::make_pair(info.kind, info.name);
   plugins_.emplace(key, LoadedPlugin{std::move(info), origin});
 }
-
-namespace {
-Elf64_Half machineOf(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  Elf64_Ehdr header{};
-  in.read(reinterpret_cast<char*>(&header), sizeof header);
-  return in && std::memcmp(header.e_ident, ELFMAG, SELFMAG) == 0 ? header.e_machine : Elf64_Half{EM_NONE};
-}
-
-std::string machineName(Elf64_Half machine) {
-  switch (machine) {
-    case EM_X86_64: return "x86-64";
-    case EM_AARCH64: return "aarch64 (64-bit ARM)";
-    case EM_386: return "i386";
-    case EM_ARM: return "32-bit ARM";
-    case EM_RISCV: return "RISC-V";
-    case EM_PPC64: return "POWER (ppc64)";
-    case EM_S390: return "s390x";
-    default: return fmt::format("ELF machine {}", machine);
-  }
-}
-
-// A shared library's ELF header and the tables it points to must lie inside
-// the file; otherwise the dynamic loader maps past its end (SIGBUS) or fails
-// with an errno that says nothing ("Bad file descriptor").
-void checkElfFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  Elf64_Ehdr header{};
-  in.read(reinterpret_cast<char*>(&header), sizeof header);
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  auto bad = [&](const char* why) {
-    fail("cannot load plugin library '{}': {} -- the file is truncated or not a shared library; rebuild it against "
-         "this advpr, or remove it from the plugin path",
-         path.string(), why);
-  };
-  if (!std::ifstream(path, std::ios::binary)) {
-    fail("cannot load plugin library '{}': it cannot be read ({}); check its permissions, or remove it from the "
-         "plugin path", path.string(), std::strerror(errno));
-  }
-  if (!in || ec || std::memcmp(header.e_ident, ELFMAG, SELFMAG) != 0) bad("it has no ELF header");
-  if (header.e_ident[EI_CLASS] != ELFCLASS64 || header.e_type != ET_DYN) bad("it is not a 64-bit shared object");
-  // The machine this advpr was built for: a library of another architecture fails dlopen with an errno
-  // that names something else ("Bad file descriptor").
-  static const Elf64_Half own = machineOf(boost::dll::this_line_location().string());  // read once per process
-  if (own != EM_NONE && header.e_machine != own)
-    fail("cannot load plugin library '{}': it is built for {}, this advpr runs on {}; build it on (or for) this "
-         "machine, or remove it from the plugin path",
-         path.string(), machineName(header.e_machine), machineName(own));
-  const auto end = [&](std::uint64_t offset, std::uint64_t count, std::uint64_t entry) {
-    return offset + count * entry;
-  };
-  if (end(header.e_phoff, header.e_phnum, header.e_phentsize) > size ||
-      end(header.e_shoff, header.e_shnum, header.e_shentsize) > size)
-    bad("its program or section headers lie past the end of the file");
-  for (int i = 0; i < header.e_phnum; ++i) {
-    Elf64_Phdr ph{};
-    in.seekg(static_cast<std::streamoff>(header.e_phoff + static_cast<std::uint64_t>(i) * header.e_phentsize));
-    in.read(reinterpret_cast<char*>(&ph), sizeof ph);
-    if (!in || ph.p_offset + ph.p_filesz > size) bad("a segment lies past the end of the file");
-  }
-}
-}  // namespace
 
 void Registry::loadLibrary(const fs::path& library) {
   std::error_code ec;
