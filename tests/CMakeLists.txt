@@ -46,6 +46,7 @@ add_executable(advpr_tests
   feature_io_test.cpp
   honest_loop_test.cpp
   study_extension_test.cpp
+  plugin_use_test.cpp
   part_check_test.cpp
   manifest_test.cpp
   matching_test.cpp
@@ -103,6 +104,8 @@ add_test(NAME plugin_faults
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_faults.sh ${PROJECT_BINARY_DIR}/bin/advpr ${PROJECT_SOURCE_DIR})
 # No include runs up the kernel's layers; plugins include the plugin API alone (docs/architecture.md).
 add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
+# No source file of the kernel, plugins, programs or tools over 400 lines, no function over 60.
+add_test(NAME sizes COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_sizes.py ${PROJECT_SOURCE_DIR})
 add_test(NAME report_fixture
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_fixture.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 

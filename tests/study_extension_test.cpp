@@ -78,18 +78,8 @@ TEST(StudyExtension, ANewKindRunsMergesAndShardsThroughTheRunStage) {
   EXPECT_THROW(advpr::registerStudy(census), advpr::Error);  // one study per name
 
   const fs::path work = fs::temp_directory_path() / "advpr-study-extension";
-  fs::remove_all(work);
-  advpr::generateSyntheticRoute(work / "route", {60, 64, 48, 6, 7});
-  const fs::path manifest = work / "census.yaml";
-  advpr::writeFileAtomic(manifest, R"yaml(name: census
-trials: 4
-output: out
-report: false
-dataset:
-  reference: {images: route/reference, glob: "*.png"}
-  query: {images: route/query, glob: "*.png"}
-  positions: {from: frame_number, pattern: "frame-(\\d+)", unit: frames}
-  tolerance: 2
+  // (tolerance continues the dataset mapping the helper writes)
+  const fs::path manifest = test_support::routeManifest(work, "census", 60, 4, R"yaml(  tolerance: 2
 descriptors:
   - {plugin: thumbnail, name: thumb, params: {width: 16, height: 12, patch: 4}}
   - {plugin: hog, name: hog, params: {width: 32, height: 24, cell: 8}}

@@ -2,7 +2,11 @@
 // generators the installed conformance suite uses) and the installed plugins.
 #pragma once
 #include <advpr/conformance.hpp>
+#include <advpr/atomic_file.hpp>
 #include <advpr/registry.hpp>
+#include <advpr/synthetic.hpp>
+
+#include <filesystem>
 
 #include <map>
 #include <memory>
@@ -27,5 +31,24 @@ std::unique_ptr<T> make(advpr::PluginKind kind, const std::string& name,
   const auto* plugin = plugins().find(kind, name);
   if (!plugin) throw std::runtime_error(std::string("plugin ") + advpr::toString(kind) + " '" + name + "' not found");
   return plugins().create<T>(kind, name, advpr::Params::resolve(plugin->info.params, params, "test"));
+}
+
+// A manifest beside a synthetic route of `frames` frames (work/route): its
+// name, trials and dataset written here, `rest` (descriptors, attacks,
+// methods, ...) appended. Returns the manifest's path.
+inline std::filesystem::path routeManifest(const std::filesystem::path& work, const std::string& name, int frames,
+                                           int trials, const std::string& rest) {
+  std::filesystem::remove_all(work);
+  advpr::generateSyntheticRoute(work / "route", {frames, 64, 48, 6, 7});
+  const auto manifest = work / (name + ".yaml");
+  advpr::writeFileAtomic(manifest, "name: " + name + "\ntrials: " + std::to_string(trials) + R"yaml(
+output: out
+report: false
+dataset:
+  reference: {images: route/reference, glob: "*.png"}
+  query: {images: route/query, glob: "*.png"}
+  positions: {from: frame_number, pattern: "frame-(\\d+)", unit: frames}
+)yaml" + rest);
+  return manifest;
 }
 }  // namespace test_support

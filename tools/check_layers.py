@@ -12,6 +12,9 @@ import os
 import re
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import source_check  # noqa: E402
+
 LAYERS = {"base": 0, "api": 1, "config": 2, "data": 2, "match": 2, "metrics": 2, "record": 2, "codecs": 2,
           "plugin": 3, "conformance": 3, "describe": 4, "loop": 5, "live": 6, "results": 6, "run": 7, "db": 7}
 PUBLIC = {
@@ -96,12 +99,8 @@ def main(root):
                     problems.append(f"{rel}:{n}: a plugin includes another plugin folder's {text}; share it through plugins/common/")
     for rel, text in sorted(allowed - used):
         problems.append(f"docs/architecture.md: the exception {rel} -> {text} no longer happens; remove it")
-    for p in problems:
-        print(p)
-    if problems:
-        sys.exit(1)
-    print(f"layers: {len(files)} kernel files, {len(used)} listed exceptions, no include runs up a layer")
+    source_check.finish(problems, f"layers: {len(files)} kernel files, {len(used)} listed exceptions, no include runs up a layer")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    main(source_check.source_root(sys.argv))

@@ -294,21 +294,9 @@ def table1(rows, out, unit, tolerance):
         csv.writer(f).writerows(lines)
 
 
-def main(argv):
-    if len(argv) != 2:
-        print(__doc__, file=sys.stderr)
-        return 2
-    results = argv[1]
-    if not os.path.isdir(results):
-        print(f"report: results folder '{results}' does not exist", file=sys.stderr)
-        return 1
-    runs = sorted(d for d in os.listdir(results) if os.path.exists(os.path.join(results, d, "record.json")))
-    if not os.path.exists(os.path.join(results, "record.json")) and runs:
-        return sweep_report(results, runs)
-    out = os.path.join(results, "report")
-    os.makedirs(out, exist_ok=True)
+def make_outputs(results, out, record):
+    """Every figure and table the folder's files allow: (made, missing with the reason)."""
     path = lambda name: os.path.join(results, name)  # noqa: E731
-    record = json.load(open(path("record.json"))) if os.path.exists(path("record.json")) else None
     unit = unit_of(record)
     tolerance = (record or {}).get("dataset", {}).get("tolerance", 1)
     missing, made = [], []
@@ -332,21 +320,25 @@ def main(argv):
         attempt("auc_by_attack", "detector_evaluation.csv", lambda rows: auc_by_attack(rows, out))
         if os.path.exists(path("detector_evaluation.md")):
             shutil.copyfile(path("detector_evaluation.md"), os.path.join(out, "detector_evaluation.md"))
-    else:
-        note_simulated(path("summary.csv"))
-        attempt("fig3_attack_types", "ablation.csv", lambda rows: fig3(rows, out, unit))
-        attempt("fig4_attack_fraction", "ablation.csv", lambda rows: fig4(rows, out, unit))
-        attempt("fig5_attack_metrics", "trials.csv", lambda rows: fig5(rows, out))
-        attempt("fig6_lov", "lov_curve.csv", lambda rows: fig6(rows, out))
-        attempt("table1", "ablation.csv", lambda rows: table1(rows, out, unit, tolerance))
-        if any("defence=" in d.get("params", "") for d in (record or {}).get("descriptors", [])):
-            attempt("defences", "ablation.csv", lambda rows: defences(rows, out, tolerance))
-        for name in ("table2.md", "table2.csv"):
-            if os.path.exists(path(name)):
-                shutil.copyfile(path(name), os.path.join(out, name))
-        if not os.path.exists(path("table2.md")):
-            missing.append("Table II: needs table2.md (a paradigm run)")
+        return made, missing
+    note_simulated(path("summary.csv"))
+    attempt("fig3_attack_types", "ablation.csv", lambda rows: fig3(rows, out, unit))
+    attempt("fig4_attack_fraction", "ablation.csv", lambda rows: fig4(rows, out, unit))
+    attempt("fig5_attack_metrics", "trials.csv", lambda rows: fig5(rows, out))
+    attempt("fig6_lov", "lov_curve.csv", lambda rows: fig6(rows, out))
+    attempt("table1", "ablation.csv", lambda rows: table1(rows, out, unit, tolerance))
+    if any("defence=" in d.get("params", "") for d in (record or {}).get("descriptors", [])):
+        attempt("defences", "ablation.csv", lambda rows: defences(rows, out, tolerance))
+    for name in ("table2.md", "table2.csv"):
+        if os.path.exists(path(name)):
+            shutil.copyfile(path(name), os.path.join(out, name))
+    if not os.path.exists(path("table2.md")):
+        missing.append("Table II: needs table2.md (a paradigm run)")
+    return made, missing
 
+
+def page_parts(results, out, record, made, missing):
+    """report.html's pieces: provenance, what is missing, the tables, the figures, the manifest and record."""
     parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>advpr report</title><style>",
              "body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}",
              "table{border-collapse:collapse;margin:1em 0}td{border:1px solid #ccc;padding:3px 8px;text-align:right}",
@@ -367,11 +359,32 @@ def main(argv):
         if name in made:
             parts.append(f"<h2>{html.escape(title)}</h2><img src='{name}.png' alt='{html.escape(title)}'>"
                          f"<p><a href='{name}.svg'>SVG</a></p>")
-    if os.path.exists(path("manifest.resolved.yaml")):
-        parts.append("<h2>Resolved manifest</h2><pre>" + html.escape(open(path("manifest.resolved.yaml")).read()) + "</pre>")
+    resolved = os.path.join(results, "manifest.resolved.yaml")
+    if os.path.exists(resolved):
+        parts.append("<h2>Resolved manifest</h2><pre>" + html.escape(open(resolved).read()) + "</pre>")
     if record:
         shown = {k: v for k, v in record.items() if k != "resolved_manifest"}
         parts.append("<h2>Run record</h2><pre>" + html.escape(json.dumps(shown, indent=2)) + "</pre>")
+    return parts
+
+
+def main(argv):
+    if len(argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    results = argv[1]
+    if not os.path.isdir(results):
+        print(f"report: results folder '{results}' does not exist", file=sys.stderr)
+        return 1
+    runs = sorted(d for d in os.listdir(results) if os.path.exists(os.path.join(results, d, "record.json")))
+    if not os.path.exists(os.path.join(results, "record.json")) and runs:
+        return sweep_report(results, runs)
+    out = os.path.join(results, "report")
+    os.makedirs(out, exist_ok=True)
+    record_file = os.path.join(results, "record.json")
+    record = json.load(open(record_file)) if os.path.exists(record_file) else None
+    made, missing = make_outputs(results, out, record)
+    parts = page_parts(results, out, record, made, missing)
     return write_page(out, parts, f"{len(made)} figures/tables, {len(missing)} missing")
 
 

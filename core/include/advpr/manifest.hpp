@@ -8,9 +8,11 @@
 #include <advpr/attack_space.hpp>
 #include <advpr/dataset.hpp>
 #include <advpr/params.hpp>
+#include <advpr/plugin.hpp>
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -31,6 +33,10 @@ struct PluginUse {
   // Descriptor entries only: the defence every query goes through before VPR
   // uses it (and the reference, where the defence says so); null: none.
   std::shared_ptr<const PluginUse> defence;
+  // The parameters validated, typed and with paths made absolute, set once
+  // when the run is planned (resolvePluginUses, advpr/plugin_use.hpp); null
+  // for an entry no plan resolved. Whoever changes `params` resets it.
+  std::shared_ptr<const Params> resolved;
 };
 
 struct StateSpec {
@@ -212,6 +218,13 @@ struct Manifest {
   CalibrationSpec calibration;
   DetectorEvaluationSpec evaluation;
 };
+
+// Every plugin entry of `m` with its kind, in manifest order: each
+// descriptor and then its defence, the attacks, and each method's detector,
+// navigator, matcher and defence. The mutable form gives a descriptor's
+// (shared) defence as a copy of its own.
+void forEachPluginUse(const Manifest& m, const std::function<void(PluginKind, const PluginUse&)>& visit);
+void forEachPluginUse(Manifest& m, const std::function<void(PluginKind, PluginUse&)>& visit);
 
 // Loads a manifest file, applies `overrides` ("a.b.c=value", list items by
 // index or by their `name`) and parses it. Does not expand sweeps.

@@ -8,7 +8,13 @@
 
 namespace advpr {
 
-// Validated parameters of one plugin use (errors name the manifest location and the known plugins).
+// Validated parameters of one plugin use (errors name the manifest location
+// and the known plugins): the ones planning resolved (use.resolved), or
+// resolved now for an entry no plan has seen.
 Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use);
+// Resolves every plugin entry of `m` once (PluginUse::resolved), before
+// anything is written or computed: an unknown defence of descriptor 1 failed
+// only after descriptor 0's units ran, leaving plan.json behind.
+void resolvePluginUses(const Registry& registry, Manifest& m);
 
 }  // namespace advpr

@@ -16,80 +16,80 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// manifest_hash). A key exists only through its entry here, so parsing and
-// resolving cannot drift apart (they did: plugin_path and report were read
-// but never written). Entries run in order: a default may use earlier keys.
-struct ManifestKey {
-  const char* key;
-  std::function<void(YamlReader& r, const char* key, Manifest& m)> parse;
-  // Writes the value; empty: the key is not part of a resolved run.
-  std::function<void(YAML::Emitter& out, const Manifest& m)> emit;
-};
+// Every top-level manifest key, once: how it is read and how it is written
+// into the resolved manifest (manifest_hash). A key exists only through its
+// entry here, so parsing and resolving cannot drift apart (they did:
+// plugin_path and report were read but never written). Entries run in order:
+// a default may use earlier keys. Nested sections are tables of their own
+// (config/manifest_sections.hpp).
+using ManifestField = Field<Manifest>;
 
-const std::vector<ManifestKey>& manifestKeys() {
+// Where results and the feature cache go: ${VAR} expanded; defaults from the name and $HOME.
+std::vector<ManifestField> folderFields() {
   using E = YAML::Emitter;
-  static const std::vector<ManifestKey> keys = {
-      {"name", [](YamlReader& r, const char* k, Manifest& m) { m.name = r.getString(k, m.file.stem().string()); },
-       [](E& out, const Manifest& m) { out << m.name; }},
-      {"kind", [](YamlReader& r, const char* k, Manifest& m) { m.kind = r.getEnum(k, m.kind); },
-       [](E& out, const Manifest& m) { out << toString(m.kind); }},
-      {"seed", [](YamlReader& r, const char* k, Manifest& m) { m.seed = static_cast<std::uint64_t>(r.getInt(k, 1, 0, INT64_MAX)); },
-       [](E& out, const Manifest& m) { out << m.seed; }},
-      {"trials", [](YamlReader& r, const char* k, Manifest& m) { m.trials = static_cast<int>(r.getInt(k, 100, 1, 1000000)); },
-       [](E& out, const Manifest& m) { out << m.trials; }},
-      {"threads", [](YamlReader& r, const char* k, Manifest& m) { m.threads = static_cast<int>(r.getInt(k, 0, 0, 1024)); },
-       [](E& out, const Manifest& m) { out << m.threads; }},
-      {"output", [](YamlReader& r, const char* k, Manifest& m) { m.output = expandEnv(r.getString(k, "results/" + m.name)); },
-       [](E& out, const Manifest& m) { out << m.output.string(); }},
-      {"cache_dir",
-       [](YamlReader& r, const char* k, Manifest& m) {
-         const char* home = std::getenv("HOME");
-         m.cache_dir = expandEnv(r.getString(k, std::string(home ? home : ".") + "/.cache/advpr"));
-       },
-       [](E& out, const Manifest& m) { out << m.cache_dir.string(); }},
-      {"plugin_path",
-       [](YamlReader& r, const char* k, Manifest& m) {
-         for (const auto& p : r.getStringList(k)) m.plugin_path.push_back(resolvePath(p, r.dirOf(k)));
-       },
-       [](E& out, const Manifest& m) {
-         out << YAML::Flow << YAML::BeginSeq;
-         for (const auto& p : m.plugin_path) out << p.string();
-         out << YAML::EndSeq;
-       }},
-      {"report",
-       [](YamlReader& r, const char* k, Manifest& m) {
-         const YAML::Node node = r.raw(k);
-         m.report_points = node && node.IsScalar() && node.Scalar() == "all";
-         m.report = m.report_points || r.getBool(k, true);
-       },
-       [](E& out, const Manifest& m) {
-         if (m.report_points) out << "all";
-         else out << m.report;
-       }},
-      {"dataset", [](YamlReader& r, const char* k, Manifest& m) { m.dataset = parseDataset(r.child(k)); },
-       [](E& out, const Manifest& m) { emitDataset(out, m.dataset); }},
-      {"matching", [](YamlReader& r, const char* k, Manifest& m) { m.matching = r.getChoice(k, m.matching, enumNames<MatchMetric>()); },
-       [](E& out, const Manifest& m) { out << m.matching; }},
-      {"descriptors", [](YamlReader& r, const char* k, Manifest& m) { m.descriptors = parsePluginList(r, k, true); },
-       [](E& out, const Manifest& m) { emitPluginList(out, m.descriptors); }},
-      {"attacks", [](YamlReader& r, const char* k, Manifest& m) { parseAttacks(r.child(k), m.attacks); },
-       [](E& out, const Manifest& m) { emitAttacks(out, m.attacks); }},
-      {"scenario", [](YamlReader& r, const char* k, Manifest& m) { m.scenario = parseScenario(r.child(k)); },
-       [](E& out, const Manifest& m) { emitScenario(out, m.scenario); }},
-      {"methods", [](YamlReader& r, const char* k, Manifest& m) { parseMethods(r, k, m.methods); },
-       [](E& out, const Manifest& m) { emitMethods(out, m.methods); }},
-      {"metrics", [](YamlReader& r, const char* k, Manifest& m) { m.lov_threshold = parseMetrics(r.child(k), m.lov_threshold); },
-       [](E& out, const Manifest& m) { emitMetrics(out, m.lov_threshold); }},
-      {"ablation", [](YamlReader& r, const char* k, Manifest& m) { parseAblation(r.child(k), m.ablation); },
-       [](E& out, const Manifest& m) { emitAblation(out, m.ablation); }},
-      {"calibration", [](YamlReader& r, const char* k, Manifest& m) { m.calibration = parseCalibration(r.child(k)); },
-       [](E& out, const Manifest& m) { emitCalibration(out, m.calibration); }},
-      {"evaluation", [](YamlReader& r, const char* k, Manifest& m) { m.evaluation = parseEvaluation(r.child(k)); },
-       [](E& out, const Manifest& m) { emitEvaluation(out, m.evaluation); }},
-      // Expanded into runs before parsing; each run's resolved manifest is one point.
-      {"sweep", [](YamlReader& r, const char* k, Manifest&) { r.raw(k); }, {}},
-  };
-  return keys;
+  return {{"output", [](YamlReader& r, const std::string& k, Manifest& m) { m.output = expandEnv(r.getString(k, "results/" + m.name)); },
+           [](E& out, const Manifest& m) { out << m.output.string(); }},
+          {"cache_dir",
+           [](YamlReader& r, const std::string& k, Manifest& m) {
+             const char* home = std::getenv("HOME");
+             m.cache_dir = expandEnv(r.getString(k, std::string(home ? home : ".") + "/.cache/advpr"));
+           },
+           [](E& out, const Manifest& m) { out << m.cache_dir.string(); }},
+          {"plugin_path",
+           [](YamlReader& r, const std::string& k, Manifest& m) {
+             for (const auto& p : r.getStringList(k)) m.plugin_path.push_back(resolvePath(p, r.dirOf(k)));
+           },
+           [](E& out, const Manifest& m) {
+             out << YAML::Flow << YAML::BeginSeq;
+             for (const auto& p : m.plugin_path) out << p.string();
+             out << YAML::EndSeq;
+           }}};
+}
+
+// report: true | false | all (every sweep point's own report too).
+ManifestField reportField() {
+  return {"report",
+          [](YamlReader& r, const std::string& k, Manifest& m) {
+            const YAML::Node node = r.raw(k);
+            m.report_points = node && node.IsScalar() && node.Scalar() == "all";
+            m.report = m.report_points || r.getBool(k, true);
+          },
+          [](YAML::Emitter& out, const Manifest& m) {
+            if (m.report_points) out << "all";
+            else out << m.report;
+          }};
+}
+
+const Section<Manifest>& manifestSection() {
+  using E = YAML::Emitter;
+  using M = Manifest;
+  static const Section<M> metrics{{field::real("lov_threshold", &M::lov_threshold, 0.0, 1.0)}};
+  static const Section<M> table = [] {
+    Section<M> t;
+    t.fields = {{"name", [](YamlReader& r, const std::string& k, M& m) { m.name = r.getString(k, m.file.stem().string()); },
+                 [](E& out, const M& m) { out << m.name; }},
+                field::named("kind", &M::kind), field::integer("seed", &M::seed, 0, INT64_MAX),
+                field::integer("trials", &M::trials, 1, 1000000), field::integer("threads", &M::threads, 0, 1024)};
+    for (auto& f : folderFields()) t.fields.push_back(std::move(f));
+    t.fields.push_back(reportField());
+    for (auto& f : std::vector<ManifestField>{
+             field::section("dataset", &M::dataset, datasetSection()),
+             field::oneOf("matching", &M::matching, enumNames<MatchMetric>()),
+             {"descriptors", [](YamlReader& r, const std::string& k, M& m) { m.descriptors = parsePluginList(r, k, true); },
+              [](E& out, const M& m) { emitPluginList(out, m.descriptors); }},
+             field::section("attacks", &M::attacks, attacksSection()),
+             field::section("scenario", &M::scenario, scenarioSection()),
+             {"methods", [](YamlReader& r, const std::string& k, M& m) { parseMethods(r, k.c_str(), m.methods); },
+              [](E& out, const M& m) { emitMethods(out, m.methods); }},
+             field::group("metrics", metrics), field::section("ablation", &M::ablation, ablationSection()),
+             field::section("calibration", &M::calibration, calibrationSection()),
+             field::section("evaluation", &M::evaluation, evaluationSection()),
+             // Expanded into runs before parsing; each run's resolved manifest is one point.
+             {"sweep", [](YamlReader& r, const std::string& k, M&) { r.raw(k); }, {}}})
+      t.fields.push_back(std::move(f));
+    return t;
+  }();
+  return table;
 }
 
 }  // namespace
@@ -98,8 +98,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   Manifest m;
   m.file = file;
   YamlReader r(root, "", file);
-  for (const auto& key : manifestKeys()) key.parse(r, key.key, m);
-  r.finish();
+  parseInto(r, manifestSection(), m);
   // Checks across keys.
   if (m.descriptors.empty()) fail("{}: 'descriptors' must list at least one descriptor", file.string());
   if (m.attacks.list.empty()) fail("{}: attacks.list must name at least one attack", file.string());
@@ -131,14 +130,39 @@ Manifest loadManifest(const fs::path& file, const std::vector<std::string>& over
 
 std::string resolvedManifestYaml(const Manifest& m) {
   YAML::Emitter out;
-  out << YAML::BeginMap;
-  for (const auto& key : manifestKeys()) {
-    if (!key.emit) continue;
-    out << YAML::Key << key.key << YAML::Value;
-    key.emit(out, m);
-  }
-  out << YAML::EndMap;
+  emitSection(out, manifestSection(), m);
   return std::string(out.c_str()) + "\n";
+}
+
+namespace {
+template <typename M, typename Use, typename Visit>
+void visitUses(M& m, Visit&& visit) {
+  for (auto& d : m.descriptors) {
+    visit(PluginKind::Descriptor, d);
+    if (!d.defence) continue;
+    if constexpr (std::is_const_v<M>) {
+      visit(PluginKind::Defence, *d.defence);
+    } else {
+      auto copy = std::make_shared<PluginUse>(*d.defence);
+      visit(PluginKind::Defence, *copy);
+      d.defence = std::move(copy);
+    }
+  }
+  for (auto& a : m.attacks.list) visit(PluginKind::Attack, a);
+  for (auto& method : m.methods) {
+    if (method.detector) visit(PluginKind::Detector, *method.detector);
+    visit(PluginKind::Navigator, method.navigator);
+    if (method.matcher) visit(PluginKind::Matcher, *method.matcher);
+    if (method.defence) visit(PluginKind::Defence, *method.defence);
+  }
+}
+}  // namespace
+
+void forEachPluginUse(const Manifest& m, const std::function<void(PluginKind, const PluginUse&)>& visit) {
+  visitUses<const Manifest, const PluginUse>(m, visit);
+}
+void forEachPluginUse(Manifest& m, const std::function<void(PluginKind, PluginUse&)>& visit) {
+  visitUses<Manifest, PluginUse>(m, visit);
 }
 
 const char* toString(RejectedEstimate mode) { return enumName(mode); }

@@ -228,16 +228,17 @@ Described describeDataset(const Registry& registry, const PluginUse& use, const 
   return described;
 }
 
+AttackEntry buildAttack(const Registry& registry, const PluginUse& use, AttackSpace space) {
+  std::shared_ptr<const Attack> attack = build<Attack>(registry, PluginKind::Attack, use);
+  if (!supports(attack->space(), space))
+    fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, toString(space));
+  const LoadedPlugin* loaded = registry.find(PluginKind::Attack, use.plugin);
+  return {use.label, attack, use.plugin, loaded ? loaded->library.string() : std::string()};
+}
+
 std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m) {
   std::vector<AttackEntry> out;
-  const AttackSpace wanted = m.attacks.space;
-  for (const auto& use : m.attacks.list) {
-    std::shared_ptr<const Attack> attack = build<Attack>(registry, PluginKind::Attack, use);
-    if (!supports(attack->space(), wanted))
-      fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, toString(m.attacks.space));
-    const LoadedPlugin* loaded = registry.find(PluginKind::Attack, use.plugin);
-    out.push_back({use.label, attack, use.plugin, loaded ? loaded->library.string() : std::string()});
-  }
+  for (const auto& use : m.attacks.list) out.push_back(buildAttack(registry, use, m.attacks.space));
   return out;
 }
 

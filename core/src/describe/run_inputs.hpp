@@ -45,6 +45,8 @@ struct Described {
 };
 Described describeDataset(const Registry& registry, const PluginUse& use, const Dataset& data,
                           const TraverseHashes& hashes, const DescribeSettings& settings, std::ostream* log);
+// An attack entry built, failing where it does not work in `space`.
+AttackEntry buildAttack(const Registry& registry, const PluginUse& use, AttackSpace space);
 std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m);
 
 struct RunInputs {

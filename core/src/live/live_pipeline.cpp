@@ -1,4 +1,5 @@
 #include <advpr/live.hpp>
+#include "loop/seen_query.hpp"
 
 #include "describe/run_inputs.hpp"
 #include "loop/detector_stage.hpp"
@@ -75,6 +76,11 @@ struct LivePipeline::State {
   }
 
   LiveStep finish(const Match& nearest, double odometry, std::chrono::steady_clock::time_point start);
+
+ private:
+  void decideState();
+  Match believedMatch(const Match& nearest);
+  void detect(const Match& believed, LiveStep& out);
 };
 
 LivePipeline::LivePipeline(const std::filesystem::path& manifest, Registry& registry, const LiveOptions& o)
@@ -165,11 +171,8 @@ LiveStep LivePipeline::stepBatchFrame(int frame, double odometry) {
   return s.finish(s.desc->index->clean(frame), odometry, start);
 }
 
-LiveStep LivePipeline::State::finish(const Match& nearest, double odometry,
-                                     std::chrono::steady_clock::time_point start) {
-  if (!std::isfinite(odometry)) fail("live frame {}: the odometry is not a finite number ({})", step, odometry);
-  odometer += odometry;
-  // The navigator chooses this step's state from the last step's report (as in the loop).
+// The navigator chooses this step's state from the last step's report (as in the loop).
+void LivePipeline::State::decideState() {
   NavigatorObservation obs;
   obs.step = step;
   obs.previous_state = state;
@@ -179,48 +182,52 @@ LiveStep LivePipeline::State::finish(const Match& nearest, double odometry,
   if (next < 0 || next >= static_cast<int>(setup.states.size()))
     fail("{}: chose state {}, but only {} states are declared", describe(navigator_call), next, setup.states.size());
   state = next;
+}
 
+// The place the robot believes it sees: the matcher's estimate, or the nearest reference.
+Match LivePipeline::State::believedMatch(const Match& nearest) {
+  if (!matcher) return nearest;
   const int references = static_cast<int>(distances.size());
-  Match believed = nearest;
-  if (matcher) {
-    MatcherObservation row;
-    row.step = step;
-    row.distances = distances.data();
-    row.reference_count = references;
-    row.nearest = nearest;
-    row.odometer = odometer;
-    const PlaceEstimate e = guarded(matcher_call, "observe", [&] { return matcher->observe(row); });
-    if (e.reference < 0 || e.reference >= references || !std::isfinite(e.score))
-      fail("{}: returned reference {} (of {}) with score {}", describe(matcher_call), e.reference, references, e.score);
-    believed = Match{e.reference, e.score, e.second_score};
-  }
-  const auto& positions = in.data().reference_position;
+  MatcherObservation row;
+  row.step = step;
+  row.distances = distances.data();
+  row.reference_count = references;
+  row.nearest = nearest;
+  row.odometer = odometer;
+  const PlaceEstimate e = guarded(matcher_call, "observe", [&] { return matcher->observe(row); });
+  if (e.reference < 0 || e.reference >= references || !std::isfinite(e.score))
+    fail("{}: returned reference {} (of {}) with score {}", describe(matcher_call), e.reference, references, e.score);
+  return Match{e.reference, e.score, e.second_score};
+}
+
+// The detector's report on the believed match, with the robot's belief (no ground truth).
+void LivePipeline::State::detect(const Match& believed, LiveStep& out) {
+  const SeenQuery seen = seenQuery(query.data(), static_cast<int>(query.size()), distances.data(),
+                                   static_cast<int>(distances.size()), believed, out.position, nullptr);
+  const RobotBelief belief{tracker->lastFix(), tracker->odometrySinceFix(odometer), state,
+                           setup.advances[static_cast<std::size_t>(state)]};
+  const DetectionInput input = detectionInput(step, seen, belief, std::nullopt);
+  Rng rng = Rng::forEvent(m.seed, 0, kStreamDetector, static_cast<std::uint64_t>(step));
+  last_detection = guarded(detector_call, "detect", [&] { return detector->detect(input, rng); });
+  if (!std::isfinite(last_detection->score))
+    fail("{}: returned a non-finite score ({})", describe(detector_call), last_detection->score);
+  out.flagged = last_detection->attacked;
+  out.score = last_detection->score;
+}
+
+LiveStep LivePipeline::State::finish(const Match& nearest, double odometry,
+                                     std::chrono::steady_clock::time_point start) {
+  if (!std::isfinite(odometry)) fail("live frame {}: the odometry is not a finite number ({})", step, odometry);
+  odometer += odometry;
+  decideState();
+  const Match believed = believedMatch(nearest);
   LiveStep out;
   out.step = step;
   out.reference = believed.index;
   out.reference_name = in.data().reference.names.at(static_cast<std::size_t>(believed.index));
-  out.position = positions.at(static_cast<std::size_t>(believed.index));
+  out.position = in.data().reference_position.at(static_cast<std::size_t>(believed.index));
   out.distance = believed.distance;
-  if (detector) {
-    SeenQuery seen;
-    seen.query = query.data();
-    seen.dim = static_cast<int>(query.size());
-    seen.distances = distances.data();
-    seen.reference_count = references;
-    seen.matched_reference = believed.index;
-    seen.matched_position = out.position;
-    seen.best_distance = believed.distance;
-    seen.second_distance = believed.second_distance;
-    const RobotBelief belief{tracker->lastFix(), tracker->odometrySinceFix(odometer), state,
-                             setup.advances[static_cast<std::size_t>(state)]};
-    const DetectionInput input = detectionInput(step, seen, belief, std::nullopt);
-    Rng rng = Rng::forEvent(m.seed, 0, kStreamDetector, static_cast<std::uint64_t>(step));
-    last_detection = guarded(detector_call, "detect", [&] { return detector->detect(input, rng); });
-    if (!std::isfinite(last_detection->score))
-      fail("{}: returned a non-finite score ({})", describe(detector_call), last_detection->score);
-    out.flagged = last_detection->attacked;
-    out.score = last_detection->score;
-  }
+  if (detector) detect(believed, out);
   out.estimate = tracker->update(out.position, out.flagged, m.scenario.rejected_estimate, odometer);
   out.state = state;
   out.state_name = setup.states[static_cast<std::size_t>(state)];

@@ -10,25 +10,31 @@
 
 namespace advpr {
 
-std::vector<std::string> ablationGroups(const Manifest& m) {
+AblationSettings ablationSettings(const Manifest& m) {
+  AblationSettings s{m.ablation, {}, m.attacks.space == AttackSpace::Image, m.seed, m.threads};
+  for (const auto& a : m.attacks.list) s.attack_labels.push_back(a.label);
+  return s;
+}
+
+std::vector<std::string> ablationGroups(const AblationSettings& s) {
   std::vector<std::string> groups{"clean"};
-  if (m.ablation.choose == AblationGroups::Each)
-    for (const auto& a : m.attacks.list) groups.push_back(a.label);
+  if (s.ablation.choose == AblationGroups::Each)
+    groups.insert(groups.end(), s.attack_labels.begin(), s.attack_labels.end());
   else
     groups.push_back("random");
   return groups;
 }
 
-int ablationJobs(const Manifest& m, int descriptors, int queries) {
-  const int groups = m.ablation.choose == AblationGroups::Each ? static_cast<int>(m.attacks.list.size()) + 1 : 2;
-  return m.attacks.space == AttackSpace::Image ? m.ablation.trials * queries : descriptors * m.ablation.trials * groups;
+int ablationJobs(const AblationSettings& s, int descriptors, int queries) {
+  const int groups = static_cast<int>(ablationGroups(s).size());
+  return s.image_space ? s.ablation.trials * queries : descriptors * s.ablation.trials * groups;
 }
 
 namespace {
 
 // One ablation's jobs: what every job reads, and how it computes its samples.
 struct AblationJobs {
-  const Manifest& m;
+  std::uint64_t seed;
   const Dataset& data;
   const std::vector<DescriptorData>& descs;
   const std::vector<AttackEntry>& attacks;
@@ -39,7 +45,7 @@ struct AblationJobs {
 
   // The draw for (trial, group, fraction, query): the same for every descriptor.
   Rng draw(int trial, int g, int f, int i) const {
-    return Rng::forEvent(m.seed, trial, kStreamAblation, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
+    return Rng::forEvent(seed, trial, kStreamAblation, (static_cast<std::uint64_t>(g) * nf + f) * nq + i);
   }
   const AttackEntry& attackFor(int g, Rng& rng) const {
     return attacks[each ? g - 1 : static_cast<int>(rng.below(attacks.size()))];
@@ -73,7 +79,7 @@ struct AblationJobs {
     for (int d = 0; d < nd; ++d) {
       std::vector<Rng> rngs;
       for (int k = 0; k < na; ++k)
-        rngs.push_back(Rng::forEvent(m.seed, trial, kStreamDefence,
+        rngs.push_back(Rng::forEvent(seed, trial, kStreamDefence,
                                      (static_cast<std::uint64_t>(k / nf + 1) * nf + k % nf) * nq + i));
       const FeatureMatrix vectors = describeImages(descs[d], attacked[d], true, rngs);
       for (int k = 0; k < na; ++k) errors[d].push_back(errorOf(descs[d].index->match(vectors.row(k).data()), i));
@@ -135,19 +141,23 @@ struct AblationJobs {
 
 }  // namespace
 
-AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
-                           const std::vector<AttackEntry>& attacks, const ImageData* images,
-                           const std::function<void(int done, int total)>& progress, int job_begin, int job_end) {
+AblationResult runAblation(const AblationInputs& in, const std::function<void(int done, int total)>& progress,
+                           int job_begin, int job_end) {
+  const AblationSettings& settings = in.settings;
+  const auto& descs = *in.descriptors;
+  const auto& attacks = *in.attacks;
+  const ImageData* images = in.images;
   AblationResult r;
   for (const auto& d : descs) r.descriptors.push_back(d.label);
-  r.groups = ablationGroups(m);
-  const bool each = m.ablation.choose == AblationGroups::Each;
+  r.groups = ablationGroups(settings);
+  const bool each = settings.ablation.choose == AblationGroups::Each;
   if (each && attacks.size() + 1 != r.groups.size())
     fail("internal: {} attacks built for the manifest's {}", attacks.size(), r.groups.size() - 1);
-  r.fractions = m.ablation.fractions;
-  const AblationJobs jobs_of{m, data, descs, attacks, images, r, each, static_cast<int>(data.query.size()),
-                             static_cast<int>(r.groups.size()), static_cast<int>(r.fractions.size()),
-                             static_cast<int>(descs.size()), m.ablation.trials};
+  r.fractions = settings.ablation.fractions;
+  const AblationJobs jobs_of{settings.seed, *in.data, descs, attacks, images, r, each,
+                             static_cast<int>(in.data->query.size()), static_cast<int>(r.groups.size()),
+                             static_cast<int>(r.fractions.size()), static_cast<int>(descs.size()),
+                             settings.ablation.trials};
   // Samples are stored by job index, so the result does not depend on the thread count.
   const int all_jobs = images ? jobs_of.trials * jobs_of.nq : jobs_of.nd * jobs_of.trials * jobs_of.ng;
   const int first = job_begin, last = job_end < 0 ? all_jobs : job_end;
@@ -165,7 +175,7 @@ AblationResult runAblation(const Manifest& m, const Dataset& data, const std::ve
   for (int start = 0; start < jobs; start += window) {
     const int stop = std::min(jobs, start + window);
     const auto ahead = batched ? jobs_of.attackAhead(first + start, first + stop) : std::vector<std::map<int, cv::Mat>>();
-    parallelFor(stop - start, m.threads, [&](int slot) {
+    parallelFor(stop - start, settings.threads, [&](int slot) {
       const int job = start + slot;
       if (images) jobs_of.imageJob(first + job, per_job[job], ahead.empty() ? nullptr : &ahead[slot]);
       else jobs_of.featureJob(first + job, per_job[job]);

@@ -9,19 +9,35 @@
 
 namespace advpr {
 
+// What the ablation reads of the manifest.
+struct AblationSettings {
+  AblationSpec ablation;                   // trials, shares, choose
+  std::vector<std::string> attack_labels;  // attacks.list, in order
+  bool image_space = false;                // attacks.space: image
+  std::uint64_t seed = 1;
+  int threads = 0;
+};
+AblationSettings ablationSettings(const Manifest& m);
+
+struct AblationInputs {
+  AblationSettings settings;
+  const Dataset* data = nullptr;
+  const std::vector<DescriptorData>* descriptors = nullptr;
+  const std::vector<AttackEntry>* attacks = nullptr;  // built from attacks.list, in order
+  const ImageData* images = nullptr;                  // set in image space
+};
+
 // Attacks every query of the traverse (Fig. 3/4 data): each attack (or a
-// uniformly drawn one) at each share of m.ablation, plus the clean group.
+// uniformly drawn one) at each share of the ablation, plus the clean group.
 // Work comes in jobs: per (descriptor, trial, group) in feature space, per
 // (trial, query) in image space (each attacked image described by every
 // descriptor); samples are written in job order, so runs over disjoint job
 // ranges [job_begin, job_end) concatenate to the run over all of them.
-AblationResult runAblation(const Manifest& m, const Dataset& data, const std::vector<DescriptorData>& descs,
-                           const std::vector<AttackEntry>& attacks, const ImageData* images,
-                           const std::function<void(int done, int total)>& progress = {}, int job_begin = 0,
-                           int job_end = -1);
+AblationResult runAblation(const AblationInputs& in, const std::function<void(int done, int total)>& progress = {},
+                           int job_begin = 0, int job_end = -1);
 // The ablation's groups: "clean", then each attack by its label (choose: each) or "random".
-std::vector<std::string> ablationGroups(const Manifest& m);
+std::vector<std::string> ablationGroups(const AblationSettings& s);
 // How many jobs runAblation has for `descriptors` descriptors and `queries` query frames.
-int ablationJobs(const Manifest& m, int descriptors, int queries);
+int ablationJobs(const AblationSettings& s, int descriptors, int queries);
 
 }  // namespace advpr

@@ -1,5 +1,6 @@
 #include "loop/detector_stage.hpp"
 #include "base/file_lock.hpp"
+#include "loop/seen_query.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +20,7 @@ PluginUse modelPerDescriptor(const PluginUse& detector, const std::string& descr
       const fs::path p(*path);
       named->second =
           (p.parent_path() / fmt::format("{}--{}{}", p.stem().string(), descriptor, p.extension().string())).string();
+      use.resolved.reset();  // resolved again with the descriptor's own model file
     }
   return use;
 }
@@ -113,16 +115,9 @@ const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, do
   } else {
     match = attackAndMatch(desc_, nullptr, *attack, i, fraction, rng, vector_, distances_.data());
   }
-  SeenQuery seen;
-  seen.query = vector_.data();
-  seen.dim = static_cast<int>(vector_.size());
-  seen.distances = distances_.data();
-  seen.reference_count = static_cast<int>(distances_.size());
-  seen.matched_reference = match.index;
-  seen.matched_position = data_.reference_position[match.index];
-  seen.best_distance = match.distance;
-  seen.second_distance = match.second_distance;
-  seen.image = images ? &image_ : nullptr;
+  const SeenQuery seen = seenQuery(vector_.data(), static_cast<int>(vector_.size()), distances_.data(),
+                                   static_cast<int>(distances_.size()), match, data_.reference_position[match.index],
+                                   images ? &image_ : nullptr);
   RobotBelief belief;
   if (i > 0) {
     belief.previous_estimate = data_.reference_position[desc_.index->clean(i - 1).index];
@@ -140,15 +135,6 @@ const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, do
 
 std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use) {
   return [&registry, use] { return build<Navigator>(registry, PluginKind::Navigator, use); };
-}
-
-void checkMethods(const Registry& registry, const Manifest& m) {
-  for (const auto& method : m.methods) {
-    if (method.detector) build<Detector>(registry, PluginKind::Detector, *method.detector);
-    build<Navigator>(registry, PluginKind::Navigator, method.navigator);
-    if (method.matcher) build<PlaceMatcher>(registry, PluginKind::Matcher, *method.matcher);
-    if (method.defence) build<Defence>(registry, PluginKind::Defence, *method.defence);
-  }
 }
 
 namespace {

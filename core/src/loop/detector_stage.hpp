@@ -48,8 +48,6 @@ class ExampleBuilder {
 // Methods with their detectors fitted (and trained) for every descriptor.
 std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest& m, const RunInputs& in,
                                         std::ostream* log);
-// Checks plugin names and parameters of every method (validate: nothing fitted).
-void checkMethods(const Registry& registry, const Manifest& m);
 
 // Trains every learned detector of the manifest (per descriptor) into its
 // model file; returns the files written.

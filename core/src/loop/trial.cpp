@@ -1,4 +1,5 @@
 #include "loop/trial.hpp"
+#include "loop/seen_query.hpp"
 
 #include "loop/position_tracker.hpp"
 
@@ -185,16 +186,8 @@ class TrialRunner {
 
   // The detector's verdict on this step's estimate (true: rejected).
   bool detect(int frame, const Observation& o, double odometer, const StepRecord& rec) {
-    SeenQuery seen;
-    seen.query = o.query;
-    seen.dim = static_cast<int>(desc_.query.cols());
-    seen.distances = o.distances;
-    seen.reference_count = static_cast<int>(desc_.reference.rows());
-    seen.matched_reference = o.believed.index;
-    seen.matched_position = o.position;
-    seen.best_distance = o.believed.distance;
-    seen.second_distance = o.believed.second_distance;
-    seen.image = o.image;
+    const SeenQuery seen = seenQuery(o.query, static_cast<int>(desc_.query.cols()), o.distances,
+                                     static_cast<int>(desc_.reference.rows()), o.believed, o.position, o.image);
     const RobotBelief belief{tracker_.lastFix(), tracker_.odometrySinceFix(odometer), state_,
                              sc_.states[state_].advance};
     std::optional<DetectionTruth> truth;

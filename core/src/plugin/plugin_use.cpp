@@ -8,7 +8,9 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use) {
+namespace {
+
+Params resolveNow(const Registry& registry, PluginKind kind, const PluginUse& use) {
   const LoadedPlugin* plugin = registry.find(kind, use.plugin);
   if (!plugin) {
     std::vector<std::string> known;
@@ -34,6 +36,18 @@ Params resolvePluginParams(const Registry& registry, PluginKind kind, const Plug
     Params::resolve(plugin->info.params, {{name, value}}, at->second);
   }
   return Params::resolve(plugin->info.params, given, use.where);
+}
+
+}  // namespace
+
+Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use) {
+  return use.resolved ? *use.resolved : resolveNow(registry, kind, use);
+}
+
+void resolvePluginUses(const Registry& registry, Manifest& m) {
+  forEachPluginUse(m, [&](PluginKind kind, PluginUse& use) {
+    use.resolved = std::make_shared<const Params>(resolveNow(registry, kind, use));
+  });
 }
 
 }  // namespace advpr

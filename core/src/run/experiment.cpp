@@ -260,6 +260,23 @@ std::vector<fs::path> trainDetectorsFromManifest(const fs::path& file, Registry&
   return trainDetectors(registry, m, inputs, log);
 }
 
+namespace {
+// Every plugin entry built as its interface: constructors run and parameters
+// checked, nothing fitted (validate); an attack also checked to work in attacks.space.
+void buildEveryPlugin(const Registry& registry, const Manifest& m) {
+  forEachPluginUse(m, [&](PluginKind kind, const PluginUse& use) {
+    switch (kind) {
+      case PluginKind::Descriptor: build<Descriptor>(registry, kind, use); break;
+      case PluginKind::Attack: buildAttack(registry, use, m.attacks.space); break;
+      case PluginKind::Detector: build<Detector>(registry, kind, use); break;
+      case PluginKind::Navigator: build<Navigator>(registry, kind, use); break;
+      case PluginKind::Defence: build<Defence>(registry, kind, use); break;
+      case PluginKind::Matcher: build<PlaceMatcher>(registry, kind, use); break;
+    }
+  });
+}
+}  // namespace
+
 int validateManifestFile(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides,
                          bool multirun) {
   // -m as `run -m` reads it: key=a,b,c overrides become a sweep.
@@ -272,12 +289,7 @@ int validateManifestFile(const fs::path& file, Registry& registry, const std::ve
     all.insert(all.end(), point.overrides.begin(), point.overrides.end());
     const Manifest m = parseManifest(loadManifestYaml(file, all), file);
     registry.loadDefault(m.plugin_path);
-    for (const auto& d : m.descriptors) {
-      build<Descriptor>(registry, PluginKind::Descriptor, d);
-      if (d.defence) build<Defence>(registry, PluginKind::Defence, *d.defence);
-    }
-    buildAttacks(registry, m);
-    checkMethods(registry, m);
+    buildEveryPlugin(registry, m);
     loadDataset(m.dataset);
   }
   return static_cast<int>(points.size());

@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // 3: each run holds its studies' part shapes (Study::shape) and the part identity (result_hash).
-constexpr const char* kPlanFormat = "advpr-plan/3";
+// 4: written member by member (ADVPR_JSON_FIELDS): a run's identity is "id".
+constexpr const char* kPlanFormat = "advpr-plan/4";
 
 // What a finished run depends on besides its resolved manifest: the bytes of
 // every data file, of every plugin library it loads and of every file a
@@ -57,17 +58,7 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
       if (!path.empty() && fs::is_regular_file(path, ec)) h.add(digest(path));
     }
   };
-  for (const auto& d : m.descriptors) {
-    addUse(PluginKind::Descriptor, d);
-    if (d.defence) addUse(PluginKind::Defence, *d.defence);
-  }
-  for (const auto& a : m.attacks.list) addUse(PluginKind::Attack, a);
-  for (const auto& method : m.methods) {
-    if (method.detector) addUse(PluginKind::Detector, *method.detector);
-    addUse(PluginKind::Navigator, method.navigator);
-    if (method.matcher) addUse(PluginKind::Matcher, *method.matcher);
-    if (method.defence) addUse(PluginKind::Defence, *method.defence);
-  }
+  forEachPluginUse(m, addUse);
   return h.hex();
 }
 
@@ -90,48 +81,12 @@ std::string resultHash(const Registry& registry, const Manifest& m) {
     t->features.clear();
     t->positions.clear();
   }
-  auto withoutPaths = [&](PluginKind kind, PluginUse& use) {
+  forEachPluginUse(r, [&](PluginKind kind, PluginUse& use) {
     if (const LoadedPlugin* plugin = registry.find(kind, use.plugin))
       for (const auto& spec : plugin->info.params)
         if (spec.is_path && use.params.count(spec.name)) use.params[spec.name] = std::string();
-  };
-  auto optional = [&](PluginKind kind, std::optional<PluginUse>& use) {
-    if (use) withoutPaths(kind, *use);
-  };
-  for (auto& d : r.descriptors) {
-    withoutPaths(PluginKind::Descriptor, d);
-    if (d.defence) {  // shared with the manifest: a copy
-      auto copy = std::make_shared<PluginUse>(*d.defence);
-      withoutPaths(PluginKind::Defence, *copy);
-      d.defence = copy;
-    }
-  }
-  for (auto& a : r.attacks.list) withoutPaths(PluginKind::Attack, a);
-  for (auto& method : r.methods) {
-    withoutPaths(PluginKind::Navigator, method.navigator);
-    optional(PluginKind::Detector, method.detector);
-    optional(PluginKind::Matcher, method.matcher);
-    optional(PluginKind::Defence, method.defence);
-  }
+  });
   return Hasher().add("result").add(resolvedManifestYaml(r)).hex();
-}
-
-// Every plugin the run names, nested ones included, resolved before anything
-// is written or computed (an unknown defence of descriptor 1 failed only
-// after descriptor 0's units ran, leaving plan.json behind).
-void checkPluginUses(const Registry& registry, const Manifest& m) {
-  auto check = [&](PluginKind kind, const PluginUse& use) { (void)resolvePluginParams(registry, kind, use); };
-  for (const auto& d : m.descriptors) {
-    check(PluginKind::Descriptor, d);
-    if (d.defence) check(PluginKind::Defence, *d.defence);
-  }
-  for (const auto& a : m.attacks.list) check(PluginKind::Attack, a);
-  for (const auto& method : m.methods) {
-    check(PluginKind::Navigator, method.navigator);
-    if (method.detector) check(PluginKind::Detector, *method.detector);
-    if (method.matcher) check(PluginKind::Matcher, *method.matcher);
-    if (method.defence) check(PluginKind::Defence, *method.defence);
-  }
 }
 
 std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
@@ -170,9 +125,9 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     // A single run without sweep overrides is the manifest parsed above.
     const bool as_base = points.size() == 1 && points[i].overrides.empty() && split.swept.empty();
     prepared.manifest = as_base ? base : parseManifest(loadManifestYaml(file, run_overrides), file);
+    registry.loadDefault(prepared.manifest.plugin_path);
+    resolvePluginUses(registry, prepared.manifest);  // once: every later stage reads use.resolved
     const Manifest& m = prepared.manifest;
-    registry.loadDefault(m.plugin_path);
-    checkPluginUses(registry, m);
     prepared.listed.data = std::make_shared<const Dataset>(loadDataset(m.dataset));
     const Dataset& data = *prepared.listed.data;
     prepared.listed.hashes = hashTraverses(data, m.cache_dir);
@@ -208,19 +163,10 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
 }
 
 std::string planJson(const Plan& plan) {
-  Json runs = Json::array();
-  for (const auto& r : plan.runs) {
-    runs.push_back(Json{{"output", r.output.string()}, {"identity", r.id},     {"report", r.report},
-                        {"descriptors", r.descriptors},     {"units", r.units}, {"protocol", r.protocol},
-                        {"shapes", r.shapes}});
-  }
-  return Json{{"format", kPlanFormat},
-              {"command", plan.command},
-              {"base_output", plan.base_output.string()},
-              {"sweep", plan.sweep},
-              {"report", plan.report},
-              {"runs", runs}}
-             .dump(1) + "\n";
+  Json j{{"format", kPlanFormat}};
+  const Json body = plan;  // named: items() of a temporary would outlive it
+  for (const auto& [key, value] : body.items()) j[key] = value;
+  return j.dump(1) + "\n";
 }
 
 Plan readPlan(const fs::path& plan_file) {
@@ -233,23 +179,9 @@ Plan readPlan(const fs::path& plan_file) {
     if (j.at("format") != kPlanFormat)
       fail("{}: format '{}' is not {}; merge it with the advpr that wrote it", plan_file.string(),
            j.at("format").dump(), kPlanFormat);
-    Plan plan;
-    plan.command = j.at("command").get<PlanCommand>();
-    plan.base_output = j.at("base_output").get<std::string>();
-    plan.sweep = j.at("sweep").get<bool>();
-    plan.report = j.at("report").get<bool>();
-    for (const auto& r : j.at("runs")) {
-      RunPlan run;
-      run.output = r.at("output").get<std::string>();
-      run.id = r.at("identity").get<RunIdentity>();
-      run.protocol = r.value("protocol", std::string());
-      run.report = r.at("report").get<bool>();
-      run.descriptors = r.at("descriptors").get<std::vector<std::string>>();
-      run.units = r.at("units").get<std::vector<WorkUnit>>();
-      run.shapes = r.at("shapes");
+    Plan plan = j.get<Plan>();
+    for (const auto& run : plan.runs)
       for (const auto& u : run.units) studyNamed(u.study, plan_file.string());  // one this advpr knows
-      plan.runs.push_back(std::move(run));
-    }
     return plan;
   } catch (const Json::exception& e) {
     fail("{} is not a readable plan ({}); re-run the shards to write it again", plan_file.string(), e.what());

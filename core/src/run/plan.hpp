@@ -50,6 +50,7 @@ struct PlanCommand {
   int shards = 1;                      // N of --shard K/N (or MPI ranks)
 };
 ADVPR_JSON_FIELDS(PlanCommand, manifest, overrides, multirun, shards)
+ADVPR_JSON_FIELDS(RunPlan, id, output, report, descriptors, units, protocol, shapes)
 
 struct Plan {
   PlanCommand command;
@@ -58,6 +59,7 @@ struct Plan {
   bool report = false;
   std::vector<RunPlan> runs;
 };
+ADVPR_JSON_FIELDS(Plan, command, base_output, sweep, report, runs)
 
 // In memory beside the plan: the parsed manifest of each run, for executing it.
 struct PreparedRun {

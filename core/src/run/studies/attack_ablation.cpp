@@ -99,14 +99,14 @@ class AttackAblationStudy final : public Study {
       }
     };
     if (m.attacks.space == AttackSpace::Image)
-      addBlocks(-1, ablationJobs(m, nd, static_cast<int>(queries)), groups * fractions * nd * kImageStepCost);
+      addBlocks(-1, ablationJobs(ablationSettings(m), nd, static_cast<int>(queries)), groups * fractions * nd * kImageStepCost);
     else
       for (int d = 0; d < nd; ++d)
-        addBlocks(d, ablationJobs(m, 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);
+        addBlocks(d, ablationJobs(ablationSettings(m), 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);
   }
 
   Json shape(const Manifest& m, std::size_t queries) const override {
-    return Json{{"groups", ablationGroups(m)},
+    return Json{{"groups", ablationGroups(ablationSettings(m))},
                 {"fractions", m.ablation.fractions},
                 {"trials", m.ablation.trials},
                 {"descriptors", m.descriptors.size()},
@@ -126,8 +126,9 @@ class AttackAblationStudy final : public Study {
   }
 
   UnitOutcome execute(const StudyInputs& s, const WorkUnit& unit, const UnitProgress& progress) const override {
-    AblationResult part = runAblation(s.manifest, s.inputs.data(), s.inputs.descriptors, s.inputs.attacks,
-                                      s.inputs.imageData(), progress, unit.begin, unit.end);
+    const AblationInputs in{ablationSettings(s.manifest), &s.inputs.data(), &s.inputs.descriptors, &s.inputs.attacks,
+                            s.inputs.imageData()};
+    AblationResult part = runAblation(in, progress, unit.begin, unit.end);
     const auto steps = static_cast<long long>(part.samples.size());
     return {std::move(part), steps};
   }

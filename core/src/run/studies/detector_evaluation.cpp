@@ -9,6 +9,15 @@
 
 namespace advpr {
 
+// A part's groups member by member (ROC points and operating points as
+// objects: a few thousand per run; the scores, millions, go as bytes).
+namespace metrics {
+ADVPR_JSON_FIELDS(RocPoint, threshold, fpr, tpr)
+}  // namespace metrics
+ADVPR_JSON_FIELDS(OperatingPoint, target_fpr, threshold, tpr, tpr_low, tpr_high, fpr, fpr_low, fpr_high)
+ADVPR_JSON_FIELDS(DetectionGroup, descriptor, detector, attack, fraction, table_row, share_row, auc, auc_low, auc_high,
+                  pr_auc, pr_auc_low, pr_auc_high, clean_examples, attacked_examples, roc, points)
+
 namespace {
 
 DetectorEvaluationInputs evaluationInputs(const Manifest& m, const RunInputs& inputs,
@@ -42,31 +51,6 @@ class DetectorEvaluationMerge final : public StudyMerge {
   const RunPlan& run_;
   StudyOutput out_;
 };
-
-Json groupJson(const DetectionGroup& g) {
-  return Json{{"descriptor", g.descriptor}, {"detector", g.detector}, {"attack", g.attack}, {"fraction", g.fraction},
-              {"table_row", g.table_row}, {"share_row", g.share_row}, {"auc", g.auc}, {"auc_low", g.auc_low},
-              {"auc_high", g.auc_high}, {"pr_auc", g.pr_auc}, {"pr_auc_low", g.pr_auc_low},
-              {"pr_auc_high", g.pr_auc_high}, {"clean_examples", g.clean_examples},
-              {"attacked_examples", g.attacked_examples}, {"roc", bytesOf(g.roc)}, {"points", bytesOf(g.points)}};
-}
-
-DetectionGroup groupFrom(const Json& j, const std::filesystem::path& file) {
-  DetectionGroup g;
-  for (auto [key, field] : {std::pair{"descriptor", &g.descriptor}, {"detector", &g.detector}, {"attack", &g.attack},
-                            {"fraction", &g.fraction}})
-    *field = j.at(key).get<std::string>();
-  g.table_row = j.at("table_row").get<bool>();
-  g.share_row = j.at("share_row").get<bool>();
-  for (auto [key, field] : {std::pair{"auc", &g.auc}, {"auc_low", &g.auc_low}, {"auc_high", &g.auc_high},
-                            {"pr_auc", &g.pr_auc}, {"pr_auc_low", &g.pr_auc_low}, {"pr_auc_high", &g.pr_auc_high}})
-    *field = j.at(key).get<double>();
-  g.clean_examples = j.at("clean_examples").get<std::uint64_t>();
-  g.attacked_examples = j.at("attacked_examples").get<std::uint64_t>();
-  g.roc = valuesOf<metrics::RocPoint>(j.at("roc"), file);
-  g.points = valuesOf<OperatingPoint>(j.at("points"), file);
-  return g;
-}
 
 class DetectorEvaluationStudy final : public Study {
  public:
@@ -112,12 +96,10 @@ class DetectorEvaluationStudy final : public Study {
 
   Json payloadJson(const PartPayload& payload) const override {
     const auto& r = std::get<DetectorEvaluationResult>(payload);
-    Json groups = Json::array();
-    for (const auto& g : r.groups) groups.push_back(groupJson(g));
     return Json{{"dataset", r.dataset}, {"protocol", r.protocol}, {"evaluation_queries", r.evaluation_queries},
                 {"tuning_queries", r.tuning_queries}, {"fractions", r.fractions}, {"target_fpr", r.target_fpr},
                 {"descriptors", r.descriptors}, {"detectors", r.detectors}, {"attacks", r.attacks},
-                {"scores", bytesOf(r.scores)}, {"groups", groups}};
+                {"scores", bytesOf(r.scores)}, {"groups", r.groups}};
   }
   PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const override {
     DetectorEvaluationResult r;
@@ -131,7 +113,7 @@ class DetectorEvaluationStudy final : public Study {
                               {"attacks", &r.attacks}})
       *field = j.at(key).get<std::vector<std::string>>();
     r.scores = valuesOf<DetectorScore>(j.at("scores"), file);
-    for (const auto& g : j.at("groups")) r.groups.push_back(groupFrom(g, file));
+    r.groups = j.at("groups").get<std::vector<DetectionGroup>>();
     return r;
   }
 };
