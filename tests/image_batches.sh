@@ -4,7 +4,8 @@
 # per-query reference path (ADVPR_PER_QUERY_MATCHING=1, or `batch: 1`: each
 # image described alone, on first use),
 # with random image and feature defences and a matcher that reads distance
-# rows. Corridor (../shared, skipped when absent): the SqueezeNet onnx
+# rows; the attacked images kept across descriptor units give the numbers
+# of attacking them again. Corridor (../shared, skipped when absent): the SqueezeNet onnx
 # descriptor (at 160x120: the batching, not the network's size, is under
 # test) with batch 16 gives the matches and errors of batch 1, paradigm
 # and ablation (its vectors differ by OpenCV's batch rounding, ~1e-7).
@@ -23,8 +24,18 @@ common=(trials=3 report=false "cache_dir=$work/cache" attacks.space=image
                 {plugin: hog, name: hog+clip, params: {width: 32, height: 24, cell: 8}, defence: {plugin: clip}}]"
   "methods=[{name: baseline, navigator: {plugin: fixed}},
             {name: seq, navigator: {plugin: fixed}, matcher: {plugin: seqslam}}]")
-"$advpr" run "$src/experiments/default.yaml" "${common[@]}" "output=$work/batched" >/dev/null 2>"$work/log" \
-  || { cat "$work/log"; exit 1; }
+"$advpr" run "$src/experiments/default.yaml" "${common[@]}" "output=$work/batched" >/dev/null 2>"$work/shared.log" \
+  || { cat "$work/shared.log"; exit 1; }
+# Each descriptor is its own work unit; the images an attack made for the
+# first are kept for the others (ADVPR_SHARED_IMAGES_MB, 0: none kept) and
+# give the same numbers as attacking them again.
+grep -q "reused from another descriptor" "$work/shared.log" \
+  || { cat "$work/shared.log"; echo "FAIL: no descriptor reused the first one's attacked images"; exit 1; }
+ADVPR_SHARED_IMAGES_MB=0 "$advpr" run "$src/experiments/default.yaml" "${common[@]}" "output=$work/unshared" \
+  >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
+! grep -q "reused from another descriptor" "$work/log" || { echo "FAIL: ADVPR_SHARED_IMAGES_MB=0 still reused images"; exit 1; }
+same "$work/batched" "$work/unshared" trials.csv table2.csv summary.csv ablation.csv
+echo "generated route: images kept across descriptors = attacked again"
 ADVPR_PER_QUERY_MATCHING=1 "$advpr" run "$src/experiments/default.yaml" "${common[@]}" "output=$work/per-query" \
   >/dev/null 2>"$work/log" || { cat "$work/log"; exit 1; }
 same "$work/batched" "$work/per-query" trials.csv table2.csv summary.csv ablation.csv

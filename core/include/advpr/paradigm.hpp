@@ -87,9 +87,14 @@ struct MethodFactory {
   Origin detector_origin, navigator_origin, matcher_origin;
 };
 
+class SharedAttackedImages;  // loop/shared_images.hpp
+
 struct ParadigmInputs {
   const std::vector<DescriptorData>* descriptors = nullptr;
   const ImageData* images = nullptr;  // set: attacks run in image space
+  // Image space: attacked images kept across the run's descriptor units
+  // (null: every unit attacks its own).
+  SharedAttackedImages* shared_images = nullptr;
   std::vector<double> reference_position, query_position;
   double tolerance = 1.0;
   std::string unit = "frames";

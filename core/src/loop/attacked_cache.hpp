@@ -6,6 +6,8 @@
 #include <advpr/error.hpp>
 #include <advpr/paradigm.hpp>
 
+#include "loop/shared_images.hpp"
+
 #include <algorithm>
 #include <map>
 #include <vector>
@@ -49,11 +51,13 @@ class AttackedImageCache {
     auto& images = images_[attack.attack->queriesDescriptor() ? &target : nullptr];
     if (images.empty()) images.resize(in_.query_position.size());  // nothing is allocated in feature space
     cv::Mat& image = images[i];
-    if (image.empty()) {
-      Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
-      image = attackQueryImage(*in_.images, attack, i, draw.fraction, rng, &target);
-      ++made_;
-    }
+    if (!image.empty()) return image;
+    SharedAttackedImages* shared = attack.attack->queriesDescriptor() ? nullptr : in_.shared_images;
+    if (auto kept = shared ? shared->image(trial_, i) : std::nullopt) return image = *kept;
+    Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
+    image = attackQueryImage(*in_.images, attack, i, draw.fraction, rng, &target);
+    ++made_;
+    if (shared) shared->keepImage(trial_, i, image);
     return image;
   }
 
@@ -73,9 +77,16 @@ class AttackedImageCache {
           fractions.push_back(draws[i].fraction);
           rngs.push_back(Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i));
         }
-      auto attacked = attackQueryImages(*in_.images, in_.attacks[a], todo, fractions, rngs);
-      for (std::size_t j = 0; j < todo.size(); ++j) images[todo[j]] = std::move(attacked[j]);
-      made_ += static_cast<long long>(todo.size());
+      if (todo.empty()) continue;
+      // Another descriptor's unit may have made this very batch (attacksAhead: the attack queries no descriptor).
+      auto kept = in_.shared_images ? in_.shared_images->batch(trial_, static_cast<int>(a)) : std::nullopt;
+      if (kept && kept->size() != todo.size()) fail("internal: a kept batch of {} images for {} queries", kept->size(), todo.size());
+      if (!kept) {
+        kept = attackQueryImages(*in_.images, in_.attacks[a], todo, fractions, rngs);
+        made_ += static_cast<long long>(todo.size());
+        if (in_.shared_images) in_.shared_images->keepBatch(trial_, static_cast<int>(a), *kept);
+      }
+      for (std::size_t j = 0; j < todo.size(); ++j) images[todo[j]] = (*kept)[j];
     }
   }
   // How many images the attacks made.

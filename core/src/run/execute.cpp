@@ -9,6 +9,7 @@
 #include <advpr/interrupt.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 
 namespace advpr {
 
@@ -108,10 +109,25 @@ UnitExecutor::Group& UnitExecutor::groupFor(const RunPlan& run, const PreparedRu
   return *group_;
 }
 
+// Attacked images kept for a run's other descriptors: at most this many
+// bytes (ADVPR_SHARED_IMAGES_MB, default 1024 MB; 0 keeps none).
+std::size_t sharedImageBudget() {
+  const char* mb = std::getenv("ADVPR_SHARED_IMAGES_MB");
+  char* end = nullptr;
+  const unsigned long long value = mb && *mb ? std::strtoull(mb, &end, 10) : 1024;
+  if (mb && *mb && (*end != '\0' || value > (1ull << 30)))
+    fail("ADVPR_SHARED_IMAGES_MB='{}' is not a number of megabytes; unset it or give e.g. 512", mb);
+  return static_cast<std::size_t>(value) << 20;
+}
+
 void UnitExecutor::compute(const RunPlan& run, const PreparedRun& prepared, const WorkUnit& unit,
                            const UnitProgress& progress) {
   Group& group = groupFor(run, prepared, unit);
-  const StudyInputs in{run, group.manifest, group.inputs, group.methods, registry_, log_};
+  if (shared_run_ != &run) {  // one run's images at a time
+    shared_images_ = std::make_unique<SharedAttackedImages>(sharedImageBudget());
+    shared_run_ = &run;
+  }
+  const StudyInputs in{run, group.manifest, group.inputs, group.methods, registry_, log_, shared_images_.get()};
   const auto u0 = Clock::now();
   UnitOutcome outcome = studyNamed(unit.study).execute(in, unit, progress);
   const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();

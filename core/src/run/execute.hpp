@@ -36,6 +36,8 @@ class UnitExecutor {
   Registry& registry_;
   std::ostream* log_;
   std::unique_ptr<Group> group_;
+  const RunPlan* shared_run_ = nullptr;  // the run shared_images_ holds images of
+  std::unique_ptr<SharedAttackedImages> shared_images_;
   std::size_t computed_ = 0;
 };
 

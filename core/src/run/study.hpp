@@ -5,6 +5,7 @@
 // run/studies/ and one line in studies.cpp (docs/architecture.md).
 #pragma once
 #include "describe/run_inputs.hpp"
+#include "loop/shared_images.hpp"
 #include "run/part.hpp"
 #include "run/plan.hpp"
 
@@ -40,6 +41,8 @@ struct StudyInputs {
   const std::vector<MethodFactory>& methods;  // built when a study of the group needsMethods()
   Registry& registry;
   std::ostream* log;
+  // Image space: attacked images kept across this run's descriptor groups in this process.
+  SharedAttackedImages* shared_images = nullptr;
 };
 
 using UnitProgress = std::function<void(int done, int count)>;

@@ -251,13 +251,17 @@ class ParadigmStudy final : public Study {
     ParadigmInputs in = paradigmInputs(s.manifest, s.inputs, s.methods);
     in.trial_begin = unit.begin;
     in.trial_end = unit.end;
+    in.shared_images = s.shared_images;
+    const long long reused_before = s.shared_images ? s.shared_images->reused() : 0;
     auto result = runParadigm(in, progress);
+    const long long reused = s.shared_images ? s.shared_images->reused() - reused_before : 0;
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     if (result.attacked_images > 0 && s.log)
-      *s.log << fmt::format("  image space: {} images attacked ({:.2f}/s) and {} attacked images described in {:.1f} s "
-                            "({:.1f} images/s, attacks and simulation included)\n",
-                            result.images_attacked, result.images_attacked / seconds, result.attacked_images, seconds,
-                            result.attacked_images / seconds);
+      *s.log << fmt::format("  image space: {} images attacked ({:.2f}/s){} and {} attacked images described in "
+                            "{:.1f} s ({:.1f} images/s, attacks and simulation included)\n",
+                            result.images_attacked, result.images_attacked / seconds,
+                            reused ? fmt::format(", {} reused from another descriptor", reused) : std::string(),
+                            result.attacked_images, seconds, result.attacked_images / seconds);
     addMatchedSimulations(s.registry, s.manifest, in, result, s.log);
     ParadigmPart part{result.methods, std::move(result.cells[0])};
     long long steps = 0;
