@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""How much of a gradient attack's time is in the compute kernels every
+engine must run, measured with PyTorch's profiler: the bound on what any
+engine built on the same kernels can gain over PyTorch eager.
+
+usage: /usr/bin/python3 bench/gradient_attack_kernels.py [--engine eager|frozen] [--only NAME,...] [--calls N]
+                                                         [--threads T]
+
+For each network of gradient_attack_throughput.py, PyTorch eager's FGSM
+(one image, as torchattacks runs it) is profiled over --calls calls after a
+warm-up. Each operator's own (self) CPU time is put in one of two groups:
+
+  kernels    the convolutions, matrix products, pooling and activations of
+             the forward pass and their input gradients -- the work an
+             attack is; advpr runs the same operators (LibTorch 1.13's
+             oneDNN and ATen kernels), only fewer of their copies.
+  the rest   batch norms (frozen away by advpr's engine), the autograd
+             engine, allocation, copies, the loss and the sign step.
+
+--engine eager profiles PyTorch eager as gradient_attack_throughput.py
+times it. --engine frozen profiles the TorchScript files advpr's fgsm
+attack loads, run as its engine runs them (torch.jit.freeze, channels_last
+input, glibc keeping freed memory: the script re-executes itself with
+MALLOC_MMAP_THRESHOLD_/MALLOC_TRIM_THRESHOLD_ as advpr's keepFreedMemory()
+sets them): what is left of advpr's step once its engine has removed what it
+can. Where that step is nearly all kernels, the engine has nothing more to
+remove, and its speed is the kernels' speed (gradient_attack_bound.py
+gives it as a share of this CPU's peak).
+"""
+import argparse
+import os
+import sys
+import tempfile
+
+import numpy as np
+import torch
+from torch.profiler import ProfilerActivity, profile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gradient_attack_throughput as throughput  # noqa: E402
+
+# Operators (and their backward) whose time is the attack's arithmetic.
+KERNELS = ("conv", "mkldnn", "addmm", "mm", "bmm", "matmul", "linear", "baddbmm", "max_pool", "avg_pool",
+           "adaptive_avg_pool", "relu", "threshold_backward", "hardtanh", "gelu", "softmax", "layer_norm",
+           "scaled_dot_product", "clamp", "pow", "upsample")
+REST_FIRST = ("batch_norm", "autograd", "copy", "empty", "fill", "zero")  # matched first: never kernels
+
+
+def is_kernel(name):
+    n = name.lower()
+    if any(r in n for r in REST_FIRST):
+        return False
+    return any(k in n for k in KERNELS)
+
+
+def profile_attack(describe, h, w, calls, channels_last=False):
+    x0 = torch.from_numpy(np.random.RandomState(0).rand(1, 3, h, w).astype(np.float32) * 255)
+    if channels_last:
+        x0 = x0.contiguous(memory_format=torch.channels_last)
+    attack = throughput.eager_attack(describe, x0, 1)
+    for _ in range(2):
+        attack(None)
+    with profile(activities=[ProfilerActivity.CPU]) as p:
+        for _ in range(calls):
+            attack(None)
+    events = p.key_averages()
+    total = sum(e.self_cpu_time_total for e in events)
+    kernels = sum(e.self_cpu_time_total for e in events if is_kernel(e.key))
+    top = sorted(((e.self_cpu_time_total, e.key) for e in events if not is_kernel(e.key)), reverse=True)[:3]
+    return total / calls / 1e6, kernels / calls / 1e6, top
+
+
+KEEP_FREED = {"MALLOC_MMAP_THRESHOLD_": str(32 << 20), "MALLOC_TRIM_THRESHOLD_": str(1 << 30)}
+
+
+def frozen_describer(path, pooling):
+    module = torch.jit.freeze(torch.jit.load(path).eval())
+
+    def describe(x):
+        out = module(x)
+        if pooling == "gem":
+            out = out.clamp_min(1e-6).pow(3).mean((2, 3)).pow(1 / 3)
+        return torch.nn.functional.normalize(out.flatten(1), dim=1)
+    return describe
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--only", default="")
+    ap.add_argument("--calls", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--engine", choices=("eager", "frozen"), default="eager")
+    a = ap.parse_args(argv[1:])
+    if a.engine == "frozen" and any(os.environ.get(k) != v for k, v in KEEP_FREED.items()):
+        os.execve(sys.executable, [sys.executable] + argv, {**os.environ, **KEEP_FREED})
+    torch.set_num_threads(a.threads)
+    only = [n for n in a.only.split(",") if n]
+    what = "PyTorch eager" if a.engine == "eager" else "advpr's engine (frozen TorchScript, channels_last, freed memory kept)"
+    print(f"{what}: FGSM, one image, {a.threads} thread(s), {a.calls} profiled calls")
+    print("| network | s per image | in kernels | kernel share | bound (total / kernels) | largest of the rest |")
+    print("|---|---:|---:|---:|---:|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, path, h, w, pooling, _, describe in throughput.cases(tmp, only):
+            if a.engine == "frozen":
+                describe = frozen_describer(path, pooling)
+            total, kernels, top = profile_attack(describe, h, w, a.calls, channels_last=a.engine == "frozen")
+            rest = ", ".join(f"{k} {100 * t / 1e6 / a.calls / total:.0f}%" for t, k in top)
+            print(f"| {name} | {total:.3f} | {kernels:.3f} | {100 * kernels / total:.0f}% | {total / kernels:.2f}x | "
+                  f"{rest} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
