@@ -17,5 +17,8 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # builds a plugin with CMake and slurm_cluster drives SLURM's daemons: the
 # normal build runs them, and what advpr code they reach, other tests reach here.
 # LivePipeline.Cnn describes 600 Gardens Point frames with SqueezeNet (minutes under
-# ASan); LivePipeline's HOG test runs the same pipeline code.
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E "export_parity|exported_descriptors|out_of_tree_plugin|slurm_cluster|LivePipeline.Cnn"
+# ASan); LivePipeline's HOG test runs the same pipeline code. cluster_workflow
+# (51 s under ASan) drives shards, locks and resumes through the CLI: the
+# plan, part and merge code it reaches, cli_distributed and cli_interrupts reach here.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" \
+  -E "export_parity|exported_descriptors|out_of_tree_plugin|slurm_cluster|cluster_workflow|LivePipeline.Cnn"
