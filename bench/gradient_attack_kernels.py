@@ -19,8 +19,9 @@ warm-up. Each operator's own (self) CPU time is put in one of two groups:
 
 --engine eager profiles PyTorch eager as gradient_attack_throughput.py
 times it. --engine frozen profiles the TorchScript files advpr's fgsm
-attack loads, run as its engine runs them (torch.jit.freeze, channels_last
-input, glibc keeping freed memory: the script re-executes itself with
+attack loads, run as its engine runs them (torch.jit.freeze, ReLU6's clamp
+as hardtanh, channels_last input, glibc keeping freed memory -- not the
+oneDNN linear-layer rewrite: the script re-executes itself with
 MALLOC_MMAP_THRESHOLD_/MALLOC_TRIM_THRESHOLD_ as advpr's keepFreedMemory()
 sets them): what is left of advpr's step once its engine has removed what it
 can. Where that step is nearly all kernels, the engine has nothing more to
@@ -73,8 +74,23 @@ def profile_attack(describe, h, w, calls, channels_last=False):
 KEEP_FREED = {"MALLOC_MMAP_THRESHOLD_": str(32 << 20), "MALLOC_TRIM_THRESHOLD_": str(1 << 30)}
 
 
+def clamp_as_hardtanh(module):
+    """advpr's clampAsHardtanh (plugins/common/torch_network.hpp) on a frozen
+    module's graph: ReLU6's aten::clamp as aten::hardtanh, one gradient kernel."""
+    graph = module.graph
+    for node in graph.findAllNodes("aten::clamp"):
+        if any(v.type().kind() == "NoneType" for v in list(node.inputs())[1:]):
+            continue  # a one-sided clamp (GeM's clamp_min) has no hardtanh
+        hardtanh = graph.create("aten::hardtanh", list(node.inputs()))
+        hardtanh.insertBefore(node)
+        hardtanh.output().setType(node.output().type())
+        node.output().replaceAllUsesWith(hardtanh.output())
+        node.destroy()
+    return module
+
+
 def frozen_describer(path, pooling):
-    module = torch.jit.freeze(torch.jit.load(path).eval())
+    module = clamp_as_hardtanh(torch.jit.freeze(torch.jit.load(path).eval()))
 
     def describe(x):
         out = module(x)
