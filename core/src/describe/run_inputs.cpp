@@ -99,6 +99,10 @@ namespace {
 // (a model, centroids; not only their names) and the traverse's content.
 struct FeatureCache {
   fs::path reference, query;
+  bool present() const {
+    std::error_code ec;
+    return fs::exists(reference, ec) && fs::exists(query, ec);
+  }
 };
 
 FeatureCache featureCache(const Registry& registry, const PluginUse& use, const Params& params,
@@ -125,8 +129,8 @@ FeatureCache featureCache(const Registry& registry, const PluginUse& use, const 
 // Reads both cached files into `out`. A damaged cache file (truncated by a
 // full disk, a killed copy) is removed and computed again, not a hard error.
 bool readCachedFeatures(const FeatureCache& cache, const std::string& label, DescriptorData& out, std::ostream* log) {
+  if (!cache.present()) return false;
   std::error_code ec;
-  if (!fs::exists(cache.reference, ec) || !fs::exists(cache.query, ec)) return false;
   try {
     std::tie(out.reference, out.query) =
         sideBySide([&] { return readNpy(cache.reference); }, [&] { return readNpy(cache.query); });
@@ -190,14 +194,14 @@ Described describeDataset(const Registry& registry, const PluginUse& use, const 
   // Ranks or array tasks that start together: one describes, the others wait
   // for its files (written atomically) and read them.
   std::optional<FileLock> lock;
-  std::error_code ec;
-  if (!fs::exists(cache.reference, ec) || !fs::exists(cache.query, ec)) {
+  auto takeLock = [&] {
     ensureDirectory(settings.cache_dir, "feature cache folder");
     lock.emplace(fs::path(cache.query).replace_extension(".lock"), "features of " + use.label, log);
-  }
+  };
+  if (!cache.present()) takeLock();
   record.cached = readCachedFeatures(cache, use.label, out, log);
   if (!record.cached) {
-    if (!lock) lock.emplace(fs::path(cache.query).replace_extension(".lock"), "features of " + use.label, log);
+    if (!lock) takeLock();
     descriptor->fit(data.reference);
     ProgressBar ref_bar(log, use.label + " reference");
     out.reference = descriptor->describe(data.reference, std::ref(ref_bar));
@@ -212,7 +216,7 @@ Described describeDataset(const Registry& registry, const PluginUse& use, const 
   // Image-space attacks and image defences describe images with the fitted
   // descriptor (a cached run skipped fit(), so fit now).
   std::shared_ptr<ImageDescriptor> image = takeAs<ImageDescriptor>(descriptor);
-  if (image && record.cached && (settings.image_space || (use.defence && image))) image->fit(data.reference);
+  if (image && record.cached && (settings.image_space || use.defence)) image->fit(data.reference);
   if (use.defence) {
     applyDefence(registry, use, image.get(), data, settings,
                  cache.reference.filename().string() + cache.query.filename().string(), out, log);

@@ -1,4 +1,5 @@
 #include "results/detector_evaluation_files.hpp"
+#include "results/markdown.hpp"
 
 #include <advpr/atomic_file.hpp>
 
@@ -48,13 +49,6 @@ std::string evaluationCsv(const DetectorEvaluationResult& r) {
   return csv;
 }
 
-// "|---|---|" followed by one right-aligned column per value.
-std::string ruleWith(std::size_t columns) {
-  std::string rule = "\n|---|---|";
-  for (std::size_t k = 0; k < columns; ++k) rule += "---:|";
-  return rule + "\n";
-}
-
 std::string mainTable(const DetectorEvaluationResult& r) {
   std::string md = fmt::format(
       "## Detector evaluation -- {} ({} evaluation / {} threshold-tuning queries)\n\nAUC with its bootstrap 95% "
@@ -64,9 +58,7 @@ std::string mainTable(const DetectorEvaluationResult& r) {
       "Protocol: {}.\n\n| Descriptor | Detector | Attack | AUC [95% CI] | PR-AUC [95% CI] |",
       r.dataset, r.evaluation_queries, r.tuning_queries, r.protocol);
   for (double f : r.target_fpr) md += fmt::format(" TPR / FPR @ {:g}% |", 100 * f);
-  md += "\n|---|---|---|---:|---:|";
-  for (std::size_t k = 0; k < r.target_fpr.size(); ++k) md += "---:|";
-  md += "\n";
+  md += markdownRule(3, 2 + r.target_fpr.size());
   for (const auto& g : r.groups) {
     if (!g.table_row) continue;
     std::string cells;
@@ -81,7 +73,7 @@ std::string mainTable(const DetectorEvaluationResult& r) {
 std::string shareTable(const DetectorEvaluationResult& r) {
   std::string md = "\n### AUC by share attacked (all attacks pooled)\n\n| Descriptor | Detector |";
   for (double f : r.fractions) md += fmt::format(" {:.0f}% |", 100 * f);
-  md += ruleWith(r.fractions.size());
+  md += markdownRule(2, r.fractions.size());
   for (const auto& descriptor : r.descriptors)
     for (const auto& detector : r.detectors) {
       md += fmt::format("| {} | {} |", descriptor, detector);

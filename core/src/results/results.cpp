@@ -5,6 +5,7 @@
 #include <advpr/results.hpp>
 
 #include "record/run_record.hpp"
+#include "results/markdown.hpp"
 
 #include <cmath>
 #include <map>
@@ -144,12 +145,8 @@ std::vector<std::string> methodHeadings(const ParadigmResult& r, const Summaries
   return headings;
 }
 
-// "|---|---|" and one right-aligned column per method.
-std::string methodRule(const ParadigmResult& r) {
-  std::string rule = "\n|---|---|";
-  for (std::size_t m = 0; m < r.methods.size(); ++m) rule += "---:|";
-  return rule + "\n";
-}
+// The rule under a table with two label columns and one per method.
+std::string methodRule(const ParadigmResult& r) { return markdownRule(2, r.methods.size()); }
 
 // Table II: rows descriptor x mean/median/max, one column per method; in Markdown and CSV.
 std::pair<std::string, std::string> errorTable(const ParadigmResult& r, const Summaries& summaries, const std::string& unit,

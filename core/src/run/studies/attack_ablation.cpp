@@ -90,6 +90,7 @@ class AttackAblationStudy final : public Study {
     const int nd = static_cast<int>(m.descriptors.size());
     const double fractions = static_cast<double>(m.ablation.fractions.size());
     const double groups = m.ablation.choose == AblationGroups::Each ? static_cast<double>(m.attacks.list.size()) : 1.0;
+    const AblationSettings settings = ablationSettings(m);
     auto addBlocks = [&](int d, int jobs, double job_cost) {
       const int block = (jobs + kUnitBlocks - 1) / kUnitBlocks;
       for (int b = 0; b < jobs; b += block) {
@@ -99,10 +100,10 @@ class AttackAblationStudy final : public Study {
       }
     };
     if (m.attacks.space == AttackSpace::Image)
-      addBlocks(-1, ablationJobs(ablationSettings(m), nd, static_cast<int>(queries)), groups * fractions * nd * kImageStepCost);
+      addBlocks(-1, ablationJobs(settings, nd, static_cast<int>(queries)), groups * fractions * nd * kImageStepCost);
     else
       for (int d = 0; d < nd; ++d)
-        addBlocks(d, ablationJobs(ablationSettings(m), 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);
+        addBlocks(d, ablationJobs(settings, 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);
   }
 
   Json shape(const Manifest& m, std::size_t queries) const override {
