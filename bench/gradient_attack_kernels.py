@@ -4,7 +4,7 @@ engine must run, measured with PyTorch's profiler: the bound on what any
 engine built on the same kernels can gain over PyTorch eager.
 
 usage: /usr/bin/python3 bench/gradient_attack_kernels.py [--engine eager|frozen] [--only NAME,...] [--calls N]
-                                                         [--threads T]
+                                                         [--threads T] [--layout channels_last|contiguous]
 
 For each network of gradient_attack_throughput.py, PyTorch eager's FGSM
 (one image, as torchattacks runs it) is profiled over --calls calls after a
@@ -20,7 +20,7 @@ warm-up. Each operator's own (self) CPU time is put in one of two groups:
 --engine eager profiles PyTorch eager as gradient_attack_throughput.py
 times it. --engine frozen profiles the TorchScript files advpr's fgsm
 attack loads, run as its engine runs them (torch.jit.freeze, ReLU6's clamp
-as hardtanh, channels_last input, glibc keeping freed memory -- not the
+as hardtanh, 1x1 convolutions through oneDNN both ways, channels_last input, glibc keeping freed memory -- not the
 oneDNN linear-layer rewrite: the script re-executes itself with
 MALLOC_MMAP_THRESHOLD_/MALLOC_TRIM_THRESHOLD_ as advpr's keepFreedMemory()
 sets them): what is left of advpr's step once its engine has removed what it
@@ -44,7 +44,9 @@ import gradient_attack_throughput as throughput  # noqa: E402
 KERNELS = ("conv", "mkldnn", "addmm", "mm", "bmm", "matmul", "linear", "baddbmm", "max_pool", "avg_pool",
            "adaptive_avg_pool", "relu", "threshold_backward", "hardtanh", "gelu", "softmax", "layer_norm",
            "scaled_dot_product", "clamp", "pow", "upsample")
-REST_FIRST = ("batch_norm", "autograd", "copy", "empty", "fill", "zero")  # matched first: never kernels
+# Matched first: never kernels (the pointwise wrappers' own time is this
+# script's Python dispatch; their oneDNN convolutions count as kernels).
+REST_FIRST = ("batch_norm", "autograd", "copy", "empty", "fill", "zero", "pointwise")
 
 
 def is_kernel(name):
@@ -89,8 +91,53 @@ def clamp_as_hardtanh(module):
     return module
 
 
+class PointwiseConvolution(torch.autograd.Function):
+    """advpr::pointwise_convolution (plugins/common/pointwise_convolution.hpp):
+    a 1x1 convolution through oneDNN forward, and its input gradient as
+    oneDNN's forward convolution with the transposed weights."""
+    @staticmethod
+    def forward(ctx, x, weight, weight_t, bias):
+        ctx.weight_t = weight_t
+        return torch.ops.aten.mkldnn_convolution(x, weight, bias, [0, 0], [1, 1], [1, 1], 1)
+
+    @staticmethod
+    def backward(ctx, grad):
+        return torch.ops.aten.mkldnn_convolution(grad, ctx.weight_t, None, [0, 0], [1, 1], [1, 1], 1), None, None, None
+
+
+_LIBRARY = None
+
+
+def pointwise_through_onednn(module):
+    """advpr's pointwiseConvolutionThroughOneDnn on a frozen module's graph:
+    every 1x1, stride-1, ungrouped aten::_convolution becomes the operator
+    above (registered here from Python, as the plugins register theirs)."""
+    global _LIBRARY
+    if _LIBRARY is None:
+        _LIBRARY = torch.library.Library("advpr", "DEF")
+        _LIBRARY.define("pointwise_convolution(Tensor input, Tensor weight, Tensor weight_t, Tensor bias) -> Tensor")
+        _LIBRARY.impl("pointwise_convolution", PointwiseConvolution.apply, "CompositeImplicitAutograd")
+    graph = module.graph
+    for node in graph.findAllNodes("aten::_convolution"):
+        args = [v.toIValue() for v in list(node.inputs())[1:]]
+        weight, bias, stride, padding, dilation, transposed, _, groups = args[:8]
+        if (not isinstance(weight, torch.Tensor) or weight.dim() != 4 or tuple(weight.shape[2:]) != (1, 1)
+                or transposed or groups != 1 or list(stride) != [1, 1] or list(padding) != [0, 0]
+                or list(dilation) != [1, 1]):
+            continue
+        with graph.insert_point_guard(node):
+            constants = [graph.insertConstant(t) for t in (weight.contiguous(), weight.transpose(0, 1).contiguous(),
+                                                           torch.zeros(weight.shape[0]) if bias is None else bias)]
+        pointwise = graph.create("advpr::pointwise_convolution", [node.inputsAt(0)] + constants)
+        pointwise.insertBefore(node)
+        pointwise.output().setType(node.output().type())
+        node.output().replaceAllUsesWith(pointwise.output())
+        node.destroy()
+    return module
+
+
 def frozen_describer(path, pooling):
-    module = clamp_as_hardtanh(torch.jit.freeze(torch.jit.load(path).eval()))
+    module = pointwise_through_onednn(clamp_as_hardtanh(torch.jit.freeze(torch.jit.load(path).eval())))
 
     def describe(x):
         out = module(x)
@@ -106,12 +153,16 @@ def main(argv):
     ap.add_argument("--calls", type=int, default=5)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--engine", choices=("eager", "frozen"), default="eager")
+    ap.add_argument("--layout", choices=("channels_last", "contiguous"), default="channels_last",
+                    help="the frozen engine's input layout (advpr's fastest at one thread: channels_last for the "
+                         "shared networks, contiguous for the ResNets)")
     a = ap.parse_args(argv[1:])
     if a.engine == "frozen" and any(os.environ.get(k) != v for k, v in KEEP_FREED.items()):
         os.execve(sys.executable, [sys.executable] + argv, {**os.environ, **KEEP_FREED})
     torch.set_num_threads(a.threads)
     only = [n for n in a.only.split(",") if n]
-    what = "PyTorch eager" if a.engine == "eager" else "advpr's engine (frozen TorchScript, channels_last, freed memory kept)"
+    what = "PyTorch eager" if a.engine == "eager" else \
+        f"advpr's engine (frozen TorchScript, hardtanh, 1x1 through oneDNN, {a.layout}, freed memory kept)"
     print(f"{what}: FGSM, one image, {a.threads} thread(s), {a.calls} profiled calls")
     print("| network | s per image | in kernels | kernel share | bound (total / kernels) | largest of the rest |")
     print("|---|---:|---:|---:|---:|---|")
@@ -119,7 +170,8 @@ def main(argv):
         for name, path, h, w, pooling, _, describe in throughput.cases(tmp, only):
             if a.engine == "frozen":
                 describe = frozen_describer(path, pooling)
-            total, kernels, top = profile_attack(describe, h, w, a.calls, channels_last=a.engine == "frozen")
+            total, kernels, top = profile_attack(describe, h, w, a.calls,
+                                                 channels_last=a.engine == "frozen" and a.layout == "channels_last")
             rest = ", ".join(f"{k} {100 * t / 1e6 / a.calls / total:.0f}%" for t, k in top)
             print(f"| {name} | {total:.3f} | {kernels:.3f} | {100 * kernels / total:.0f}% | {total / kernels:.2f}x | "
                   f"{rest} |", flush=True)

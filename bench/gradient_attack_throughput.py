@@ -6,6 +6,7 @@ input, a sign step, the projection and the clip to 0-255.
 
 usage: /usr/bin/python3 bench/gradient_attack_throughput.py [--threads 1,2] [--rounds R] [--seconds S]
                                                             [--only NAME[,NAME]] [--steps 1,10] [--batch B]
+                                                            [--ablate KEY=VALUE[,...]]
 
 Networks: SqueezeNet 1.0 and MobileNetV2 features (the shared TorchScript
 files, GeM pooling; PyTorch runs torchvision's same architectures), and the
@@ -96,7 +97,7 @@ def gem_describer(features, mean, scale):
     return describe
 
 
-def engines(name, model, h, w, pooling, extra, describe, steps, threads, batch):
+def engines(name, model, h, w, pooling, extra, describe, steps, threads, batch, ablate=()):
     warmup, min_calls = calls(steps)
     attack = [f"steps={steps}", f"epsilon={EPSILON}", f"alpha={ALPHA}", "negative_gap=0", f"warmup={warmup}",
               f"min_calls={min_calls}", *extra]
@@ -105,6 +106,12 @@ def engines(name, model, h, w, pooling, extra, describe, steps, threads, batch):
     out = {"advpr" if layout == "contiguous" else f"advpr {layout}":
            advpr_engine("fgsm", model, h, w, pooling, threads, *attack, f"memory_format={layout}", bench=BENCH)
            for layout in layouts}
+    # The same engines with one parameter changed (--ablate): what that part
+    # of the engine gains, measured in the same rounds; never counted as advpr's best.
+    for param in ablate:
+        for layout in layouts:
+            out[f"ablated {layout}, {param}"] = advpr_engine("fgsm", model, h, w, pooling, threads, *attack,
+                                                         f"memory_format={layout}", param, bench=BENCH)
     out["PyTorch"] = pytorch_engine(describe, h, w, steps, 1)
     if threads > 1 and batch > 1:
         for layout in layouts:
@@ -148,6 +155,8 @@ def main(argv):
     ap.add_argument("--only", help="networks, comma-separated (squeezenet mobilenetv2 apgem netvlad mixvpr salad)")
     ap.add_argument("--batch", type=int, default=4, help="images per call for the batched engines (all cores)")
     ap.add_argument("--seconds", type=float, default=2.0, help="timing window per engine and round (>= 2 calls)")
+    ap.add_argument("--ablate", default="", help="advpr parameters (key=value, comma-separated) timed as extra "
+                    "engines next to the defaults, one image per call, e.g. pointwise=aten")
     ap.add_argument("--rounds", type=int, default=3, help="rounds (every engine once per round); medians reported")
     a = ap.parse_args(argv[1:])
     if not os.path.exists(BENCH):
@@ -162,7 +171,8 @@ def main(argv):
             for steps in [int(s) for s in a.steps.split(",")]:
                 for threads in [int(t) for t in a.threads.split(",")]:
                     torch.set_num_threads(threads)
-                    timed = engines(name, path, h, w, pooling, extra, describe, steps, threads, a.batch)
+                    timed = engines(name, path, h, w, pooling, extra, describe, steps, threads, a.batch,
+                                    [p for p in a.ablate.split(",") if p])
                     rates = {n: [] for n in timed}
                     ratio, batched_ratio = [], []
                     for _ in range(a.rounds):

@@ -6,6 +6,9 @@
 # (attacks.list.0.params.batch; bench/gradient_attack_throughput.py), and
 # the log reports the images attacked per second next to
 # advpr_bench_attack's rate for the attack alone (docs/performance.md).
+# squeezenet-gem describes four attacked images per network call: the trial's
+# attacked queries are then described up front, in batches (the same
+# features; 1.15x the images per second in the loop).
 name: table2-fgsm-corridor
 base: [table2-corridor.yaml]
 output: results/table2-fgsm-corridor
@@ -27,4 +30,4 @@ descriptors:
     name: squeezenet-gem
     params: {model: "${ADVPR_MODELS:-../../shared/models}/squeezenet1_0_features.ts.pt", width: 320, height: 240,
              swap_rb: false, scale: 1.0, mean_0: 104, mean_1: 117, mean_2: 123, pooling: gem, gem_p: 3,
-             memory_format: channels_last}
+             memory_format: channels_last, batch: 4}

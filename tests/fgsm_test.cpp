@@ -173,6 +173,53 @@ def forward(self, x):
   m.save(path.string());
 }
 
+// 1x1 convolutions through oneDNN (pointwiseConvolutionThroughOneDnn) give
+// LibTorch's own values and input gradients: both kinds of node a graph has
+// (aten::conv2d as scripted, aten::_convolution as traced), with and without
+// a bias, rewritten; a strided 1x1 and a 3x3 left alone; at one thread (where
+// LibTorch runs its THNN fallback) and two, in both layouts.
+TEST(PointwiseConvolution, GivesLibTorchsValuesAndInputGradients) {
+  torch::manual_seed(13);
+  torch::jit::Module m("Pointwise");
+  m.register_parameter("w1", torch::randn({16, 3, 1, 1}), false);
+  m.register_parameter("b1", torch::randn({16}), false);
+  m.register_parameter("w2", torch::randn({8, 16, 3, 3}) * 0.2, false);
+  m.register_parameter("w3", torch::randn({12, 8, 1, 1}) * 0.3, false);
+  m.register_parameter("w4", torch::randn({5, 12, 1, 1}) * 0.3, false);
+  m.define(R"(
+def forward(self, x):
+    y = torch.tanh(torch.conv2d(x, self.w1, self.b1, [1, 1], [0, 0]))
+    y = torch.tanh(torch.conv2d(y, self.w2, None, [1, 1], [1, 1]))
+    y = torch.tanh(torch._convolution(y, self.w3, None, [1, 1], [0, 0], [1, 1], False, [0, 0], 1, False, False, True, True))
+    return torch.conv2d(y, self.w4, None, [2, 2], [0, 0])
+)");
+  m.eval();
+  auto reference = torch::jit::freeze(m.clone());
+  auto rewritten = torch::jit::freeze(m.clone());
+  auto graph = torch::jit::toGraphFunction(rewritten.get_method("forward").function()).graph();
+  EXPECT_EQ(torch_network::pointwiseConvolutionThroughOneDnn(*graph), 2);
+  const int threads_before = torch::get_num_threads();
+  for (const int threads : {1, 2})
+    for (const auto layout : {at::MemoryFormat::Contiguous, at::MemoryFormat::ChannelsLast}) {
+      torch::set_num_threads(threads);
+      const auto x0 = torch::randn({2, 3, 17, 19}).contiguous(layout);
+      const auto run = [&](torch::jit::Module& net) {
+        const auto x = x0.clone().requires_grad_(true);
+        const auto out = net.forward({x}).toTensor();
+        const auto grad = torch::autograd::grad({(out * out).sum()}, {x})[0];
+        return std::make_pair(out.detach(), grad);
+      };
+      const auto [want_out, want_grad] = run(reference);
+      const auto [out, grad] = run(rewritten);
+      const std::string what = fmt::format("{} thread(s), {}", threads, layout == at::MemoryFormat::Contiguous ? "contiguous" : "channels_last");
+      ASSERT_EQ(out.sizes(), want_out.sizes()) << what;
+      EXPECT_LT((out - want_out).abs().max().item<float>(), 1e-4f * want_out.abs().max().item<float>()) << what;
+      EXPECT_LT((grad - want_grad).abs().max().item<float>(), 1e-4f * want_grad.abs().max().item<float>()) << what;
+      EXPECT_GT(want_grad.abs().max().item<float>(), 0.0f) << what;
+    }
+  torch::set_num_threads(threads_before);
+}
+
 // Images attacked in batches (attackImages, batch > 1) against the same
 // images one at a time: the same locations and random streams, and pixels
 // equal up to the rounding of batched convolutions -- stated tolerance: at

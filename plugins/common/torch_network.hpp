@@ -11,6 +11,7 @@
 #include <advpr/parallel.hpp>
 #include <advpr/plugin.hpp>
 #include <advpr/preprocessing.hpp>
+#include "common/pointwise_convolution.hpp"
 #include <torch/csrc/jit/ir/constants.h>
 #include <torch/csrc/jit/passes/subgraph_rewrite.h>
 #include <torch/script.h>
@@ -140,6 +141,7 @@ struct Engine {
   bool freeze = true;          // weights as constants, batch norms folded (torch.jit.freeze)
   bool channels_last = false;  // the input batch NHWC: oneDNN keeps it through the convolutions
   bool onednn_linear = true;   // linearThroughOneDnn
+  bool onednn_pointwise = true;  // pointwiseConvolutionThroughOneDnn (frozen weights only)
   int threads = 0;             // LibTorch intra-op threads, 0 = every core
   // LibTorch allocates every intermediate tensor anew; without this each
   // pass page-faults its working set again (a 4 KiB fault costs ~15 us on
@@ -152,6 +154,7 @@ struct Engine {
     e.freeze = p.getBool("freeze");
     e.channels_last = p.getString("memory_format") == "channels_last";
     e.onednn_linear = p.getString("linear") == "onednn";
+    e.onednn_pointwise = p.getString("pointwise") == "onednn";
     e.threads = p.get<int>("threads");
     e.keep_freed_memory = p.getBool("keep_freed_memory");
     return e;
@@ -184,6 +187,8 @@ inline torch::jit::script::Module loadEngine(const std::string& path, const char
     }
   }
   if (engine.onednn_linear) linearThroughOneDnn(module);
+  if (engine.onednn_pointwise)
+    forEachGraph(module, [](std::shared_ptr<torch::jit::Graph>& graph) { pointwiseConvolutionThroughOneDnn(*graph); });
   clampAsHardtanh(module);
   return module;
 }
@@ -243,6 +248,9 @@ inline std::vector<ParamSpec> engineParams() {
           stringParam("linear", "onednn", {"onednn", "aten"},
                       "engine of the network's linear layers: onednn (oneDNN's inner product, 1.2x on SALAD) or aten "
                       "(LibTorch's BLAS, as PyTorch runs them)"),
+          stringParam("pointwise", "onednn", {"onednn", "aten"},
+                      "engine of the network's 1x1 convolutions (constant weights: frozen): onednn both ways, or aten "
+                      "(LibTorch's choice: its THNN fallback at one thread, as PyTorch runs them)"),
           boolParam("freeze", true, "freeze the module (weights as constants, batch norms folded) before running it"),
           stringParam("memory_format", "contiguous", {"contiguous", "channels_last"},
                       "layout of the input batch: channels_last lets oneDNN keep NHWC through the convolutions "

@@ -77,7 +77,8 @@ ADVPR_EXPORT_PLUGINS(registrar) {
   auto info = pluginInfo<TorchScriptDescriptor>("torchscript",
       "a TorchScript network run by LibTorch, its feature map pooled (GeM, mean, none) and L2-normalised",
       {pathParam("model", "", "TorchScript network (.pt): Bx3xHxW -> BxCxhxw, or BxD with pooling: none"),
-       intParam("batch", 1, 1, 4096, "images per forward pass (1: fastest for every model measured on CPU, docs/performance.md)")});
+       intParam("batch", 1, 1, 4096, "images per forward pass; above 1 the loop describes a trial's attacked images up front "
+                "in batches (SqueezeNet at 320x240: 55 img/s one per call, 80 four per call, docs/performance.md)")});
   for (auto& spec : torch_network::poolingParams()) info.params.push_back(std::move(spec));
   for (auto& spec : torch_network::engineParams()) info.params.push_back(std::move(spec));
   for (auto& spec : imagePreprocessingParams()) info.params.push_back(std::move(spec));
