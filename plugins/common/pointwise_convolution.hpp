@@ -61,8 +61,13 @@ inline void registerPointwiseConvolution() {
     if (dladdr(reinterpret_cast<void*>(&pointwiseConvolution), &info) != 0 && info.dli_fname != nullptr)
       dlopen(info.dli_fname, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
     static auto* library = new torch::Library(torch::Library::FRAGMENT, "advpr", c10::nullopt, __FILE__, __LINE__);
-    library->def("pointwise_convolution(Tensor input, Tensor weight, Tensor weight_t, Tensor bias) -> Tensor",
-                 &pointwiseConvolution);
+    try {
+      library->def("pointwise_convolution(Tensor input, Tensor weight, Tensor weight_t, Tensor bias) -> Tensor",
+                   &pointwiseConvolution);
+    } catch (const c10::Error&) {
+      // Another plugin, loading on another thread, registered it first.
+      if (!c10::Dispatcher::singleton().findSchema({pointwiseConvolutionName(), ""})) throw;
+    }
   });
 }
 
