@@ -220,6 +220,30 @@ def forward(self, x):
   torch::set_num_threads(threads_before);
 }
 
+// ReLU6's clamp becomes hardtanh (clampAsHardtanh), inside a loop's block
+// too, with the same values; a one-sided clamp (GeM's clamp_min) stays.
+TEST(ClampAsHardtanh, RewritesTwoSidedClampsOnly) {
+  torch::jit::Module m("Clamps");
+  m.define(R"(
+def forward(self, x):
+    y = torch.clamp(x, 0.0, 6.0)
+    for _ in range(2):
+        y = torch.clamp(y * 2.0, 0.0, 6.0)
+    return torch.clamp(y, 0.5, None)
+)");
+  m.eval();
+  auto rewritten = m.clone();
+  torch_network::clampAsHardtanh(rewritten);
+  auto graph = torch::jit::toGraphFunction(rewritten.get_method("forward").function()).graph();
+  const auto count = [&](const char* kind) {
+    return torch::jit::findAllNodes(*graph, c10::Symbol::fromQualString(kind), /*recurse=*/true).size();
+  };
+  EXPECT_EQ(count("aten::hardtanh"), 2u);
+  EXPECT_EQ(count("aten::clamp"), 1u);
+  const auto x = torch::linspace(-3, 9, 25);
+  EXPECT_TRUE(torch::equal(rewritten.forward({x}).toTensor(), m.forward({x}).toTensor()));
+}
+
 // Images attacked in batches (attackImages, batch > 1) against the same
 // images one at a time: the same locations and random streams, and pixels
 // equal up to the rounding of batched convolutions -- stated tolerance: at

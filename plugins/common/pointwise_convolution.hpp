@@ -13,13 +13,14 @@
 // advpr::pointwise_convolution, and the library that registered it stays
 // loaded, so its kernel outlives a registry that unloads plugins.
 #pragma once
+#include "common/graph_rewrite.hpp"
+
 #include <dlfcn.h>
 #include <torch/csrc/jit/ir/constants.h>
 #include <torch/library.h>
 #include <torch/script.h>
 #include <torch/torch.h>
 
-#include <functional>
 #include <mutex>
 #include <optional>
 #include <utility>
@@ -117,27 +118,17 @@ inline int pointwiseConvolutionThroughOneDnn(torch::jit::Graph& graph) {
   registerPointwiseConvolution();
   const auto op = c10::Symbol::fromQualString(pointwiseConvolutionName());
   int rewritten = 0;
-  std::function<void(torch::jit::Block*)> rewrite = [&](torch::jit::Block* block) {
-    std::vector<torch::jit::Node*> found;
-    for (auto* node : block->nodes()) {
-      for (auto* inner : node->blocks()) rewrite(inner);
-      if (detail::pointwiseParameters(node)) found.push_back(node);
-    }
-    for (auto* node : found) {
-      const auto [weight, bias] = *detail::pointwiseParameters(node);
+  for (const char* kind : {"aten::_convolution", "aten::conv2d"})
+    for (auto* node : torch::jit::findAllNodes(graph, c10::Symbol::fromQualString(kind), /*recurse=*/true)) {
+      const auto parameters = detail::pointwiseParameters(node);
+      if (!parameters) continue;
+      const auto& [weight, bias] = *parameters;
       torch::jit::WithInsertPoint here(node);
-      auto* w = graph.insertConstant(weight.contiguous());
-      auto* wt = graph.insertConstant(weight.transpose(0, 1).contiguous());
-      auto* b = graph.insertConstant(bias.contiguous());
-      auto* replacement = graph.create(op, {node->input(0), w, wt, b}, 1);
-      replacement->insertBefore(node);
-      replacement->output()->setType(node->output()->type());
-      node->output()->replaceAllUsesWith(replacement->output());
-      node->destroy();
+      replaceNode(node, op,
+                  {node->input(0), graph.insertConstant(weight.contiguous()),
+                   graph.insertConstant(weight.transpose(0, 1).contiguous()), graph.insertConstant(bias.contiguous())});
       ++rewritten;
     }
-  };
-  rewrite(graph.block());
   return rewritten;
 }
 

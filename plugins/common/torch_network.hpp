@@ -117,22 +117,11 @@ inline void clampAsHardtanh(torch::jit::script::Module& module) {
     const auto value = torch::jit::toIValue(v);
     return value && (value->isDouble() || value->isInt());
   };
-  std::function<void(torch::jit::Block*)> rewrite = [&](torch::jit::Block* block) {
-    std::vector<torch::jit::Node*> found;
-    for (auto* node : block->nodes()) {
-      for (auto* inner : node->blocks()) rewrite(inner);
-      if (node->kind() == clamp && node->inputs().size() == 3 && numeric(node->input(1)) && numeric(node->input(2)))
-        found.push_back(node);
-    }
-    for (auto* node : found) {
-      auto* replacement = block->owningGraph()->create(hardtanh, {node->input(0), node->input(1), node->input(2)}, 1);
-      replacement->insertBefore(node);
-      replacement->output()->setType(node->output()->type());
-      node->output()->replaceAllUsesWith(replacement->output());
-      node->destroy();
-    }
-  };
-  forEachGraph(module, [&](std::shared_ptr<torch::jit::Graph>& graph) { rewrite(graph->block()); });
+  forEachGraph(module, [&](std::shared_ptr<torch::jit::Graph>& graph) {
+    for (auto* node : torch::jit::findAllNodes(*graph, clamp, /*recurse=*/true))
+      if (node->inputs().size() == 3 && numeric(node->input(1)) && numeric(node->input(2)))
+        replaceNode(node, hardtanh, {node->input(0), node->input(1), node->input(2)});
+  });
 }
 
 // How a plugin runs its network; the descriptor and the attack read the same
