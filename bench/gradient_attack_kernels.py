@@ -76,6 +76,15 @@ def profile_attack(describe, h, w, calls, channels_last=False):
 KEEP_FREED = {"MALLOC_MMAP_THRESHOLD_": str(32 << 20), "MALLOC_TRIM_THRESHOLD_": str(1 << 30)}
 
 
+def replace_node(graph, node, kind, inputs):
+    """advpr's replaceNode (plugins/common/graph_rewrite.hpp): `node` replaced by a `kind` node on `inputs`."""
+    replacement = graph.create(kind, inputs)
+    replacement.insertBefore(node)
+    replacement.output().setType(node.output().type())
+    node.output().replaceAllUsesWith(replacement.output())
+    node.destroy()
+
+
 def clamp_as_hardtanh(module):
     """advpr's clampAsHardtanh (plugins/common/torch_network.hpp) on a frozen
     module's graph: ReLU6's aten::clamp as aten::hardtanh, one gradient kernel."""
@@ -83,11 +92,7 @@ def clamp_as_hardtanh(module):
     for node in graph.findAllNodes("aten::clamp"):
         if any(v.type().kind() == "NoneType" for v in list(node.inputs())[1:]):
             continue  # a one-sided clamp (GeM's clamp_min) has no hardtanh
-        hardtanh = graph.create("aten::hardtanh", list(node.inputs()))
-        hardtanh.insertBefore(node)
-        hardtanh.output().setType(node.output().type())
-        node.output().replaceAllUsesWith(hardtanh.output())
-        node.destroy()
+        replace_node(graph, node, "aten::hardtanh", list(node.inputs()))
     return module
 
 
@@ -128,11 +133,7 @@ def pointwise_through_onednn(module):
         with graph.insert_point_guard(node):
             constants = [graph.insertConstant(t) for t in (weight.contiguous(), weight.transpose(0, 1).contiguous(),
                                                            torch.zeros(weight.shape[0]) if bias is None else bias)]
-        pointwise = graph.create("advpr::pointwise_convolution", [node.inputsAt(0)] + constants)
-        pointwise.insertBefore(node)
-        pointwise.output().setType(node.output().type())
-        node.output().replaceAllUsesWith(pointwise.output())
-        node.destroy()
+        replace_node(graph, node, "advpr::pointwise_convolution", [node.inputsAt(0)] + constants)
     return module
 
 
