@@ -89,8 +89,8 @@ class AttackAblationStudy final : public Study {
     const double nq = static_cast<double>(queries);
     const int nd = static_cast<int>(m.descriptors.size());
     const double fractions = static_cast<double>(m.ablation.fractions.size());
-    const double groups = m.ablation.choose == AblationGroups::Each ? static_cast<double>(m.attacks.list.size()) : 1.0;
     const AblationSettings settings = ablationSettings(m);
+    const double groups = static_cast<double>(ablationGroups(settings).size() - 1);  // the attacked ones ("clean" aside)
     auto addBlocks = [&](int d, int jobs, double job_cost) {
       const int block = (jobs + kUnitBlocks - 1) / kUnitBlocks;
       for (int b = 0; b < jobs; b += block) {
