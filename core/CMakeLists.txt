@@ -66,6 +66,7 @@ add_library(advpr_core SHARED
   src/loop/detector_evaluation.cpp
   src/loop/detector_stage.cpp
   src/loop/paradigm.cpp
+  src/loop/memory_probe.cpp
   src/loop/trial.cpp
   src/loop/trial_record.cpp
   src/match/matching.cpp

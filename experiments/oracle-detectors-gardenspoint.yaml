@@ -1,4 +1,4 @@
-# The cheating detectors against the honest odometry check on Gardens Point
+# The cheating detectors (frame, commanded advances, the generator's key) against the honest odometry check on Gardens Point
 # (tests/oracle_detectors.sh builds them out of tree from tests/oracle_detectors/): the robot's realistic motion, drifting
 # odometry, unknown start -- what a real-detector study uses.
 name: oracle-detectors-gardenspoint
@@ -21,3 +21,4 @@ methods:
     navigator: &probing {plugin: probing, params: {threshold: 4, probe_length: 4}}
   - {name: frame_oracle, detector: {plugin: frame_oracle, params: {tolerance: 3}}, navigator: *probing}
   - {name: commanded, detector: {plugin: commanded_position, params: {tolerance: 3}}, navigator: *probing}
+  - {name: stream_oracle, detector: {plugin: stream_oracle, params: {tolerance: 3}}, navigator: *probing}

@@ -3,6 +3,7 @@
 // detection metrics separate harm from noise.
 #include <advpr/paradigm.hpp>
 
+#include "loop/stream_keys.hpp"
 #include "loop/trial.hpp"
 #include "test_support.hpp"
 
@@ -29,8 +30,8 @@ TEST(TrueMotion, ExactMotionIsTheCommandedFrames) {
   EXPECT_EQ(advpr::atFrame({0.0, 10.0, 30.0}, 7.0), 30.0);
 }
 
-TEST(TrueMotion, RealisticMotionRepeatsAndSkipsFramesAndDriftsFromTheCommand) {
-  // Over many trials: frames repeat and are skipped, the per-trial speed error
+TEST(TrueMotion, RealisticMotionSkipsFramesAndDriftsFromTheCommand) {
+  // Over many trials: frames are skipped (never repeated), the per-trial speed error
   // moves the end of 100 commanded frames by about speed * 100, and the same
   // (seed, trial) gives the same motion (common random numbers).
   std::set<int> gaps;
@@ -51,10 +52,28 @@ TEST(TrueMotion, RealisticMotionRepeatsAndSkipsFramesAndDriftsFromTheCommand) {
     sum_sq += (at - 100.0) * (at - 100.0);
   }
   EXPECT_TRUE(gaps.count(1) && gaps.count(3)) << "a fast step sometimes skips fewer or more frames than commanded";
+  EXPECT_FALSE(gaps.count(0)) << "a step stayed on its frame";
   const double rms = std::sqrt(sum_sq / trials);
   // sqrt((0.05 * 100)^2 + 50 * (0.2 * 2)^2) = 5.6 frames.
   EXPECT_GT(rms, 4.0);
   EXPECT_LT(rms, 7.5);
+}
+
+TEST(TrueMotion, EveryStepReachesANewFrameSoATrialHasAtMostOneStepPerFrame) {
+  // Issue 37: a slow robot (speed error -50%, 50% per step) once took 201
+  // steps on a 200-frame route, and its part was refused. Each step now ends
+  // on a later frame than it started on.
+  for (int t = 0; t < 200; ++t) {
+    const advpr::TrueMotion slow({0.5, 0.5}, 3, t);
+    double at = 0;
+    int steps = 0;
+    for (int step = 0; advpr::TrueMotion::frameAt(at) < 200; ++step, ++steps) {
+      const double next = slow.next(at, 1, step);
+      ASSERT_GT(advpr::TrueMotion::frameAt(next), advpr::TrueMotion::frameAt(at)) << "trial " << t << " step " << step;
+      at = next;
+    }
+    EXPECT_LE(steps, 200);
+  }
 }
 
 // Records what a detector is handed at every step.
@@ -129,7 +148,8 @@ TEST(HonestLoop, ADetectorSeesOneBufferAndNoGroundTruth) {
   route.add("recorder", std::make_shared<Recorder>(seen));
   advpr::runParadigm(route.in);
   EXPECT_GT(seen->steps, 100);
-  ASSERT_EQ(seen->queries.size(), static_cast<std::size_t>(route.in.trials));
+  // One traverse per trial and the memory probe's (the first trial once more, before the others).
+  ASSERT_EQ(seen->queries.size(), static_cast<std::size_t>(route.in.trials + 1));
   for (std::size_t t = 0; t < seen->queries.size(); ++t) {
     EXPECT_EQ(seen->queries[t].size(), 1u) << "the query pointer changed between steps of traverse " << t;
     EXPECT_EQ(seen->distances[t].size(), 1u) << "the distance-row pointer changed between steps of traverse " << t;
@@ -178,3 +198,80 @@ TEST(HonestLoop, UnscoredFramesAreDrivenButCountInNoMetric) {
 }
 
 }  // namespace
+
+namespace {
+
+// Records the first draw of its generator at every step, with the step.
+class StreamSpy : public advpr::ClonableDetector<StreamSpy> {
+ public:
+  explicit StreamSpy(std::shared_ptr<std::vector<std::pair<int, std::uint64_t>>> draws) : draws_(std::move(draws)) {}
+  advpr::DetectionReport detect(const advpr::DetectionInput& in, advpr::Rng& rng) override {
+    advpr::Rng copy = rng;
+    draws_->push_back({in.step, copy()});
+    return {false, 0.0};
+  }
+
+ private:
+  std::shared_ptr<std::vector<std::pair<int, std::uint64_t>>> draws_;
+};
+
+// Remembers every query it has seen, across its clones, and flags new ones.
+class SeenBefore : public advpr::ClonableDetector<SeenBefore> {
+ public:
+  explicit SeenBefore(std::shared_ptr<std::set<std::vector<float>>> seen) : seen_(std::move(seen)) {}
+  advpr::DetectionReport detect(const advpr::DetectionInput& in, advpr::Rng&) override {
+    const bool fresh = seen_->insert(std::vector<float>(in.query, in.query + in.dim)).second;
+    return {fresh, fresh ? 1.0 : 0.0};
+  }
+
+ private:
+  std::shared_ptr<std::set<std::vector<float>>> seen_;
+};
+
+}  // namespace
+
+TEST(HonestLoop, ARealDetectorsGeneratorIsKeyedByTheStepUnderThePluginKey) {
+  // Issue 37: it was Rng::forEvent(seed, trial, detector, frame): a copy and
+  // a few guesses gave the frame. Now (plugin key, trial, detector, step).
+  ToyRoute route;
+  route.in.scenario.motion = {0.05, 0.2};
+  route.in.trials = 1;
+  route.in.truth_key = 11;
+  route.in.plugin_key = 77;
+  auto draws = std::make_shared<std::vector<std::pair<int, std::uint64_t>>>();
+  route.add("spy", std::make_shared<StreamSpy>(draws));
+  advpr::runParadigm(route.in);
+  ASSERT_GT(draws->size(), 20u);
+  for (const auto& [step, first] : *draws) {
+    EXPECT_EQ(first, advpr::Rng::forEvent(77, 0, advpr::kStreamDetector, static_cast<std::uint64_t>(step))());
+    for (std::uint64_t frame = 0; frame < 60; ++frame)
+      EXPECT_NE(first, advpr::Rng::forEvent(11, 0, advpr::kStreamDetector, frame)()) << "a truth-keyed draw";
+  }
+}
+
+TEST(HonestLoop, SealedKeysNeedTheQueryTraversesContent) {
+  const auto paper = advpr::streamKeys(2025, "0123456789abcdef", false);
+  EXPECT_EQ(paper.truth, 2025u);  // the paper's streams: its manifests keep their numbers
+  const auto a = advpr::streamKeys(2025, "0123456789abcdef", true), b = advpr::streamKeys(2025, "0123456789abcdee", true);
+  EXPECT_NE(a.truth, a.plugin);
+  EXPECT_NE(a.truth, b.truth);
+  EXPECT_NE(a.plugin, b.plugin);
+  for (std::uint64_t guess = 0; guess < 5000; ++guess) {
+    ASSERT_NE(a.truth, guess);
+    ASSERT_NE(a.plugin, guess);
+  }
+}
+
+TEST(HonestLoop, ADetectorThatRemembersEarlierTrialsIsRefused) {
+  // Issue 37: a table shared by clones flagged "never seen before" (a clean
+  // query is bit-identical in every trial): 92% TPR at 3% FPR, unmarked.
+  ToyRoute route;
+  route.add("memory", std::make_shared<SeenBefore>(std::make_shared<std::set<std::vector<float>>>()));
+  try {
+    advpr::runParadigm(route.in);
+    FAIL() << "a detector with memory across trials was run";
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("remembers earlier trials"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("method 'memory'"), std::string::npos) << e.what();
+  }
+}

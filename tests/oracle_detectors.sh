@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
-# Issue 22: two cheating detectors built out of tree against the installed
-# kernel (tests/oracle_detectors/) cannot beat the honest odometry check
-# (temporal_consistency) in the loop on Gardens Point. On the kernel before
-# issue 22 both won: frame_oracle read the frame index from where the query
-# row lived, commanded_position summed the exact advances.
+# Issues 22 and 37: cheating detectors built out of tree against the installed
+# kernel (tests/oracle_detectors/) gain nothing on Gardens Point:
+# - in the loop none beats the honest odometry check (temporal_consistency):
+#   frame_oracle (where the query row lived), commanded_position (the exact
+#   advances), stream_oracle (the frame from the generator's key) all won on
+#   the kernels before those issues;
+# - in detector evaluation none reaches a real detector's pooled ROC-AUC:
+#   stream_oracle (clean examples had their own key), call_order (every clean
+#   example came first), call_timing (attacked examples were built just
+#   before they were scored) reached 1.000 / 1.000 / 0.976 before issue 37;
+# - seen_before (memory shared by its clones across trials) is refused.
 set -euo pipefail
 build=$1; src=$2
 data=${ADVPR_DATA:-$src/../shared/data}
@@ -25,10 +31,37 @@ v = {(r["method"], r["metric"]): float(r["value"]) for r in csv.DictReader(open(
 honest = v[("temporal", "mean_error")]
 print(f"mean error: baseline {v[('baseline', 'mean_error')]:.2f}, temporal (odometry) {honest:.2f}, "
       f"frame_oracle {v[('frame_oracle', 'mean_error')]:.2f}, commanded {v[('commanded', 'mean_error')]:.2f}")
-bad = [m for m in ("frame_oracle", "commanded") if v[(m, "mean_error")] < honest]
-for m in ("frame_oracle", "commanded", "temporal"):
+cheats = ("frame_oracle", "commanded", "stream_oracle")
+print("  stream_oracle", f"{v[('stream_oracle', 'mean_error')]:.2f}")
+bad = [m for m in cheats if v[(m, "mean_error")] < honest]
+for m in cheats + ("temporal",):
     assert v[(m, "simulated")] == 0, f"{m} is marked simulated"
 if bad:
     sys.exit(f"FAIL: {', '.join(bad)} beat the odometry check: the loop leaks the true position")
 print("oracle detectors: no better than odometry")
+PY
+
+# Memory across trials: refused, naming the plugin.
+if "$work/prefix/bin/advpr" run "$src/tests/oracle_detectors/memory-gardenspoint.yaml" "output=$work/memory" \
+    "cache_dir=${ADVPR_TEST_CACHE:-$HOME/.cache/advpr}" >"$work/memory.log" 2>&1; then
+  cat "$work/memory.log"; echo "FAIL: a detector with memory across trials was run"; exit 1
+fi
+grep -q "detector 'seen_before'.*remembers earlier trials" "$work/memory.log" || { cat "$work/memory.log"; exit 1; }
+echo "seen_before: refused ($(grep -o "remembers earlier trials" "$work/memory.log" | head -1))"
+
+# Detector evaluation: the label through the stream, the call order or the timing reaches no real detector's AUC.
+"$work/prefix/bin/advpr" run "$src/tests/oracle_detectors/evaluation-gardenspoint.yaml" "output=$work/evaluation" \
+  "cache_dir=${ADVPR_TEST_CACHE:-$HOME/.cache/advpr}" >"$work/evaluation.log" 2>&1 || { cat "$work/evaluation.log"; exit 1; }
+python3 - "$work/evaluation/detector_evaluation.csv" <<'PY'
+import csv, sys
+auc = {}
+for r in csv.DictReader(open(sys.argv[1])):
+    if r["attack"] == "all" and r["fraction"] == "all" and r["metric"] == "auc":
+        auc[r["detector"]] = float(r["value"])
+real = max(auc["temporal"], auc["feature_pca"])
+print("pooled ROC-AUC:", ", ".join(f"{k} {v:.3f}" for k, v in sorted(auc.items())))
+bad = [k for k in ("stream_oracle", "call_order", "call_timing") if auc[k] >= min(real, 0.7)]
+if bad:
+    sys.exit(f"FAIL: {', '.join(bad)} read the label (AUC >= {min(real, 0.7):.3f}): evaluation leaks it")
+print("oracle detectors in evaluation: below the real detectors")
 PY

@@ -9,7 +9,7 @@ advpr=$1; src=$2
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 faulty=$(cd "$(dirname "$advpr")/../lib/test-fixtures-faulty" && pwd)
 "$advpr" generate-route "$work/route" frames=120 >/dev/null
-"$advpr" generate-route "$work/other" frames=120 seed=7 >/dev/null
+"$advpr" generate-route "$work/other" frames=120 seed=8 >/dev/null  # the default seed is 7: another traverse needs another
 export ADVPR_ROUTE="$work/route"
 common=(trials=2 report=false "cache_dir=$work/cache")
 method() { echo "methods=[{name: $1, detector: {plugin: $2, params: {$3}}, navigator: {plugin: fixed, params: {state: fast}}}]"; }

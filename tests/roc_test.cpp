@@ -1,8 +1,11 @@
 // Detector metrics: hand-computed cases and the operating-point rule.
 #include <advpr/error.hpp>
+#include <advpr/rng.hpp>
 #include <advpr/roc.hpp>
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace m = advpr::metrics;
 
@@ -52,4 +55,21 @@ TEST(Roc, BootstrapIntervalHoldsTheAucAndNarrowsWithData) {
   const auto [lo4, hi4] = m::aucInterval(clean4, attacked4, 500, 7);
   EXPECT_LT(hi4 - lo4, hi - lo);
   EXPECT_EQ(m::aucInterval(clean, attacked, 500, 7), m::aucInterval(clean, attacked, 500, 7));
+}
+
+TEST(Roc, CurveSweptOnceEqualsCountingAtEveryThreshold) {
+  // Issue 42: the curve is one sweep over sorted scores (it counted every
+  // score at every threshold); ties and both classes' orders included.
+  advpr::Rng rng(3);
+  std::vector<double> clean, attacked;
+  for (int k = 0; k < 300; ++k) clean.push_back(std::floor(rng.uniform() * 40) / 4);
+  for (int k = 0; k < 500; ++k) attacked.push_back(std::floor(rng.uniform() * 50) / 4);
+  const auto curve = m::rocCurve(clean, attacked);
+  ASSERT_GT(curve.size(), 30u);
+  for (std::size_t k = 1; k < curve.size(); ++k) {
+    EXPECT_EQ(curve[k].fpr, m::shareAbove(clean, curve[k].threshold));
+    EXPECT_EQ(curve[k].tpr, m::shareAbove(attacked, curve[k].threshold));
+  }
+  EXPECT_EQ(curve.back().fpr, 1.0);
+  EXPECT_EQ(curve.back().tpr, 1.0);
 }

@@ -161,34 +161,50 @@ def loop_leaderboard(db, runs, out_dir):
         errors.setdefault((r[0], r[1], r[2]), []).append(r[3])
     rates = {}
     for r in db.execute("SELECT run_id, descriptor, method, metric, value FROM metrics WHERE attack = '' AND metric IN "
-                        "('detector_tpr', 'detector_fpr', 'unsafe_share', 'attacked_share')"):
+                        "(" + ", ".join(f"'{k}'" for k in LOOP_RATES + ["simulated"]) + ")"):
         rates.setdefault((r[0], r[1], r[2]), {})[r[3]] = r[4]
     rows = []
     for (run_id, descriptor, method), values in errors.items():
         run = runs[run_id]
         mean, half = interval(values)
         r = rates.get((run_id, descriptor, method), {})
+        simulated = bool(r.get("simulated"))
         link = f'<td class="text"><a href="{report_link(run, out_dir)}">{html.escape(run["name"])}</a></td>'
-        cells = [text_cell(run["dataset"]), text_cell(descriptor), text_cell(method),
-                 f"<td>{number(mean, 2)} ± {number(half, 2)}</td>", f"<td>{len(values)}</td>",
-                 f"<td>{number(r.get('detector_tpr'))}</td>", f"<td>{number(r.get('detector_fpr'))}</td>",
-                 f"<td>{number(r.get('unsafe_share'))}</td>", text_cell(run["sweep_point"] or ""), link]
+        cells = ([text_cell(run["dataset"]), link, text_cell(descriptor),
+                  text_cell(method + (" (sim.)" if simulated else "")),
+                  f"<td>{number(mean, 2)} ± {number(half, 2)}</td>", f"<td>{len(values)}</td>"] +
+                 [f"<td>{number(r.get(k))}</td>" for k in LOOP_RATES] + [text_cell(run["sweep_point"] or "")])
         rows.append((mean if mean is not None else math.inf, cells,
-                     {"dataset": run["dataset"], "descriptor": descriptor, "method": method, "run": run["name"]}))
+                     {"dataset": run["dataset"], "descriptor": descriptor, "method": method, "run": run["name"],
+                      "simulated": simulated}))
     rows.sort(key=lambda r: (r[2]["dataset"], r[2]["run"], r[2]["descriptor"], r[0]))
+    # The best *real* method: a simulated detector reads the ground truth, so it is no candidate.
     best = {}
     for mean, _, a in rows:
+        if a["simulated"]:
+            continue
         key = (a["dataset"], a["run"], a["descriptor"])
         best[key] = min(best.get(key, math.inf), mean)
     unit = {r["dataset"]: r["unit"] for r in runs.values()}
     note = ", ".join(f"{d}: {u}" for d, u in sorted(unit.items()) if d)
     return (f'<p class="note">Mean along-track error (units: {html.escape(note)}) with a 95% interval over trials '
-            '(normal approximation); the best method of each run and descriptor is shaded.</p>' +
-            table("loop", ["data set", "descriptor", "method", "mean error ± 95%", "trials", "detector TPR",
-                           "detector FPR", "unsafe share", "sweep point", "run"],
-                  [(cells, a, "best" if mean == best[(a["dataset"], a["run"], a["descriptor"])] else "")
-                   for mean, cells, a in rows],
+            '(normal approximation), and each detector\'s rates in the loop split by what they flag; '
+            '(sim.) marks a simulated detector, which reads the ground truth; the best real method of each run and '
+            'descriptor is shaded.</p>' +
+            table("loop", ["data set", "run", "descriptor", "method", "mean error ± 95%", "trials"] +
+                  [LOOP_RATE_HEADINGS[k] for k in LOOP_RATES] + ["sweep point"],
+                  [(cells, a, "best" if not a["simulated"] and mean == best.get((a["dataset"], a["run"], a["descriptor"]))
+                    else "") for mean, cells, a in rows],
                   ["dataset", "descriptor", "method", "run"]))
+
+
+# The loop page's rate columns: the headline detector rates and their splits.
+LOOP_RATES = ["detector_tpr", "detector_tpr_harmful", "detector_tpr_harmless", "detector_fpr",
+              "detector_fpr_correct_match", "detector_fpr_wrong_match", "unsafe_share", "completed_share"]
+LOOP_RATE_HEADINGS = {"detector_tpr": "TPR", "detector_tpr_harmful": "TPR harmful",
+                      "detector_tpr_harmless": "TPR harmless", "detector_fpr": "FPR",
+                      "detector_fpr_correct_match": "FPR correct", "detector_fpr_wrong_match": "FPR wrong",
+                      "unsafe_share": "unsafe share", "completed_share": "completed share"}
 
 
 # Table II's rows (paper IV), in its order; a run's other metrics are in its own report.

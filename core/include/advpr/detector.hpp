@@ -20,7 +20,13 @@
 // receives the true attack label and whether the match is correct -- that is
 // what simulating a detection rate means -- and every table, figure and CSV
 // marks its method as simulated. detect() must be deterministic given its
-// inputs and the rng.
+// inputs and the rng, and keep no memory across traverses (advpr run
+// refuses a detector whose outputs on a trial depend on the trials before).
+//
+// The rng: a real detector's is keyed by (plugin key, trial, step), never
+// by the frame, and with realistic motion the key is a hash of the seed and
+// the query traverse's content, which no plugin holds: copying it and
+// trying seeds reveals nothing (docs/detectors.md, "What a plugin can draw").
 #pragma once
 #include <advpr/features.hpp>
 #include <advpr/plugin.hpp>

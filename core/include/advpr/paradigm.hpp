@@ -3,9 +3,11 @@
 // adversary attacks with a probability that depends on whether the robot is
 // in the safe state; a detector and a navigator try to keep it safe.
 //
-// Common random numbers: every draw is keyed by (seed, trial, stream, query
-// index), so every method and descriptor sees the same zones, the same attack
-// decisions at the same places and the same detector draws.
+// Common random numbers: every draw of the simulation is keyed by (truth key,
+// trial, stream, query index), so every method and descriptor sees the same
+// zones, the same attack decisions at the same places and the same simulated
+// detector draws. Generators handed to real plugins are keyed by (plugin key,
+// trial, step) only (docs/detectors.md, "What a plugin can draw").
 #pragma once
 #include <advpr/attack.hpp>
 #include <advpr/defence.hpp>
@@ -103,7 +105,11 @@ struct ParadigmInputs {
   ScenarioSpec scenario;
   double fraction_min = 0.1, fraction_max = 0.5;
   double lov_threshold = 0.5;
-  std::uint64_t seed = 1;
+  // Stream keys (streamKeys(), loop/stream_keys.hpp): the truth key draws
+  // the simulation (zones, attacks, true motion, odometer, simulated
+  // detectors), the plugin key the generators real detectors and navigators
+  // get. With realistic motion neither can be computed from the seed alone.
+  std::uint64_t truth_key = 1, plugin_key = 1;
   int trials = 100;
   // Simulate trials [trial_begin, trial_end) only (trial_end < 0: to `trials`);
   // a trial's outcome depends on its index alone, so runs over disjoint ranges

@@ -1,6 +1,10 @@
-// Counter-based random numbers. A stream is identified by (seed, trial,
+// Counter-based random numbers. A stream is identified by (key, trial,
 // stream, index), so the draw for "attack at query 17 of trial 3" is the same
 // for every compared method (common random numbers) and for any thread count.
+// The kernel keys what the simulation draws and what it hands to plugins
+// with different keys, and plugins' generators by step, never by frame
+// (docs/detectors.md, "What a plugin can draw"): a generator is copyable and
+// this layout is public, so a key a plugin could guess would tell it the truth.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -79,6 +83,7 @@ enum Stream : std::uint64_t {
   kStreamBootstrap = 9,
   kStreamDefence = 10,  // random defences of the clean traverses (trial 0; reference frames offset by 2^32)
   kStreamMotion = 11,   // the robot's true motion: speed error (event 2^32), segment errors (per step)
+  kStreamEvaluationOrder = 12,  // detector evaluation: the shuffled order examples are scored in
 };
 
 }  // namespace advpr

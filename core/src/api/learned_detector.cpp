@@ -316,14 +316,16 @@ void LearnedDetector::loadModel(const fs::path& file) {
   classifier_ = std::move(c);
 }
 
-std::string LearnedDetector::trainingKeyOf(const fs::path& file) {
+std::string LearnedDetector::trainingKeyOf(const fs::path& file) { return trainingEntryOf(file, "key"); }
+
+std::string LearnedDetector::trainingEntryOf(const fs::path& file, const std::string& entry) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) return "";
   try {
     cv::FileStorage fsr(file.string(), cv::FileStorage::READ);
-    std::string key;
-    if (fsr.isOpened() && !fsr["training"]["key"].empty()) fsr["training"]["key"] >> key;
-    return key;
+    std::string value;
+    if (fsr.isOpened() && !fsr["training"][entry].empty()) fsr["training"][entry] >> value;
+    return value;
   } catch (const std::exception&) {  // cv::Exception, or the parser's std::length_error: unreadable, so untrained
     return "";
   }

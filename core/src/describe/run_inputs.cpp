@@ -273,6 +273,20 @@ void loadCalibrationTraverse(const Registry& registry, const Manifest& m, const 
   in.calibration_dataset = std::make_shared<const Dataset>(loadDataset(spec));
   const Dataset& calibration = *in.calibration_dataset;
   const TraverseHashes hashes = hashTraverses(calibration, settings.cache_dir);
+  in.calibration_hashes = hashes;
+  // Held out means held out: training on the traverse the loop scores would
+  // let the report claim a protocol the run did not keep.
+  std::error_code ec;
+  const bool same_files = !m.dataset.calibration.images.empty()
+                              ? fs::equivalent(m.dataset.calibration.images, m.dataset.query.images, ec) &&
+                                    m.dataset.calibration.glob == m.dataset.query.glob
+                              : fs::equivalent(m.dataset.calibration.features, m.dataset.query.features, ec);
+  if (same_files || hashes.query == in.hashes.query)
+    fail("{}: dataset.calibration is the query traverse itself ({}); detectors would train and tune on the frames "
+         "the loop scores. Name a traverse of its own (Gardens Point: night_right), or leave dataset.calibration out "
+         "to use the query traverse's held-out calibration blocks",
+         m.dataset.calibration.where.empty() ? m.file.string() : m.dataset.calibration.where,
+         same_files ? "the same files" : "the same content");
   for (const auto& use : m.descriptors) {
     Described d = describeDataset(registry, use, calibration, hashes, settings, nullptr);
     in.calibration_descriptors.push_back(std::move(d.features));
@@ -334,6 +348,7 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
   const Dataset& data = *in.dataset;
   // Every descriptor's cache key needs the traverses' content: read it once.
   const TraverseHashes hashes = listed ? listed->hashes : hashTraverses(data, settings.cache_dir);
+  in.hashes = hashes;
   if (log)
     *log << fmt::format("  dataset {}: {} reference / {} query frames, distances in {}\n", data.name,
                         data.reference.size(), data.query.size(), data.unitLabel());

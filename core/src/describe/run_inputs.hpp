@@ -52,6 +52,7 @@ std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& 
 struct RunInputs {
   std::shared_ptr<const Dataset> dataset;
   const Dataset& data() const { return *dataset; }
+  TraverseHashes hashes;  // content of the reference and query traverses (stream keys: loop/stream_keys.hpp)
   std::vector<DescriptorData> descriptors;
   std::vector<DescriptorRecord> records;
   std::vector<AttackEntry> attacks;
@@ -65,6 +66,7 @@ struct RunInputs {
   std::shared_ptr<const Dataset> calibration_dataset;
   std::vector<DescriptorData> calibration_descriptors;
   std::vector<DescriptorRecord> calibration_records;  // their feature files (content-keyed), for training keys
+  TraverseHashes calibration_hashes;                  // its content (query): what a model records it trained on
   std::optional<ImageData> calibration_images;
   bool hasCalibrationTraverse() const { return calibration_dataset != nullptr; }
 };

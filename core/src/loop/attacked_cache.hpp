@@ -30,7 +30,7 @@ struct AttackDraw {
 };
 
 inline AttackDraw drawAttack(const ParadigmInputs& in, int trial, int query) {
-  Rng rng = Rng::forEvent(in.seed, trial, kStreamAttackDraw, query);
+  Rng rng = Rng::forEvent(in.truth_key, trial, kStreamAttackDraw, query);
   AttackDraw d;
   d.u = rng.uniform();
   d.attack = static_cast<int>(rng.below(in.attacks.size()));
@@ -54,7 +54,7 @@ class AttackedImageCache {
     if (!image.empty()) return image;
     SharedAttackedImages* shared = attack.attack->queriesDescriptor() ? nullptr : in_.shared_images;
     if (auto kept = shared ? shared->image(trial_, i) : std::nullopt) return image = *kept;
-    Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
+    Rng rng = Rng::forEvent(in_.truth_key, trial_, kStreamAttackContent, i);
     image = attackQueryImage(*in_.images, attack, i, draw.fraction, rng, &target);
     ++made_;
     if (shared) shared->keepImage(trial_, i, image);
@@ -75,7 +75,7 @@ class AttackedImageCache {
         if (draws[i].attack == static_cast<int>(a) && images[i].empty()) {
           todo.push_back(i);
           fractions.push_back(draws[i].fraction);
-          rngs.push_back(Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i));
+          rngs.push_back(Rng::forEvent(in_.truth_key, trial_, kStreamAttackContent, i));
         }
       if (todo.empty()) continue;
       // Another descriptor's unit may have made this very batch (attacksAhead: the attack queries no descriptor).
@@ -142,7 +142,7 @@ class AttackedMatchCache {
       const int i = queries[j];
       const int s = take(i);
       auto row = vectors_.row(s);
-      Rng rng = Rng::forEvent(in.seed, trial, kStreamAttackContent, i);
+      Rng rng = Rng::forEvent(in.truth_key, trial, kStreamAttackContent, i);
       locations[j] = attackFeatureRow(desc_, in.attacks[draws[i].attack], i, draws[i].fraction, rng, row);
       batch[j] = {i, row.data(), &locations[j], distanceRow(s)};
     }
@@ -157,11 +157,11 @@ class AttackedMatchCache {
       auto row = vectors_.row(s);
       float* distances = distanceRow(s);
       if (images_) {
-        Rng rng = Rng::forEvent(in_.seed, trial_, kStreamDefence, i);
+        Rng rng = Rng::forEvent(in_.truth_key, trial_, kStreamDefence, i);
         matches_[s] = matchImage(desc_, images_->image(i, draw, desc_), row, rng, distances);
         ++described_;
       } else {
-        Rng rng = Rng::forEvent(in_.seed, trial_, kStreamAttackContent, i);
+        Rng rng = Rng::forEvent(in_.truth_key, trial_, kStreamAttackContent, i);
         matches_[s] = attackAndMatch(desc_, nullptr, in_.attacks[draw.attack], i, draw.fraction, rng, row,
                                      distances);
       }
@@ -183,7 +183,7 @@ class AttackedMatchCache {
     rngs.reserve(queries.size());
     for (const int i : queries) {
       attacked.push_back(images_->image(i, draws[i], desc_));
-      rngs.push_back(Rng::forEvent(in_.seed, trial_, kStreamDefence, i));
+      rngs.push_back(Rng::forEvent(in_.truth_key, trial_, kStreamDefence, i));
     }
     const FeatureMatrix described = describeImages(desc_, attacked, true, rngs);
     described_ += static_cast<long long>(queries.size());

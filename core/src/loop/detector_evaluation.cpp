@@ -4,6 +4,9 @@
 
 #include <advpr/hash.hpp>
 
+#include <algorithm>
+#include <tuple>
+
 namespace advpr {
 
 namespace {
@@ -14,68 +17,135 @@ struct DetectorScores {
   std::vector<std::vector<std::vector<double>>> attacked;  // [attack][fraction]
 };
 
-double scoreOf(Detector& detector, const DetectionInput& input, std::uint64_t seed, int trial, int query) {
-  detector.reset();  // each example on its own: no history from the previous one
-  Rng rng = Rng::forEvent(seed, static_cast<std::uint64_t>(trial), kStreamDetector, static_cast<std::uint64_t>(query));
-  const double s = detector.detect(input, rng).score;
-  if (!std::isfinite(s)) fail("a detector returned a non-finite score for query {}", query);
-  return s;
-}
+// One example to score: a frame of a split, clean (attack < 0) or attacked.
+struct ExampleSpec {
+  int frame = 0, attack = -1, fraction = -1;
+  bool tune = false;
+  std::size_t slot = 0;  // its place in DetectorScores (the canonical order the bootstrap reads)
+};
 
-// Builds every example of descriptor d once (an attacked image is a CNN
-// pass) and scores it with every detector: the detector loop is innermost.
+// An example built and kept (the builder's buffers are reused by the next
+// build): the detector input points into it only while it is scored.
+struct BuiltExample {
+  const ExampleSpec* spec = nullptr;
+  std::vector<float> query, distances;
+  cv::Mat image;
+  DetectionInput input;
+  DetectionInput view() {
+    DetectionInput in = input;
+    in.query = query.data();
+    in.distances = distances.empty() ? nullptr : distances.data();
+    in.image = image.empty() ? nullptr : &image;
+    return in;
+  }
+};
+
+// Builds every example of descriptor d (an attacked image is a CNN pass) and
+// scores it with every detector: the detector loop is innermost. Nothing
+// about the order or timing of calls says which examples are attacked
+// (docs/detectors.md, "What a plugin can draw"): the examples -- tuning and
+// evaluation, clean and attacked -- are scored in one order shuffled under
+// the run's sealed key, each block of them built before any of it is scored
+// (all at once in feature space; in image space blocks of at most
+// kBlockBytes), and every detector call gets step 0 or 1 and a generator
+// keyed by its place in that order.
 class DescriptorScoring {
  public:
+  static constexpr std::size_t kBlockBytes = std::size_t{512} << 20;
+
   DescriptorScoring(const DetectorEvaluationInputs& in, std::size_t d, DetectorEvaluationResult& out)
       : in_(in), d_(d), out_(out), evaluation_(in.examples, *in.inputs, d, Split::Evaluation),
         tuning_(in.examples, *in.inputs, d, Split::Tune) {
     for (const auto& method : *in.methods)
       if (!method.detectors.empty()) detectors_.push_back(method.detectors[d]->clone());
+    const std::size_t attacks = in.inputs->attacks.size(), fractions = in.fractions.size();
     scores_.assign(detectors_.size(), DetectorScores{{}, {}, std::vector<std::vector<std::vector<double>>>(
-        in.inputs->attacks.size(), std::vector<std::vector<double>>(in.fractions.size()))});
+        attacks, std::vector<std::vector<double>>(fractions))});
+    for (auto& s : scores_) {
+      s.tune_clean.resize(in.tuning_frames.size());
+      s.clean.resize(in.evaluation_frames.size());
+      for (auto& by_attack : s.attacked)
+        for (auto& v : by_attack) v.resize(in.evaluation_frames.size());
+    }
+    for (std::size_t k = 0; k < in.tuning_frames.size(); ++k) specs_.push_back({in.tuning_frames[k], -1, -1, true, k});
+    for (std::size_t k = 0; k < in.evaluation_frames.size(); ++k)
+      specs_.push_back({in.evaluation_frames[k], -1, -1, false, k});
+    for (std::size_t a = 0; a < attacks; ++a)
+      for (std::size_t fi = 0; fi < fractions; ++fi)
+        for (std::size_t k = 0; k < in.evaluation_frames.size(); ++k)
+          specs_.push_back({in.evaluation_frames[k], static_cast<int>(a), static_cast<int>(fi), false, k});
+    order_.resize(specs_.size());
+    for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = k;
+    Rng shuffle = Rng::forEvent(in.truth_key, d, kStreamEvaluationOrder, 0);
+    for (std::size_t k = order_.size(); k > 1; --k) std::swap(order_[k - 1], order_[shuffle.below(k)]);
   }
 
   std::vector<DetectorScores> run(long long& scored, ProgressBar& bar, std::size_t& done, std::size_t total) {
-    for (int i : in_.tuning_frames) scoreClean(tuning_, i, true);
-    for (int i : in_.evaluation_frames) scoreClean(evaluation_, i, false);
-    for (std::size_t a = 0; a < in_.inputs->attacks.size(); ++a)
-      for (std::size_t fi = 0; fi < in_.fractions.size(); ++fi) {
-        for (int i : in_.evaluation_frames) {
-          // Attack content keyed by (attack, share, query): the same for every detector.
-          const int trial = static_cast<int>(a * 1000 + fi + 1);
-          Rng rng = Rng::forEvent(in_.seed, static_cast<std::uint64_t>(trial), kStreamAttackContent, i);
-          score(evaluation_, i, &in_.inputs->attacks[a], in_.fractions[fi], rng, trial, [&](std::size_t k, double s) {
-            scores_[k].attacked[a][fi].push_back(s);
-            add(k, static_cast<int>(a), static_cast<int>(fi), i, false, s);
-          });
-          ++scored;
-        }
-        bar(++done, total);
+    const std::size_t per_block = blockSize();
+    for (std::size_t begin = 0; begin < order_.size(); begin += per_block) {
+      const std::size_t end = std::min(order_.size(), begin + per_block);
+      std::vector<BuiltExample> block;
+      block.reserve(end - begin);
+      for (std::size_t k = begin; k < end; ++k) {
+        block.push_back(build(specs_[order_[k]]));
+        if (specs_[order_[k]].attack >= 0) ++scored;
       }
+      for (std::size_t k = begin; k < end; ++k) score(block[k - begin], k);
+      done += end - begin;
+      bar(done, total);
+    }
     return std::move(scores_);
   }
 
+  std::size_t examples() const { return specs_.size(); }
+
  private:
-  void scoreClean(ExampleBuilder& from, int i, bool tune) {
-    Rng rng(0);
-    score(from, i, nullptr, 0.0, rng, 0, [&](std::size_t k, double s) {
-      (tune ? scores_[k].tune_clean : scores_[k].clean).push_back(s);
-      add(k, -1, -1, i, tune, s);
-    });
+  // Examples per block: every one where they fit in kBlockBytes.
+  std::size_t blockSize() const {
+    const auto& desc = in_.inputs->descriptors.at(d_);
+    std::size_t bytes = sizeof(float) * static_cast<std::size_t>(desc.query.cols() + desc.reference.rows());
+    if (const ImageData* images = in_.inputs->imageData(); images && !images->query.empty())
+      bytes += images->query.front().total() * images->query.front().elemSize();
+    return std::max<std::size_t>(1, kBlockBytes / std::max<std::size_t>(1, bytes));
   }
-  template <typename Store>
-  void score(ExampleBuilder& from, int i, const AttackEntry* attack, double fraction, Rng& rng, int trial, Store&& store) {
+
+  BuiltExample build(const ExampleSpec& spec) {
+    ExampleBuilder& from = spec.tune ? tuning_ : evaluation_;
+    const AttackEntry* attack = spec.attack >= 0 ? &in_.inputs->attacks[static_cast<std::size_t>(spec.attack)] : nullptr;
+    // Attack content keyed by (attack, share, query) under the sealed key: the same for every detector.
+    Rng rng = Rng::forEvent(in_.truth_key, static_cast<std::uint64_t>(spec.attack * 1000 + spec.fraction + 2),
+                            kStreamAttackContent, static_cast<std::uint64_t>(spec.frame));
+    const double fraction = attack ? in_.fractions[static_cast<std::size_t>(spec.fraction)] : 0.0;
+    const DetectionInput& input = from.build(spec.frame, attack, fraction, rng, true);
+    BuiltExample e;
+    e.spec = &spec;
+    e.input = input;
+    e.query.assign(input.query, input.query + input.dim);
+    if (input.distances) e.distances.assign(input.distances, input.distances + input.reference_count);
+    if (input.image) input.image->copyTo(e.image);
+    return e;
+  }
+
+  // Scores one example (the k-th of the shuffled order) with every detector.
+  void score(BuiltExample& e, std::size_t k) {
+    const ExampleSpec& spec = *e.spec;
     // Ground truth only for detectors that simulate; the example is the same for all.
-    const DetectionInput& input = from.build(i, attack, fraction, rng, true);
+    const DetectionInput input = e.view();
     DetectionInput blind = input;
     blind.attacked.reset();
     blind.match_correct.reset();
-    for (std::size_t k = 0; k < detectors_.size(); ++k)
-      store(k, scoreOf(*detectors_[k], detectors_[k]->usesGroundTruth() ? input : blind, in_.seed, trial, i));
-  }
-  void add(std::size_t k, int attack, int fraction, int query, bool tune, double s) {
-    out_.scores.push_back({static_cast<std::int32_t>(d_), static_cast<std::int32_t>(k), attack, fraction, query,
-                           tune ? 1 : 0, s});
+    for (std::size_t j = 0; j < detectors_.size(); ++j) {
+      Detector& detector = *detectors_[j];
+      detector.reset();  // each example on its own: no history from the previous one
+      Rng rng = Rng::forEvent(in_.plugin_key, 0, kStreamDetector, static_cast<std::uint64_t>(k));
+      const double s = detector.detect(detector.usesGroundTruth() ? input : blind, rng).score;
+      if (!std::isfinite(s)) fail("a detector returned a non-finite score for query {}", spec.frame);
+      auto& into = scores_[j];
+      (spec.attack >= 0 ? into.attacked[static_cast<std::size_t>(spec.attack)][static_cast<std::size_t>(spec.fraction)]
+                        : spec.tune ? into.tune_clean : into.clean)[spec.slot] = s;
+      out_.scores.push_back({static_cast<std::int32_t>(d_), static_cast<std::int32_t>(j), spec.attack, spec.fraction,
+                             spec.frame, spec.tune ? 1 : 0, s});
+    }
   }
 
   const DetectorEvaluationInputs& in_;
@@ -84,7 +154,19 @@ class DescriptorScoring {
   ExampleBuilder evaluation_, tuning_;
   std::vector<std::unique_ptr<Detector>> detectors_;
   std::vector<DetectorScores> scores_;
+  std::vector<ExampleSpec> specs_;
+  std::vector<std::size_t> order_;
 };
+
+// The scores in the files' order: per descriptor and detector, tuning first,
+// then clean, then each attack and share, each by query (not the order they
+// were scored in, which is shuffled).
+void sortScores(std::vector<DetectorScore>& scores) {
+  std::stable_sort(scores.begin(), scores.end(), [](const DetectorScore& a, const DetectorScore& b) {
+    return std::make_tuple(a.descriptor, a.detector, -a.tuning, a.attack, a.fraction, a.query) <
+           std::make_tuple(b.descriptor, b.detector, -b.tuning, b.attack, b.fraction, b.query);
+  });
+}
 
 // One group's ROC, AUC and PR-AUC with bootstrap intervals, and its
 // operating points at the thresholds chosen on the tuning split.
@@ -156,11 +238,13 @@ DetectorEvaluationResult evaluateDetectors(const DetectorEvaluationInputs& in, l
   for (const auto& a : in.inputs->attacks) out.attacks.push_back(a.label);
   ProgressBar bar(log, "detector evaluation");
   std::size_t done = 0;
-  const std::size_t total = out.descriptors.size() * out.attacks.size() * in.fractions.size();
+  const std::size_t total = out.descriptors.size() * (in.tuning_frames.size() + in.evaluation_frames.size() *
+                                                      (1 + out.attacks.size() * in.fractions.size()));
   for (std::size_t d = 0; d < out.descriptors.size(); ++d) {
     const auto scores = DescriptorScoring(in, d, out).run(scored, bar, done, total);
     for (std::size_t k = 0; k < scores.size(); ++k) addGroups(in, out.descriptors[d], out.detectors[k], scores[k], out.groups);
   }
+  sortScores(out.scores);
   return out;
 }
 

@@ -19,7 +19,10 @@ struct DetectorEvaluationInputs {
   std::vector<int> tuning_frames, evaluation_frames;  // splitFrames(Tune), splitFrames(Evaluation)
   std::vector<double> fractions, target_fpr;          // evaluation.fractions, evaluation.target_fpr
   int bootstrap = 1000;                               // evaluation.bootstrap
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 1;                             // the bootstrap's
+  // Sealed stream keys (loop/stream_keys.hpp): the attacks' content and the
+  // scoring order (truth), the detectors' generators (plugin).
+  std::uint64_t truth_key = 1, plugin_key = 1;
   std::string protocol;                               // protocolDescription()
 };
 
@@ -56,7 +59,7 @@ struct DetectorEvaluationResult {
   std::uint64_t evaluation_queries = 0, tuning_queries = 0;
   std::vector<double> fractions, target_fpr;
   std::vector<std::string> descriptors, detectors, attacks;
-  std::vector<DetectorScore> scores;   // in the order they were scored
+  std::vector<DetectorScore> scores;   // by descriptor, detector, split, attack, share (not scoring order)
   std::vector<DetectionGroup> groups;  // per descriptor, per detector, in the order the files list them
 };
 

@@ -129,7 +129,9 @@ const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, do
   if (ground_truth)
     truth = DetectionTruth{attack != nullptr,
                            std::abs(seen.matched_position - data_.query_position[i]) <= settings_.tolerance};
-  input_ = detectionInput(i, seen, belief, truth);
+  // Step 1 of a traverse whose previous fix is frame i - 1's clean estimate (0 for the first
+  // frame, which has none): never the frame itself, which is the truth on a frame-aligned route.
+  input_ = detectionInput(i > 0 ? 1 : 0, seen, belief, truth);
   return input_;
 }
 
@@ -153,6 +155,36 @@ std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, c
   h.add(fmt::format("{}|{}|{}|{}|{}|{}|{}|{}", m.attacks.fraction_min, m.attacks.fraction_max, m.calibration.share,
                     m.calibration.block, m.calibration.passes, m.seed, kAbiVersion, m.calibration.held_out_family));
   return h.hex();
+}
+
+// Where a learned detector's training data comes from: the traverse (its
+// files) and its content hash, which a model file records and a named model
+// must match.
+std::pair<std::string, std::string> calibrationSource(const Manifest& m, const RunInputs& in) {
+  auto files = [](const TraverseSpec& t) {
+    return !t.features.empty() ? t.features.string() : (t.images / t.glob).string();
+  };
+  if (in.hasCalibrationTraverse()) return {files(m.dataset.calibration), in.calibration_hashes.query};
+  return {"calibration blocks of the query traverse " + files(m.dataset.query), in.hashes.query};
+}
+
+// A model the manifest names was trained somewhere: refused unless under the
+// run's protocol on the run's calibration data, so the report never states a
+// protocol its detector did not keep.
+void checkNamedModel(const Manifest& m, const RunInputs& in, const std::string& method, const fs::path& file) {
+  const auto [source, content] = calibrationSource(m, in);
+  const std::string protocol = protocolDescription(m);
+  const std::string model_protocol = LearnedDetector::trainingEntryOf(file, "protocol");
+  const std::string model_content = LearnedDetector::trainingEntryOf(file, "calibration_content");
+  if (model_protocol == protocol && model_content == content) return;
+  const std::string model_source = LearnedDetector::trainingEntryOf(file, "calibration_traverse");
+  fail("{}: method '{}' names the model {}, trained under another protocol or on other data than this run's.\n"
+       "  the model: {} on {} (content {})\n  this run:  {} on {} (content {})\n"
+       "Train it for this run (advpr train-detector {}, or leave out `model:` and advpr run trains it), or run the "
+       "manifest the model was trained for",
+       m.file.string(), method, file.string(), model_protocol.empty() ? "(no protocol recorded)" : model_protocol,
+       model_source.empty() ? "(no calibration traverse recorded)" : model_source,
+       model_content.empty() ? "?" : model_content, protocol, source, content, m.file.string());
 }
 
 fs::path modelPath(const Manifest& m, const std::string& method, const std::string& descriptor,
@@ -205,6 +237,8 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       {"query_features", in.records[d].query_features.string()},
       {"calibration", fmt::format("{} ({} training frames)", protocolDescription(m), frames.size())},
       {"calibration_frames", fmt::format("{}", fmt::join(frames, " "))},
+      {"calibration_traverse", calibrationSource(m, in).first},
+      {"calibration_content", calibrationSource(m, in).second},
       {"attacks", attacks},
       {"attack_space", toString(m.attacks.space)},
       {"fraction", fmt::format("{} to {}", m.attacks.fraction_min, m.attacks.fraction_max)},
@@ -264,7 +298,7 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
     if (!(explicit_model && fs::exists(file, ec) && !force_train))
       lock.emplace(fs::path(file).concat(".lock"), "the model " + file.filename().string(), log);
     if (explicit_model && fs::exists(file, ec) && !force_train) {
-      // fit() loaded it: a model the user names is used as it is.
+      checkNamedModel(m, in, method.name, file);  // fit() loaded it; used as it is when trained for this run
     } else if (!force_train && LearnedDetector::trainingKeyOf(file) == key) {
       learned->loadModel(file);
       if (log) *log << fmt::format("  {} for {}: trained model {} (up to date)\n", method.name, in.descriptors[d].label, file.string());

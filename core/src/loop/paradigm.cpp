@@ -4,6 +4,7 @@
 #include <advpr/metrics.hpp>
 #include <advpr/paradigm.hpp>
 
+#include "loop/memory_probe.hpp"
 #include "loop/trial.hpp"
 
 #include <algorithm>
@@ -262,15 +263,53 @@ std::vector<char> checkedInputs(const ParadigmInputs& in) {
 // What a trial's every method and descriptor shares: zones, odometry, true motion, attack draws.
 TrialPlan trialPlan(const ParadigmInputs& in, int trial) {
   TrialPlan plan{planZones(in.query_position, in.scenario.zones, static_cast<int>(in.scenario.states.size()),
-                           in.scenario.zone_allocation, in.seed, trial),
+                           in.scenario.zone_allocation, in.truth_key, trial),
                  {},
-                 odometerReadings(in.query_position, in.scenario.odometry, in.seed, trial),
-                 TrueMotion(in.scenario.motion, in.seed, trial)};
+                 odometerReadings(in.query_position, in.scenario.odometry, in.truth_key, trial),
+                 TrueMotion(in.scenario.motion, in.truth_key, trial)};
   for (int i = 0; i < static_cast<int>(in.query_position.size()); ++i) plan.draws.push_back(drawAttack(in, trial, i));
   return plan;
 }
 
 using TrialOutcomes = std::vector<std::vector<std::vector<TrialOutcome>>>;  // [trial][descriptor][method]
+
+// One trial of every descriptor and method.
+struct TrialCells {
+  const ParadigmInputs& in;
+  const std::vector<char>& keep_distances;
+  bool batched;
+  int trial;
+  const TrialPlan& plan;
+  long long attacked_images = 0, images_attacked = 0;
+
+  TrialCells(const ParadigmInputs& i, const std::vector<char>& keep, bool b, int t, const TrialPlan& p)
+      : in(i), keep_distances(keep), batched(b), trial(t), plan(p) {}
+
+  // [descriptor][method]; `traces` (optional, the same shape) receives every plugin output.
+  std::vector<std::vector<TrialOutcome>> run(std::vector<std::vector<PluginTrace>>* traces) {
+    const auto& descs = *in.descriptors;
+    std::vector<std::vector<TrialOutcome>> out(descs.size(), std::vector<TrialOutcome>(in.methods.size()));
+    AttackedImageCache image_cache(in, trial);
+    for (std::size_t d = 0; d < descs.size(); ++d) {
+      // A method runs on the descriptor as listed or on its defended copy;
+      // the methods on one copy share its attacked matches (common random numbers).
+      std::map<const std::vector<DescriptorData>*, std::unique_ptr<AttackedMatchCache>> caches;
+      for (std::size_t m = 0; m < in.methods.size(); ++m) {
+        const auto* copy = in.methods[m].descriptors;
+        const DescriptorData& data = copy ? (*copy)[d] : descs[d];
+        auto& cache = caches[copy];
+        if (!cache)
+          cache = std::make_unique<AttackedMatchCache>(in, data, trial, in.images ? &image_cache : nullptr,
+                                                       keep_distances[d], plan.draws, batched);
+        out[d][m] = runTrial(in, data, d, in.methods[m], plan, *cache, image_cache, trial,
+                             traces ? &(*traces)[d][m] : nullptr);
+      }
+      for (const auto& [copy, cache] : caches) attacked_images += cache->describedImages();
+    }
+    images_attacked += image_cache.madeImages();
+    return out;
+  }
+};
 
 // The outcomes in trial order, cell by cell.
 void collect(TrialOutcomes& per_trial, ParadigmResult& result, std::size_t descriptors, std::size_t methods) {
@@ -306,32 +345,30 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
   std::atomic<int> finished{0};
   std::atomic<long long> attacked_images{0}, images_attacked{0};
   std::mutex progress_mutex;
+  // The memory probe runs in the unit that starts the run: its first trial
+  // once before any other, and again in order among the others.
+  const int probe = first == 0 && count > 0 ? first : -1;
+  std::vector<std::vector<PluginTrace>> fresh, in_order;
+  if (probe >= 0) {
+    fresh.assign(descs.size(), std::vector<PluginTrace>(in.methods.size()));
+    in_order = fresh;
+    const TrialPlan plan = trialPlan(in, probe);
+    TrialCells(in, keep_distances, batched, probe, plan).run(&fresh);
+  }
   parallelFor(count, in.threads, [&](int slot) {
     const int trial = first + slot;
     const TrialPlan plan = trialPlan(in, trial);
-    AttackedImageCache image_cache(in, trial);
-    for (std::size_t d = 0; d < descs.size(); ++d) {
-      // A method runs on the descriptor as listed or on its defended copy;
-      // the methods on one copy share its attacked matches (common random numbers).
-      std::map<const std::vector<DescriptorData>*, std::unique_ptr<AttackedMatchCache>> caches;
-      for (std::size_t m = 0; m < in.methods.size(); ++m) {
-        const auto* copy = in.methods[m].descriptors;
-        const DescriptorData& data = copy ? (*copy)[d] : descs[d];
-        auto& cache = caches[copy];
-        if (!cache)
-          cache = std::make_unique<AttackedMatchCache>(in, data, trial, in.images ? &image_cache : nullptr,
-                                                       keep_distances[d], plan.draws, batched);
-        per_trial[slot][d][m] = runTrial(in, data, d, in.methods[m], plan, *cache, image_cache, trial);
-      }
-      for (const auto& [copy, cache] : caches) attacked_images += cache->describedImages();
-    }
-    images_attacked += image_cache.madeImages();
+    TrialCells cells(in, keep_distances, batched, trial, plan);
+    per_trial[slot] = cells.run(trial == probe ? &in_order : nullptr);
+    attacked_images += cells.attacked_images;
+    images_attacked += cells.images_attacked;
     const int done = ++finished;
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       progress(done, count);
     }
   });
+  if (probe >= 0) checkNoMemory(in, probe, fresh, in_order);
   result.attacked_images = attacked_images;
   result.images_attacked = images_attacked;
   collect(per_trial, result, descs.size(), in.methods.size());

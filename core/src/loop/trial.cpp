@@ -24,7 +24,11 @@ double TrueMotion::next(double at, int advance, int step) const {
       spec_.segment > 0 ? spec_.segment * Rng::forEvent(seed_, trial_, kStreamMotion, static_cast<std::uint64_t>(step)).normal()
                         : 0.0;
   // At least a tenth of the commanded advance: the robot never stops or reverses, so a traverse ends.
-  return at + advance * std::max(0.1, 1.0 + speed_error_ + segment);
+  const double driven = at + advance * std::max(0.1, 1.0 + speed_error_ + segment);
+  // And at least onto the next frame (docs/paradigm.md, "True motion"): a frame is the finest position
+  // the data has, so a step that stayed on one would show the camera the same image twice -- a
+  // bit-identical query a detector could read as "not moved" -- and a trial could outlast its frames.
+  return std::max(driven, frameAt(at) + 0.5);
 }
 
 int TrueMotion::frameAt(double at) { return static_cast<int>(std::floor(at + 0.5)); }
@@ -54,9 +58,9 @@ class TrialRunner {
  public:
   TrialRunner(const ParadigmInputs& in, const DescriptorData& desc, std::size_t desc_index,
               const MethodFactory& method, const TrialPlan& plan, AttackedMatchCache& cache,
-              AttackedImageCache& image_cache, int trial)
+              AttackedImageCache& image_cache, int trial, PluginTrace* trace)
       : in_(in), sc_(in.scenario), desc_(desc), method_(method), plan_(plan), cache_(cache),
-        image_cache_(image_cache), trial_(trial),
+        image_cache_(image_cache), trial_(trial), trace_(trace),
         tracker_(in.reference_position, in.scenario.start_known ? std::optional<double>(in.query_position.front()) : std::nullopt) {
     detector_call_ = call("detector", method.detector_origin);
     navigator_call_ = call("navigator", method.navigator_origin);
@@ -129,8 +133,9 @@ class TrialRunner {
     obs.previous_state = state_;
     obs.detection = last_detection_;
     if (zone_oracle_) obs.zone = plan_.zones.zone_of_query[frame];
-    Rng rng = Rng::forEvent(in_.seed, trial_, kStreamNavigator, step_);
+    Rng rng = Rng::forEvent(in_.plugin_key, trial_, kStreamNavigator, step_);
     const int next = guarded(navigator_call_, "decide", [&] { return navigator_->decide(obs, rng); });
+    if (trace_) trace_->push_back({"navigator", step_, static_cast<double>(next), 0.0});
     if (next < 0 || next >= static_cast<int>(sc_.states.size()))
       fail("{}: chose state {}, but only {} states are declared", describe(navigator_call_), next, sc_.states.size());
     const bool changed = next != state_;
@@ -164,6 +169,7 @@ class TrialRunner {
       row.nearest = *match;
       row.odometer = odometer;
       const PlaceEstimate e = guarded(matcher_call_, "observe", [&] { return place_matcher_->observe(row); });
+      if (trace_) trace_->push_back({"matcher", step_, static_cast<double>(e.reference), e.score});
       if (e.reference < 0 || e.reference >= row.reference_count || !std::isfinite(e.score) ||
           !std::isfinite(e.second_score))
         fail("{}: returned reference {} (of {}) with scores {}, {}; it must name a reference and give finite scores",
@@ -193,11 +199,15 @@ class TrialRunner {
     std::optional<DetectionTruth> truth;
     if (truth_) truth = DetectionTruth{rec.attacked, rec.match_correct};
     const DetectionInput input = detectionInput(step_, seen, belief, truth);
-    // Keyed by the frame: every method sees the same detector draw at a place (the paper's CRN).
-    Rng rng = Rng::forEvent(in_.seed, trial_, kStreamDetector, static_cast<std::uint64_t>(frame));
+    // A simulated detector draws by place: every method sees the same draw at a place (the paper's
+    // CRN; it reads the truth anyway). A real one by step, under the plugin key: a generator keyed
+    // by the frame hands over the frame to whoever copies it and tries the frames.
+    Rng rng = truth_ ? Rng::forEvent(in_.truth_key, trial_, kStreamDetector, static_cast<std::uint64_t>(frame))
+                     : Rng::forEvent(in_.plugin_key, trial_, kStreamDetector, static_cast<std::uint64_t>(step_));
     last_detection_ = guarded(detector_call_, "detect", [&] { return detector_->detect(input, rng); });
     if (!std::isfinite(last_detection_->score))
       fail("{}: returned a non-finite score ({})", describe(detector_call_), last_detection_->score);
+    if (trace_) trace_->push_back({"detector", step_, last_detection_->attacked ? 1.0 : 0.0, last_detection_->score});
     return last_detection_->attacked;
   }
 
@@ -214,6 +224,7 @@ class TrialRunner {
   AttackedMatchCache& cache_;
   AttackedImageCache& image_cache_;
   int trial_;
+  PluginTrace* trace_;
   PluginCall detector_call_, navigator_call_, matcher_call_;
   NavigatorSetup setup_;
   std::unique_ptr<Detector> detector_;
@@ -232,8 +243,8 @@ class TrialRunner {
 
 TrialOutcome runTrial(const ParadigmInputs& in, const DescriptorData& desc, std::size_t desc_index,
                       const MethodFactory& method, const TrialPlan& plan, AttackedMatchCache& cache,
-                      AttackedImageCache& image_cache, int trial) {
-  return TrialRunner(in, desc, desc_index, method, plan, cache, image_cache, trial).run();
+                      AttackedImageCache& image_cache, int trial, PluginTrace* trace) {
+  return TrialRunner(in, desc, desc_index, method, plan, cache, image_cache, trial, trace).run();
 }
 
 }  // namespace advpr

@@ -8,6 +8,7 @@
 
 #include <advpr/paradigm.hpp>
 
+#include <string_view>
 #include <vector>
 
 namespace advpr {
@@ -19,7 +20,8 @@ namespace advpr {
 class TrueMotion {
  public:
   TrueMotion(const MotionSpec& spec, std::uint64_t seed, int trial);
-  // Where a step commanded to advance `advance` frames from `at` ends.
+  // Where a step commanded to advance `advance` frames from `at` ends: never
+  // on the frame it started on, so a trial has at most one step per frame.
   double next(double at, int advance, int step) const;
   // The query frame the camera delivers at true position `at` (nearest).
   static int frameAt(double at);
@@ -43,8 +45,21 @@ struct TrialPlan {
   TrueMotion motion;
 };
 
+// Every plugin output of one trial, in call order: what the memory probe
+// compares between a trial run fresh and the same trial run after others.
+struct PluginOutput {
+  const char* kind;  // "navigator", "matcher", "detector"
+  int step;
+  double value, second;  // the state chosen; the reference and score; the flag and score
+  bool operator==(const PluginOutput& o) const {
+    return step == o.step && value == o.value && second == o.second && std::string_view(kind) == o.kind;
+  }
+};
+using PluginTrace = std::vector<PluginOutput>;
+
+// `trace` (optional) receives every plugin output of the trial.
 TrialOutcome runTrial(const ParadigmInputs& in, const DescriptorData& desc, std::size_t desc_index,
                       const MethodFactory& method, const TrialPlan& plan, AttackedMatchCache& cache,
-                      AttackedImageCache& image_cache, int trial);
+                      AttackedImageCache& image_cache, int trial, PluginTrace* trace = nullptr);
 
 }  // namespace advpr

@@ -19,15 +19,25 @@ void check(const std::vector<double>& clean, const std::vector<double>& attacked
 
 std::vector<RocPoint> rocCurve(const std::vector<double>& clean, const std::vector<double>& attacked) {
   check(clean, attacked, "rocCurve");
-  std::vector<double> thresholds(clean);
-  thresholds.insert(thresholds.end(), attacked.begin(), attacked.end());
+  // Sorted once, both classes swept together: O(n log n). Counting every score at every
+  // threshold was quadratic, and average precision's bootstrap calls this a thousand times.
+  std::vector<double> c(clean), a(attacked);
+  std::sort(c.begin(), c.end(), std::greater<>());
+  std::sort(a.begin(), a.end(), std::greater<>());
+  std::vector<double> thresholds(c);
+  thresholds.insert(thresholds.end(), a.begin(), a.end());
   std::sort(thresholds.begin(), thresholds.end(), std::greater<>());
   thresholds.erase(std::unique(thresholds.begin(), thresholds.end()), thresholds.end());
   std::vector<RocPoint> curve{{thresholds.front(), 0.0, 0.0}};
+  curve.reserve(thresholds.size() + 1);
+  std::size_t above_clean = 0, above_attacked = 0;
+  const auto nc = static_cast<double>(c.size()), na = static_cast<double>(a.size());
   for (double t : thresholds) {
-    // Flag scores >= t: the point just below each distinct score.
+    // Flag scores >= t: the point just below each distinct score (shareAbove(., next)).
     const double next = std::nextafter(t, -INFINITY);
-    curve.push_back({next, shareAbove(clean, next), shareAbove(attacked, next)});
+    while (above_clean < c.size() && c[above_clean] > next) ++above_clean;
+    while (above_attacked < a.size() && a[above_attacked] > next) ++above_attacked;
+    curve.push_back({next, static_cast<double>(above_clean) / nc, static_cast<double>(above_attacked) / na});
   }
   return curve;
 }

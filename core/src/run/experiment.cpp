@@ -168,6 +168,7 @@ bool computeShard(const PlannedManifest& planned, Registry& registry, const RunO
   const auto mine = unitsOfThisShard(plan, shard, options.log);
   bool merged_any = false;
   std::vector<std::string> waiting;
+  std::vector<std::pair<std::size_t, MissingPart>> unusable;
   // The whole of this process's work over every run of the sweep, for one overall ETA.
   double total_cost = 0;
   std::vector<bool> finished(plan.runs.size());
@@ -190,13 +191,19 @@ bool computeShard(const PlannedManifest& planned, Registry& registry, const RunO
     if (options.log && plan.sweep && !mine[r].empty())
       *options.log << fmt::format("[sweep {}/{}] {}\n", r + 1, plan.runs.size(), run.id.sweep_point);
     executeUnits(run, planned.prepared[r], mine[r], registry, options.log, &work);
-    const MergeOutcome outcome = mergeRun(run, options.log);
+    std::vector<MissingPart> missing;
+    const MergeOutcome outcome = mergeRun(run, options.log, &missing);
     if (outcome == MergeOutcome::Merged) {
       merged_any = true;
       reportMerged(run, options.log);
     }
     if (outcome == MergeOutcome::MissingParts) waiting.push_back(run.output.string());
+    // A part that was there but unusable is never something to wait for, and
+    // one process alone has no other shard to wait for: either fails the run.
+    for (auto& part : missing)
+      if (!sharded || !part.problem.empty()) unusable.emplace_back(r, std::move(part));
   }
+  if (!unusable.empty()) failMissing(plan, plan.base_output, unusable, sharded);
   if (!waiting.empty() && options.log)
     *options.log << fmt::format("shard {}/{} done; {} run(s) wait for other shards' parts ({}). The last shard to "
                                 "finish merges them, or run: advpr merge {}\n",

@@ -5,6 +5,7 @@
 #include "run/study.hpp"
 
 #include "loop/detector_evaluation.hpp"
+#include "loop/stream_keys.hpp"
 #include "results/detector_evaluation_files.hpp"
 
 namespace advpr {
@@ -34,6 +35,9 @@ DetectorEvaluationInputs evaluationInputs(const Manifest& m, const RunInputs& in
   in.target_fpr = m.evaluation.target_fpr;
   in.bootstrap = m.evaluation.bootstrap;
   in.seed = m.seed;
+  const StreamKeys keys = streamKeys(m.seed, inputs.hashes.query, true);
+  in.truth_key = keys.truth;
+  in.plugin_key = keys.plugin;
   in.protocol = protocolDescription(m);
   return in;
 }

@@ -4,6 +4,7 @@
 #include "run/study.hpp"
 
 #include "loop/detector_stage.hpp"
+#include "loop/stream_keys.hpp"
 #include "base/progress.hpp"
 
 #include <advpr/paradigm.hpp>
@@ -31,7 +32,9 @@ ParadigmInputs paradigmInputs(const Manifest& m, const RunInputs& inputs, const 
   in.fraction_min = m.attacks.fraction_min;
   in.fraction_max = m.attacks.fraction_max;
   in.lov_threshold = m.lov_threshold;
-  in.seed = m.seed;
+  const StreamKeys keys = streamKeys(m.seed, inputs.hashes.query, !m.scenario.motion.exact());
+  in.truth_key = keys.truth;
+  in.plugin_key = keys.plugin;
   in.trials = m.trials;
   in.threads = m.threads;
   if (m.calibration.loop_scores_evaluation && !inputs.hasCalibrationTraverse())
