@@ -106,11 +106,11 @@ echo "bad input: all refused clearly"
 # Issue 37: a calibration traverse that is the query traverse -- by its path, or a copy of its files -- is refused.
 refused "dataset.calibration is the query traverse itself (the same files)" "$advpr" run \
   "$src/experiments/detector-evaluation-default.yaml" report=false "cache_dir=$work/cache" "output=$work/calq" \
-  "dataset.calibration.images=$work/route/query" "dataset.calibration.glob=*.png"
+  "dataset.calibration={images: $work/route/query, glob: '*.png'}"
 cp -r "$work/route/query" "$work/query-copy"
 refused "dataset.calibration is the query traverse itself (the same content)" "$advpr" run \
   "$src/experiments/detector-evaluation-default.yaml" report=false "cache_dir=$work/cache" "output=$work/calq" \
-  "dataset.calibration.images=$work/query-copy" "dataset.calibration.glob=*.png"
+  "dataset.calibration={images: $work/query-copy, glob: '*.png'}"
 echo "bad input: calibration traverse = query traverse refused"
 # Issue 37: a named model trained under another protocol or on other data is refused, both sides shown.
 "$advpr" train-detector "$src/experiments/detector-evaluation-default.yaml" calibration.block=2 \
@@ -119,6 +119,6 @@ model=$(ls "$work/trained/detectors"/integrity--*.yml | head -1)
 grep -q "calibration_content" "$model" || { echo "FAIL: the model records no calibration content"; exit 1; }
 refused "trained under another protocol or on other data than this run's" "$advpr" run \
   "$src/experiments/detector-evaluation-default.yaml" report=false "cache_dir=$work/cache" "output=$work/named" \
-  "dataset.calibration.images=$work/route/reference" "dataset.calibration.glob=*.png" \
+  "dataset.calibration={images: $work/route/reference, glob: '*.png'}" \
   "methods.integrity.detector.params.model=${model%--*}.yml"
 echo "bad input: a model from another protocol refused"
