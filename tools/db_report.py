@@ -154,6 +154,15 @@ def interval(values):
     return mean, 1.96 * sd / math.sqrt(len(values))
 
 
+# The loop page's rate columns: the headline detector rates and their splits.
+LOOP_RATES = ["detector_tpr", "detector_tpr_harmful", "detector_tpr_harmless", "detector_fpr",
+              "detector_fpr_correct_match", "detector_fpr_wrong_match", "unsafe_share", "completed_share"]
+LOOP_RATE_HEADINGS = {"detector_tpr": "TPR", "detector_tpr_harmful": "TPR harmful",
+                      "detector_tpr_harmless": "TPR harmless", "detector_fpr": "FPR",
+                      "detector_fpr_correct_match": "FPR correct", "detector_fpr_wrong_match": "FPR wrong",
+                      "unsafe_share": "unsafe share", "completed_share": "completed share"}
+
+
 def loop_leaderboard(db, runs, out_dir):
     """Paradigm runs: per run x descriptor x method, the mean error over trials and the detector's rates."""
     errors = {}
@@ -196,15 +205,6 @@ def loop_leaderboard(db, runs, out_dir):
                   [(cells, a, "best" if not a["simulated"] and mean == best.get((a["dataset"], a["run"], a["descriptor"]))
                     else "") for mean, cells, a in rows],
                   ["dataset", "descriptor", "method", "run"]))
-
-
-# The loop page's rate columns: the headline detector rates and their splits.
-LOOP_RATES = ["detector_tpr", "detector_tpr_harmful", "detector_tpr_harmless", "detector_fpr",
-              "detector_fpr_correct_match", "detector_fpr_wrong_match", "unsafe_share", "completed_share"]
-LOOP_RATE_HEADINGS = {"detector_tpr": "TPR", "detector_tpr_harmful": "TPR harmful",
-                      "detector_tpr_harmless": "TPR harmless", "detector_fpr": "FPR",
-                      "detector_fpr_correct_match": "FPR correct", "detector_fpr_wrong_match": "FPR wrong",
-                      "unsafe_share": "unsafe share", "completed_share": "completed share"}
 
 
 # Table II's rows (paper IV), in its order; a run's other metrics are in its own report.

@@ -52,8 +52,8 @@ class LearnedDetector : public Detector {
   bool hasModel() const { return classifier_ != nullptr; }
   // The provenance entry `key` stored in a model file ("" when absent or unreadable).
   static std::string trainingKeyOf(const std::filesystem::path& file);
-  // Any provenance entry of a model file ("" when absent or unreadable).
-  static std::string trainingEntryOf(const std::filesystem::path& file, const std::string& entry);
+  // Every provenance entry of a model file (empty when absent or unreadable).
+  static Provenance provenanceOf(const std::filesystem::path& file);
   const std::string& modelParam() const { return model_param_; }
   const std::string& classifierKind() const { return classifier_kind_; }
   double probability(const DetectionInput& input) const;

@@ -316,18 +316,27 @@ void LearnedDetector::loadModel(const fs::path& file) {
   classifier_ = std::move(c);
 }
 
-std::string LearnedDetector::trainingKeyOf(const fs::path& file) { return trainingEntryOf(file, "key"); }
+std::string LearnedDetector::trainingKeyOf(const fs::path& file) {
+  for (const auto& [k, v] : provenanceOf(file))
+    if (k == "key") return v;
+  return "";
+}
 
-std::string LearnedDetector::trainingEntryOf(const fs::path& file, const std::string& entry) {
+LearnedDetector::Provenance LearnedDetector::provenanceOf(const fs::path& file) {
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) return "";
+  if (!fs::is_regular_file(file, ec)) return {};
   try {
     cv::FileStorage fsr(file.string(), cv::FileStorage::READ);
-    std::string value;
-    if (fsr.isOpened() && !fsr["training"][entry].empty()) fsr["training"][entry] >> value;
-    return value;
+    Provenance entries;
+    if (!fsr.isOpened()) return entries;
+    for (const cv::FileNode& node : fsr["training"]) {
+      std::string value;
+      node >> value;
+      entries.emplace_back(node.name(), value);
+    }
+    return entries;
   } catch (const std::exception&) {  // cv::Exception, or the parser's std::length_error: unreadable, so untrained
-    return "";
+    return {};
   }
 }
 

@@ -97,8 +97,6 @@ class DescriptorScoring {
     return std::move(scores_);
   }
 
-  std::size_t examples() const { return specs_.size(); }
-
  private:
   // Examples per block: every one where they fit in kBlockBytes.
   std::size_t blockSize() const {

@@ -174,10 +174,13 @@ std::pair<std::string, std::string> calibrationSource(const Manifest& m, const R
 void checkNamedModel(const Manifest& m, const RunInputs& in, const std::string& method, const fs::path& file) {
   const auto [source, content] = calibrationSource(m, in);
   const std::string protocol = protocolDescription(m);
-  const std::string model_protocol = LearnedDetector::trainingEntryOf(file, "protocol");
-  const std::string model_content = LearnedDetector::trainingEntryOf(file, "calibration_content");
+  std::string model_protocol, model_content, model_source;
+  for (const auto& [k, v] : LearnedDetector::provenanceOf(file)) {
+    if (k == "protocol") model_protocol = v;
+    if (k == "calibration_content") model_content = v;
+    if (k == "calibration_traverse") model_source = v;
+  }
   if (model_protocol == protocol && model_content == content) return;
-  const std::string model_source = LearnedDetector::trainingEntryOf(file, "calibration_traverse");
   fail("{}: method '{}' names the model {}, trained under another protocol or on other data than this run's.\n"
        "  the model: {} on {} (content {})\n  this run:  {} on {} (content {})\n"
        "Train it for this run (advpr train-detector {}, or leave out `model:` and advpr run trains it), or run the "
@@ -223,6 +226,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
   }
   std::string attacks;
   for (const auto& a : training_attacks) attacks += (attacks.empty() ? "" : ",") + a.label;
+  const auto source = calibrationSource(m, in);
   const LearnedDetector::Provenance provenance{
       {"key", key},
       {"manifest", m.file.string()},
@@ -237,8 +241,8 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
       {"query_features", in.records[d].query_features.string()},
       {"calibration", fmt::format("{} ({} training frames)", protocolDescription(m), frames.size())},
       {"calibration_frames", fmt::format("{}", fmt::join(frames, " "))},
-      {"calibration_traverse", calibrationSource(m, in).first},
-      {"calibration_content", calibrationSource(m, in).second},
+      {"calibration_traverse", source.first},
+      {"calibration_content", source.second},
       {"attacks", attacks},
       {"attack_space", toString(m.attacks.space)},
       {"fraction", fmt::format("{} to {}", m.attacks.fraction_min, m.attacks.fraction_max)},

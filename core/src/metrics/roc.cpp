@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace advpr::metrics {
 
@@ -24,9 +25,9 @@ std::vector<RocPoint> rocCurve(const std::vector<double>& clean, const std::vect
   std::vector<double> c(clean), a(attacked);
   std::sort(c.begin(), c.end(), std::greater<>());
   std::sort(a.begin(), a.end(), std::greater<>());
-  std::vector<double> thresholds(c);
-  thresholds.insert(thresholds.end(), a.begin(), a.end());
-  std::sort(thresholds.begin(), thresholds.end(), std::greater<>());
+  std::vector<double> thresholds;
+  thresholds.reserve(c.size() + a.size());
+  std::merge(c.begin(), c.end(), a.begin(), a.end(), std::back_inserter(thresholds), std::greater<>());
   thresholds.erase(std::unique(thresholds.begin(), thresholds.end()), thresholds.end());
   std::vector<RocPoint> curve{{thresholds.front(), 0.0, 0.0}};
   curve.reserve(thresholds.size() + 1);
