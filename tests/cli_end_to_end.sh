@@ -74,7 +74,8 @@ grep -q "integrity,all,all,auc" "$work/detectors/detector_evaluation.csv"
 "$advpr" run "$src/experiments/default.yaml" trials=4 report=false "cache_dir=$work/cache" "output=$work/matched" \
   'methods=[{name: temporal, detector: {plugin: temporal_consistency}, navigator: {plugin: probing}, matched_simulation: true}]' \
   2>"$work/log_matched" >/dev/null
-grep -q "temporal_sim" "$work/matched/table2.md"
+grep -q "temporal_sim4" "$work/matched/table2.md"
+grep -q "Flag rate % by step" "$work/matched/table2.md"
 grep -q "detector TPR % (measured)" "$work/matched/table2.md"
 echo "cli detectors: ok"
 # Issue 14: another configuration into a finished run's folder is refused;

@@ -5,6 +5,7 @@
 
 #include "loop/stream_keys.hpp"
 #include "loop/trial.hpp"
+#include "loop/trial_record.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -275,3 +276,35 @@ TEST(HonestLoop, ADetectorThatRemembersEarlierTrialsIsRefused) {
     EXPECT_NE(std::string(e.what()).find("method 'memory'"), std::string::npos) << e.what();
   }
 }
+
+namespace {
+
+double classTotal(const advpr::CellResult& cell, const char* prefix, const std::string& which) {
+  double sum = 0;
+  for (const char* c : advpr::kStepClasses)
+    if (std::string(c).rfind(which, 0) == 0) sum += total(cell, (std::string(prefix) + c).c_str());
+  return sum;
+}
+
+TEST(HonestLoop, TheFourRateSimulationSplitsAttacksByHarmAndEveryStepHasItsClass) {
+  // Issue 37: a simulation matched on four rates flags harmful and harmless attacks at their
+  // own rates, and the classes by error size and by place in an attacked run partition the steps.
+  ToyRoute route(60, 0.3f);
+  route.add("aad", make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad",
+                                          {{"tp", 1.0}, {"tp_correct_match", 0.0}, {"fp", 0.0}, {"fp_wrong_match", 1.0}}));
+  const auto r = advpr::runParadigm(route.in);
+  const auto& aad = r.cells[0][0];
+  ASSERT_GT(total(aad, "harmful_steps"), 0.0);
+  ASSERT_GT(total(aad, "harmless_steps"), 0.0);
+  EXPECT_EQ(total(aad, "flags_on_harmful"), total(aad, "harmful_steps"));
+  EXPECT_EQ(total(aad, "flags_on_harmless"), 0.0);
+  EXPECT_EQ(classTotal(aad, "steps@", "attacked/error"), total(aad, "attacked_steps"));
+  EXPECT_EQ(classTotal(aad, "steps@", "attacked/run-"), total(aad, "attacked_steps"));
+  EXPECT_EQ(classTotal(aad, "steps@", "clean/"), total(aad, "clean_wrong_steps"));
+  EXPECT_EQ(total(aad, "steps@attacked/error<=1tol"), total(aad, "harmless_steps"));
+  EXPECT_EQ(total(aad, "flags@attacked/error<=1tol"), 0.0);
+  EXPECT_EQ(classTotal(aad, "flags@", "attacked/error"), total(aad, "harmful_steps"));
+  EXPECT_EQ(total(aad, "steps@attacked/run-step1"), total(aad, "attacked_runs"));
+}
+
+}  // namespace

@@ -8,7 +8,9 @@
 # - in detector evaluation none reaches a real detector's pooled ROC-AUC:
 #   stream_oracle (clean examples had their own key), call_order (every clean
 #   example came first), call_timing (attacked examples were built just
-#   before they were scored) reached 1.000 / 1.000 / 0.976 before issue 37;
+#   before they were scored) reached 1.000 / 1.000 / 0.976 before issue 37,
+#   odometer_oracle (the odometer's noise drawn under the manifest's seed
+#   named the frame) reached 0.687 against temporal consistency's 0.672;
 # - seen_before (memory shared by its clones across trials) is refused.
 set -euo pipefail
 build=$1; src=$2
@@ -49,7 +51,7 @@ fi
 grep -q "detector 'seen_before'.*remembers earlier trials" "$work/memory.log" || { cat "$work/memory.log"; exit 1; }
 echo "seen_before: refused ($(grep -o "remembers earlier trials" "$work/memory.log" | head -1))"
 
-# Detector evaluation: the label through the stream, the call order or the timing reaches no real detector's AUC.
+# Detector evaluation: the label through the stream, the odometer, the call order or the timing reaches no real detector's AUC.
 "$work/prefix/bin/advpr" run "$src/tests/oracle_detectors/evaluation-gardenspoint.yaml" "output=$work/evaluation" \
   "cache_dir=${ADVPR_TEST_CACHE:-$HOME/.cache/advpr}" >"$work/evaluation.log" 2>&1 || { cat "$work/evaluation.log"; exit 1; }
 python3 - "$work/evaluation/detector_evaluation.csv" <<'PY'
@@ -60,7 +62,7 @@ for r in csv.DictReader(open(sys.argv[1])):
         auc[r["detector"]] = float(r["value"])
 real = max(auc["temporal"], auc["feature_pca"])
 print("pooled ROC-AUC:", ", ".join(f"{k} {v:.3f}" for k, v in sorted(auc.items())))
-bad = [k for k in ("stream_oracle", "call_order", "call_timing") if auc[k] >= min(real, 0.7)]
+bad = [k for k in ("stream_oracle", "odometer_oracle", "call_order", "call_timing") if auc[k] >= min(real, 0.7)]
 if bad:
     sys.exit(f"FAIL: {', '.join(bad)} read the label (AUC >= {min(real, 0.7):.3f}): evaluation leaks it")
 print("oracle detectors in evaluation: below the real detectors")

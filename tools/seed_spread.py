@@ -20,6 +20,7 @@ from load_results import load  # noqa: E402
 DEFAULT_METRICS = ["mean_error", "median_error", "max_error", "completed_share", "detector_tpr_harmful",
                    "detector_tpr_harmless", "detector_fpr_correct_match", "detector_fpr_wrong_match",
                    "detection_delay"]
+PERCENT_PREFIXES = ("detector_flag_rate@", "detector_tpr:")
 PERCENT = {"completed_share", "detector_tpr_harmful", "detector_tpr_harmless", "detector_fpr_correct_match",
            "detector_fpr_wrong_match", "recall_at_1", "attacked_share", "detector_tpr", "detector_fpr"}
 
@@ -50,14 +51,16 @@ def main():
             descriptors.append(r["descriptor"])
         if r["method"] not in methods:
             methods.append(r["method"])
+        # A metric named per attack comes split (metric, attack): "detector_tpr:flat-noise" is its own row.
+        metric = r["metric"] + (":" + r["attack"] if r.get("attack") else "")
         v = float(r["value"])
         if math.isfinite(v):
-            values[(r["descriptor"], r["method"], r["metric"])].append(v)
+            values[(r["descriptor"], r["method"], metric)].append(v)
     simulated = {m for (d, m, k), v in values.items() if k == "simulated" and v and max(v) > 0}
     label = lambda m: f"{m} (sim.)" if m in simulated else m  # noqa: E731
     print(f"{len(seeds)} seeds ({', '.join(str(s) for s in seeds)}): mean +- sd across seeds [min, max]\n")
     for metric in args.metrics.split(","):
-        scale = 100 if metric in PERCENT else 1
+        scale = 100 if metric in PERCENT or metric.startswith(PERCENT_PREFIXES) else 1
         print(f"### {metric}{' (%)' if scale == 100 else ''}\n")
         print("| descriptor | " + " | ".join(label(m) for m in methods) + " |")
         print("|---|" + "---:|" * len(methods))

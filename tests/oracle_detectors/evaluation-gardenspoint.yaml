@@ -1,5 +1,5 @@
 # Detector evaluation on Gardens Point with detectors that read the label
-# from the generator's key, the call order and the time between calls, next
+# from the generator's key, the odometer's noise, the call order and the time between calls, next
 # to real ones (tests/oracle_detectors.sh): none may reach a real detector's
 # pooled ROC-AUC.
 name: oracle-evaluation-gardenspoint
@@ -16,5 +16,6 @@ methods:
   - {name: temporal, detector: {plugin: temporal_consistency, params: {tolerance: 5, drift_allowance: 0.15}}, navigator: {plugin: fixed, params: {state: fast}}}
   - {name: feature_pca, detector: {plugin: feature_statistics, params: {statistic: mahalanobis, components: 16}}, navigator: {plugin: fixed, params: {state: fast}}}
   - {name: stream_oracle, detector: {plugin: stream_oracle}, navigator: {plugin: fixed, params: {state: fast}}}
+  - {name: odometer_oracle, detector: {plugin: odometer_oracle}, navigator: {plugin: fixed, params: {state: fast}}}
   - {name: call_order, detector: {plugin: call_order}, navigator: {plugin: fixed, params: {state: fast}}}
   - {name: call_timing, detector: {plugin: call_timing}, navigator: {plugin: fixed, params: {state: fast}}}

@@ -18,6 +18,11 @@
 //   the public Rng::forEvent. It copies the generator, finds the seed and
 //   trial by trying small ones, then the frame at every step (loop: flags
 //   matches far from it) or whether the example is clean (evaluation).
+// odometer_oracle: the odometer handed to a detector in evaluation had its
+//   noise drawn under (seed, 0, frame): it rebuilds that noise for seeds
+//   below 4096 (the default drift and jitter, the reference's spacing as the
+//   distance driven), finds the frame whose reading equals the one it got
+//   and flags matches far from that frame's position.
 // call_order: scores each example by how many it has scored before (every
 //   clean example used to come before every attacked one).
 // call_timing: scores each example by the time since the previous call (an
@@ -27,6 +32,7 @@
 //   trial, an attacked one new).
 #include <advpr/detector.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -127,6 +133,44 @@ class StreamOracle : public advpr::ClonableDetector<StreamOracle> {
   std::uint64_t seed_ = 0, trial_ = 0;
 };
 
+class OdometerOracle : public advpr::ClonableDetector<OdometerOracle> {
+ public:
+  explicit OdometerOracle(const advpr::Params& p) : tolerance_(p.getDouble("tolerance")) {}
+  bool needsDistances() const override { return false; }
+  void fit(const advpr::DetectorSetup& setup) override {
+    positions_ = *setup.reference_position;
+    const std::size_t n = positions_.size();
+    readings_.assign(kSeeds, std::vector<double>(n, 0.0));
+    for (std::uint64_t s = 0; s < kSeeds; ++s) {  // as odometerReadings draws them, for a traverse as long
+      advpr::Rng scale_rng = advpr::Rng::forEvent(s, 0, advpr::kStreamOdometry, n);
+      const double scale = 0.05 * scale_rng.normal();
+      for (std::size_t f = 1; f < n; ++f) {
+        advpr::Rng rng = advpr::Rng::forEvent(s, 0, advpr::kStreamOdometry, f - 1);
+        readings_[s][f] = (positions_[f] - positions_[f - 1]) * (1.0 + scale + 0.1 * rng.normal());
+      }
+    }
+  }
+  advpr::DetectionReport detect(const advpr::DetectionInput& in, advpr::Rng&) override {
+    if (!in.previous_estimate) return {false, 0.0};
+    for (std::uint64_t s = found_ ? seed_ : 0; s < (found_ ? seed_ + 1 : kSeeds); ++s)
+      for (std::size_t f = 1; f < positions_.size(); ++f)
+        if (std::abs(readings_[s][f] - in.odometry) <= 1e-9 * std::max(1.0, std::abs(in.odometry))) {
+          found_ = true, seed_ = s;
+          const double off = std::abs(in.matched_position - positions_[f]);
+          return {off > tolerance_, off};
+        }
+    return {false, 0.0};
+  }
+
+ private:
+  static constexpr std::uint64_t kSeeds = 4096;
+  double tolerance_;
+  std::vector<double> positions_;
+  std::vector<std::vector<double>> readings_;  // [seed][frame]: the odometer's reading from frame - 1
+  bool found_ = false;
+  std::uint64_t seed_ = 0;
+};
+
 class CallOrder : public advpr::ClonableDetector<CallOrder> {
  public:
   explicit CallOrder(const advpr::Params&) {}
@@ -178,6 +222,8 @@ ADVPR_EXPORT_PLUGINS(registrar) {
   registrar.add<oracle::CommandedPosition>("commanded_position", "cheat: the position as the sum of commanded advances",
       {advpr::doubleParam("tolerance", 3.0, 0.0, 1e12, "flag a match farther than this from the position")});
   registrar.add<oracle::StreamOracle>("stream_oracle", "cheat: the frame or the label from the generator's key",
+      {advpr::doubleParam("tolerance", 3.0, 0.0, 1e12, "flag a match farther than this from the position")});
+  registrar.add<oracle::OdometerOracle>("odometer_oracle", "cheat: the frame from the odometer's noise",
       {advpr::doubleParam("tolerance", 3.0, 0.0, 1e12, "flag a match farther than this from the position")});
   registrar.add<oracle::CallOrder>("call_order", "cheat: the label from the order examples are scored in", {});
   registrar.add<oracle::CallTiming>("call_timing", "cheat: the label from the time between calls", {});

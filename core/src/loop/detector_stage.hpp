@@ -11,14 +11,17 @@
 namespace advpr {
 
 // What an example reads of the manifest: the robot's odometer and its
-// state before the first decision, the seed, and the match tolerance (for
-// the ground truth only simulated detectors receive).
+// state before the first decision, the key its odometer's noise is drawn
+// under, and the match tolerance (for the ground truth only simulated
+// detectors receive).
 struct ExampleSettings {
   OdometrySpec odometry;
   int initial_state = 0;
   int initial_advance = 1;
   double tolerance = 1;
-  std::uint64_t seed = 1;
+  // The manifest's seed for training examples (labelled anyway); the sealed truth key where
+  // examples are scored, so that no detector can replay the odometer's noise to find the frame.
+  std::uint64_t odometer_key = 1;
 };
 ExampleSettings exampleSettings(const Manifest& m);
 

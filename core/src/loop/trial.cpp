@@ -98,7 +98,8 @@ class TrialRunner {
       rec.attack = draw.attack;
       const double odometer = atFrame(plan_.odometer, at);
       const Observation seen = observe(frame, draw, rec.attacked, odometer);
-      rec.match_correct = std::abs(seen.position - rec.truth) <= in_.tolerance;
+      rec.match_error = std::abs(seen.position - rec.truth);
+      rec.match_correct = rec.match_error <= in_.tolerance;
       rec.flagged = detector_ && detect(frame, seen, odometer, rec);
       rec.estimate = estimate(seen, rec.flagged, odometer);
       if (in_.scored_frames.empty() || in_.scored_frames[frame]) record.add(rec);

@@ -23,7 +23,26 @@ void TrialRecord::add(const StepRecord& step) {
   if (has_detector_) addDetection(step);
 }
 
+void TrialRecord::addToClasses(const StepRecord& step) {
+  auto count = [&](std::size_t c) {
+    class_steps_[c] += 1;
+    class_flags_[c] += step.flagged;
+  };
+  const double tolerances = in_.tolerance > 0 ? step.match_error / in_.tolerance : step.match_error > 0 ? 1e9 : 0;
+  const std::size_t size = tolerances <= 1 ? 0 : tolerances <= 5 ? 1 : tolerances <= 25 ? 2 : 3;
+  // Offsets into kStepClasses: attacked by size (4), clean wrong by size (3), attacked by run position (3).
+  constexpr std::size_t kCleanBySize = 3, kByRunPosition = 7;
+  if (step.attacked) {
+    count(size);
+    const int before = run_length_;  // attacked steps of this run before this one
+    count(kByRunPosition + (before == 0 ? 0 : before < 4 ? 1 : 2));
+  } else if (size > 0) {
+    count(kCleanBySize + size);
+  }
+}
+
 void TrialRecord::addDetection(const StepRecord& step) {
+  addToClasses(step);
   detections_ += step.flagged;
   if (!step.attacked) {
     run_length_ = 0;
@@ -96,6 +115,10 @@ TrialOutcome TrialRecord::outcome() const {
                        {"attacked_runs", attacked_runs_},
                        {"detected_runs", detected_runs_},
                        {"detection_delay_sum", delay_sum_}});
+    for (std::size_t c = 0; c < kStepClassCount; ++c) {
+      p.emplace_back(std::string("steps@") + kStepClasses[c], class_steps_[c]);
+      p.emplace_back(std::string("flags@") + kStepClasses[c], class_flags_[c]);
+    }
   }
   // 1: the method's detector or navigator reads ground truth (a simulation, not a deployable method).
   p.emplace_back("simulated", simulated_ ? 1.0 : 0.0);

@@ -4,6 +4,7 @@
 #pragma once
 #include <advpr/paradigm.hpp>
 
+#include <iterator>
 #include <optional>
 #include <vector>
 
@@ -20,10 +21,21 @@ struct StepRecord {
   bool unsafe = false;
   bool flagged = false;               // the detector rejected the VPR estimate
   bool match_correct = false;         // the VPR estimate lies within tolerance of the truth
+  double match_error = 0.0;           // how far the VPR estimate lies from the truth
   int attack = 0;                     // index of the attack (when attacked)
   std::optional<double> estimate;     // the robot's position; empty: excluded
   double truth = 0.0;                 // the true position
 };
+
+// Classes of steps a detector's flags are counted in ("steps@<class>",
+// "flags@<class>"): by how far the VPR match lies from the truth (in
+// tolerances) and by the step's place in a run of attacked steps, so that
+// which steps a detector flags can be read beside its rates.
+inline constexpr const char* kStepClasses[] = {
+    "attacked/error<=1tol", "attacked/error1-5tol", "attacked/error5-25tol", "attacked/error>25tol",
+    "clean/error1-5tol",    "clean/error5-25tol",   "clean/error>25tol",     "attacked/run-step1",
+    "attacked/run-steps2-4", "attacked/run-steps5+"};
+inline constexpr std::size_t kStepClassCount = std::size(kStepClasses);
 
 class TrialRecord {
  public:
@@ -35,6 +47,7 @@ class TrialRecord {
 
  private:
   void addDetection(const StepRecord& step);
+  void addToClasses(const StepRecord& step);
   const ParadigmInputs& in_;
   bool simulated_;
   bool has_detector_ = false;
@@ -51,6 +64,7 @@ class TrialRecord {
   double attacked_runs_ = 0, detected_runs_ = 0, delay_sum_ = 0;
   int run_length_ = 0;
   bool run_detected_ = false;
+  double class_steps_[kStepClassCount] = {}, class_flags_[kStepClassCount] = {};
 };
 
 }  // namespace advpr

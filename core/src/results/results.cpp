@@ -42,6 +42,8 @@ bool hasProperty(const Properties& p, const std::string& key) {
 }
 
 constexpr const char* kFlagsPrefix = "flags_on_attacked:";
+constexpr const char* kClassFlagsPrefix = "flags@";        // per class of steps (loop/trial_record.hpp)
+constexpr const char* kClassRatePrefix = "detector_flag_rate@";
 
 // Detection rates measured against ground truth, pooled over all trials
 // (ratios of the per-trial means of the counts).
@@ -60,11 +62,16 @@ void addDetectionRates(Properties& out) {
                                {"detector_fpr_wrong_match", rate("flags_on_clean_wrong", "clean_wrong_steps")},
                                {"detection_delay", rate("detection_delay_sum", "detected_runs")},
                                {"attacked_runs_detected", rate("detected_runs", "attacked_runs")}});
-  for (const auto& [k, v] : out)
+  for (const auto& [k, v] : out) {
     if (k.rfind(kFlagsPrefix, 0) == 0) {
       const std::string attack = k.substr(std::string(kFlagsPrefix).size());
       rates.emplace_back("detector_tpr:" + attack, rate(k, "attacked_steps:" + attack));
     }
+    if (k.rfind(kClassFlagsPrefix, 0) == 0) {
+      const std::string step_class = k.substr(std::string(kClassFlagsPrefix).size());
+      rates.emplace_back(kClassRatePrefix + step_class, rate(k, "steps@" + step_class));
+    }
+  }
   out.insert(out.end(), rates.begin(), rates.end());
 }
 
@@ -227,22 +234,23 @@ std::string shareTable(const ParadigmResult& r, const Summaries& summaries) {
   return md;
 }
 
-// Where each detector's misses fall: its measured TPR per attack type ("" when no detector measured one).
-std::string tprByAttackTable(const ParadigmResult& r, const Summaries& summaries) {
-  std::vector<std::string> attack_keys;
+// One row per property named `prefix`<row> (a rate per attack type, per
+// class of steps), one column per method; "" when no cell has such a property.
+std::string rateRowsTable(const ParadigmResult& r, const Summaries& summaries, const std::string& prefix,
+                          const std::string& heading) {
+  std::vector<std::string> keys;
   for (const auto& row : summaries)
     for (const auto& cell : row)
       for (const auto& [k, v] : cell)
-        if (k.rfind("detector_tpr:", 0) == 0 && std::find(attack_keys.begin(), attack_keys.end(), k) == attack_keys.end())
-          attack_keys.push_back(k);
-  if (attack_keys.empty()) return "";
-  std::string md = "\n| Descriptor | Detector TPR % by attack |";
+        if (k.rfind(prefix, 0) == 0 && std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+  if (keys.empty()) return "";
+  std::string md = "\n| Descriptor | " + heading + " |";
   for (const auto& m : r.methods) md += " " + m + " |";
   md += methodRule(r);
   for (std::size_t d = 0; d < r.descriptors.size(); ++d)
-    for (std::size_t a = 0; a < attack_keys.size(); ++a) {
-      md += fmt::format("| {} | {} |", a == 0 ? r.descriptors[d] : "", attack_keys[a].substr(13));
-      for (std::size_t m = 0; m < r.methods.size(); ++m) md += percentCell(summaries[d][m], attack_keys[a]);
+    for (std::size_t a = 0; a < keys.size(); ++a) {
+      md += fmt::format("| {} | {} |", a == 0 ? r.descriptors[d] : "", keys[a].substr(prefix.size()));
+      for (std::size_t m = 0; m < r.methods.size(); ++m) md += percentCell(summaries[d][m], keys[a]);
       md += "\n";
     }
   return md;
@@ -260,7 +268,9 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
   if (any_simulated)
     md += "\n(sim.): the method's detector or navigator reads ground truth -- a simulation, not a deployable method.\n";
   if (!protocol.empty()) md += fmt::format("\nDetector protocol: {}.\n", protocol);
-  md += shareTable(r, summaries) + tprByAttackTable(r, summaries);
+  md += shareTable(r, summaries) + rateRowsTable(r, summaries, "detector_tpr:", "Detector TPR % by attack") +
+        rateRowsTable(r, summaries, kClassRatePrefix,
+                      "Flag rate % by step (match error in tolerances; place in a run of attacked steps)");
   writeFileAtomic(dir / "table2.csv", csv);
   writeFileAtomic(dir / "table2.md", md);
   return md;

@@ -38,6 +38,7 @@ DetectorEvaluationInputs evaluationInputs(const Manifest& m, const RunInputs& in
   const StreamKeys keys = streamKeys(m.seed, inputs.hashes.query, true);
   in.truth_key = keys.truth;
   in.plugin_key = keys.plugin;
+  in.examples.odometer_key = keys.truth;
   in.protocol = protocolDescription(m);
   return in;
 }

@@ -53,12 +53,18 @@ double total(const CellResult& cell, const std::string& key) {
   return sum;
 }
 
-// The simulated AAD of a method with matched_simulation, at the TP/FP rates
-// its real detector reached in this loop on each descriptor.
+// The two simulations a method with matched_simulation gets: "_sim" at the
+// TPR and both FPRs its real detector reached in this loop, "_sim4" with the
+// TPR split too (on harmful and on harmless attacks), so that what the rates
+// do not explain is which steps the detector flags.
+constexpr const char* kMatchedSuffixes[] = {"_sim", "_sim4"};
+
+// The simulated AAD of a method with matched_simulation, at the rates its
+// real detector reached in this loop on each descriptor.
 MethodFactory matchedSimulation(const Registry& registry, const MethodSpec& spec, const MethodFactory& real,
-                                const ParadigmResult& result, std::size_t k, std::ostream* log) {
+                                const ParadigmResult& result, std::size_t k, bool four_rates, std::ostream* log) {
   MethodFactory f;
-  f.name = spec.name + "_sim";
+  f.name = spec.name + kMatchedSuffixes[four_rates ? 1 : 0];
   f.navigator = real.navigator;
   f.navigator_origin = real.navigator_origin;
   f.matcher_origin = real.matcher_origin;
@@ -72,21 +78,32 @@ MethodFactory matchedSimulation(const Registry& registry, const MethodSpec& spec
     };
     // Both false-positive rates: on clean steps with a correct match and with a wrong one (a real
     // detector also rejects clean failures; a simulation at one pooled rate would flag random steps).
-    const double tp = rate("flags_on_attacked", "attacked_steps");
     const double fp = rate("flags_on_clean_correct", "clean_correct_steps");
     const double fp_wrong = rate("flags_on_clean_wrong", "clean_wrong_steps");
-    PluginUse use{"simulated_aad", "simulated_aad", {{"tp", tp}, {"fp", fp}, {"fp_wrong_match", fp_wrong}},
-                  spec.detector->where, {}};
+    std::map<std::string, ParamValue> params{{"fp", fp}, {"fp_wrong_match", fp_wrong}};
+    std::string rates;
+    if (four_rates) {
+      const double harmful = rate("flags_on_harmful", "harmful_steps");
+      const double harmless = rate("flags_on_harmless", "harmless_steps");
+      params["tp"] = harmful;
+      params["tp_correct_match"] = harmless;
+      rates = fmt::format("TP {:.1f}% on harmful, {:.1f}% on harmless", 100 * harmful, 100 * harmless);
+    } else {
+      const double tp = rate("flags_on_attacked", "attacked_steps");
+      params["tp"] = tp;
+      rates = fmt::format("TP {:.1f}%", 100 * tp);
+    }
+    PluginUse use{"simulated_aad", "simulated_aad", params, spec.detector->where, {}};
     f.detectors.push_back(build<Detector>(registry, PluginKind::Detector, use));
     f.detector_origin = {"simulated_aad", "matched simulation"};
     if (log)
-      *log << fmt::format("  {} on {}: measured TP {:.1f}% / FP {:.1f}% on correct, {:.1f}% on wrong clean matches -> {}\n",
-                          spec.name, result.descriptors[d], 100 * tp, 100 * fp, 100 * fp_wrong, f.name);
+      *log << fmt::format("  {} on {}: measured {} / FP {:.1f}% on correct, {:.1f}% on wrong clean matches -> {}\n",
+                          spec.name, result.descriptors[d], rates, 100 * fp, 100 * fp_wrong, f.name);
   }
   return f;
 }
 
-// For each method with matched_simulation: its simulation, with the same
+// For each method with matched_simulation: its two simulations, with the same
 // navigator, run on the same trials (common random numbers) and placed next to it.
 void addMatchedSimulations(const Registry& registry, const Manifest& m, const ParadigmInputs& in,
                            ParadigmResult& result, std::ostream* log) {
@@ -95,13 +112,15 @@ void addMatchedSimulations(const Registry& registry, const Manifest& m, const Pa
   std::vector<std::size_t> after;  // index of the real method each simulation follows
   for (std::size_t k = 0; k < m.methods.size(); ++k) {
     if (!m.methods[k].matched_simulation) continue;
-    sim.methods.push_back(matchedSimulation(registry, m.methods[k], in.methods[k], result, k, log));
-    after.push_back(k);
+    for (const bool four_rates : {false, true}) {
+      sim.methods.push_back(matchedSimulation(registry, m.methods[k], in.methods[k], result, k, four_rates, log));
+      after.push_back(k);
+    }
   }
   if (sim.methods.empty()) return;
   const auto extra = runParadigm(sim);
   result.steps += extra.steps;
-  // Insert from the back so earlier indices stay valid.
+  // Insert from the back so earlier indices stay valid (a method's "_sim" before its "_sim4").
   for (std::size_t j = after.size(); j-- > 0;) {
     const std::size_t at = after[j] + 1;
     result.methods.insert(result.methods.begin() + static_cast<long>(at), extra.methods[j]);
@@ -213,7 +232,7 @@ class ParadigmStudy final : public Study {
     // such runs are cut by descriptor only.
     const auto matched = std::count_if(m.methods.begin(), m.methods.end(),
                                        [](const MethodSpec& s) { return s.matched_simulation; });
-    const double methods = static_cast<double>(m.methods.size() + static_cast<std::size_t>(matched));
+    const double methods = static_cast<double>(m.methods.size() + std::size(kMatchedSuffixes) * static_cast<std::size_t>(matched));
     const int block = matched ? m.trials : (m.trials + kUnitBlocks - 1) / kUnitBlocks;
     for (int d = 0; d < static_cast<int>(m.descriptors.size()); ++d)
       for (int b = 0; b < m.trials; b += block) {
@@ -227,7 +246,8 @@ class ParadigmStudy final : public Study {
     std::vector<std::string> methods;  // as the loop names them: a matched simulation after its method
     for (const auto& spec : m.methods) {
       methods.push_back(spec.name);
-      if (spec.matched_simulation) methods.push_back(spec.name + "_sim");
+      if (spec.matched_simulation)
+        for (const char* suffix : kMatchedSuffixes) methods.push_back(spec.name + suffix);
     }
     return Json{{"methods", methods}, {"query_frames", queries}};
   }
