@@ -1,18 +1,18 @@
 // The advpr command line: run / validate / plugins / report / generate-route.
-#include <advpr/conformance.hpp>
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
-#include <advpr/results.hpp>
 #include <advpr/interrupt.hpp>
 #include <advpr/large_buffers.hpp>
-#include <advpr/registry.hpp>
-#include <advpr/results_db.hpp>
-#include <advpr/synthetic.hpp>
 
+#include "conformance/conformance.hpp"
+#include "data/synthetic.hpp"
+#include "db/results_db.hpp"
+#include "db_command.hpp"
 #include "help_text.hpp"
 #include "mpi_session.hpp"
+#include "plugin/registry.hpp"
+#include "results/results.hpp"
+#include "run/experiment.hpp"
 #include "stream_command.hpp"
-#include "db_command.hpp"
 
 #include <algorithm>
 #include <cmath>

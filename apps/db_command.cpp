@@ -2,9 +2,10 @@
 
 #include <advpr/error.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/registry.hpp>
-#include <advpr/results.hpp>
-#include <advpr/results_db.hpp>
+
+#include "db/results_db.hpp"
+#include "plugin/registry.hpp"
+#include "results/results.hpp"
 
 #include <cstring>
 #include <filesystem>

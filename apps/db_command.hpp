@@ -1,4 +1,4 @@
-// `advpr db`: the results database (advpr/results_db.hpp).
+// `advpr db`: the results database (core/src/db/results_db.hpp).
 #pragma once
 #include <filesystem>
 #include <vector>

@@ -3,7 +3,8 @@
 #include <advpr/error.hpp>
 #include <advpr/image_io.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/live.hpp>
+
+#include "live/live.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>

@@ -1,4 +1,4 @@
-// `advpr stream`: the live pipeline (advpr/live.hpp) on a video, a camera,
+// `advpr stream`: the live pipeline (core/src/live/live.hpp) on a video, a camera,
 // a folder of images or image paths on standard input; one JSON line per frame.
 #pragma once
 

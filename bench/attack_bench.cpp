@@ -12,10 +12,10 @@
 // the attack does once per run. Prints one line: "PLUGIN WxH: R img/s (N
 // images, batch B)". Used by bench/gradient_attack_throughput.py for the
 // gradient-attack table of docs/performance.md.
-#include "plugin_args.hpp"
-
 #include <advpr/attack.hpp>
-#include <advpr/conformance.hpp>
+
+#include "conformance/conformance.hpp"
+#include "plugin_args.hpp"
 
 #include <chrono>
 #include <iostream>
@@ -41,7 +41,7 @@ int main(int argc, char** argv) try {
   registry.loadDefault();
   const auto a = advpr::bench::parsePluginArgs(static_cast<int>(args.size()), args.data(), registry,
                                                advpr::PluginKind::Attack);
-  auto attack = registry.create<advpr::Attack>(advpr::PluginKind::Attack, name, a.params);
+  auto attack = registry.create<advpr::Attack>(name, a.params);
   if (!advpr::supports(attack->space(), advpr::AttackSpace::Image)) advpr::fail("plugin '{}' does not attack images", name);
 
   std::vector<cv::Mat> reference, query;

@@ -7,10 +7,10 @@
 // key=value are the plugin's parameters (typed by its own parameter table).
 // Prints one line: "PLUGIN WxH: R img/s (N images, batch B)". Used by
 // bench/descriptor_throughput.py for the engine table of docs/performance.md.
-#include "plugin_args.hpp"
-
-#include <advpr/conformance.hpp>
 #include <advpr/descriptor.hpp>
+
+#include "conformance/conformance.hpp"
+#include "plugin_args.hpp"
 
 #include <chrono>
 #include <iostream>
@@ -27,7 +27,7 @@ int main(int argc, char** argv) try {
   const auto a = advpr::bench::parsePluginArgs(argc, argv, registry, advpr::PluginKind::Descriptor);
   const int width = a.width, height = a.height, batch_images = a.batch_images;
   const double seconds = a.seconds;
-  auto descriptor = registry.create<advpr::Descriptor>(advpr::PluginKind::Descriptor, name, a.params);
+  auto descriptor = registry.create<advpr::Descriptor>(name, a.params);
   auto* images_descriptor = dynamic_cast<advpr::ImageDescriptor*>(descriptor.get());
   if (!images_descriptor) advpr::fail("plugin '{}' does not describe images", name);
 

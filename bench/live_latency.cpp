@@ -7,7 +7,8 @@
 // batch path (no describing), alternating rounds, the median difference.
 //   advpr_bench_live bench/live-latency.yaml FRAMES_DIR [rounds]
 #include <advpr/image_io.hpp>
-#include <advpr/live.hpp>
+
+#include "live/live.hpp"
 
 #include <fmt/format.h>
 

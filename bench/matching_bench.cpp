@@ -1,10 +1,10 @@
 // Cost of re-scoring one attacked query against a Nordland-sized reference
 // (3,576 x 512): the incremental path (only attacked dimensions) versus a
 // full pass. Run: build/bin/advpr_bench_matching
-#include "../tests/test_support.hpp"
-
-#include <advpr/reference_index.hpp>
 #include <advpr/rng.hpp>
+
+#include "../tests/test_support.hpp"
+#include "match/reference_index.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -4,7 +4,8 @@
 // rest the plugin's parameters, typed by its own parameter table.
 #pragma once
 #include <advpr/error.hpp>
-#include <advpr/registry.hpp>
+
+#include "plugin/registry.hpp"
 
 #include <cstdio>
 #include <map>

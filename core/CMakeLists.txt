@@ -7,8 +7,8 @@ set(ADVPR_ABI_VERSION 5 PARENT_SCOPE)
 set(ADVPR_ABI_VERSION 5)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
-# advpr::NAME for libadvpr_NAME.so: the public headers, and the kernel-only
-# headers beside their sources ("config/yaml_reader.hpp") for its own files.
+# advpr::NAME for libadvpr_NAME.so: the plugin API's headers (include/advpr/),
+# and the kernel's beside their sources ("config/yaml_reader.hpp") for its own files.
 function(advpr_kernel_library name)
   add_library(advpr::${name} ALIAS advpr_${name})
   set_target_properties(advpr_${name} PROPERTIES OUTPUT_NAME advpr_${name} VERSION ${PROJECT_VERSION} SOVERSION 0
@@ -109,6 +109,10 @@ add_library(advpr_core SHARED
   src/db/schema.cpp
   src/db/sqlite.cpp)
 advpr_kernel_library(core)
+# The kernel's headers live beside their sources ("config/manifest.hpp"): the
+# in-tree tools (apps, tests, bench, fuzz, the Python door) include them;
+# they are not installed (include/advpr/ is the plugin API alone).
+target_include_directories(advpr_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 # Matching rounds every product and sum on its own, whatever -march a user
 # builds with, so the batched and the per-query paths agree bit for bit.
 set_source_files_properties(src/match/matching.cpp src/match/perturbed_batch.cpp PROPERTIES

@@ -4,7 +4,7 @@
 #include "fuzz_support.hpp"
 
 #include <advpr/atomic_file.hpp>
-#include <advpr/manifest.hpp>
+#include "config/manifest.hpp"
 
 #include <unistd.h>
 

@@ -1,7 +1,7 @@
 // The positions CSV reader (name,x,y[,t]) on arbitrary text.
 #include "fuzz_support.hpp"
 
-#include <advpr/dataset.hpp>
+#include "data/dataset.hpp"
 
 #include <cstdint>
 #include <string>

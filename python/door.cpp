@@ -3,10 +3,11 @@
 // Python run from its threads; SIGINT during a run stops it at its next safe
 // point as in the CLI and raises KeyboardInterrupt.
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/live.hpp>
-#include <advpr/registry.hpp>
+
+#include "live/live.hpp"
+#include "plugin/registry.hpp"
+#include "run/experiment.hpp"
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>

@@ -1,9 +1,9 @@
 // Table-driven (Foolbox style): each attack x placement, checking that the new
 // values come from the source the attack declares.
-#include "test_support.hpp"
-
 #include <advpr/attack.hpp>
-#include <advpr/registry.hpp>
+
+#include "plugin/registry.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -31,7 +31,7 @@ TEST_P(AttackSource, NewValuesComeFromTheDeclaredSource) {
   const Case c = GetParam();
   const auto* plugin = registry.find(advpr::PluginKind::Attack, c.plugin);
   ASSERT_NE(plugin, nullptr);
-  auto attack = registry.create<advpr::Attack>(advpr::PluginKind::Attack, c.plugin,
+  auto attack = registry.create<advpr::Attack>(c.plugin,
       advpr::Params::resolve(plugin->info.params, {{"placement", std::string(c.placement)}}, "test"));
   const auto ref = randomMatrix(30, 64, 1), query = randomMatrix(10, 64, 2);
   for (int trial = 0; trial < 20; ++trial) {
@@ -85,7 +85,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(AttackSource, QueryAttackAtTheFirstQueryChangesNothing) {
   advpr::Registry registry;
   registry.loadDefault();
-  auto attack = registry.create<advpr::Attack>(advpr::PluginKind::Attack, "query",
+  auto attack = registry.create<advpr::Attack>("query",
       advpr::Params::resolve(registry.find(advpr::PluginKind::Attack, "query")->info.params, {}, "t"));
   const auto ref = randomMatrix(5, 8, 1), query = randomMatrix(3, 8, 2);
   advpr::FeatureRow q = query.row(0);

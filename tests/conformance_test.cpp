@@ -1,7 +1,7 @@
 // The conformance suite: every plugin found on the plugin path runs the
 // contract checks of its kind. A new plugin joins by being built into the
 // plugin folder; no test code is written for it.
-#include <advpr/conformance.hpp>
+#include "conformance/conformance.hpp"
 
 namespace conformance = advpr::conformance;
 

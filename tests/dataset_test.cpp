@@ -1,7 +1,8 @@
 #include <advpr/atomic_file.hpp>
-#include <advpr/dataset.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
+
+#include "data/dataset.hpp"
 
 #include <gtest/gtest.h>
 

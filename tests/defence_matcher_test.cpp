@@ -2,8 +2,8 @@
 // kernel's default bit for bit; sequence matchers find the place where single
 // images do not; a feature defence's incremental re-scoring equals a full
 // match of the defended attacked vector; clip and pca do what they say.
-#include <advpr/paradigm.hpp>
-#include <advpr/registry.hpp>
+#include "loop/paradigm.hpp"
+#include "plugin/registry.hpp"
 
 #include "test_support.hpp"
 
@@ -33,7 +33,7 @@ struct World {
     d.index = std::make_unique<advpr::ReferenceIndex>(d.reference, d.query, advpr::MatchMetric::Euclidean);
     in.descriptors = &descs;
     for (int i = 0; i < n; ++i) in.reference_position.push_back(i), in.query_position.push_back(i);
-    in.attacks = {{"reference", make<advpr::Attack>(advpr::PluginKind::Attack, "reference")}};
+    in.attacks = {{"reference", make<advpr::Attack>("reference")}};
     in.scenario.zones = 4;
     in.scenario.motion = {0.0, 0.0};  // the paper's exact motion; realistic motion is checked where named
     in.trials = 6;
@@ -42,9 +42,9 @@ struct World {
   void addMethod(const std::string& name, const std::string& matcher) {
     advpr::MethodFactory f;
     f.name = name;
-    f.navigator = [] { return make<advpr::Navigator>(advpr::PluginKind::Navigator, "fixed", {{"state", std::string("fast")}}); };
+    f.navigator = [] { return make<advpr::Navigator>("fixed", {{"state", std::string("fast")}}); };
     if (!matcher.empty()) {
-      std::shared_ptr<advpr::PlaceMatcher> m = make<advpr::PlaceMatcher>(advpr::PluginKind::Matcher, matcher);
+      std::shared_ptr<advpr::PlaceMatcher> m = make<advpr::PlaceMatcher>(matcher);
       m->fit(advpr::MatcherSetup{&in.reference_position, "frames"});
       f.matcher = m;
     }
@@ -119,10 +119,10 @@ advpr::DescriptorData defended(const advpr::DescriptorData& bare, std::shared_pt
 
 TEST(Defences, AttackedDefendedQueriesMatchAsAFullPassWould) {
   World w(120, 20, 0.05f);
-  const std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>(advpr::PluginKind::Attack, "random");
+  const std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>("random");
   const advpr::AttackEntry entry{"random", attack, "random", ""};
   for (const char* name : {"clip", "pca"}) {
-    const auto d = defended(w.descs[0], make<advpr::Defence>(advpr::PluginKind::Defence, name));
+    const auto d = defended(w.descs[0], make<advpr::Defence>(name));
     for (int i = 0; i < 40; ++i) {
       advpr::Rng a(i), b(i);
       advpr::FeatureRow v = d.query.row(i);
@@ -142,7 +142,7 @@ TEST(Defences, AttackedDefendedQueriesMatchAsAFullPassWould) {
 
 TEST(Defences, ClipKeepsEachDimensionInTheReferenceRange) {
   const advpr::FeatureMatrix reference = advpr::FeatureMatrix::Random(50, 6) * 0.5f;
-  auto clip = make<advpr::Defence>(advpr::PluginKind::Defence, "clip");
+  auto clip = make<advpr::Defence>("clip");
   clip->fit(reference);
   advpr::FeatureRow q = advpr::FeatureRow::Constant(6, 3.f);
   q[2] = -3.f;
@@ -163,7 +163,7 @@ TEST(Defences, PcaRemovesWhatTheReferenceDoesNotVaryAlong) {
     const float a = static_cast<float>(rng.normal()), b = static_cast<float>(rng.normal());
     for (int c = 0; c < 8; ++c) reference(r, c) = 1.f + a * (c % 2 ? 1.f : 0.f) + b * (c < 4 ? 1.f : -1.f);
   }
-  auto pca = make<advpr::Defence>(advpr::PluginKind::Defence, "pca", {{"energy", 0.99}});
+  auto pca = make<advpr::Defence>("pca", {{"energy", 0.99}});
   pca->fit(reference);
   advpr::FeatureRow on = reference.row(17), off = reference.row(17);
   off[3] += 2.f;  // leaves the subspace partly
@@ -203,7 +203,7 @@ TEST(SquareAttack, MoreQueriesMoveTheDescriptorFartherWithinTheBudget) {
   advpr::Rng unused(0);
   const advpr::FeatureRow clean = describe(image, false, unused);
   auto moved = [&](int queries) {
-    auto attack = make<advpr::Attack>(advpr::PluginKind::Attack, "square",
+    auto attack = make<advpr::Attack>("square",
                                       {{"queries", std::int64_t{queries}}, {"epsilon", 16.0}, {"placement", std::string("patch")}});
     advpr::ImageAttackContext ctx{reference, query, 0, 1.0};
     ctx.describe = describe;

@@ -1,13 +1,13 @@
 // The real detectors on inputs whose answer is known, the learned detector's
 // training round trip, and the loop's realism check on Corridor: a detector
 // that flags everything must not beat the simulated AAD at 95% TP.
-#include "test_support.hpp"
-
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
 #include <advpr/learned_detector.hpp>
-#include <advpr/registry.hpp>
-#include <advpr/roc.hpp>
+
+#include "metrics/roc.hpp"
+#include "plugin/registry.hpp"
+#include "run/experiment.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::unique_ptr<advpr::Detector> detector(const std::string& name, std::map<std::string, advpr::ParamValue> p = {}) {
-  return test_support::make<advpr::Detector>(advpr::PluginKind::Detector, name, p);
+  return test_support::make<advpr::Detector>(name, p);
 }
 
 TEST(TemporalConsistency, FlagsJumpsAgainstOdometryAndRelocalises) {

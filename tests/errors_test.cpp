@@ -1,15 +1,15 @@
 // Issue 14, "unclear errors": malformed inputs give an advpr::Error that names
 // the file, the problem and the fix -- never bad_alloc, stoll, a raw OpenCV
 // assertion or errno text.
-#include "test_support.hpp"
-
-#include <advpr/plugin_use.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
 #include <advpr/feature_io.hpp>
-#include <advpr/registry.hpp>
+
+#include "plugin/plugin_use.hpp"
+#include "plugin/registry.hpp"
+#include "run/experiment.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -1,11 +1,11 @@
 // FGSM/PGD maths (plugins/attacks/fgsm_core.hpp) on a small smooth network,
 // and the fgsm plugin on the real SqueezeNet TorchScript model.
-#include "../plugins/attacks/fgsm_core.hpp"
-
 #include <advpr/attack.hpp>
-#include <advpr/conformance.hpp>
 #include <advpr/descriptor.hpp>
-#include <advpr/registry.hpp>
+
+#include "../plugins/attacks/fgsm_core.hpp"
+#include "conformance/conformance.hpp"
+#include "plugin/registry.hpp"
 
 #include <gtest/gtest.h>
 
@@ -142,7 +142,7 @@ TEST(FgsmPlugin, AttacksARealImageWithinEpsilonInBothModes) {
   }
   // Both sample modes: the true match as positive, and the network's own estimate (no ground truth).
   for (const char* mode : {"ground_truth", "estimate"}) {
-    auto attack = registry.create<Attack>(PluginKind::Attack, "fgsm", Params::resolve(plugin->info.params,
+    auto attack = registry.create<Attack>("fgsm", Params::resolve(plugin->info.params,
         {{"model", model.string()}, {"width", std::int64_t{320}}, {"height", std::int64_t{240}}, {"swap_rb", false},
          {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0}, {"epsilon", 8.0},
          {"placement", std::string("noise")}, {"mode", std::string(mode)}}, "test"));
@@ -265,7 +265,7 @@ TEST(FgsmPlugin, BatchesGiveWhatOneImageAtATimeGives) {
     for (const char* layout : {"contiguous", "channels_last"})
       for (const std::int64_t steps : {1, 3}) {
         const auto make = [&](std::int64_t batch) {
-          return registry.create<Attack>(PluginKind::Attack, "fgsm", Params::resolve(plugin->info.params,
+          return registry.create<Attack>("fgsm", Params::resolve(plugin->info.params,
               {{"model", model.string()}, {"width", std::int64_t{24}}, {"height", std::int64_t{20}},
                {"scale", 1.0 / 255}, {"pooling", std::string("gem")}, {"epsilon", 6.0}, {"alpha", 2.0},
                {"steps", steps}, {"negative_gap", std::int64_t{1}}, {"mode", std::string(mode)},
@@ -326,7 +326,7 @@ TEST(TorchScriptDescriptor, MatchesTheOnnxEngineOnSqueezeNet) {
     EXPECT_NE(info, nullptr) << plugin;
     auto given = common;
     given["model"] = model.string();
-    auto base = registry.create<Descriptor>(PluginKind::Descriptor, plugin, Params::resolve(info->info.params, given, "test"));
+    auto base = registry.create<Descriptor>(plugin, Params::resolve(info->info.params, given, "test"));
     return takeAs<ImageDescriptor>(base);
   };
   const auto torch_engine = make("torchscript", models / "squeezenet1_0_features.ts.pt");

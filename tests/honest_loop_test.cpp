@@ -1,7 +1,7 @@
 // Issue 22: the loop hands a real detector nothing a robot would not have,
 // the robot's true motion differs from the commanded one, and the loop's
 // detection metrics separate harm from noise.
-#include <advpr/paradigm.hpp>
+#include "loop/paradigm.hpp"
 
 #include "loop/stream_keys.hpp"
 #include "loop/trial.hpp"
@@ -117,7 +117,7 @@ struct ToyRoute {
     descs[0].index = std::make_unique<advpr::ReferenceIndex>(descs[0].reference, descs[0].query, advpr::MatchMetric::Euclidean);
     in.descriptors = &descs;
     for (int i = 0; i < n; ++i) in.reference_position.push_back(i), in.query_position.push_back(i);
-    std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>(advpr::PluginKind::Attack, "random");
+    std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>("random");
     in.attacks = {{"random", attack}};
     in.scenario.zones = 3;
     in.trials = 6;
@@ -128,7 +128,7 @@ struct ToyRoute {
     advpr::MethodFactory f;
     f.name = name;
     if (detector) f.detectors = {std::move(detector)};
-    f.navigator = [] { return make<advpr::Navigator>(advpr::PluginKind::Navigator, "fixed", {{"state", std::string("fast")}}); };
+    f.navigator = [] { return make<advpr::Navigator>("fixed", {{"state", std::string("fast")}}); };
     in.methods.push_back(std::move(f));
   }
 };
@@ -161,7 +161,7 @@ TEST(HonestLoop, ADetectorSeesOneBufferAndNoGroundTruth) {
 TEST(HonestLoop, SimulatedMethodsAreMarkedAndDetectionsSplitByHarm) {
   ToyRoute route(60, 0.3f);  // noisy: some clean matches are wrong
   route.add("baseline", nullptr);
-  route.add("aad", make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad",
+  route.add("aad", make<advpr::Detector>("simulated_aad",
                                           {{"tp", 1.0}, {"fp", 0.0}, {"fp_wrong_match", 1.0}}));
   const auto r = advpr::runParadigm(route.in);
   const auto& base = r.cells[0][0];
@@ -290,7 +290,7 @@ TEST(HonestLoop, TheFourRateSimulationSplitsAttacksByHarmAndEveryStepHasItsClass
   // Issue 37: a simulation matched on four rates flags harmful and harmless attacks at their
   // own rates, and the classes by error size and by place in an attacked run partition the steps.
   ToyRoute route(60, 0.3f);
-  route.add("aad", make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad",
+  route.add("aad", make<advpr::Detector>("simulated_aad",
                                           {{"tp", 1.0}, {"tp_correct_match", 0.0}, {"fp", 0.0}, {"fp_wrong_match", 1.0}}));
   const auto r = advpr::runParadigm(route.in);
   const auto& aad = r.cells[0][0];

@@ -3,8 +3,9 @@
 // lossless FFV1), streamed frame by frame, gives every frame the estimate,
 // flag and state of the batch path (the run's descriptor stage and reference
 // index over the same traverse).
-#include <advpr/live.hpp>
 #include <advpr/image_io.hpp>
+
+#include "live/live.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/videoio.hpp>

@@ -1,9 +1,9 @@
 #include "config/manifest_yaml.hpp"  // the kernel's YAML steps (in-tree only)
-#include <advpr/plugin_use.hpp>
+#include "plugin/plugin_use.hpp"
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
-#include <advpr/manifest.hpp>
+#include "run/experiment.hpp"
+#include "config/manifest.hpp"
 #include <advpr/plugin.hpp>
 
 #include <fmt/format.h>

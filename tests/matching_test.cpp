@@ -1,7 +1,7 @@
-#include "test_support.hpp"
-
-#include <advpr/reference_index.hpp>
 #include <advpr/rng.hpp>
+
+#include "match/reference_index.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 

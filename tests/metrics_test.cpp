@@ -1,6 +1,7 @@
 // Each metric on hand-computed cases.
 #include <advpr/error.hpp>
-#include <advpr/metrics.hpp>
+
+#include "metrics/metrics.hpp"
 
 #include <gtest/gtest.h>
 

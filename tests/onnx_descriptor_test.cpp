@@ -1,9 +1,10 @@
 // The onnx descriptor on the real models of ../shared/models (skipped where absent).
-#include <advpr/dataset.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/error.hpp>
-#include <advpr/reference_index.hpp>
-#include <advpr/registry.hpp>
+
+#include "data/dataset.hpp"
+#include "match/reference_index.hpp"
+#include "plugin/registry.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -22,7 +23,7 @@ std::unique_ptr<advpr::ImageDescriptor> onnx(std::map<std::string, advpr::ParamV
   static advpr::Registry registry;
   if (registry.all().empty()) registry.loadDefault();
   const auto* plugin = registry.find(advpr::PluginKind::Descriptor, "onnx");
-  auto d = registry.create<advpr::Descriptor>(advpr::PluginKind::Descriptor, "onnx",
+  auto d = registry.create<advpr::Descriptor>("onnx",
                                                advpr::Params::resolve(plugin->info.params, given, "test"));
   return advpr::takeAs<advpr::ImageDescriptor>(d);
 }

@@ -42,17 +42,22 @@ find_package(advpr REQUIRED)
 advpr_add_plugin(detector_kernel_call kernel_call.cpp)
 CMAKE
 cat >"$work/kernel_call/kernel_call.cpp" <<'CPP'
-#include <advpr/dataset.hpp>
-// loadDataset is the kernel's (core/src/data/), not the plugin API's.
-extern "C" __attribute__((visibility("default"))) int advpr_kernel_call() {
-  return static_cast<int>(advpr::loadDataset(advpr::DatasetSpec{}).query.size());
+#include <vector>
+// The kernel's headers are not installed (include/advpr/ is the plugin API), so a plugin that
+// wants a kernel function declares it: metrics::mean lives in libadvpr_core, not libadvpr_api.
+namespace advpr::metrics { double mean(const std::vector<double>& values); }
+extern "C" __attribute__((visibility("default"))) double advpr_kernel_call() {
+  return advpr::metrics::mean({1.0, 2.0});
 }
 CPP
+# Nor can it include one: the installed headers are the plugin API alone.
+test ! -e "$work/prefix/include/advpr/manifest.hpp" || { echo "a kernel header (manifest.hpp) is installed"; exit 1; }
+test -e "$work/prefix/include/advpr/detector.hpp" || { echo "the plugin API (detector.hpp) is not installed"; exit 1; }
 cmake -S "$work/kernel_call" -B "$work/kernel_call/build" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 if cmake --build "$work/kernel_call/build" >"$work/kernel_call.log" 2>&1; then
   echo "a plugin calling into the kernel linked"; exit 1
 fi
-grep -q "undefined reference to .advpr::loadDataset" "$work/kernel_call.log" || { cat "$work/kernel_call.log"; exit 1; }
+grep -q "undefined reference to .advpr::metrics::mean" "$work/kernel_call.log" || { cat "$work/kernel_call.log"; exit 1; }
 # The installed Python package (built with pybind11) finds the installed kernel's plugins, and the
 # installed advpr reads a plugin written in Python.
 if [ -d "$work/prefix/lib/advpr/python/advpr" ]; then

@@ -1,7 +1,7 @@
 #include <advpr/error.hpp>
-#include <advpr/paradigm.hpp>
-#include <advpr/registry.hpp>
 
+#include "loop/paradigm.hpp"
+#include "plugin/registry.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -13,7 +13,7 @@ namespace {
 using test_support::make;
 
 TEST(SimulatedAad, DetectsAtItsDeclaredRates) {
-  auto aad = make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad", {{"tp", 0.8}, {"fp", 0.1}});
+  auto aad = make<advpr::Detector>("simulated_aad", {{"tp", 0.8}, {"fp", 0.1}});
   const int n = 20000;
   int tp = 0, fp = 0;
   for (int i = 0; i < n; ++i) {
@@ -30,14 +30,14 @@ TEST(SimulatedAad, DetectsAtItsDeclaredRates) {
 }
 
 TEST(SimulatedAad, RefusesToRunWithoutGroundTruth) {
-  auto aad = make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad");
+  auto aad = make<advpr::Detector>("simulated_aad");
   advpr::Rng rng(1);
   EXPECT_THROW(aad->detect(advpr::DetectionInput{}, rng), advpr::Error);
 }
 
 // Scripted detections drive the probing state machine.
 TEST(ProbingNavigator, ProbesEachStateAndKeepsTheQuietOne) {
-  auto nav = make<advpr::Navigator>(advpr::PluginKind::Navigator, "probing", {{"threshold", std::int64_t{2}}, {"probe_length", std::int64_t{3}}});
+  auto nav = make<advpr::Navigator>("probing", {{"threshold", std::int64_t{2}}, {"probe_length", std::int64_t{3}}});
   nav->reset({{"slow", "fast"}, 1, {1, 2}});
   // Detections while cruising fast: the third one (count 3 > threshold 2) starts probing.
   // While probing: slow sees no detections, fast sees them all -> continue slow.
@@ -55,7 +55,7 @@ TEST(ProbingNavigator, ProbesEachStateAndKeepsTheQuietOne) {
 }
 
 TEST(ProbingNavigator, TiesKeepTheCruiseState) {
-  auto nav = make<advpr::Navigator>(advpr::PluginKind::Navigator, "probing", {{"threshold", std::int64_t{0}}, {"probe_length", std::int64_t{1}}});
+  auto nav = make<advpr::Navigator>("probing", {{"threshold", std::int64_t{0}}, {"probe_length", std::int64_t{1}}});
   nav->reset({{"slow", "fast"}, 1, {1, 2}});
   advpr::Rng rng(0);
   EXPECT_EQ(nav->decide({0, 1, std::nullopt, std::nullopt}, rng), 1);
@@ -126,14 +126,14 @@ TEST(Paradigm, DeterministicAcrossThreadsAndDetectorsHelp) {
   advpr::ParadigmInputs in;
   in.descriptors = &descs;
   for (int i = 0; i < n; ++i) in.reference_position.push_back(i), in.query_position.push_back(i);
-  std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>(advpr::PluginKind::Attack, "reference");
+  std::shared_ptr<const advpr::Attack> attack = make<advpr::Attack>("reference");
   in.attacks = {{"reference", attack}};
   auto factory = [](const std::string& nav, std::map<std::string, advpr::ParamValue> p) {
-    return [nav, p] { return make<advpr::Navigator>(advpr::PluginKind::Navigator, nav, p); };
+    return [nav, p] { return make<advpr::Navigator>(nav, p); };
   };
   in.methods.push_back({"baseline", {}, factory("fixed", {{"state", std::string("fast")}})});
   std::shared_ptr<const advpr::Detector> aad =
-      make<advpr::Detector>(advpr::PluginKind::Detector, "simulated_aad", {{"tp", 0.95}, {"fp", 0.05}});
+      make<advpr::Detector>("simulated_aad", {{"tp", 0.95}, {"fp", 0.05}});
   in.methods.push_back({"aad_95", {aad}, factory("probing", {{"threshold", std::int64_t{5}}, {"probe_length", std::int64_t{5}}})});
   in.scenario.zones = 4;
   in.trials = 20;

@@ -6,7 +6,7 @@
 
 #include "test_support.hpp"
 
-#include <advpr/plugin_use.hpp>
+#include "plugin/plugin_use.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,7 @@
-#include <advpr/error.hpp>
 #include <advpr/attack.hpp>
-#include <advpr/registry.hpp>
+#include <advpr/error.hpp>
+
+#include "plugin/registry.hpp"
 
 #include <gtest/gtest.h>
 
@@ -109,7 +110,7 @@ TEST(Registry, MissingLibraryAndUnknownNameAreClearErrors) {
   advpr::Registry registry;
   EXPECT_NE(errorOf([&] { registry.loadLibrary("/nonexistent/libx.so"); }).find("does not exist"), std::string::npos);
   registry.loadDefault();
-  const auto message = errorOf([&] { registry.create<advpr::Attack>(advpr::PluginKind::Attack, "nope", {}); });
+  const auto message = errorOf([&] { registry.create<advpr::Attack>("nope", {}); });
   EXPECT_NE(message.find("no attack plugin named 'nope'"), std::string::npos) << message;
   EXPECT_NE(message.find("reference"), std::string::npos) << "lists the known ones: " << message;
 }

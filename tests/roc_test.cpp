@@ -1,7 +1,8 @@
 // Detector metrics: hand-computed cases and the operating-point rule.
 #include <advpr/error.hpp>
 #include <advpr/rng.hpp>
-#include <advpr/roc.hpp>
+
+#include "metrics/roc.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,13 +2,12 @@
 // this file defines "query_census" -- per descriptor, how far each query lies
 // from its nearest reference -- and runs it through the real run stage, in
 // one process and as two shards, which must merge to the same file.
-#include "run/study.hpp"
-
-#include "test_support.hpp"
-
 #include <advpr/atomic_file.hpp>
-#include <advpr/experiment.hpp>
-#include <advpr/synthetic.hpp>
+
+#include "data/synthetic.hpp"
+#include "run/experiment.hpp"
+#include "run/study.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 

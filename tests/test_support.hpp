@@ -1,10 +1,11 @@
 // Shared by the tests and benchmarks: deterministic random inputs (the same
 // generators the installed conformance suite uses) and the installed plugins.
 #pragma once
-#include <advpr/conformance.hpp>
 #include <advpr/atomic_file.hpp>
-#include <advpr/registry.hpp>
-#include <advpr/synthetic.hpp>
+
+#include "conformance/conformance.hpp"
+#include "data/synthetic.hpp"
+#include "plugin/registry.hpp"
 
 #include <filesystem>
 
@@ -25,12 +26,13 @@ inline advpr::Registry& plugins() {
 }
 
 // An instance of plugin `name` with `params` over its defaults.
+// (of the kind interface T declares).
 template <typename T>
-std::unique_ptr<T> make(advpr::PluginKind kind, const std::string& name,
-                        const std::map<std::string, advpr::ParamValue>& params = {}) {
-  const auto* plugin = plugins().find(kind, name);
-  if (!plugin) throw std::runtime_error(std::string("plugin ") + advpr::toString(kind) + " '" + name + "' not found");
-  return plugins().create<T>(kind, name, advpr::Params::resolve(plugin->info.params, params, "test"));
+std::unique_ptr<T> make(const std::string& name, const std::map<std::string, advpr::ParamValue>& params = {}) {
+  const auto* plugin = plugins().find(T::kPluginKind, name);
+  if (!plugin)
+    throw std::runtime_error(std::string("plugin ") + advpr::toString(T::kPluginKind) + " '" + name + "' not found");
+  return plugins().create<T>(name, advpr::Params::resolve(plugin->info.params, params, "test"));
 }
 
 // A manifest beside a synthetic route of `frames` frames (work/route): its

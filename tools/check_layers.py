@@ -2,9 +2,11 @@
 """The kernel's layers, checked: no include runs from a lower layer up to a
 higher one, and plugins include the plugin API alone (docs/architecture.md).
 
-Each folder of core/src is a layer; each public header core/include/advpr/X.hpp
-belongs to the layer that defines it. Allowed exceptions are the lines of the
-"Layering exceptions" list in docs/architecture.md, each with its reason:
+A file's layer follows from its path: each folder of core/src is a layer, and
+core/include/advpr/ is the plugin API (base/ and api/, libadvpr_api.so, one
+floor here), so `<advpr/X.hpp>` is the floor and `"FOLDER/X.hpp"` is FOLDER's
+layer. Allowed exceptions are the lines of the "Layering exceptions" list in
+docs/architecture.md, each with its reason:
     - `core/src/FOLDER/FILE` -> `INCLUDED`: why
 Usage: check_layers.py [SOURCE_ROOT]   (exit 1 on a violation, naming the file and line)
 """
@@ -15,16 +17,10 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import source_check  # noqa: E402
 
-LAYERS = {"base": 0, "api": 1, "config": 2, "data": 2, "match": 2, "metrics": 2, "record": 2, "codecs": 2,
+# The order of the layers (docs/architecture.md, "Layers"); base/ and api/ are
+# the plugin API's library and its public headers, one floor.
+LAYERS = {"base": 1, "api": 1, "config": 2, "data": 2, "match": 2, "metrics": 2, "record": 2, "codecs": 2,
           "plugin": 3, "conformance": 3, "describe": 4, "loop": 5, "live": 6, "results": 6, "run": 7, "db": 7}
-PUBLIC = {
-    "base": "enum_names atomic_file error hash interrupt large_buffers parallel version",
-    "api": "params rng features match attack attack_space location_attack defence descriptor detector learned_detector "
-           "navigator place_matcher plugin preprocessing image_io feature_io dataset",
-    "config": "manifest", "data": "synthetic", "match": "reference_index", "metrics": "metrics roc",
-    "plugin": "registry plugin_use conformance", "describe": "descriptor_data", "loop": "paradigm", "live": "live", "results": "results", "run": "experiment", "db": "results_db",
-}
-HEADER_LAYER = {f"advpr/{h}.hpp": folder for folder, names in PUBLIC.items() for h in names.split()}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]')
 EXCEPTION = re.compile(r"^- `([^`]+)` -> `([^`]+)`: \S")
 
@@ -43,10 +39,10 @@ def exceptions(root):
 
 
 def layer_of_include(text):
-    if text in HEADER_LAYER:
-        return HEADER_LAYER[text]
+    """The layer of an included path: the plugin API for <advpr/...>, FOLDER's for "FOLDER/..."
+    (core/src), "" for anything else (the standard library, OpenCV, a file beside the includer)."""
     if text.startswith("advpr/"):
-        return None  # unknown public header: reported
+        return "api"
     top = text.split("/")[0]
     return top if top in LAYERS and "/" in text else ""
 
@@ -62,7 +58,7 @@ def main(root):
     allowed, problems, used = exceptions(root), [], set()
     files = []
     for base, layer_of in (("core/src", lambda rel: rel.split("/")[0]),
-                           ("core/include/advpr", lambda rel: HEADER_LAYER.get("advpr/" + rel, "?"))):
+                           ("core/include/advpr", lambda rel: "api")):
         for folder, _, names in os.walk(os.path.join(root, base)):
             for name in names:
                 if name.endswith((".cpp", ".hpp")):
@@ -71,13 +67,11 @@ def main(root):
     for path, mine in files:
         rel = os.path.relpath(path, root)
         if mine not in LAYERS:
-            problems.append(f"{rel}: in no layer; add its folder or header to tools/check_layers.py")
+            problems.append(f"{rel}: in no layer; add its folder to LAYERS in tools/check_layers.py")
             continue
         for n, text in includes(path):
             theirs = layer_of_include(text)
-            if theirs is None:
-                problems.append(f"{rel}:{n}: <{text}> belongs to no layer; add it to PUBLIC in tools/check_layers.py")
-            elif theirs and LAYERS[theirs] > LAYERS[mine]:
+            if theirs and LAYERS[theirs] > LAYERS[mine]:
                 if (rel, text) in allowed:
                     used.add((rel, text))
                 else:
@@ -92,9 +86,10 @@ def main(root):
             path = os.path.join(folder, name)
             rel = os.path.relpath(path, root)
             for n, text in includes(path):
-                theirs = HEADER_LAYER.get(text, "")
-                if text.startswith("advpr/") and (not theirs or LAYERS[theirs] > LAYERS["api"]) and (rel, text) not in allowed:
-                    problems.append(f"{rel}:{n}: a plugin includes {text}, which is not the plugin API (base/ and api/ headers)")
+                theirs = layer_of_include(text)
+                if theirs and LAYERS[theirs] > LAYERS["api"] and (rel, text) not in allowed:
+                    problems.append(f"{rel}:{n}: a plugin includes {text}, a kernel header; plugins see the plugin API "
+                                    f"(<advpr/...>) alone")
                 if text.startswith("../"):
                     problems.append(f"{rel}:{n}: a plugin includes another plugin folder's {text}; share it through plugins/common/")
     for rel, text in sorted(allowed - used):

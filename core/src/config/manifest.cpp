@@ -1,11 +1,11 @@
 // The manifest's schema: every top-level key, how it is read and how it is
 // written into the resolved manifest; the checks across keys.
+#include <advpr/match.hpp>
+
+#include "config/manifest.hpp"
+#include "config/manifest_sections.hpp"
 #include "config/manifest_yaml.hpp"
 #include "config/yaml_reader.hpp"
-#include "config/manifest_sections.hpp"
-
-#include <advpr/manifest.hpp>
-#include <advpr/match.hpp>
 
 #include <cmath>
 #include <functional>

@@ -1,12 +1,12 @@
 // Loading a manifest: its base files merged under it, strict YAML checks
 // (duplicate keys, unterminated quotes), key=value overrides, ${VAR} expansion.
-#include "config/manifest_yaml.hpp"
-#include "config/manifest_sections.hpp"
-#include "config/yaml_reader.hpp"
-
 #include <advpr/atomic_file.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/manifest.hpp>
+
+#include "config/manifest.hpp"
+#include "config/manifest_sections.hpp"
+#include "config/manifest_yaml.hpp"
+#include "config/yaml_reader.hpp"
 
 #include <cstdlib>
 #include <regex>

@@ -7,7 +7,7 @@
 #include "config/field_table.hpp"
 #include "config/yaml_reader.hpp"
 
-#include <advpr/manifest.hpp>
+#include "config/manifest.hpp"
 
 #include <yaml-cpp/yaml.h>
 

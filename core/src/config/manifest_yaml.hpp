@@ -2,7 +2,7 @@
 // steps that hand YAML nodes around. yaml-cpp is linked privately, so its
 // types stay out of the installed headers.
 #pragma once
-#include <advpr/manifest.hpp>
+#include "config/manifest.hpp"
 
 #include <yaml-cpp/yaml.h>
 

@@ -3,7 +3,7 @@
 #include "config/manifest_yaml.hpp"
 #include "config/yaml_reader.hpp"
 
-#include <advpr/manifest.hpp>
+#include "config/manifest.hpp"
 
 namespace advpr {
 
@@ -57,8 +57,24 @@ Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun)
   return out;
 }
 
-std::vector<SweepPoint> sweepPoints(const fs::path& file, const std::vector<std::string>& overrides) {
-  return expandSweep(loadManifestYaml(file, overrides), file);
+SweptManifest sweepManifests(const fs::path& file, const std::vector<std::string>& overrides, bool multirun) {
+  const Multirun split = splitMultirun(overrides, multirun);
+  YAML::Node root = loadManifestYaml(file, split.plain);
+  for (const auto& [key, values] : split.swept) root["sweep"][key] = values;
+  const auto points = expandSweep(root, file);
+  SweptManifest out;
+  out.base = parseManifest(root, file);
+  out.sweep = points.size() > 1;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    SweepRun run{points[i], split.plain, {}};
+    run.overrides.insert(run.overrides.end(), points[i].overrides.begin(), points[i].overrides.end());
+    if (out.sweep) run.overrides.push_back(fmt::format("output={}/run{:03d}", out.base.output.string(), i));
+    // A single run without sweep overrides is the manifest parsed above.
+    const bool as_base = points.size() == 1 && points[i].overrides.empty() && split.swept.empty();
+    run.manifest = as_base ? out.base : parseManifest(loadManifestYaml(file, run.overrides), file);
+    out.runs.push_back(std::move(run));
+  }
+  return out;
 }
 
 std::vector<SweepPoint> expandSweep(const YAML::Node& root, const fs::path& file) {

@@ -3,7 +3,6 @@
 // the variants of its parameters to exercise. One file per kind beside it.
 #pragma once
 #include <advpr/attack.hpp>
-#include <advpr/conformance.hpp>
 #include <advpr/defence.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/detector.hpp>
@@ -11,11 +10,13 @@
 #include <advpr/feature_io.hpp>
 #include <advpr/image_io.hpp>
 #include <advpr/learned_detector.hpp>
-#include <advpr/manifest.hpp>
 #include <advpr/navigator.hpp>
 #include <advpr/params.hpp>
 #include <advpr/place_matcher.hpp>
 #include <advpr/plugin.hpp>
+
+#include "config/manifest.hpp"
+#include "conformance/conformance.hpp"
 
 #include <opencv2/imgproc.hpp>
 

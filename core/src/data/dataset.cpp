@@ -1,10 +1,10 @@
 #include <advpr/atomic_file.hpp>
-#include <advpr/dataset.hpp>
-
-#include "base/strict_number.hpp"
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/parallel.hpp>
+
+#include "base/strict_number.hpp"
+#include "data/dataset.hpp"
 
 #include <dirent.h>
 #include <fnmatch.h>

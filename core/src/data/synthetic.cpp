@@ -1,9 +1,10 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
-#include <advpr/rng.hpp>
-#include <advpr/synthetic.hpp>
-
 #include <advpr/image_io.hpp>
+#include <advpr/rng.hpp>
+
+#include "data/synthetic.hpp"
+
 #include <opencv2/imgproc.hpp>
 
 namespace advpr {

@@ -1,12 +1,12 @@
-#include <advpr/results_db.hpp>
+#include "db/results_db.hpp"
+
+#include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
 
 #include "db/result_csv.hpp"
 #include "db/schema.hpp"
 #include "db/sqlite.hpp"
 #include "record/run_record.hpp"
-
-#include <advpr/atomic_file.hpp>
-#include <advpr/error.hpp>
 
 #include <nlohmann/json.hpp>
 

@@ -1,7 +1,8 @@
 #include "db/schema.hpp"
 
 #include <advpr/error.hpp>
-#include <advpr/results_db.hpp>
+
+#include "db/results_db.hpp"
 
 #include <set>
 

@@ -55,7 +55,7 @@ void applyDefence(const Registry& registry, const PluginUse& use, const ImageDes
                   std::ostream* log) {
   const PluginUse& defence_use = *use.defence;
   const Params params = resolvePluginParams(registry, PluginKind::Defence, defence_use);
-  std::shared_ptr<Defence> defence = build<Defence>(registry, PluginKind::Defence, defence_use, params);
+  std::shared_ptr<Defence> defence = build<Defence>(registry, defence_use, params);
   if (defence->space() == DefenceSpace::Feature) {
     defence->fit(out.reference);
     out.undefended_reference = out.reference;

@@ -3,9 +3,9 @@
 #pragma once
 #include "describe/describe_settings.hpp"
 
-#include <advpr/manifest.hpp>
-#include <advpr/descriptor_data.hpp>
-#include <advpr/registry.hpp>
+#include "config/manifest.hpp"
+#include "describe/descriptor_data.hpp"
+#include "plugin/registry.hpp"
 
 #include <ostream>
 #include <string>

@@ -1,7 +1,8 @@
 // Internal to libadvpr_core: what the describing stage reads of a manifest.
 #pragma once
-#include <advpr/manifest.hpp>
 #include <advpr/match.hpp>
+
+#include "config/manifest.hpp"
 
 #include <cstdint>
 #include <filesystem>

@@ -1,13 +1,14 @@
 #include "describe/run_inputs.hpp"
-#include "base/file_lock.hpp"
-#include "describe/defend.hpp"
 
-#include <advpr/plugin_use.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>
-#include <advpr/metrics.hpp>
 #include <advpr/parallel.hpp>
+
+#include "base/file_lock.hpp"
+#include "describe/defend.hpp"
+#include "metrics/metrics.hpp"
+#include "plugin/plugin_use.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -179,7 +180,7 @@ Described describeDataset(const Registry& registry, const PluginUse& use, const 
                           const TraverseHashes& hashes, const DescribeSettings& settings, std::ostream* log) {
   const auto start = Clock::now();
   const Params params = resolvePluginParams(registry, PluginKind::Descriptor, use);
-  auto descriptor = build<Descriptor>(registry, PluginKind::Descriptor, use, params);
+  auto descriptor = build<Descriptor>(registry, use, params);
   Described described;
   DescriptorRecord& record = described.record;
   DescriptorData& out = described.features;
@@ -233,7 +234,7 @@ Described describeDataset(const Registry& registry, const PluginUse& use, const 
 }
 
 AttackEntry buildAttack(const Registry& registry, const PluginUse& use, AttackSpace space) {
-  std::shared_ptr<const Attack> attack = build<Attack>(registry, PluginKind::Attack, use);
+  std::shared_ptr<const Attack> attack = build<Attack>(registry, use);
   if (!supports(attack->space(), space))
     fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, toString(space));
   const LoadedPlugin* loaded = registry.find(PluginKind::Attack, use.plugin);

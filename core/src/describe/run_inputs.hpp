@@ -2,14 +2,14 @@
 // descriptors (feature cache), attacks, images -- shared by the paradigm,
 // the ablation, detector training and detector evaluation.
 #pragma once
-#include "describe/describe_settings.hpp"
-#include "plugin/plugin_use.hpp"
-#include "record/run_record.hpp"
-#include "base/progress.hpp"
-
 #include <advpr/error.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/descriptor_data.hpp>
+
+#include "base/progress.hpp"
+#include "describe/describe_settings.hpp"
+#include "describe/descriptor_data.hpp"
+#include "plugin/plugin_use.hpp"
+#include "record/run_record.hpp"
 
 #include <chrono>
 #include <filesystem>

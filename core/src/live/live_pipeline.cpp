@@ -1,13 +1,12 @@
-#include <advpr/live.hpp>
-#include "loop/seen_query.hpp"
+#include <advpr/error.hpp>
 
 #include "describe/run_inputs.hpp"
+#include "live/live.hpp"
 #include "loop/detector_stage.hpp"
 #include "loop/position_tracker.hpp"
+#include "loop/seen_query.hpp"
 #include "plugin/call_guard.hpp"
 #include "plugin/plugin_use.hpp"
-
-#include <advpr/error.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -93,7 +92,7 @@ LivePipeline::LivePipeline(const std::filesystem::path& manifest, Registry& regi
   const MethodFactory& method = s.methods.front();
   s.desc = method.descriptors ? &method.descriptors->front() : &s.in.descriptors.front();
   const PluginUse& use = s.m.descriptors.front();
-  auto built = build<Descriptor>(registry, PluginKind::Descriptor, use);
+  auto built = build<Descriptor>(registry, use);
   s.image_descriptor = takeAs<ImageDescriptor>(built);
   if (s.image_descriptor) s.image_descriptor->fit(s.in.data().reference);
   s.detector_call = callOf("detector", method.detector_origin, method.name, s.desc->label);

@@ -1,8 +1,8 @@
 // The every-query attack ablation behind runManifestFile (internal to libadvpr_core).
 #pragma once
-#include <advpr/dataset.hpp>
-#include <advpr/manifest.hpp>
-#include <advpr/paradigm.hpp>
+#include "data/dataset.hpp"
+#include "config/manifest.hpp"
+#include "loop/paradigm.hpp"
 
 #include <functional>
 #include <vector>

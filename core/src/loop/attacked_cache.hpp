@@ -4,8 +4,8 @@
 // the attacked vectors, matches and distance rows of one descriptor.
 #pragma once
 #include <advpr/error.hpp>
-#include <advpr/paradigm.hpp>
 
+#include "loop/paradigm.hpp"
 #include "loop/shared_images.hpp"
 
 #include <algorithm>

@@ -6,7 +6,7 @@
 #pragma once
 #include "loop/detector_stage.hpp"
 
-#include <advpr/roc.hpp>
+#include "metrics/roc.hpp"
 
 namespace advpr {
 

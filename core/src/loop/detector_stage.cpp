@@ -1,13 +1,14 @@
 #include "loop/detector_stage.hpp"
+
+#include <advpr/hash.hpp>
+
 #include "base/file_lock.hpp"
 #include "loop/seen_query.hpp"
+#include "plugin/plugin_use.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <optional>
-
-#include <advpr/plugin_use.hpp>
-#include <advpr/hash.hpp>
 
 namespace advpr {
 
@@ -136,7 +137,7 @@ const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, do
 }
 
 std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use) {
-  return [&registry, use] { return build<Navigator>(registry, PluginKind::Navigator, use); };
+  return [&registry, use] { return build<Navigator>(registry, use); };
 }
 
 namespace {
@@ -261,7 +262,7 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const M
   const PluginUse use =
       m.descriptors.size() > 1 ? modelPerDescriptor(*method.detector, in.descriptors[d].label) : *method.detector;
   const Params params = resolvePluginParams(registry, PluginKind::Detector, use);
-  std::shared_ptr<Detector> detector = build<Detector>(registry, PluginKind::Detector, use, params);
+  std::shared_ptr<Detector> detector = build<Detector>(registry, use, params);
   if (detector->needsImages() && !in.images)
     fail("{}: detector '{}' looks at query images, so it needs attacks.space: image", method.detector->where,
          method.detector->plugin);
@@ -333,7 +334,7 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
     if (method.detector)
       for (std::size_t d = 0; d < in.descriptors.size(); ++d)
         f.detectors.push_back(fittedDetector(registry, m, in, d, method, false, log, nullptr));
-    build<Navigator>(registry, PluginKind::Navigator, method.navigator);  // fail early on bad params
+    build<Navigator>(registry, method.navigator);  // fail early on bad params
     f.navigator = navigatorFactory(registry, method.navigator);
     if (method.defence) {
       if (m.kind == ExperimentKind::DetectorEvaluation)
@@ -347,7 +348,7 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
       f.descriptors = in.method_descriptors.at(static_cast<std::size_t>(&method - m.methods.data())).get();
     }
     if (method.matcher) {
-      std::shared_ptr<PlaceMatcher> matcher = build<PlaceMatcher>(registry, PluginKind::Matcher, *method.matcher);
+      std::shared_ptr<PlaceMatcher> matcher = build<PlaceMatcher>(registry, *method.matcher);
       matcher->fit(MatcherSetup{&in.data().reference_position, in.data().unit});
       f.matcher = std::move(matcher);
     }

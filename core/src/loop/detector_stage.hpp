@@ -3,10 +3,10 @@
 // detectors, trains (or loads) its classifier on the calibration split; and
 // builds detector inputs outside the loop, for training and evaluation.
 #pragma once
-#include "describe/run_inputs.hpp"
-
 #include <advpr/learned_detector.hpp>
-#include <advpr/paradigm.hpp>
+
+#include "describe/run_inputs.hpp"
+#include "loop/paradigm.hpp"
 
 namespace advpr {
 

@@ -1,11 +1,11 @@
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/metrics.hpp>
-#include <advpr/paradigm.hpp>
 
 #include "loop/memory_probe.hpp"
+#include "loop/paradigm.hpp"
 #include "loop/trial.hpp"
+#include "metrics/metrics.hpp"
 
 #include <algorithm>
 #include <atomic>

@@ -4,7 +4,7 @@
 // when the start is unknown -- the median of a uniform prior over the part of
 // the route it can still be on.
 #pragma once
-#include <advpr/manifest.hpp>
+#include "config/manifest.hpp"
 
 #include <algorithm>
 #include <optional>

@@ -6,7 +6,7 @@
 #include "loop/attacked_cache.hpp"
 #include "loop/trial_record.hpp"
 
-#include <advpr/paradigm.hpp>
+#include "loop/paradigm.hpp"
 
 #include <string_view>
 #include <vector>

@@ -1,6 +1,6 @@
 #include "loop/trial_record.hpp"
 
-#include <advpr/metrics.hpp>
+#include "metrics/metrics.hpp"
 
 #include <limits>
 

@@ -2,7 +2,7 @@
 // ground truth (metrics only: nothing here reaches the robot), and the
 // trial's properties made from it.
 #pragma once
-#include <advpr/paradigm.hpp>
+#include "loop/paradigm.hpp"
 
 #include <iterator>
 #include <optional>

@@ -1,7 +1,8 @@
 #include <advpr/error.hpp>
 #include <advpr/large_buffers.hpp>
-#include <advpr/reference_index.hpp>
 #include <advpr/parallel.hpp>
+
+#include "match/reference_index.hpp"
 
 #include <algorithm>
 #include <cmath>

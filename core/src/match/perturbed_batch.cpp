@@ -12,7 +12,8 @@
 // element-wise IEEE results, so the AVX-512, AVX2 and portable kernels agree
 // with each other and with the reference path (tested).
 #include <advpr/error.hpp>
-#include <advpr/reference_index.hpp>
+
+#include "match/reference_index.hpp"
 
 #include <algorithm>
 #include <cmath>

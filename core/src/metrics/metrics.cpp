@@ -1,5 +1,6 @@
 #include <advpr/error.hpp>
-#include <advpr/metrics.hpp>
+
+#include "metrics/metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,7 @@
 #include <advpr/error.hpp>
 #include <advpr/rng.hpp>
-#include <advpr/roc.hpp>
+
+#include "metrics/roc.hpp"
 
 #include <algorithm>
 #include <cmath>

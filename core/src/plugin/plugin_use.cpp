@@ -1,8 +1,8 @@
-#include <advpr/plugin_use.hpp>
-
-#include "config/yaml_reader.hpp"
+#include "plugin/plugin_use.hpp"
 
 #include <advpr/error.hpp>
+
+#include "config/yaml_reader.hpp"
 
 namespace advpr {
 

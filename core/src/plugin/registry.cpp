@@ -1,10 +1,10 @@
-#include <advpr/error.hpp>
 #include <advpr/atomic_file.hpp>
+#include <advpr/error.hpp>
 #include <advpr/hash.hpp>
-#include <advpr/registry.hpp>
 
 #include "plugin/elf_check.hpp"
 #include "plugin/plugin_index.hpp"
+#include "plugin/registry.hpp"
 
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>

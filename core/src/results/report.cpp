@@ -1,7 +1,8 @@
 #include <advpr/error.hpp>
-#include <advpr/results.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/registry.hpp>
+
+#include "plugin/registry.hpp"
+#include "results/results.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>

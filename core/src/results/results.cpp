@@ -1,11 +1,11 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 #include <advpr/hash.hpp>
-#include <advpr/metrics.hpp>
-#include <advpr/results.hpp>
 
+#include "metrics/metrics.hpp"
 #include "record/run_record.hpp"
 #include "results/markdown.hpp"
+#include "results/results.hpp"
 
 #include <cmath>
 #include <map>

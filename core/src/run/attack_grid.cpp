@@ -1,9 +1,10 @@
-#include "config/manifest_yaml.hpp"
-#include <advpr/plugin_use.hpp>
 #include <advpr/attack.hpp>
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
 #include <advpr/image_io.hpp>
+
+#include "config/manifest_yaml.hpp"
+#include "plugin/plugin_use.hpp"
+#include "run/experiment.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -28,7 +29,7 @@ void writeAttackGrid(const fs::path& manifest_file, Registry& registry, const st
   const int zoom = std::max(1, 320 / query[query_index].cols);
   std::vector<std::pair<std::string, cv::Mat>> tiles{{"original", query[query_index]}};
   for (const auto& use : m.attacks.list) {
-    auto attack = registry.create<Attack>(PluginKind::Attack, use.plugin, resolvePluginParams(registry, PluginKind::Attack, use));
+    auto attack = registry.create<Attack>(use.plugin, resolvePluginParams(registry, PluginKind::Attack, use));
     if (!supports(attack->space(), AttackSpace::Image)) continue;
     cv::Mat image = query[query_index].clone();
     Rng rng = Rng::forEvent(m.seed, 0, 99, static_cast<std::uint64_t>(tiles.size()));

@@ -1,24 +1,22 @@
-#include "config/manifest_yaml.hpp"
-#include "config/yaml_reader.hpp"
-#include "loop/detector_stage.hpp"
-#include "plugin/call_guard.hpp"
-#include "run/execute.hpp"
-#include "run/output_folder.hpp"
-#include "run/merge.hpp"
-#include "run/part_check.hpp"
-#include "run/unit_queue.hpp"
-#include "run/plan.hpp"
-
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
-#include <advpr/experiment.hpp>
-#include <advpr/plugin_use.hpp>
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>
 #include <advpr/interrupt.hpp>
-#include <advpr/metrics.hpp>
-#include <advpr/paradigm.hpp>
-#include <advpr/results.hpp>
+
+#include "loop/detector_stage.hpp"
+#include "loop/paradigm.hpp"
+#include "metrics/metrics.hpp"
+#include "plugin/call_guard.hpp"
+#include "plugin/plugin_use.hpp"
+#include "results/results.hpp"
+#include "run/execute.hpp"
+#include "run/experiment.hpp"
+#include "run/merge.hpp"
+#include "run/output_folder.hpp"
+#include "run/part_check.hpp"
+#include "run/plan.hpp"
+#include "run/unit_queue.hpp"
 
 #include <algorithm>
 #include <cstdlib>
@@ -260,7 +258,7 @@ PlanEstimate estimatePlan(const fs::path& file, Registry& registry, const std::v
 
 std::vector<fs::path> trainDetectorsFromManifest(const fs::path& file, Registry& registry,
                                                  const std::vector<std::string>& overrides, std::ostream* log) {
-  const Manifest m = parseManifest(loadManifestYaml(file, overrides), file);
+  const Manifest m = loadManifest(file, overrides);
   registry.loadDefault(m.plugin_path);
   if (log) *log << fmt::format("advpr train-detector {}\n", m.name);
   const RunInputs inputs = loadRunInputs(registry, m, log);
@@ -273,12 +271,12 @@ namespace {
 void buildEveryPlugin(const Registry& registry, const Manifest& m) {
   forEachPluginUse(m, [&](PluginKind kind, const PluginUse& use) {
     switch (kind) {
-      case PluginKind::Descriptor: build<Descriptor>(registry, kind, use); break;
+      case PluginKind::Descriptor: build<Descriptor>(registry, use); break;
       case PluginKind::Attack: buildAttack(registry, use, m.attacks.space); break;
-      case PluginKind::Detector: build<Detector>(registry, kind, use); break;
-      case PluginKind::Navigator: build<Navigator>(registry, kind, use); break;
-      case PluginKind::Defence: build<Defence>(registry, kind, use); break;
-      case PluginKind::Matcher: build<PlaceMatcher>(registry, kind, use); break;
+      case PluginKind::Detector: build<Detector>(registry, use); break;
+      case PluginKind::Navigator: build<Navigator>(registry, use); break;
+      case PluginKind::Defence: build<Defence>(registry, use); break;
+      case PluginKind::Matcher: build<PlaceMatcher>(registry, use); break;
     }
   });
 }
@@ -286,20 +284,14 @@ void buildEveryPlugin(const Registry& registry, const Manifest& m) {
 
 int validateManifestFile(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides,
                          bool multirun) {
-  // -m as `run -m` reads it: key=a,b,c overrides become a sweep.
-  const Multirun split = splitMultirun(overrides, multirun);
-  YAML::Node root = loadManifestYaml(file, split.plain);
-  for (const auto& [key, values] : split.swept) root["sweep"][key] = values;
-  const auto points = expandSweep(root, file);
-  for (const auto& point : points) {
-    auto all = split.plain;
-    all.insert(all.end(), point.overrides.begin(), point.overrides.end());
-    const Manifest m = parseManifest(loadManifestYaml(file, all), file);
-    registry.loadDefault(m.plugin_path);
-    buildEveryPlugin(registry, m);
-    loadDataset(m.dataset);
+  // The runs `advpr run` would make of the same command line.
+  const SweptManifest swept = sweepManifests(file, overrides, multirun);
+  for (const auto& run : swept.runs) {
+    registry.loadDefault(run.manifest.plugin_path);
+    buildEveryPlugin(registry, run.manifest);
+    loadDataset(run.manifest.dataset);
   }
-  return static_cast<int>(points.size());
+  return static_cast<int>(swept.runs.size());
 }
 
 }  // namespace advpr

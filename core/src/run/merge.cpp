@@ -1,12 +1,12 @@
 #include "run/merge.hpp"
 
+#include <advpr/atomic_file.hpp>
+
 #include "base/file_lock.hpp"
+#include "results/results.hpp"
 #include "run/part.hpp"
 #include "run/part_check.hpp"
 #include "run/study.hpp"
-
-#include <advpr/atomic_file.hpp>
-#include <advpr/results.hpp>
 
 #include <algorithm>
 #include <set>

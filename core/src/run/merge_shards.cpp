@@ -1,15 +1,14 @@
 // `advpr merge`: a run's parts gathered from the folders the shards wrote,
 // checked, and merged; when units are missing, each named with why, its
 // shard and the command that computes it again.
+#include <advpr/atomic_file.hpp>
+#include <advpr/interrupt.hpp>
+
+#include "results/results.hpp"
+#include "run/experiment.hpp"
 #include "run/merge.hpp"
 #include "run/output_folder.hpp"
-
 #include "run/part_check.hpp"
-
-#include <advpr/atomic_file.hpp>
-#include <advpr/experiment.hpp>
-#include <advpr/interrupt.hpp>
-#include <advpr/results.hpp>
 
 #include <algorithm>
 #include <map>

@@ -4,12 +4,12 @@
 // every double and float -- NaN included -- comes back bit for bit: a merged
 // run is byte-identical to one computed in a single process.
 #pragma once
-#include "loop/detector_evaluation.hpp"
-#include "record/run_record.hpp"
-
 #include <advpr/error.hpp>
-#include <advpr/paradigm.hpp>
-#include <advpr/results.hpp>
+
+#include "loop/detector_evaluation.hpp"
+#include "loop/paradigm.hpp"
+#include "record/run_record.hpp"
+#include "results/results.hpp"
 
 #include <cstring>
 #include <filesystem>

@@ -1,13 +1,11 @@
-#include "config/manifest_yaml.hpp"
 #include "run/plan.hpp"
 
-#include "config/yaml_reader.hpp"
-#include "run/study.hpp"
-#include "loop/detector_stage.hpp"
-
-#include <advpr/plugin_use.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/hash.hpp>
+
+#include "loop/detector_stage.hpp"
+#include "plugin/plugin_use.hpp"
+#include "run/study.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -107,24 +105,15 @@ std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
 
 PlannedManifest planManifest(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides,
                              bool multirun) {
-  const Multirun split = splitMultirun(overrides, multirun);
-  YAML::Node root = loadManifestYaml(file, split.plain);
-  for (const auto& [key, values] : split.swept) root["sweep"][key] = values;
-  const auto points = expandSweep(root, file);
-  const Manifest base = parseManifest(root, file);
+  SweptManifest swept = sweepManifests(file, overrides, multirun);
   PlannedManifest out;
   Plan& plan = out.plan;
-  plan.base_output = base.output;
-  plan.sweep = points.size() > 1;
-  plan.report = base.report;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    auto run_overrides = split.plain;
-    run_overrides.insert(run_overrides.end(), points[i].overrides.begin(), points[i].overrides.end());
-    if (plan.sweep) run_overrides.push_back(fmt::format("output={}/run{:03d}", base.output.string(), i));
+  plan.base_output = swept.base.output;
+  plan.sweep = swept.sweep;
+  plan.report = swept.base.report;
+  for (auto& point : swept.runs) {
     PreparedRun prepared;
-    // A single run without sweep overrides is the manifest parsed above.
-    const bool as_base = points.size() == 1 && points[i].overrides.empty() && split.swept.empty();
-    prepared.manifest = as_base ? base : parseManifest(loadManifestYaml(file, run_overrides), file);
+    prepared.manifest = std::move(point.manifest);
     registry.loadDefault(prepared.manifest.plugin_path);
     resolvePluginUses(registry, prepared.manifest);  // once: every later stage reads use.resolved
     const Manifest& m = prepared.manifest;
@@ -133,8 +122,8 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     prepared.listed.hashes = hashTraverses(data, m.cache_dir);
     RunPlan run;
     run.output = m.output;
-    run.id.sweep_point = points[i].label;
-    run.id.overrides = run_overrides;
+    run.id.sweep_point = point.point.label;
+    run.id.overrides = point.overrides;
     run.id.manifest_file = m.file.string();
     run.id.kind = toString(m.kind);
     run.id.resolved_manifest = resolvedManifestYaml(m);
@@ -153,7 +142,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
       if (study->runsIn(m)) run.shapes[study->name()] = study->shape(m, data.query.size());
     // Stated where a real (not simulated) detector is run: simulated ones train on nothing.
     if (std::any_of(m.methods.begin(), m.methods.end(), [&](const MethodSpec& s) {
-          return s.detector && !build<Detector>(registry, PluginKind::Detector, *s.detector)->usesGroundTruth();
+          return s.detector && !build<Detector>(registry, *s.detector)->usesGroundTruth();
         }))
       run.protocol = protocolDescription(m);
     plan.runs.push_back(std::move(run));

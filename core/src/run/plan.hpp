@@ -11,8 +11,8 @@
 #include "describe/run_inputs.hpp"
 #include "record/run_record.hpp"
 
-#include <advpr/experiment.hpp>
-#include <advpr/manifest.hpp>
+#include "run/experiment.hpp"
+#include "config/manifest.hpp"
 
 #include <filesystem>
 #include <string>

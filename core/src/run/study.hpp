@@ -4,13 +4,13 @@
 // only loops over the registered studies. Each kind is one file under
 // run/studies/ and one line in studies.cpp (docs/architecture.md).
 #pragma once
+#include <advpr/detector.hpp>
+
+#include "config/manifest.hpp"
 #include "describe/run_inputs.hpp"
 #include "loop/shared_images.hpp"
 #include "run/part.hpp"
 #include "run/plan.hpp"
-
-#include <advpr/detector.hpp>
-#include <advpr/manifest.hpp>
 
 #include <filesystem>
 #include <functional>

@@ -6,7 +6,7 @@
 
 #include "loop/ablation.hpp"
 
-#include <advpr/results.hpp>
+#include "results/results.hpp"
 
 namespace advpr {
 

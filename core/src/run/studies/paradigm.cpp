@@ -7,8 +7,8 @@
 #include "loop/stream_keys.hpp"
 #include "base/progress.hpp"
 
-#include <advpr/paradigm.hpp>
-#include <advpr/results.hpp>
+#include "loop/paradigm.hpp"
+#include "results/results.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -94,7 +94,7 @@ MethodFactory matchedSimulation(const Registry& registry, const MethodSpec& spec
       rates = fmt::format("TP {:.1f}%", 100 * tp);
     }
     PluginUse use{"simulated_aad", "simulated_aad", params, spec.detector->where, {}};
-    f.detectors.push_back(build<Detector>(registry, PluginKind::Detector, use));
+    f.detectors.push_back(build<Detector>(registry, use));
     f.detector_origin = {"simulated_aad", "matched simulation"};
     if (log)
       *log << fmt::format("  {} on {}: measured {} / FP {:.1f}% on correct, {:.1f}% on wrong clean matches -> {}\n",

@@ -5,7 +5,8 @@
 // can call them.
 #pragma once
 #include <advpr/features.hpp>
-#include <advpr/registry.hpp>
+
+#include "plugin/registry.hpp"
 
 #include <opencv2/core/mat.hpp>
 

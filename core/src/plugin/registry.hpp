@@ -56,10 +56,12 @@ class Registry {
   // How many plugin libraries are loaded into the process (not deferred).
   std::size_t loadedLibraries() const;
 
-  // Validates params and builds an instance of the expected interface.
+  // Builds plugin `name` as `Interface`, from validated params; the kind is
+  // the one the interface declares (Interface::kPluginKind), as ROS
+  // class_loader takes the base class for the kind.
   template <typename Interface>
-  std::unique_ptr<Interface> create(PluginKind kind, const std::string& name,
-                                    const Params& params) const {
+  std::unique_ptr<Interface> create(const std::string& name, const Params& params) const {
+    constexpr PluginKind kind = Interface::kPluginKind;
     auto base = createBase(kind, name, params);
     auto typed = takeAs<Interface>(base);
     if (!typed) fail("plugin '{}' does not implement the {} interface", name, toString(kind));

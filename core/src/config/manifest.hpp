@@ -4,11 +4,12 @@
 // declared specs when the experiment is built (see experiment.hpp). YAML
 // itself stays inside the kernel (config/manifest_yaml.hpp).
 #pragma once
-#include <advpr/enum_names.hpp>
 #include <advpr/attack_space.hpp>
-#include <advpr/dataset.hpp>
+#include <advpr/enum_names.hpp>
 #include <advpr/params.hpp>
 #include <advpr/plugin.hpp>
+
+#include "data/dataset.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -34,7 +35,7 @@ struct PluginUse {
   // uses it (and the reference, where the defence says so); null: none.
   std::shared_ptr<const PluginUse> defence;
   // The parameters validated, typed and with paths made absolute, set once
-  // when the run is planned (resolvePluginUses, advpr/plugin_use.hpp); null
+  // when the run is planned (resolvePluginUses, plugin/plugin_use.hpp); null
   // for an entry no plan resolved. Whoever changes `params` resets it.
   std::shared_ptr<const Params> resolved;
 };
@@ -236,8 +237,22 @@ struct SweepPoint {
   std::string label;                   // e.g. "attacks.fraction=[0.1, 0.2]"
   std::vector<std::string> overrides;  // applied on top of the base manifest
 };
-// Cartesian product of the manifest's sweep block; one point with no overrides if absent.
-std::vector<SweepPoint> sweepPoints(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+// One run of a manifest's sweep: its point, every override that makes it and its manifest.
+struct SweepRun {
+  SweepPoint point;
+  std::vector<std::string> overrides;  // the plain ones, the point's and, in a sweep, output=<output>/runNNN
+  Manifest manifest;
+};
+struct SweptManifest {
+  Manifest base;  // the manifest with the plain overrides (its output is the sweep's folder)
+  bool sweep = false;  // more than one run
+  std::vector<SweepRun> runs;
+};
+// The runs a manifest file and command-line overrides make (with `multirun`,
+// key=a,b,c is a sweep over a, b and c, as the manifest's `sweep:` block):
+// the one expansion `advpr validate`, `advpr run` and the plan share.
+SweptManifest sweepManifests(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                             bool multirun);
 
 // Replaces ${VAR} and ${VAR:-default} with environment values.
 std::string expandEnv(const std::string& text);

@@ -12,13 +12,14 @@
 #include <advpr/attack.hpp>
 #include <advpr/defence.hpp>
 #include <advpr/descriptor.hpp>
-#include <advpr/descriptor_data.hpp>
 #include <advpr/detector.hpp>
-#include <advpr/manifest.hpp>
-#include <advpr/reference_index.hpp>
 #include <advpr/navigator.hpp>
 #include <advpr/parallel.hpp>
 #include <advpr/place_matcher.hpp>
+
+#include "config/manifest.hpp"
+#include "describe/descriptor_data.hpp"
+#include "match/reference_index.hpp"
 
 #include <functional>
 #include <memory>

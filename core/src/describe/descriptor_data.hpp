@@ -6,7 +6,8 @@
 #include <advpr/defence.hpp>
 #include <advpr/descriptor.hpp>
 #include <advpr/features.hpp>
-#include <advpr/reference_index.hpp>
+
+#include "match/reference_index.hpp"
 
 #include <opencv2/core.hpp>
 

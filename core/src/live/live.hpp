@@ -8,7 +8,7 @@
 // run of the same manifest builds them (features cached alike), so the live
 // loop and the batch run of the same frames agree (tests/live_stream.sh).
 #pragma once
-#include <advpr/registry.hpp>
+#include "plugin/registry.hpp"
 
 #include <opencv2/core/mat.hpp>
 

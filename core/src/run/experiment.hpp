@@ -5,8 +5,8 @@
 // run is planned as work units whose parts one writer merges, so one process,
 // shards (--shard K/N) and MPI ranks give the same bytes.
 #pragma once
-#include <advpr/manifest.hpp>
-#include <advpr/registry.hpp>
+#include "config/manifest.hpp"
+#include "plugin/registry.hpp"
 
 #include <filesystem>
 #include <functional>
