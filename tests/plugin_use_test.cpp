@@ -43,13 +43,13 @@ TEST(PluginUses, PlanningResolvesEveryEntryOnceInManifestOrder) {
                                             "detector:integrity_monitor", "navigator:fixed"}));
   // Typed, defaults filled in, the path made absolute against the manifest's folder.
   const advpr::PluginUse& thumb = m.descriptors.at(0);
-  EXPECT_EQ(thumb.resolved->getInt("width"), 16);
+  EXPECT_EQ(thumb.resolved->params.getInt("width"), 16);
   const advpr::PluginUse& detector = *m.methods.at(0).detector;
-  EXPECT_EQ(detector.resolved->getString("model"), (work / "models/im.yml").string());
+  EXPECT_EQ(detector.resolved->params.getString("model"), (work / "models/im.yml").string());
   // A later stage reads the planned resolution: a registry that knows no plugin still answers.
   const advpr::Registry empty;
   EXPECT_EQ(advpr::resolvePluginParams(empty, advpr::PluginKind::Descriptor, thumb).canonical(),
-            thumb.resolved->canonical());
+            thumb.resolved->params.canonical());
   EXPECT_THROW(advpr::resolvePluginParams(empty, advpr::PluginKind::Descriptor, advpr::PluginUse{"thumbnail"}),
                advpr::Error);
   fs::remove_all(work);
@@ -62,9 +62,16 @@ TEST(PluginUses, AnEntryChangedAfterPlanningIsResolvedAgain) {
   const advpr::PluginUse& detector = *planned.prepared.at(0).manifest.methods.at(0).detector;
   // With several descriptors each trains its own model file: the stale resolution must go.
   const advpr::PluginUse own = advpr::modelPerDescriptor(detector, "hog");
-  EXPECT_FALSE(own.resolved);
   EXPECT_EQ(advpr::resolvePluginParams(test_support::plugins(), advpr::PluginKind::Detector, own).getString("model"),
             (work / "models/im--hog.yml").string());
+  // Any change to an entry's params or folders is seen: nobody has to reset the resolution.
+  advpr::PluginUse thumb = planned.prepared.at(0).manifest.descriptors.at(0);
+  ASSERT_TRUE(thumb.resolved);
+  thumb.params["width"] = std::int64_t{24};
+  EXPECT_EQ(advpr::resolvePluginParams(test_support::plugins(), advpr::PluginKind::Descriptor, thumb).getInt("width"), 24);
+  thumb.params.erase("width");
+  thumb.plugin = "no_such_descriptor";
+  EXPECT_THROW(advpr::resolvePluginParams(test_support::plugins(), advpr::PluginKind::Descriptor, thumb), advpr::Error);
   fs::remove_all(work);
 }
 

@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <functional>
+#include <type_traits>
+#include <variant>
 
 namespace advpr {
 
@@ -163,6 +165,21 @@ void forEachPluginUse(const Manifest& m, const std::function<void(PluginKind, co
 }
 void forEachPluginUse(Manifest& m, const std::function<void(PluginKind, PluginUse&)>& visit) {
   visitUses<Manifest, PluginUse>(m, visit);
+}
+
+std::string resolutionKey(const PluginUse& use) {
+  std::string key = use.plugin + "\n" + use.base_dir.string() + "\n";
+  for (const auto& [name, value] : use.params) {
+    key += name + "=" + std::to_string(value.index()) + ":";
+    std::visit([&](const auto& v) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>) key += v;
+      else if constexpr (std::is_same_v<std::decay_t<decltype(v)>, double>) key += fmt::format("{:.17g}", v);
+      else key += std::to_string(v);
+    }, value);
+    if (const auto dir = use.param_dirs.find(name); dir != use.param_dirs.end()) key += "@" + dir->second.string();
+    key += "\n";
+  }
+  return key;
 }
 
 const char* toString(RejectedEstimate mode) { return enumName(mode); }

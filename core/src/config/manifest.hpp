@@ -35,10 +35,17 @@ struct PluginUse {
   // uses it (and the reference, where the defence says so); null: none.
   std::shared_ptr<const PluginUse> defence;
   // The parameters validated, typed and with paths made absolute, set once
-  // when the run is planned (resolvePluginUses, plugin/plugin_use.hpp); null
-  // for an entry no plan resolved. Whoever changes `params` resets it.
-  std::shared_ptr<const Params> resolved;
+  // when the run is planned (resolvePluginUses, plugin/plugin_use.hpp), with
+  // what they were resolved from: an entry whose plugin, params or folders
+  // changed since is resolved again (it cannot read a stale resolution).
+  struct Resolution {
+    std::string from;  // resolutionKey() of the entry when it was resolved
+    Params params;
+  };
+  std::shared_ptr<const Resolution> resolved;
 };
+// What an entry's resolution depends on: its plugin, parameters and the folders paths are read against.
+std::string resolutionKey(const PluginUse& use);
 
 struct StateSpec {
   std::string name;

@@ -19,9 +19,8 @@ PluginUse modelPerDescriptor(const PluginUse& detector, const std::string& descr
   if (const auto named = use.params.find("model"); named != use.params.end())
     if (const auto* path = std::get_if<std::string>(&named->second); path && !path->empty()) {
       const fs::path p(*path);
-      named->second =
+      named->second =  // resolvePluginParams resolves it again: its params changed
           (p.parent_path() / fmt::format("{}--{}{}", p.stem().string(), descriptor, p.extension().string())).string();
-      use.resolved.reset();  // resolved again with the descriptor's own model file
     }
   return use;
 }

@@ -41,12 +41,14 @@ Params resolveNow(const Registry& registry, PluginKind kind, const PluginUse& us
 }  // namespace
 
 Params resolvePluginParams(const Registry& registry, PluginKind kind, const PluginUse& use) {
-  return use.resolved ? *use.resolved : resolveNow(registry, kind, use);
+  if (use.resolved && use.resolved->from == resolutionKey(use)) return use.resolved->params;
+  return resolveNow(registry, kind, use);
 }
 
 void resolvePluginUses(const Registry& registry, Manifest& m) {
   forEachPluginUse(m, [&](PluginKind kind, PluginUse& use) {
-    use.resolved = std::make_shared<const Params>(resolveNow(registry, kind, use));
+    use.resolved = std::make_shared<const PluginUse::Resolution>(
+        PluginUse::Resolution{resolutionKey(use), resolveNow(registry, kind, use)});
   });
 }
 
