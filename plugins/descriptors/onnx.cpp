@@ -27,10 +27,11 @@ Pooling parsePooling(const std::string& name) {
   advpr::fail("onnx: pooling '{}' is not one of: none, mean, max, gem, netvlad", name);
 }
 
-class OnnxDescriptor : public ImageDescriptor {
+class OnnxDescriptor : public NetworkDescriptor {
  public:
   explicit OnnxDescriptor(const Params& p)
-      : model_(p.getString("model")),
+      : NetworkDescriptor(p),
+        model_(p.getString("model")),
         output_(p.getString("output")),
         pre_(ImagePreprocessing::fromParams(p)),
         pooling_(parsePooling(p.getString("pooling"))),
@@ -86,14 +87,8 @@ class OnnxDescriptor : public ImageDescriptor {
     setCentroids(c, "k-means of the reference");
   }
 
-  // Valid after fit() (the header's contract): a blank image of the input
-  // size through the network tells it before any real image is described.
-  int dim() const override {
-    if (dim_ < 0) {
-      if (fitsOnReference()) fail("onnx: NetVLAD's dimension is known after fit() clusters its centroids");
-      describeImages({cv::Mat(pre_.height, pre_.width, CV_8UC3, cv::Scalar::all(0))});
-    }
-    return dim_;
+  std::string dimUnknownBecause() const override {
+    return fitsOnReference() ? "onnx: NetVLAD's dimension is known after fit() clusters its centroids" : "";
   }
 
   FeatureMatrix describeImages(const std::vector<cv::Mat>& images) const override {
@@ -108,8 +103,7 @@ class OnnxDescriptor : public ImageDescriptor {
       if (out.size() == 0) out.resize(maps.size[0], v.size());
       out.row(b) = v;
     }
-    dim_ = static_cast<int>(out.cols());
-    return out;
+    return remember(std::move(out));
   }
 
  private:
@@ -129,7 +123,7 @@ class OnnxDescriptor : public ImageDescriptor {
           cv::Mat plane(blob.size[2], blob.size[3], CV_32F, blob.ptr<float>(b, c));
           plane /= pre_.std[c];
         }
-    std::lock_guard<std::mutex> lock(mutex_);  // cv::dnn::Net is not re-entrant
+    std::lock_guard<std::mutex> lock(networkMutex());
     cv::Mat out;
     try {
       net_.setInput(blob);
@@ -201,8 +195,6 @@ class OnnxDescriptor : public ImageDescriptor {
   int fit_images_;
   FeatureMatrix centroids_;
   mutable cv::dnn::Net net_;
-  mutable std::mutex mutex_;
-  mutable int dim_ = -1;
 };
 
 }  // namespace

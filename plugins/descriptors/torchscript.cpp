@@ -18,24 +18,20 @@
 namespace advpr {
 namespace {
 
-class TorchScriptDescriptor : public ImageDescriptor {
+class TorchScriptDescriptor : public NetworkDescriptor {
  public:
   explicit TorchScriptDescriptor(const Params& p)
-      : model_(p.getString("model")),
+      : NetworkDescriptor(p),
+        model_(p.getString("model")),
         pre_(torch_network::preprocessingFrom(p)),
         engine_(torch_network::Engine::fromParams(p)),
         module_(torch_network::loadEngine(model_, "torchscript", engine_)) {
     batch_size_ = p.get<int>("batch");
   }
 
-  int dim() const override {
-    if (dim_ < 0) describeImages({cv::Mat(pre_.height, pre_.width, CV_8UC3, cv::Scalar::all(0))});
-    return dim_;
-  }
-
   FeatureMatrix describeImages(const std::vector<cv::Mat>& images) const override {
-    if (images.empty()) return FeatureMatrix(0, dim_ < 0 ? 0 : dim_);
-    std::lock_guard<std::mutex> lock(mutex_);  // one forward pass at a time through the module
+    if (images.empty()) return FeatureMatrix(0, std::max(0, knownDim()));
+    std::lock_guard<std::mutex> lock(networkMutex());
     torch::NoGradGuard no_grad;
     engine_.useThreads();
     std::vector<torch::Tensor> inputs;
@@ -56,8 +52,7 @@ class TorchScriptDescriptor : public ImageDescriptor {
            images.size());
     FeatureMatrix out(pooled.size(0), pooled.size(1));
     std::memcpy(out.data(), pooled.data_ptr<float>(), sizeof(float) * static_cast<std::size_t>(out.size()));
-    dim_ = static_cast<int>(out.cols());
-    return out;
+    return remember(std::move(out));
   }
 
  private:
@@ -65,8 +60,6 @@ class TorchScriptDescriptor : public ImageDescriptor {
   torch_network::Preprocessing pre_;
   torch_network::Engine engine_;
   mutable torch::jit::script::Module module_;
-  mutable std::mutex mutex_;
-  mutable int dim_ = -1;
 };
 
 }  // namespace

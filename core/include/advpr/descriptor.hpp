@@ -9,8 +9,10 @@
 #include <advpr/image_io.hpp>
 #include <advpr/plugin.hpp>
 
+#include <atomic>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -55,6 +57,38 @@ class ImageDescriptor : public Descriptor {
 
  protected:
   int batch_size_ = 64;
+};
+
+// Base for descriptors computed by a network (ONNX, TorchScript) whose
+// output length is known only once an image has been through it: dim()
+// describes one blank image of the input size the first time it is asked
+// (valid after fit(), as the contract says), and the network runs one call
+// at a time (neither cv::dnn::Net nor a TorchScript module is re-entrant).
+class NetworkDescriptor : public ImageDescriptor {
+ public:
+  int dim() const final;
+
+ protected:
+  // The input size from the `width` and `height` parameters every network descriptor declares.
+  explicit NetworkDescriptor(const Params& p)
+      : input_size_(static_cast<int>(p.getInt("width")), static_cast<int>(p.getInt("height"))) {}
+  // Held while the network runs; preprocessing and pooling may run outside.
+  std::mutex& networkMutex() const { return network_mutex_; }
+  // What describeImages() returns, its length remembered for dim().
+  FeatureMatrix remember(FeatureMatrix out) const {
+    dim_ = static_cast<int>(out.cols());
+    return out;
+  }
+  // The length remembered so far; -1 before the first image.
+  int knownDim() const { return dim_; }
+  // Why the length cannot be known yet (e.g. before fit() learns what sets
+  // it); empty when it can.
+  virtual std::string dimUnknownBecause() const { return {}; }
+
+ private:
+  cv::Size input_size_;
+  mutable std::mutex network_mutex_;
+  mutable std::atomic<int> dim_{-1};
 };
 
 // Grey copy of a BGR or grey image, area-resized to `size` (8-bit).

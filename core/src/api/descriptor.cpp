@@ -36,4 +36,12 @@ FeatureMatrix ImageDescriptor::describe(const Traverse& traverse, const Progress
   return out;
 }
 
+int NetworkDescriptor::dim() const {
+  if (dim_ < 0) {
+    if (const std::string why = dimUnknownBecause(); !why.empty()) fail("{}", why);
+    describeImages({cv::Mat(input_size_, CV_8UC3, cv::Scalar::all(0))});
+  }
+  return dim_;
+}
+
 }  // namespace advpr
