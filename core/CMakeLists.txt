@@ -69,6 +69,8 @@ add_library(advpr_core SHARED
   src/loop/memory_probe.cpp
   src/loop/trial.cpp
   src/loop/trial_record.cpp
+  src/match/kernels_avx2.cpp
+  src/match/kernels_avx512.cpp
   src/match/matching.cpp
   src/match/perturbed_batch.cpp
   src/plugin/call_guard.cpp
@@ -115,7 +117,8 @@ advpr_kernel_library(core)
 target_include_directories(advpr_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 # Matching rounds every product and sum on its own, whatever -march a user
 # builds with, so the batched and the per-query paths agree bit for bit.
-set_source_files_properties(src/match/matching.cpp src/match/perturbed_batch.cpp PROPERTIES
+set_source_files_properties(src/match/matching.cpp src/match/perturbed_batch.cpp src/match/kernels_avx2.cpp
+  src/match/kernels_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 # Only the record writer sees the commit: a new commit recompiles one file (and keeps ccache warm).
 set_source_files_properties(src/record/run_record.cpp PROPERTIES COMPILE_DEFINITIONS ADVPR_GIT_HASH="${ADVPR_GIT_HASH}")

@@ -5,14 +5,16 @@
 //
 // Bit-identity with ReferenceIndex::perturbed: each reference's dot product is the
 // clean one plus delta * value for the changed locations in the order given,
-// every product and sum rounded on its own (this file is compiled with
-// -ffp-contract=off and the kernels use separate multiply and add: no fused
-// multiply-add even where the ISA has one), and the ranking keys are formed
-// with the same operations in the same order. Vector width does not change
-// element-wise IEEE results, so the AVX-512, AVX2 and portable kernels agree
-// with each other and with the reference path (tested).
+// every product and sum rounded on its own (this file and the kernel files
+// are compiled with -ffp-contract=off and the kernels use separate multiply
+// and add: no fused multiply-add even where the ISA has one), and the ranking
+// keys are formed with the same operations in the same order. Vector width
+// does not change element-wise IEEE results, so the AVX-512, AVX2 and
+// portable kernels (match/panel_kernels.hpp: one file per instruction set)
+// agree with each other and with the reference path (tested).
 #include <advpr/error.hpp>
 
+#include "match/panel_kernels.hpp"
 #include "match/reference_index.hpp"
 
 #include <algorithm>
@@ -23,22 +25,11 @@
 #include <limits>
 #include <string>
 
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
-#define ADVPR_X86_KERNELS 1
-#include <immintrin.h>
-#endif
-
 namespace advpr {
 
 namespace {
 
-constexpr int kWidth = ReferenceIndex::kPanelWidth;
-
-// acc[0, 256) = dots + sum over t of deltas[t] * panel[locs[t] * 256 + ...],
-// location by location in the given order. The partial sums stay in
-// registers across locations; each location reads 1 KiB of the panel.
-using AccumulateKernel = void (*)(float* acc, const float* dots, const float* panel, const int* locs,
-                                  const float* deltas, int count);
+using namespace panel_kernels;
 
 // Four floats as one value (GCC/Clang vector extension): an SSE2 register on
 // x86-64, a NEON one on ARM.
@@ -64,59 +55,6 @@ void accumulatePortable(float* acc, const float* dots, const float* panel, const
   }
 }
 
-#ifdef ADVPR_X86_KERNELS
-__attribute__((target("avx512f"))) void accumulateAvx512(float* acc, const float* dots, const float* panel,
-                                                         const int* locs, const float* deltas, int count) {
-  __m512 a[16];  // 256 floats: 16 of the 32 zmm registers
-#pragma GCC unroll 16
-  for (int i = 0; i < 16; ++i) a[i] = _mm512_loadu_ps(dots + 16 * i);
-  for (int t = 0; t < count; ++t) {
-    const float* row = panel + static_cast<std::ptrdiff_t>(locs[t]) * kWidth;
-    const __m512 d = _mm512_set1_ps(deltas[t]);
-#pragma GCC unroll 16
-    for (int i = 0; i < 16; ++i) a[i] = _mm512_add_ps(a[i], _mm512_mul_ps(d, _mm512_loadu_ps(row + 16 * i)));
-  }
-#pragma GCC unroll 16
-  for (int i = 0; i < 16; ++i) _mm512_storeu_ps(acc + 16 * i, a[i]);
-}
-
-__attribute__((target("avx2"))) void accumulateAvx2(float* acc, const float* dots, const float* panel,
-                                                    const int* locs, const float* deltas, int count) {
-  for (int r = 0; r < kWidth; r += 96 > kWidth - r ? kWidth - r : 96) {
-    // 96 floats (12 of the 16 ymm registers), then the remaining 64.
-    const int vecs = std::min(12, (kWidth - r) / 8);
-    __m256 a[12];
-#pragma GCC unroll 12
-    for (int i = 0; i < 12; ++i)
-      if (i < vecs) a[i] = _mm256_loadu_ps(dots + r + 8 * i);
-    for (int t = 0; t < count; ++t) {
-      const float* row = panel + static_cast<std::ptrdiff_t>(locs[t]) * kWidth + r;
-      const __m256 d = _mm256_set1_ps(deltas[t]);
-#pragma GCC unroll 12
-      for (int i = 0; i < 12; ++i)
-        if (i < vecs) a[i] = _mm256_add_ps(a[i], _mm256_mul_ps(d, _mm256_loadu_ps(row + 8 * i)));
-    }
-#pragma GCC unroll 12
-    for (int i = 0; i < 12; ++i)
-      if (i < vecs) _mm256_storeu_ps(acc + r + 8 * i, a[i]);
-  }
-}
-#endif
-
-// The ranking keys of a panel's 256 references from their dot products, as
-// ReferenceIndex::best() forms them (Euclidean: squared distance; cosine: 1 -
-// similarity), and which of the first n lie below `bound` (bit k of
-// below[k / 64]): only those can change a running best or second best, so
-// only they are offered to it. A NaN key is never below anything.
-struct PanelKeys {
-  bool euclidean = true;
-  float sqnorm = 0.f, qnorm = 0.f;
-  const float* ref_sqnorm = nullptr;  // the panel's 256 (zero-padded)
-  const float* ref_norm = nullptr;
-};
-using KeysKernel = void (*)(float* keys, const float* acc, int n, const PanelKeys& p, float bound,
-                            std::uint64_t* below);
-
 void keysPortable(float* keys, const float* acc, int n, const PanelKeys& p, float bound, std::uint64_t* below) {
   for (int w = 0; w < kWidth / 64; ++w) below[w] = 0;
   for (int k = 0; k < n; ++k) {
@@ -124,63 +62,11 @@ void keysPortable(float* keys, const float* acc, int n, const PanelKeys& p, floa
       keys[k] = p.sqnorm - 2.f * acc[k] + p.ref_sqnorm[k];
     } else {
       const float denom = p.qnorm * p.ref_norm[k];
-      keys[k] = 1.f - (denom > 0.f ? acc[k] / denom : 0.f);
+      keys[k] = 1.f - (denom > 0.f ? acc[k] / denom : 0.f);  // kCosineRule
     }
     if (keys[k] < bound) below[k / 64] |= std::uint64_t{1} << (k % 64);
   }
 }
-
-#ifdef ADVPR_X86_KERNELS
-// Lanes k < n of a vector starting at reference `first`.
-inline unsigned validLanes(int first, int n, int lanes) {
-  const int left = n - first;
-  return left >= lanes ? (1u << lanes) - 1 : left <= 0 ? 0u : (1u << left) - 1;
-}
-
-__attribute__((target("avx512f"))) void keysAvx512(float* keys, const float* acc, int n, const PanelKeys& p,
-                                                   float bound, std::uint64_t* below) {
-  const __m512 two = _mm512_set1_ps(2.f), one = _mm512_set1_ps(1.f), zero = _mm512_setzero_ps();
-  const __m512 sqnorm = _mm512_set1_ps(p.sqnorm), qnorm = _mm512_set1_ps(p.qnorm), limit = _mm512_set1_ps(bound);
-  for (int w = 0; w < kWidth / 64; ++w) below[w] = 0;
-  for (int i = 0; i < kWidth / 16; ++i) {
-    const __m512 a = _mm512_loadu_ps(acc + 16 * i);
-    __m512 key;
-    if (p.euclidean) {
-      key = _mm512_add_ps(_mm512_sub_ps(sqnorm, _mm512_mul_ps(two, a)), _mm512_loadu_ps(p.ref_sqnorm + 16 * i));
-    } else {
-      const __m512 denom = _mm512_mul_ps(qnorm, _mm512_loadu_ps(p.ref_norm + 16 * i));
-      const __mmask16 positive = _mm512_cmp_ps_mask(denom, zero, _CMP_GT_OQ);
-      key = _mm512_sub_ps(one, _mm512_mask_div_ps(zero, positive, a, denom));
-    }
-    _mm512_storeu_ps(keys + 16 * i, key);
-    const unsigned hits = _mm512_cmp_ps_mask(key, limit, _CMP_LT_OQ) & validLanes(16 * i, n, 16);
-    below[i / 4] |= std::uint64_t{hits} << (16 * (i % 4));
-  }
-}
-
-__attribute__((target("avx2"))) void keysAvx2(float* keys, const float* acc, int n, const PanelKeys& p, float bound,
-                                              std::uint64_t* below) {
-  const __m256 two = _mm256_set1_ps(2.f), one = _mm256_set1_ps(1.f), zero = _mm256_setzero_ps();
-  const __m256 sqnorm = _mm256_set1_ps(p.sqnorm), qnorm = _mm256_set1_ps(p.qnorm), limit = _mm256_set1_ps(bound);
-  for (int w = 0; w < kWidth / 64; ++w) below[w] = 0;
-  for (int i = 0; i < kWidth / 8; ++i) {
-    const __m256 a = _mm256_loadu_ps(acc + 8 * i);
-    __m256 key;
-    if (p.euclidean) {
-      key = _mm256_add_ps(_mm256_sub_ps(sqnorm, _mm256_mul_ps(two, a)), _mm256_loadu_ps(p.ref_sqnorm + 8 * i));
-    } else {
-      const __m256 denom = _mm256_mul_ps(qnorm, _mm256_loadu_ps(p.ref_norm + 8 * i));
-      const __m256 positive = _mm256_cmp_ps(denom, zero, _CMP_GT_OQ);
-      // Where denom is not positive the quotient is discarded (0 taken), as in the scalar rule.
-      key = _mm256_sub_ps(one, _mm256_and_ps(positive, _mm256_div_ps(a, denom)));
-    }
-    _mm256_storeu_ps(keys + 8 * i, key);
-    const unsigned hits =
-        static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(key, limit, _CMP_LT_OQ))) & validLanes(8 * i, n, 8);
-    below[i / 8] |= std::uint64_t{hits} << (8 * (i % 8));
-  }
-}
-#endif
 
 // The widest kernel the CPU runs (Debian's default flags are SSE2 only);
 // ADVPR_SIMD=portable|avx2|avx512 picks one, for benchmarks and tests.
