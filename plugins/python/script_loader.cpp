@@ -8,6 +8,7 @@
 #include "python_plugins.hpp"
 
 #include <advpr/plugin.hpp>
+#include <advpr/plugin_kinds.hpp>
 
 #include <pybind11/embed.h>
 #include <pybind11/stl.h>
@@ -82,21 +83,22 @@ ParamSpec paramSpec(const py::dict& p) {
 }
 
 PluginKind kindOf(const std::string& kind) {
-  for (PluginKind k : {PluginKind::Detector, PluginKind::Attack, PluginKind::Defence, PluginKind::Matcher,
-                       PluginKind::Navigator})
-    if (kind == enumName(k)) return k;
+  if (const auto k = enumFromName<PluginKind>(kind)) return *k;
   fail("internal: python plugin kind '{}'", kind);
 }
 
+// The script binding of each kind (plugin_kinds.hpp); a descriptor cannot be a script.
 std::unique_ptr<PluginBase> adapt(PluginKind kind, PythonInstance instance) {
-  switch (kind) {
-    case PluginKind::Detector: return makeDetector(std::move(instance));
-    case PluginKind::Attack: return makeAttack(std::move(instance));
-    case PluginKind::Defence: return makeDefence(std::move(instance));
-    case PluginKind::Matcher: return makeMatcher(std::move(instance));
-    case PluginKind::Navigator: return makeNavigator(std::move(instance));
-    default: fail("internal: python plugins cannot be {}s", enumName(kind));
-  }
+  return withPluginInterface(kind, [&](auto tag) -> std::unique_ptr<PluginBase> {
+    using Interface = typename decltype(tag)::type;
+    if constexpr (std::is_same_v<Interface, Detector>) return makeDetector(std::move(instance));
+    else if constexpr (std::is_same_v<Interface, Attack>) return makeAttack(std::move(instance));
+    else if constexpr (std::is_same_v<Interface, Defence>) return makeDefence(std::move(instance));
+    else if constexpr (std::is_same_v<Interface, PlaceMatcher>) return makeMatcher(std::move(instance));
+    else if constexpr (std::is_same_v<Interface, Navigator>) return makeNavigator(std::move(instance));
+    else if constexpr (std::is_same_v<Interface, Descriptor>) fail("python plugins cannot be {}s", enumName(kind));
+    else static_assert(kNoSuchInterface<Interface>, "a plugin kind without a script binding");
+  });
 }
 
 py::object pythonValue(const ParamValue& v) {

@@ -1,4 +1,6 @@
 // The suite: each check in a child process, violations grouped, the kind's contract chosen.
+#include <advpr/plugin_kinds.hpp>
+
 #include "conformance/common.hpp"
 
 #include "plugin/call_guard.hpp"
@@ -103,15 +105,16 @@ Violations checkPlugin(const LoadedPlugin& p) {
     return grouped(v);
   }
   const Violations kind = isolated(p, toString(p.info.kind), [&]() -> Violations {
-    switch (p.info.kind) {
-      case PluginKind::Attack: return checkAttack(p);
-      case PluginKind::Detector: return checkDetector(p);
-      case PluginKind::Navigator: return checkNavigator(p);
-      case PluginKind::Descriptor: return checkDescriptor(p);
-      case PluginKind::Defence: return checkDefence(p);
-      case PluginKind::Matcher: return checkMatcher(p);
-    }
-    return {};
+    return withPluginInterface(p.info.kind, [&](auto tag) -> Violations {
+      using Interface = typename decltype(tag)::type;
+      if constexpr (std::is_same_v<Interface, Attack>) return checkAttack(p);
+      else if constexpr (std::is_same_v<Interface, Detector>) return checkDetector(p);
+      else if constexpr (std::is_same_v<Interface, Navigator>) return checkNavigator(p);
+      else if constexpr (std::is_same_v<Interface, Descriptor>) return checkDescriptor(p);
+      else if constexpr (std::is_same_v<Interface, Defence>) return checkDefence(p);
+      else if constexpr (std::is_same_v<Interface, PlaceMatcher>) return checkMatcher(p);
+      else static_assert(kNoSuchInterface<Interface>, "a plugin kind without conformance checks");
+    });
   });
   v.insert(v.end(), kind.begin(), kind.end());
   return grouped(v);

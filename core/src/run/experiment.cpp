@@ -3,6 +3,7 @@
 #include <advpr/feature_io.hpp>
 #include <advpr/hash.hpp>
 #include <advpr/interrupt.hpp>
+#include <advpr/plugin_kinds.hpp>
 
 #include "loop/detector_stage.hpp"
 #include "loop/paradigm.hpp"
@@ -270,14 +271,11 @@ namespace {
 // checked, nothing fitted (validate); an attack also checked to work in attacks.space.
 void buildEveryPlugin(const Registry& registry, const Manifest& m) {
   forEachPluginUse(m, [&](PluginKind kind, const PluginUse& use) {
-    switch (kind) {
-      case PluginKind::Descriptor: build<Descriptor>(registry, use); break;
-      case PluginKind::Attack: buildAttack(registry, use, m.attacks.space); break;
-      case PluginKind::Detector: build<Detector>(registry, use); break;
-      case PluginKind::Navigator: build<Navigator>(registry, use); break;
-      case PluginKind::Defence: build<Defence>(registry, use); break;
-      case PluginKind::Matcher: build<PlaceMatcher>(registry, use); break;
-    }
+    withPluginInterface(kind, [&](auto tag) {
+      using Interface = typename decltype(tag)::type;
+      if constexpr (std::is_same_v<Interface, Attack>) buildAttack(registry, use, m.attacks.space);
+      else build<Interface>(registry, use);
+    });
   });
 }
 }  // namespace
