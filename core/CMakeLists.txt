@@ -56,6 +56,7 @@ add_library(advpr_core SHARED
   src/config/manifest.cpp
   src/config/manifest_load.cpp
   src/config/manifest_sections.cpp
+  src/config/stage_inputs.cpp
   src/config/sweep.cpp
   src/config/yaml_reader.cpp
   src/data/dataset.cpp

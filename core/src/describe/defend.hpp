@@ -1,7 +1,7 @@
 // Internal to libadvpr_core: a descriptor entry's `defence:` applied to the
 // clean traverses (describe/run_inputs.cpp builds the undefended features first).
 #pragma once
-#include "describe/describe_settings.hpp"
+#include "config/stage_inputs.hpp"
 
 #include "config/manifest.hpp"
 #include "describe/descriptor_data.hpp"

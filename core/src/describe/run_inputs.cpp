@@ -89,9 +89,6 @@ TraverseHashes hashTraverses(const Dataset& data, const fs::path& cache_dir) {
   return {std::move(reference), std::move(query)};
 }
 
-DescribeSettings describeSettings(const Manifest& m) {
-  return {m.file, m.cache_dir, parseMatchMetric(m.matching), m.threads, m.seed, m.attacks.space == AttackSpace::Image};
-}
 
 namespace {
 
@@ -241,9 +238,10 @@ AttackEntry buildAttack(const Registry& registry, const PluginUse& use, AttackSp
   return {use.label, attack, use.plugin, loaded ? loaded->library.string() : std::string()};
 }
 
-std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m) {
+std::vector<AttackEntry> buildAttacks(const Registry& registry, const std::vector<PluginUse>& attacks,
+                                      AttackSpace space) {
   std::vector<AttackEntry> out;
-  for (const auto& use : m.attacks.list) out.push_back(buildAttack(registry, use, m.attacks.space));
+  for (const auto& use : attacks) out.push_back(buildAttack(registry, use, space));
   return out;
 }
 
@@ -267,8 +265,8 @@ namespace {
 
 // The held-out calibration traverse, as a dataset whose query it is (same map,
 // same positions rule), described by every descriptor through the feature cache.
-void loadCalibrationTraverse(const Registry& registry, const Manifest& m, const DescribeSettings& settings,
-                             RunInputs& in, std::ostream* log) {
+void loadCalibrationTraverse(const Registry& registry, const DescribeInputs& m, RunInputs& in, std::ostream* log) {
+  const DescribeSettings& settings = m.settings;
   DatasetSpec spec = m.dataset;
   spec.query = spec.calibration;
   in.calibration_dataset = std::make_shared<const Dataset>(loadDataset(spec));
@@ -286,7 +284,7 @@ void loadCalibrationTraverse(const Registry& registry, const Manifest& m, const 
     fail("{}: dataset.calibration is the query traverse itself ({}); detectors would train and tune on the frames "
          "the loop scores. Name a traverse of its own (Gardens Point: night_right), or leave dataset.calibration out "
          "to use the query traverse's held-out calibration blocks",
-         m.dataset.calibration.where.empty() ? m.file.string() : m.dataset.calibration.where,
+         m.dataset.calibration.where.empty() ? settings.manifest.string() : m.dataset.calibration.where,
          same_files ? "the same files" : "the same content");
   for (const auto& use : m.descriptors) {
     Described d = describeDataset(registry, use, calibration, hashes, settings, nullptr);
@@ -302,12 +300,13 @@ void loadCalibrationTraverse(const Registry& registry, const Manifest& m, const 
 
 // Each method's defended copy of every descriptor; methods naming the same
 // defence (plugin and parameters) share one.
-void describeDefendedCopies(const Registry& registry, const Manifest& m, const DescribeSettings& settings,
-                            const TraverseHashes& hashes, RunInputs& in, std::ostream* log) {
-  in.method_descriptors.resize(m.methods.size());
+void describeDefendedCopies(const Registry& registry, const DescribeInputs& m, const TraverseHashes& hashes,
+                            RunInputs& in, std::ostream* log) {
+  const DescribeSettings& settings = m.settings;
+  in.method_descriptors.resize(m.method_defences.size());
   std::map<std::string, std::shared_ptr<const std::vector<DescriptorData>>> copies;
-  for (std::size_t k = 0; k < m.methods.size(); ++k) {
-    const auto& method = m.methods[k];
+  for (std::size_t k = 0; k < m.method_defences.size(); ++k) {
+    const auto& method = m.method_defences[k];
     if (!method.defence) continue;
     const std::string key = method.defence->plugin + "|" +
                             resolvePluginParams(registry, PluginKind::Defence, *method.defence).canonical();
@@ -317,7 +316,7 @@ void describeDefendedCopies(const Registry& registry, const Manifest& m, const D
       for (const auto& use : m.descriptors) {
         if (use.defence)
           fail("{}: method '{}' names a defence and descriptor '{}' has one of its own; give one of them",
-               method.defence->where, method.name, use.label);
+               method.defence->where, method.method, use.label);
         PluginUse defended = use;
         defended.defence = std::make_shared<const PluginUse>(*method.defence);
         defended_descriptors->push_back(describeDataset(registry, defended, in.data(), hashes, settings, nullptr).features);
@@ -326,7 +325,7 @@ void describeDefendedCopies(const Registry& registry, const Manifest& m, const D
     }
     in.method_descriptors[k] = copy;
     if (log)
-      *log << fmt::format("  method {}: every descriptor through defence {}\n", method.name, method.defence->plugin);
+      *log << fmt::format("  method {}: every descriptor through defence {}\n", method.method, method.defence->plugin);
   }
 }
 
@@ -342,8 +341,9 @@ void logCleanRecall(const Dataset& data, const DescriptorData& d, const Descript
 
 }  // namespace
 
-RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log, const ListedData* listed) {
-  const DescribeSettings settings = describeSettings(m);
+RunInputs loadRunInputs(const Registry& registry, const DescribeInputs& m, std::ostream* log,
+                        const ListedData* listed) {
+  const DescribeSettings& settings = m.settings;
   RunInputs in;
   in.dataset = listed ? listed->data : std::make_shared<const Dataset>(loadDataset(m.dataset));
   const Dataset& data = *in.dataset;
@@ -359,10 +359,10 @@ RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostrea
     in.descriptors.push_back(std::move(d.features));
     in.records.push_back(std::move(d.record));
   }
-  describeDefendedCopies(registry, m, settings, hashes, in, log);
-  in.attacks = buildAttacks(registry, m);
+  describeDefendedCopies(registry, m, hashes, in, log);
+  in.attacks = buildAttacks(registry, m.attacks, m.space);
   if (settings.image_space) in.images = loadImages(data, in.descriptors, settings.manifest);
-  if (m.dataset.hasCalibration()) loadCalibrationTraverse(registry, m, settings, in, log);
+  if (m.dataset.hasCalibration()) loadCalibrationTraverse(registry, m, in, log);
   return in;
 }
 

@@ -6,7 +6,7 @@
 #include <advpr/interrupt.hpp>
 
 #include "base/progress.hpp"
-#include "describe/describe_settings.hpp"
+#include "config/stage_inputs.hpp"
 #include "describe/descriptor_data.hpp"
 #include "plugin/plugin_use.hpp"
 #include "record/run_record.hpp"
@@ -47,7 +47,8 @@ Described describeDataset(const Registry& registry, const PluginUse& use, const 
                           const TraverseHashes& hashes, const DescribeSettings& settings, std::ostream* log);
 // An attack entry built, failing where it does not work in `space`.
 AttackEntry buildAttack(const Registry& registry, const PluginUse& use, AttackSpace space);
-std::vector<AttackEntry> buildAttacks(const Registry& registry, const Manifest& m);
+std::vector<AttackEntry> buildAttacks(const Registry& registry, const std::vector<PluginUse>& attacks,
+                                      AttackSpace space);
 
 struct RunInputs {
   std::shared_ptr<const Dataset> dataset;
@@ -74,7 +75,7 @@ struct RunInputs {
 // clean Recall@1), builds the attacks and, in image space, decodes the images.
 // `listed`: the dataset and its hashes when the caller has them already
 // (listing and stat-ing Nordland's 7,152 images takes tens of milliseconds).
-RunInputs loadRunInputs(const Registry& registry, const Manifest& m, std::ostream* log,
+RunInputs loadRunInputs(const Registry& registry, const DescribeInputs& spec, std::ostream* log,
                         const ListedData* listed = nullptr);
 
 }  // namespace advpr

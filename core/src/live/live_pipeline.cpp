@@ -87,8 +87,8 @@ LivePipeline::LivePipeline(const std::filesystem::path& manifest, Registry& regi
   State& s = *s_;
   s.m = liveManifest(manifest, o);
   registry.loadDefault(s.m.plugin_path);
-  s.in = loadRunInputs(registry, s.m, o.log);
-  s.methods = buildMethods(registry, s.m, s.in, o.log);
+  s.in = loadRunInputs(registry, describeInputsOf(s.m), o.log);
+  s.methods = buildMethods(registry, detectorStageInputsOf(s.m), s.in, o.log);
   const MethodFactory& method = s.methods.front();
   s.desc = method.descriptors ? &method.descriptors->front() : &s.in.descriptors.front();
   const PluginUse& use = s.m.descriptors.front();

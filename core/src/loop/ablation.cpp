@@ -10,12 +10,6 @@
 
 namespace advpr {
 
-AblationSettings ablationSettings(const Manifest& m) {
-  AblationSettings s{m.ablation, {}, m.attacks.space == AttackSpace::Image, m.seed, m.threads};
-  for (const auto& a : m.attacks.list) s.attack_labels.push_back(a.label);
-  return s;
-}
-
 std::vector<std::string> ablationGroups(const AblationSettings& s) {
   std::vector<std::string> groups{"clean"};
   if (s.ablation.choose == AblationGroups::Each)

@@ -1,7 +1,7 @@
 // The every-query attack ablation behind runManifestFile (internal to libadvpr_core).
 #pragma once
 #include "data/dataset.hpp"
-#include "config/manifest.hpp"
+#include "config/stage_inputs.hpp"
 #include "loop/paradigm.hpp"
 
 #include <functional>
@@ -9,15 +9,6 @@
 
 namespace advpr {
 
-// What the ablation reads of the manifest.
-struct AblationSettings {
-  AblationSpec ablation;                   // trials, shares, choose
-  std::vector<std::string> attack_labels;  // attacks.list, in order
-  bool image_space = false;                // attacks.space: image
-  std::uint64_t seed = 1;
-  int threads = 0;
-};
-AblationSettings ablationSettings(const Manifest& m);
 
 struct AblationInputs {
   AblationSettings settings;

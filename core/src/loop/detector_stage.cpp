@@ -29,7 +29,7 @@ bool onCalibrationTraverse(const RunInputs& in, Split split) {
   return in.hasCalibrationTraverse() && split != Split::Evaluation;
 }
 
-std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split) {
+std::vector<int> splitFrames(const DetectorStageInputs& m, const RunInputs& in, Split split) {
   std::vector<int> out;
   const bool held_out = onCalibrationTraverse(in, split);
   const Dataset& data = held_out ? *in.calibration_dataset : in.data();
@@ -45,13 +45,13 @@ std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split
   if (out.empty())
     fail("{}: the {} split (calibration share {}, block {}) is empty for {} {} frames; change "
          "calibration.share or calibration.block",
-         m.file.string(), names[static_cast<int>(split)], m.calibration.share, m.calibration.block, frames,
+         m.manifest.string(), names[static_cast<int>(split)], m.calibration.share, m.calibration.block, frames,
          held_out ? "calibration-traverse" : "query");
   return out;
 }
 
 // The training and tuning frames together, in order: the clean calibration queries fit() receives.
-static std::vector<int> calibrationFrames(const Manifest& m, const RunInputs& in) {
+static std::vector<int> calibrationFrames(const DetectorStageInputs& m, const RunInputs& in) {
   std::vector<int> frames = splitFrames(m, in, Split::Train);
   const auto tune = splitFrames(m, in, Split::Tune);
   frames.insert(frames.end(), tune.begin(), tune.end());
@@ -59,7 +59,7 @@ static std::vector<int> calibrationFrames(const Manifest& m, const RunInputs& in
   return frames;
 }
 
-static std::string trainingSplitDescription(const Manifest& m) {
+static std::string trainingSplitDescription(const DetectorStageInputs& m) {
   if (m.dataset.hasCalibration())
     return fmt::format("held-out traverse: detectors train on alternate blocks of {} of the calibration traverse ({}) "
                        "and thresholds are chosen on the others; evaluation and the loop use the query traverse, "
@@ -79,7 +79,7 @@ static std::string trainingSplitDescription(const Manifest& m) {
                      m.calibration.share, m.calibration.block, loop);
 }
 
-std::string protocolDescription(const Manifest& m) {
+std::string protocolDescription(const DetectorStageInputs& m) {
   const std::string family = m.calibration.held_out_family.empty()
                                  ? std::string()
                                  : fmt::format("; learned detectors train without the {} attacks (held-out family)",
@@ -87,10 +87,6 @@ std::string protocolDescription(const Manifest& m) {
   return trainingSplitDescription(m) + family;
 }
 
-ExampleSettings exampleSettings(const Manifest& m) {
-  const int initial = m.scenario.initialStateIndex();
-  return {m.scenario.odometry, initial, m.scenario.states.at(initial).advance, m.dataset.tolerance, m.seed};
-}
 
 ExampleBuilder::ExampleBuilder(const ExampleSettings& settings, const RunInputs& in, std::size_t desc, Split split)
     : settings_(settings), data_(onCalibrationTraverse(in, split) ? *in.calibration_dataset : in.data()),
@@ -142,7 +138,7 @@ std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& reg
 namespace {
 
 // What a learned detector's model depends on: if any of it changes, retrain.
-std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, const PluginUse& use,
+std::string trainingKey(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, const PluginUse& use,
                         const Params& params) {
   Hasher h;
   h.add(in.records[d].reference_features.string()).add(in.records[d].query_features.string());
@@ -160,7 +156,7 @@ std::string trainingKey(const Manifest& m, const RunInputs& in, std::size_t d, c
 // Where a learned detector's training data comes from: the traverse (its
 // files) and its content hash, which a model file records and a named model
 // must match.
-std::pair<std::string, std::string> calibrationSource(const Manifest& m, const RunInputs& in) {
+std::pair<std::string, std::string> calibrationSource(const DetectorStageInputs& m, const RunInputs& in) {
   auto files = [](const TraverseSpec& t) {
     return !t.features.empty() ? t.features.string() : (t.images / t.glob).string();
   };
@@ -171,7 +167,7 @@ std::pair<std::string, std::string> calibrationSource(const Manifest& m, const R
 // A model the manifest names was trained somewhere: refused unless under the
 // run's protocol on the run's calibration data, so the report never states a
 // protocol its detector did not keep.
-void checkNamedModel(const Manifest& m, const RunInputs& in, const std::string& method, const fs::path& file) {
+void checkNamedModel(const DetectorStageInputs& m, const RunInputs& in, const std::string& method, const fs::path& file) {
   const auto [source, content] = calibrationSource(m, in);
   const std::string protocol = protocolDescription(m);
   std::string model_protocol, model_content, model_source;
@@ -185,20 +181,20 @@ void checkNamedModel(const Manifest& m, const RunInputs& in, const std::string& 
        "  the model: {} on {} (content {})\n  this run:  {} on {} (content {})\n"
        "Train it for this run (advpr train-detector {}, or leave out `model:` and advpr run trains it), or run the "
        "manifest the model was trained for",
-       m.file.string(), method, file.string(), model_protocol.empty() ? "(no protocol recorded)" : model_protocol,
+       m.manifest.string(), method, file.string(), model_protocol.empty() ? "(no protocol recorded)" : model_protocol,
        model_source.empty() ? "(no calibration traverse recorded)" : model_source,
-       model_content.empty() ? "?" : model_content, protocol, source, content, m.file.string());
+       model_content.empty() ? "?" : model_content, protocol, source, content, m.manifest.string());
 }
 
-fs::path modelPath(const Manifest& m, const std::string& method, const std::string& descriptor,
+fs::path modelPath(const DetectorStageInputs& m, const std::string& method, const std::string& descriptor,
                    const LearnedDetector& learned) {
   if (!learned.modelParam().empty()) return learned.modelParam();
   return m.output / "detectors" / fmt::format("{}--{}.yml", method, descriptor);
 }
 
-void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::string& method,
+void trainOne(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, const std::string& method,
               LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
-  ExampleBuilder builder(exampleSettings(m), in, d, Split::Train);
+  ExampleBuilder builder(m.examples, in, d, Split::Train);
   const auto frames = splitFrames(m, in, Split::Train);
   // The attacks it trains on: every one, or all but the held-out family.
   std::vector<AttackEntry> training_attacks;
@@ -229,7 +225,7 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
   const auto source = calibrationSource(m, in);
   const LearnedDetector::Provenance provenance{
       {"key", key},
-      {"manifest", m.file.string()},
+      {"manifest", m.manifest.string()},
       {"method", method},
       {"dataset", in.data().name},
       {"descriptor", in.descriptors[d].label},
@@ -255,11 +251,11 @@ void trainOne(const Manifest& m, const RunInputs& in, std::size_t d, const std::
 }
 
 // Fits a method's detector on descriptor d; trains or loads a learned one.
-std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const Manifest& m, const RunInputs& in,
+std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const DetectorStageInputs& m, const RunInputs& in,
                                                std::size_t d, const MethodSpec& method, bool force_train,
                                                std::ostream* log, fs::path* trained) {
   const PluginUse use =
-      m.descriptors.size() > 1 ? modelPerDescriptor(*method.detector, in.descriptors[d].label) : *method.detector;
+      m.descriptors > 1 ? modelPerDescriptor(*method.detector, in.descriptors[d].label) : *method.detector;
   const Params params = resolvePluginParams(registry, PluginKind::Detector, use);
   std::shared_ptr<Detector> detector = build<Detector>(registry, use, params);
   if (detector->needsImages() && !in.images)
@@ -321,7 +317,7 @@ MethodFactory::Origin originOf(const Registry& registry, PluginKind kind, const 
 
 }  // namespace
 
-std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest& m, const RunInputs& in,
+std::vector<MethodFactory> buildMethods(const Registry& registry, const DetectorStageInputs& m, const RunInputs& in,
                                         std::ostream* log) {
   std::vector<MethodFactory> out;
   for (const auto& method : m.methods) {
@@ -356,7 +352,7 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest
   return out;
 }
 
-std::vector<fs::path> trainDetectors(const Registry& registry, const Manifest& m, const RunInputs& in,
+std::vector<fs::path> trainDetectors(const Registry& registry, const DetectorStageInputs& m, const RunInputs& in,
                                      std::ostream* log) {
   std::vector<fs::path> files;
   for (const auto& method : m.methods) {
@@ -369,7 +365,7 @@ std::vector<fs::path> trainDetectors(const Registry& registry, const Manifest& m
   }
   if (files.empty())
     fail("{}: no method uses a learned detector (integrity_monitor, image_statistics, ...): nothing to train",
-         m.file.string());
+         m.manifest.string());
   return files;
 }
 

@@ -5,25 +5,11 @@
 #pragma once
 #include <advpr/learned_detector.hpp>
 
+#include "config/stage_inputs.hpp"
 #include "describe/run_inputs.hpp"
 #include "loop/paradigm.hpp"
 
 namespace advpr {
-
-// What an example reads of the manifest: the robot's odometer and its
-// state before the first decision, the key its odometer's noise is drawn
-// under, and the match tolerance (for the ground truth only simulated
-// detectors receive).
-struct ExampleSettings {
-  OdometrySpec odometry;
-  int initial_state = 0;
-  int initial_advance = 1;
-  double tolerance = 1;
-  // The manifest's seed for training examples (labelled anyway); the sealed truth key where
-  // examples are scored, so that no detector can replay the odometer's noise to find the frame.
-  std::uint64_t odometer_key = 1;
-};
-ExampleSettings exampleSettings(const Manifest& m);
 
 // One detector input for frame i of the traverse that `split` lives on (the
 // calibration traverse for Train and Tune when the dataset has one, else the
@@ -49,13 +35,13 @@ class ExampleBuilder {
 };
 
 // Methods with their detectors fitted (and trained) for every descriptor.
-std::vector<MethodFactory> buildMethods(const Registry& registry, const Manifest& m, const RunInputs& in,
+std::vector<MethodFactory> buildMethods(const Registry& registry, const DetectorStageInputs& m, const RunInputs& in,
                                         std::ostream* log);
 
 // Trains every learned detector of the manifest (per descriptor) into its
 // model file; returns the files written.
-std::vector<std::filesystem::path> trainDetectors(const Registry& registry, const Manifest& m, const RunInputs& in,
-                                                  std::ostream* log);
+std::vector<std::filesystem::path> trainDetectors(const Registry& registry, const DetectorStageInputs& m,
+                                                  const RunInputs& in, std::ostream* log);
 
 // The navigator factory of a method.
 std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use);
@@ -64,7 +50,7 @@ std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& reg
 // protocol"): with a calibration traverse, Train and Tune are its alternate
 // blocks and Evaluation is the whole query traverse; without, all three are
 // blocks of the query traverse. An empty split is an error.
-std::vector<int> splitFrames(const Manifest& m, const RunInputs& in, Split split);
+std::vector<int> splitFrames(const DetectorStageInputs& m, const RunInputs& in, Split split);
 // One model per (detector, descriptor): in a manifest with several
 // descriptors, a `model` path it names stands for one file per descriptor,
 // <stem>--<descriptor><ext> (one path for all had each descriptor overwrite
@@ -73,6 +59,6 @@ PluginUse modelPerDescriptor(const PluginUse& detector, const std::string& descr
 // Does `split` live on the calibration traverse?
 bool onCalibrationTraverse(const RunInputs& in, Split split);
 // One line saying where detectors trained and were evaluated, for reports and model provenance.
-std::string protocolDescription(const Manifest& m);
+std::string protocolDescription(const DetectorStageInputs& m);
 
 }  // namespace advpr

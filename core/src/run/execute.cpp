@@ -96,13 +96,13 @@ UnitExecutor::Group& UnitExecutor::groupFor(const RunPlan& run, const PreparedRu
     group_.reset();  // one group's features at a time
     const auto t0 = Clock::now();
     Manifest sub = manifestOfDescriptor(prepared.manifest, unit.descriptor);
-    RunInputs inputs = loadRunInputs(registry_, sub, log_, &prepared.listed);
+    RunInputs inputs = loadRunInputs(registry_, describeInputsOf(sub), log_, &prepared.listed);
     group_ = std::make_unique<Group>(Group{&run, unit.descriptor, std::move(sub), std::move(inputs), {}, false,
                                            utcTimestamp(), std::chrono::duration<double>(Clock::now() - t0).count()});
   }
   if (studyNamed(unit.study).needsMethods() && !group_->with_methods) {
     const auto t0 = Clock::now();
-    group_->methods = buildMethods(registry_, group_->manifest, group_->inputs, log_);
+    group_->methods = buildMethods(registry_, detectorStageInputsOf(group_->manifest), group_->inputs, log_);
     group_->with_methods = true;
     group_->setup_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }

@@ -144,7 +144,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     if (std::any_of(m.methods.begin(), m.methods.end(), [&](const MethodSpec& s) {
           return s.detector && !build<Detector>(registry, *s.detector)->usesGroundTruth();
         }))
-      run.protocol = protocolDescription(m);
+      run.protocol = protocolDescription(detectorStageInputsOf(m));
     plan.runs.push_back(std::move(run));
     out.prepared.push_back(std::move(prepared));
   }

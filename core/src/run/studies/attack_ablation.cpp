@@ -89,7 +89,7 @@ class AttackAblationStudy final : public Study {
     const double nq = static_cast<double>(queries);
     const int nd = static_cast<int>(m.descriptors.size());
     const double fractions = static_cast<double>(m.ablation.fractions.size());
-    const AblationSettings settings = ablationSettings(m);
+    const AblationSettings settings = ablationSettingsOf(m);
     const double groups = static_cast<double>(ablationGroups(settings).size() - 1);  // the attacked ones ("clean" aside)
     auto addBlocks = [&](int d, int jobs, double job_cost) {
       const int block = (jobs + kUnitBlocks - 1) / kUnitBlocks;
@@ -107,7 +107,7 @@ class AttackAblationStudy final : public Study {
   }
 
   Json shape(const Manifest& m, std::size_t queries) const override {
-    return Json{{"groups", ablationGroups(ablationSettings(m))},
+    return Json{{"groups", ablationGroups(ablationSettingsOf(m))},
                 {"fractions", m.ablation.fractions},
                 {"trials", m.ablation.trials},
                 {"descriptors", m.descriptors.size()},
@@ -127,7 +127,7 @@ class AttackAblationStudy final : public Study {
   }
 
   UnitOutcome execute(const StudyInputs& s, const WorkUnit& unit, const UnitProgress& progress) const override {
-    const AblationInputs in{ablationSettings(s.manifest), &s.inputs.data(), &s.inputs.descriptors, &s.inputs.attacks,
+    const AblationInputs in{ablationSettingsOf(s.manifest), &s.inputs.data(), &s.inputs.descriptors, &s.inputs.attacks,
                             s.inputs.imageData()};
     AblationResult part = runAblation(in, progress, unit.begin, unit.end);
     const auto steps = static_cast<long long>(part.samples.size());

@@ -26,11 +26,12 @@ DetectorEvaluationInputs evaluationInputs(const Manifest& m, const RunInputs& in
   DetectorEvaluationInputs in;
   in.inputs = &inputs;
   in.methods = &methods;
-  in.examples = exampleSettings(m);
+  const DetectorStageInputs stage = detectorStageInputsOf(m);
+  in.examples = stage.examples;
   // Thresholds come from the tuning half of the calibration split, which the
   // learned detectors did not train on (their training scores are overconfident).
-  in.tuning_frames = splitFrames(m, inputs, Split::Tune);
-  in.evaluation_frames = splitFrames(m, inputs, Split::Evaluation);
+  in.tuning_frames = splitFrames(stage, inputs, Split::Tune);
+  in.evaluation_frames = splitFrames(stage, inputs, Split::Evaluation);
   in.fractions = m.evaluation.fractions;
   in.target_fpr = m.evaluation.target_fpr;
   in.bootstrap = m.evaluation.bootstrap;
@@ -39,7 +40,7 @@ DetectorEvaluationInputs evaluationInputs(const Manifest& m, const RunInputs& in
   in.truth_key = keys.truth;
   in.plugin_key = keys.plugin;
   in.examples.odometer_key = keys.truth;
-  in.protocol = protocolDescription(m);
+  in.protocol = protocolDescription(stage);
   return in;
 }
 
