@@ -63,6 +63,7 @@ class QueryCensus final : public advpr::Study {
   std::unique_ptr<advpr::StudyMerge> merger(const advpr::RunPlan& run) const override {
     return std::make_unique<CensusMerge>(run);
   }
+  std::vector<std::string> resultFiles() const override { return {"census.csv"}; }
   advpr::Json payloadJson(const advpr::PartPayload& payload) const override { return std::get<advpr::Json>(payload); }
   advpr::PartPayload payloadFrom(const advpr::Json& j, const fs::path&) const override { return j; }
 };

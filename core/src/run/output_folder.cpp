@@ -1,6 +1,7 @@
 #include "run/output_folder.hpp"
 
 #include "record/run_record.hpp"
+#include "run/study.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
@@ -91,11 +92,10 @@ void checkOutputFolder(const fs::path& output) {
          "folder of its own (e.g. output=results/NAME)", output.string(), is_home ? "your home folder" : "the filesystem root");
 }
 
-const std::vector<std::string>& resultFileNames() {
-  static const std::vector<std::string> names = {
-      "record.json", "results.json", "manifest.resolved.yaml", "summary.csv", "trials.csv", "table2.csv", "table2.md",
-      "lov_curve.csv", "ablation.csv", "ablation.md", "ablation_summary.csv", "detector_evaluation.csv",
-      "detector_evaluation.md", "detector_scores.csv", "roc.csv"};
+std::vector<std::string> resultFileNames() {
+  std::vector<std::string> names = {"record.json", "manifest.resolved.yaml"};  // every run's
+  for (const Study* study : studies())
+    for (auto& file : study->resultFiles()) names.push_back(std::move(file));
   return names;
 }
 

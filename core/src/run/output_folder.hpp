@@ -14,8 +14,9 @@ namespace advpr {
 // The folder is neither the filesystem root nor the home folder.
 void checkOutputFolder(const std::filesystem::path& output);
 
-// The names of the files a run writes in its folder (the report/ folder apart).
-const std::vector<std::string>& resultFileNames();
+// The names of the files a run writes in its folder (the report/ folder
+// apart): its record and resolved manifest, and each study's result files.
+std::vector<std::string> resultFileNames();
 // --force: the finished run in `folder` goes -- its record, parts and result files, nothing else.
 void clearResultFiles(const std::filesystem::path& folder);
 

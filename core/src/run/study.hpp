@@ -86,6 +86,9 @@ class Study {
   // of its trials or jobs; its part is written when it returns.
   virtual UnitOutcome execute(const StudyInputs& in, const WorkUnit& unit, const UnitProgress& progress) const = 0;
   virtual std::unique_ptr<StudyMerge> merger(const RunPlan& run) const = 0;
+  // The files its merge writes in the run's folder (a run that is cleared or
+  // replaced loses them, and a folder holding them is advpr's).
+  virtual std::vector<std::string> resultFiles() const = 0;
   virtual Json payloadJson(const PartPayload& payload) const = 0;
   virtual PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const = 0;
 };

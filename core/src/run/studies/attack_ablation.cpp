@@ -135,6 +135,9 @@ class AttackAblationStudy final : public Study {
   }
 
   std::unique_ptr<StudyMerge> merger(const RunPlan& run) const override { return std::make_unique<AblationMerge>(run); }
+  std::vector<std::string> resultFiles() const override {  // writeAblationResults
+    return {"ablation.csv", "ablation_summary.csv", "ablation.md"};
+  }
 
   Json payloadJson(const PartPayload& payload) const override {
     const auto& a = std::get<AblationResult>(payload);

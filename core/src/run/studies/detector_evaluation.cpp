@@ -80,6 +80,9 @@ class DetectorEvaluationStudy final : public Study {
   std::unique_ptr<StudyMerge> merger(const RunPlan& run) const override {
     return std::make_unique<DetectorEvaluationMerge>(run);
   }
+  std::vector<std::string> resultFiles() const override {  // writeDetectorEvaluation
+    return {"detector_scores.csv", "roc.csv", "detector_evaluation.csv", "detector_evaluation.md"};
+  }
 
   Json shape(const Manifest&, std::size_t) const override { return Json::object(); }
 

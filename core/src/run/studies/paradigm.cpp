@@ -293,6 +293,9 @@ class ParadigmStudy final : public Study {
   }
 
   std::unique_ptr<StudyMerge> merger(const RunPlan& run) const override { return std::make_unique<ParadigmMerge>(run); }
+  std::vector<std::string> resultFiles() const override {  // writeParadigmResults
+    return {"results.json", "summary.csv", "trials.csv", "table2.csv", "table2.md", "lov_curve.csv"};
+  }
 
   Json payloadJson(const PartPayload& payload) const override {
     const auto& p = std::get<ParadigmPart>(payload);
