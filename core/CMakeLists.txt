@@ -69,6 +69,7 @@ add_library(advpr_core SHARED
   src/loop/paradigm.cpp
   src/loop/memory_probe.cpp
   src/loop/trial.cpp
+  src/loop/trial_metric.cpp
   src/loop/trial_record.cpp
   src/match/kernels_avx2.cpp
   src/match/kernels_avx512.cpp

@@ -5,6 +5,8 @@
 #include <advpr/atomic_file.hpp>
 
 #include "data/synthetic.hpp"
+#include "db/results_db.hpp"
+#include "loop/trial_metric.hpp"
 #include "run/experiment.hpp"
 #include "run/study.hpp"
 #include "test_support.hpp"
@@ -70,6 +72,15 @@ class QueryCensus final : public advpr::Study {
 
 std::string readText(const fs::path& p) { return advpr::readFile(p); }
 
+// A 60-frame synthetic route with a thumbnail descriptor (and `more_descriptors`), one attack, the baseline.
+fs::path toyRoute(const fs::path& work, const std::string& name, int trials, const std::string& more_descriptors) {
+  // (tolerance continues the dataset mapping the helper writes)
+  return test_support::routeManifest(work, name, 60, trials, "  tolerance: 2\ndescriptors:\n"
+      "  - {plugin: thumbnail, name: thumb, params: {width: 16, height: 12, patch: 4}}\n" + more_descriptors +
+      "attacks:\n  list: [{plugin: flat, name: flat-noise}]\nscenario: {zones: 3}\n"
+      "methods:\n  - {name: baseline, navigator: {plugin: fixed, params: {state: fast}}}\n");
+}
+
 }  // namespace
 
 TEST(StudyExtension, ANewKindRunsMergesAndShardsThroughTheRunStage) {
@@ -78,17 +89,7 @@ TEST(StudyExtension, ANewKindRunsMergesAndShardsThroughTheRunStage) {
   EXPECT_THROW(advpr::registerStudy(census), advpr::Error);  // one study per name
 
   const fs::path work = fs::temp_directory_path() / "advpr-study-extension";
-  // (tolerance continues the dataset mapping the helper writes)
-  const fs::path manifest = test_support::routeManifest(work, "census", 60, 4, R"yaml(  tolerance: 2
-descriptors:
-  - {plugin: thumbnail, name: thumb, params: {width: 16, height: 12, patch: 4}}
-  - {plugin: hog, name: hog, params: {width: 32, height: 24, cell: 8}}
-attacks:
-  list: [{plugin: flat, name: flat-noise}]
-scenario: {zones: 3}
-methods:
-  - {name: baseline, navigator: {plugin: fixed, params: {state: fast}}}
-)yaml");
+  const fs::path manifest = toyRoute(work, "census", 4, "  - {plugin: hog, name: hog, params: {width: 32, height: 24, cell: 8}}\n");
   advpr::RunOptions one;
   one.overrides = {"cache_dir=" + (work / "cache").string(), "output=" + (work / "one").string()};
   advpr::runManifestFile(manifest, test_support::plugins(), one);
@@ -107,3 +108,37 @@ methods:
   EXPECT_EQ(readText(work / "sharded" / "trials.csv"), readText(work / "one" / "trials.csv"));
   fs::remove_all(work);
 }
+
+namespace {
+
+TEST(TrialMetricHook, ARegisteredMetricReachesEveryResultFileAndTheDatabase) {
+  // Issue 38: a metric is one registration (as OMPL adds a run property), not edits to four files.
+  advpr::registerTrialMetric({"longest_clean_run", "longest clean run (steps)", false,
+                              [](const std::vector<advpr::StepRecord>& steps, const advpr::ParadigmInputs&) {
+                                int run = 0, longest = 0;
+                                for (const auto& s : steps) longest = std::max(longest, run = s.attacked ? 0 : run + 1);
+                                return static_cast<double>(longest);
+                              }});
+  struct Unregister {
+    ~Unregister() { advpr::unregisterTrialMetric("longest_clean_run"); }
+  } unregister;
+  EXPECT_THROW(advpr::registerTrialMetric({"longest_clean_run", "", false, [](auto&, auto&) { return 0.0; }}),
+               advpr::Error);
+  const fs::path work = fs::temp_directory_path() / "advpr-trial-metric";
+  const fs::path manifest = toyRoute(work, "metric", 3, "");
+  advpr::RunOptions options;
+  options.overrides = {"cache_dir=" + (work / "cache").string(), "output=" + (work / "out").string()};
+  advpr::runManifestFile(manifest, test_support::plugins(), options);
+  const std::string trials = readText(work / "out" / "trials.csv");
+  EXPECT_NE(trials.find("thumb,baseline,0,longest_clean_run,"), std::string::npos) << trials;
+  EXPECT_NE(readText(work / "out" / "summary.csv").find("thumb,baseline,longest_clean_run,"), std::string::npos);
+  EXPECT_NE(readText(work / "out" / "table2.md").find("| longest clean run (steps) |"), std::string::npos);
+  advpr::db::addRuns(work / "results.db", {work / "out"}, nullptr);
+  std::ostringstream rows;
+  advpr::db::query(work / "results.db", "summary", {{"metric", "longest_clean_run"}}, rows);
+  EXPECT_NE(rows.str().find("longest_clean_run"), std::string::npos) << rows.str();
+  fs::remove_all(work);
+}
+
+}  // namespace
+

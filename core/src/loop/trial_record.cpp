@@ -1,5 +1,8 @@
 #include "loop/trial_record.hpp"
 
+#include <advpr/error.hpp>
+
+#include "loop/trial_metric.hpp"
 #include "metrics/metrics.hpp"
 
 #include <limits>
@@ -21,6 +24,7 @@ void TrialRecord::add(const StepRecord& step) {
   }
   ++steps_;
   if (has_detector_) addDetection(step);
+  if (!trialMetrics().empty()) steps_kept_.push_back(step);
 }
 
 void TrialRecord::addToClasses(const StepRecord& step) {
@@ -67,6 +71,37 @@ void TrialRecord::addDetection(const StepRecord& step) {
   ++run_length_;
 }
 
+void TrialRecord::addDetectionProperties(Properties& p) const {
+  double steps = 0, flags = 0;
+  for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
+    steps += attacked_steps_[a];
+    flags += attacked_flags_[a];
+  }
+  p.emplace_back("attacked_steps", steps);
+  p.emplace_back("flags_on_attacked", flags);
+  p.emplace_back("clean_steps", clean_correct_steps_ + clean_wrong_steps_);
+  p.emplace_back("flags_on_clean", clean_correct_flags_ + clean_wrong_flags_);
+  for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
+    p.emplace_back("attacked_steps:" + in_.attacks[a].label, attacked_steps_[a]);
+    p.emplace_back("flags_on_attacked:" + in_.attacks[a].label, attacked_flags_[a]);
+  }
+  p.insert(p.end(), {{"harmful_steps", harmful_steps_},
+                     {"flags_on_harmful", harmful_flags_},
+                     {"harmless_steps", harmless_steps_},
+                     {"flags_on_harmless", harmless_flags_},
+                     {"clean_correct_steps", clean_correct_steps_},
+                     {"flags_on_clean_correct", clean_correct_flags_},
+                     {"clean_wrong_steps", clean_wrong_steps_},
+                     {"flags_on_clean_wrong", clean_wrong_flags_},
+                     {"attacked_runs", attacked_runs_},
+                     {"detected_runs", detected_runs_},
+                     {"detection_delay_sum", delay_sum_}});
+  for (std::size_t c = 0; c < kStepClassCount; ++c) {
+    p.emplace_back(std::string("steps@") + kStepClasses[c], class_steps_[c]);
+    p.emplace_back(std::string("flags@") + kStepClasses[c], class_flags_[c]);
+  }
+}
+
 TrialOutcome TrialRecord::outcome() const {
   TrialOutcome out;
   const auto errors = metrics::alongTrackErrors(estimate_, truth_);
@@ -90,38 +125,14 @@ TrialOutcome TrialRecord::outcome() const {
       {"loss_of_vehicle", metrics::lossOfVehicle(attacked_share, in_.lov_threshold) ? 1.0 : 0.0},
   };
   auto& p = out.metrics;
-  if (has_detector_) {
-    double steps = 0, flags = 0;
-    for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
-      steps += attacked_steps_[a];
-      flags += attacked_flags_[a];
-    }
-    p.emplace_back("attacked_steps", steps);
-    p.emplace_back("flags_on_attacked", flags);
-    p.emplace_back("clean_steps", clean_correct_steps_ + clean_wrong_steps_);
-    p.emplace_back("flags_on_clean", clean_correct_flags_ + clean_wrong_flags_);
-    for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
-      p.emplace_back("attacked_steps:" + in_.attacks[a].label, attacked_steps_[a]);
-      p.emplace_back("flags_on_attacked:" + in_.attacks[a].label, attacked_flags_[a]);
-    }
-    p.insert(p.end(), {{"harmful_steps", harmful_steps_},
-                       {"flags_on_harmful", harmful_flags_},
-                       {"harmless_steps", harmless_steps_},
-                       {"flags_on_harmless", harmless_flags_},
-                       {"clean_correct_steps", clean_correct_steps_},
-                       {"flags_on_clean_correct", clean_correct_flags_},
-                       {"clean_wrong_steps", clean_wrong_steps_},
-                       {"flags_on_clean_wrong", clean_wrong_flags_},
-                       {"attacked_runs", attacked_runs_},
-                       {"detected_runs", detected_runs_},
-                       {"detection_delay_sum", delay_sum_}});
-    for (std::size_t c = 0; c < kStepClassCount; ++c) {
-      p.emplace_back(std::string("steps@") + kStepClasses[c], class_steps_[c]);
-      p.emplace_back(std::string("flags@") + kStepClasses[c], class_flags_[c]);
-    }
-  }
+  if (has_detector_) addDetectionProperties(p);
   // 1: the method's detector or navigator reads ground truth (a simulation, not a deployable method).
   p.emplace_back("simulated", simulated_ ? 1.0 : 0.0);
+  for (const auto& metric : trialMetrics()) {
+    for (const auto& [k, v] : p)
+      if (k == metric.name) fail("trial metric '{}' has the name of a built-in property; rename it", metric.name);
+    p.emplace_back(metric.name, metric.compute(steps_kept_, in_));
+  }
   return out;
 }
 

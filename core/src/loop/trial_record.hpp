@@ -48,6 +48,7 @@ class TrialRecord {
  private:
   void addDetection(const StepRecord& step);
   void addToClasses(const StepRecord& step);
+  void addDetectionProperties(Properties& p) const;
   const ParadigmInputs& in_;
   bool simulated_;
   bool has_detector_ = false;
@@ -65,6 +66,7 @@ class TrialRecord {
   int run_length_ = 0;
   bool run_detected_ = false;
   double class_steps_[kStepClassCount] = {}, class_flags_[kStepClassCount] = {};
+  std::vector<StepRecord> steps_kept_;  // every scored step, when a registered metric reads them
 };
 
 }  // namespace advpr

@@ -2,6 +2,7 @@
 #include <advpr/error.hpp>
 #include <advpr/hash.hpp>
 
+#include "loop/trial_metric.hpp"
 #include "metrics/metrics.hpp"
 #include "record/run_record.hpp"
 #include "results/markdown.hpp"
@@ -193,6 +194,12 @@ std::string percentCell(const Properties& p, const std::string& key) {
                                                                 : std::string(" - |");
 }
 
+// A number cell (two decimals); "-" where the cell has no such property or it is undefined.
+std::string numberCell(const Properties& p, const std::string& key) {
+  return hasProperty(p, key) && std::isfinite(property(p, key)) ? fmt::format(" {:.2f} |", property(p, key))
+                                                                : std::string(" - |");
+}
+
 // Shares of steps and the detectors' measured rates, per descriptor, one column per method.
 std::string shareTable(const ParadigmResult& r, const Summaries& summaries) {
   std::string md = "\n| Descriptor | Share of steps (mean over trials) |";
@@ -223,13 +230,15 @@ std::string shareTable(const ParadigmResult& r, const Summaries& summaries) {
       md += "\n";
     }
     md += "|  | detection delay (steps to the first flag of an attacked run) |";
-    for (std::size_t m = 0; m < r.methods.size(); ++m) {
-      const auto& p = summaries[d][m];
-      md += hasProperty(p, "detection_delay") && std::isfinite(property(p, "detection_delay"))
-                ? fmt::format(" {:.2f} |", property(p, "detection_delay"))
-                : std::string(" - |");
-    }
+    for (std::size_t m = 0; m < r.methods.size(); ++m) md += numberCell(summaries[d][m], "detection_delay");
     md += "\n";
+    for (const auto& metric : trialMetrics()) {  // registered ones (loop/trial_metric.hpp) with a label
+      if (metric.label.empty()) continue;
+      md += fmt::format("|  | {} |", metric.label);
+      for (std::size_t m = 0; m < r.methods.size(); ++m)
+        md += metric.percent ? percentCell(summaries[d][m], metric.name) : numberCell(summaries[d][m], metric.name);
+      md += "\n";
+    }
   }
   return md;
 }
