@@ -64,6 +64,7 @@ add_library(advpr_core SHARED
   src/describe/defend.cpp
   src/describe/run_inputs.cpp
   src/loop/ablation.cpp
+  src/loop/attack_match.cpp
   src/loop/detector_evaluation.cpp
   src/loop/detector_stage.cpp
   src/loop/paradigm.cpp
@@ -71,6 +72,7 @@ add_library(advpr_core SHARED
   src/loop/trial.cpp
   src/loop/trial_metric.cpp
   src/loop/trial_record.cpp
+  src/loop/world.cpp
   src/match/kernels_avx2.cpp
   src/match/kernels_avx512.cpp
   src/match/matching.cpp

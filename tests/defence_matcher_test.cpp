@@ -6,6 +6,7 @@
 #include "plugin/registry.hpp"
 
 #include "test_support.hpp"
+#include "loop/attack_match.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>

@@ -3,6 +3,8 @@
 #include "loop/paradigm.hpp"
 #include "plugin/registry.hpp"
 #include "test_support.hpp"
+#include "loop/ablation.hpp"
+#include "loop/world.hpp"
 
 #include <gtest/gtest.h>
 

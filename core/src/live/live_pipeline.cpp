@@ -7,6 +7,7 @@
 #include "loop/seen_query.hpp"
 #include "plugin/call_guard.hpp"
 #include "plugin/plugin_use.hpp"
+#include "loop/attack_match.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -9,6 +9,19 @@
 
 namespace advpr {
 
+// The attack ablation's samples (every query attacked).
+struct AblationSample {
+  int descriptor, group, fraction_index, trial, query;
+  float error;
+};
+struct AblationResult {
+  std::vector<std::string> descriptors, groups;
+  std::vector<double> fractions;
+  std::vector<AblationSample> samples;
+  std::vector<std::size_t> job_samples;  // samples of each job, in order (to split a result by jobs)
+};
+
+
 
 struct AblationInputs {
   AblationSettings settings;

@@ -7,6 +7,7 @@
 
 #include "loop/paradigm.hpp"
 #include "loop/shared_images.hpp"
+#include "loop/attack_match.hpp"
 
 #include <algorithm>
 #include <map>

@@ -5,6 +5,8 @@
 #include "base/file_lock.hpp"
 #include "loop/seen_query.hpp"
 #include "plugin/plugin_use.hpp"
+#include "loop/attack_match.hpp"
+#include "loop/world.hpp"
 
 #include <algorithm>
 #include <cmath>

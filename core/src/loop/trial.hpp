@@ -7,6 +7,7 @@
 #include "loop/trial_record.hpp"
 
 #include "loop/paradigm.hpp"
+#include "loop/world.hpp"
 
 #include <string_view>
 #include <vector>

@@ -1,6 +1,7 @@
 // Result files: CSV in long (key/value) form, JSON and the paper's tables.
 // Everything is written through writeFileAtomic; JSON through nlohmann-json.
 #pragma once
+#include "loop/ablation.hpp"
 #include "loop/paradigm.hpp"
 
 #include <filesystem>

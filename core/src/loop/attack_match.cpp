@@ -1,0 +1,168 @@
+#include "loop/attack_match.hpp"
+
+#include <advpr/error.hpp>
+
+#include <cmath>
+
+namespace advpr {
+
+namespace {
+
+// "attack 'flat-noise' (plugin flat, libadvpr_attack_flat.so)"
+std::string attackOrigin(const AttackEntry& entry) {
+  return fmt::format("attack '{}' (plugin {}{})", entry.label, entry.plugin,
+                     entry.library.empty() ? "" : ", " + entry.library);
+}
+
+// What an attack returned where it enters the loop: locations inside the
+// vector and every value finite (a NaN would match no reference at all and
+// index the positions with -1). `locations` null: checked after the defence.
+void checkAttackedRow(const AttackEntry& entry, const DescriptorData& desc, int i, const Eigen::Ref<FeatureRow>& vector,
+                      const std::vector<int>* locations) {
+  const int dim = static_cast<int>(vector.size());
+  if (locations)
+    for (int loc : *locations)
+      if (loc < 0 || loc >= dim)
+        fail("{} on query {} of descriptor '{}': returned location {}, outside the vector's 0..{}", attackOrigin(entry), i,
+             desc.label, loc, dim - 1);
+  for (int k = 0; k < dim; ++k)
+    if (!std::isfinite(vector[k]))
+      fail("{} on query {} of descriptor '{}': {} {} at dimension {}; every value must stay finite",
+           attackOrigin(entry), i, desc.label, locations ? "wrote" : "then the descriptor's defence gave", vector[k], k);
+}
+
+}  // namespace
+
+std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntry& entry,
+                                       const std::vector<int>& queries, const std::vector<double>& fractions,
+                                       std::vector<Rng>& rngs, const DescriptorData* target) {
+  const Attack& attack = *entry.attack;
+  if (fractions.size() != queries.size() || rngs.size() != queries.size())
+    fail("internal: {} queries to attack with {} fractions and {} random streams", queries.size(), fractions.size(),
+         rngs.size());
+  if (attack.queriesDescriptor() && !target) fail("internal: an attack that queries the descriptor was run without one");
+  const std::size_t batch = static_cast<std::size_t>(std::max(1, attack.imageBatchSize()));
+  std::vector<cv::Mat> attacked;
+  attacked.reserve(queries.size());
+  for (std::size_t begin = 0; begin < queries.size(); begin += batch) {
+    const std::size_t end = std::min(queries.size(), begin + batch);
+    std::vector<cv::Mat> part;
+    std::vector<ImageAttackContext> contexts;
+    for (std::size_t j = begin; j < end; ++j) {
+      const int i = queries[j];
+      part.push_back(images.query.at(i).clone());
+      contexts.push_back({images.reference, images.query, i, fractions[j]});
+      if (attack.usesGroundTruth()) contexts.back().true_reference = images.true_match.at(i);
+      if (attack.queriesDescriptor())
+        contexts.back().describe = [target](const cv::Mat& im, bool through_defence, Rng& r) {
+          return describeImage(*target, im, through_defence, r);
+        };
+    }
+    std::vector<Rng> streams(rngs.begin() + begin, rngs.begin() + end);
+    if (part.size() == 1) attack.attackImage(part[0], contexts[0], streams[0]);
+    else attack.attackImages(part, contexts, streams);
+    if (part.size() != end - begin)
+      fail("{}: returned {} images for a batch of {}", attackOrigin(entry), part.size(), end - begin);
+    for (std::size_t j = begin; j < end; ++j) {
+      const cv::Mat& clean = images.query.at(queries[j]);
+      const cv::Mat& image = part[j - begin];
+      if (image.size() != clean.size() || image.type() != clean.type())
+        fail("{} on query {}{}: returned a {}x{} image of type {} for its {}x{} image of type {}; an image attack must "
+             "keep the image's size and type", attackOrigin(entry), queries[j],
+             target ? fmt::format(" of descriptor '{}'", target->label) : std::string(), image.cols, image.rows,
+             image.type(), clean.cols, clean.rows, clean.type());
+      attacked.push_back(image);
+      rngs[j] = streams[j - begin];  // each caller's stream goes on after the attack's draws
+    }
+  }
+  return attacked;
+}
+
+bool attacksAhead(const Attack& attack) { return attack.imageBatchSize() > 1 && !attack.queriesDescriptor(); }
+
+cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& entry, int i, double fraction, Rng& rng,
+                         const DescriptorData* target) {
+  std::vector<Rng> rngs{rng};
+  cv::Mat attacked = attackQueryImages(images, entry, {i}, {fraction}, rngs, target).front();
+  rng = rngs[0];
+  return attacked;
+}
+
+FeatureMatrix describeImages(const DescriptorData& desc, const std::vector<cv::Mat>& images, bool through_defence,
+                             std::vector<Rng>& rngs) {
+  if (!desc.image_descriptor)
+    fail("descriptor '{}' does not work on images, so it cannot be used with attacks.space: image", desc.label);
+  if (rngs.size() != images.size()) fail("internal: {} random streams for {} images", rngs.size(), images.size());
+  const bool defended = through_defence && desc.defence;
+  const Eigen::Index dim = desc.attackableQuery().cols();
+  const std::size_t batch = std::max(1, desc.image_descriptor->batchSize());
+  FeatureMatrix described(static_cast<Eigen::Index>(images.size()), dim);
+  for (std::size_t begin = 0; begin < images.size(); begin += batch) {
+    const std::size_t end = std::min(images.size(), begin + batch);
+    std::vector<cv::Mat> seen(images.begin() + begin, images.begin() + end);
+    if (defended && desc.defence->space() == DefenceSpace::Image)
+      for (std::size_t j = begin; j < end; ++j)
+        seen[j - begin] = defendImage(*desc.defence, images[j], rngs[j], desc.label);
+    const FeatureMatrix part = desc.image_descriptor->describeImages(seen);
+    if (part.rows() != static_cast<Eigen::Index>(seen.size()) || part.cols() != dim)
+      fail("descriptor '{}' gave {} x {} features for {} attacked images, {} dimensions for the traverse", desc.label,
+           part.rows(), part.cols(), seen.size(), dim);
+    if (!part.allFinite())
+      checkFinite(part, fmt::format("descriptor '{}' on attacked images {}..{} (rows of this batch)", desc.label, begin,
+                                    end - 1));
+    described.middleRows(static_cast<Eigen::Index>(begin), part.rows()) = part;
+  }
+  if (defended && desc.hasFeatureDefence())
+    for (Eigen::Index j = 0; j < described.rows(); ++j) {
+      FeatureRow vector = described.row(j);
+      desc.defence->transformFeatures(vector, rngs[j]);
+      described.row(j) = vector;
+    }
+  return described;
+}
+
+FeatureRow describeImage(const DescriptorData& desc, const cv::Mat& image, bool through_defence, Rng& rng) {
+  std::vector<Rng> streams{rng};
+  FeatureRow vector = describeImages(desc, {image}, through_defence, streams).row(0);
+  rng = streams[0];  // the caller's stream goes on after the defence's draws
+  return vector;
+}
+
+Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<FeatureRow> vector, Rng& rng,
+                 float* distances) {
+  vector = describeImage(desc, image, true, rng);
+  return desc.index->match(vector.data(), distances);
+}
+
+std::vector<int> attackFeatureRow(const DescriptorData& desc, const AttackEntry& entry, int i, double fraction, Rng& rng,
+                                  Eigen::Ref<FeatureRow> vector) {
+  const Attack& attack = *entry.attack;
+  FeatureAttackContext ctx{desc.attackableReference(), desc.attackableQuery(), i, fraction, desc.value_min,
+                           desc.value_max};
+  if (!desc.hasFeatureDefence()) {
+    auto locations = attack.attackFeatures(vector, ctx, rng);
+    checkAttackedRow(entry, desc, i, vector, &locations);
+    return locations;
+  }
+  vector = desc.undefended_query.row(i);
+  auto written = attack.attackFeatures(vector, ctx, rng);
+  checkAttackedRow(entry, desc, i, vector, &written);
+  desc.defence->transformFeatures(vector, rng);
+  checkAttackedRow(entry, desc, i, vector, nullptr);  // after the defence: the defence's doing
+  std::vector<int> changed;
+  for (int k = 0; k < vector.size(); ++k)
+    if (vector[k] != desc.query(i, k)) changed.push_back(k);
+  return changed;
+}
+
+Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const AttackEntry& attack, int i,
+                     double fraction, Rng& rng, Eigen::Ref<FeatureRow> vector, float* distances) {
+  if (!images) {
+    const auto locations = attackFeatureRow(desc, attack, i, fraction, rng, vector);
+    return desc.index->perturbed(i, vector.data(), locations, distances);
+  }
+  const cv::Mat attacked = attackQueryImage(*images, attack, i, fraction, rng, &desc);
+  return matchImage(desc, attacked, vector, rng, distances);
+}
+
+}  // namespace advpr
