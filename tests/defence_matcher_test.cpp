@@ -5,8 +5,8 @@
 #include "loop/paradigm.hpp"
 #include "plugin/registry.hpp"
 
-#include "test_support.hpp"
 #include "loop/attack_match.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>

@@ -1,10 +1,10 @@
 #include <advpr/error.hpp>
 
+#include "loop/ablation.hpp"
 #include "loop/paradigm.hpp"
+#include "loop/world.hpp"
 #include "plugin/registry.hpp"
 #include "test_support.hpp"
-#include "loop/ablation.hpp"
-#include "loop/world.hpp"
 
 #include <gtest/gtest.h>
 

@@ -24,7 +24,7 @@ class CensusMerge final : public advpr::StudyMerge {
  public:
   explicit CensusMerge(const advpr::RunPlan& run) : run_(run) {}
   void add(const advpr::WorkUnit&, const advpr::Part& part) override {
-    const auto& j = std::get<advpr::Json>(part.payload);
+    const auto& j = advpr::StudyOf<advpr::Json>::payloadOf(part);
     csv_ << j.at("descriptor").get<std::string>() << ',' << j.at("queries").get<int>() << ','
          << j.at("mean_distance").get<double>() << '\n';
   }
@@ -38,7 +38,7 @@ class CensusMerge final : public advpr::StudyMerge {
   std::ostringstream csv_;
 };
 
-class QueryCensus final : public advpr::Study {
+class QueryCensus final : public advpr::StudyOf<advpr::Json> {
  public:
   const char* name() const override { return "query_census"; }
   bool runsIn(const advpr::Manifest& m) const override { return m.name == "census"; }
@@ -51,7 +51,7 @@ class QueryCensus final : public advpr::Study {
     return advpr::Json{{"queries", queries}};
   }
   std::string problemIn(const advpr::RunPlan& run, const advpr::WorkUnit&, const advpr::Part& part) const override {
-    const auto& j = std::get<advpr::Json>(part.payload);
+    const auto& j = advpr::StudyOf<advpr::Json>::payloadOf(part);
     return j.at("queries") == run.shapes.at(name()).at("queries") ? "" : "another traverse's census";
   }
   advpr::UnitOutcome execute(const advpr::StudyInputs& in, const advpr::WorkUnit&,
@@ -66,8 +66,8 @@ class QueryCensus final : public advpr::Study {
     return std::make_unique<CensusMerge>(run);
   }
   std::vector<std::string> resultFiles() const override { return {"census.csv"}; }
-  advpr::Json payloadJson(const advpr::PartPayload& payload) const override { return std::get<advpr::Json>(payload); }
-  advpr::PartPayload payloadFrom(const advpr::Json& j, const fs::path&) const override { return j; }
+  advpr::Json toJson(const advpr::Json& payload) const override { return payload; }
+  advpr::Json fromJson(const advpr::Json& j, const fs::path&) const override { return j; }
 };
 
 std::string readText(const fs::path& p) { return advpr::readFile(p); }

@@ -2,12 +2,12 @@
 
 #include "describe/run_inputs.hpp"
 #include "live/live.hpp"
+#include "loop/attack_match.hpp"
 #include "loop/detector_stage.hpp"
 #include "loop/position_tracker.hpp"
 #include "loop/seen_query.hpp"
 #include "plugin/call_guard.hpp"
 #include "plugin/plugin_use.hpp"
-#include "loop/attack_match.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -1,4 +1,5 @@
 #include "loop/ablation.hpp"
+
 #include "loop/attack_match.hpp"
 
 #include <advpr/error.hpp>

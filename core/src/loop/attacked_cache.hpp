@@ -5,9 +5,9 @@
 #pragma once
 #include <advpr/error.hpp>
 
+#include "loop/attack_match.hpp"
 #include "loop/paradigm.hpp"
 #include "loop/shared_images.hpp"
-#include "loop/attack_match.hpp"
 
 #include <algorithm>
 #include <map>

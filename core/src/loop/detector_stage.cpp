@@ -3,10 +3,10 @@
 #include <advpr/hash.hpp>
 
 #include "base/file_lock.hpp"
-#include "loop/seen_query.hpp"
-#include "plugin/plugin_use.hpp"
 #include "loop/attack_match.hpp"
+#include "loop/seen_query.hpp"
 #include "loop/world.hpp"
+#include "plugin/plugin_use.hpp"
 
 #include <algorithm>
 #include <cmath>

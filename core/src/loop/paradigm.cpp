@@ -2,12 +2,12 @@
 #include <advpr/feature_io.hpp>
 #include <advpr/interrupt.hpp>
 
+#include "loop/attack_match.hpp"
 #include "loop/memory_probe.hpp"
 #include "loop/paradigm.hpp"
 #include "loop/trial.hpp"
-#include "metrics/metrics.hpp"
-#include "loop/attack_match.hpp"
 #include "loop/world.hpp"
+#include "metrics/metrics.hpp"
 
 #include <algorithm>
 #include <atomic>

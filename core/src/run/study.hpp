@@ -93,6 +93,21 @@ class Study {
   virtual PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const = 0;
 };
 
+// The skeleton every study shares once its parts carry one `Payload` type
+// (a PartPayload alternative): the payload to and from a part's JSON, and
+// typed access to a part's payload.
+template <typename Payload>
+class StudyOf : public Study {
+ public:
+  Json payloadJson(const PartPayload& payload) const final { return toJson(std::get<Payload>(payload)); }
+  PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const final { return fromJson(j, file); }
+  static const Payload& payloadOf(const Part& part) { return std::get<Payload>(part.payload); }
+
+ protected:
+  virtual Json toJson(const Payload& payload) const = 0;
+  virtual Payload fromJson(const Json& j, const std::filesystem::path& file) const = 0;
+};
+
 // The registered studies, in the order their results are written.
 const std::vector<const Study*>& studies();
 // Adds a study after the kernel's own (an experiment kind defined outside

@@ -52,7 +52,7 @@ class AblationMerge final : public StudyMerge {
  public:
   explicit AblationMerge(const RunPlan& run) : run_(run) { result_.descriptors = run.descriptors; }
   void add(const WorkUnit& unit, const Part& part) override {
-    const auto& p = std::get<AblationResult>(part.payload);
+    const auto& p = StudyOf<AblationResult>::payloadOf(part);
     if (!started_) {
       started_ = true;
       result_.groups = p.groups;
@@ -76,7 +76,7 @@ class AblationMerge final : public StudyMerge {
   bool started_ = false;
 };
 
-class AttackAblationStudy final : public Study {
+class AttackAblationStudy final : public StudyOf<AblationResult> {
  public:
   const char* name() const override { return "attack_ablation"; }
   bool runsIn(const Manifest& m) const override {
@@ -117,7 +117,7 @@ class AttackAblationStudy final : public Study {
 
   std::string problemIn(const RunPlan& run, const WorkUnit& unit, const Part& part) const override {
     const Json& shape = run.shapes.at(name());
-    const auto& a = std::get<AblationResult>(part.payload);
+    const auto& a = StudyOf<AblationResult>::payloadOf(part);
     if (a.groups != shape.at("groups").get<std::vector<std::string>>())
       return fmt::format("its attack groups ({}) are not the run's", fmt::join(a.groups, ", "));
     if (a.fractions != shape.at("fractions").get<std::vector<double>>()) return "its attacked shares are not the run's";
@@ -139,12 +139,11 @@ class AttackAblationStudy final : public Study {
     return {"ablation.csv", "ablation_summary.csv", "ablation.md"};
   }
 
-  Json payloadJson(const PartPayload& payload) const override {
-    const auto& a = std::get<AblationResult>(payload);
+  Json toJson(const AblationResult& a) const override {
     return Json{{"descriptors", a.descriptors}, {"groups", a.groups}, {"fractions", bytesOf(a.fractions)},
                 {"samples", bytesOf(a.samples)}};
   }
-  PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const override {
+  AblationResult fromJson(const Json& j, const std::filesystem::path& file) const override {
     AblationResult a;
     a.descriptors = j.at("descriptors").get<std::vector<std::string>>();
     a.groups = j.at("groups").get<std::vector<std::string>>();

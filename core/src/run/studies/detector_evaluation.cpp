@@ -48,7 +48,7 @@ class DetectorEvaluationMerge final : public StudyMerge {
  public:
   explicit DetectorEvaluationMerge(const RunPlan& run) : run_(run) {}
   void add(const WorkUnit&, const Part& part) override {
-    out_.table = writeDetectorEvaluation(run_.output, std::get<DetectorEvaluationResult>(part.payload));
+    out_.table = writeDetectorEvaluation(run_.output, StudyOf<DetectorEvaluationResult>::payloadOf(part));
     out_.steps = part.steps;
   }
   StudyOutput write() override { return out_; }
@@ -58,7 +58,7 @@ class DetectorEvaluationMerge final : public StudyMerge {
   StudyOutput out_;
 };
 
-class DetectorEvaluationStudy final : public Study {
+class DetectorEvaluationStudy final : public StudyOf<DetectorEvaluationResult> {
  public:
   const char* name() const override { return "detector_evaluation"; }
   bool runsIn(const Manifest& m) const override { return m.kind == ExperimentKind::DetectorEvaluation; }
@@ -88,7 +88,7 @@ class DetectorEvaluationStudy final : public Study {
 
   // The writer indexes the names by the scores' fields: a part must hold them.
   std::string problemIn(const RunPlan&, const WorkUnit&, const Part& part) const override {
-    const auto& r = std::get<DetectorEvaluationResult>(part.payload);
+    const auto& r = StudyOf<DetectorEvaluationResult>::payloadOf(part);
     auto inside = [](std::int32_t i, std::size_t n) { return i >= 0 && static_cast<std::size_t>(i) < n; };
     for (const auto& s : r.scores) {
       const bool clean = s.attack == -1 && s.fraction == -1;
@@ -103,14 +103,13 @@ class DetectorEvaluationStudy final : public Study {
     return r.groups.empty() ? "it holds no detector groups" : "";
   }
 
-  Json payloadJson(const PartPayload& payload) const override {
-    const auto& r = std::get<DetectorEvaluationResult>(payload);
+  Json toJson(const DetectorEvaluationResult& r) const override {
     return Json{{"dataset", r.dataset}, {"protocol", r.protocol}, {"evaluation_queries", r.evaluation_queries},
                 {"tuning_queries", r.tuning_queries}, {"fractions", r.fractions}, {"target_fpr", r.target_fpr},
                 {"descriptors", r.descriptors}, {"detectors", r.detectors}, {"attacks", r.attacks},
                 {"scores", bytesOf(r.scores)}, {"groups", r.groups}};
   }
-  PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const override {
+  DetectorEvaluationResult fromJson(const Json& j, const std::filesystem::path& file) const override {
     DetectorEvaluationResult r;
     r.dataset = j.at("dataset").get<std::string>();
     r.protocol = j.at("protocol").get<std::string>();

@@ -192,7 +192,7 @@ class ParadigmMerge final : public StudyMerge {
     result_.descriptors = run.descriptors;
   }
   void add(const WorkUnit& unit, const Part& part) override {
-    const auto& p = std::get<ParadigmPart>(part.payload);
+    const auto& p = StudyOf<ParadigmPart>::payloadOf(part);
     if (result_.cells.empty()) {
       result_.methods = p.methods;
       result_.cells.assign(run_.descriptors.size(), std::vector<CellResult>(p.methods.size()));
@@ -219,7 +219,7 @@ class ParadigmMerge final : public StudyMerge {
   ParadigmResult result_;
 };
 
-class ParadigmStudy final : public Study {
+class ParadigmStudy final : public StudyOf<ParadigmPart> {
  public:
   const char* name() const override { return "paradigm"; }
   bool runsIn(const Manifest& m) const override { return m.kind == ExperimentKind::Paradigm; }
@@ -254,7 +254,7 @@ class ParadigmStudy final : public Study {
 
   std::string problemIn(const RunPlan& run, const WorkUnit& unit, const Part& part) const override {
     const Json& shape = run.shapes.at(name());
-    const auto& p = std::get<ParadigmPart>(part.payload);
+    const auto& p = StudyOf<ParadigmPart>::payloadOf(part);
     if (p.methods != shape.at("methods").get<std::vector<std::string>>())
       return fmt::format("its methods ({}) are not the run's", fmt::join(p.methods, ", "));
     if (p.cells.size() != p.methods.size())
@@ -297,13 +297,12 @@ class ParadigmStudy final : public Study {
     return {"results.json", "summary.csv", "trials.csv", "table2.csv", "table2.md", "lov_curve.csv"};
   }
 
-  Json payloadJson(const PartPayload& payload) const override {
-    const auto& p = std::get<ParadigmPart>(payload);
+  Json toJson(const ParadigmPart& p) const override {
     Json cells = Json::array();
     for (const auto& c : p.cells) cells.push_back(cellJson(c));
     return Json{{"methods", p.methods}, {"cells", cells}};
   }
-  PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const override {
+  ParadigmPart fromJson(const Json& j, const std::filesystem::path& file) const override {
     ParadigmPart p;
     p.methods = j.at("methods").get<std::vector<std::string>>();
     for (const auto& c : j.at("cells")) p.cells.push_back(cellFrom(c, file));
