@@ -38,7 +38,6 @@ struct World {
     in.scenario.zones = 4;
     in.scenario.motion = {0.0, 0.0};  // the paper's exact motion; realistic motion is checked where named
     in.trials = 6;
-    in.threads = 2;
   }
   void addMethod(const std::string& name, const std::string& matcher) {
     advpr::MethodFactory f;

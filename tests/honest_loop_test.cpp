@@ -103,6 +103,7 @@ class Recorder : public advpr::ClonableDetector<Recorder> {
 };
 
 struct ToyRoute {
+  const advpr::ThreadLimit one_thread{1};  // the recording detectors are not thread-safe
   std::vector<advpr::DescriptorData> descs = std::vector<advpr::DescriptorData>(1);
   advpr::ParadigmInputs in;
   explicit ToyRoute(int n = 60, float noise = 0.01f) {
@@ -121,7 +122,6 @@ struct ToyRoute {
     in.attacks = {{"random", attack}};
     in.scenario.zones = 3;
     in.trials = 6;
-    in.threads = 1;
     in.tolerance = 1.0;
   }
   void add(const std::string& name, std::shared_ptr<const advpr::Detector> detector) {

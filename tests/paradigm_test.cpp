@@ -1,4 +1,5 @@
 #include <advpr/error.hpp>
+#include <advpr/parallel.hpp>
 
 #include "loop/ablation.hpp"
 #include "loop/paradigm.hpp"
@@ -9,10 +10,36 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <mutex>
+#include <set>
+#include <thread>
 
 namespace {
 
 using test_support::make;
+
+TEST(ThreadLimit, TheRunsThreadsHoldWhileItLivesAndNestedLimitsRestore) {
+  // The manifest's `threads` lives in one place: the run's limit, which a parallelFor asked for 0 obeys.
+  const int cores = advpr::threadCount(0);
+  {
+    const advpr::ThreadLimit run(1);
+    EXPECT_EQ(advpr::threadCount(0), 1);
+    EXPECT_EQ(advpr::threadCount(3), 3) << "an explicit request is not capped";
+    {
+      const advpr::ThreadLimit inner(4);
+      EXPECT_EQ(advpr::threadCount(0), 4);
+    }
+    EXPECT_EQ(advpr::threadCount(0), 1);
+    std::set<std::thread::id> used;
+    std::mutex mutex;
+    advpr::parallelFor(64, 0, [&](int) {
+      std::lock_guard<std::mutex> lock(mutex);
+      used.insert(std::this_thread::get_id());
+    });
+    EXPECT_EQ(used.size(), 1u);
+  }
+  EXPECT_EQ(advpr::threadCount(0), cores);
+}
 
 TEST(SimulatedAad, DetectsAtItsDeclaredRates) {
   auto aad = make<advpr::Detector>("simulated_aad", {{"tp", 0.8}, {"fp", 0.1}});
@@ -139,10 +166,14 @@ TEST(Paradigm, DeterministicAcrossThreadsAndDetectorsHelp) {
   in.methods.push_back({"aad_95", {aad}, factory("probing", {{"threshold", std::int64_t{5}}, {"probe_length", std::int64_t{5}}})});
   in.scenario.zones = 4;
   in.trials = 20;
-  in.threads = 1;
-  const auto one = advpr::runParadigm(in);
-  in.threads = 2;
-  const auto two = advpr::runParadigm(in);
+  const auto one = [&] {
+    const advpr::ThreadLimit limit(1);
+    return advpr::runParadigm(in);
+  }();
+  const auto two = [&] {
+    const advpr::ThreadLimit limit(2);
+    return advpr::runParadigm(in);
+  }();
   // The reference path (each attacked query matched on its own, on first
   // use) gives what the batched path gives, bit for bit.
   setenv("ADVPR_PER_QUERY_MATCHING", "1", 1);

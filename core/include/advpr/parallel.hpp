@@ -6,10 +6,26 @@
 
 namespace advpr {
 
-// `requested` threads, or one per core for 0 (or less).
+// `requested` threads; for 0 (or less) the run's limit (ThreadLimit), else one per core.
 int threadCount(int requested);
 
-// Runs `work(i)` for i in [0, n) on `threads` threads (0 = all cores);
+// The threads a run may use -- the manifest's `threads`, the one place it
+// lives -- while this object exists, as tbb::global_control limits TBB:
+// every parallelFor (and threadCount) asked for 0 threads uses it, the
+// kernel's stages and plugins alike. 0: one per core. Nested limits restore
+// the outer one when they end.
+class ThreadLimit {
+ public:
+  explicit ThreadLimit(int threads);
+  ~ThreadLimit();
+  ThreadLimit(const ThreadLimit&) = delete;
+  ThreadLimit& operator=(const ThreadLimit&) = delete;
+
+ private:
+  int previous_;
+};
+
+// Runs `work(i)` for i in [0, n) on `threads` threads (0 = the run's limit, else all cores);
 // results must be stored by index so they do not depend on the thread count.
 // A signal stops it between items; the first exception is rethrown.
 void parallelFor(int n, int threads, const std::function<void(int)>& work);

@@ -10,8 +10,17 @@
 
 namespace advpr {
 
+namespace {
+std::atomic<int> run_limit{0};
+}  // namespace
+
+ThreadLimit::ThreadLimit(int threads) : previous_(run_limit.exchange(std::max(threads, 0))) {}
+ThreadLimit::~ThreadLimit() { run_limit = previous_; }
+
 int threadCount(int requested) {
-  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (requested > 0) return requested;
+  if (const int limit = run_limit; limit > 0) return limit;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 void parallelFor(int n, int threads, const std::function<void(int)>& work) {

@@ -6,7 +6,7 @@ namespace advpr {
 
 DescribeInputs describeInputsOf(const Manifest& m) {
   DescribeInputs in;
-  in.settings = {m.file, m.cache_dir, parseMatchMetric(m.matching), m.threads, m.seed,
+  in.settings = {m.file, m.cache_dir, parseMatchMetric(m.matching), m.seed,
                  m.attacks.space == AttackSpace::Image};
   in.dataset = m.dataset;
   in.descriptors = m.descriptors;
@@ -19,7 +19,7 @@ DescribeInputs describeInputsOf(const Manifest& m) {
 }
 
 AblationSettings ablationSettingsOf(const Manifest& m) {
-  AblationSettings s{m.ablation, {}, m.attacks.space == AttackSpace::Image, m.seed, m.threads};
+  AblationSettings s{m.ablation, {}, m.attacks.space == AttackSpace::Image, m.seed};
   for (const auto& a : m.attacks.list) s.attack_labels.push_back(a.label);
   return s;
 }

@@ -20,7 +20,6 @@ struct DescribeSettings {
   std::filesystem::path manifest;   // names the file in errors
   std::filesystem::path cache_dir;  // feature, dot-product and defended-feature cache
   MatchMetric metric = MatchMetric::Cosine;
-  int threads = 0;
   std::uint64_t seed = 1;           // a random defence's draws
   bool image_space = false;         // attacks.space: image (images decoded, image descriptors kept)
 };
@@ -76,7 +75,6 @@ struct AblationSettings {
   std::vector<std::string> attack_labels;  // attacks.list, in order
   bool image_space = false;                // attacks.space: image
   std::uint64_t seed = 1;
-  int threads = 0;
 };
 AblationSettings ablationSettingsOf(const Manifest& m);
 

@@ -167,7 +167,7 @@ void indexFeatures(const PluginUse& use, const FeatureCache& cache, const Descri
   std::error_code ec;
   ReadOnlyMatrix dots;
   if (cached && fs::exists(dots_cache, ec)) dots = mapNpy(dots_cache);
-  out.index = std::make_unique<ReferenceIndex>(out.reference, out.query, settings.metric, std::move(dots), settings.threads);
+  out.index = std::make_unique<ReferenceIndex>(out.reference, out.query, settings.metric, std::move(dots), 0);
   if (!fs::exists(dots_cache, ec)) writeNpy(dots_cache, out.index->dots());
 }
 

@@ -87,6 +87,7 @@ LivePipeline::LivePipeline(const std::filesystem::path& manifest, Registry& regi
     : s_(std::make_unique<State>()) {
   State& s = *s_;
   s.m = liveManifest(manifest, o);
+  const ThreadLimit threads(s.m.threads);  // while its inputs are described and its detectors fitted
   registry.loadDefault(s.m.plugin_path);
   s.in = loadRunInputs(registry, describeInputsOf(s.m), o.log);
   s.methods = buildMethods(registry, detectorStageInputsOf(s.m), s.in, o.log);

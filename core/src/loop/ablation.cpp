@@ -171,7 +171,7 @@ AblationResult runAblation(const AblationInputs& in, const std::function<void(in
   for (int start = 0; start < jobs; start += window) {
     const int stop = std::min(jobs, start + window);
     const auto ahead = batched ? jobs_of.attackAhead(first + start, first + stop) : std::vector<std::map<int, cv::Mat>>();
-    parallelFor(stop - start, settings.threads, [&](int slot) {
+    parallelFor(stop - start, 0, [&](int slot) {
       const int job = start + slot;
       if (images) jobs_of.imageJob(first + job, per_job[job], ahead.empty() ? nullptr : &ahead[slot]);
       else jobs_of.featureJob(first + job, per_job[job]);

@@ -157,7 +157,7 @@ ParadigmResult runParadigm(const ParadigmInputs& in, const std::function<void(in
     const TrialPlan plan = trialPlan(in, probe);
     TrialCells(in, keep_distances, batched, probe, plan).run(&fresh);
   }
-  parallelFor(count, in.threads, [&](int slot) {
+  parallelFor(count, 0, [&](int slot) {  // the run's ThreadLimit
     const int trial = first + slot;
     const TrialPlan plan = trialPlan(in, trial);
     TrialCells cells(in, keep_distances, batched, trial, plan);

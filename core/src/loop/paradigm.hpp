@@ -77,7 +77,6 @@ struct ParadigmInputs {
   // a trial's outcome depends on its index alone, so runs over disjoint ranges
   // concatenate to the run over all of them (sharding, docs/distributed.md).
   int trial_begin = 0, trial_end = -1;
-  int threads = 0;
   // Per query frame: is a step there scored? Empty: every step. The robot
   // drives every frame; an unscored step counts in no metric (route blocks
   // held out of the loop's results: calibration.loop_scores).

@@ -122,6 +122,7 @@ std::size_t sharedImageBudget() {
 
 void UnitExecutor::compute(const RunPlan& run, const PreparedRun& prepared, const WorkUnit& unit,
                            const UnitProgress& progress) {
+  const ThreadLimit threads(prepared.manifest.threads);  // describing and computing alike
   Group& group = groupFor(run, prepared, unit);
   if (shared_run_ != &run) {  // one run's images at a time
     shared_images_ = std::make_unique<SharedAttackedImages>(sharedImageBudget());

@@ -262,6 +262,7 @@ std::vector<fs::path> trainDetectorsFromManifest(const fs::path& file, Registry&
   const Manifest m = loadManifest(file, overrides);
   registry.loadDefault(m.plugin_path);
   if (log) *log << fmt::format("advpr train-detector {}\n", m.name);
+  const ThreadLimit threads(m.threads);
   const RunInputs inputs = loadRunInputs(registry, describeInputsOf(m), log);
   return trainDetectors(registry, detectorStageInputsOf(m), inputs, log);
 }

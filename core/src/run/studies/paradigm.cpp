@@ -36,7 +36,6 @@ ParadigmInputs paradigmInputs(const Manifest& m, const RunInputs& inputs, const 
   in.truth_key = keys.truth;
   in.plugin_key = keys.plugin;
   in.trials = m.trials;
-  in.threads = m.threads;
   if (m.calibration.loop_scores_evaluation && !inputs.hasCalibrationTraverse())
     for (std::size_t i = 0; i < in.query_position.size(); ++i)
       in.scored_frames.push_back(m.calibration.splitOf(static_cast<int>(i), static_cast<int>(in.query_position.size())) ==
