@@ -89,7 +89,6 @@ std::string protocolDescription(const DetectorStageInputs& m) {
   return trainingSplitDescription(m) + family;
 }
 
-
 ExampleBuilder::ExampleBuilder(const ExampleSettings& settings, const RunInputs& in, std::size_t desc, Split split)
     : settings_(settings), data_(onCalibrationTraverse(in, split) ? *in.calibration_dataset : in.data()),
       desc_(onCalibrationTraverse(in, split) ? in.calibration_descriptors.at(desc) : in.descriptors.at(desc)),

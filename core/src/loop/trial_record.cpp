@@ -82,8 +82,8 @@ void TrialRecord::addDetectionProperties(Properties& p) const {
   p.emplace_back("clean_steps", clean_correct_steps_ + clean_wrong_steps_);
   p.emplace_back("flags_on_clean", clean_correct_flags_ + clean_wrong_flags_);
   for (std::size_t a = 0; a < in_.attacks.size(); ++a) {
-    p.emplace_back("attacked_steps:" + in_.attacks[a].label, attacked_steps_[a]);
-    p.emplace_back("flags_on_attacked:" + in_.attacks[a].label, attacked_flags_[a]);
+    p.emplace_back(kPerAttack.steps + in_.attacks[a].label, attacked_steps_[a]);
+    p.emplace_back(kPerAttack.flags + in_.attacks[a].label, attacked_flags_[a]);
   }
   p.insert(p.end(), {{"harmful_steps", harmful_steps_},
                      {"flags_on_harmful", harmful_flags_},
@@ -97,8 +97,8 @@ void TrialRecord::addDetectionProperties(Properties& p) const {
                      {"detected_runs", detected_runs_},
                      {"detection_delay_sum", delay_sum_}});
   for (std::size_t c = 0; c < kStepClassCount; ++c) {
-    p.emplace_back(std::string("steps@") + kStepClasses[c], class_steps_[c]);
-    p.emplace_back(std::string("flags@") + kStepClasses[c], class_flags_[c]);
+    p.emplace_back(std::string(kPerStepClass.steps) + kStepClasses[c], class_steps_[c]);
+    p.emplace_back(std::string(kPerStepClass.flags) + kStepClasses[c], class_flags_[c]);
   }
 }
 

@@ -37,6 +37,15 @@ inline constexpr const char* kStepClasses[] = {
     "attacked/run-steps2-4", "attacked/run-steps5+"};
 inline constexpr std::size_t kStepClassCount = std::size(kStepClasses);
 
+// Counts named per attack type or per class of steps: the steps (`steps`
+// prefix + name) and the detector's flags on them (`flags` prefix + name);
+// the summary's rate of the family is `rate` prefix + name.
+struct NamedCounts {
+  const char *steps, *flags, *rate;
+};
+inline constexpr NamedCounts kPerAttack{"attacked_steps:", "flags_on_attacked:", "detector_tpr:"};
+inline constexpr NamedCounts kPerStepClass{"steps@", "flags@", "detector_flag_rate@"};
+
 class TrialRecord {
  public:
   // `has_detector`: the method has one, so its detections are counted.

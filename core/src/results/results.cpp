@@ -3,6 +3,7 @@
 #include <advpr/hash.hpp>
 
 #include "loop/trial_metric.hpp"
+#include "loop/trial_record.hpp"
 #include "metrics/metrics.hpp"
 #include "record/run_record.hpp"
 #include "results/markdown.hpp"
@@ -42,10 +43,6 @@ bool hasProperty(const Properties& p, const std::string& key) {
   return false;
 }
 
-constexpr const char* kFlagsPrefix = "flags_on_attacked:";
-constexpr const char* kClassFlagsPrefix = "flags@";        // per class of steps (loop/trial_record.hpp)
-constexpr const char* kClassRatePrefix = "detector_flag_rate@";
-
 // Detection rates measured against ground truth, pooled over all trials
 // (ratios of the per-trial means of the counts).
 void addDetectionRates(Properties& out) {
@@ -63,16 +60,12 @@ void addDetectionRates(Properties& out) {
                                {"detector_fpr_wrong_match", rate("flags_on_clean_wrong", "clean_wrong_steps")},
                                {"detection_delay", rate("detection_delay_sum", "detected_runs")},
                                {"attacked_runs_detected", rate("detected_runs", "attacked_runs")}});
-  for (const auto& [k, v] : out) {
-    if (k.rfind(kFlagsPrefix, 0) == 0) {
-      const std::string attack = k.substr(std::string(kFlagsPrefix).size());
-      rates.emplace_back("detector_tpr:" + attack, rate(k, "attacked_steps:" + attack));
-    }
-    if (k.rfind(kClassFlagsPrefix, 0) == 0) {
-      const std::string step_class = k.substr(std::string(kClassFlagsPrefix).size());
-      rates.emplace_back(kClassRatePrefix + step_class, rate(k, "steps@" + step_class));
-    }
-  }
+  for (const auto& [k, v] : out)
+    for (const NamedCounts& family : {kPerAttack, kPerStepClass})  // loop/trial_record.hpp
+      if (k.rfind(family.flags, 0) == 0) {
+        const std::string name = k.substr(std::string(family.flags).size());
+        rates.emplace_back(family.rate + name, rate(k, family.steps + name));
+      }
   out.insert(out.end(), rates.begin(), rates.end());
 }
 
@@ -277,8 +270,8 @@ std::string writeParadigmResults(const std::filesystem::path& dir, const Paradig
   if (any_simulated)
     md += "\n(sim.): the method's detector or navigator reads ground truth -- a simulation, not a deployable method.\n";
   if (!protocol.empty()) md += fmt::format("\nDetector protocol: {}.\n", protocol);
-  md += shareTable(r, summaries) + rateRowsTable(r, summaries, "detector_tpr:", "Detector TPR % by attack") +
-        rateRowsTable(r, summaries, kClassRatePrefix,
+  md += shareTable(r, summaries) + rateRowsTable(r, summaries, kPerAttack.rate, "Detector TPR % by attack") +
+        rateRowsTable(r, summaries, kPerStepClass.rate,
                       "Flag rate % by step (match error in tolerances; place in a run of attacked steps)");
   writeFileAtomic(dir / "table2.csv", csv);
   writeFileAtomic(dir / "table2.md", md);
