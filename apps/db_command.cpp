@@ -4,6 +4,7 @@
 #include <advpr/interrupt.hpp>
 
 #include "db/results_db.hpp"
+#include "run/study.hpp"
 #include "plugin/registry.hpp"
 #include "results/results.hpp"
 
@@ -73,7 +74,7 @@ int report(const fs::path& db, const fs::path& out) {
 }  // namespace
 
 int addToDatabase(const fs::path& db, const std::vector<fs::path>& folders) {
-  const auto summary = advpr::db::addRuns(db, folders, &std::cerr);
+  const auto summary = advpr::db::addRuns(db, folders, advpr::studyTables(), &std::cerr);
   for (const auto& s : summary.skipped) std::cerr << "  skipped " << s << "\n";
   std::cerr << fmt::format("{}: {} run{} added, {} held already\n", db.string(), summary.added,
                            summary.added == 1 ? "" : "s", summary.unchanged);
@@ -93,7 +94,7 @@ int dbCommand(int argc, char** argv) {
     return addToDatabase(db, {args.begin(), args.end()});
   }
   if (sub == "list") {
-    advpr::db::query(db, "runs", {}, std::cout);
+    advpr::db::query(db, advpr::studyTables(), "runs", {}, std::cout);
     return 0;
   }
   if (sub == "query") {
@@ -109,7 +110,7 @@ int dbCommand(int argc, char** argv) {
         advpr::fail("advpr db query: '{}' is not a filter; filters are column=value, e.g. method=aad_75", a);
       filters.emplace_back(a.substr(0, eq), a.substr(eq + 1));
     }
-    advpr::db::query(db, table, filters, std::cout);
+    advpr::db::query(db, advpr::studyTables(), table, filters, std::cout);
     return 0;
   }
   if (sub == "report") {

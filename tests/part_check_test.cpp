@@ -2,7 +2,9 @@
 // mislabelled or foreign part, or one whose indices or lengths do not fit
 // the plan, is named as such and never reaches a writer.
 #include "run/part_check.hpp"
+#include "run/studies/paradigm_part.hpp"
 #include "run/study.hpp"
+#include "loop/ablation.hpp"
 
 #include <advpr/atomic_file.hpp>
 

@@ -66,8 +66,11 @@ class QueryCensus final : public advpr::StudyOf<advpr::Json> {
     return std::make_unique<CensusMerge>(run);
   }
   std::vector<std::string> resultFiles() const override { return {"census.csv"}; }
-  advpr::Json toJson(const advpr::Json& payload) const override { return payload; }
-  advpr::Json fromJson(const advpr::Json& j, const fs::path&) const override { return j; }
+  advpr::db::ResultTables databaseTables() const override {
+    using advpr::db::Field;
+    return {{"census.csv", "census", "census",
+             {{"descriptor", Field::Text}, {"queries", Field::Integer}, {"mean_distance", Field::Number}}}};
+  }
 };
 
 std::string readText(const fs::path& p) { return advpr::readFile(p); }
@@ -106,6 +109,13 @@ TEST(StudyExtension, ANewKindRunsMergesAndShardsThroughTheRunStage) {
   }
   EXPECT_EQ(readText(work / "sharded" / "census.csv"), single);
   EXPECT_EQ(readText(work / "sharded" / "trials.csv"), readText(work / "one" / "trials.csv"));
+
+  // Its table reaches the database beside the kernel's, with no schema change.
+  advpr::db::addRuns(work / "results.db", {work / "one"}, advpr::studyTables(), nullptr);
+  std::ostringstream rows;
+  advpr::db::query(work / "results.db", advpr::studyTables(), "census", {{"descriptor", "hog"}}, rows);
+  EXPECT_NE(rows.str().find(",hog,60,"), std::string::npos) << rows.str();
+  EXPECT_EQ(rows.str().find(",thumb,"), std::string::npos) << rows.str();  // the filter holds
   fs::remove_all(work);
 }
 
@@ -133,9 +143,9 @@ TEST(TrialMetricHook, ARegisteredMetricReachesEveryResultFileAndTheDatabase) {
   EXPECT_NE(trials.find("thumb,baseline,0,longest_clean_run,"), std::string::npos) << trials;
   EXPECT_NE(readText(work / "out" / "summary.csv").find("thumb,baseline,longest_clean_run,"), std::string::npos);
   EXPECT_NE(readText(work / "out" / "table2.md").find("| longest clean run (steps) |"), std::string::npos);
-  advpr::db::addRuns(work / "results.db", {work / "out"}, nullptr);
+  advpr::db::addRuns(work / "results.db", {work / "out"}, advpr::studyTables(), nullptr);
   std::ostringstream rows;
-  advpr::db::query(work / "results.db", "summary", {{"metric", "longest_clean_run"}}, rows);
+  advpr::db::query(work / "results.db", advpr::studyTables(), "summary", {{"metric", "longest_clean_run"}}, rows);
   EXPECT_NE(rows.str().find("longest_clean_run"), std::string::npos) << rows.str();
   fs::remove_all(work);
 }

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -81,36 +82,6 @@ std::vector<fs::path> runsUnder(const fs::path& folder, std::string& why) {
   return runs;
 }
 
-// How a result file's columns become a table's typed columns.
-enum class Field {
-  Text,    // as written
-  Number,  // REAL, NULL where undefined
-  Share,   // REAL, NULL for "all" (pooled over every share)
-  Integer,
-  Metric,  // "detector_tpr:flat-noise" -> metric "detector_tpr", attack "flat-noise" (two columns)
-};
-struct ResultTable {
-  const char* file;   // in the run's folder; absent: no rows
-  const char* table;  // in the database
-  std::vector<std::pair<const char*, Field>> columns;  // CSV column -> its field, in the table's column order
-};
-const std::vector<ResultTable>& resultTables() {
-  static const std::vector<ResultTable> tables = {
-      {"summary.csv", "metrics",
-       {{"descriptor", Field::Text}, {"method", Field::Text}, {"metric", Field::Metric}, {"value", Field::Number}}},
-      {"trials.csv", "trials",
-       {{"descriptor", Field::Text}, {"method", Field::Text}, {"trial", Field::Integer}, {"metric", Field::Metric},
-        {"value", Field::Number}}},
-      {"detector_evaluation.csv", "evaluation",
-       {{"descriptor", Field::Text}, {"detector", Field::Text}, {"attack", Field::Text}, {"fraction", Field::Share},
-        {"metric", Field::Text}, {"value", Field::Number}}},
-      {"ablation_summary.csv", "ablation",
-       {{"descriptor", Field::Text}, {"attack", Field::Text}, {"fraction", Field::Share}, {"metric", Field::Text},
-        {"value", Field::Number}}},
-  };
-  return tables;
-}
-
 // The table's database columns for its CSV columns (a Metric is two; a fraction is the share).
 std::vector<std::string> databaseColumns(const ResultTable& t) {
   std::vector<std::string> out{"run_id"};
@@ -120,6 +91,7 @@ std::vector<std::string> databaseColumns(const ResultTable& t) {
   }
   return out;
 }
+
 
 void insertRows(Connection& c, std::int64_t id, const fs::path& run, const ResultTable& t) {
   const fs::path file = run / t.file;
@@ -137,7 +109,8 @@ void insertRows(Connection& c, std::int64_t id, const fs::path& run, const Resul
     for (std::size_t k = 0; k < t.columns.size(); ++k) {
       const std::string& text = row[static_cast<std::size_t>(at[k])];
       switch (t.columns[k].second) {
-        case Field::Text: s.bind(i++, text); break;
+        case Field::Text:
+        case Field::Key: s.bind(i++, text); break;
         case Field::Number: bindNumber(s, i++, text, file); break;
         case Field::Share: bindShare(s, i++, text, file); break;
         case Field::Integer: s.bind(i++, static_cast<std::int64_t>(std::atoll(text.c_str()))); break;
@@ -153,7 +126,7 @@ void insertRows(Connection& c, std::int64_t id, const fs::path& run, const Resul
 }
 
 // Adds one run; false when the database holds it already.
-bool addRun(Connection& c, const fs::path& run) {
+bool addRun(Connection& c, const fs::path& run, const ResultTables& tables) {
   const fs::path record_file = run / "record.json";
   nlohmann::json record;
   try {
@@ -202,39 +175,35 @@ bool addRun(Connection& c, const fs::path& run) {
     if (!value.empty() && end == value.c_str() + value.size() && std::isfinite(v)) sweep.bind(4, v);
     sweep.run();
   }
-  for (const auto& table : resultTables()) insertRows(c, id, run, table);
+  for (const auto& table : tables) insertRows(c, id, run, table);
   t.commit();
   return true;
 }
 
 struct TableQuery {
-  const char* select;
+  std::string select;
   std::vector<std::string> columns;  // what filters may name (besides sweep keys: names with a '.')
 };
-const std::map<std::string, TableQuery>& tableQueries() {
-  static const std::map<std::string, TableQuery> q = {
-      {"runs",
-       {"SELECT r.run_id, r.name, r.kind, r.dataset, r.unit, r.seed, r.trials, r.sweep_point, r.git_hash, r.host, "
-        "r.finished, r.folder FROM runs r",
-        {"run_id", "name", "kind", "dataset", "host", "git_hash"}}},
-      {"summary",
-       {"SELECT r.run_id, r.name, r.kind, r.dataset, r.sweep_point, x.descriptor, x.method, x.metric, x.attack, x.value "
-        "FROM metrics x JOIN runs r USING(run_id)",
-        {"run_id", "name", "kind", "dataset", "descriptor", "method", "metric", "attack"}}},
-      {"trials",
-       {"SELECT r.run_id, r.name, r.kind, r.dataset, r.sweep_point, x.descriptor, x.method, x.trial, x.metric, x.attack, "
-        "x.value FROM trials x JOIN runs r USING(run_id)",
-        {"run_id", "name", "kind", "dataset", "descriptor", "method", "metric", "attack", "trial"}}},
-      {"evaluation",
-       {"SELECT r.run_id, r.name, r.dataset, r.sweep_point, x.descriptor, x.detector, x.attack, x.share, x.metric, "
-        "x.value FROM evaluation x JOIN runs r USING(run_id)",
-        {"run_id", "name", "dataset", "descriptor", "detector", "attack", "share", "metric"}}},
-      {"ablation",
-       {"SELECT r.run_id, r.name, r.dataset, r.sweep_point, x.descriptor, x.attack, x.share, x.metric, x.value "
-        "FROM ablation x JOIN runs r USING(run_id)",
-        {"run_id", "name", "dataset", "descriptor", "attack", "share", "metric"}}},
-  };
-  return q;
+const std::vector<std::string> kRunFilters{"run_id", "name", "kind", "dataset", "host", "git_hash"};
+
+// "runs", or a result table joined with its runs: every column but the value may be filtered on.
+std::optional<TableQuery> tableQuery(const ResultTables& tables, const std::string& name) {
+  if (name == "runs")
+    return TableQuery{"SELECT r.run_id, r.name, r.kind, r.dataset, r.unit, r.seed, r.trials, r.sweep_point, r.git_hash, "
+                      "r.host, r.finished, r.folder FROM runs r",
+                      kRunFilters};
+  for (const auto& t : tables) {
+    if (t.query != name) continue;
+    TableQuery q{"SELECT r.run_id, r.name, r.kind, r.dataset, r.sweep_point", {"run_id", "name", "kind", "dataset"}};
+    const auto columns = databaseColumns(t);
+    for (auto c = columns.begin() + 1; c != columns.end(); ++c) {
+      q.select += ", x." + *c;
+      if (*c != "value") q.columns.push_back(*c);
+    }
+    q.select += fmt::format(" FROM {} x JOIN runs r USING(run_id)", t.table);
+    return q;
+  }
+  return std::nullopt;
 }
 
 std::vector<std::string> splitList(const std::string& s) {
@@ -254,9 +223,10 @@ fs::path defaultDatabase() {
   return fs::path(home ? home : ".") / ".local" / "share" / "advpr" / "results.sqlite";
 }
 
-AddSummary addRuns(const fs::path& database, const std::vector<fs::path>& folders, std::ostream* log) {
+AddSummary addRuns(const fs::path& database, const std::vector<fs::path>& folders, const ResultTables& tables,
+                   std::ostream* log) {
   Connection c(database);
-  openSchema(c);
+  openSchema(c, tables);
   AddSummary summary;
   for (const auto& folder : folders) {
     std::string why;
@@ -273,7 +243,7 @@ AddSummary addRuns(const fs::path& database, const std::vector<fs::path>& folder
         summary.skipped.push_back(fmt::format("{}: not finished (record.json says complete: false)", run.string()));
         continue;
       }
-      const bool added = addRun(c, run);
+      const bool added = addRun(c, run, tables);
       ++(added ? summary.added : summary.unchanged);
       if (log) *log << fmt::format("  {} {}\n", added ? "added" : "held already", run.string());
     }
@@ -281,37 +251,33 @@ AddSummary addRuns(const fs::path& database, const std::vector<fs::path>& folder
   return summary;
 }
 
-std::vector<std::string> queryColumns(const std::string& table) {
-  auto it = tableQueries().find(table);
-  if (it == tableQueries().end()) return {};
-  return it->second.columns;
-}
-
-void query(const fs::path& database, const std::string& table,
+void query(const fs::path& database, const ResultTables& tables, const std::string& table,
            const std::vector<std::pair<std::string, std::string>>& filters, std::ostream& out) {
-  auto it = tableQueries().find(table);
-  if (it == tableQueries().end())
-    fail("advpr db query: no table '{}'; one of runs, summary, trials, evaluation, ablation", table);
+  const auto it = tableQuery(tables, table);
+  if (!it) {
+    std::vector<std::string> names{"runs"};
+    for (const auto& t : tables) names.push_back(t.query);
+    fail("advpr db query: no table '{}'; one of {}", table, fmt::join(names, ", "));
+  }
   std::error_code ec;
   if (!fs::exists(database, ec))
     fail("results database '{}' does not exist; `advpr db add RESULTS_FOLDER` makes it", database.string());
   Connection c(database);
-  openSchema(c);
-  std::string sql = it->second.select;
+  openSchema(c, tables);
+  std::string sql = it->select;
   std::vector<std::string> binds;
   std::string where;
   for (const auto& [key, value] : filters) {
     const auto values = splitList(value);
     std::string marks;
     for (std::size_t i = 0; i < values.size(); ++i) marks += i ? ",?" : "?";
-    const auto& columns = it->second.columns;
+    const auto& columns = it->columns;
     if (key == "share" && value == "all") {  // pooled over every share: stored as NULL
       where += fmt::format("{}x.share IS NULL", where.empty() ? " WHERE " : " AND ");
       continue;
     }
     if (std::find(columns.begin(), columns.end(), key) != columns.end()) {
-      const bool of_run = key == "run_id" || key == "name" || key == "kind" || key == "dataset" || key == "host" ||
-                          key == "git_hash";
+      const bool of_run = std::find(kRunFilters.begin(), kRunFilters.end(), key) != kRunFilters.end();
       where += fmt::format("{}{}.{} IN ({})", where.empty() ? " WHERE " : " AND ", of_run ? "r" : "x", key, marks);
     } else if (key.find('.') != std::string::npos) {
       where += fmt::format("{}EXISTS (SELECT 1 FROM sweep_keys k WHERE k.run_id = r.run_id AND k.key = ? AND k.value IN ({}))",

@@ -18,6 +18,27 @@ inline constexpr int kSchemaVersion = 1;
 // $ADVPR_DB, else $XDG_DATA_HOME/advpr/results.sqlite, else ~/.local/share/advpr/results.sqlite.
 std::filesystem::path defaultDatabase();
 
+// How a result file's columns become a table's typed columns.
+enum class Field {
+  Text,    // as written
+  Key,     // as written, never NULL (what a row is of: a metric's name)
+  Number,  // REAL, NULL where undefined
+  Share,   // REAL "share", NULL for "all" (pooled over every share)
+  Integer,
+  Metric,  // "detector_tpr:flat-noise" -> metric "detector_tpr", attack "flat-noise" (two columns)
+};
+// One table of result rows, read from one CSV file of each run. Each
+// experiment kind declares its own (run/study.hpp Study::databaseTables);
+// the database creates a table the first time it meets it, so a new kind
+// needs no schema version.
+struct ResultTable {
+  std::string file;   // in the run's folder; absent: no rows
+  std::string table;  // in the database
+  std::string query;  // its name for `advpr db query`
+  std::vector<std::pair<std::string, Field>> columns;  // CSV column -> its field, in the table's column order
+};
+using ResultTables = std::vector<ResultTable>;
+
 struct AddSummary {
   int added = 0;      // runs new to the database
   int unchanged = 0;  // runs it held already (same result_hash and inputs_hash)
@@ -25,18 +46,14 @@ struct AddSummary {
 };
 // Adds every finished run under each folder (a run's output folder, or a
 // sweep's holding run000, ...): its identity and record, resolved manifest,
-// sweep keys, summary metrics, per-trial values and detector evaluation.
-// Idempotent; each run is one transaction.
+// sweep keys and the rows of each of `tables`. Idempotent; each run is one transaction.
 AddSummary addRuns(const std::filesystem::path& database, const std::vector<std::filesystem::path>& folders,
-                   std::ostream* log);
+                   const ResultTables& tables, std::ostream* log);
 
 // `advpr db query`: one table of the database, joined with its runs, as CSV.
-// table: runs, summary, trials or evaluation. Each filter is column=value
-// (value: a,b,c for any of them); all must hold.
-void query(const std::filesystem::path& database, const std::string& table,
+// table: "runs" or the query name of one of `tables`. Each filter is
+// column=value (value: a,b,c for any of them); all must hold.
+void query(const std::filesystem::path& database, const ResultTables& tables, const std::string& table,
            const std::vector<std::pair<std::string, std::string>>& filters, std::ostream& out);
-
-// The columns of a table that filters may name.
-std::vector<std::string> queryColumns(const std::string& table);
 
 }  // namespace advpr::db

@@ -4,7 +4,9 @@
 
 #include "db/results_db.hpp"
 
+#include <regex>
 #include <set>
+#include <vector>
 
 namespace advpr::db {
 
@@ -13,7 +15,8 @@ namespace {
 const char* kSchemaName = "advpr-results-db";
 
 // Version 1. One row per run; every number a row of a long table keyed by
-// what it describes, so a new metric, attack or sweep key needs no new column.
+// what it describes, so a new metric, attack or sweep key needs no new
+// column. The result tables come from the experiment kinds (tableSql).
 const char* kSchema = R"(
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE runs(
@@ -26,37 +29,51 @@ CREATE TABLE runs(
   UNIQUE(result_hash, inputs_hash));
 CREATE TABLE sweep_keys(run_id INTEGER NOT NULL REFERENCES runs, key TEXT NOT NULL, value TEXT NOT NULL, number REAL,
   PRIMARY KEY(run_id, key));
-CREATE TABLE metrics(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, method TEXT, metric TEXT NOT NULL,
-  attack TEXT NOT NULL, value REAL);
-CREATE TABLE trials(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, method TEXT, trial INTEGER NOT NULL,
-  metric TEXT NOT NULL, attack TEXT NOT NULL, value REAL);
-CREATE TABLE evaluation(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, detector TEXT, attack TEXT,
-  share REAL, metric TEXT NOT NULL, value REAL);
-CREATE TABLE ablation(run_id INTEGER NOT NULL REFERENCES runs, descriptor TEXT, attack TEXT, share REAL,
-  metric TEXT NOT NULL, value REAL);
-CREATE INDEX metrics_run ON metrics(run_id);
-CREATE INDEX trials_run ON trials(run_id);
-CREATE INDEX evaluation_run ON evaluation(run_id);
-CREATE INDEX ablation_run ON ablation(run_id);
 )";
 
 }  // namespace
 
-void openSchema(Connection& c) {
-  std::set<std::string> tables;
+std::string tableSql(const ResultTable& t) {
+  // Names are spliced into SQL: a kind declares plain identifiers, never the kernel's own tables.
+  static const std::regex identifier("[a-z_][a-z0-9_]*");
+  auto check = [&](const std::string& name) {
+    if (!std::regex_match(name, identifier)) fail("internal: result table {} names '{}', not an SQL identifier", t.table, name);
+  };
+  check(t.table);
+  if (t.table == "meta" || t.table == "runs" || t.table == "sweep_keys")
+    fail("internal: an experiment kind declares the database's own table '{}'", t.table);
+  for (const auto& column : t.columns) check(column.first);
+  std::vector<std::string> columns{"run_id INTEGER NOT NULL REFERENCES runs"};
+  for (const auto& [name, field] : t.columns) {
+    switch (field) {
+      case Field::Text: columns.push_back(name + " TEXT"); break;
+      case Field::Key: columns.push_back(name + " TEXT NOT NULL"); break;
+      case Field::Number: columns.push_back(name + " REAL"); break;
+      case Field::Share: columns.push_back("share REAL"); break;
+      case Field::Integer: columns.push_back(name + " INTEGER NOT NULL"); break;
+      case Field::Metric: columns.insert(columns.end(), {"metric TEXT NOT NULL", "attack TEXT NOT NULL"}); break;
+    }
+  }
+  return fmt::format("CREATE TABLE IF NOT EXISTS {0}({1});\nCREATE INDEX IF NOT EXISTS {0}_run ON {0}(run_id);\n",
+                     t.table, fmt::join(columns, ", "));
+}
+
+void openSchema(Connection& c, const ResultTables& tables) {
+  std::set<std::string> tables_before;
   auto list = c.prepare("SELECT name FROM sqlite_master WHERE type = 'table'");
-  while (list.step()) tables.insert(list.text(0));
-  if (tables.empty()) {
+  while (list.step()) tables_before.insert(list.text(0));
+  if (tables_before.empty()) {
     Transaction t(c);
     c.exec(kSchema);
+    for (const auto& table : tables) c.exec(tableSql(table));
     auto meta = c.prepare("INSERT INTO meta(key, value) VALUES (?, ?)");
     meta.bind(1, std::string("schema")).bind(2, fmt::format("{}/{}", kSchemaName, kSchemaVersion)).run();
     t.commit();
     return;
   }
-  if (!tables.count("meta"))
+  if (!tables_before.count("meta"))
     fail("'{}' is an SQLite database, but not an advpr results database (it has no meta table; tables: {}); "
-         "point --db at another file", c.file().string(), fmt::join(tables, ", "));
+         "point --db at another file", c.file().string(), fmt::join(tables_before, ", "));
   auto meta = c.prepare("SELECT value FROM meta WHERE key = 'schema'");
   const std::string schema = meta.step() ? meta.text(0) : "";
   const std::string ours = fmt::format("{}/{}", kSchemaName, kSchemaVersion);
@@ -67,6 +84,13 @@ void openSchema(Connection& c) {
     fail("'{}' is an SQLite database, but not an advpr results database (meta 'schema' is '{}'); point --db at another "
          "file", c.file().string(), schema);
   }
+  std::vector<const ResultTable*> missing;  // a kind met for the first time (tables are only ever added)
+  for (const auto& table : tables)
+    if (!tables_before.count(table.table)) missing.push_back(&table);
+  if (missing.empty()) return;
+  Transaction t(c);
+  for (const auto* table : missing) c.exec(tableSql(*table));
+  t.commit();
 }
 
 }  // namespace advpr::db

@@ -3,6 +3,7 @@
 #include "data/dataset.hpp"
 #include "config/stage_inputs.hpp"
 #include "loop/paradigm.hpp"
+#include "record/packed_array.hpp"
 
 #include <functional>
 #include <vector>
@@ -17,11 +18,9 @@ struct AblationSample {
 struct AblationResult {
   std::vector<std::string> descriptors, groups;
   std::vector<double> fractions;
-  std::vector<AblationSample> samples;
-  std::vector<std::size_t> job_samples;  // samples of each job, in order (to split a result by jobs)
+  PackedArray<AblationSample> samples;
+  std::vector<std::size_t> job_samples;  // samples of each job, in order (to split a result by jobs); not in a part
 };
-
-
 
 struct AblationInputs {
   AblationSettings settings;

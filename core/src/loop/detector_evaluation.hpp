@@ -7,6 +7,7 @@
 #include "loop/detector_stage.hpp"
 
 #include "metrics/roc.hpp"
+#include "record/packed_array.hpp"
 
 namespace advpr {
 
@@ -59,7 +60,7 @@ struct DetectorEvaluationResult {
   std::uint64_t evaluation_queries = 0, tuning_queries = 0;
   std::vector<double> fractions, target_fpr;
   std::vector<std::string> descriptors, detectors, attacks;
-  std::vector<DetectorScore> scores;   // by descriptor, detector, split, attack, share (not scoring order)
+  PackedArray<DetectorScore> scores;   // by descriptor, detector, split, attack, share (not scoring order)
   std::vector<DetectionGroup> groups;  // per descriptor, per detector, in the order the files list them
 };
 

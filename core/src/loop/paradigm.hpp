@@ -20,6 +20,7 @@
 #include "config/manifest.hpp"
 #include "describe/descriptor_data.hpp"
 #include "match/reference_index.hpp"
+#include "record/packed_array.hpp"
 
 #include <functional>
 #include <memory>
@@ -85,8 +86,8 @@ struct ParadigmInputs {
 
 struct CellResult {                  // one descriptor x method
   std::vector<Properties> trials;    // per-trial metrics, in trial order
-  std::vector<float> errors;         // every step's along-track error, all trials
-  std::vector<std::size_t> trial_steps;  // errors of each trial (to split a cell by trials)
+  PackedArray<float> errors;         // every step's along-track error, all trials
+  PackedArray<std::size_t> trial_steps;  // errors of each trial (to split a cell by trials)
 };
 
 struct ParadigmResult {

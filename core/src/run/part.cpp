@@ -11,9 +11,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// 3: the body is CBOR inside an envelope with its checksum, and is keyed by
-// result_hash (run/plan.cpp) instead of the manifest's hash with its paths.
-constexpr const char* kFormat = "advpr-part/3";
+// The body is CBOR inside an envelope with its checksum, keyed by
+// result_hash (run/plan.cpp); 4: each payload member as its study's
+// ADVPR_JSON_FIELDS writes it (large arrays packed).
+constexpr const char* kFormat = "advpr-part/4";
 
 // FNV-1a over the body: any one changed byte changes it (each step is a
 // bijection of the state). It guards against damage, not against forgery.

@@ -7,6 +7,7 @@
 #include <advpr/detector.hpp>
 
 #include "config/manifest.hpp"
+#include "db/results_db.hpp"
 #include "describe/run_inputs.hpp"
 #include "loop/shared_images.hpp"
 #include "run/part.hpp"
@@ -89,30 +90,41 @@ class Study {
   // The files its merge writes in the run's folder (a run that is cleared or
   // replaced loses them, and a folder holding them is advpr's).
   virtual std::vector<std::string> resultFiles() const = 0;
+  // The database's tables of its result files (`advpr db add` fills them, `advpr db query NAME` reads them).
+  virtual db::ResultTables databaseTables() const = 0;
   virtual Json payloadJson(const PartPayload& payload) const = 0;
   virtual PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const = 0;
 };
 
-// The skeleton every study shares once its parts carry one `Payload` type
-// (a PartPayload alternative): the payload to and from a part's JSON, and
+// The skeleton every study shares: its parts carry one `Payload` type,
+// written to and read from a part's JSON by the type's to_json/from_json
+// (ADVPR_JSON_FIELDS in the study's file; large arrays as PackedArray), with
 // typed access to a part's payload.
 template <typename Payload>
 class StudyOf : public Study {
  public:
-  Json payloadJson(const PartPayload& payload) const final { return toJson(std::get<Payload>(payload)); }
-  PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const final { return fromJson(j, file); }
-  static const Payload& payloadOf(const Part& part) { return std::get<Payload>(part.payload); }
-
- protected:
-  virtual Json toJson(const Payload& payload) const = 0;
-  virtual Payload fromJson(const Json& j, const std::filesystem::path& file) const = 0;
+  Json payloadJson(const PartPayload& payload) const final { return Json(payloadOf(payload)); }
+  PartPayload payloadFrom(const Json& j, const std::filesystem::path& file) const final {
+    try {
+      return j.get<Payload>();
+    } catch (const Error& e) {  // a PackedArray of the wrong length: name the file (Json's errors are named by readPart)
+      fail("{}: {}", file.string(), e.what());
+    }
+  }
+  static const Payload& payloadOf(const Part& part) { return payloadOf(part.payload); }
+  static const Payload& payloadOf(const PartPayload& payload) {
+    if (const auto* p = std::any_cast<Payload>(&payload)) return *p;
+    fail("internal: a part's payload is not this study's type");
+  }
 };
 
 // The registered studies, in the order their results are written.
 const std::vector<const Study*>& studies();
 // Adds a study after the kernel's own (an experiment kind defined outside
-// run/studies/, e.g. by a test); its payload is Json. Fails on a taken name.
+// run/studies/, e.g. by a test). Fails on a taken name.
 void registerStudy(const Study& study);
+// Every registered study's database tables, in order.
+db::ResultTables studyTables();
 // Fails naming `where` (a plan or part file) and the known studies when none has that name.
 const Study& studyNamed(const std::string& name, const std::string& where = "internal");
 

@@ -10,6 +10,9 @@
 
 namespace advpr {
 
+// A part's result member by member (the samples packed: millions of them).
+ADVPR_JSON_FIELDS(AblationResult, descriptors, groups, fractions, samples)
+
 namespace {
 
 // Every ablation sample is an attacked match (an incremental re-score over
@@ -138,18 +141,11 @@ class AttackAblationStudy final : public StudyOf<AblationResult> {
   std::vector<std::string> resultFiles() const override {  // writeAblationResults
     return {"ablation.csv", "ablation_summary.csv", "ablation.md"};
   }
-
-  Json toJson(const AblationResult& a) const override {
-    return Json{{"descriptors", a.descriptors}, {"groups", a.groups}, {"fractions", bytesOf(a.fractions)},
-                {"samples", bytesOf(a.samples)}};
-  }
-  AblationResult fromJson(const Json& j, const std::filesystem::path& file) const override {
-    AblationResult a;
-    a.descriptors = j.at("descriptors").get<std::vector<std::string>>();
-    a.groups = j.at("groups").get<std::vector<std::string>>();
-    a.fractions = valuesOf<double>(j.at("fractions"), file);
-    a.samples = valuesOf<AblationSample>(j.at("samples"), file);
-    return a;
+  db::ResultTables databaseTables() const override {
+    using db::Field;
+    return {{"ablation_summary.csv", "ablation", "ablation",
+             {{"descriptor", Field::Text}, {"attack", Field::Text}, {"fraction", Field::Share}, {"metric", Field::Key},
+              {"value", Field::Number}}}};
   }
 };
 

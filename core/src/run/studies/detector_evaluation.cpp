@@ -18,6 +18,8 @@ ADVPR_JSON_FIELDS(RocPoint, threshold, fpr, tpr)
 ADVPR_JSON_FIELDS(OperatingPoint, target_fpr, threshold, tpr, tpr_low, tpr_high, fpr, fpr_low, fpr_high)
 ADVPR_JSON_FIELDS(DetectionGroup, descriptor, detector, attack, fraction, table_row, share_row, auc, auc_low, auc_high,
                   pr_auc, pr_auc_low, pr_auc_high, clean_examples, attacked_examples, roc, points)
+ADVPR_JSON_FIELDS(DetectorEvaluationResult, dataset, protocol, evaluation_queries, tuning_queries, fractions, target_fpr,
+                  descriptors, detectors, attacks, scores, groups)
 
 namespace {
 
@@ -83,6 +85,13 @@ class DetectorEvaluationStudy final : public StudyOf<DetectorEvaluationResult> {
   std::vector<std::string> resultFiles() const override {  // writeDetectorEvaluation
     return {"detector_scores.csv", "roc.csv", "detector_evaluation.csv", "detector_evaluation.md"};
   }
+  db::ResultTables databaseTables() const override {
+    using db::Field;
+    return {{"detector_evaluation.csv", "evaluation", "evaluation",
+             {{"descriptor", Field::Text}, {"detector", Field::Text}, {"attack", Field::Text}, {"fraction", Field::Share},
+              {"metric", Field::Key}, {"value", Field::Number}}}};
+  }
+
 
   Json shape(const Manifest&, std::size_t) const override { return Json::object(); }
 
@@ -101,28 +110,6 @@ class DetectorEvaluationStudy final : public StudyOf<DetectorEvaluationResult> {
         return fmt::format("group {} has {} operating points for {} target FPRs", g.attack, g.points.size(),
                            r.target_fpr.size());
     return r.groups.empty() ? "it holds no detector groups" : "";
-  }
-
-  Json toJson(const DetectorEvaluationResult& r) const override {
-    return Json{{"dataset", r.dataset}, {"protocol", r.protocol}, {"evaluation_queries", r.evaluation_queries},
-                {"tuning_queries", r.tuning_queries}, {"fractions", r.fractions}, {"target_fpr", r.target_fpr},
-                {"descriptors", r.descriptors}, {"detectors", r.detectors}, {"attacks", r.attacks},
-                {"scores", bytesOf(r.scores)}, {"groups", r.groups}};
-  }
-  DetectorEvaluationResult fromJson(const Json& j, const std::filesystem::path& file) const override {
-    DetectorEvaluationResult r;
-    r.dataset = j.at("dataset").get<std::string>();
-    r.protocol = j.at("protocol").get<std::string>();
-    r.evaluation_queries = j.at("evaluation_queries").get<std::uint64_t>();
-    r.tuning_queries = j.at("tuning_queries").get<std::uint64_t>();
-    r.fractions = j.at("fractions").get<std::vector<double>>();
-    r.target_fpr = j.at("target_fpr").get<std::vector<double>>();
-    for (auto [key, field] : {std::pair{"descriptors", &r.descriptors}, {"detectors", &r.detectors},
-                              {"attacks", &r.attacks}})
-      *field = j.at(key).get<std::vector<std::string>>();
-    r.scores = valuesOf<DetectorScore>(j.at("scores"), file);
-    r.groups = j.at("groups").get<std::vector<DetectionGroup>>();
-    return r;
   }
 };
 

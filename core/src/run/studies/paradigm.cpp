@@ -2,6 +2,7 @@
 // Trials are cut into blocks per descriptor, each one loop call and one
 // part; the merge concatenates every cell's trials in trial order.
 #include "run/study.hpp"
+#include "run/studies/paradigm_part.hpp"
 
 #include "loop/detector_stage.hpp"
 #include "loop/stream_keys.hpp"
@@ -126,36 +127,6 @@ void addMatchedSimulations(const Registry& registry, const Manifest& m, const Pa
     for (std::size_t d = 0; d < result.descriptors.size(); ++d)
       result.cells[d].insert(result.cells[d].begin() + static_cast<long>(at), extra.cells[d][j]);
   }
-}
-
-Json cellJson(const CellResult& cell) {
-  Json trials = Json::array();
-  for (const auto& properties : cell.trials) {
-    Json keys = Json::array();
-    std::vector<double> numbers;
-    for (const auto& [k, v] : properties) {
-      keys.push_back(k);
-      numbers.push_back(v);
-    }
-    trials.push_back(Json{{"keys", keys}, {"values", bytesOf(numbers)}});
-  }
-  std::vector<std::uint64_t> steps(cell.trial_steps.begin(), cell.trial_steps.end());
-  return Json{{"trials", trials}, {"errors", bytesOf(cell.errors)}, {"trial_steps", bytesOf(steps)}};
-}
-
-CellResult cellFrom(const Json& j, const std::filesystem::path& file) {
-  CellResult cell;
-  for (const auto& t : j.at("trials")) {
-    const auto keys = t.at("keys").get<std::vector<std::string>>();
-    const auto values = valuesOf<double>(t.at("values"), file);
-    if (keys.size() != values.size()) fail("{}: a trial has {} keys and {} values", file.string(), keys.size(), values.size());
-    Properties p;
-    for (std::size_t k = 0; k < keys.size(); ++k) p.emplace_back(keys[k], values[k]);
-    cell.trials.push_back(std::move(p));
-  }
-  cell.errors = valuesOf<float>(j.at("errors"), file);
-  for (auto s : valuesOf<std::uint64_t>(j.at("trial_steps"), file)) cell.trial_steps.push_back(static_cast<std::size_t>(s));
-  return cell;
 }
 
 // The property `key` of one trial; NaN when absent.
@@ -295,21 +266,44 @@ class ParadigmStudy final : public StudyOf<ParadigmPart> {
   std::vector<std::string> resultFiles() const override {  // writeParadigmResults
     return {"results.json", "summary.csv", "trials.csv", "table2.csv", "table2.md", "lov_curve.csv"};
   }
-
-  Json toJson(const ParadigmPart& p) const override {
-    Json cells = Json::array();
-    for (const auto& c : p.cells) cells.push_back(cellJson(c));
-    return Json{{"methods", p.methods}, {"cells", cells}};
-  }
-  ParadigmPart fromJson(const Json& j, const std::filesystem::path& file) const override {
-    ParadigmPart p;
-    p.methods = j.at("methods").get<std::vector<std::string>>();
-    for (const auto& c : j.at("cells")) p.cells.push_back(cellFrom(c, file));
-    return p;
+  db::ResultTables databaseTables() const override {
+    using db::Field;
+    return {{"summary.csv", "metrics", "summary",
+             {{"descriptor", Field::Text}, {"method", Field::Text}, {"metric", Field::Metric}, {"value", Field::Number}}},
+            {"trials.csv", "trials", "trials",
+             {{"descriptor", Field::Text}, {"method", Field::Text}, {"trial", Field::Integer}, {"metric", Field::Metric},
+              {"value", Field::Number}}}};
   }
 };
 
 }  // namespace
+
+void to_json(Json& j, const CellResult& cell) {
+  Json trials = Json::array();
+  for (const auto& properties : cell.trials) {
+    std::vector<std::string> keys;
+    PackedArray<double> values;
+    for (const auto& [k, v] : properties) {
+      keys.push_back(k);
+      values.push_back(v);
+    }
+    trials.push_back(Json{{"keys", keys}, {"values", values}});
+  }
+  j = Json{{"trials", trials}, {"errors", cell.errors}, {"trial_steps", cell.trial_steps}};
+}
+
+void from_json(const Json& j, CellResult& cell) {
+  for (const auto& t : j.at("trials")) {
+    const auto keys = t.at("keys").get<std::vector<std::string>>();
+    const auto values = t.at("values").get<PackedArray<double>>();
+    if (keys.size() != values.size()) fail("a trial has {} keys and {} values", keys.size(), values.size());
+    Properties p;
+    for (std::size_t k = 0; k < keys.size(); ++k) p.emplace_back(keys[k], values[k]);
+    cell.trials.push_back(std::move(p));
+  }
+  j.at("errors").get_to(cell.errors);
+  j.at("trial_steps").get_to(cell.trial_steps);
+}
 
 const Study& paradigmStudy() {
   static const ParadigmStudy study;

@@ -25,6 +25,13 @@ void registerStudy(const Study& study) {
   registered().push_back(&study);
 }
 
+db::ResultTables studyTables() {
+  db::ResultTables out;
+  for (const Study* s : studies())
+    for (auto& table : s->databaseTables()) out.push_back(std::move(table));
+  return out;
+}
+
 const Study& studyNamed(const std::string& name, const std::string& where) {
   const auto& all = studies();
   const auto it = std::find_if(all.begin(), all.end(), [&](const Study* s) { return name == s->name(); });
