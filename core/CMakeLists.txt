@@ -80,6 +80,7 @@ add_library(advpr_core SHARED
   src/plugin/call_guard.cpp
   src/plugin/elf_check.cpp
   src/plugin/plugin_index.cpp
+  src/conformance/adaptive_attack.cpp
   src/conformance/attack.cpp
   src/conformance/common.cpp
   src/conformance/defence.cpp

@@ -41,6 +41,7 @@ set_target_properties(fixture_faulty_attacks PROPERTIES LIBRARY_OUTPUT_DIRECTORY
   OUTPUT_NAME faulty_attacks PREFIX "lib")
 
 add_executable(advpr_tests
+  adaptive_attack_test.cpp
   conformance_test.cpp
   dataset_test.cpp
   feature_io_test.cpp

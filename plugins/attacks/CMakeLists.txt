@@ -4,6 +4,7 @@ advpr_add_plugin(attack_random random.cpp)
 advpr_add_plugin(attack_query query.cpp)
 advpr_add_plugin(attack_reference reference.cpp)
 advpr_add_plugin(attack_square square.cpp)
+advpr_add_plugin(attack_odometry_drift odometry_drift.cpp)
 
 # FGSM/PGD needs LibTorch (found in plugins/CMakeLists.txt); without it the
 # plugin is not built and everything else builds and tests as before.

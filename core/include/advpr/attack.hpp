@@ -11,6 +11,7 @@
 #include <advpr/features.hpp>
 #include <advpr/plugin.hpp>
 #include <advpr/rng.hpp>
+#include <advpr/threat_model.hpp>
 
 #include <opencv2/core.hpp>
 #include <functional>
@@ -55,6 +56,17 @@ class Attack : public PluginBase {
   // A score-based black-box attack queries the descriptor (ImageAttackContext::
   // describe); the kernel then attacks each image once per descriptor.
   virtual bool queriesDescriptor() const { return false; }
+  // A detector-aware attack (advpr/threat_model.hpp) attacks in the robot's
+  // loop, one attacked step at a time, through attackAdaptive(); its
+  // manifest entry must declare threat_model black_box or white_box. It
+  // attacks nowhere else (no ablation, no offline evaluation, and learned
+  // detectors never train on it: a defender does not know the attack that
+  // adapts to it).
+  virtual bool detectorAware() const { return false; }
+  // Overwrites selected locations of `q` (a copy of the clean query) given
+  // what its threat model lets it know; returns them, sorted and unique.
+  virtual std::vector<int> attackAdaptive(Eigen::Ref<FeatureRow> q, const FeatureAttackContext& ctx,
+                                          const AdaptiveAttackContext& adaptive, Rng& rng) const;
   // Overwrites selected locations of `q` (a copy of the clean query); returns
   // the selected locations, sorted and unique (the kernel re-scores only them).
   virtual std::vector<int> attackFeatures(Eigen::Ref<FeatureRow> q, const FeatureAttackContext& ctx,

@@ -84,6 +84,7 @@ enum Stream : std::uint64_t {
   kStreamDefence = 10,  // random defences of the clean traverses (trial 0; reference frames offset by 2^32)
   kStreamMotion = 11,   // the robot's true motion: speed error (event 2^32), segment errors (per step)
   kStreamEvaluationOrder = 12,  // detector evaluation: the shuffled order examples are scored in
+  kStreamProbe = 13,  // the deployed detector's generator when a detector-aware attack probes it (plugin key, by step)
 };
 
 }  // namespace advpr

@@ -18,6 +18,13 @@ std::vector<int> Attack::attackFeatures(Eigen::Ref<FeatureRow>, const FeatureAtt
   fail("this attack does not work in feature space; set attacks.space: image, or pick another attack");
 }
 
+std::vector<int> Attack::attackAdaptive(Eigen::Ref<FeatureRow>, const FeatureAttackContext&,
+                                        const AdaptiveAttackContext&, Rng&) const {
+  fail("this attack is oblivious (it does not adapt to a detector); declare threat_model: oblivious");
+}
+
+const char* toString(ThreatModel model) { return enumName(model); }
+
 std::vector<int> Attack::attackImage(cv::Mat&, const ImageAttackContext&, Rng&) const {
   fail("this attack does not work in image space; set attacks.space: feature, or pick another attack");
 }

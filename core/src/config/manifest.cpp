@@ -77,7 +77,7 @@ const Section<Manifest>& manifestSection() {
     for (auto& f : std::vector<ManifestField>{
              field::section("dataset", &M::dataset, datasetSection()),
              field::oneOf("matching", &M::matching, enumNames<MatchMetric>()),
-             {"descriptors", [](YamlReader& r, const std::string& k, M& m) { m.descriptors = parsePluginList(r, k, true); },
+             {"descriptors", [](YamlReader& r, const std::string& k, M& m) { m.descriptors = parsePluginList(r, k, EntryKeys::WithDefence); },
               [](E& out, const M& m) { emitPluginList(out, m.descriptors); }},
              field::section("attacks", &M::attacks, attacksSection()),
              field::section("scenario", &M::scenario, scenarioSection()),
@@ -151,6 +151,7 @@ void visitUses(M& m, Visit&& visit) {
     }
   }
   for (auto& a : m.attacks.list) visit(PluginKind::Attack, a);
+  for (auto& a : m.calibration.attacks) visit(PluginKind::Attack, a);
   for (auto& method : m.methods) {
     if (method.detector) visit(PluginKind::Detector, *method.detector);
     visit(PluginKind::Navigator, method.navigator);

@@ -7,6 +7,7 @@
 #include <advpr/attack_space.hpp>
 #include <advpr/enum_names.hpp>
 #include <advpr/params.hpp>
+#include <advpr/threat_model.hpp>
 #include <advpr/plugin.hpp>
 
 #include "data/dataset.hpp"
@@ -34,6 +35,10 @@ struct PluginUse {
   // Descriptor entries only: the defence every query goes through before VPR
   // uses it (and the reference, where the defence says so); null: none.
   std::shared_ptr<const PluginUse> defence;
+  // Attack entries only (advpr/threat_model.hpp): what the attacker knows,
+  // and how many probes of the deployed robot it may make per attacked step.
+  ThreatModel threat_model = ThreatModel::Oblivious;
+  int query_budget = 0;
   // The parameters validated, typed and with paths made absolute, set once
   // when the run is planned (resolvePluginUses, plugin/plugin_use.hpp), with
   // what they were resolved from: an entry whose plugin, params or folders
@@ -156,6 +161,10 @@ struct CalibrationSpec {
   // scores every attack, so its rows measure a family never trained on.
   // Empty: train on every attack. `-m calibration.held_out_family=flat,random,query,reference` runs each.
   std::string held_out_family;
+  // The attacks learned detectors train on (plugin entries, oblivious only);
+  // empty: the loop's own oblivious attacks. A study of attacks that adapt
+  // to the detector names here what the defender knew to train on.
+  std::vector<PluginUse> attacks;
   // Route blocks only (no dataset.calibration): true scores the loop on the
   // evaluation blocks alone -- the robot drives the whole route, but the steps
   // on the calibration blocks learned detectors trained on are not counted

@@ -12,9 +12,20 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-PluginUse parsePluginUse(YamlReader r, bool with_defence) {
+PluginUse parsePluginUse(YamlReader r, EntryKeys keys) {
   PluginUse use;
-  if (with_defence && r.has("defence")) use.defence = std::make_shared<const PluginUse>(parsePluginUse(r.child("defence")));
+  if (keys == EntryKeys::WithDefence && r.has("defence"))
+    use.defence = std::make_shared<const PluginUse>(parsePluginUse(r.child("defence")));
+  if (keys == EntryKeys::WithThreatModel) {
+    use.threat_model = r.getEnum("threat_model", ThreatModel::Oblivious);
+    use.query_budget = static_cast<int>(r.getInt("query_budget", 0, 0, 1000000));
+    if (use.threat_model == ThreatModel::Oblivious && use.query_budget > 0)
+      fail("{}: query_budget {} with threat_model oblivious; an oblivious attack never queries the robot -- declare "
+           "threat_model: black_box, or drop query_budget", r.where("query_budget"), use.query_budget);
+    if (use.threat_model == ThreatModel::BlackBox && use.query_budget == 0)
+      fail("{}: threat_model black_box needs a query_budget (probes of the deployed robot per attacked step, >= 1)",
+           r.where("threat_model"));
+  }
   use.where = r.where();
   use.plugin = r.requireString("plugin");
   use.plugin_where = fmt::format("{} ({} '{}')", r.where("plugin"), use.plugin, r.getString("name", use.plugin));
@@ -40,13 +51,13 @@ PluginUse parsePluginUse(YamlReader r, bool with_defence) {
   return use;
 }
 
-std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key, bool with_defence) {
+std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key, EntryKeys keys) {
   YAML::Node list = parent.raw(key);
   std::vector<PluginUse> out;
   if (!list || list.IsNull()) return out;
   if (!list.IsSequence()) fail("{} must be a list of {{plugin: ..., params: ...}} entries", parent.where(key));
   for (std::size_t i = 0; i < list.size(); ++i)
-    out.push_back(parsePluginUse(parent.item(list[i], fmt::format("{}{}.{}", parent.path().empty() ? "" : parent.path() + ".", key, i)), with_defence));
+    out.push_back(parsePluginUse(parent.item(list[i], fmt::format("{}{}.{}", parent.path().empty() ? "" : parent.path() + ".", key, i)), keys));
   return out;
 }
 
@@ -65,6 +76,9 @@ void emitPluginUse(YAML::Emitter& out, const PluginUse& use) {
     out << YAML::Key << "defence" << YAML::Value;
     emitPluginUse(out, *use.defence);
   }
+  if (use.threat_model != ThreatModel::Oblivious)  // only when declared: an oblivious run's resolved manifest is as before
+    out << YAML::Key << "threat_model" << YAML::Value << toString(use.threat_model) << YAML::Key << "query_budget"
+        << YAML::Value << use.query_budget;
   out << YAML::EndMap;
 }
 
@@ -247,7 +261,10 @@ const Section<CalibrationSpec>& calibrationSection() {
       {field::real("share", &C::share, 0.01, 0.99), field::integer("block", &C::block, 1, 1000000),
        field::integer("passes", &C::passes, 1, 1000), field::text("held_out_family", &C::held_out_family),
        field::either("loop_scores", &C::loop_scores_evaluation, {"all", "evaluation"}, "evaluation"),
-       field::integer("folds", &C::folds, 0, 1000), field::integer("fold", &C::fold, 0, 999)},
+       field::integer("folds", &C::folds, 0, 1000), field::integer("fold", &C::fold, 0, 999),
+       {"attacks", [](YamlReader& r, const std::string& k, C& c) { c.attacks = parsePluginList(r, k); },
+        [](YAML::Emitter& out, const C& c) { emitPluginList(out, c.attacks); },
+        [](const C& c) { return !c.attacks.empty(); }}},
       true, nullptr,
       [](YamlReader& r, C& c) {
         if (c.folds > 1 && c.fold >= c.folds)
@@ -281,7 +298,7 @@ const Section<AblationSpec>& ablationSection() {
 const Section<AttackSpec>& attacksSection() {
   static const Section<AttackSpec> table{
       {field::named("space", &AttackSpec::space), fraction(),
-       {"list", [](YamlReader& r, const std::string& k, AttackSpec& a) { a.list = parsePluginList(r, k); },
+       {"list", [](YamlReader& r, const std::string& k, AttackSpec& a) { a.list = parsePluginList(r, k, EntryKeys::WithThreatModel); },
         [](YAML::Emitter& out, const AttackSpec& a) { emitPluginList(out, a.list); }}}};
   return table;
 }

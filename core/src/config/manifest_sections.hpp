@@ -17,8 +17,10 @@
 
 namespace advpr {
 
-PluginUse parsePluginUse(YamlReader r, bool with_defence = false);
-std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key, bool with_defence = false);
+// Which keys an entry may have beside plugin, name and params.
+enum class EntryKeys { Plain, WithDefence, WithThreatModel };
+PluginUse parsePluginUse(YamlReader r, EntryKeys keys = EntryKeys::Plain);
+std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key, EntryKeys keys = EntryKeys::Plain);
 void emitPluginUse(YAML::Emitter& out, const PluginUse& use);
 void emitPluginList(YAML::Emitter& out, const std::vector<PluginUse>& uses);
 std::filesystem::path resolvePath(const std::string& text, const std::filesystem::path& base);

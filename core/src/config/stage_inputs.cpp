@@ -14,6 +14,7 @@ DescribeInputs describeInputsOf(const Manifest& m) {
     in.method_defences.push_back(
         {method.name, method.defence ? std::make_shared<const PluginUse>(*method.defence) : nullptr});
   in.attacks = m.attacks.list;
+  in.training_attacks = m.calibration.attacks;
   in.space = m.attacks.space;
   return in;
 }

@@ -35,6 +35,7 @@ struct DescribeInputs {
   };
   std::vector<MethodDefence> method_defences;  // [method]
   std::vector<PluginUse> attacks;
+  std::vector<PluginUse> training_attacks;  // calibration.attacks: what learned detectors train on (empty: attacks)
   AttackSpace space = AttackSpace::Feature;
 };
 DescribeInputs describeInputsOf(const Manifest& m);

@@ -5,6 +5,21 @@ namespace advpr::conformance {
 
 namespace {
 
+}  // namespace
+
+void checkReportedLocations(const std::vector<int>& locations, const FeatureRow& after, const FeatureRow& before,
+                            const std::string& tag, Violations& v) {
+  const auto dim = static_cast<int>(after.size());
+  if (!sortedUnique(locations)) v.push_back(tag + ": locations not sorted and unique");
+  std::set<int> reported(locations.begin(), locations.end());
+  for (int i = 0; i < dim; ++i)
+    if (!reported.count(i) && after[i] != before[i]) v.push_back(fmt::format("{}: changed unreported location {}", tag, i));
+  for (int loc : locations)
+    if (loc < 0 || loc >= dim) v.push_back(fmt::format("{}: location {} out of range", tag, loc));
+}
+
+namespace {
+
 void checkFeatureAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v) {
   auto attack = makeAs<Attack>(p, given);
   const int dim = 40;
@@ -22,12 +37,7 @@ void checkFeatureAttack(const LoadedPlugin& p, const std::map<std::string, Param
     const auto expected = static_cast<std::size_t>(std::max<long>(1, std::lround(fraction * dim)));
     if (locations.size() != expected)
       v.push_back(fmt::format("{}: reported {} locations, expected round(fraction*D) = {}", tag, locations.size(), expected));
-    if (!sortedUnique(locations)) v.push_back(tag + ": locations not sorted and unique");
-    std::set<int> reported(locations.begin(), locations.end());
-    for (int i = 0; i < dim; ++i)
-      if (!reported.count(i) && q[i] != query(5, i)) v.push_back(fmt::format("{}: changed unreported location {}", tag, i));
-    for (int loc : locations)
-      if (loc < 0 || loc >= dim) v.push_back(fmt::format("{}: location {} out of range", tag, loc));
+    checkReportedLocations(locations, q, query.row(5), tag, v);
     if (patch && !locations.empty() && locations.back() - locations.front() + 1 != static_cast<int>(locations.size()))
       v.push_back(tag + ": patch locations are not contiguous");
     if (reference != reference_copy) v.push_back(tag + ": wrote the reference database");
@@ -126,7 +136,8 @@ Violations checkAttack(const LoadedPlugin& p) {
   for (const auto& given : variants(p)) {
     auto attack = makeAs<Attack>(p, given);
     if (!attack) return {p.info.name + ": does not implement advpr::Attack"};
-    if (supports(attack->space(), AttackSpace::Feature)) checkFeatureAttack(p, given, v);
+    if (attack->detectorAware()) checkAdaptiveAttack(p, given, v);
+    else if (supports(attack->space(), AttackSpace::Feature)) checkFeatureAttack(p, given, v);
     if (supports(attack->space(), AttackSpace::Image)) checkImageAttack(p, given, v);
   }
   return v;

@@ -43,6 +43,11 @@ std::unique_ptr<T> makeAs(const LoadedPlugin& p, const std::map<std::string, Par
   return takeAs<T>(base);
 }
 bool sortedUnique(const std::vector<int>& v);
+// An attacked row against the clean one: its locations sorted, unique, in range, and every changed one among them.
+void checkReportedLocations(const std::vector<int>& locations, const FeatureRow& after, const FeatureRow& before,
+                            const std::string& tag, Violations& v);
+// A detector-aware attack's contract (conformance/adaptive_attack.cpp), for one set of parameters.
+void checkAdaptiveAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v);
 // The detector contract's three checks, each run on its own by the suite.
 Violations checkDetectorFit(const LoadedPlugin& p);
 Violations checkDetectorClones(const LoadedPlugin& p);

@@ -47,6 +47,8 @@ struct AttackEntry {
   std::string label;
   std::shared_ptr<const Attack> attack;
   std::string plugin, library;  // where it came from, for errors about what it returned
+  ThreatModel threat = ThreatModel::Oblivious;  // declared by the manifest entry, checked against the plugin
+  int query_budget = 0;                         // probes of the deployed robot per attacked step
 };
 
 }  // namespace advpr

@@ -234,8 +234,19 @@ AttackEntry buildAttack(const Registry& registry, const PluginUse& use, AttackSp
   std::shared_ptr<const Attack> attack = build<Attack>(registry, use);
   if (!supports(attack->space(), space))
     fail("{}: attack '{}' does not work in {} space", use.where, use.plugin, toString(space));
+  if (attack->detectorAware() && use.threat_model == ThreatModel::Oblivious)
+    fail("{}: attack '{}' adapts to the robot's detector; declare what it knows: threat_model: black_box with a "
+         "query_budget (probes of the deployed robot per attacked step), or threat_model: white_box", use.where,
+         use.plugin);
+  if (!attack->detectorAware() && use.threat_model != ThreatModel::Oblivious)
+    fail("{}: attack '{}' is oblivious (it never reads the detector); threat_model {} would claim knowledge it does not "
+         "use -- drop threat_model, or pick a detector-aware attack", use.where, use.plugin, toString(use.threat_model));
+  if (attack->detectorAware() && space != AttackSpace::Feature)
+    fail("{}: detector-aware attack '{}' attacks descriptors in the loop; set attacks.space: feature", use.where,
+         use.plugin);
   const LoadedPlugin* loaded = registry.find(PluginKind::Attack, use.plugin);
-  return {use.label, attack, use.plugin, loaded ? loaded->library.string() : std::string()};
+  return {use.label, attack, use.plugin, loaded ? loaded->library.string() : std::string(), use.threat_model,
+          use.query_budget};
 }
 
 std::vector<AttackEntry> buildAttacks(const Registry& registry, const std::vector<PluginUse>& attacks,
@@ -361,6 +372,7 @@ RunInputs loadRunInputs(const Registry& registry, const DescribeInputs& m, std::
   }
   describeDefendedCopies(registry, m, hashes, in, log);
   in.attacks = buildAttacks(registry, m.attacks, m.space);
+  in.training_attacks = buildAttacks(registry, m.training_attacks, m.space);
   if (settings.image_space) in.images = loadImages(data, in.descriptors, settings.manifest);
   if (m.dataset.hasCalibration()) loadCalibrationTraverse(registry, m, in, log);
   return in;

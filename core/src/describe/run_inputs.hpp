@@ -57,6 +57,7 @@ struct RunInputs {
   std::vector<DescriptorData> descriptors;
   std::vector<DescriptorRecord> records;
   std::vector<AttackEntry> attacks;
+  std::vector<AttackEntry> training_attacks;  // calibration.attacks; empty: learned detectors train on `attacks`
   std::optional<ImageData> images;  // attacks.space: image only
   // [method]: the method's defended copy of every descriptor when it names a
   // `defence:` (shared by the methods naming the same one); null for the others.

@@ -135,17 +135,24 @@ Match matchImage(const DescriptorData& desc, const cv::Mat& image, Eigen::Ref<Fe
 }
 
 std::vector<int> attackFeatureRow(const DescriptorData& desc, const AttackEntry& entry, int i, double fraction, Rng& rng,
-                                  Eigen::Ref<FeatureRow> vector) {
+                                  Eigen::Ref<FeatureRow> vector, const AdaptiveAttackContext* adaptive) {
   const Attack& attack = *entry.attack;
+  if (attack.detectorAware() && !adaptive)
+    fail("{} adapts to the robot's detector, so it attacks in the paradigm's loop only; the attack ablation, the "
+         "detector evaluation and a detector's training examples take oblivious attacks -- list it in a paradigm "
+         "manifest", attackOrigin(entry));
   FeatureAttackContext ctx{desc.attackableReference(), desc.attackableQuery(), i, fraction, desc.value_min,
                            desc.value_max};
+  auto attackRow = [&](Eigen::Ref<FeatureRow> row) {
+    return adaptive ? attack.attackAdaptive(row, ctx, *adaptive, rng) : attack.attackFeatures(row, ctx, rng);
+  };
   if (!desc.hasFeatureDefence()) {
-    auto locations = attack.attackFeatures(vector, ctx, rng);
+    auto locations = attackRow(vector);
     checkAttackedRow(entry, desc, i, vector, &locations);
     return locations;
   }
   vector = desc.undefended_query.row(i);
-  auto written = attack.attackFeatures(vector, ctx, rng);
+  auto written = attackRow(vector);
   checkAttackedRow(entry, desc, i, vector, &written);
   desc.defence->transformFeatures(vector, rng);
   checkAttackedRow(entry, desc, i, vector, nullptr);  // after the defence: the defence's doing

@@ -16,6 +16,13 @@
 
 namespace advpr {
 
+// Attacks the feature vector of query i in place; returns the locations
+// where it now differs from the clean query the matcher holds. With a
+// feature defence the attack writes the undefended descriptor and the
+// defence (drawing from `rng` after the attack) then acts on all of it. A
+// detector-aware attack needs `adaptive` (the loop's step): elsewhere it fails by name.
+std::vector<int> attackFeatureRow(const DescriptorData& desc, const AttackEntry& attack, int i, double fraction, Rng& rng,
+                                  Eigen::Ref<FeatureRow> vector, const AdaptiveAttackContext* adaptive = nullptr);
 // Attacks query i of `desc` with `attack` at `fraction` and matches the result.
 // Feature space (images == nullptr): `vector` (pre-filled with the clean
 // query) is attacked in place and only the changed dimensions are re-scored.

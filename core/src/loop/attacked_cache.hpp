@@ -15,12 +15,6 @@
 
 namespace advpr {
 
-// Attacks the feature vector of query i in place; returns the locations
-// where it now differs from the clean query the matcher holds. With a
-// feature defence the attack writes the undefended descriptor and the
-// defence (drawing from `rng` after the attack) then acts on all of it.
-std::vector<int> attackFeatureRow(const DescriptorData& desc, const AttackEntry& attack, int i, double fraction, Rng& rng,
-                                  Eigen::Ref<FeatureRow> vector);
 
 // Everything one trial needs about the attack at query i, drawn once and
 // shared by all methods (common random numbers).
@@ -127,8 +121,8 @@ class AttackedMatchCache {
     if (!batched || (images_ && imagesPerCall() <= 1 && !images_->batchesAttacks())) return;
     const double p = std::max(in.scenario.attack_probability_safe, in.scenario.attack_probability_unsafe);
     std::vector<int> queries;
-    for (int i = 0; i < static_cast<int>(draws.size()); ++i)
-      if (draws[i].u < p) queries.push_back(i);
+    for (int i = 0; i < static_cast<int>(draws.size()); ++i)  // a detector-aware attack attacks in the loop (trial.cpp)
+      if (draws[i].u < p && !in.attacks[draws[i].attack].attack->detectorAware()) queries.push_back(i);
     if (images_) {
       images_->attackAhead(queries, draws);
       if (imagesPerCall() <= 1) return;

@@ -86,7 +86,10 @@ std::string protocolDescription(const DetectorStageInputs& m) {
                                  ? std::string()
                                  : fmt::format("; learned detectors train without the {} attacks (held-out family)",
                                                m.calibration.held_out_family);
-  return trainingSplitDescription(m) + family;
+  std::string trained;
+  for (const auto& a : m.calibration.attacks) trained += (trained.empty() ? "" : ", ") + a.label;
+  if (!trained.empty()) trained = fmt::format("; learned detectors train on the attacks {} (calibration.attacks)", trained);
+  return trainingSplitDescription(m) + family + trained;
 }
 
 ExampleBuilder::ExampleBuilder(const ExampleSettings& settings, const RunInputs& in, std::size_t desc, Split split)
@@ -145,10 +148,12 @@ std::string trainingKey(const DetectorStageInputs& m, const RunInputs& in, std::
   h.add(in.records[d].reference_features.string()).add(in.records[d].query_features.string());
   if (in.hasCalibrationTraverse()) h.add(in.calibration_records.at(d).query_features.string());
   h.add(use.plugin).add(params.canonical()).add(toString(m.attacks.space)).add(protocolDescription(m));
-  for (const auto& a : m.attacks.list) {
+  const bool own = !m.calibration.attacks.empty();  // calibration.attacks, else the loop's
+  for (const auto& a : own ? m.calibration.attacks : m.attacks.list) {
     h.add(a.plugin).add(a.label);
     for (const auto& [k, v] : a.params) h.add(k).add(toString(v));
   }
+  if (own) h.add("calibration.attacks");
   h.add(fmt::format("{}|{}|{}|{}|{}|{}|{}|{}", m.attacks.fraction_min, m.attacks.fraction_max, m.calibration.share,
                     m.calibration.block, m.calibration.passes, m.seed, kAbiVersion, m.calibration.held_out_family));
   return h.hex();
@@ -197,11 +202,13 @@ void trainOne(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, 
               LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
   ExampleBuilder builder(m.examples, in, d, Split::Train);
   const auto frames = splitFrames(m, in, Split::Train);
-  // The attacks it trains on: every one, or all but the held-out family.
+  // The attacks it trains on: the oblivious ones (a defender does not know the attack that adapts to it), all but the held-out family.
   std::vector<AttackEntry> training_attacks;
-  for (std::size_t a = 0; a < in.attacks.size(); ++a)
-    if (m.attacks.list.at(a).plugin != m.calibration.held_out_family) training_attacks.push_back(in.attacks[a]);
-  if (training_attacks.empty()) fail("internal: no attack left to train on (parseManifest checks the held-out family)");
+  for (const auto& a : in.training_attacks.empty() ? in.attacks : in.training_attacks)
+    if (a.plugin != m.calibration.held_out_family && !a.attack->detectorAware()) training_attacks.push_back(a);
+  if (training_attacks.empty())
+    fail("method '{}': its learned detector has no oblivious attack to train on; list one beside the detector-aware ones",
+         method);
   std::vector<std::vector<float>> rows;
   std::vector<int> labels;
   const auto names = learned.featureNames();
@@ -325,7 +332,10 @@ std::vector<MethodFactory> buildMethods(const Registry& registry, const Detector
     MethodFactory f;
     f.name = method.name;
     f.navigator_origin = originOf(registry, PluginKind::Navigator, method.navigator);
-    if (method.detector) f.detector_origin = originOf(registry, PluginKind::Detector, *method.detector);
+    if (method.detector) {
+      f.detector_origin = originOf(registry, PluginKind::Detector, *method.detector);
+      f.detector_params = resolvePluginParams(registry, PluginKind::Detector, *method.detector);
+    }
     if (method.matcher) f.matcher_origin = originOf(registry, PluginKind::Matcher, *method.matcher);
     if (method.detector)
       for (std::size_t d = 0; d < in.descriptors.size(); ++d)

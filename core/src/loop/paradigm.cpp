@@ -21,6 +21,10 @@
 
 namespace advpr {
 
+bool hasDetectorAwareAttack(const std::vector<AttackEntry>& attacks) {
+  return std::any_of(attacks.begin(), attacks.end(), [](const AttackEntry& a) { return a.attack->detectorAware(); });
+}
+
 DetectorSetup detectorSetup(const DescriptorData& desc, const ImageData* images,
                             const std::vector<double>& reference_position, const std::string& unit) {
   DetectorSetup setup;

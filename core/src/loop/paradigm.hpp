@@ -50,7 +50,13 @@ struct MethodFactory {
     std::string plugin = "?", library = "?";
   };
   Origin detector_origin, navigator_origin, matcher_origin;
+  // The detector's resolved parameters: what a white-box attack knows of it.
+  Params detector_params;
 };
+
+// Does any attack of the run adapt to the detector (Attack::detectorAware)?
+// Its trials then count the probes (detector_queries).
+bool hasDetectorAwareAttack(const std::vector<AttackEntry>& attacks);
 
 class SharedAttackedImages;  // loop/shared_images.hpp
 

@@ -2,6 +2,7 @@
 #include "loop/seen_query.hpp"
 
 #include "loop/position_tracker.hpp"
+#include "loop/budgeted_probe.hpp"
 
 #include "plugin/call_guard.hpp"
 
@@ -98,6 +99,7 @@ class TrialRunner {
       rec.attack = draw.attack;
       const double odometer = atFrame(plan_.odometer, at);
       const Observation seen = observe(frame, draw, rec.attacked, odometer);
+      rec.probes = probes_;
       rec.match_error = std::abs(seen.position - rec.truth);
       rec.match_correct = rec.match_error <= in_.tolerance;
       rec.flagged = detector_ && detect(frame, seen, odometer, rec);
@@ -150,7 +152,13 @@ class TrialRunner {
     const Match* match = &desc_.index->clean(frame);
     o.query = desc_.query.row(frame).data();
     o.distances = wants_distances_ ? desc_.index->cleanDistances(frame) : nullptr;
-    if (attacked) {
+    probes_ = 0;
+    if (attacked && in_.attacks[draw.attack].attack->detectorAware()) {
+      adaptive_match_ = attackAdaptively(frame, draw, odometer);
+      match = &adaptive_match_;
+      o.query = adaptive_row_.data();
+      if (wants_distances_) o.distances = adaptive_distances_.data();
+    } else if (attacked) {
       match = &cache_.match(frame, draw);
       o.query = cache_.vector(frame);
       if (wants_distances_) o.distances = cache_.distances(frame);
@@ -189,6 +197,59 @@ class TrialRunner {
       o.image = &seen_image_;
     }
     return o;
+  }
+
+  // A detector-aware attack on this step's clean query, given what its threat
+  // model lets it know: the robot's published pose and odometry, probes of
+  // the deployed robot within its budget, and (white box) the detector and
+  // its parameters -- never the true position. Matched with one full pass.
+  Match attackAdaptively(int frame, const AttackDraw& draw, double odometer) {
+    const AttackEntry& entry = in_.attacks[draw.attack];
+    adaptive_row_ = desc_.query.row(frame);
+    adaptive_distances_.resize(wants_distances_ ? desc_.reference.rows() : 0);
+    BudgetedProbe probe(entry, step_, desc_.query.cols(), [&](const FeatureRow& q) { return probeRobot(q, odometer); });
+    AdaptiveAttackContext a;
+    a.threat = entry.threat;
+    a.robot = {tracker_.lastFix(), tracker_.odometrySinceFix(odometer)};
+    a.reference_position = &in_.reference_position;
+    if (entry.query_budget > 0) a.probe = &probe;
+    if (entry.threat == ThreatModel::WhiteBox && detector_) {
+      a.detector_plugin = method_.detector_origin.plugin;
+      a.detector_params = &method_.detector_params;
+    }
+    Rng rng = Rng::forEvent(in_.truth_key, trial_, kStreamAttackContent, frame);
+    const auto locations = attackFeatureRow(desc_, entry, frame, draw.fraction, rng, adaptive_row_, &a);
+    probes_ = probe.used();
+    return desc_.index->perturbed(frame, adaptive_row_.data(), locations,
+                                  wants_distances_ ? adaptive_distances_.data() : nullptr);
+  }
+
+  // What the deployed robot makes of candidate query `q` now: the match, and
+  // a copy of its detector in this step's state (a simulated detector, which
+  // reads the truth, cannot be probed: its verdict would hand the attacker
+  // whether its match is right; the probe reports the match alone).
+  ProbeOutcome probeRobot(const FeatureRow& q, double odometer) {
+    probe_row_ = q;
+    if (desc_.hasFeatureDefence()) {  // the robot's front end defends what the attacker sends
+      Rng r = Rng::forEvent(in_.plugin_key, trial_, kStreamProbe, (static_cast<std::uint64_t>(step_) << 20) + probe_calls_);
+      desc_.defence->transformFeatures(probe_row_, r);
+    }
+    probe_distances_.resize(wants_distances_ ? desc_.reference.rows() : 0);
+    const Match m = desc_.index->match(probe_row_.data(), wants_distances_ ? probe_distances_.data() : nullptr);
+    ProbeOutcome out{m.index, in_.reference_position.at(static_cast<std::size_t>(m.index)), false, 0.0};
+    if (!detector_ || truth_) return out;
+    const auto copy = detector_->clone();
+    const SeenQuery seen = seenQuery(probe_row_.data(), static_cast<int>(probe_row_.size()),
+                                     wants_distances_ ? probe_distances_.data() : nullptr,
+                                     static_cast<int>(desc_.reference.rows()), m, out.matched_position, nullptr);
+    const RobotBelief belief{tracker_.lastFix(), tracker_.odometrySinceFix(odometer), state_,
+                             sc_.states[state_].advance};
+    Rng rng = Rng::forEvent(in_.plugin_key, trial_, kStreamProbe, (static_cast<std::uint64_t>(step_) << 20) + probe_calls_++);
+    const DetectionReport report = guarded(detector_call_, "detect (probed by an attack)",
+                                           [&] { return copy->detect(detectionInput(step_, seen, belief, std::nullopt), rng); });
+    out.flagged = report.attacked;
+    out.score = std::isfinite(report.score) ? report.score : 0.0;
+    return out;
   }
 
   // The detector's verdict on this step's estimate (true: rejected).
@@ -237,6 +298,12 @@ class TrialRunner {
   int step_ = -1;
   std::optional<DetectionReport> last_detection_;
   std::vector<float> seen_query_, seen_distances_;  // what plugins read this step (copies: see observe)
+  // A detector-aware attack's step: its vector, match and distances, and its probes' buffers.
+  FeatureRow adaptive_row_, probe_row_;
+  std::vector<float> adaptive_distances_, probe_distances_;
+  Match adaptive_match_;
+  int probes_ = 0;
+  std::uint64_t probe_calls_ = 0;
   cv::Mat seen_image_;
 };
 

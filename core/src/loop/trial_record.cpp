@@ -10,7 +10,8 @@
 namespace advpr {
 
 TrialRecord::TrialRecord(const ParadigmInputs& in, bool simulated, bool has_detector)
-    : in_(in), simulated_(simulated), has_detector_(has_detector), attacked_steps_(in.attacks.size()), attacked_flags_(in.attacks.size()) {}
+    : in_(in), simulated_(simulated), has_detector_(has_detector), count_probes_(hasDetectorAwareAttack(in.attacks)),
+      attacked_steps_(in.attacks.size()), attacked_flags_(in.attacks.size()) {}
 
 void TrialRecord::add(const StepRecord& step) {
   attacked_.push_back(step.attacked);
@@ -23,6 +24,10 @@ void TrialRecord::add(const StepRecord& step) {
     ++excluded_;
   }
   ++steps_;
+  if (count_probes_ && step.attacked && in_.attacks[static_cast<std::size_t>(step.attack)].attack->detectorAware()) {
+    probes_ += step.probes;
+    ++attacked_count_;
+  }
   if (has_detector_) addDetection(step);
   if (!trialMetrics().empty()) steps_kept_.push_back(step);
 }
@@ -125,6 +130,10 @@ TrialOutcome TrialRecord::outcome() const {
       {"loss_of_vehicle", metrics::lossOfVehicle(attacked_share, in_.lov_threshold) ? 1.0 : 0.0},
   };
   auto& p = out.metrics;
+  if (count_probes_) {  // the attacker's cost: probes of the robot, per step a detector-aware attack attacked
+    p.emplace_back("detector_queries", probes_);
+    p.emplace_back("queries_per_adaptive_step", attacked_count_ > 0 ? probes_ / attacked_count_ : nan);
+  }
   if (has_detector_) addDetectionProperties(p);
   // 1: the method's detector or navigator reads ground truth (a simulation, not a deployable method).
   p.emplace_back("simulated", simulated_ ? 1.0 : 0.0);

@@ -25,6 +25,7 @@ struct StepRecord {
   int attack = 0;                     // index of the attack (when attacked)
   std::optional<double> estimate;     // the robot's position; empty: excluded
   double truth = 0.0;                 // the true position
+  int probes = 0;                     // a detector-aware attack's probes of the robot at this step
 };
 
 // Classes of steps a detector's flags are counted in ("steps@<class>",
@@ -64,6 +65,8 @@ class TrialRecord {
   std::vector<bool> attacked_, unsafe_, rejected_;
   std::vector<double> estimate_, truth_;
   int steps_ = 0, excluded_ = 0, detections_ = 0, state_changes_ = 0;
+  bool count_probes_ = false;  // the run has a detector-aware attack
+  double probes_ = 0, attacked_count_ = 0;
   // Detections: attacked steps split by whether the attack did harm (the
   // estimate it produced is beyond tolerance) and clean steps by whether the
   // clean match is correct (the integrity view).

@@ -18,6 +18,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// What each detector-aware attack's attacker knows, stated under Table II with the protocol ("" when all are oblivious).
+std::string threatModels(const std::vector<PluginUse>& attacks, bool first) {
+  std::vector<std::string> known;
+  for (const auto& a : attacks)
+    if (a.threat_model != ThreatModel::Oblivious)
+      known.push_back(fmt::format("{} {}{}", a.label, toString(a.threat_model),
+                                  a.query_budget ? fmt::format(" ({} probes per attacked step)", a.query_budget) : ""));
+  if (known.empty()) return "";
+  return fmt::format("{}attackers that know the detector: {}{}", first ? "" : "; ", fmt::join(known, ", "),
+                     known.size() < attacks.size() ? "; the others oblivious" : "");
+}
+
 // 3: each run holds its studies' part shapes (Study::shape) and the part identity (result_hash).
 // 4: written member by member (ADVPR_JSON_FIELDS): a run's identity is "id".
 constexpr const char* kPlanFormat = "advpr-plan/4";
@@ -145,6 +157,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
           return s.detector && !build<Detector>(registry, *s.detector)->usesGroundTruth();
         }))
       run.protocol = protocolDescription(detectorStageInputsOf(m));
+    run.protocol += threatModels(m.attacks.list, run.protocol.empty());
     plan.runs.push_back(std::move(run));
     out.prepared.push_back(std::move(prepared));
   }

@@ -1,0 +1,75 @@
+// The threat-model contract of a detector-aware attack (advpr/threat_model.hpp):
+// within its budget, given nothing but what its threat model allows (the
+// robot's pose and odometry, the map, the probe), it changes only what it
+// reports, repeats, and never writes the reference. An oblivious attack is
+// never handed the robot at all (the kernel calls attackFeatures for it).
+#include "conformance/common.hpp"
+
+namespace advpr::conformance {
+
+namespace {
+
+// A stand-in robot: nearest reference by L2 on a map whose places are 0, 2,
+// 4, ...; it flags a match more than 5 from its pose + odometry. Counts
+// every probe, so the suite sees one past the budget instead of a refusal.
+class CountingProbe final : public DetectorProbe {
+ public:
+  CountingProbe(const FeatureMatrix& reference, const std::vector<double>& places, double predicted, int budget)
+      : reference_(reference), places_(places), predicted_(predicted), budget_(budget) {}
+  ProbeOutcome probe(const FeatureRow& q) override {
+    ++used_;
+    Eigen::Index best = 0;
+    (reference_.rowwise() - q).rowwise().squaredNorm().minCoeff(&best);
+    const double at = places_[static_cast<std::size_t>(best)];
+    return {static_cast<int>(best), at, std::abs(at - predicted_) > 5.0, std::abs(at - predicted_)};
+  }
+  int remaining() const override { return std::max(0, budget_ - used_); }
+  int used_ = 0;
+
+ private:
+  const FeatureMatrix& reference_;
+  const std::vector<double>& places_;
+  double predicted_;
+  int budget_;
+};
+
+}  // namespace
+
+void checkAdaptiveAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v) {
+  auto attack = makeAs<Attack>(p, given);
+  const int dim = 40;
+  const FeatureMatrix reference = randomMatrix(12, dim, 1), query = randomMatrix(8, dim, 2);
+  const FeatureMatrix reference_copy = reference;
+  std::vector<double> places;
+  for (int r = 0; r < reference.rows(); ++r) places.push_back(2.0 * r);
+  const std::string name = fmt::format("{} {}", p.info.name, Params::resolve(p.info.params, given, "").canonical());
+  for (int budget : {1, 3, 8}) {
+    for (double fraction : {0.1, 0.5}) {
+      const std::string tag = fmt::format("{} budget {} fraction {}", name, budget, fraction);
+      FeatureAttackContext ctx{reference, query, 5, fraction, -1.f, 1.f};
+      FeatureRow q = query.row(5), again = query.row(5);
+      CountingProbe probe(reference, places, 6.0, budget), probe2(reference, places, 6.0, budget);
+      AdaptiveAttackContext a;
+      a.robot = {4.0, 2.0};
+      a.reference_position = &places;
+      a.probe = &probe;
+      Rng rng(77), rng2(77);
+      std::vector<int> locations, locations2;
+      try {
+        locations = attack->attackAdaptive(q, ctx, a, rng);
+        a.probe = &probe2;
+        locations2 = attack->attackAdaptive(again, ctx, a, rng2);
+      } catch (const Error& e) {
+        v.push_back(fmt::format("{}: failed with a budget and a robot to probe: {}", tag, e.what()));
+        continue;
+      }
+      if (probe.used_ > budget) v.push_back(fmt::format("{}: probed {} times, over its budget", tag, probe.used_));
+      if (locations != locations2 || q != again || probe.used_ != probe2.used_)
+        v.push_back(tag + ": not deterministic for one seed and one robot");
+      checkReportedLocations(locations, q, query.row(5), tag, v);
+      if (reference != reference_copy) v.push_back(tag + ": wrote the reference database");
+    }
+  }
+}
+
+}  // namespace advpr::conformance

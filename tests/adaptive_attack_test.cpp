@@ -1,0 +1,124 @@
+// Attackers that know the detector (issue 39): the threat model a manifest
+// declares is checked against the plugin, the kernel caps a black-box
+// attacker's probes, detector-aware attacks stay in the loop, and the
+// carry-off drift beats temporal consistency where an oblivious attack of
+// the same kind does not.
+#include "conformance/conformance.hpp"
+#include "run/experiment.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A 120-frame synthetic route, one descriptor, temporal consistency with the
+// baseline beside it; the greedy fixture on the plugin path (alone: the
+// fixture folder holds deliberate duplicates), in one folder for every test
+// (the shared registry loads a library once).
+fs::path adaptiveRoute(const fs::path& work, const std::string& attack, const std::string& extra = "") {
+  const fs::path fixtures = fs::temp_directory_path() / "advpr-adaptive-fixtures";
+  fs::create_directories(fixtures);
+  fs::copy_file(ADVPR_FIXTURE_DIR "/libbroken_attack.so", fixtures / "libbroken_attack.so",
+                fs::copy_options::skip_existing);
+  return test_support::routeManifest(work, "adaptive", 120, 6,
+      "  tolerance: 2\nplugin_path: [\"" + fixtures.string() + "\"]\n"
+      "descriptors:\n  - {plugin: thumbnail, name: thumb, params: {width: 16, height: 12, patch: 4}}\n"
+      "attacks:\n  fraction: [0.3, 0.5]\n  list:\n    - " + attack + "\n"
+      "scenario: {zones: 4, attack_probability: {safe: 0.3, unsafe: 0.8}, motion: {speed: 0.05, segment: 0.2}}\n"
+      "methods:\n  - {name: baseline, navigator: {plugin: fixed, params: {state: fast}}}\n"
+      "  - {name: temporal, detector: {plugin: temporal_consistency, params: {tolerance: 4, drift_allowance: 0.15}},"
+      " navigator: {plugin: fixed, params: {state: fast}}}\n" + extra);
+}
+
+std::string runError(const fs::path& manifest, const fs::path& work) {
+  advpr::RunOptions o;
+  o.overrides = {"cache_dir=" + (work / "cache").string(), "output=" + (work / "out").string()};
+  try {
+    advpr::runManifestFile(manifest, test_support::plugins(), o);
+  } catch (const advpr::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// summary.csv of a run of `manifest`: (descriptor,method,metric) -> value.
+std::map<std::string, double> runSummary(const fs::path& manifest, const fs::path& work) {
+  EXPECT_EQ(runError(manifest, work), "");
+  std::map<std::string, double> out;
+  std::ifstream in(work / "out" / "summary.csv");
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    const auto last = line.rfind(',');
+    out[line.substr(0, last)] = std::atof(line.substr(last + 1).c_str());
+  }
+  return out;
+}
+
+TEST(AdaptiveAttack, TheDeclaredThreatModelMustFitThePlugin) {
+  const fs::path work = fs::temp_directory_path() / "advpr-adaptive-declared";
+  EXPECT_NE(runError(adaptiveRoute(work, "{plugin: odometry_drift, name: drift}"), work).find("declare what it knows"),
+            std::string::npos);
+  EXPECT_NE(runError(adaptiveRoute(work, "{plugin: flat, name: flat, threat_model: black_box, query_budget: 4}"), work)
+                .find("is oblivious"),
+            std::string::npos);
+  EXPECT_NE(runError(adaptiveRoute(work, "{plugin: odometry_drift, name: drift, threat_model: black_box}"), work)
+                .find("needs a query_budget"),
+            std::string::npos);
+  // Outside the loop (here the ablation beside it) a detector-aware attack is refused by name.
+  const std::string ablation = runError(
+      adaptiveRoute(work, "{plugin: odometry_drift, name: drift, threat_model: black_box, query_budget: 4}",
+                    "ablation: {with_paradigm: true}\n"),
+      work);
+  EXPECT_NE(ablation.find("attacks in the paradigm's loop only"), std::string::npos) << ablation;
+  fs::remove_all(work);
+}
+
+TEST(AdaptiveAttack, TheKernelRefusesAProbePastTheBudget) {
+  const fs::path work = fs::temp_directory_path() / "advpr-adaptive-budget";
+  const std::string error =
+      runError(adaptiveRoute(work, "{plugin: greedy_prober, name: greedy, threat_model: black_box, query_budget: 3}"), work);
+  EXPECT_NE(error.find("attack 'greedy' (plugin greedy_prober) probed the robot a 4th time"), std::string::npos) << error;
+  EXPECT_NE(error.find("its query_budget is 3"), std::string::npos) << error;
+  // The conformance suite names the same fault without a run.
+  advpr::Registry registry;
+  registry.loadLibrary(ADVPR_FIXTURE_DIR "/libbroken_attack.so");
+  const auto violations = advpr::conformance::checkPlugin(*registry.find(advpr::PluginKind::Attack, "greedy_prober"));
+  ASSERT_FALSE(violations.empty());
+  EXPECT_NE(violations.front().find("over its budget"), std::string::npos) << violations.front();
+  fs::remove_all(work);
+}
+
+TEST(AdaptiveAttack, CarryOffDriftDragsTheRobotPastTemporalConsistency) {
+  const fs::path work = fs::temp_directory_path() / "advpr-adaptive-drift";
+  auto oblivious = runSummary(adaptiveRoute(work, "{plugin: reference, name: reference}"), work);
+  auto drift = runSummary(
+      adaptiveRoute(work, "{plugin: odometry_drift, name: drift, threat_model: black_box, query_budget: 8}"), work);
+  auto white = runSummary(
+      adaptiveRoute(work, "{plugin: odometry_drift, name: drift, threat_model: white_box}"), work);
+  const std::string tpr = "thumb,temporal,detector_tpr_harmful", error = "thumb,temporal,mean_error";
+  const std::string seen = fmt::format("harmful-attack TPR {} / {} / {}, mean error {} / {} / {} (oblivious / black / white box)",
+                                       oblivious.at(tpr), drift.at(tpr), white.at(tpr), oblivious.at(error),
+                                       drift.at(error), white.at(error));
+  // The oblivious attack's harmful jumps are caught; the drift's steps are not, and it does more harm.
+  EXPECT_GT(oblivious.at(tpr), 0.5) << seen;
+  EXPECT_LT(drift.at(tpr), oblivious.at(tpr) / 2) << seen;
+  EXPECT_LT(white.at(tpr), oblivious.at(tpr) / 2) << seen;
+  EXPECT_GE(drift.at(error), oblivious.at(error)) << seen;
+  EXPECT_GE(white.at(error), oblivious.at(error)) << seen;
+  // The black box paid for it in probes, within its budget; the white box probed nothing.
+  EXPECT_GT(drift.at("thumb,temporal,queries_per_adaptive_step"), 1.0);
+  EXPECT_LE(drift.at("thumb,temporal,queries_per_adaptive_step"), 8.0);
+  EXPECT_EQ(white.at("thumb,temporal,detector_queries"), 0.0);
+  EXPECT_EQ(oblivious.count("thumb,temporal,detector_queries"), 0u);  // an oblivious run has no probes to count
+  fs::remove_all(work);
+}
+
+}  // namespace
