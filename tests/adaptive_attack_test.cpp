@@ -5,6 +5,8 @@
 // the same kind does not.
 #include "conformance/conformance.hpp"
 #include "run/experiment.hpp"
+
+#include <advpr/atomic_file.hpp>
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -118,6 +121,30 @@ TEST(AdaptiveAttack, CarryOffDriftDragsTheRobotPastTemporalConsistency) {
   EXPECT_LE(drift.at("thumb,temporal,queries_per_adaptive_step"), 8.0);
   EXPECT_EQ(white.at("thumb,temporal,detector_queries"), 0.0);
   EXPECT_EQ(oblivious.count("thumb,temporal,detector_queries"), 0u);  // an oblivious run has no probes to count
+  fs::remove_all(work);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(AdaptiveAttack, AProbingAttackRepeatsAcrossThreadsAndShards) {
+  const fs::path work = fs::temp_directory_path() / "advpr-adaptive-repeat";
+  const fs::path manifest =
+      adaptiveRoute(work, "{plugin: odometry_drift, name: drift, threat_model: black_box, query_budget: 6}");
+  auto run = [&](const std::string& out, const std::string& threads, std::optional<advpr::ShardSpec> shard) {
+    advpr::RunOptions o;
+    o.overrides = {"cache_dir=" + (work / "cache").string(), "output=" + (work / out).string(), "threads=" + threads};
+    if (shard) o.shard = *shard;
+    advpr::runManifestFile(manifest, test_support::plugins(), o);
+  };
+  run("one", "1", std::nullopt);
+  run("two", "2", std::nullopt);
+  for (int k = 0; k < 2; ++k) run("sharded", "1", advpr::ShardSpec{k, 2});
+  const std::string trials = advpr::readFile(work / "one" / "trials.csv");
+  EXPECT_NE(trials.find(",detector_queries,"), std::string::npos);
+  EXPECT_EQ(advpr::readFile(work / "two" / "trials.csv"), trials);
+  EXPECT_EQ(advpr::readFile(work / "sharded" / "trials.csv"), trials);
   fs::remove_all(work);
 }
 

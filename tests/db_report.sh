@@ -55,9 +55,26 @@ grep -q "not an SQLite database or is damaged" "$work/bad.txt" || { cat "$work/b
 if "$advpr" db add "$work/default" --db "$work/other.sqlite" > "$work/bad.txt" 2>&1; then fail "a foreign SQLite file was used"; fi
 grep -q "not an advpr results database (it has no meta table" "$work/bad.txt" || { cat "$work/bad.txt"; fail "foreign file message"; }
 
+# A real detector against an oblivious and a detector-aware attacker: the page ranks it by its worst case (issue 39).
+for attack in copy drift; do
+  entry="{plugin: reference, name: copy}"
+  [ "$attack" = drift ] && entry="{plugin: odometry_drift, name: drift, threat_model: black_box, query_budget: 4}"
+  cat > "$work/adaptive-$attack.yaml" <<EOF
+name: adaptive-$attack
+base: [$src/experiments/default.yaml]
+trials: 4
+ablation: {with_paradigm: false}
+attacks: {list: [$entry]}
+methods: [{name: temporal, detector: {plugin: temporal_consistency}, navigator: {plugin: fixed, params: {state: fast}}}]
+EOF
+  "$advpr" run "$work/adaptive-$attack.yaml" output="$work/adaptive-$attack" "${common[@]}" --db="$db" > /dev/null 2>&1 \
+    || fail "adaptive run ($attack)"
+done
+
 # The comparison page, in headless Chromium.
 "$advpr" db report "$work/page/comparison.html" --db "$db" > /dev/null || fail "db report"
-for text in "Detectors outside the loop" "Methods in the loop" "Table II of each paradigm run" "detector-evaluation-default"; do
+for text in "Detectors outside the loop" "Methods in the loop" "Table II of each paradigm run" "detector-evaluation-default" \
+            "against their strongest attacker" "drift (black_box)" "copy (oblivious)"; do
   grep -q "$text" "$work/page/comparison.html" || fail "the page has no '$text'"
 done
 browser=$(command -v chromium || command -v chromium-browser || true)

@@ -14,6 +14,7 @@ its run's report. Only the standard library: sqlite3 and html.
 import html
 import math
 import os
+import re
 import sqlite3
 import sys
 
@@ -207,6 +208,65 @@ def loop_leaderboard(db, runs, out_dir):
                   ["dataset", "descriptor", "method", "run"]))
 
 
+def attackers_of(run):
+    """A run's attacks as "name (threat model)", read from its resolved manifest's top-level attacks list."""
+    text = run.get("resolved_manifest") or ""
+    block = re.search(r"(?m)^attacks:\n((?:[ \t]+.*\n?)*)", text)
+    names = []
+    for entry in re.split(r"(?m)^\s*- plugin: ", block.group(1) if block else "")[1:]:
+        name = re.search(r"(?m)^\s*name: (.+)$", entry)
+        threat = re.search(r"(?m)^\s*threat_model: (\w+)$", entry)
+        names.append(f"{name.group(1).strip() if name else '?'} ({threat.group(1) if threat else 'oblivious'})")
+    return ", ".join(names) or "?"
+
+
+def worst_case(db, runs, out_dir):
+    """Each real detector's worst case over the attackers it met in the loop: the run where it ended farthest off."""
+    errors, rates = {}, {}
+    for run_id, descriptor, method, value in db.execute(
+            "SELECT run_id, descriptor, method, value FROM metrics WHERE attack = '' AND metric = 'mean_error'"):
+        errors[(run_id, descriptor, method)] = value
+    for run_id, descriptor, method, metric, value in db.execute(
+            "SELECT run_id, descriptor, method, metric, value FROM metrics WHERE attack = '' AND metric IN "
+            "('simulated', 'detector_tpr_harmful', 'detector_tpr')"):
+        rates.setdefault((run_id, descriptor, method), {})[metric] = value
+    # The runs of one manifest (its seeds and other sweep points) are pooled: one attacker, its mean over them.
+    pooled = {}
+    for (run_id, descriptor, method), error in errors.items():
+        r = rates.get((run_id, descriptor, method), {})
+        if error is None or "detector_tpr" not in r or r.get("simulated"):
+            continue  # no detector, or a simulated one (it reads the truth: no attacker can adapt to it)
+        key = (runs[run_id]["dataset"], descriptor, method, runs[run_id]["name"])
+        pooled.setdefault(key, []).append((error, r.get("detector_tpr_harmful"), run_id))
+    cases = {}
+    for (dataset, descriptor, method, _), seen in pooled.items():
+        harmful = [h for _, h, _ in seen if h is not None]
+        cases.setdefault((dataset, descriptor, method), []).append(
+            (sum(e for e, _, _ in seen) / len(seen), {"detector_tpr_harmful": sum(harmful) / len(harmful) if harmful
+                                                      else None}, seen[0][2]))
+    rows = []
+    for (dataset, descriptor, method), seen in cases.items():
+        worst, best = max(seen, key=lambda c: c[0]), min(seen, key=lambda c: c[0])
+        worst, best = (worst[0], worst[2], worst[1]), (best[0], best[2], best[1])
+        run = runs[worst[1]]
+        link = f'<td class="text"><a href="{report_link(run, out_dir)}">{html.escape(run["name"])}</a></td>'
+        cells = [text_cell(dataset), text_cell(descriptor), text_cell(method), f"<td>{number(worst[0], 2)}</td>",
+                 text_cell(attackers_of(run)), link, f"<td>{number(worst[2].get('detector_tpr_harmful'))}</td>",
+                 f"<td>{number(best[0], 2)}</td>", text_cell(attackers_of(runs[best[1]])), f"<td>{len(seen)}</td>"]
+        rows.append((worst[0], cells, {"dataset": dataset, "descriptor": descriptor, "method": method}))
+    rows.sort(key=lambda r: (r[2]["dataset"], r[2]["descriptor"], r[0]))
+    if not rows:
+        return "<p>No paradigm run with a real detector in the database.</p>"
+    return ('<p class="note">Each real detector ranked by its worst case: over every paradigm run in the database '
+            'with that data set, descriptor and method name (the runs of one manifest, its seeds, pooled), the '
+            'manifest where its mean error was highest, with that run\'s attackers and their threat models '
+            '(docs/paradigm.md), its TPR on harmful attacks there, and its best case beside it. Manifests differ in '
+            'more than the attacker; follow the link.</p>' +
+            table("worst", ["data set", "descriptor", "method", "worst mean error", "worst attacker", "run",
+                            "TPR harmful there", "best mean error", "best attacker", "manifests"],
+                  [(cells, a, "") for _, cells, a in rows], ["dataset", "descriptor", "method"]))
+
+
 # Table II's rows (paper IV), in its order; a run's other metrics are in its own report.
 TABLE_TWO = ["mean_error", "median_error", "max_error", "attacked_share", "unsafe_share", "longest_attack",
              "loss_of_vehicle", "recall_at_1", "detector_tpr", "detector_fpr"]
@@ -257,6 +317,7 @@ def main(argv):
             f'{html.escape(", ".join(datasets))}. Filter each table with its selects; every row links to its run.</p>',
             "<h2>Detectors outside the loop (detector evaluations)</h2>", offline_leaderboard(db, runs, out_dir),
             "<h2>Methods in the loop (paradigm runs)</h2>", loop_leaderboard(db, runs, out_dir),
+            "<h2>Real detectors against their strongest attacker (in the loop)</h2>", worst_case(db, runs, out_dir),
             "<h2>Table II of each paradigm run</h2>", table_two(db, runs, out_dir),
             '<div id="selfcheck">selfcheck: not run</div>']
     page = (f'<!DOCTYPE html><html><head><meta charset="utf-8"><title>advpr comparison</title>'
