@@ -3,8 +3,10 @@
 # 3: defence and place-matcher plugin kinds; ImageAttackContext grows a descriptor oracle (black-box attacks)
 # 4: DetectionInput without the query's frame index; ground truth only for usesGroundTruth() detectors
 # 5: Attack::imageBatchSize()/attackImages(): image attacks on several queries per call
-set(ADVPR_ABI_VERSION 5 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 5)
+# 6: detector-aware attacks (Attack::detectorAware/attackAdaptive, advpr/threat_model.hpp);
+#    LearnedDetector::trainingTarget()
+set(ADVPR_ABI_VERSION 6 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 6)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 # advpr::NAME for libadvpr_NAME.so: the plugin API's headers (include/advpr/),
@@ -45,6 +47,7 @@ add_library(advpr_api SHARED
   src/api/learned_detector.cpp
   src/api/location_attack.cpp
   src/api/params.cpp
+  src/api/platt_scaling.cpp
   src/api/preprocessing.cpp)
 advpr_kernel_library(api)
 target_link_libraries(advpr_api

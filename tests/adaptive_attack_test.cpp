@@ -17,6 +17,8 @@
 #include <optional>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -26,10 +28,13 @@ namespace {
 // fixture folder holds deliberate duplicates), in one folder for every test
 // (the shared registry loads a library once).
 fs::path adaptiveRoute(const fs::path& work, const std::string& attack, const std::string& extra = "") {
-  const fs::path fixtures = fs::temp_directory_path() / "advpr-adaptive-fixtures";
-  fs::create_directories(fixtures);
-  fs::copy_file(ADVPR_FIXTURE_DIR "/libbroken_attack.so", fixtures / "libbroken_attack.so",
-                fs::copy_options::skip_existing);
+  static const fs::path fixtures = [] {  // copied once per test process (a rebuilt fixture never meets a stale copy)
+    const fs::path dir = fs::temp_directory_path() / ("advpr-adaptive-fixtures-" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    fs::copy_file(ADVPR_FIXTURE_DIR "/libbroken_attack.so", dir / "libbroken_attack.so",
+                  fs::copy_options::overwrite_existing);
+    return dir;
+  }();
   return test_support::routeManifest(work, "adaptive", 120, 6,
       "  tolerance: 2\nplugin_path: [\"" + fixtures.string() + "\"]\n"
       "descriptors:\n  - {plugin: thumbnail, name: thumb, params: {width: 16, height: 12, patch: 4}}\n"

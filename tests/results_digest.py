@@ -34,7 +34,8 @@ def normalised_record(path):
 
 
 def normalised_model(path):
-    return re.sub(rb"(?m)^   key: [0-9a-f]+\n", b"", open(path, "rb").read())
+    # FileStorage quotes a key that opens with a digit: strip it either way.
+    return re.sub(rb'(?m)^   key: "?[0-9a-f]+"?\n', b"", open(path, "rb").read())
 
 
 def digests(root):

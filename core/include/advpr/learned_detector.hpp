@@ -32,6 +32,12 @@ class LearnedDetector : public Detector {
   // The classifier's input for one step; always featureNames().size() finite values.
   virtual std::vector<float> features(const DetectionInput& input) const = 0;
   virtual std::vector<std::string> featureNames() const = 0;
+  // What the classifier learns to flag from the calibration examples: an
+  // attacked query (advpr's attack detectors), or a match outside the
+  // tolerance whatever caused it (the integrity monitors of Carson et al.
+  // 2022 and Claxton et al. 2024, which judge the localisation itself).
+  enum class TrainingTarget { Attacked, WrongMatch };
+  virtual TrainingTarget trainingTarget() const { return TrainingTarget::Attacked; }
 
   DetectionReport detect(const DetectionInput& input, Rng& rng) override;
   // Fits the features (fitFeatures) and loads `model` when that file exists.

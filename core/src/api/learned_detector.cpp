@@ -2,6 +2,8 @@
 #include <advpr/error.hpp>
 #include <advpr/learned_detector.hpp>
 
+#include "api/platt_scaling.hpp"
+
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
 
@@ -19,6 +21,7 @@ class BinaryClassifier {
   std::vector<std::string> feature_names;
   cv::Mat mean, scale;  // 1 x F, CV_32F
   cv::Ptr<cv::ml::StatModel> model;
+  PlattScaling platt;  // svm_rbf: the SVM's decision value to a probability
 
   cv::Mat standardise(const cv::Mat& rows) const {
     cv::Mat out(rows.size(), CV_32F);
@@ -42,14 +45,15 @@ class BinaryClassifier {
     }
     cv::Mat out;
     model->predict(row, out, cv::ml::StatModel::RAW_OUTPUT);
+    if (kind == "svm_rbf") return platt.probability(out.at<float>(0, 0));
     return std::clamp(static_cast<double>(out.at<float>(0, 0)), 0.0, 1.0);
   }
 };
 
 std::vector<ParamSpec> learnedDetectorParams() {
   return {pathParam("model", "", "trained model file; empty: trained by the run into <output>/detectors/"),
-          stringParam("classifier", "logistic_regression", {"logistic_regression", "random_trees"},
-                      "OpenCV ml classifier trained by advpr train-detector"),
+          stringParam("classifier", "logistic_regression", {"logistic_regression", "random_trees", "svm_rbf"},
+                      "OpenCV ml classifier trained by advpr train-detector (svm_rbf: probabilities by Platt scaling)"),
           doubleParam("threshold", 0.5, 0.0, 1.0, "P(attacked) above which a query is flagged")};
 }
 
@@ -118,12 +122,34 @@ void fitStandardisation(const cv::Mat& rows, BinaryClassifier& c) {
   c.scale = sd;
 }
 
+// An RBF SVM (C = 1, gamma = 1 / features: scikit-learn's SVC defaults on
+// standardised features, as Carson et al. 2022 train theirs) and the Platt
+// sigmoid of its decision values on the training rows.
+cv::Ptr<cv::ml::SVM> trainRbfSvm(const cv::Mat& x, const std::vector<int>& labels, PlattScaling& platt) {
+  auto svm = cv::ml::SVM::create();
+  svm->setType(cv::ml::SVM::C_SVC);
+  svm->setKernel(cv::ml::SVM::RBF);
+  svm->setC(1.0);
+  svm->setGamma(1.0 / x.cols);
+  svm->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 100000, 1e-6));
+  cv::Mat y(static_cast<int>(labels.size()), 1, CV_32S, const_cast<int*>(labels.data()));
+  svm->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y));
+  cv::Mat decisions;
+  svm->predict(x, decisions, cv::ml::StatModel::RAW_OUTPUT);
+  std::vector<double> f(static_cast<std::size_t>(decisions.rows));
+  for (int r = 0; r < decisions.rows; ++r) f[static_cast<std::size_t>(r)] = decisions.at<float>(r, 0);
+  platt = fitPlatt(f, labels);
+  return svm;
+}
+
 // OpenCV's classifier of c.kind trained on standardised rows `x`.
 void fitModel(const cv::Mat& x, const std::vector<int>& labels, std::uint64_t seed, BinaryClassifier& c) {
   cv::Mat y(static_cast<int>(labels.size()), 1, CV_32F);
   for (int r = 0; r < y.rows; ++r) y.at<float>(r, 0) = static_cast<float>(labels[r]);
   cv::setRNGSeed(static_cast<int>(seed & 0x7fffffff));  // random trees draw from OpenCV's RNG
-  if (c.kind == "random_trees") {
+  if (c.kind == "svm_rbf") {
+    c.model = trainRbfSvm(x, labels, c.platt);
+  } else if (c.kind == "random_trees") {
     auto rt = cv::ml::RTrees::create();
     rt->setMaxDepth(8);
     rt->setMinSampleCount(4);
@@ -154,6 +180,7 @@ std::string modelFileText(const BinaryClassifier& c, std::uint64_t seed, int exa
   fsw << "]";
   fsw << "mean" << c.mean << "scale" << c.scale;
   fsw << "examples" << examples << "attacked_examples" << attacked;
+  if (c.kind == "svm_rbf") fsw << "platt_a" << c.platt.a << "platt_b" << c.platt.b;
   fsw << "training" << "{";
   // FileStorage reads a string opening with '[' or '{' as a structure: quote those.
   for (const auto& [k, v] : provenance) fsw << k << (!v.empty() && (v[0] == '[' || v[0] == '{') ? "'" + v + "'" : v);
@@ -233,6 +260,34 @@ void checkLogisticModel(const cv::FileNode& model, std::size_t features, const f
   matrix("o_labels", CV_32S, 2, 1);
 }
 
+// A model's provenance against what the detector is used for (an empty or negative use checks nothing).
+void checkTrainedFor(const cv::FileStorage& fsr, const fs::path& file, const std::string& used_descriptor,
+                     long long used_dim, const std::string& used_dataset) {
+  auto refuse = [&](const char* what, const std::string& trained, const std::string& used) {
+    fail("{}: the model was trained for {} '{}', but is being used for {} '{}'; train one for it (leave `model` "
+         "empty, or `advpr train-detector`)", file.string(), what, trained.empty() ? "(not recorded)" : trained,
+         what, used);
+  };
+  if (!used_descriptor.empty() && trainingEntry(fsr, "descriptor") != used_descriptor)
+    refuse("descriptor", trainingEntry(fsr, "descriptor"), used_descriptor);
+  if (used_dim >= 0 && trainingEntry(fsr, "descriptor_dim") != std::to_string(used_dim))
+    refuse("descriptor dimension", trainingEntry(fsr, "descriptor_dim"), std::to_string(used_dim));
+  if (!used_dataset.empty() && trainingEntry(fsr, "dataset") != used_dataset)
+    refuse("data set", trainingEntry(fsr, "dataset"), used_dataset);
+}
+
+// An SVM model's Platt sigmoid, refused by name when absent or not finite.
+PlattScaling readPlatt(const cv::FileStorage& fsr, const fs::path& file) {
+  if (fsr["platt_a"].empty() || fsr["platt_b"].empty())
+    fail("{}: the SVM model has no Platt scaling (platt_a, platt_b); retrain it", file.string());
+  PlattScaling p;
+  fsr["platt_a"] >> p.a;
+  fsr["platt_b"] >> p.b;
+  if (!std::isfinite(p.a) || !std::isfinite(p.b))
+    fail("{}: the SVM model's Platt scaling holds NaN or infinite values; retrain it", file.string());
+  return p;
+}
+
 }  // namespace
 
 // What advpr writes is text that opens with FileStorage's YAML header and
@@ -278,6 +333,7 @@ void LearnedDetector::loadModel(const fs::path& file) {
            "set classifier: {}", file.string(), c->kind, classifier_kind_, c->kind);
     if (c->kind == "random_trees") c->model = cv::ml::RTrees::create();
     else if (c->kind == "logistic_regression") c->model = cv::ml::LogisticRegression::create();
+    else if (c->kind == "svm_rbf") c->model = cv::ml::SVM::create();
     else fail("{}: unknown classifier '{}'", file.string(), c->kind);
     const auto names = featureNames();
     if (c->feature_names != names)
@@ -288,23 +344,13 @@ void LearnedDetector::loadModel(const fs::path& file) {
     if (c->feature_names != names || c->mean.cols != static_cast<int>(names.size()) || !c->model->isTrained())
       fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
            file.string(), c->feature_names.size(), names.size());
+    if (c->kind == "svm_rbf") c->platt = readPlatt(fsr, file);
     if (!allFinite(c->mean) || !allFinite(c->scale))
       fail("{}: the model's standardisation holds NaN or infinite values; retrain it", file.string());
     if (c->kind == "logistic_regression" &&
         !allFinite(c->model.dynamicCast<cv::ml::LogisticRegression>()->get_learnt_thetas()))
       fail("{}: the model's weights hold NaN or infinite values; retrain it", file.string());
-    // Provenance: what the model was trained for against what this detector is used for.
-    auto refuse = [&](const char* what, const std::string& trained, const std::string& used) {
-      fail("{}: the model was trained for {} '{}', but is being used for {} '{}'; train one for it (leave `model` "
-           "empty, or `advpr train-detector`)", file.string(), what, trained.empty() ? "(not recorded)" : trained,
-           what, used);
-    };
-    if (!used_descriptor_.empty() && trainingEntry(fsr, "descriptor") != used_descriptor_)
-      refuse("descriptor", trainingEntry(fsr, "descriptor"), used_descriptor_);
-    if (used_dim_ >= 0 && trainingEntry(fsr, "descriptor_dim") != std::to_string(used_dim_))
-      refuse("descriptor dimension", trainingEntry(fsr, "descriptor_dim"), std::to_string(used_dim_));
-    if (!used_dataset_.empty() && trainingEntry(fsr, "dataset") != used_dataset_)
-      refuse("data set", trainingEntry(fsr, "dataset"), used_dataset_);
+    checkTrainedFor(fsr, file, used_descriptor_, used_dim_, used_dataset_);
   } catch (const Error&) {
     throw;
   } catch (const cv::Exception& e) {

@@ -198,6 +198,31 @@ fs::path modelPath(const DetectorStageInputs& m, const std::string& method, cons
   return m.output / "detectors" / fmt::format("{}--{}.yml", method, descriptor);
 }
 
+// One clean and one attacked example per training frame and pass, labelled
+// with what the detector learns to flag (LearnedDetector::trainingTarget):
+// the attacked one, or -- an integrity monitor -- each whose match lies
+// outside the tolerance, clean or attacked. The label never reaches the features.
+void addTrainingExamples(const DetectorStageInputs& m, ExampleBuilder& builder, const std::vector<int>& frames,
+                         const std::vector<AttackEntry>& attacks, const LearnedDetector& learned,
+                         std::vector<std::vector<float>>& rows, std::vector<int>& labels) {
+  const bool wrong_match = learned.trainingTarget() == LearnedDetector::TrainingTarget::WrongMatch;
+  auto add = [&](int i, const AttackEntry* attack, double fraction, Rng& rng) {
+    DetectionInput x = builder.build(i, attack, fraction, rng, wrong_match);
+    labels.push_back(wrong_match ? !x.match_correct.value() : attack != nullptr);
+    x.attacked.reset();
+    x.match_correct.reset();
+    rows.push_back(learned.features(x));
+  };
+  for (int i : frames)
+    for (int pass = 0; pass < m.calibration.passes; ++pass) {
+      Rng rng = Rng::forEvent(m.seed, pass, kStreamCalibration, i);
+      add(i, nullptr, 0.0, rng);
+      const auto& attack = attacks[rng.below(attacks.size())];
+      const double fraction = rng.uniform(m.attacks.fraction_min, m.attacks.fraction_max);
+      add(i, &attack, fraction, rng);
+    }
+}
+
 void trainOne(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, const std::string& method,
               LearnedDetector& learned, const std::string& key, const fs::path& out, std::ostream* log) {
   ExampleBuilder builder(m.examples, in, d, Split::Train);
@@ -212,16 +237,7 @@ void trainOne(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, 
   std::vector<std::vector<float>> rows;
   std::vector<int> labels;
   const auto names = learned.featureNames();
-  for (int i : frames)
-    for (int pass = 0; pass < m.calibration.passes; ++pass) {
-      Rng rng = Rng::forEvent(m.seed, pass, kStreamCalibration, i);
-      rows.push_back(learned.features(builder.build(i, nullptr, 0.0, rng, false)));
-      labels.push_back(0);
-      const auto& attack = training_attacks[rng.below(training_attacks.size())];
-      const double fraction = rng.uniform(m.attacks.fraction_min, m.attacks.fraction_max);
-      rows.push_back(learned.features(builder.build(i, &attack, fraction, rng, false)));
-      labels.push_back(1);
-    }
+  addTrainingExamples(m, builder, frames, training_attacks, learned, rows, labels);
   FeatureMatrix x(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(names.size()));
   for (std::size_t r = 0; r < rows.size(); ++r) {
     if (rows[r].size() != names.size())
