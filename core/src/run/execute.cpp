@@ -17,18 +17,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The run's manifest cut to descriptor d (every descriptor for d < 0); a
-// detector's model file becomes the descriptor's own (modelPerDescriptor).
-Manifest manifestOfDescriptor(const Manifest& m, int d) {
-  Manifest sub = m;
-  if (d < 0) return sub;
-  sub.descriptors = {m.descriptors[static_cast<std::size_t>(d)]};
-  if (m.descriptors.size() > 1)
-    for (auto& method : sub.methods)
-      if (method.detector) *method.detector = modelPerDescriptor(*method.detector, sub.descriptors[0].label);
-  return sub;
-}
-
 // A unit's part: its outcome, the run's identity, its host and times
 // (the group's set-up is charged to the group's first unit).
 Part partOf(const RunPlan& run, const WorkUnit& unit, UnitOutcome outcome, const RunInputs& inputs,
@@ -80,7 +68,7 @@ class StretchProgress {
 struct UnitExecutor::Group {
   const RunPlan* run;
   int descriptor;
-  Manifest manifest;
+  const GroupInputs* stages;  // the group's, filled at planning (PreparedRun::group)
   RunInputs inputs;
   std::vector<MethodFactory> methods;
   bool with_methods = false;
@@ -95,14 +83,14 @@ UnitExecutor::Group& UnitExecutor::groupFor(const RunPlan& run, const PreparedRu
   if (!group_ || group_->run != &run || group_->descriptor != unit.descriptor) {
     group_.reset();  // one group's features at a time
     const auto t0 = Clock::now();
-    Manifest sub = manifestOfDescriptor(prepared.manifest, unit.descriptor);
-    RunInputs inputs = loadRunInputs(registry_, describeInputsOf(sub), log_, &prepared.listed);
-    group_ = std::make_unique<Group>(Group{&run, unit.descriptor, std::move(sub), std::move(inputs), {}, false,
+    const GroupInputs& stages = prepared.group(unit.descriptor);
+    RunInputs inputs = loadRunInputs(registry_, stages.describe, log_, &prepared.listed);
+    group_ = std::make_unique<Group>(Group{&run, unit.descriptor, &stages, std::move(inputs), {}, false,
                                            utcTimestamp(), std::chrono::duration<double>(Clock::now() - t0).count()});
   }
   if (studyNamed(unit.study).needsMethods() && !group_->with_methods) {
     const auto t0 = Clock::now();
-    group_->methods = buildMethods(registry_, detectorStageInputsOf(group_->manifest), group_->inputs, log_);
+    group_->methods = buildMethods(registry_, group_->stages->detector_stage, group_->inputs, log_);
     group_->with_methods = true;
     group_->setup_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
@@ -128,7 +116,7 @@ void UnitExecutor::compute(const RunPlan& run, const PreparedRun& prepared, cons
     shared_images_ = std::make_unique<SharedAttackedImages>(sharedImageBudget());
     shared_run_ = &run;
   }
-  const StudyInputs in{run, group.manifest, group.inputs, group.methods, registry_, log_, shared_images_.get()};
+  const StudyInputs in{run, group.stages->manifest, group.inputs, group.methods, registry_, log_, shared_images_.get()};
   const auto u0 = Clock::now();
   UnitOutcome outcome = studyNamed(unit.study).execute(in, unit, progress);
   const double seconds = std::chrono::duration<double>(Clock::now() - u0).count();

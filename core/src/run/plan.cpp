@@ -18,6 +18,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The run's manifest cut to descriptor d (every descriptor for d < 0); a
+// detector's model file becomes the descriptor's own (modelPerDescriptor).
+Manifest manifestOfDescriptor(const Manifest& m, int d) {
+  Manifest sub = m;
+  if (d < 0) return sub;
+  sub.descriptors = {m.descriptors[static_cast<std::size_t>(d)]};
+  if (m.descriptors.size() > 1)
+    for (auto& method : sub.methods)
+      if (method.detector) *method.detector = modelPerDescriptor(*method.detector, sub.descriptors[0].label);
+  return sub;
+}
+
 // What each detector-aware attack's attacker knows, stated under Table II with the protocol ("" when all are oblivious).
 std::string threatModels(const std::vector<PluginUse>& attacks, bool first) {
   std::vector<std::string> known;
@@ -129,6 +141,10 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     registry.loadDefault(prepared.manifest.plugin_path);
     resolvePluginUses(registry, prepared.manifest);  // once: every later stage reads use.resolved
     const Manifest& m = prepared.manifest;
+    for (int d = -1; d < static_cast<int>(m.descriptors.size()); ++d) {
+      Manifest sub = manifestOfDescriptor(m, d);
+      prepared.groups.push_back({sub, describeInputsOf(sub), detectorStageInputsOf(sub)});
+    }
     prepared.listed.data = std::make_shared<const Dataset>(loadDataset(m.dataset));
     const Dataset& data = *prepared.listed.data;
     prepared.listed.hashes = hashTraverses(data, m.cache_dir);
@@ -156,7 +172,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     if (std::any_of(m.methods.begin(), m.methods.end(), [&](const MethodSpec& s) {
           return s.detector && !build<Detector>(registry, *s.detector)->usesGroundTruth();
         }))
-      run.protocol = protocolDescription(detectorStageInputsOf(m));
+      run.protocol = protocolDescription(prepared.group(-1).detector_stage);
     run.protocol += threatModels(m.attacks.list, run.protocol.empty());
     plan.runs.push_back(std::move(run));
     out.prepared.push_back(std::move(prepared));

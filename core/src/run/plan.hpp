@@ -13,6 +13,7 @@
 
 #include "run/experiment.hpp"
 #include "config/manifest.hpp"
+#include "config/stage_inputs.hpp"
 
 #include <filesystem>
 #include <string>
@@ -61,10 +62,20 @@ struct Plan {
 };
 ADVPR_JSON_FIELDS(Plan, command, base_output, sweep, report, runs)
 
+// One descriptor group's inputs (descriptor -1: every descriptor), cut and
+// filled once when the run is planned: the stages below run/ take these, never the Manifest.
+struct GroupInputs {
+  Manifest manifest;  // the run's, cut to the group's descriptor (its detectors' model files its own): for its studies
+  DescribeInputs describe;             // describing, defending, attacking
+  DetectorStageInputs detector_stage;  // fitting and training the methods' detectors
+};
+
 // In memory beside the plan: the parsed manifest of each run, for executing it.
 struct PreparedRun {
   Manifest manifest;
   ListedData listed;  // the dataset, and its content (part of inputs_hash; keys the feature cache)
+  std::vector<GroupInputs> groups;  // [descriptor + 1]
+  const GroupInputs& group(int descriptor) const { return groups.at(static_cast<std::size_t>(descriptor + 1)); }
 };
 
 struct PlannedManifest {
