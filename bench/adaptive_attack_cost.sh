@@ -16,7 +16,7 @@ echo "| attack | query steps | simulation s (median of $repeats) | us per step |
 echo "|---|---:|---:|---:|---:|"
 for v in oblivious black-box white-box; do
   m=experiments/adaptive-gardenspoint-$v.yaml
-  ./build/bin/advpr run "$m" "output=$out/warm" trials=1 report=false >/dev/null 2>&1  # fills the caches
+  ./build/bin/advpr run "$m" "output=$out/warm-$v" trials=1 report=false >/dev/null 2>&1  # fills the caches
   for r in $(seq "$repeats"); do
     ./build/bin/advpr run "$m" "output=$out/$v-$r" "${common[@]}" >/dev/null 2>&1
   done
