@@ -46,6 +46,7 @@ add_library(advpr_api SHARED
   src/api/image_io.cpp
   src/api/learned_detector.cpp
   src/api/location_attack.cpp
+  src/api/model_checks.cpp
   src/api/params.cpp
   src/api/platt_scaling.cpp
   src/api/preprocessing.cpp)

@@ -32,7 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const std::filesystem::path file =
       std::filesystem::temp_directory_path() / ("advpr-fuzz-model-" + std::to_string(::getpid()) + ".yml");
   advpr::writeFileAtomic(file, std::string(reinterpret_cast<const char*>(data), size));
-  for (const char* kind : {"logistic_regression", "random_trees"}) {
+  for (const char* kind : {"logistic_regression", "random_trees", "svm_rbf"}) {
     const auto params = advpr::Params::resolve(advpr::learnedDetectorParams(), {{"classifier", std::string(kind)}}, "fuzz");
     FuzzDetector detector(params);
     fuzz::expectCleanErrors([&] { detector.loadModel(file); });

@@ -172,3 +172,24 @@ TEST(LoopRealism, AlwaysFlagLosesToTheSimulatedAadOnCorridor) {
 }
 
 }  // namespace
+
+namespace {
+
+// OpenCV's readers trust a model's section; advpr checks it first (api/model_checks.cpp).
+TEST(LearnedDetector, AModelOpenCvWouldCrashOnIsRefusedByNameAndAValidSvmLoads) {
+  const std::string corpus = std::string(ADVPR_SOURCE_DIR) + "/fuzz/corpus/model/";
+  auto trees = test_support::make<advpr::Detector>("integrity_monitor", {{"classifier", std::string("random_trees")}});
+  try {  // the fuzzer's finding: var_type renamed, format 2, no trees; RTrees::read read through a null pointer
+    dynamic_cast<advpr::LearnedDetector&>(*trees).loadModel(corpus + "random-trees-no-var-type.yml");
+    ADD_FAILURE() << "a damaged random-trees model loaded";
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("random-trees-no-var-type.yml: the model's random trees"), std::string::npos)
+        << e.what();
+  }
+  auto svm = test_support::make<advpr::Detector>("integrity_monitor", {{"classifier", std::string("svm_rbf")}});
+  auto& learned = dynamic_cast<advpr::LearnedDetector&>(*svm);
+  learned.loadModel(corpus + "svm-two-vectors.yml");
+  EXPECT_TRUE(learned.hasModel());
+}
+
+}  // namespace

@@ -2,6 +2,7 @@
 #include <advpr/error.hpp>
 #include <advpr/learned_detector.hpp>
 
+#include "api/model_checks.hpp"
 #include "api/platt_scaling.hpp"
 
 #include <opencv2/core.hpp>
@@ -340,6 +341,8 @@ void LearnedDetector::loadModel(const fs::path& file) {
       fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
            file.string(), c->feature_names.size(), names.size());
     if (c->kind == "logistic_regression") checkLogisticModel(fsr["model"], names.size(), file);
+    if (c->kind == "random_trees") checkRandomTreesModel(fsr["model"], names.size(), file);
+    if (c->kind == "svm_rbf") checkSvmModel(fsr["model"], names.size(), file);
     c->model->read(fsr["model"]);
     if (c->feature_names != names || c->mean.cols != static_cast<int>(names.size()) || !c->model->isTrained())
       fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",

@@ -1,0 +1,125 @@
+#include "api/model_checks.hpp"
+
+#include <advpr/error.hpp>
+
+#include <cmath>
+#include <string>
+
+namespace advpr {
+
+namespace {
+
+[[noreturn]] void bad(const char* what, const std::filesystem::path& file, const std::string& why) {
+  fail("{}: the model's {} {} (the file was edited or damaged); retrain it with `advpr train-detector`", file.string(),
+       what, why);
+}
+
+bool isNumber(const cv::FileNode& n) { return n.isInt() || n.isReal(); }
+
+// An int entry within [lo, hi].
+int intIn(const cv::FileNode& map, const char* key, int lo, int hi, const char* what, const std::filesystem::path& file) {
+  const cv::FileNode n = map[key];
+  if (!n.isInt()) bad(what, file, fmt::format("has no integer '{}'", key));
+  const int v = static_cast<int>(n);
+  if (v < lo || v > hi) bad(what, file, fmt::format("'{}' is {}, not in [{}, {}]", key, v, lo, hi));
+  return v;
+}
+
+// A sequence entry of `size` numbers (size < 0: any), each an integer in [lo, hi] when `integers`.
+void numbers(const cv::FileNode& map, const char* key, int size, bool integers, double lo, double hi, const char* what,
+             const std::filesystem::path& file) {
+  const cv::FileNode n = map[key];
+  if (!n.isSeq()) bad(what, file, fmt::format("has no list '{}'", key));
+  if (size >= 0 && static_cast<int>(n.size()) != size)
+    bad(what, file, fmt::format("list '{}' has {} values, not {}", key, n.size(), size));
+  for (const auto& v : n) {
+    if (integers ? !v.isInt() : !isNumber(v)) bad(what, file, fmt::format("list '{}' holds a non-number", key));
+    const double x = v.real();
+    if (!std::isfinite(x) || x < lo || x > hi) bad(what, file, fmt::format("list '{}' holds {}", key, x));
+  }
+}
+
+// One tree's nodes from `i` at `depth`: a node with splits has two subtrees after it.
+void subtree(const cv::FileNode& nodes, std::size_t& i, int depth, int features, const std::filesystem::path& file) {
+  if (i >= nodes.size()) bad("random trees", file, "have a tree that ends inside a split");
+  const cv::FileNode node = nodes[static_cast<int>(i++)];
+  if (!node.isMap()) bad("random trees", file, "have a node that is not a mapping");
+  if (intIn(node, "depth", 0, 1000, "random trees", file) != depth)
+    bad("random trees", file, fmt::format("have a node at depth {} where {} follows", static_cast<int>(node["depth"]), depth));
+  if (!isNumber(node["value"])) bad("random trees", file, "have a node without a value");
+  intIn(node, "norm_class_idx", 0, 1, "random trees", file);
+  const cv::FileNode splits = node["splits"];
+  if (splits.empty()) return;  // a leaf
+  if (!splits.isSeq() || splits.size() < 1) bad("random trees", file, "have splits that are not a list");
+  for (const auto& s : splits) {
+    if (!s.isMap() || !isNumber(s["quality"]) || !isNumber(s["le"]) || !s["in"].empty())
+      bad("random trees", file, "have a split that is not an ordered one (var, quality, le)");
+    intIn(s, "var", 0, features - 1, "random trees", file);
+  }
+  subtree(nodes, i, depth + 1, features, file);
+  subtree(nodes, i, depth + 1, features, file);
+}
+
+}  // namespace
+
+void checkRandomTreesModel(const cv::FileNode& model, std::size_t features, const std::filesystem::path& file) {
+  const char* what = "random trees";
+  const int f = static_cast<int>(features);
+  if (!model.isMap()) bad(what, file, "are not a mapping");
+  intIn(model, "format", 3, 3, what, file);
+  intIn(model, "is_classifier", 1, 1, what, file);
+  intIn(model, "var_all", f + 1, f + 1, what, file);
+  intIn(model, "var_count", f, f, what, file);
+  intIn(model, "ord_var_count", f, f, what, file);
+  intIn(model, "cat_var_count", 1, 1, what, file);  // the class label
+  if (!model["training_params"].isMap()) bad(what, file, "have no training_params");
+  numbers(model, "var_idx", f, true, 0, f - 1, what, file);
+  numbers(model, "var_type", f + 1, true, 0, 1, what, file);
+  numbers(model, "cat_ofs", -1, true, 0, 1e6, what, file);
+  numbers(model, "class_labels", 2, true, 0, 1, what, file);
+  numbers(model, "missing_subst", f + 1, false, -1e30, 1e30, what, file);
+  const int ntrees = intIn(model, "ntrees", 1, 100000, what, file);
+  const cv::FileNode trees = model["trees"];
+  if (!trees.isSeq() || static_cast<int>(trees.size()) != ntrees)
+    bad(what, file, fmt::format("list {} trees where ntrees says {}", trees.isSeq() ? trees.size() : 0, ntrees));
+  for (const auto& tree : trees) {
+    const cv::FileNode nodes = tree["nodes"];
+    if (!tree.isMap() || !nodes.isSeq() || nodes.size() < 1) bad(what, file, "have a tree without nodes");
+    std::size_t i = 0;
+    subtree(nodes, i, 0, f, file);
+    if (i != nodes.size()) bad(what, file, fmt::format("have a tree with {} nodes after its last leaf", nodes.size() - i));
+  }
+}
+
+void checkSvmModel(const cv::FileNode& model, std::size_t features, const std::filesystem::path& file) {
+  const char* what = "SVM";
+  const int f = static_cast<int>(features);
+  if (!model.isMap()) bad(what, file, "is not a mapping");
+  intIn(model, "format", 3, 3, what, file);
+  if (model["svmType"].string() != "C_SVC") bad(what, file, "is not a C_SVC");
+  const cv::FileNode kernel = model["kernel"];
+  if (!kernel.isMap() || kernel["type"].string() != "RBF" || !isNumber(kernel["gamma"]) ||
+      !std::isfinite(kernel["gamma"].real()) || kernel["gamma"].real() <= 0)
+    bad(what, file, "has no RBF kernel with a positive gamma");
+  if (!isNumber(model["C"]) || !(model["C"].real() > 0)) bad(what, file, "has no positive C");
+  intIn(model, "var_count", f, f, what, file);
+  intIn(model, "class_count", 2, 2, what, file);
+  const int total = intIn(model, "sv_total", 1, 100000000, what, file);
+  const cv::FileNode vectors = model["support_vectors"];
+  if (!vectors.isSeq() || static_cast<int>(vectors.size()) != total)
+    bad(what, file, fmt::format("lists {} support vectors where sv_total says {}", vectors.isSeq() ? vectors.size() : 0, total));
+  for (const auto& v : vectors) {
+    if (!v.isSeq() || static_cast<int>(v.size()) != f) bad(what, file, fmt::format("has a support vector not of {} values", f));
+    for (const auto& x : v)
+      if (!isNumber(x) || !std::isfinite(x.real())) bad(what, file, "has a support vector holding a non-number");
+  }
+  const cv::FileNode functions = model["decision_functions"];
+  if (!functions.isSeq() || functions.size() != 1) bad(what, file, "has not one decision function (two classes)");
+  const cv::FileNode df = functions[0];
+  if (!df.isMap() || !isNumber(df["rho"]) || !std::isfinite(df["rho"].real())) bad(what, file, "has no finite rho");
+  const int count = intIn(df, "sv_count", 1, total, what, file);
+  numbers(df, "alpha", count, false, -1e30, 1e30, what, file);
+  numbers(df, "index", count, true, 0, total - 1, what, file);
+}
+
+}  // namespace advpr
