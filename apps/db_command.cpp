@@ -10,6 +10,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -61,7 +62,25 @@ fs::path takeDatabase(std::vector<std::string>& args) {
   return db;
 }
 
+// The page replaces only an earlier comparison page (or nothing): naming
+// the database itself, or any other file, as OUT wrote HTML over it.
+void checkReportTarget(const fs::path& db, const fs::path& out) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (fs::equivalent(out, db, ec))
+    advpr::fail("advpr db report: '{}' is the results database itself; name a new page, e.g. comparison.html",
+                out.string());
+  static const std::string page = "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>advpr comparison</title>";
+  std::ifstream in(out, std::ios::binary);
+  std::string head(page.size(), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  if (!fs::is_regular_file(out, ec) || head != page)
+    advpr::fail("advpr db report: '{}' exists and is not a comparison page advpr wrote; it is left as it is -- name "
+                "a new page, or remove that file", out.string());
+}
+
 int report(const fs::path& db, const fs::path& out) {
+  checkReportTarget(db, out);
   const fs::path script = advpr::installedFile(fs::path("share") / "advpr" / "tools" / "db_report.py");
   const advpr::PythonToolRun run = advpr::runPythonTool(script, {db.string(), out.string()});
   if (!run.error.empty()) advpr::fail("advpr db report: {}", run.error);

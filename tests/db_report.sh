@@ -71,8 +71,18 @@ EOF
     || fail "adaptive run ($attack)"
 done
 
+# The page never replaces the database or a file it did not write (issue 41, item 1); it replaces its own.
+size=$(stat -c %s "$db")
+if "$advpr" db report "$db" --db "$db" > "$work/bad.txt" 2>&1; then fail "db report wrote over the database"; fi
+grep -q "is the results database itself" "$work/bad.txt" || { cat "$work/bad.txt"; fail "db report onto the database: message"; }
+[ "$(stat -c %s "$db")" = "$size" ] || fail "db report changed the database"
+echo "my notes" > "$work/notes.txt"
+if "$advpr" db report "$work/notes.txt" --db "$db" > "$work/bad.txt" 2>&1; then fail "db report wrote over a user's file"; fi
+grep -q "my notes" "$work/notes.txt" || fail "db report changed a user's file"
+
 # The comparison page, in headless Chromium.
 "$advpr" db report "$work/page/comparison.html" --db "$db" > /dev/null || fail "db report"
+"$advpr" db report "$work/page/comparison.html" --db "$db" > /dev/null || fail "db report over its own page"
 for text in "Detectors outside the loop" "Methods in the loop" "Table II of each paradigm run" "detector-evaluation-default" \
             "against their strongest attacker" "drift (black_box)" "copy (oblivious)"; do
   grep -q "$text" "$work/page/comparison.html" || fail "the page has no '$text'"

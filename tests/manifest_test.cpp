@@ -332,3 +332,22 @@ TEST(Manifest, EveryEnumNameParsesBackToItsValue) {
   EXPECT_NE(parseError(std::string(kMinimal) + "kind: census\n").find("paradigm, attack_ablation, detector_evaluation"),
             std::string::npos);
 }
+
+namespace {
+
+// Names become file names (models, caches) and table rows (issue 41, item 2).
+TEST(Manifest, NamesThatWouldEscapeTheOutputFolderOrTheTerminalAreRefused) {
+  std::string text = kMinimal;
+  const std::string escape = text.replace(text.find("name: baseline"), 14, "name: ../../escape-m");
+  auto message = parseError(escape);
+  EXPECT_NE(message.find("name '../../escape-m' must be a plain name"), std::string::npos) << message;
+  text = kMinimal;
+  message = parseError(text.replace(text.find("name: flat-noise"), 16, "name: \"\\e[31mred\""));
+  EXPECT_NE(message.find("name '\\x1b[31mred' must be a plain name"), std::string::npos) << message;
+  EXPECT_EQ(message.find('\x1b'), std::string::npos);  // the message itself prints no escape
+  text = kMinimal;
+  message = parseError(text.replace(text.find("{plugin: precomputed}"), 21, "{plugin: precomputed, name: /abs/path}"));
+  EXPECT_NE(message.find("must be a plain name"), std::string::npos) << message;
+}
+
+}  // namespace

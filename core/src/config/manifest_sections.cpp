@@ -12,6 +12,25 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
+// A name that becomes part of file names (models, caches) and of printed
+// tables: no path separator, no "." or "..", no control character (an ANSI
+// escape would reach the terminal and table2.md).
+std::string plainName(YamlReader& r, const std::string& key, const std::string& name) {
+  const bool dots = name == "." || name == "..";
+  const auto bad = std::find_if(name.begin(), name.end(), [](char c) {
+    return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+  });
+  if (name.empty() || dots || bad != name.end()) {
+    std::string shown;  // the name as it can be printed: control characters as \xNN
+    for (char c : name.substr(0, 80))
+      shown += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? fmt::format("\\x{:02x}", static_cast<unsigned char>(c))
+                                                                  : std::string(1, c);
+    fail("{}: name '{}' must be a plain name (it names files and table rows): no '/', '\\', control characters, "
+         "'.' or '..'; e.g. my-method_2", r.where(key), shown);
+  }
+  return name;
+}
+
 PluginUse parsePluginUse(YamlReader r, EntryKeys keys) {
   PluginUse use;
   if (keys == EntryKeys::WithDefence && r.has("defence"))
@@ -29,7 +48,7 @@ PluginUse parsePluginUse(YamlReader r, EntryKeys keys) {
   use.where = r.where();
   use.plugin = r.requireString("plugin");
   use.plugin_where = fmt::format("{} ({} '{}')", r.where("plugin"), use.plugin, r.getString("name", use.plugin));
-  use.label = r.getString("name", use.plugin);
+  use.label = plainName(r, "name", r.getString("name", use.plugin));
   YamlReader params = r.child("params");
   for (const auto& kv : params.node()) {
     const auto key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
@@ -94,7 +113,7 @@ void parseMethods(YamlReader& r, const char* key, std::vector<MethodSpec>& out) 
     for (std::size_t i = 0; i < methods.size(); ++i) {
       YamlReader mr = r.item(methods[i], fmt::format("{}.{}", key, i));
       MethodSpec method;
-      method.name = mr.requireString("name");
+      method.name = plainName(mr, "name", mr.requireString("name"));
       if (mr.has("detector")) method.detector = parsePluginUse(mr.child("detector"));
       if (!mr.has("navigator")) fail("{}: method '{}' needs a navigator", mr.where(), method.name);
       method.navigator = parsePluginUse(mr.child("navigator"));
