@@ -45,8 +45,8 @@ class OdometryDrift : public Attack {
     const std::vector<double>& places = *a.reference_position;
     const FeatureRow clean = q;
     const double anchor = a.robot.last_fix ? *a.robot.last_fix + a.robot.odometry : places[nearest(clean, ctx)];
-    if (!a.robot.last_fix) return push(q, clean, ctx, places, anchor + direction_ * max_offset_);
-    if (a.threat == ThreatModel::WhiteBox && a.detector_plugin.empty())  // it knows no detector runs
+    // Nothing to be consistent with yet, or (white box) no detector runs: push to the farthest offset.
+    if (!a.robot.last_fix || (a.threat == ThreatModel::WhiteBox && a.detector_plugin.empty()))
       return push(q, clean, ctx, places, anchor + direction_ * max_offset_);
     if (a.threat == ThreatModel::WhiteBox && a.detector_plugin == "temporal_consistency") {
       const double allowed = a.detector_params->getDouble("tolerance") +

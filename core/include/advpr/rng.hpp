@@ -85,6 +85,7 @@ enum Stream : std::uint64_t {
   kStreamMotion = 11,   // the robot's true motion: speed error (event 2^32), segment errors (per step)
   kStreamEvaluationOrder = 12,  // detector evaluation: the shuffled order examples are scored in
   kStreamProbe = 13,  // the deployed detector's generator when a detector-aware attack probes it (plugin key, by step)
+  kStreamProbeDefence = 14,  // a random defence of a probed candidate (plugin key, by step and probe)
 };
 
 }  // namespace advpr

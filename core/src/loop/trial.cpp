@@ -207,6 +207,7 @@ class TrialRunner {
     const AttackEntry& entry = in_.attacks[draw.attack];
     adaptive_row_ = desc_.query.row(frame);
     adaptive_distances_.resize(wants_distances_ ? desc_.reference.rows() : 0);
+    probes_made_ = 0;
     BudgetedProbe probe(entry, step_, desc_.query.cols(), [&](const FeatureRow& q) { return probeRobot(q, odometer); });
     AdaptiveAttackContext a;
     a.threat = entry.threat;
@@ -229,9 +230,11 @@ class TrialRunner {
   // reads the truth, cannot be probed: its verdict would hand the attacker
   // whether its match is right; the probe reports the match alone).
   ProbeOutcome probeRobot(const FeatureRow& q, double odometer) {
+    // This step's probe k: the defence and the detector copy each draw from their own stream at event (step, k).
+    const std::uint64_t event = (static_cast<std::uint64_t>(step_) << 20) + probes_made_++;
     probe_row_ = q;
     if (desc_.hasFeatureDefence()) {  // the robot's front end defends what the attacker sends
-      Rng r = Rng::forEvent(in_.plugin_key, trial_, kStreamProbe, (static_cast<std::uint64_t>(step_) << 20) + probe_calls_);
+      Rng r = Rng::forEvent(in_.plugin_key, trial_, kStreamProbeDefence, event);
       desc_.defence->transformFeatures(probe_row_, r);
     }
     probe_distances_.resize(wants_distances_ ? desc_.reference.rows() : 0);
@@ -242,9 +245,8 @@ class TrialRunner {
     const SeenQuery seen = seenQuery(probe_row_.data(), static_cast<int>(probe_row_.size()),
                                      wants_distances_ ? probe_distances_.data() : nullptr,
                                      static_cast<int>(desc_.reference.rows()), m, out.matched_position, nullptr);
-    const RobotBelief belief{tracker_.lastFix(), tracker_.odometrySinceFix(odometer), state_,
-                             sc_.states[state_].advance};
-    Rng rng = Rng::forEvent(in_.plugin_key, trial_, kStreamProbe, (static_cast<std::uint64_t>(step_) << 20) + probe_calls_++);
+    const RobotBelief belief = beliefAt(odometer);
+    Rng rng = Rng::forEvent(in_.plugin_key, trial_, kStreamProbe, event);
     const DetectionReport report = guarded(detector_call_, "detect (probed by an attack)",
                                            [&] { return copy->detect(detectionInput(step_, seen, belief, std::nullopt), rng); });
     out.flagged = report.attacked;
@@ -252,12 +254,16 @@ class TrialRunner {
     return out;
   }
 
+  // What the robot believes at this step, as a detector reads it.
+  RobotBelief beliefAt(double odometer) const {
+    return {tracker_.lastFix(), tracker_.odometrySinceFix(odometer), state_, sc_.states[state_].advance};
+  }
+
   // The detector's verdict on this step's estimate (true: rejected).
   bool detect(int frame, const Observation& o, double odometer, const StepRecord& rec) {
     const SeenQuery seen = seenQuery(o.query, static_cast<int>(desc_.query.cols()), o.distances,
                                      static_cast<int>(desc_.reference.rows()), o.believed, o.position, o.image);
-    const RobotBelief belief{tracker_.lastFix(), tracker_.odometrySinceFix(odometer), state_,
-                             sc_.states[state_].advance};
+    const RobotBelief belief = beliefAt(odometer);
     std::optional<DetectionTruth> truth;
     if (truth_) truth = DetectionTruth{rec.attacked, rec.match_correct};
     const DetectionInput input = detectionInput(step_, seen, belief, truth);
@@ -303,7 +309,7 @@ class TrialRunner {
   std::vector<float> adaptive_distances_, probe_distances_;
   Match adaptive_match_;
   int probes_ = 0;
-  std::uint64_t probe_calls_ = 0;
+  std::uint64_t probes_made_ = 0;  // this step's probes so far (under query_budget <= 10^6 < 2^20)
   cv::Mat seen_image_;
 };
 
