@@ -2,8 +2,11 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(advpr_bench_matching matching_bench.cpp)
   target_link_libraries(advpr_bench_matching PRIVATE advpr::core benchmark::benchmark benchmark::benchmark_main)
+  # ROC-AUC, average precision and their bootstraps (bench/detector_metrics_vs_sklearn.py).
+  add_executable(advpr_bench_roc roc_bench.cpp)
+  target_link_libraries(advpr_bench_roc PRIVATE advpr::core benchmark::benchmark benchmark::benchmark_main)
 else()
-  message(STATUS "Google Benchmark not found: bench/matching_bench.cpp is not built (apt-get install libbenchmark-dev)")
+  message(STATUS "Google Benchmark not found: bench/matching_bench.cpp and roc_bench.cpp are not built (apt-get install libbenchmark-dev)")
 endif()
 
 add_executable(advpr_bench_descriptor descriptor_bench.cpp)

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace m = advpr::metrics;
@@ -73,4 +74,59 @@ TEST(Roc, CurveSweptOnceEqualsCountingAtEveryThreshold) {
   }
   EXPECT_EQ(curve.back().fpr, 1.0);
   EXPECT_EQ(curve.back().tpr, 1.0);
+}
+
+namespace {
+// The definitions counted the slow way: every pair, every threshold.
+double pairAuc(const std::vector<double>& clean, const std::vector<double>& attacked) {
+  double sum = 0;
+  for (double a : attacked)
+    for (double c : clean) sum += a > c ? 1.0 : a == c ? 0.5 : 0.0;
+  return sum / static_cast<double>(clean.size() * attacked.size());
+}
+double thresholdAveragePrecision(const std::vector<double>& clean, const std::vector<double>& attacked) {
+  std::vector<double> t(clean);
+  t.insert(t.end(), attacked.begin(), attacked.end());
+  std::sort(t.begin(), t.end(), std::greater<>());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  double ap = 0, previous = 0;
+  for (double threshold : t) {
+    const auto tp = static_cast<double>(std::count_if(attacked.begin(), attacked.end(), [&](double s) { return s >= threshold; }));
+    const auto fp = static_cast<double>(std::count_if(clean.begin(), clean.end(), [&](double s) { return s >= threshold; }));
+    const double recall = tp / static_cast<double>(attacked.size());
+    ap += (recall - previous) * tp / (tp + fp);
+    previous = recall;
+  }
+  return ap;
+}
+}  // namespace
+
+TEST(Roc, BootstrapOverCountsEqualsResamplingTheScoresAndCountingEveryPair) {
+  // Issue 42: a resample is counts over the distinct values sorted once (it
+  // sorted and swept every resample). The same draws give the same interval
+  // as resampling the scores themselves and counting pairs and thresholds.
+  advpr::Rng rng(11);
+  std::vector<double> clean, attacked;
+  for (int k = 0; k < 120; ++k) clean.push_back(std::floor(rng.uniform() * 30) / 3);
+  for (int k = 0; k < 90; ++k) attacked.push_back(std::floor(rng.uniform() * 36) / 3);
+  EXPECT_DOUBLE_EQ(m::auc(clean, attacked), pairAuc(clean, attacked));
+  EXPECT_DOUBLE_EQ(m::averagePrecision(clean, attacked), thresholdAveragePrecision(clean, attacked));
+  const int resamples = 200;
+  const std::uint64_t seed = 5;
+  for (int which = 0; which < 2; ++which) {
+    std::vector<double> values, c(clean.size()), p(attacked.size());
+    for (int r = 0; r < resamples; ++r) {  // the resampling the kernel's draws stand for
+      advpr::Rng draw = advpr::Rng::forEvent(seed, 0, 9, static_cast<std::uint64_t>(r));
+      for (auto& x : c) x = clean[draw.below(clean.size())];
+      for (auto& x : p) x = attacked[draw.below(attacked.size())];
+      values.push_back(which == 0 ? pairAuc(c, p) : thresholdAveragePrecision(c, p));
+    }
+    std::sort(values.begin(), values.end());
+    const auto at = [&](double q) { return values[static_cast<std::size_t>(std::floor(q * (values.size() - 1)))]; };
+    const auto [lo, hi] = which == 0 ? m::aucInterval(clean, attacked, resamples, seed)
+                                     : m::averagePrecisionInterval(clean, attacked, resamples, seed);
+    EXPECT_DOUBLE_EQ(lo, at(0.025)) << which;
+    EXPECT_DOUBLE_EQ(hi, at(0.975)) << which;
+    EXPECT_LT(lo, hi) << which;
+  }
 }

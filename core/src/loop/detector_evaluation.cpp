@@ -173,10 +173,12 @@ DetectionGroup summarise(const DetectorEvaluationInputs& in, DetectionGroup g, c
   g.roc = metrics::rocCurve(clean, attacked);
   const std::uint64_t seed = Hasher().add(g.descriptor + g.detector + g.attack + g.fraction).value() ^ in.seed;
   g.auc = metrics::auc(clean, attacked);
-  std::tie(g.auc_low, g.auc_high) = metrics::aucInterval(clean, attacked, in.bootstrap, seed);
   g.pr_auc = metrics::averagePrecision(clean, attacked);
-  std::tie(g.pr_auc_low, g.pr_auc_high) =
-      metrics::bootstrapInterval(clean, attacked, metrics::averagePrecision, in.bootstrap, seed);
+  // One set of resamples for both intervals (each as its own bootstrap with this seed would give).
+  const auto intervals =
+      metrics::bootstrapIntervals(clean, attacked, {metrics::aucOf, metrics::averagePrecisionOf}, in.bootstrap, seed);
+  std::tie(g.auc_low, g.auc_high) = intervals[0];
+  std::tie(g.pr_auc_low, g.pr_auc_high) = intervals[1];
   g.clean_examples = clean.size();
   g.attacked_examples = attacked.size();
   for (std::size_t t = 0; t < thresholds.size(); ++t) {

@@ -44,54 +44,111 @@ std::vector<RocPoint> rocCurve(const std::vector<double>& clean, const std::vect
   return curve;
 }
 
-double auc(const std::vector<double>& clean, const std::vector<double>& attacked) {
-  check(clean, attacked, "auc");
-  std::vector<double> c(clean);
-  std::sort(c.begin(), c.end());
-  double sum = 0;
-  for (double a : attacked) {
-    const auto lo = std::lower_bound(c.begin(), c.end(), a), hi = std::upper_bound(c.begin(), c.end(), a);
-    sum += static_cast<double>(lo - c.begin()) + 0.5 * static_cast<double>(hi - lo);
-  }
-  return sum / (static_cast<double>(c.size()) * static_cast<double>(attacked.size()));
+namespace {
+// Index of each score in the ascending distinct `values`.
+std::vector<std::size_t> ranksIn(const std::vector<double>& values, const std::vector<double>& scores) {
+  std::vector<std::size_t> ranks;
+  ranks.reserve(scores.size());
+  for (double s : scores)
+    ranks.push_back(static_cast<std::size_t>(std::lower_bound(values.begin(), values.end(), s) - values.begin()));
+  return ranks;
+}
+}  // namespace
+
+RankedScores rankScores(const std::vector<double>& clean, const std::vector<double>& attacked) {
+  RankedScores r;
+  r.values = clean;
+  r.values.insert(r.values.end(), attacked.begin(), attacked.end());
+  std::sort(r.values.begin(), r.values.end());
+  r.values.erase(std::unique(r.values.begin(), r.values.end()), r.values.end());
+  r.clean.assign(r.values.size(), 0.0);
+  r.attacked.assign(r.values.size(), 0.0);
+  for (std::size_t k : ranksIn(r.values, clean)) r.clean[k] += 1;
+  for (std::size_t k : ranksIn(r.values, attacked)) r.attacked[k] += 1;
+  r.clean_total = static_cast<double>(clean.size());
+  r.attacked_total = static_cast<double>(attacked.size());
+  return r;
 }
 
-double averagePrecision(const std::vector<double>& clean, const std::vector<double>& attacked) {
-  check(clean, attacked, "averagePrecision");
-  // Precision at each distinct threshold, weighted by the recall it adds (ties flagged together).
-  double ap = 0, previous_recall = 0;
-  for (const auto& point : rocCurve(clean, attacked)) {
-    const double tp = point.tpr * static_cast<double>(attacked.size()), fp = point.fpr * static_cast<double>(clean.size());
-    if (tp + fp == 0) continue;
-    ap += (point.tpr - previous_recall) * tp / (tp + fp);
-    previous_recall = point.tpr;
+double aucOf(const RankedScores& r) {
+  // Each attacked score counts the clean ones below it and half those equal
+  // (whole and half counts: the sum is exact whatever its order).
+  double sum = 0, clean_below = 0;
+  for (std::size_t k = 0; k < r.values.size(); ++k) {
+    sum += r.attacked[k] * (clean_below + 0.5 * r.clean[k]);
+    clean_below += r.clean[k];
+  }
+  return sum / (r.clean_total * r.attacked_total);
+}
+
+double auc(const std::vector<double>& clean, const std::vector<double>& attacked) {
+  check(clean, attacked, "auc");
+  return aucOf(rankScores(clean, attacked));
+}
+
+double averagePrecisionOf(const RankedScores& r) {
+  // Precision at each distinct threshold, from the highest down, weighted by
+  // the recall it adds (ties flagged together); the rates as rocCurve's points give them.
+  double ap = 0, previous_recall = 0, above_clean = 0, above_attacked = 0;
+  for (std::size_t k = r.values.size(); k-- > 0;) {
+    if (r.clean[k] == 0 && r.attacked[k] == 0) continue;  // a value this resample did not draw
+    above_clean += r.clean[k];
+    above_attacked += r.attacked[k];
+    const double tpr = above_attacked / r.attacked_total, fpr = above_clean / r.clean_total;
+    const double tp = tpr * r.attacked_total, fp = fpr * r.clean_total;
+    ap += (tpr - previous_recall) * tp / (tp + fp);
+    previous_recall = tpr;
   }
   return ap;
 }
 
-std::pair<double, double> bootstrapInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
-                                            const ScoreStatistic& statistic, int resamples, std::uint64_t seed) {
+double averagePrecision(const std::vector<double>& clean, const std::vector<double>& attacked) {
+  check(clean, attacked, "averagePrecision");
+  return averagePrecisionOf(rankScores(clean, attacked));
+}
+
+std::vector<std::pair<double, double>> bootstrapIntervals(const std::vector<double>& clean,
+                                                         const std::vector<double>& attacked,
+                                                         const std::vector<ScoreStatistic>& statistics, int resamples,
+                                                         std::uint64_t seed) {
   check(clean, attacked, "bootstrapInterval");
-  if (resamples < 1) {
-    const double a = statistic(clean, attacked);
-    return {a, a};
-  }
-  std::vector<double> values;
-  std::vector<double> c(clean.size()), p(attacked.size());
+  const RankedScores all = rankScores(clean, attacked);
+  std::vector<std::vector<double>> values(statistics.size());
+  if (resamples < 1)
+    for (std::size_t s = 0; s < statistics.size(); ++s) values[s].push_back(statistics[s](all));
+  const std::vector<std::size_t> clean_rank = ranksIn(all.values, clean), attacked_rank = ranksIn(all.values, attacked);
+  RankedScores sample = all;
   for (int r = 0; r < resamples; ++r) {
     Rng rng = Rng::forEvent(seed, 0, 9, static_cast<std::uint64_t>(r));
-    for (auto& x : c) x = clean[rng.below(clean.size())];
-    for (auto& x : p) x = attacked[rng.below(attacked.size())];
-    values.push_back(statistic(c, p));
+    std::fill(sample.clean.begin(), sample.clean.end(), 0.0);
+    std::fill(sample.attacked.begin(), sample.attacked.end(), 0.0);
+    for (std::size_t k = 0; k < clean.size(); ++k) sample.clean[clean_rank[rng.below(clean.size())]] += 1;
+    for (std::size_t k = 0; k < attacked.size(); ++k) sample.attacked[attacked_rank[rng.below(attacked.size())]] += 1;
+    for (std::size_t s = 0; s < statistics.size(); ++s) values[s].push_back(statistics[s](sample));
   }
-  std::sort(values.begin(), values.end());
-  auto at = [&](double q) { return values[static_cast<std::size_t>(std::floor(q * (values.size() - 1)))]; };
-  return {at(0.025), at(0.975)};
+  std::vector<std::pair<double, double>> intervals;
+  for (auto& v : values) {
+    std::sort(v.begin(), v.end());
+    auto at = [&](double q) { return v[static_cast<std::size_t>(std::floor(q * (v.size() - 1)))]; };
+    intervals.emplace_back(at(0.025), at(0.975));
+  }
+  return intervals;
+}
+
+std::pair<double, double> bootstrapInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
+                                            const ScoreStatistic& statistic, int resamples, std::uint64_t seed) {
+  return bootstrapIntervals(clean, attacked, {statistic}, resamples, seed).front();
 }
 
 std::pair<double, double> aucInterval(const std::vector<double>& clean, const std::vector<double>& attacked,
                                       int resamples, std::uint64_t seed) {
-  return bootstrapInterval(clean, attacked, auc, resamples, seed);
+  return bootstrapInterval(clean, attacked, aucOf, resamples, seed);
+}
+
+std::pair<double, double> averagePrecisionInterval(const std::vector<double>& clean,
+                                                   const std::vector<double>& attacked, int resamples,
+                                                   std::uint64_t seed) {
+  return bootstrapInterval(clean, attacked, averagePrecisionOf, resamples, seed);
 }
 
 std::pair<double, double> proportionInterval(double successes, double n) {
