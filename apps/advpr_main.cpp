@@ -3,6 +3,7 @@
 #include <advpr/interrupt.hpp>
 #include <advpr/large_buffers.hpp>
 
+#include "base/strict_number.hpp"
 #include "conformance/conformance.hpp"
 #include "data/synthetic.hpp"
 #include "db/results_db.hpp"
@@ -15,6 +16,7 @@
 #include "stream_command.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -90,15 +92,6 @@ int listPlugins(const std::string& kind) {
   return 0;
 }
 
-// Digits only, at most `most` ("1/3x", "frames=abc", "-5" are not numbers; stoi read "3x" as 3).
-std::optional<unsigned long long> wholeNumber(const std::string& digits, unsigned long long most) {
-  if (digits.empty() || digits.size() > 19 || digits.find_first_not_of("0123456789") != std::string::npos)
-    return std::nullopt;
-  const unsigned long long value = std::stoull(digits);
-  if (value > most) return std::nullopt;
-  return value;
-}
-
 int generateRoute(int argc, char** argv) {
   if (argc < 3) {
     std::cerr << kGenerateHelp;
@@ -109,7 +102,7 @@ int generateRoute(int argc, char** argv) {
     std::string arg = argv[i];
     // Whole numbers only ("frames=abc" was "unexpected error: stoi"), frames bounded so the panorama's width fits.
     auto whole = [&](const std::string& digits, unsigned long long most) {
-      const auto value = wholeNumber(digits, most);
+      const auto value = advpr::strictWhole(digits, most);
       if (!value) advpr::fail("generate-route: '{}' needs a whole number from 0 to {}", arg, most);
       return *value;
     };
@@ -125,7 +118,7 @@ int generateRoute(int argc, char** argv) {
 // "K/N" (1 <= K <= N, digits only: "1/3x" and "3/3/3" are refused) -> shard K-1 of N.
 advpr::ShardSpec parseShard(const std::string& text) {
   const auto slash = text.find('/');
-  auto number = [](const std::string& digits) { return static_cast<int>(wholeNumber(digits, 999999).value_or(0)); };
+  auto number = [](const std::string& digits) { return static_cast<int>(advpr::strictWhole(digits, 999999).value_or(0)); };
   if (slash != std::string::npos) {
     const int k = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
     if (k >= 1 && n >= 1 && k <= n) return {k - 1, n};
@@ -176,7 +169,7 @@ int runOrValidate(const std::string& command, int argc, char** argv, const MpiSe
     } else if (command == "plan" && (arg == "--shards" || arg.rfind("--shards=", 0) == 0)) {
       if (arg == "--shards" && i + 1 >= argc) advpr::fail("--shards needs a number, e.g. --shards 8");
       const std::string n = arg == "--shards" ? std::string(argv[++i]) : arg.substr(9);
-      shards = static_cast<int>(wholeNumber(n, 999999).value_or(0));
+      shards = static_cast<int>(advpr::strictWhole(n, 999999).value_or(0));
       if (shards < 1) advpr::fail("--shards '{}': expected a number of shards of at least 1, e.g. --shards 8", n);
     } else options.overrides.push_back(arg);
   }
@@ -210,9 +203,17 @@ int attackGrid(int argc, char** argv) {
   std::vector<std::string> overrides;
   for (int i = 4; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg.rfind("query=", 0) == 0) query = std::stoi(arg.substr(6));
-    else if (arg.rfind("fraction=", 0) == 0) fraction = std::stod(arg.substr(9));
-    else overrides.push_back(arg);
+    if (arg.rfind("query=", 0) == 0) {
+      const auto n = advpr::strictWhole(arg.substr(6), INT_MAX);
+      if (!n) advpr::fail("attack-grid: '{}' needs a query frame index, a whole number from 0", arg);
+      query = static_cast<int>(*n);
+    } else if (arg.rfind("fraction=", 0) == 0) {
+      const auto f = advpr::strictDouble(arg.substr(9));
+      if (!f || !(*f > 0 && *f <= 1)) advpr::fail("attack-grid: '{}' needs a share of the query in (0, 1]", arg);
+      fraction = *f;
+    } else {
+      overrides.push_back(arg);
+    }
   }
   advpr::Registry registry;
   advpr::writeAttackGrid(argv[2], registry, overrides, query, fraction, argv[3]);

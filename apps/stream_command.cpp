@@ -4,6 +4,7 @@
 #include <advpr/image_io.hpp>
 #include <advpr/interrupt.hpp>
 
+#include "base/strict_number.hpp"
 #include "live/live.hpp"
 
 #include <nlohmann/json.hpp>
@@ -12,12 +13,16 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
 #include <optional>
+
+#include <unistd.h>
 
 namespace advpr_cli {
 
@@ -78,6 +83,7 @@ FrameSource stdinSource() {
   return []() -> std::optional<std::pair<cv::Mat, std::string>> {
     std::string line;
     while (std::getline(std::cin, line)) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();  // a list written on Windows
       if (line.empty()) continue;
       return std::make_pair(advpr::readImage(line), fs::path(line).filename().string());
     }
@@ -88,7 +94,9 @@ FrameSource stdinSource() {
 FrameSource videoSource(const std::string& input) {
   auto capture = std::make_shared<cv::VideoCapture>();
   const bool camera = !input.empty() && std::all_of(input.begin(), input.end(), ::isdigit);
-  if (camera ? !capture->open(std::stoi(input)) : !capture->open(input))
+  const auto device = camera ? advpr::strictWhole(input, 9999) : std::nullopt;
+  if (camera && !device) advpr::fail("--input '{}': a camera number is at most 9999 (a video or folder name is not all digits)", input);
+  if (camera ? !capture->open(static_cast<int>(*device)) : !capture->open(input))
     advpr::fail("--input '{}': OpenCV cannot open it as a {} (is the codec installed? ffmpeg decodes what OpenCV's "
                 "VideoCapture reads)", input, camera ? "camera" : "video");
   auto index = std::make_shared<int>(0);
@@ -138,6 +146,51 @@ nlohmann::ordered_json toJson(const advpr::LiveStep& s, const std::string& name)
 
 }  // namespace
 
+// --advance: a finite distance, not negative ("abc" was "unexpected error: stod").
+double distance(const std::string& text) {
+  const auto d = advpr::strictDouble(text);
+  if (!d || !std::isfinite(*d) || *d < 0)
+    advpr::fail("--advance '{}': the distance driven between frames is a finite number, 0 or more", text);
+  return *d;
+}
+
+// --frames: a whole number ("-5" meant unlimited, "abc" was "unexpected error: stol").
+long frameCount(const std::string& text) {
+  const auto n = advpr::strictWhole(text, 1'000'000'000);
+  if (!n) advpr::fail("--frames '{}': the number of frames to stream is a whole number from 0 to 1000000000 "
+                      "(leave it out to stream until the input ends)", text);
+  return static_cast<long>(*n);
+}
+
+// The JSON lines go to the process's standard output as it was when the
+// stream began; file descriptor 1 then points at stderr, so whatever a
+// plugin prints (Python's print, printf) lands in the log, not in the lines
+// a reader parses. A line that cannot be written (a full disk, a closed
+// pipe) fails the stream.
+class JsonLines {
+ public:
+  JsonLines() {
+    std::cout.flush();
+    const int fd = ::dup(1);
+    if (fd < 0 || !(file_ = ::fdopen(fd, "w")))
+      advpr::fail("advpr stream: standard output is not open ({}); give it a file or a pipe", std::strerror(errno));
+    if (::dup2(2, 1) < 0) advpr::fail("advpr stream: cannot point plugin output at stderr ({})", std::strerror(errno));
+  }
+  ~JsonLines() {
+    if (file_) std::fclose(file_);
+  }
+  JsonLines(const JsonLines&) = delete;
+  JsonLines& operator=(const JsonLines&) = delete;
+  void write(const std::string& line) {
+    if (std::fputs(line.c_str(), file_) < 0 || std::fputc('\n', file_) < 0 || std::fflush(file_) != 0)
+      advpr::fail("advpr stream: cannot write to standard output ({}); nothing after this frame was written",
+                  std::strerror(errno));
+  }
+
+ private:
+  std::FILE* file_ = nullptr;
+};
+
 int streamCommand(int argc, char** argv) {
   for (int i = 2; i < argc; ++i)
     if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) return std::cout << kStreamHelp, 0;
@@ -147,7 +200,8 @@ int streamCommand(int argc, char** argv) {
   std::string input, odometry_file;
   double advance = 1.0;
   bool batch = false;
-  long frames = -1;
+  long frames = -1;  // unlimited
+  JsonLines out;     // stdout is advpr's from here on: a plugin's prints go to stderr
   for (int i = 3; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&](const char* flag) {
@@ -157,10 +211,10 @@ int streamCommand(int argc, char** argv) {
     if (arg == "--input") input = value("--input");
     else if (arg == "--batch") batch = true;
     else if (arg == "--odometry") odometry_file = value("--odometry");
-    else if (arg == "--advance") advance = std::stod(value("--advance"));
+    else if (arg == "--advance") advance = distance(value("--advance"));
     else if (arg == "--descriptor") options.descriptor = value("--descriptor");
     else if (arg == "--method") options.method = value("--method");
-    else if (arg == "--frames") frames = std::stol(value("--frames"));
+    else if (arg == "--frames") frames = frameCount(value("--frames"));
     else if (arg.rfind("--", 0) == 0) advpr::fail("advpr stream: unknown option '{}' (advpr stream --help)", arg);
     else options.overrides.push_back(arg);
   }
@@ -189,7 +243,8 @@ int streamCommand(int argc, char** argv) {
       name = next->second;
       step = pipeline.step(next->first, odometry(frame));
     }
-    std::cout << toJson(step, name).dump() << "\n" << std::flush;
+    // A file name that is not UTF-8 is written with U+FFFD in place of the bytes JSON cannot hold.
+    out.write(toJson(step, name).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   }
   return 0;
 }

@@ -55,6 +55,19 @@ grep -q "not an SQLite database or is damaged" "$work/bad.txt" || { cat "$work/b
 if "$advpr" db add "$work/default" --db "$work/other.sqlite" > "$work/bad.txt" 2>&1; then fail "a foreign SQLite file was used"; fi
 grep -q "not an advpr results database (it has no meta table" "$work/bad.txt" || { cat "$work/bad.txt"; fail "foreign file message"; }
 
+# A damaged trial index is refused by column (issue 41, finding 6: "x" was stored as 0, "1e30" as 1).
+for bad in x 1e30; do
+  rm -rf "$work/damaged" "$work/damaged.sqlite"; cp -r "$work/default" "$work/damaged"
+  /usr/bin/python3 - "$work/damaged/trials.csv" "$bad" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().splitlines()
+cells = lines[1].split(","); cells[2] = sys.argv[2]; lines[1] = ",".join(cells)
+open(sys.argv[1], "w").write("\n".join(lines) + "\n")
+PY
+  if "$advpr" db add "$work/damaged" --db "$work/damaged.sqlite" > "$work/bad.txt" 2>&1; then fail "trial index '$bad' was stored"; fi
+  grep -qF "column 'trial' holds '$bad', not a whole number" "$work/bad.txt" || { cat "$work/bad.txt"; fail "trial index '$bad': no reason"; }
+done
+
 # A real detector against an oblivious and a detector-aware attacker: the page ranks it by its worst case (issue 39).
 for attack in copy drift; do
   entry="{plugin: reference, name: copy}"

@@ -40,10 +40,29 @@ PY
 expect_error() {  # expect_error TEXT ARGS...: the command fails and says TEXT
   local text=$1; shift
   if "$advpr" stream "$src/experiments/default.yaml" "$@" > "$work/out.txt" 2>&1; then fail "stream $* succeeded"; fi
-  grep -qF "$text" "$work/out.txt" || { cat "$work/out.txt"; fail "stream $*: no '$text'"; }
+  grep -qF -- "$text" "$work/out.txt" || { cat "$work/out.txt"; fail "stream $*: no '$text'"; }
 }
 expect_error "its detector is simulated" --batch cache_dir="$work/cache" --method aad_50
 expect_error "OpenCV cannot open it as a video" --input "$work/none.avi" cache_dir="$work/cache"
 expect_error "no method named 'nope'" --batch --method nope
 expect_error "give one of --input SOURCE or --batch" cache_dir="$work/cache"
+# Numbers are read strictly (issue 41, finding 9): no "unexpected error: stoi", no "-5 means unlimited".
+expect_error "--frames '-5': the number of frames to stream is a whole number" --batch --frames -5 cache_dir="$work/cache"
+expect_error "--frames 'abc'" --batch --frames abc cache_dir="$work/cache"
+expect_error "--advance 'abc': the distance driven between frames is a finite number" --batch --advance abc cache_dir="$work/cache"
+expect_error "--advance 'inf'" --batch --advance inf cache_dir="$work/cache"
+expect_error "--input '99999999999999999999': a camera number is at most 9999" --input 99999999999999999999 cache_dir="$work/cache"
+# A stdout that cannot be written fails the stream, by name (it exited 0).
+if "$advpr" stream "$src/experiments/default.yaml" --batch "${common[@]}" > /dev/full 2> "$work/full.txt"; then
+  fail "stream to /dev/full exited 0"
+fi
+grep -qF "cannot write to standard output" "$work/full.txt" || { cat "$work/full.txt"; fail "stream to /dev/full: no reason"; }
+if "$advpr" stream "$src/experiments/default.yaml" --batch "${common[@]}" >&- 2> "$work/closed.txt"; then
+  fail "stream to a closed stdout exited 0"
+fi
+grep -qF "standard output is not open" "$work/closed.txt" || { cat "$work/closed.txt"; fail "closed stdout: no reason"; }
+# A list of paths written with CRLF line ends reads as the same frames.
+ls "$work"/route/query/*.png | head -3 | sed 's/$/\r/' | "$advpr" stream "$src/experiments/default.yaml" --input - \
+  "${common[@]}" "$methods" > "$work/crlf.jsonl" 2> "$work/crlf.txt" || { cat "$work/crlf.txt"; fail "CRLF path list"; }
+[ "$(wc -l < "$work/crlf.jsonl")" = 3 ] || fail "CRLF path list: not 3 frames"
 echo "live stream: ok"

@@ -350,4 +350,42 @@ TEST(Manifest, NamesThatWouldEscapeTheOutputFolderOrTheTerminalAreRefused) {
   EXPECT_NE(message.find("must be a plain name"), std::string::npos) << message;
 }
 
+TEST(Manifest, NamesAndValuesThatWouldCorruptTablesAreRefused) {
+  // Issue 41, finding 6: a name is a word -- a comma, quote or '|' split CSV and Markdown cells.
+  for (const std::string name : {"\"a,b\"", "'say \"hi\"'", "a|b"}) {
+    std::string text = kMinimal;
+    const auto message = parseError(text.replace(text.find("name: baseline"), 14, "name: " + name));
+    EXPECT_NE(message.find("must be a plain name"), std::string::npos) << name << ": " << message;
+  }
+  std::string text = kMinimal;
+  auto message = parseError(text.replace(text.find("{from: index}"), 13, "{from: index, unit: \"m,s\"}"));
+  EXPECT_NE(message.find("dataset.positions.unit"), std::string::npos) << message;
+  // Two entries or states of one name were accepted (one table row for two).
+  text = kMinimal;
+  message = parseError(text.replace(text.find("  - {plugin: precomputed}"), 25,
+                                    "  - {plugin: precomputed}\n  - {plugin: precomputed}"));
+  EXPECT_NE(message.find("two entries are named 'precomputed'"), std::string::npos) << message;
+  message = parseError(std::string(kMinimal) + "scenario:\n  states: [{name: slow, advance: 1}, {name: slow, advance: 2}]\n");
+  EXPECT_NE(message.find("two states are named 'slow'"), std::string::npos) << message;
+  // An empty override value took the default silently (trials= ran 100 trials).
+  message = parseError(kMinimal, {"trials="});
+  EXPECT_NE(message.find("override 'trials=' gives 'trials' no value"), std::string::npos) << message;
+  EXPECT_NE(parseError(kMinimal, {"output= "}).find("no value"), std::string::npos);
+  // Multirun: an empty value between commas swept the default; a key given twice silently lost.
+  const auto file = writeManifest("multirun.yaml", kMinimal);
+  auto sweepError = [&](const std::vector<std::string>& overrides) {
+    try {
+      advpr::sweepManifests(file, overrides, true);
+    } catch (const advpr::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  message = sweepError({"seed=1,,2"});
+  EXPECT_NE(message.find("an empty value between commas"), std::string::npos) << message;
+  message = sweepError({"seed=1,2", "seed=3"});
+  EXPECT_NE(message.find("'seed' is given twice on the command line"), std::string::npos) << message;
+  EXPECT_EQ(sweepError({"seed=1,2", "trials=4"}), "");
+}
+
 }  // namespace

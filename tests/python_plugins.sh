@@ -148,4 +148,11 @@ PY
 else
   echo "../shared/data/corridor is absent: skipping Table II with the Python examples"
 fi
+# advpr stream owns its standard output (issue 41, finding 9): a plugin's print() goes to the log.
+ADVPR_PLUGIN_PATH="$src/tests/fixtures/python" "$advpr" stream "$src/experiments/default.yaml" --batch --frames 5 cache_dir="$work/cache" \
+  'methods=[{name: noisy, detector: {plugin: py_noisy}, navigator: {plugin: fixed, params: {state: fast}}}]' \
+  > "$work/noisy.jsonl" 2> "$work/noisy.log" || { cat "$work/noisy.log"; fail "stream with a printing plugin"; }
+grep -q "noise from a plugin" "$work/noisy.log" || fail "the plugin's print() is not in the log"
+python3 -c "import json, sys; rows = [json.loads(l) for l in open(sys.argv[1])]; assert len(rows) == 5, len(rows)" \
+  "$work/noisy.jsonl" || { head -3 "$work/noisy.jsonl"; fail "a plugin's print() reached the JSON lines"; }
 echo "python plugins: ok"

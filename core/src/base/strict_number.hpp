@@ -28,5 +28,18 @@ inline std::optional<double> strictDouble(const std::string& cell) {
 inline std::optional<float> strictFloat(const std::string& cell) {
   return detail::strictParse<float>(cell, [](const char* s, char** e) { return std::strtof(s, e); });
 }
+// Digits only, at most `most`: "3x", "-5", "1e3", " 7" and "" are not whole
+// numbers (stoi reads "3x" as 3 and throws a bare "stoi" on "abc").
+inline std::optional<unsigned long long> strictWhole(const std::string& digits, unsigned long long most) {
+  if (digits.empty() || digits.size() > 20 || digits.find_first_not_of("0123456789") != std::string::npos)
+    return std::nullopt;
+  unsigned long long value = 0;
+  for (char c : digits) {
+    const auto digit = static_cast<unsigned long long>(c - '0');
+    if (value > (most - digit) / 10) return std::nullopt;  // past `most` (or 2^64): refused, never wrapped
+    value = value * 10 + digit;
+  }
+  return value;
+}
 
 }  // namespace advpr

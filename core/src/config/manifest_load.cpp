@@ -150,6 +150,10 @@ void applyOverride(YAML::Node& root, const std::string& text) {
   if (eq == std::string::npos || eq == 0)
     fail("override '{}' must look like key.path=value (e.g. trials=10)", text);
   const std::string path = text.substr(0, eq);
+  // `trials=` parsed as null and the default stood in (100 trials; output= wrote to results/<name>).
+  if (text.find_first_not_of(" \t", eq + 1) == std::string::npos)
+    fail("override '{}' gives '{}' no value; write {}=VALUE, or leave the override out to keep the manifest's", text,
+         path, path);
   YAML::Node value;
   try {
     value = YAML::Load(text.substr(eq + 1));

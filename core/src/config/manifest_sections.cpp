@@ -17,16 +17,18 @@ namespace fs = std::filesystem;
 // escape would reach the terminal and table2.md).
 std::string plainName(YamlReader& r, const std::string& key, const std::string& name) {
   const bool dots = name == "." || name == "..";
+  // A name is a word: it names files (no path), table cells (no CSV quote or comma, no Markdown '|') and terminal lines.
   const auto bad = std::find_if(name.begin(), name.end(), [](char c) {
-    return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+    return c == '/' || c == '\\' || c == ',' || c == '"' || c == '|' || static_cast<unsigned char>(c) < 0x20 ||
+           c == 0x7f;
   });
   if (name.empty() || dots || bad != name.end()) {
     std::string shown;  // the name as it can be printed: control characters as \xNN
     for (char c : name.substr(0, 80))
       shown += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? fmt::format("\\x{:02x}", static_cast<unsigned char>(c))
                                                                   : std::string(1, c);
-    fail("{}: name '{}' must be a plain name (it names files and table rows): no '/', '\\', control characters, "
-         "'.' or '..'; e.g. my-method_2", r.where(key), shown);
+    fail("{}: name '{}' must be a plain name (it names files and table cells): not empty, no '/', '\\', ',', '\"', "
+         "'|', control characters, '.' or '..'; e.g. my-method_2", r.where(key), shown);
   }
   return name;
 }
@@ -75,8 +77,16 @@ std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& ke
   std::vector<PluginUse> out;
   if (!list || list.IsNull()) return out;
   if (!list.IsSequence()) fail("{} must be a list of {{plugin: ..., params: ...}} entries", parent.where(key));
-  for (std::size_t i = 0; i < list.size(); ++i)
-    out.push_back(parsePluginUse(parent.item(list[i], fmt::format("{}{}.{}", parent.path().empty() ? "" : parent.path() + ".", key, i)), keys));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    YamlReader item = parent.item(list[i], fmt::format("{}{}.{}", parent.path().empty() ? "" : parent.path() + ".", key, i));
+    PluginUse use = parsePluginUse(item, keys);
+    // Two entries of one name made one table row of two (and one model file for both).
+    for (const auto& other : out)
+      if (other.label == use.label)
+        fail("{}: two entries are named '{}' (the second {}); give each its own `name:`", item.where("name"),
+             use.label, use.where);
+    out.push_back(std::move(use));
+  }
   return out;
 }
 
@@ -182,7 +192,10 @@ Field<ScenarioSpec> states() {
             s.states.clear();
             for (std::size_t i = 0; i < states.size(); ++i) {
               YamlReader st = r.item(states[i], fmt::format("scenario.states.{}", i));
-              s.states.push_back({st.requireString("name"), static_cast<int>(st.getInt("advance", 1, 1, 1000000))});
+              const std::string name = plainName(st, "name", st.requireString("name"));
+              for (const auto& other : s.states)
+                if (other.name == name) fail("{}: two states are named '{}'; name each once", st.where("name"), name);
+              s.states.push_back({name, static_cast<int>(st.getInt("advance", 1, 1, 1000000))});
               st.finish();
             }
           },
@@ -246,7 +259,9 @@ const Section<DatasetSpec>& datasetSection() {
   using D = DatasetSpec;
   static const Section<D> positions{{field::oneOf("from", &D::positions_from, {"frame_number", "index", "csv"}),
                                      field::text("pattern", &D::frame_pattern), field::real("scale", &D::scale, 1e-12, 1e12),
-                                     field::text("unit", &D::unit), field::text("unit_note", &D::unit_note)}};
+                                     {"unit", [](YamlReader& r, const std::string& k, D& d) { d.unit = plainName(r, k, r.getString(k, d.unit)); },
+                                      [](YAML::Emitter& out, const D& d) { out << d.unit; }},
+                                     field::text("unit_note", &D::unit_note)}};
   static const Section<D> table{{{"name", [](YamlReader& r, const std::string& k, D& d) { d.name = r.getString(k, "dataset"); },
                                   [](YAML::Emitter& out, const D& d) { out << d.name; }},
                                  field::section("reference", &D::reference, traverseSection()),

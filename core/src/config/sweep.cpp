@@ -5,6 +5,8 @@
 
 #include "config/manifest.hpp"
 
+#include <algorithm>
+
 namespace advpr {
 
 namespace fs = std::filesystem;
@@ -36,8 +38,15 @@ std::vector<std::string> splitTopLevelCommas(const std::string& text) {
 
 Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun) {
   Multirun out;
+  std::vector<std::string> keys;
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
+    // A key given twice: the later one silently won.
+    const std::string key = o.substr(0, eq);
+    if (eq != std::string::npos && std::find(keys.begin(), keys.end(), key) != keys.end())
+      fail("override '{}': '{}' is given twice on the command line; give it once{}", o, key,
+           multirun ? " (-m sweeps the comma-separated values of one key=a,b,c)" : "");
+    keys.push_back(key);
     const auto values = multirun && eq != std::string::npos ? splitTopLevelCommas(o.substr(eq + 1))
                                                             : std::vector<std::string>{};
     if (values.size() < 2) {
@@ -46,6 +55,8 @@ Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun)
     }
     YAML::Node list(YAML::NodeType::Sequence);
     for (const auto& v : values) {
+      if (v.find_first_not_of(" \t") == std::string::npos)  // seed=1,,2 swept a null: the default seed
+        fail("multirun override '{}': an empty value between commas; list each value once (key=a,b,c)", o);
       try {
         list.push_back(YAML::Load(v));
       } catch (const YAML::Exception& e) {

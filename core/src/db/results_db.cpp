@@ -3,6 +3,7 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 
+#include "base/strict_number.hpp"
 #include "db/result_csv.hpp"
 #include "db/schema.hpp"
 #include "db/sqlite.hpp"
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -38,6 +40,13 @@ void bindNumber(Statement& s, int i, const std::string& text, const fs::path& fi
   } else {
     s.bind(i, v);
   }
+}
+
+// A whole number (a trial index): digits only, within int64 ("x" was stored as 0, "1e30" as 1).
+void bindInteger(Statement& s, int i, const std::string& text, const fs::path& file, const std::string& column) {
+  const auto v = strictWhole(text, static_cast<unsigned long long>(INT64_MAX));
+  if (!v) fail("{}: column '{}' holds '{}', not a whole number from 0; the file is damaged -- rerun the study", file.string(), column, text);
+  s.bind(i, static_cast<std::int64_t>(*v));
 }
 
 // A share attacked: a number, or "all" (pooled over every share), stored as NULL.
@@ -113,7 +122,7 @@ void insertRows(Connection& c, std::int64_t id, const fs::path& run, const Resul
         case Field::Key: s.bind(i++, text); break;
         case Field::Number: bindNumber(s, i++, text, file); break;
         case Field::Share: bindShare(s, i++, text, file); break;
-        case Field::Integer: s.bind(i++, static_cast<std::int64_t>(std::atoll(text.c_str()))); break;
+        case Field::Integer: bindInteger(s, i++, text, file, t.columns[k].first); break;
         case Field::Metric: {
           const auto [metric, attack] = splitMetric(text);
           s.bind(i++, metric).bind(i++, attack);
