@@ -71,6 +71,7 @@ add_library(advpr_core SHARED
   src/loop/attack_match.cpp
   src/loop/detector_evaluation.cpp
   src/loop/detector_stage.cpp
+  src/loop/example_builder.cpp
   src/loop/paradigm.cpp
   src/loop/memory_probe.cpp
   src/loop/trial.cpp

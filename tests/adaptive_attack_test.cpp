@@ -2,7 +2,8 @@
 // declares is checked against the plugin, the kernel caps a black-box
 // attacker's probes, detector-aware attacks stay in the loop, and the
 // carry-off drift beats temporal consistency where an oblivious attack of
-// the same kind does not.
+// the same kind does not; offline, the detector evaluation judges each
+// detector against the attack that adapts to it, at stated harm.
 #include "conformance/conformance.hpp"
 #include "run/experiment.hpp"
 
@@ -56,11 +57,10 @@ std::string runError(const fs::path& manifest, const fs::path& work) {
   return "";
 }
 
-// summary.csv of a run of `manifest`: (descriptor,method,metric) -> value.
-std::map<std::string, double> runSummary(const fs::path& manifest, const fs::path& work) {
-  EXPECT_EQ(runError(manifest, work), "");
+// A key/value CSV (summary.csv, detector_evaluation.csv): every column but the last -> the last.
+std::map<std::string, double> keyedValues(const fs::path& file) {
   std::map<std::string, double> out;
-  std::ifstream in(work / "out" / "summary.csv");
+  std::istringstream in(advpr::readFile(file));
   std::string line;
   std::getline(in, line);
   while (std::getline(in, line)) {
@@ -68,6 +68,12 @@ std::map<std::string, double> runSummary(const fs::path& manifest, const fs::pat
     out[line.substr(0, last)] = std::atof(line.substr(last + 1).c_str());
   }
   return out;
+}
+
+// summary.csv of a run of `manifest`: (descriptor,method,metric) -> value.
+std::map<std::string, double> runSummary(const fs::path& manifest, const fs::path& work) {
+  EXPECT_EQ(runError(manifest, work), "");
+  return keyedValues(work / "out" / "summary.csv");
 }
 
 TEST(AdaptiveAttack, TheDeclaredThreatModelMustFitThePlugin) {
@@ -85,7 +91,8 @@ TEST(AdaptiveAttack, TheDeclaredThreatModelMustFitThePlugin) {
       adaptiveRoute(work, "{plugin: odometry_drift, name: drift, threat_model: black_box, query_budget: 4}",
                     "ablation: {with_paradigm: true}\n"),
       work);
-  EXPECT_NE(ablation.find("attacks in the paradigm's loop only"), std::string::npos) << ablation;
+  EXPECT_NE(ablation.find("attacks where a detector runs: the paradigm's loop and the detector evaluation"),
+            std::string::npos) << ablation;
   fs::remove_all(work);
 }
 
@@ -150,6 +157,57 @@ TEST(AdaptiveAttack, AProbingAttackRepeatsAcrossThreadsAndShards) {
   EXPECT_NE(trials.find(",detector_queries,"), std::string::npos);
   EXPECT_EQ(advpr::readFile(work / "two" / "trials.csv"), trials);
   EXPECT_EQ(advpr::readFile(work / "sharded" / "trials.csv"), trials);
+  fs::remove_all(work);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(AdaptiveAttack, TheDetectorEvaluationJudgesEachDetectorAgainstTheAttackThatAdaptsToIt) {
+  const fs::path work = fs::temp_directory_path() / "advpr-adaptive-offline";
+  const fs::path manifest = test_support::routeManifest(work, "adaptive-offline", 120, 1,
+      "  tolerance: 2\nkind: detector_evaluation\nablation: {with_paradigm: false}\n"
+      "descriptors:\n  - {plugin: thumbnail, name: thumb, params: {width: 16, height: 12, patch: 4}}\n"
+      "attacks:\n  list:\n    - {plugin: reference, name: reference}\n"
+      "    - {plugin: score_search, name: search, threat_model: black_box, query_budget: 16}\n"
+      "calibration: {attacks: [{plugin: reference, name: reference}]}\n"
+      "evaluation: {fractions: [0.3], bootstrap: 20}\n"
+      "methods:\n  - {name: temporal, detector: {plugin: temporal_consistency, params: {tolerance: 4}},"
+      " navigator: {plugin: fixed, params: {state: fast}}}\n"
+      "  - {name: integrity, detector: {plugin: integrity_monitor, params: {classifier: logistic_regression}},"
+      " navigator: {plugin: fixed, params: {state: fast}}}\n");
+  auto run = [&](const std::string& out, const std::string& threads) {
+    advpr::RunOptions o;
+    o.overrides = {"cache_dir=" + (work / "cache").string(), "output=" + (work / out).string(), "threads=" + threads};
+    advpr::runManifestFile(manifest, test_support::plugins(), o);
+  };
+  run("one", "1");
+  const auto v = keyedValues(work / "one" / "detector_evaluation.csv");
+  const std::string seen = fmt::format(
+      "integrity TPR@10% {} (reference) / {} (search), harmful {} / {}, mean error {} / {}",
+      v.at("thumb,integrity,reference,all,tpr@0.1"), v.at("thumb,integrity,search,all,tpr@0.1"),
+      v.at("thumb,integrity,reference,all,harmful_share"), v.at("thumb,integrity,search,all,harmful_share"),
+      v.at("thumb,integrity,reference,all,attacked_error"), v.at("thumb,integrity,search,all,attacked_error"));
+  // The search trades nothing for stealth: at least the oblivious attack's harm, detected no more often.
+  EXPECT_GE(v.at("thumb,integrity,search,all,attacked_error"), v.at("thumb,integrity,reference,all,attacked_error")) << seen;
+  EXPECT_LE(v.at("thumb,integrity,search,all,tpr@0.1"), v.at("thumb,integrity,reference,all,tpr@0.1")) << seen;
+  EXPECT_GT(v.at("thumb,integrity,search,all,harmful_share"), 0.5) << seen;
+  // Each detector met its own adaptive examples: one per evaluated query, scored by it alone.
+  const std::string scores = advpr::readFile(work / "one" / "detector_scores.csv");
+  std::map<std::string, int> rows;
+  std::istringstream lines(scores);
+  for (std::string line; std::getline(lines, line);)
+    if (line.find(",search,") != std::string::npos) ++rows[line.substr(0, line.find(",search,"))];
+  EXPECT_EQ(rows["thumb,temporal"], static_cast<int>(v.at("thumb,temporal,search,all,attacked_examples")));
+  EXPECT_EQ(rows["thumb,integrity"], rows["thumb,temporal"]);
+  EXPECT_GT(rows["thumb,integrity"], 0);
+  const std::string table = advpr::readFile(work / "one" / "detector_evaluation.md");
+  EXPECT_NE(table.find("Against attackers that know the detector, at equal harm"), std::string::npos);
+  EXPECT_NE(table.find("| thumb | integrity | search | black_box, 16 probes |"), std::string::npos) << table;
+  // The probes and the examples they shape repeat whatever the threads.
+  run("two", "2");
+  EXPECT_EQ(advpr::readFile(work / "two" / "detector_scores.csv"), scores);
   fs::remove_all(work);
 }
 

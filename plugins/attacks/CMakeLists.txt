@@ -5,6 +5,7 @@ advpr_add_plugin(attack_query query.cpp)
 advpr_add_plugin(attack_reference reference.cpp)
 advpr_add_plugin(attack_square square.cpp)
 advpr_add_plugin(attack_odometry_drift odometry_drift.cpp)
+advpr_add_plugin(attack_score_search score_search.cpp)
 
 # FGSM/PGD needs LibTorch (found in plugins/CMakeLists.txt); without it the
 # plugin is not built and everything else builds and tests as before.

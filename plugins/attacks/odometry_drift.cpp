@@ -19,12 +19,12 @@
 //   budget); where no detector runs, it pushes to `max_offset`.
 // Before the robot's first fix there is nothing to be consistent with: it
 // pushes to `max_offset`.
-#include <advpr/attack.hpp>
+#include "place_push.hpp"
+
 #include <advpr/error.hpp>
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 namespace advpr {
 namespace {
@@ -44,7 +44,7 @@ class OdometryDrift : public Attack {
                                   const AdaptiveAttackContext& a, Rng&) const override {
     const std::vector<double>& places = *a.reference_position;
     const FeatureRow clean = q;
-    const double anchor = a.robot.last_fix ? *a.robot.last_fix + a.robot.odometry : places[nearest(clean, ctx)];
+    const double anchor = place_push::anchorOf(clean, ctx, a);
     // Nothing to be consistent with yet, or (white box) no detector runs: push to the farthest offset.
     if (!a.robot.last_fix || (a.threat == ThreatModel::WhiteBox && a.detector_plugin.empty()))
       return push(q, clean, ctx, places, anchor + direction_ * max_offset_);
@@ -60,35 +60,9 @@ class OdometryDrift : public Attack {
   }
 
  private:
-  // The reference nearest the clean query (the attacker reads the map and its camera's query).
-  static int nearest(const FeatureRow& query, const FeatureAttackContext& ctx) {
-    Eigen::Index best = 0;
-    (ctx.reference.rowwise() - query).rowwise().squaredNorm().minCoeff(&best);
-    return static_cast<int>(best);
-  }
-  // The reference whose place lies nearest `target`.
-  static int referenceAt(const std::vector<double>& places, double target) {
-    const auto it = std::min_element(places.begin(), places.end(),
-                                     [&](double x, double y) { return std::abs(x - target) < std::abs(y - target); });
-    return static_cast<int>(it - places.begin());
-  }
-  // `q` = the clean query with the `fraction` share of dimensions that differ most from the reference at `target` copied from it.
   static std::vector<int> push(Eigen::Ref<FeatureRow> q, const FeatureRow& clean, const FeatureAttackContext& ctx,
                                const std::vector<double>& places, double target) {
-    q = clean;
-    const auto source = ctx.reference.row(referenceAt(places, target));
-    const int dim = static_cast<int>(q.size());
-    const int count = std::clamp(static_cast<int>(std::ceil(ctx.fraction * dim)), 1, dim);
-    std::vector<int> order(static_cast<std::size_t>(dim));
-    std::iota(order.begin(), order.end(), 0);
-    std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](int x, int y) {
-      return std::abs(source[x] - clean[x]) > std::abs(source[y] - clean[y]) || (std::abs(source[x] - clean[x]) ==
-             std::abs(source[y] - clean[y]) && x < y);
-    });
-    order.resize(static_cast<std::size_t>(count));
-    std::sort(order.begin(), order.end());
-    for (int loc : order) q[loc] = source[loc];
-    return order;
+    return place_push::pushToward(q, clean, ctx, place_push::referenceAt(places, target), ctx.fraction);
   }
   // Black box: the farthest offset the deployed detector lets through, within the probe budget.
   std::vector<int> search(Eigen::Ref<FeatureRow> q, const FeatureRow& clean, const FeatureAttackContext& ctx,

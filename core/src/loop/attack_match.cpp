@@ -138,9 +138,10 @@ std::vector<int> attackFeatureRow(const DescriptorData& desc, const AttackEntry&
                                   Eigen::Ref<FeatureRow> vector, const AdaptiveAttackContext* adaptive) {
   const Attack& attack = *entry.attack;
   if (attack.detectorAware() && !adaptive)
-    fail("{} adapts to the robot's detector, so it attacks in the paradigm's loop only; the attack ablation, the "
-         "detector evaluation and a detector's training examples take oblivious attacks -- list it in a paradigm "
-         "manifest", attackOrigin(entry));
+    fail("{} adapts to the robot's detector, so it attacks where a detector runs: the paradigm's loop and the "
+         "detector evaluation; the attack ablation and a detector's training examples take oblivious attacks -- "
+         "turn the ablation off (ablation: {{enabled: false}}) or list the attack in a manifest without one",
+         attackOrigin(entry));
   FeatureAttackContext ctx{desc.attackableReference(), desc.attackableQuery(), i, fraction, desc.value_min,
                            desc.value_max};
   auto attackRow = [&](Eigen::Ref<FeatureRow> row) {

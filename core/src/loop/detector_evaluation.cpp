@@ -14,7 +14,8 @@ namespace {
 // One detector's scores on one descriptor.
 struct DetectorScores {
   std::vector<double> tune_clean, clean;
-  std::vector<std::vector<std::vector<double>>> attacked;  // [attack][fraction]
+  std::vector<std::vector<std::vector<double>>> attacked;        // [attack][fraction]
+  std::vector<std::vector<std::vector<double>>> attacked_error;  // each attacked example's localisation error
 };
 
 // One example to score: a frame of a split, clean (attack < 0) or attacked.
@@ -22,6 +23,7 @@ struct ExampleSpec {
   int frame = 0, attack = -1, fraction = -1;
   bool tune = false;
   std::size_t slot = 0;  // its place in DetectorScores (the canonical order the bootstrap reads)
+  int detector = -1;     // a detector-aware attack's example is made against (and scored by) this detector alone
 };
 
 // An example built and kept (the builder's buffers are reused by the next
@@ -31,6 +33,7 @@ struct BuiltExample {
   std::vector<float> query, distances;
   cv::Mat image;
   DetectionInput input;
+  double error = 0;  // |estimate - true position|: the attack's harm
   DetectionInput view() {
     DetectionInput in = input;
     in.query = query.data();
@@ -57,28 +60,34 @@ class DescriptorScoring {
       : in_(in), d_(d), out_(out), evaluation_(in.examples, *in.inputs, d, Split::Evaluation),
         tuning_(in.examples, *in.inputs, d, Split::Tune) {
     for (const auto& method : *in.methods)
-      if (!method.detectors.empty()) detectors_.push_back(method.detectors[d]->clone());
+      if (!method.detectors.empty()) {
+        detectors_.push_back(method.detectors[d]->clone());
+        methods_.push_back(&method);
+      }
     const std::size_t attacks = in.inputs->attacks.size(), fractions = in.fractions.size();
-    scores_.assign(detectors_.size(), DetectorScores{{}, {}, std::vector<std::vector<std::vector<double>>>(
-        attacks, std::vector<std::vector<double>>(fractions))});
-    for (auto& s : scores_) {
-      s.tune_clean.resize(in.tuning_frames.size());
-      s.clean.resize(in.evaluation_frames.size());
-      for (auto& by_attack : s.attacked)
-        for (auto& v : by_attack) v.resize(in.evaluation_frames.size());
-    }
+    const std::vector<std::vector<std::vector<double>>> per_example(
+        attacks, std::vector<std::vector<double>>(fractions, std::vector<double>(in.evaluation_frames.size())));
+    scores_.assign(detectors_.size(), DetectorScores{std::vector<double>(in.tuning_frames.size()),
+                                                     std::vector<double>(in.evaluation_frames.size()), per_example,
+                                                     per_example});
     for (std::size_t k = 0; k < in.tuning_frames.size(); ++k) specs_.push_back({in.tuning_frames[k], -1, -1, true, k});
     for (std::size_t k = 0; k < in.evaluation_frames.size(); ++k)
       specs_.push_back({in.evaluation_frames[k], -1, -1, false, k});
-    for (std::size_t a = 0; a < attacks; ++a)
-      for (std::size_t fi = 0; fi < fractions; ++fi)
-        for (std::size_t k = 0; k < in.evaluation_frames.size(); ++k)
-          specs_.push_back({in.evaluation_frames[k], static_cast<int>(a), static_cast<int>(fi), false, k});
+    for (std::size_t a = 0; a < attacks; ++a) {
+      // An oblivious attack's example is scored by every detector; a detector-aware one is made per detector.
+      const int against = in.inputs->attacks[a].attack->detectorAware() ? static_cast<int>(detectors_.size()) : 0;
+      for (int j = against ? 0 : -1; j < against; ++j)
+        for (std::size_t fi = 0; fi < fractions; ++fi)
+          for (std::size_t k = 0; k < in.evaluation_frames.size(); ++k)
+            specs_.push_back({in.evaluation_frames[k], static_cast<int>(a), static_cast<int>(fi), false, k, j});
+    }
     order_.resize(specs_.size());
     for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = k;
     Rng shuffle = Rng::forEvent(in.truth_key, d, kStreamEvaluationOrder, 0);
     for (std::size_t k = order_.size(); k > 1; --k) std::swap(order_[k - 1], order_[shuffle.below(k)]);
   }
+
+  std::size_t examples() const { return specs_.size(); }
 
   std::vector<DetectorScores> run(long long& scored, ProgressBar& bar, std::size_t& done, std::size_t total) {
     const std::size_t per_block = blockSize();
@@ -114,10 +123,16 @@ class DescriptorScoring {
     Rng rng = Rng::forEvent(in_.truth_key, static_cast<std::uint64_t>(spec.attack * 1000 + spec.fraction + 2),
                             kStreamAttackContent, static_cast<std::uint64_t>(spec.frame));
     const double fraction = attack ? in_.fractions[static_cast<std::size_t>(spec.fraction)] : 0.0;
-    const DetectionInput& input = from.build(spec.frame, attack, fraction, rng, true);
+    std::optional<ProbedDetector> target;
+    if (spec.detector >= 0) {
+      const auto j = static_cast<std::size_t>(spec.detector);
+      target = ProbedDetector{detectors_[j].get(), methods_[j]->detector_origin.plugin, &methods_[j]->detector_params};
+    }
+    const DetectionInput& input = from.build(spec.frame, attack, fraction, rng, true, target ? &*target : nullptr);
     BuiltExample e;
     e.spec = &spec;
     e.input = input;
+    if (!spec.tune) e.error = std::abs(input.matched_position - in_.inputs->data().query_position.at(spec.frame));
     e.query.assign(input.query, input.query + input.dim);
     if (input.distances) e.distances.assign(input.distances, input.distances + input.reference_count);
     if (input.image) input.image->copyTo(e.image);
@@ -133,14 +148,16 @@ class DescriptorScoring {
     blind.attacked.reset();
     blind.match_correct.reset();
     for (std::size_t j = 0; j < detectors_.size(); ++j) {
+      if (spec.detector >= 0 && j != static_cast<std::size_t>(spec.detector)) continue;
       Detector& detector = *detectors_[j];
       detector.reset();  // each example on its own: no history from the previous one
       Rng rng = Rng::forEvent(in_.plugin_key, 0, kStreamDetector, static_cast<std::uint64_t>(k));
       const double s = detector.detect(detector.usesGroundTruth() ? input : blind, rng).score;
       if (!std::isfinite(s)) fail("a detector returned a non-finite score for query {}", spec.frame);
       auto& into = scores_[j];
-      (spec.attack >= 0 ? into.attacked[static_cast<std::size_t>(spec.attack)][static_cast<std::size_t>(spec.fraction)]
-                        : spec.tune ? into.tune_clean : into.clean)[spec.slot] = s;
+      const auto a = static_cast<std::size_t>(spec.attack), fi = static_cast<std::size_t>(spec.fraction);
+      (spec.attack >= 0 ? into.attacked[a][fi] : spec.tune ? into.tune_clean : into.clean)[spec.slot] = s;
+      if (spec.attack >= 0) into.attacked_error[a][fi][spec.slot] = e.error;
       out_.scores.push_back({static_cast<std::int32_t>(d_), static_cast<std::int32_t>(j), spec.attack, spec.fraction,
                              spec.frame, spec.tune ? 1 : 0, s});
     }
@@ -151,6 +168,7 @@ class DescriptorScoring {
   DetectorEvaluationResult& out_;
   ExampleBuilder evaluation_, tuning_;
   std::vector<std::unique_ptr<Detector>> detectors_;
+  std::vector<const MethodFactory*> methods_;  // each detector's method (a white-box attacker reads its detector)
   std::vector<DetectorScores> scores_;
   std::vector<ExampleSpec> specs_;
   std::vector<std::size_t> order_;
@@ -169,8 +187,15 @@ void sortScores(std::vector<DetectorScore>& scores) {
 // One group's ROC, AUC and PR-AUC with bootstrap intervals, and its
 // operating points at the thresholds chosen on the tuning split.
 DetectionGroup summarise(const DetectorEvaluationInputs& in, DetectionGroup g, const std::vector<double>& clean,
-                         const std::vector<double>& attacked, const std::vector<double>& thresholds) {
+                         const std::vector<double>& attacked, const std::vector<double>& errors,
+                         const std::vector<double>& thresholds) {
   g.roc = metrics::rocCurve(clean, attacked);
+  double harmful = 0;
+  for (double e : errors) {
+    g.attacked_error += e / static_cast<double>(errors.size());
+    harmful += e > in.examples.tolerance ? 1 : 0;
+  }
+  g.harmful_share = harmful / static_cast<double>(errors.size());
   const std::uint64_t seed = Hasher().add(g.descriptor + g.detector + g.attack + g.fraction).value() ^ in.seed;
   g.auc = metrics::auc(clean, attacked);
   g.pr_auc = metrics::averagePrecision(clean, attacked);
@@ -198,24 +223,32 @@ void addGroups(const DetectorEvaluationInputs& in, const std::string& descriptor
                const DetectorScores& s, std::vector<DetectionGroup>& groups) {
   std::vector<double> thresholds;
   for (double f : in.target_fpr) thresholds.push_back(metrics::thresholdForFpr(s.tune_clean, f));
-  auto add = [&](const std::string& attack, const std::string& fraction, const std::vector<double>& attacked,
-                 bool table_row, bool share_row) {
+  // Attacked examples' scores and errors, pooled side by side.
+  struct Pool {
+    std::vector<double> scores, errors;
+    void add(const std::vector<double>& s, const std::vector<double>& e) {
+      scores.insert(scores.end(), s.begin(), s.end());
+      errors.insert(errors.end(), e.begin(), e.end());
+    }
+  };
+  auto add = [&](const std::string& attack, const std::string& fraction, const Pool& pool, bool table_row,
+                 bool share_row) {
     DetectionGroup g{descriptor, detector, attack, fraction, table_row, share_row};
-    groups.push_back(summarise(in, std::move(g), s.clean, attacked, thresholds));
+    groups.push_back(summarise(in, std::move(g), s.clean, pool.scores, pool.errors, thresholds));
   };
   const auto& attacks = in.inputs->attacks;
-  std::vector<double> all;
-  std::vector<std::vector<double>> by_fraction(in.fractions.size());
+  Pool all;
+  std::vector<Pool> by_fraction(in.fractions.size());
   for (std::size_t a = 0; a < attacks.size(); ++a) {
-    std::vector<double> pooled;
+    Pool pooled;
     for (std::size_t fi = 0; fi < in.fractions.size(); ++fi) {
-      const auto& scores = s.attacked[a][fi];
-      add(attacks[a].label, fmt::format("{}", in.fractions[fi]), scores, false, false);
-      pooled.insert(pooled.end(), scores.begin(), scores.end());
-      by_fraction[fi].insert(by_fraction[fi].end(), scores.begin(), scores.end());
+      const Pool one{s.attacked[a][fi], s.attacked_error[a][fi]};
+      add(attacks[a].label, fmt::format("{}", in.fractions[fi]), one, false, false);
+      pooled.add(one.scores, one.errors);
+      by_fraction[fi].add(one.scores, one.errors);
     }
     add(attacks[a].label, "all", pooled, true, false);
-    all.insert(all.end(), pooled.begin(), pooled.end());
+    all.add(pooled.scores, pooled.errors);
   }
   for (std::size_t fi = 0; fi < in.fractions.size(); ++fi)
     add("all", fmt::format("{}", in.fractions[fi]), by_fraction[fi], false, true);
@@ -235,11 +268,16 @@ DetectorEvaluationResult evaluateDetectors(const DetectorEvaluationInputs& in, l
   for (const auto& d : in.inputs->descriptors) out.descriptors.push_back(d.label);
   for (const auto& method : *in.methods)
     if (!method.detectors.empty()) out.detectors.push_back(method.name);
-  for (const auto& a : in.inputs->attacks) out.attacks.push_back(a.label);
+  for (const auto& a : in.inputs->attacks) {
+    out.attacks.push_back(a.label);
+    out.threat_models.push_back(a.query_budget ? fmt::format("{}, {} probes", toString(a.threat), a.query_budget)
+                                               : toString(a.threat));
+  }
+  out.unit = in.inputs->data().unit;
   ProgressBar bar(log, "detector evaluation");
   std::size_t done = 0;
-  const std::size_t total = out.descriptors.size() * (in.tuning_frames.size() + in.evaluation_frames.size() *
-                                                      (1 + out.attacks.size() * in.fractions.size()));
+  std::size_t total = 0;  // examples, over every descriptor (a detector-aware attack's: one set per detector)
+  for (std::size_t d = 0; d < out.descriptors.size(); ++d) total += DescriptorScoring(in, d, out).examples();
   for (std::size_t d = 0; d < out.descriptors.size(); ++d) {
     const auto scores = DescriptorScoring(in, d, out).run(scored, bar, done, total);
     for (std::size_t k = 0; k < scores.size(); ++k) addGroups(in, out.descriptors[d], out.detectors[k], scores[k], out.groups);

@@ -51,6 +51,9 @@ struct DetectionGroup {
   bool share_row = false;  // a cell of the AUC-by-share table (pooled over attacks)
   double auc = 0, auc_low = 0, auc_high = 0, pr_auc = 0, pr_auc_low = 0, pr_auc_high = 0;
   std::uint64_t clean_examples = 0, attacked_examples = 0;
+  // The attacked examples' harm: mean |estimate - true position|, and the
+  // share matched outside the tolerance (what "at equal harm" compares).
+  double attacked_error = 0, harmful_share = 0;
   std::vector<metrics::RocPoint> roc;
   std::vector<OperatingPoint> points;  // one per target FPR
 };
@@ -60,6 +63,8 @@ struct DetectorEvaluationResult {
   std::uint64_t evaluation_queries = 0, tuning_queries = 0;
   std::vector<double> fractions, target_fpr;
   std::vector<std::string> descriptors, detectors, attacks;
+  std::vector<std::string> threat_models;  // per attack: "oblivious", or what it knows ("black_box, 16 probes")
+  std::string unit = "frames";             // of the localisation errors
   PackedArray<DetectorScore> scores;   // by descriptor, detector, split, attack, share (not scoring order)
   std::vector<DetectionGroup> groups;  // per descriptor, per detector, in the order the files list them
 };

@@ -3,9 +3,6 @@
 #include <advpr/hash.hpp>
 
 #include "base/file_lock.hpp"
-#include "loop/attack_match.hpp"
-#include "loop/seen_query.hpp"
-#include "loop/world.hpp"
 #include "plugin/plugin_use.hpp"
 
 #include <algorithm>
@@ -44,6 +41,10 @@ std::vector<int> splitFrames(const DetectorStageInputs& m, const RunInputs& in, 
     if (in_split) out.push_back(i);
   }
   const char* names[] = {"training", "threshold-tuning", "evaluation"};
+  if (out.empty() && m.calibration.folds > 1 && !held_out)  // folds: 500 was blamed on share and block
+    fail("{}: the {} split of fold {} of calibration.folds {} is empty for {} query frames (block {}); use at most "
+         "frames / (2 x block) folds, or a smaller calibration.block", m.manifest.string(),
+         names[static_cast<int>(split)], m.calibration.fold, m.calibration.folds, frames, m.calibration.block);
   if (out.empty())
     fail("{}: the {} split (calibration share {}, block {}) is empty for {} {} frames; change "
          "calibration.share or calibration.block",
@@ -90,49 +91,6 @@ std::string protocolDescription(const DetectorStageInputs& m) {
   for (const auto& a : m.calibration.attacks) trained += (trained.empty() ? "" : ", ") + a.label;
   if (!trained.empty()) trained = fmt::format("; learned detectors train on the attacks {} (calibration.attacks)", trained);
   return trainingSplitDescription(m) + family + trained;
-}
-
-ExampleBuilder::ExampleBuilder(const ExampleSettings& settings, const RunInputs& in, std::size_t desc, Split split)
-    : settings_(settings), data_(onCalibrationTraverse(in, split) ? *in.calibration_dataset : in.data()),
-      desc_(onCalibrationTraverse(in, split) ? in.calibration_descriptors.at(desc) : in.descriptors.at(desc)),
-      images_(onCalibrationTraverse(in, split) ? (in.calibration_images ? &*in.calibration_images : nullptr)
-                                               : in.imageData()),
-      odometer_(odometerReadings(data_.query_position, settings.odometry, settings.odometer_key, 0)),
-      vector_(desc_.query.cols()), distances_(desc_.reference.rows()) {}
-
-const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, double fraction, Rng& rng,
-                                            bool ground_truth) {
-  const ImageData* images = images_;
-  vector_ = desc_.query.row(i);
-  Match match;
-  if (!attack) {
-    match = desc_.index->clean(i);
-    std::copy_n(desc_.index->cleanDistances(i), distances_.size(), distances_.begin());
-    if (images) image_ = images->query.at(i);
-  } else if (images) {
-    image_ = attackQueryImage(*images, *attack, i, fraction, rng, &desc_);
-    match = matchImage(desc_, image_, vector_, rng, distances_.data());
-  } else {
-    match = attackAndMatch(desc_, nullptr, *attack, i, fraction, rng, vector_, distances_.data());
-  }
-  const SeenQuery seen = seenQuery(vector_.data(), static_cast<int>(vector_.size()), distances_.data(),
-                                   static_cast<int>(distances_.size()), match, data_.reference_position[match.index],
-                                   images ? &image_ : nullptr);
-  RobotBelief belief;
-  if (i > 0) {
-    belief.previous_estimate = data_.reference_position[desc_.index->clean(i - 1).index];
-    belief.odometry = odometer_[i] - odometer_[i - 1];
-  }
-  belief.state = settings_.initial_state;
-  belief.advance = settings_.initial_advance;
-  std::optional<DetectionTruth> truth;
-  if (ground_truth)
-    truth = DetectionTruth{attack != nullptr,
-                           std::abs(seen.matched_position - data_.query_position[i]) <= settings_.tolerance};
-  // Step 1 of a traverse whose previous fix is frame i - 1's clean estimate (0 for the first
-  // frame, which has none): never the frame itself, which is the truth on a frame-aligned route.
-  input_ = detectionInput(i > 0 ? 1 : 0, seen, belief, truth);
-  return input_;
 }
 
 std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use) {

@@ -16,13 +16,27 @@ namespace advpr {
 // query traverse) with descriptor `desc`, clean or attacked, built as the
 // loop would see it with the robot's previous fix taken as the clean VPR
 // estimate of frame i - 1 (no ground truth reaches a real detector).
+// A detector-aware attack's example is made against one detector: the one
+// it may probe (each probe a fresh copy in the example's state, the robot's
+// first step after that clean fix), and what a white-box attacker knows of it.
+struct ProbedDetector {
+  const Detector* detector = nullptr;
+  std::string plugin;
+  const Params* params = nullptr;
+};
+
 class ExampleBuilder {
  public:
   ExampleBuilder(const ExampleSettings& settings, const RunInputs& in, std::size_t desc, Split split);
   // attack == nullptr: the clean query. `rng` draws the attack's content.
-  const DetectionInput& build(int query, const AttackEntry* attack, double fraction, Rng& rng, bool ground_truth);
+  // A detector-aware attack needs `target` (loop/example_builder.cpp).
+  const DetectionInput& build(int query, const AttackEntry* attack, double fraction, Rng& rng, bool ground_truth,
+                              const ProbedDetector* target = nullptr);
 
  private:
+  Match attackAdaptively(int query, const AttackEntry& attack, double fraction, Rng& rng, const RobotBelief& belief,
+                         const ProbedDetector& target);
+
   ExampleSettings settings_;
   const Dataset& data_;
   const DescriptorData& desc_;

@@ -13,8 +13,9 @@ namespace {
 
 // The body is CBOR inside an envelope with its checksum, keyed by
 // result_hash (run/plan.cpp); 4: each payload member as its study's
-// ADVPR_JSON_FIELDS writes it (large arrays packed).
-constexpr const char* kFormat = "advpr-part/4";
+// ADVPR_JSON_FIELDS writes it (large arrays packed); 5: a detector
+// evaluation's groups carry their attacked examples' harm.
+constexpr const char* kFormat = "advpr-part/5";
 
 // FNV-1a over the body: any one changed byte changes it (each step is a
 // bijection of the state). It guards against damage, not against forgery.

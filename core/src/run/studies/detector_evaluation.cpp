@@ -17,9 +17,10 @@ ADVPR_JSON_FIELDS(RocPoint, threshold, fpr, tpr)
 }  // namespace metrics
 ADVPR_JSON_FIELDS(OperatingPoint, target_fpr, threshold, tpr, tpr_low, tpr_high, fpr, fpr_low, fpr_high)
 ADVPR_JSON_FIELDS(DetectionGroup, descriptor, detector, attack, fraction, table_row, share_row, auc, auc_low, auc_high,
-                  pr_auc, pr_auc_low, pr_auc_high, clean_examples, attacked_examples, roc, points)
+                  pr_auc, pr_auc_low, pr_auc_high, clean_examples, attacked_examples, attacked_error, harmful_share, roc,
+                  points)
 ADVPR_JSON_FIELDS(DetectorEvaluationResult, dataset, protocol, evaluation_queries, tuning_queries, fractions, target_fpr,
-                  descriptors, detectors, attacks, scores, groups)
+                  descriptors, detectors, attacks, threat_models, unit, scores, groups)
 
 namespace {
 
