@@ -122,3 +122,15 @@ refused "trained under another protocol or on other data than this run's" "$advp
   "dataset.calibration={images: $work/route/reference, glob: '*.png'}" \
   "methods.integrity.detector.params.model=${model%--*}.yml"
 echo "bad input: a model from another protocol refused"
+# Issue 41, finding 8: protocol keys that were ignored or blamed on the wrong key.
+refused "image folder '$work/no-such-night' does not exist" "$advpr" validate \
+  "$src/experiments/detector-evaluation-default.yaml" "dataset.calibration={images: $work/no-such-night, glob: '*.png'}"
+refused "calibration.fold 2 picks one of calibration.folds, which is 0" "$advpr" validate \
+  "$src/experiments/detector-evaluation-default.yaml" calibration.fold=2
+refused "calibration.folds 4 cuts the query traverse into folds, but dataset.calibration gives a held-out traverse" \
+  "$advpr" validate "$src/experiments/detector-evaluation-default.yaml" calibration.folds=4 \
+  "dataset.calibration={images: $work/route/reference, glob: '*.png'}"
+refused "split of fold 0 of calibration.folds 500 is empty for 20 query frames" "$advpr" run \
+  "$src/experiments/detector-evaluation-default.yaml" report=false "cache_dir=$work/cache" "output=$work/folds" \
+  calibration.folds=500
+echo "bad input: protocol keys checked"

@@ -115,6 +115,11 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
       fail("{}: calibration.held_out_family '{}' leaves no attack to train on; attacks.list has only that family",
            file.string(), m.calibration.held_out_family);
   }
+  // Folds cut the query traverse into route blocks; a held-out traverse replaces that split (they were ignored).
+  if (m.calibration.folds > 1 && m.dataset.hasCalibration())
+    fail("{}: calibration.folds {} cuts the query traverse into folds, but dataset.calibration gives a held-out "
+         "traverse to train on and the whole query traverse is evaluated; drop folds (or the calibration traverse)",
+         file.string(), m.calibration.folds);
   if (m.kind == ExperimentKind::Paradigm && m.methods.empty())
     fail("{}: a paradigm manifest needs at least one entry in 'methods'", file.string());
   if (m.kind == ExperimentKind::DetectorEvaluation) {

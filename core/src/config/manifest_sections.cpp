@@ -301,6 +301,9 @@ const Section<CalibrationSpec>& calibrationSection() {
         [](const C& c) { return !c.attacks.empty(); }}},
       true, nullptr,
       [](YamlReader& r, C& c) {
+        if (c.folds <= 1 && c.fold > 0)  // it was ignored: the split stayed share/block
+          fail("{}: calibration.fold {} picks one of calibration.folds, which is {}; set folds: N (2 or more) "
+               "or drop fold", r.where("fold"), c.fold, c.folds);
         if (c.folds > 1 && c.fold >= c.folds)
           fail("{}: calibration.fold {} is not one of the {} folds (0..{})", r.where("fold"), c.fold, c.folds, c.folds - 1);
       }};

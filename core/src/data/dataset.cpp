@@ -179,6 +179,12 @@ std::vector<int> Dataset::trueMatches() const {
   return out;
 }
 
+Dataset loadCalibrationDataset(const DatasetSpec& spec) {
+  DatasetSpec held_out = spec;
+  held_out.query = spec.calibration;
+  return loadDataset(held_out);
+}
+
 Dataset loadDataset(const DatasetSpec& spec) {
   Dataset d;
   d.name = spec.name;

@@ -53,6 +53,9 @@ struct Dataset {
 };
 
 Dataset loadDataset(const DatasetSpec& spec);
+// The held-out calibration traverse (spec.calibration) as a dataset whose
+// query it is: the same map and the same positions rule.
+Dataset loadCalibrationDataset(const DatasetSpec& spec);
 
 // One row of a positions CSV (name,x,y[,t]); parsePositionCsv is the parser
 // behind `positions.from: csv`, on text already read (fuzzed).

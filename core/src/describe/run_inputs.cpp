@@ -278,9 +278,7 @@ namespace {
 // same positions rule), described by every descriptor through the feature cache.
 void loadCalibrationTraverse(const Registry& registry, const DescribeInputs& m, RunInputs& in, std::ostream* log) {
   const DescribeSettings& settings = m.settings;
-  DatasetSpec spec = m.dataset;
-  spec.query = spec.calibration;
-  in.calibration_dataset = std::make_shared<const Dataset>(loadDataset(spec));
+  in.calibration_dataset = std::make_shared<const Dataset>(loadCalibrationDataset(m.dataset));
   const Dataset& calibration = *in.calibration_dataset;
   const TraverseHashes hashes = hashTraverses(calibration, settings.cache_dir);
   in.calibration_hashes = hashes;

@@ -289,6 +289,7 @@ int validateManifestFile(const fs::path& file, Registry& registry, const std::ve
     registry.loadDefault(run.manifest.plugin_path);
     buildEveryPlugin(registry, run.manifest);
     loadDataset(run.manifest.dataset);
+    if (run.manifest.dataset.hasCalibration()) loadCalibrationDataset(run.manifest.dataset);  // run refuses a missing one too
   }
   return static_cast<int>(swept.runs.size());
 }

@@ -60,9 +60,7 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
   };
   h.add("reference").add(traverses.reference).add("query").add(traverses.query);
   if (m.dataset.hasCalibration()) {  // the held-out traverse detectors train on
-    DatasetSpec spec = m.dataset;
-    spec.query = spec.calibration;
-    h.add("calibration").add(hashTraverses(loadDataset(spec), m.cache_dir).query);
+    h.add("calibration").add(hashTraverses(loadCalibrationDataset(m.dataset), m.cache_dir).query);
   }
   for (const fs::path& p : {m.dataset.reference.positions, m.dataset.query.positions}) {
     std::error_code ec;
