@@ -148,6 +148,22 @@ PY
 else
   echo "../shared/data/corridor is absent: skipping Table II with the Python examples"
 fi
+# A Python attack's return is checked against the Attack contract (issue 41, finding 5): it was scored as
+# if it had changed nothing (None, floats, ...) or re-scored wrongly (duplicates, descending).
+for case in "none:returned None" "floats:returned [0.0, 1.0, 2.0]" "matrix:returned [[0, 1], [2, 3]]" \
+            "generator:returned <generator" "mask:returned [True, True, True]" \
+            "unreported:changed dimension 2" "duplicate:returned locations 1 then 1" \
+            "descending:returned locations 2 then 1" "huge:returned index 1099511627776"; do
+  mode=${case%%:*}; text=${case#*:}
+  if ADVPR_PLUGIN_PATH="$src/tests/fixtures/python" "$advpr" run "$src/experiments/default.yaml" trials=1 report=false \
+       "cache_dir=$work/cache" "output=$work/lying-$mode" ablation.with_paradigm=false \
+       "attacks.list=[{plugin: py_lying, name: lying, params: {mode: $mode}}]" > "$work/lying.txt" 2>&1; then
+    fail "a Python attack returning '$mode' was scored"
+  fi
+  grep -qF -- "$text" "$work/lying.txt" || { tail -5 "$work/lying.txt"; fail "lying attack '$mode': no '$text'"; }
+done
+echo "python attacks: every lying return refused"
+
 # advpr stream owns its standard output (issue 41, finding 9): a plugin's print() goes to the log.
 ADVPR_PLUGIN_PATH="$src/tests/fixtures/python" "$advpr" stream "$src/experiments/default.yaml" --batch --frames 5 cache_dir="$work/cache" \
   'methods=[{name: noisy, detector: {plugin: py_noisy}, navigator: {plugin: fixed, params: {state: fast}}}]' \

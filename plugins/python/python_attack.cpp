@@ -4,25 +4,35 @@
 
 #include <advpr/attack.hpp>
 
+#include <optional>
+
 namespace advpr::python {
 namespace {
 
-// The indices an attack returns: a list or a 1-D array of integers.
+// The indices an attack returns: a list or a 1-D array of integers. None, floats, a 2-D array, a generator
+// or a bool mask is an error (a default-constructed array_t is an empty array, not null: they read as "changed
+// nothing"); an index beyond int32 is named as it was, not as -1. Range, order and uniqueness: the kernel's check.
 std::vector<int> locations(const PythonInstance& py, const char* method, const py::object& result) {
-  py::array_t<std::int64_t> indices;
+  std::optional<py::array_t<std::int64_t>> indices;
+  const bool sequence = py::isinstance<py::list>(result) || py::isinstance<py::tuple>(result) ||
+                        py::isinstance<py::array>(result);
   try {
-    py::array any = py::array::ensure(result);
-    if (any && (any.dtype().kind() == 'i' || any.dtype().kind() == 'u' || any.size() == 0) && any.ndim() == 1)
+    py::array any = sequence ? py::array::ensure(result) : py::array();
+    if (sequence && any && any.ndim() == 1 &&
+        (any.dtype().kind() == 'i' || any.dtype().kind() == 'u' || (any.size() == 0 && any.dtype().kind() == 'f')))
       indices = py::array_t<std::int64_t, py::array::forcecast>::ensure(any);
   } catch (py::error_already_set&) {
   }
   if (!indices)
     fail("{}: {}() returned {}; it returns the indices it changed (a list or 1-D array of ints), sorted (at {})",
          describe(py.source()), method, shortRepr(result), methodLocation(py.source(), method));
-  std::vector<int> out(static_cast<std::size_t>(indices.size()));
-  for (py::ssize_t i = 0; i < indices.size(); ++i) {
-    const std::int64_t v = indices.at(i);
-    out[static_cast<std::size_t>(i)] = v < INT32_MIN || v > INT32_MAX ? -1 : static_cast<int>(v);
+  std::vector<int> out(static_cast<std::size_t>(indices->size()));
+  for (py::ssize_t i = 0; i < indices->size(); ++i) {
+    const std::int64_t v = indices->at(i);
+    if (v < 0 || v > INT32_MAX)
+      fail("{}: {}() returned index {} (position {} of its list); an index is a location of the query, from 0 (at {})",
+           describe(py.source()), method, v, i, methodLocation(py.source(), method));
+    out[static_cast<std::size_t>(i)] = static_cast<int>(v);
   }
   return out;
 }

@@ -3,6 +3,7 @@
 #include <advpr/error.hpp>
 
 #include <cmath>
+#include <cstring>
 
 namespace advpr {
 
@@ -14,21 +15,60 @@ std::string attackOrigin(const AttackEntry& entry) {
                      entry.library.empty() ? "" : ", " + entry.library);
 }
 
-// What an attack returned where it enters the loop: locations inside the
-// vector and every value finite (a NaN would match no reference at all and
-// index the positions with -1). `locations` null: checked after the defence.
+// The locations an attack reports, as the Attack contract promises them:
+// inside 0..count-1, strictly ascending (sorted, each once). Duplicates or
+// a descending list changed the re-scored distances (issue 41, finding 5).
+void checkLocations(const AttackEntry& entry, const std::string& where, const std::vector<int>& locations, int count,
+                    const char* unit) {
+  for (std::size_t k = 0; k < locations.size(); ++k) {
+    if (locations[k] < 0 || locations[k] >= count)
+      fail("{} on {}: returned location {}, outside the {}'s 0..{}", attackOrigin(entry), where, locations[k], unit,
+           count - 1);
+    if (k > 0 && locations[k] <= locations[k - 1])
+      fail("{} on {}: returned locations {} then {}; it returns each location it changed once, in ascending order",
+           attackOrigin(entry), where, locations[k - 1], locations[k]);
+  }
+}
+
+// What an attack returned where it enters the loop: every value finite (a
+// NaN would match no reference at all and index the positions with -1) and,
+// against the `clean` row it was handed, every changed value at a location
+// it reports (the re-scoring reads only those). `locations` null: checked
+// after the defence, the defence's doing.
 void checkAttackedRow(const AttackEntry& entry, const DescriptorData& desc, int i, const Eigen::Ref<FeatureRow>& vector,
-                      const std::vector<int>* locations) {
+                      const std::vector<int>* locations, const FeatureRow& clean) {
   const int dim = static_cast<int>(vector.size());
-  if (locations)
-    for (int loc : *locations)
-      if (loc < 0 || loc >= dim)
-        fail("{} on query {} of descriptor '{}': returned location {}, outside the vector's 0..{}", attackOrigin(entry), i,
-             desc.label, loc, dim - 1);
+  const std::string where = fmt::format("query {} of descriptor '{}'", i, desc.label);
+  if (locations) checkLocations(entry, where, *locations, dim, "vector");
   for (int k = 0; k < dim; ++k)
     if (!std::isfinite(vector[k]))
-      fail("{} on query {} of descriptor '{}': {} {} at dimension {}; every value must stay finite",
-           attackOrigin(entry), i, desc.label, locations ? "wrote" : "then the descriptor's defence gave", vector[k], k);
+      fail("{} on {}: {} {} at dimension {}; every value must stay finite", attackOrigin(entry), where,
+           locations ? "wrote" : "then the descriptor's defence gave", vector[k], k);
+  if (!locations) return;
+  auto reported = locations->begin();
+  for (int k = 0; k < dim; ++k) {
+    while (reported != locations->end() && *reported < k) ++reported;
+    if (vector[k] != clean[k] && (reported == locations->end() || *reported != k))
+      fail("{} on {}: changed dimension {} ({} -> {}) without reporting it; an attack returns every location it "
+           "writes (the kernel re-scores only those)", attackOrigin(entry), where, k, clean[k], vector[k]);
+  }
+}
+
+// The same for an attacked image: reported pixels in range and ascending, every changed pixel among them.
+void checkAttackedImage(const AttackEntry& entry, const std::string& where, const cv::Mat& clean, const cv::Mat& image,
+                        const std::vector<int>& locations) {
+  checkLocations(entry, where, locations, clean.rows * clean.cols, "image's pixels");
+  const std::size_t pixel = clean.elemSize();
+  auto reported = locations.begin();
+  for (int r = 0; r < clean.rows; ++r)
+    for (int c = 0; c < clean.cols; ++c) {
+      const int k = r * clean.cols + c;
+      if (std::memcmp(clean.ptr(r) + c * pixel, image.ptr(r) + c * pixel, pixel) == 0) continue;
+      while (reported != locations.end() && *reported < k) ++reported;
+      if (reported == locations.end() || *reported != k)
+        fail("{} on {}: changed pixel {} (row {}, column {}) without reporting it; an attack returns every pixel it "
+             "writes", attackOrigin(entry), where, k, r, c);
+    }
 }
 
 }  // namespace
@@ -59,10 +99,12 @@ std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntr
         };
     }
     std::vector<Rng> streams(rngs.begin() + begin, rngs.begin() + end);
-    if (part.size() == 1) attack.attackImage(part[0], contexts[0], streams[0]);
-    else attack.attackImages(part, contexts, streams);
-    if (part.size() != end - begin)
-      fail("{}: returned {} images for a batch of {}", attackOrigin(entry), part.size(), end - begin);
+    std::vector<std::vector<int>> written;
+    if (part.size() == 1) written.push_back(attack.attackImage(part[0], contexts[0], streams[0]));
+    else written = attack.attackImages(part, contexts, streams);
+    if (part.size() != end - begin || written.size() != end - begin)
+      fail("{}: returned {} images and {} location lists for a batch of {}", attackOrigin(entry), part.size(),
+           written.size(), end - begin);
     for (std::size_t j = begin; j < end; ++j) {
       const cv::Mat& clean = images.query.at(queries[j]);
       const cv::Mat& image = part[j - begin];
@@ -71,6 +113,7 @@ std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntr
              "keep the image's size and type", attackOrigin(entry), queries[j],
              target ? fmt::format(" of descriptor '{}'", target->label) : std::string(), image.cols, image.rows,
              image.type(), clean.cols, clean.rows, clean.type());
+      checkAttackedImage(entry, fmt::format("query image {}", queries[j]), clean, image, written[j - begin]);
       attacked.push_back(image);
       rngs[j] = streams[j - begin];  // each caller's stream goes on after the attack's draws
     }
@@ -148,15 +191,17 @@ std::vector<int> attackFeatureRow(const DescriptorData& desc, const AttackEntry&
     return adaptive ? attack.attackAdaptive(row, ctx, *adaptive, rng) : attack.attackFeatures(row, ctx, rng);
   };
   if (!desc.hasFeatureDefence()) {
+    const FeatureRow clean = vector;
     auto locations = attackRow(vector);
-    checkAttackedRow(entry, desc, i, vector, &locations);
+    checkAttackedRow(entry, desc, i, vector, &locations, clean);
     return locations;
   }
   vector = desc.undefended_query.row(i);
+  const FeatureRow clean = vector;
   auto written = attackRow(vector);
-  checkAttackedRow(entry, desc, i, vector, &written);
+  checkAttackedRow(entry, desc, i, vector, &written, clean);
   desc.defence->transformFeatures(vector, rng);
-  checkAttackedRow(entry, desc, i, vector, nullptr);  // after the defence: the defence's doing
+  checkAttackedRow(entry, desc, i, vector, nullptr, clean);  // after the defence: the defence's doing
   std::vector<int> changed;
   for (int k = 0; k < vector.size(); ++k)
     if (vector[k] != desc.query(i, k)) changed.push_back(k);
