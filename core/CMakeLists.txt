@@ -5,8 +5,8 @@
 # 5: Attack::imageBatchSize()/attackImages(): image attacks on several queries per call
 # 6: detector-aware attacks (Attack::detectorAware/attackAdaptive, advpr/threat_model.hpp);
 #    LearnedDetector::trainingTarget()
-set(ADVPR_ABI_VERSION 6 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 6)
+set(ADVPR_ABI_VERSION 7 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 7)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 # advpr::NAME for libadvpr_NAME.so: the plugin API's headers (include/advpr/),

@@ -148,6 +148,16 @@ PY
 else
   echo "../shared/data/corridor is absent: skipping Table II with the Python examples"
 fi
+# fit() gets the same arrays in a run as in check-plugin (issue 42, finding 1): with needs_distances = False
+# a run handed 0-d empty arrays, check-plugin (30, 30) ones; and which rows tune is said.
+"$advpr" check-plugin "$src/tests/fixtures/python/shape_checking_detector.py" > "$work/check.txt" 2>&1 \
+  || { cat "$work/check.txt"; fail "py_shape_check does not conform"; }
+ADVPR_PLUGIN_PATH="$src/tests/fixtures/python" "$advpr" run "$src/experiments/default.yaml" trials=1 report=false \
+  "cache_dir=$work/cache" "output=$work/shapes" ablation.with_paradigm=false \
+  'methods=[{name: shapes, detector: {plugin: py_shape_check}, navigator: {plugin: fixed, params: {state: fast}}}]' \
+  > "$work/shapes.txt" 2>&1 || { tail -20 "$work/shapes.txt"; fail "py_shape_check in a run"; }
+grep -q "py_shape_check fit: [0-9]* rows ([0-9]* tune)" "$work/shapes.txt" || { cat "$work/shapes.txt"; fail "fit() never ran"; }
+
 # A Python attack's return is checked against the Attack contract (issue 41, finding 5): it was scored as
 # if it had changed nothing (None, floats, ...) or re-scored wrongly (duplicates, descending).
 for case in "none:returned None" "floats:returned [0.0, 1.0, 2.0]" "matrix:returned [[0, 1], [2, 3]]" \

@@ -1,7 +1,8 @@
 """A detector written in Python with scikit-learn: an isolation forest on
-statistics of the distance row, fitted on the clean calibration queries the
-robot has driven before (the held-out split, docs/detectors.md), flagging a
-step whose row is as unusual as the `false_alarm` share of clean ones.
+statistics of the distance row, fitted on the training rows of the clean calibration queries the robot
+has driven before (the held-out split, docs/detectors.md) and flagging a
+step whose row is as unusual as the `false_alarm` share of the clean
+tuning rows.
 
 Why these statistics: an attacked query's descriptor moves away from every
 reference at once, so its best distance, the gap to the runner-up and the
@@ -37,15 +38,20 @@ class IsolationForestDetector:
         self.forest = None
 
     def fit(self, setup):
-        rows = setup.calibration_distances
-        if rows is None or rows.shape[0] < 10:
-            raise ValueError("py_isolation_forest needs at least 10 clean calibration queries "
+        # Fit the forest on the training rows and set the threshold on the tuning rows (held apart:
+        # a threshold set on the rows the forest was fitted on flags fewer clean steps than it says).
+        rows, tune = setup.calibration_distances, setup.calibration_tune
+        train_rows, tune_rows = rows[~tune], rows[tune]
+        if train_rows.shape[0] < 10 or tune_rows.shape[0] < 5:
+            raise ValueError("py_isolation_forest needs at least 10 training and 5 tuning clean calibration "
+                             f"queries, got {train_rows.shape[0]} and {tune_rows.shape[0]} "
                              "(dataset.calibration, or calibration.share of the query traverse)")
-        ordered = np.sort(rows, axis=1)
-        x = row_statistics(rows, ordered[:, 0], ordered[:, 1])
-        self.forest = IsolationForest(n_estimators=self.trees, random_state=self.seed).fit(x)
-        scores = -self.forest.score_samples(x)  # larger = more unusual
-        self.threshold = float(np.quantile(scores, 1.0 - self.false_alarm))
+        ordered = np.sort(train_rows, axis=1)
+        self.forest = IsolationForest(n_estimators=self.trees, random_state=self.seed).fit(
+            row_statistics(train_rows, ordered[:, 0], ordered[:, 1]))
+        ordered = np.sort(tune_rows, axis=1)
+        scores = -self.forest.score_samples(row_statistics(tune_rows, ordered[:, 0], ordered[:, 1]))
+        self.threshold = float(np.quantile(scores, 1.0 - self.false_alarm))  # larger = more unusual
 
     def detect(self, step):
         x = row_statistics(step.distances, step.best_distance, step.second_distance)

@@ -8,6 +8,22 @@
 namespace advpr::python {
 namespace {
 
+// Calibration rows as a (rows, width) float32 array, (0, width) when there are none: the same shape rule
+// in a run and in check-plugin (an absent matrix was None, a 0-d array to NumPy code).
+py::array rowsOf(const FeatureMatrix* m, Eigen::Index width) {
+  if (m && m->rows() > 0) return viewOf(m);
+  return py::array_t<float>(std::vector<py::ssize_t>{0, static_cast<py::ssize_t>(width)});
+}
+
+// Per calibration row, True where it belongs to the threshold-tuning split (a copy; bool).
+py::array tuneFlags(const std::vector<std::uint8_t>* tune) {
+  const py::ssize_t n = tune ? static_cast<py::ssize_t>(tune->size()) : 0;
+  py::array_t<bool> flags(n);
+  auto out = flags.mutable_unchecked<1>();
+  for (py::ssize_t k = 0; k < n; ++k) out(k) = (*tune)[static_cast<std::size_t>(k)] != 0;
+  return flags;
+}
+
 class PythonDetector : public Detector {
  public:
   explicit PythonDetector(PythonInstance instance) : py_(std::move(instance)) {
@@ -36,8 +52,9 @@ class PythonDetector : public Detector {
                                               : py::object(py::none()),
           py::arg("lazy_reference_images") = lazyImages(s.reference_images), py::arg("unit") = s.unit,
           py::arg("descriptor") = s.descriptor, py::arg("dataset") = s.dataset, py::arg("metric") = s.metric,
-          py::arg("calibration_queries") = viewOf(s.calibration_queries),
-          py::arg("calibration_distances") = viewOf(s.calibration_distances),
+          py::arg("calibration_queries") = rowsOf(s.calibration_queries, s.reference ? s.reference->cols() : 0),
+          py::arg("calibration_distances") = rowsOf(s.calibration_distances, s.reference ? s.reference->rows() : 0),
+          py::arg("calibration_tune") = tuneFlags(s.calibration_tune),
           py::arg("lazy_calibration_images") = lazyImages(s.calibration_images));
       if (!s.reference_images) setup.attr("reference_images") = py::none();
       if (!s.calibration_images) setup.attr("calibration_images") = py::none();

@@ -35,6 +35,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include <memory>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,9 +53,13 @@ struct DetectorSetup {
   std::string metric = "euclidean";                         // how `distances` are measured: euclidean or cosine
   // Clean calibration queries the robot has driven before (held out from the
   // loop: docs/detectors.md), one row each, with their distance rows to every
-  // reference; null or empty when the run has none.
+  // reference -- whether or not the detector reads distances at each step --
+  // and per row whether it belongs to the threshold-tuning split (1) or the
+  // training split (0), so a detector can fit on one and tune on the other.
+  // Null when the run has none.
   const FeatureMatrix* calibration_queries = nullptr;
   const FeatureMatrix* calibration_distances = nullptr;
+  const std::vector<std::uint8_t>* calibration_tune = nullptr;
   const std::vector<cv::Mat>* calibration_images = nullptr;  // their images, with image-space attacks; else null
 };
 

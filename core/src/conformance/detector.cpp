@@ -15,6 +15,7 @@ struct DetectorWorld {
   std::vector<float> distances = std::vector<float>(kRefs);
   cv::Mat query_image = randomImage(24, 32, 11);
   FeatureMatrix calibration_queries, calibration_distances;
+  std::vector<std::uint8_t> calibration_tune;  // alternate rows tune, as a run's alternate blocks do
   DetectorWorld() {
     for (int r = 0; r < kRefs; ++r) positions.push_back(r);
     for (int r = 0; r < kRefs; ++r) images.push_back(randomImage(24, 32, 100 + r));
@@ -24,6 +25,7 @@ struct DetectorWorld {
     for (int q = 0; q < kRefs; ++q)
       for (int r = 0; r < kRefs; ++r)
         calibration_distances(q, r) = (reference.row(r) - calibration_queries.row(q)).norm();
+    for (int q = 0; q < kRefs; ++q) calibration_tune.push_back(q % 2);
   }
   DetectorSetup setup() const {
     DetectorSetup s;
@@ -34,7 +36,15 @@ struct DetectorWorld {
     s.dataset = "conformance";
     s.calibration_queries = &calibration_queries;
     s.calibration_distances = &calibration_distances;
+    s.calibration_tune = &calibration_tune;
     s.calibration_images = &images;  // stand-ins: the reference images
+    return s;
+  }
+  // What a feature-space run hands fit(): no images anywhere.
+  DetectorSetup featureSpaceSetup() const {
+    DetectorSetup s = setup();
+    s.reference_images = nullptr;
+    s.calibration_images = nullptr;
     return s;
   }
   // Input of step `step`; odd steps get a query far from every reference.
@@ -118,6 +128,21 @@ Violations checkDetectorFit(const LoadedPlugin& p) {
   DetectorWorld world;
   Violations v;
   fittedOnWorld(p, world, v);
+  // The shapes a feature-space run gives (no images; the calibration rows and distances whatever the detector
+  // reads at each step): fit, then score one query (issue 42: a run's fit() met other arrays than check-plugin's).
+  auto run_shaped = makeAs<Detector>(p);
+  if (run_shaped && !run_shaped->needsImages() && !run_shaped->usesGroundTruth() &&
+      !dynamic_cast<LearnedDetector*>(run_shaped.get())) {
+    run_shaped->fit(world.featureSpaceSetup());
+    DetectionInput one = world.input(1, false);
+    one.image = nullptr;
+    if (!run_shaped->needsDistances()) one.distances = nullptr;
+    Rng rng(1);
+    const double score = run_shaped->detect(one, rng).score;
+    if (!std::isfinite(score))
+      v.push_back(fmt::format("{}: fitted on a feature-space run's arrays (no images), it scores a query {}",
+                              p.info.name, score));
+  }
   return v;
 }
 

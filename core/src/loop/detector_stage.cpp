@@ -232,6 +232,28 @@ void trainOne(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, 
                         in.descriptors[d].label, labels.size(), labels.size() / 2, out.string());
 }
 
+// Clean calibration queries (the training and tuning splits, each row marked) with their distance rows:
+// the same arrays for every detector, as check-plugin hands them (a detector that reads no distance rows
+// at each step got none in a run and a full matrix in check-plugin).
+struct CalibrationArrays {
+  FeatureMatrix queries, distances;
+  std::vector<std::uint8_t> tune;
+};
+CalibrationArrays calibrationArrays(const DetectorStageInputs& m, const RunInputs& in, std::size_t d) {
+  const DescriptorData& desc = in.hasCalibrationTraverse() ? in.calibration_descriptors[d] : in.descriptors[d];
+  const std::vector<int> frames = calibrationFrames(m, in), tune = splitFrames(m, in, Split::Tune);
+  CalibrationArrays out;
+  out.queries.resize(static_cast<Eigen::Index>(frames.size()), desc.query.cols());
+  out.distances.resize(static_cast<Eigen::Index>(frames.size()), desc.reference.rows());
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto r = static_cast<Eigen::Index>(k);
+    out.queries.row(r) = desc.query.row(frames[k]);
+    out.distances.row(r) = Eigen::Map<const FeatureRow>(desc.index->cleanDistances(frames[k]), desc.reference.rows());
+    out.tune.push_back(std::binary_search(tune.begin(), tune.end(), frames[k]) ? 1 : 0);
+  }
+  return out;
+}
+
 // Fits a method's detector on descriptor d; trains or loads a learned one.
 std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const DetectorStageInputs& m, const RunInputs& in,
                                                std::size_t d, const MethodSpec& method, bool force_train,
@@ -245,21 +267,10 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const D
          method.detector->plugin);
   DetectorSetup setup = detectorSetup(in.descriptors[d], in.imageData(), in.data().reference_position, in.data().unit);
   setup.dataset = in.data().name;
-  // Clean calibration queries (the training and tuning splits) for detectors that calibrate on distance rows.
-  FeatureMatrix calibration_queries, calibration_distances;
-  if (detector->needsDistances()) {
-    const DescriptorData& desc = in.hasCalibrationTraverse() ? in.calibration_descriptors[d] : in.descriptors[d];
-    const std::vector<int> frames = calibrationFrames(m, in);
-    calibration_queries.resize(static_cast<Eigen::Index>(frames.size()), desc.query.cols());
-    calibration_distances.resize(static_cast<Eigen::Index>(frames.size()), desc.reference.rows());
-    for (std::size_t k = 0; k < frames.size(); ++k) {
-      const auto r = static_cast<Eigen::Index>(k);
-      calibration_queries.row(r) = desc.query.row(frames[k]);
-      calibration_distances.row(r) = Eigen::Map<const FeatureRow>(desc.index->cleanDistances(frames[k]), desc.reference.rows());
-    }
-    setup.calibration_queries = &calibration_queries;
-    setup.calibration_distances = &calibration_distances;
-  }
+  const CalibrationArrays calibration = calibrationArrays(m, in, d);
+  setup.calibration_queries = &calibration.queries;
+  setup.calibration_distances = &calibration.distances;
+  setup.calibration_tune = &calibration.tune;
   // In image space the same frames' images, for detectors that calibrate on pixels.
   std::vector<cv::Mat> calibration_images;
   const ImageData* images = in.hasCalibrationTraverse() ? (in.calibration_images ? &*in.calibration_images : nullptr)
