@@ -33,6 +33,11 @@ foreach(kind int std)
     OUTPUT_NAME throwing_registration_${kind} PREFIX "lib")
 endforeach()
 target_compile_definitions(fixture_throwing_registration_int PRIVATE THROW_INT)
+# A library that registers one name twice, beside them.
+add_library(fixture_registers_twice MODULE fixtures/registers_twice.cpp)
+target_link_libraries(fixture_registers_twice PRIVATE advpr::core)
+set_target_properties(fixture_registers_twice PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-registration OUTPUT_NAME registers_twice PREFIX "lib")
 
 # Attacks that return NaN, a location past the vector or a resized image (tests/plugin_outputs.sh).
 add_library(fixture_faulty_attacks MODULE fixtures/faulty_attacks.cpp)
@@ -71,7 +76,7 @@ target_compile_definitions(advpr_tests PRIVATE
   ADVPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_dependencies(advpr_tests advpr fixture_failing_descriptor fixture_faulty_detectors fixture_faulty_attacks
-  fixture_throwing_registration_int fixture_throwing_registration_std)
+  fixture_throwing_registration_int fixture_throwing_registration_std fixture_registers_twice)
 foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator broken_defence_matcher)
   add_dependencies(advpr_tests fixture_${fixture})
 endforeach()

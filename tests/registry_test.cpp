@@ -57,6 +57,18 @@ TEST(Registry, ARegistrationThatThrowsNamesTheLibrary) {
   }
 }
 
+TEST(Registry, ALibraryRegisteringOneNameTwiceIsRefusedWithNothingAdded) {
+  {
+    advpr::Registry registry;
+    const auto before = registry.all().size();
+    const auto message = errorOf([&] { registry.loadLibrary(ADVPR_REGISTRATION_FIXTURE_DIR "/libregisters_twice.so"); });
+    EXPECT_NE(message.find("libregisters_twice.so"), std::string::npos) << message;
+    EXPECT_NE(message.find("registers the detector name 'registered_twice' twice"), std::string::npos) << message;
+    EXPECT_EQ(registry.all().size(), before);  // nothing of the unloaded library stays behind
+  }  // its destructor ran no code of the unloaded library (it segfaulted here)
+  SUCCEED();
+}
+
 TEST(Registry, RefusesALibraryThatIsNotAPlugin) {
   advpr::Registry registry;
   const auto message = errorOf([&] { registry.loadLibrary(ADVPR_FIXTURE_DIR "/libnot_a_plugin.so"); });

@@ -130,7 +130,18 @@ void Registry::admit(const fs::path& canonical, const char* what,
          "fix its ADVPR_EXPORT_PLUGINS block", what, canonical.string());
   }
   if (registrar.infos.empty()) fail("{} '{}' registered no plugins", what, canonical.string());
-  for (const auto& info : registrar.infos) ensureNameFree(info, canonical);
+  // Every entry checked before any is added: an entry added before a later one failed kept a factory
+  // whose code the failed load then unmapped (the registry's destructor segfaulted).
+  std::set<std::pair<PluginKind, std::string>> seen;
+  for (const auto& info : registrar.infos) {
+    if (info.name.empty() || !info.create)
+      fail("{} '{}': a plugin registered without a name or factory; fill PluginInfo::name and ::create", what,
+           canonical.string());
+    if (!seen.emplace(info.kind, info.name).second)
+      fail("{} '{}' registers the {} name '{}' twice; give each plugin its own name", what, canonical.string(),
+           toString(info.kind), info.name);
+    ensureNameFree(info, canonical);
+  }
   for (auto it = libraries_->deferred.begin(); it != libraries_->deferred.end();)
     it = it->second == canonical ? libraries_->deferred.erase(it) : std::next(it);
   writeIndex(canonical, registrar.infos);
