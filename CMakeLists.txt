@@ -114,4 +114,4 @@ install(FILES ${PROJECT_BINARY_DIR}/advprConfig.cmake
               cmake/advprPlugin.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/advpr)
 install(PROGRAMS tools/report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/advpr/tools)
-install(FILES tools/report_pages.py tools/db_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/advpr/tools)
+install(FILES tools/report_pages.py tools/report_detectors.py tools/db_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/advpr/tools)

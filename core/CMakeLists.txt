@@ -146,6 +146,6 @@ add_dependencies(advpr_api advpr_image_codecs)
 
 install(FILES ${PROJECT_BINARY_DIR}/include/advpr/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/advpr)
 # report.py sits where the installed layout has it, so the build tree works alike.
-foreach(page report.py report_pages.py db_report.py)
+foreach(page report.py report_pages.py report_detectors.py db_report.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/${page} ${PROJECT_BINARY_DIR}/share/advpr/tools/${page} COPYONLY)
 endforeach()

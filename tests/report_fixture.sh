@@ -25,6 +25,31 @@ cp "$work/results/trials.csv" "$work/partial/"
 test -s "$work/partial/report/fig5_attack_metrics.png"
 grep -q "needs ablation.csv" "$work/partial/report/report.html"
 grep -q "needs lov_curve.csv" "$work/partial/report/report.html"
+# Figures the manifest turns off are said once, quietly, not listed as missing (issue 42, finding 7).
+ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=3 ablation.with_paradigm=false \
+  "output=$work/off" "cache_dir=$work/cache" 2>/dev/null >/dev/null
+grep -q "Turned off in the manifest: Fig. 3 .* (ablation.with_paradigm: false)" "$work/off/report/report.html" \
+  || { echo "the turned-off figures are not named as turned off"; exit 1; }
+if grep -q "<h2>Missing</h2>" "$work/off/report/report.html"; then echo "turned-off figures listed as missing"; exit 1; fi
+# Fig. 6's panels in the manifest's descriptor order (they were sorted by name: hog before thumbnail).
+/usr/bin/python3 - "$src/tools" "$work/results/lov_curve.csv" "$work" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[1])
+import report, report_pages
+rows = report_pages.read_csv(sys.argv[2])
+seen = []
+report.plt.subplots, real = None, report.plt.subplots
+def spy(*a, **k):
+    fig, axes = real(*a, **k)
+    for ax in axes[0]:
+        title = ax.set_title
+        ax.set_title = lambda t, *x, _t=title, **y: (seen.append(t), _t(t, *x, **y))[1]
+    return fig, axes
+report.plt.subplots = spy
+report.fig6(rows, sys.argv[3])
+order = list(dict.fromkeys(r["descriptor"] for r in rows))
+assert seen == order, (seen, order)
+PY
 # A sweep: Table II's metrics against the swept value, the swept method marked.
 ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=3 report=false ablation.with_paradigm=false \
   "output=$work/sweep" "cache_dir=$work/cache" -m 'methods.aad_75.detector.params.tp=0.6,0.9' 2>/dev/null >/dev/null

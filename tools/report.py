@@ -46,6 +46,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 # Beside this file (the build tree and the installed share/advpr/tools alike).
 from report_pages import (MEDIAN, in_order, md_to_html, panel_grid, paper_order, read_csv, save,  # noqa: E402
                           split_axis, sweep_report, write_page)
+from report_detectors import auc_by_attack, roc_curves  # noqa: E402
 
 FIGURES = {
     "fig3_attack_types": "Fig. 3 - along-track error per attack type (noise vs patch)",
@@ -56,64 +57,7 @@ FIGURES = {
     "auc_by_attack": "Detector AUC per attack type (all shares pooled)",
     "defences": "Recall@1 per defence (rows: the bare descriptor and each defended one) and attack",
 }
-
-
-def roc_curves(rows, out):
-    """One panel per descriptor x detector: ROC per share attacked, all attacks pooled."""
-    curves = defaultdict(list)
-    for r in rows:
-        if r["attack"] == "all":
-            curves[(r["descriptor"], r["detector"], r["fraction"])].append((float(r["fpr"]), float(r["tpr"])))
-    if not curves:
-        return "roc.csv has no pooled ('all') curves"
-    descriptors = sorted({k[0] for k in curves}, key=lambda d: [r["descriptor"] for r in rows].index(d))
-    detectors = sorted({k[1] for k in curves}, key=lambda d: [r["detector"] for r in rows].index(d))
-    fig, axes = plt.subplots(len(descriptors), len(detectors), figsize=(2.6 * len(detectors), 2.6 * len(descriptors)),
-                             squeeze=False, sharex=True, sharey=True)
-    for i, d in enumerate(descriptors):
-        for j, det in enumerate(detectors):
-            ax = axes[i][j]
-            ax.plot([0, 1], [0, 1], color="#bbb", lw=0.8, ls="--")
-            fractions = sorted({k[2] for k in curves if k[0] == d and k[1] == det and k[2] != "all"}, key=float)
-            for f in fractions:
-                pts = sorted(curves[(d, det, f)])
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=1.2, label=f"{100 * float(f):.0f}%")
-            if (d, det, "all") in curves:
-                pts = sorted(curves[(d, det, "all")])
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], color="k", lw=1.8, label="pooled")
-            if i == 0:
-                ax.set_title(det, fontsize=9)
-            if j == 0:
-                ax.set_ylabel(f"{d}\nTPR", fontsize=8)
-            if i == len(descriptors) - 1:
-                ax.set_xlabel("FPR", fontsize=8)
-    axes[0][-1].legend(fontsize=6, title="attacked", title_fontsize=6, loc="lower right")
-    fig.suptitle("ROC on the evaluation split (clean vs attacked queries)")
-    save(fig, out, "roc_curves")
-    return None
-
-
-def auc_by_attack(rows, out):
-    """Heat map: rows descriptor / detector, columns attack type, AUC pooled over shares."""
-    cells = {}
-    for r in rows:
-        if r["fraction"] == "all" and r["metric"] == "auc":
-            cells[(r["descriptor"], r["detector"], r["attack"])] = float(r["value"])
-    if not cells:
-        return "detector_evaluation.csv has no pooled AUC rows"
-    keys = list(dict.fromkeys((k[0], k[1]) for k in cells))
-    attacks = list(dict.fromkeys(k[2] for k in cells))
-    grid = [[cells.get((d, det, a), float("nan")) for a in attacks] for d, det in keys]
-    fig, ax = plt.subplots(figsize=(1.0 + 0.8 * len(attacks), 0.8 + 0.28 * len(keys)))
-    im = ax.imshow(grid, vmin=0.0, vmax=1.0, cmap="RdYlGn", aspect="auto")
-    ax.set_xticks(range(len(attacks)), attacks, rotation=45, ha="right", fontsize=7)
-    ax.set_yticks(range(len(keys)), [f"{d} / {det}" for d, det in keys], fontsize=7)
-    for i, row in enumerate(grid):
-        for j, v in enumerate(row):
-            ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize=6)
-    fig.colorbar(im, ax=ax, label="AUC")
-    save(fig, out, "auc_by_attack")
-    return None
+TITLES = dict(FIGURES, table1="Table I - original vs attacked")  # what the page calls each output
 
 
 def unit_of(record):
@@ -197,23 +141,27 @@ def fig5(rows, out):
         values[(r["descriptor"], r["metric"])][r["method"]].append(float(r["value"]))
     panels = [("attacked_share", "% of queries attacked", 100), ("unsafe_share", "% of queries at the unsafe state", 100),
               ("longest_attack", "longest continuous attack (queries)", 1)]
-    fig, axes = plt.subplots(len(descriptors), 3, figsize=(16, 4.8 * len(descriptors)), squeeze=False)
+    # Drawn at about the page's width (12 in at 100 dpi), so the fonts read at 100% (they were 10 pt on 16 in).
+    fig, axes = plt.subplots(len(descriptors), 3, figsize=(12, 4.4 * len(descriptors)), squeeze=False)
     for row, d in zip(axes, descriptors):
         for ax, (key, label, scale) in zip(row, panels):
             ax.boxplot([[scale * v for v in values[(d, key)][m]] for m in methods], showfliers=True,
                        flierprops={"markersize": 2}, medianprops=MEDIAN)
-            ax.set_xticks(range(1, len(methods) + 1), [method_label(m) for m in methods], rotation=45, ha="right")
-            ax.set_ylabel(label)
-            ax.set_title(d, fontsize=10)
+            ax.set_xticks(range(1, len(methods) + 1), [method_label(m) for m in methods], rotation=45, ha="right",
+                          fontsize=11)
+            ax.tick_params(axis="y", labelsize=11)
+            ax.set_ylabel(label, fontsize=12)
+            ax.set_title(d, fontsize=13)
             ax.grid(axis="y", alpha=0.3)
-    fig.suptitle("attack metrics over trials, per descriptor (a detector's flags change the states the robot is in)")
+    fig.suptitle("attack metrics over trials, per descriptor (a detector's flags change the states the robot is in)",
+                 fontsize=13)
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_figheight()))  # room for the title
     save(fig, out, "fig5_attack_metrics")
     return None
 
 
 def fig6(rows, out):
-    descriptors = sorted({r["descriptor"] for r in rows})
+    descriptors = in_order(r["descriptor"] for r in rows)  # the manifest's order, as every other figure
     fig, axes = plt.subplots(1, len(descriptors), figsize=(6 * len(descriptors), 4.5), squeeze=False)
     for ax, d in zip(axes[0], descriptors):
         curves = defaultdict(list)
@@ -294,24 +242,41 @@ def table1(rows, out, unit, tolerance):
         csv.writer(f).writerows(lines)
 
 
+def turned_off(record):
+    """The figures the run's manifest turned off, with the key that did: a choice, not something missing."""
+    text = (record or {}).get("resolved_manifest", "")
+    try:
+        import yaml
+        ablation = (yaml.safe_load(text) or {}).get("ablation") or {}
+        off = ablation.get("with_paradigm") is False
+    except ImportError:  # no PyYAML: the resolved manifest writes the key on its own line
+        off = "\n  with_paradigm: false" in text
+    return {n: "ablation.with_paradigm: false" for n in ("fig3_attack_types", "fig4_attack_fraction", "table1",
+                                                          "defences")} if off else {}
+
+
 def make_outputs(results, out, record):
-    """Every figure and table the folder's files allow: (made, missing with the reason)."""
+    """Every figure and table the folder's files allow: (made, missing with the reason, turned off with the key)."""
     path = lambda name: os.path.join(results, name)  # noqa: E731
     unit = unit_of(record)
     tolerance = (record or {}).get("dataset", {}).get("tolerance", 1)
-    missing, made = [], []
+    missing, made, off = [], [], []
     tables = {}  # each CSV is read once (ablation.csv feeds three outputs and can be large)
+    chosen = turned_off(record)
 
     def attempt(name, needs, fn):
+        if name in chosen and not os.path.exists(path(needs)):
+            off.append(f"{TITLES.get(name, name)} ({chosen[name]})")
+            return
         if not os.path.exists(path(needs)):
-            missing.append(f"{FIGURES.get(name, name)}: needs {needs} (run a manifest that writes it)")
+            missing.append(f"{TITLES.get(name, name)}: needs {needs} (run a manifest that writes it)")
             return
         if needs not in tables:
             tables[needs] = read_csv(path(needs))
         rows = tables[needs]
         problem = fn(rows) if rows else f"{needs} is empty"
         if problem:
-            missing.append(f"{FIGURES.get(name, name)}: {problem}")
+            missing.append(f"{TITLES.get(name, name)}: {problem}")
         else:
             made.append(name)
 
@@ -320,7 +285,7 @@ def make_outputs(results, out, record):
         attempt("auc_by_attack", "detector_evaluation.csv", lambda rows: auc_by_attack(rows, out))
         if os.path.exists(path("detector_evaluation.md")):
             shutil.copyfile(path("detector_evaluation.md"), os.path.join(out, "detector_evaluation.md"))
-        return made, missing
+        return made, missing, off
     note_simulated(path("summary.csv"))
     attempt("fig3_attack_types", "ablation.csv", lambda rows: fig3(rows, out, unit))
     attempt("fig4_attack_fraction", "ablation.csv", lambda rows: fig4(rows, out, unit))
@@ -334,10 +299,10 @@ def make_outputs(results, out, record):
             shutil.copyfile(path(name), os.path.join(out, name))
     if not os.path.exists(path("table2.md")):
         missing.append("Table II: needs table2.md (a paradigm run)")
-    return made, missing
+    return made, missing, off
 
 
-def page_parts(results, out, record, made, missing):
+def page_parts(results, out, record, made, missing, off=()):
     """report.html's pieces: provenance, what is missing, the tables, the figures, the manifest and record."""
     parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>advpr report</title><style>",
              "body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}",
@@ -352,6 +317,8 @@ def page_parts(results, out, record, made, missing):
             f"{record.get('seconds', 0):.1f} s, {record.get('steps_per_second', 0):.0f} steps/s") + "</p>")
     if missing:
         parts.append("<h2>Missing</h2><ul>" + "".join(f"<li class='missing'>{html.escape(m)}</li>" for m in missing) + "</ul>")
+    if off:  # a choice the manifest made, said once at the foot of the provenance, not as a fault
+        parts.append("<p class='off'>Turned off in the manifest: " + html.escape("; ".join(off)) + ".</p>")
     for name in ("table2.md", "table1.md", "detector_evaluation.md"):
         if os.path.exists(os.path.join(out, name)):
             parts.append(md_to_html(open(os.path.join(out, name)).read()))
@@ -383,8 +350,8 @@ def main(argv):
     os.makedirs(out, exist_ok=True)
     record_file = os.path.join(results, "record.json")
     record = json.load(open(record_file)) if os.path.exists(record_file) else None
-    made, missing = make_outputs(results, out, record)
-    parts = page_parts(results, out, record, made, missing)
+    made, missing, off = make_outputs(results, out, record)
+    parts = page_parts(results, out, record, made, missing, off)
     return write_page(out, parts, f"{len(made)} figures/tables, {len(missing)} missing")
 
 
