@@ -13,6 +13,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <variant>
+
 #include <csignal>
 #include <iostream>
 
@@ -78,7 +80,8 @@ py::list plugins(const std::vector<std::string>& plugin_path) {
       py::dict d;
       d["name"] = s.name;
       d["type"] = advpr::toString(s.type);
-      d["default"] = advpr::toString(s.default_value);
+      // In its own type (bool, int, float, str), as the plugin declares it; not its text.
+      d["default"] = std::visit([](const auto& v) { return py::cast(v); }, s.default_value);
       d["min"] = s.min ? py::object(py::float_(*s.min)) : py::object(py::none());
       d["max"] = s.max ? py::object(py::float_(*s.max)) : py::object(py::none());
       d["choices"] = s.choices;

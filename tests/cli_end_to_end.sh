@@ -100,7 +100,7 @@ grep -q "integrity_monitor" <<<"$detectors"
 # The Python loader reads the sweep into one table, one block of rows per run, a column per swept key.
 table=$(python3 "$src/tools/load_results.py" "$work/multi")
 grep -q "^run,kind,seed,dataset,unit,methods.aad_75.detector.params.tp,descriptor,method,metric,attack,value" <<<"$table"
-grep -q "^run001,paradigm,.*,0.9,.*,aad_75,detector_tpr,," <<<"$table"
+grep -q "^run001,paradigm,.*,0.9,.*,aad_75,detector_tpr,all," <<<"$table"
 # The manifest's method order (resolved manifest), which the loader must keep.
 order=$(/usr/bin/python3 -c "
 import sys, yaml

@@ -29,7 +29,14 @@ assert set(summary["run"]) == {"run000", "run001"}
 assert list(summary["method"].cat.categories) == methods, list(summary["method"].cat.categories)
 assert summary["method"].cat.ordered
 per_attack = summary[summary["metric"] == "attacked_steps"]
-assert set(per_attack["attack"]) - {""}, "attack split out of attacked_steps:<attack>"
+assert set(per_attack["attack"]) - {"all"}, "attack split out of attacked_steps:<attack>"
+assert set(summary[summary["metric"] == "mean_error"]["attack"]) == {"all"}, "'all': the metric over every attack"
+assert summary["metric"].dtype.name == "category" and summary["run"].dtype.name == "category"
+import advpr.results  # noqa: E402  (beside load_results: python/ is on the path it set)
+wide = advpr.results.wide(summary)
+assert {"mean_error", "attacked_share"} <= set(wide.columns) and "metric" not in wide.columns, list(wide.columns)[:12]
+overall = wide[wide["attack"] == "all"]  # per-attack metrics make rows of their own
+assert len(overall) == len(summary[summary["metric"] == "mean_error"]), (len(overall), "one row per run x descriptor x method")
 assert not summary["metric"].str.contains(":").any(), "no attack left in a metric name"
 pivot = summary[summary["metric"] == "mean_error"].pivot_table(index=key, columns="method", values="value",
                                                                observed=True)

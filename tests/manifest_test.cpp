@@ -384,8 +384,13 @@ TEST(Manifest, NamesAndValuesThatWouldCorruptTablesAreRefused) {
   message = sweepError({"seed=1,,2"});
   EXPECT_NE(message.find("an empty value between commas"), std::string::npos) << message;
   message = sweepError({"seed=1,2", "seed=3"});
-  EXPECT_NE(message.find("'seed' is given twice on the command line"), std::string::npos) << message;
-  EXPECT_EQ(sweepError({"seed=1,2", "trials=4"}), "");
+  EXPECT_NE(message.find("'seed': the swept key is given more than once"), std::string::npos) << message;
+  EXPECT_EQ(sweepError({"seed=1,2", "trials=4", "trials=5"}), "");
+  try {  // without -m a later override wins, as in Hydra (scripts append to a common command line)
+    EXPECT_EQ(advpr::sweepManifests(file, {"trials=4", "trials=5"}, false).runs.front().manifest.trials, 5);
+  } catch (const advpr::Error& e) {
+    ADD_FAILURE() << e.what();
+  }
 }
 
 }  // namespace

@@ -88,6 +88,15 @@ assert sorted(t["trial"].unique()) == [0, 1, 2, 3]
 assert advpr.validate(f"{work}/kinds.yaml", ["trials=2"]) == 1
 p = advpr.plugins("navigator")
 assert "py_alternate" in set(p["name"]), p
+# Defaults in their own types (issue 42, finding 5: they were strings).
+fixed = advpr.plugins("navigator")
+state = {q["name"]: q["default"] for q in fixed[fixed["name"] == "probing"].iloc[0]["params"]}
+assert isinstance(state["threshold"], int) and not isinstance(state["threshold"], bool), state
+aad = advpr.plugins("detector")
+tp = {q["name"]: q["default"] for q in aad[aad["name"] == "simulated_aad"].iloc[0]["params"]}
+assert isinstance(tp["tp"], float), tp
+assert s["run"].dtype.name == "category" and s["metric"].dtype.name == "category", s.dtypes
+assert set(s[s["metric"] == "mean_error"]["attack"]) == {"all"}, set(s["attack"])
 try:
     advpr.run(f"{work}/kinds.yaml", **{"methods.alternate.navigator.params.period": 0}, progress=False)
     raise SystemExit("a bad override ran")
@@ -139,7 +148,7 @@ if [ -d "$src/../shared/data/corridor" ]; then
 import sys, advpr
 s = advpr.load(sys.argv[1])
 tpr = s[(s.metric == "detector_tpr") & (s.method == "py_forest")]
-assert set(tpr.attack) >= {"", "py-gradient"}, tpr
+assert set(tpr.attack) >= {"all", "py-gradient"}, tpr
 assert ((tpr.value >= 0) & (tpr.value <= 1)).all()
 fpr = s[(s.metric == "detector_fpr") & (s.method == "py_forest")].value
 assert len(fpr) == 1 and 0 <= float(fpr.iloc[0]) <= 0.5, fpr

@@ -51,8 +51,9 @@ def main():
             descriptors.append(r["descriptor"])
         if r["method"] not in methods:
             methods.append(r["method"])
-        # A metric named per attack comes split (metric, attack): "detector_tpr:flat-noise" is its own row.
-        metric = r["metric"] + (":" + r["attack"] if r.get("attack") else "")
+        # A metric named per attack comes split (metric, attack): "detector_tpr:flat-noise" is its own row;
+        # "all" is the metric over every attack.
+        metric = r["metric"] + (":" + r["attack"] if r.get("attack") not in (None, "", "all") else "")
         v = float(r["value"])
         if math.isfinite(v):
             values[(r["descriptor"], r["method"], metric)].append(v)

@@ -6,11 +6,12 @@
     advpr.validate("experiments/table2-corridor.yaml")
     advpr.plugins()                                          # every plugin on the plugin path
     advpr.load("results/table2-corridor", table="trials")   # a results folder or a sweep's
+    advpr.wide(advpr.load("results/table2-corridor"))       # one column per metric
 
 Plugins written in Python: advpr.detector, advpr.attack, advpr.defence,
 advpr.matcher and advpr.navigator decorate a class in a .py file on the
 plugin path (advpr.plugin has the details).
 """
 from .plugin import attack, defence, detector, matcher, navigator, param  # noqa: F401
-from .results import load, load_runs  # noqa: F401
+from .results import load, load_runs, wide  # noqa: F401
 from .door import Error, Results, live, plugins, run, validate  # noqa: F401

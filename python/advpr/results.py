@@ -6,14 +6,21 @@
     rows = advpr.load("results/table2-corridor", as_rows=True)        # plain list of dicts, no pandas needed
 
 Tables: `summary` (summary.csv: per descriptor x method x metric), `trials`
-(trials.csv: the same per trial) and `evaluation` (detector_evaluation.csv).
+(trials.csv: the same per trial) and `evaluation` (detector_evaluation.csv:
+per descriptor x detector x attack x share x metric).
 Every row carries its run's folder, kind, seed, data set and unit, and one
-column per swept key (`scenario.zones`, ...: numbers where every value is one),
-so the points of a sweep line up side by side. A metric named per attack
-(`detector_tpr:flat-noise`) is split into `metric` and `attack`; detector
-evaluations give `attack` and `share` as columns. With pandas, `descriptor`,
-`method` and `attack` are ordered categoricals in the manifest's order (a
-pivot keeps the paper's column order, not the alphabet's).
+column per swept key (`scenario.zones`, ...: integers or floats where every
+value is one), so the points of a sweep line up side by side. A metric named
+per attack (`detector_tpr:flat-noise`) is split into `metric` and `attack`;
+`attack` is "all" where a value pools every attack, in every table. In
+`evaluation` the detector's column is `detector` (as in `advpr db`) and
+`share` is a number, NaN where every share is pooled. With pandas every
+label column (run, kind, dataset, unit, descriptor, method or detector,
+attack, metric) is an ordered categorical in the order the run wrote it (the
+manifest's: a pivot keeps the paper's column order, not the alphabet's), and
+`wide(frame)` gives one column per metric:
+
+    advpr.wide(advpr.load("results/table2-corridor"))[["descriptor", "method", "mean_error", "attacked_share"]]
 """
 import csv
 import json
@@ -69,11 +76,12 @@ def _rows_of(run, table):
     with open(path, newline="") as f:
         for r in csv.DictReader(f):
             if table == "evaluation":
-                rows.append(dict(common, descriptor=r["descriptor"], method=r["detector"], attack=r["attack"],
-                                 share=r["fraction"], metric=r["metric"], value=float(r["value"])))
+                share = float("nan") if r["fraction"] == "all" else float(r["fraction"])
+                rows.append(dict(common, descriptor=r["descriptor"], detector=r["detector"], attack=r["attack"],
+                                 share=share, metric=r["metric"], value=float(r["value"])))
                 continue
             metric, attack = _split_metric(r)
-            row = dict(common, descriptor=r["descriptor"], method=r["method"], metric=metric, attack=attack)
+            row = dict(common, descriptor=r["descriptor"], method=r["method"], metric=metric, attack=attack or "all")
             if table == "trials":
                 row["trial"] = int(r["trial"])
             row["value"] = float(r["value"])
@@ -88,18 +96,32 @@ def _numeric(values):
         return None
 
 
+LABELS = ("run", "kind", "dataset", "unit", "descriptor", "method", "detector", "attack", "metric")
+
+
 def _frame(rows, sweep_keys):
     import pandas
     frame = pandas.DataFrame(rows)
-    for key in sweep_keys:  # numbers where every value is one
+    for key in sweep_keys:  # numbers where every value is one; whole numbers as integers (zones 4, not 4.0)
         numbers = _numeric(frame[key].tolist())
         if numbers is not None:
-            frame[key] = numbers
-    for column in ("descriptor", "method", "attack"):
+            whole = all(float(n).is_integer() for n in numbers)
+            frame[key] = pandas.Series([int(n) for n in numbers] if whole else numbers, index=frame.index)
+    for column in LABELS:
         if column in frame:  # first appearance = the order the run wrote them = the manifest's
             order = list(dict.fromkeys(frame[column].tolist()))
             frame[column] = pandas.Categorical(frame[column], categories=order, ordered=True)
     return frame
+
+
+def wide(frame):
+    """A long table from load() as one row per everything-but-the-metric and one column per metric
+    (rows keep their order; a pooled share, NaN, stays a row of its own)."""
+    index = [c for c in frame.columns if c not in ("metric", "value")]
+    grouped = frame.groupby(index + ["metric"], observed=True, dropna=False, sort=False)["value"].first()
+    out = grouped.unstack("metric").reset_index()
+    out.columns.name = None
+    return out
 
 
 def load(folder, table="summary", as_rows=False):

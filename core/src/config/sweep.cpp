@@ -41,12 +41,7 @@ Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun)
   std::vector<std::string> keys;
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
-    // A key given twice: the later one silently won.
-    const std::string key = o.substr(0, eq);
-    if (eq != std::string::npos && std::find(keys.begin(), keys.end(), key) != keys.end())
-      fail("override '{}': '{}' is given twice on the command line; give it once{}", o, key,
-           multirun ? " (-m sweeps the comma-separated values of one key=a,b,c)" : "");
-    keys.push_back(key);
+    if (eq != std::string::npos) keys.push_back(o.substr(0, eq));
     const auto values = multirun && eq != std::string::npos ? splitTopLevelCommas(o.substr(eq + 1))
                                                             : std::vector<std::string>{};
     if (values.size() < 2) {
@@ -65,6 +60,12 @@ Multirun splitMultirun(const std::vector<std::string>& overrides, bool multirun)
     }
     out.swept.emplace_back(o.substr(0, eq), list);
   }
+  // A swept key given again silently lost one list (seed=1,2 seed=3 swept 3 alone). A plain key given
+  // twice: the later wins, as in Hydra (scripts append to a common command line).
+  for (const auto& [key, values] : out.swept)
+    if (std::count(keys.begin(), keys.end(), key) > 1)
+      fail("multirun override '{}': the swept key is given more than once on the command line; give it once "
+           "(-m sweeps the comma-separated values of one key=a,b,c)", key);
   return out;
 }
 
