@@ -8,6 +8,8 @@
 
 #include <filesystem>
 
+#include <sys/stat.h>
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -128,6 +130,40 @@ TEST(Dataset, MissingOrBrokenImagesNameTheFile) {
       EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
     }
   }
+}
+
+TEST(Dataset, AFrameThatIsNoRegularFileOrSharesANumberIsRefusedByName) {
+  // Issue 41, finding 7: a link loop, a dangling link or a FIFO was dropped (29 of 30 frames used), and two
+  // files with one frame number, or a number past 2^53, were accepted.
+  const fs::path dir = fs::temp_directory_path() / "advpr-odd-frames";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "ref");
+  for (const char* name : {"frame-1.png", "frame-2.png", "frame-3.png"}) advpr::writeFileAtomic(dir / "ref" / name, "x");
+  const auto errorOf = [&](const fs::path& query) {
+    try {
+      advpr::loadDataset(imageSpec(dir / "ref", query, "*.png", "frame-(\\d+)"));
+    } catch (const advpr::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  auto folder = [&](const std::string& name) {
+    fs::create_directories(dir / name);
+    for (const char* f : {"frame-1.png", "frame-2.png"}) advpr::writeFileAtomic(dir / name / f, "x");
+    return dir / name;
+  };
+  fs::create_symlink("frame-9.png", folder("loop") / "frame-9.png");  // a link to itself
+  EXPECT_NE(errorOf(dir / "loop").find("is a dangling or looping link"), std::string::npos) << errorOf(dir / "loop");
+  fs::create_symlink(dir / "nowhere.png", folder("dangling") / "frame-3.png");
+  EXPECT_NE(errorOf(dir / "dangling").find("frame-3.png' matches '*.png' but is a dangling"), std::string::npos);
+  ASSERT_EQ(::mkfifo((folder("fifo") / "frame-3.png").c_str(), 0600), 0);
+  EXPECT_NE(errorOf(dir / "fifo").find("but is a FIFO"), std::string::npos) << errorOf(dir / "fifo");
+  advpr::writeFileAtomic(folder("twins") / "frame-01.png", "x");
+  EXPECT_NE(errorOf(dir / "twins").find("frames 'frame-01' and 'frame-1' both have frame number 1"), std::string::npos) << errorOf(dir / "twins");
+  advpr::writeFileAtomic(folder("huge") / "frame-99999999999999999999.png", "x");
+  EXPECT_NE(errorOf(dir / "huge").find("is too large to be a position"), std::string::npos) << errorOf(dir / "huge");
+  EXPECT_EQ(errorOf(folder("plain")), "");
+  fs::remove_all(dir);
 }
 
 TEST(Dataset, FeatureFileRowsMustMatchFrames) {

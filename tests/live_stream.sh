@@ -62,7 +62,7 @@ if "$advpr" stream "$src/experiments/default.yaml" --batch "${common[@]}" >&- 2>
 fi
 grep -qF "standard output is not open" "$work/closed.txt" || { cat "$work/closed.txt"; fail "closed stdout: no reason"; }
 # A list of paths written with CRLF line ends reads as the same frames.
-ls "$work"/route/query/*.png | head -3 | sed 's/$/\r/' | "$advpr" stream "$src/experiments/default.yaml" --input - \
+printf '%s\r\n' $(ls "$work"/route/query/*.png | sed -n 1,3p) | "$advpr" stream "$src/experiments/default.yaml" --input - \
   "${common[@]}" "$methods" > "$work/crlf.jsonl" 2> "$work/crlf.txt" || { cat "$work/crlf.txt"; fail "CRLF path list"; }
 [ "$(wc -l < "$work/crlf.jsonl")" = 3 ] || fail "CRLF path list: not 3 frames"
 echo "live stream: ok"

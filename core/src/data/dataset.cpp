@@ -35,13 +35,25 @@ std::vector<fs::path> listImages(const fs::path& dir, const std::string& glob, c
   if (!folder)
     fail("{}: cannot list image folder '{}': {}; make it readable (chmod) or point the manifest elsewhere", where,
          dir.string(), std::strerror(errno));
+  std::string refused;  // a matching name that is no regular file: a traverse with a frame silently missing
   while (const dirent* entry = ::readdir(folder)) {
     if (fnmatch(glob.c_str(), entry->d_name, 0) != 0) continue;
     bool regular = entry->d_type == DT_REG;
     if (entry->d_type == DT_UNKNOWN || entry->d_type == DT_LNK) regular = fs::is_regular_file(dir / entry->d_name, ec);
     if (regular) names.push_back(entry->d_name);
+    else if (entry->d_type != DT_DIR && refused.empty()) refused = entry->d_name;
   }
   ::closedir(folder);
+  if (!refused.empty()) {
+    const fs::path bad = dir / refused;
+    const auto status = fs::symlink_status(bad, ec);
+    const char* what = fs::is_symlink(status) ? (fs::exists(bad, ec) ? "a link to something that is not a regular file"
+                                                                      : "a dangling or looping link")
+                       : fs::is_fifo(status) ? "a FIFO" : fs::is_character_file(status) ? "a device" : "not a regular file";
+    fail("{}: '{}' matches '{}' but is {}; a traverse's frames are regular files -- replace it with the image, or "
+         "move it out of the folder (one frame dropped would shift every position after it)", where, bad.string(),
+         glob, what);
+  }
   // One folder: ordering the names is ordering the paths, without comparing
   // path objects component by component (a third of listing 3,576 frames).
   std::sort(names.begin(), names.end());
@@ -129,6 +141,7 @@ std::vector<double> framePositions(const Traverse& t, const DatasetSpec& spec, c
          spec.frame_pattern, e.what());
   }
   std::vector<double> out;
+  std::map<double, std::string> first;  // frame number -> the first name that had it
   for (const auto& name : t.names) {
     std::smatch m;
     if (!std::regex_search(name, m, pattern) || m.size() < 2)
@@ -139,7 +152,14 @@ std::vector<double> framePositions(const Traverse& t, const DatasetSpec& spec, c
     if (!number)
       fail("{}: frame name '{}': positions.pattern '{}' captures '{}', not a number (its first group must be the "
            "frame number, e.g. frame-(\\d+))", where, name, spec.frame_pattern, m[1].str());
+    // Beyond 2^53 two frame numbers can read as one double (an overflowing number became a huge position).
+    if (!std::isfinite(*number) || std::abs(*number) > 9007199254740992.0)
+      fail("{}: frame name '{}': frame number '{}' is too large to be a position; at most 2^53", where, name,
+           m[1].str());
     out.push_back(*number * spec.scale);
+    if (const auto twin = first.emplace(*number, name); !twin.second)
+      fail("{}: frames '{}' and '{}' both have frame number {} (positions.pattern '{}'); one place per frame -- "
+           "rename or remove one", where, twin.first->second, name, m[1].str(), spec.frame_pattern);
   }
   return out;
 }

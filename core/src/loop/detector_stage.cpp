@@ -28,7 +28,8 @@ bool onCalibrationTraverse(const RunInputs& in, Split split) {
   return in.hasCalibrationTraverse() && split != Split::Evaluation;
 }
 
-std::vector<int> splitFrames(const DetectorStageInputs& m, const RunInputs& in, Split split) {
+// The frames of one split; none when the traverse is too short for it.
+static std::vector<int> framesOf(const DetectorStageInputs& m, const RunInputs& in, Split split) {
   std::vector<int> out;
   const bool held_out = onCalibrationTraverse(in, split);
   const Dataset& data = held_out ? *in.calibration_dataset : in.data();
@@ -40,6 +41,13 @@ std::vector<int> splitFrames(const DetectorStageInputs& m, const RunInputs& in, 
                               : m.calibration.splitOf(i, frames) == split;
     if (in_split) out.push_back(i);
   }
+  return out;
+}
+
+std::vector<int> splitFrames(const DetectorStageInputs& m, const RunInputs& in, Split split) {
+  const std::vector<int> out = framesOf(m, in, split);
+  const bool held_out = onCalibrationTraverse(in, split);
+  const int frames = static_cast<int>((held_out ? *in.calibration_dataset : in.data()).query.size());
   const char* names[] = {"training", "threshold-tuning", "evaluation"};
   if (out.empty() && m.calibration.folds > 1 && !held_out)  // folds: 500 was blamed on share and block
     fail("{}: the {} split of fold {} of calibration.folds {} is empty for {} query frames (block {}); use at most "
@@ -239,9 +247,16 @@ struct CalibrationArrays {
   FeatureMatrix queries, distances;
   std::vector<std::uint8_t> tune;
 };
-CalibrationArrays calibrationArrays(const DetectorStageInputs& m, const RunInputs& in, std::size_t d) {
+// `required`: a split too short for the detector is an error naming it (a detector that reads distance
+// rows calibrates on them); else it gets what there is (a route too short to calibrate on runs).
+CalibrationArrays calibrationArrays(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, bool required) {
   const DescriptorData& desc = in.hasCalibrationTraverse() ? in.calibration_descriptors[d] : in.descriptors[d];
-  const std::vector<int> frames = calibrationFrames(m, in), tune = splitFrames(m, in, Split::Tune);
+  const std::vector<int> tune = required ? splitFrames(m, in, Split::Tune) : framesOf(m, in, Split::Tune);
+  std::vector<int> frames = required ? calibrationFrames(m, in) : framesOf(m, in, Split::Train);
+  if (!required) {
+    frames.insert(frames.end(), tune.begin(), tune.end());
+    std::sort(frames.begin(), frames.end());
+  }
   CalibrationArrays out;
   out.queries.resize(static_cast<Eigen::Index>(frames.size()), desc.query.cols());
   out.distances.resize(static_cast<Eigen::Index>(frames.size()), desc.reference.rows());
@@ -267,7 +282,7 @@ std::shared_ptr<const Detector> fittedDetector(const Registry& registry, const D
          method.detector->plugin);
   DetectorSetup setup = detectorSetup(in.descriptors[d], in.imageData(), in.data().reference_position, in.data().unit);
   setup.dataset = in.data().name;
-  const CalibrationArrays calibration = calibrationArrays(m, in, d);
+  const CalibrationArrays calibration = calibrationArrays(m, in, d, detector->needsDistances());
   setup.calibration_queries = &calibration.queries;
   setup.calibration_distances = &calibration.distances;
   setup.calibration_tune = &calibration.tune;
