@@ -8,6 +8,9 @@ file(GLOB advpr_python_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/advpr CONFIG
 foreach(source ${advpr_python_sources})
   configure_file(advpr/${source} ${ADVPR_PYTHON_DIR}/${source} COPYONLY)
 endforeach()
+# The package's version, stamped from the project's (advpr.__version__).
+file(WRITE ${PROJECT_BINARY_DIR}/python_version.py.in "__version__ = \"@PROJECT_VERSION@\"\n")
+configure_file(${PROJECT_BINARY_DIR}/python_version.py.in ${ADVPR_PYTHON_DIR}/_version.py @ONLY)
 
 pybind11_add_module(advpr_python_module MODULE door.cpp)
 set_target_properties(advpr_python_module PROPERTIES OUTPUT_NAME _advpr LIBRARY_OUTPUT_DIRECTORY ${ADVPR_PYTHON_DIR}
@@ -16,3 +19,4 @@ target_link_libraries(advpr_python_module PRIVATE advpr_core)
 
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/advpr DESTINATION lib/advpr/python FILES_MATCHING PATTERN "*.py")
 install(TARGETS advpr_python_module LIBRARY DESTINATION lib/advpr/python/advpr)
+install(FILES ${ADVPR_PYTHON_DIR}/_version.py DESTINATION lib/advpr/python/advpr)

@@ -189,4 +189,5 @@ PYBIND11_MODULE(_advpr, m) {
       .def_property_readonly("reference_count", [](const Live& l) { return l.pipeline().referenceCount(); })
       .def_property_readonly("batch_frames", [](const Live& l) { return l.pipeline().batchQueryCount(); });
   m.attr("abi_version") = advpr::kAbiVersion;
+  m.attr("version") = advpr::kVersion;
 }

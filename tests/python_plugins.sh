@@ -88,6 +88,11 @@ assert sorted(t["trial"].unique()) == [0, 1, 2, 3]
 assert advpr.validate(f"{work}/kinds.yaml", ["trials=2"]) == 1
 p = advpr.plugins("navigator")
 assert "py_alternate" in set(p["name"]), p
+# A version, and a Results that renders in Jupyter (issue 42, finding 6).
+from advpr import _advpr
+assert advpr.__version__ == _advpr.version and advpr.__version__[0].isdigit(), (advpr.__version__, _advpr.version)
+page = r._repr_html_()
+assert "<table" in page and "alternate" in page and "mean error" in page, page[:300]
 # Defaults in their own types (issue 42, finding 5: they were strings).
 fixed = advpr.plugins("navigator")
 state = {q["name"]: q["default"] for q in fixed[fixed["name"] == "probing"].iloc[0]["params"]}

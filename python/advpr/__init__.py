@@ -15,3 +15,8 @@ plugin path (advpr.plugin has the details).
 from .plugin import attack, defence, detector, matcher, navigator, param  # noqa: F401
 from .results import load, load_runs, wide  # noqa: F401
 from .door import Error, Results, live, plugins, run, validate  # noqa: F401
+
+try:
+    from ._version import __version__  # noqa: F401  (stamped by the build from the project's version)
+except ImportError:  # the source tree itself (tools/load_results.py puts it on the path): no build, no version
+    __version__ = "unbuilt"

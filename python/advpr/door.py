@@ -54,6 +54,21 @@ class Results:
     def __repr__(self):
         return f"advpr.Results({self.folder!r}, runs={len(self.folders)})"
 
+    def _repr_html_(self):
+        """In Jupyter: where the results are and each method's mean error per descriptor (and sweep point)."""
+        import html
+        head = f"<p><b>advpr.Results</b> {html.escape(self.folder)}: {len(self.folders)} run(s)</p>"
+        try:
+            s = self.summary
+            errors = s[(s["metric"] == "mean_error") & (s["attack"] == "all")]
+            index = [c for c in errors.columns if c not in ("kind", "seed", "dataset", "unit", "method", "metric",
+                                                             "attack", "value")]
+            table = errors.pivot_table(index=index, columns="method", values="value", observed=True)
+            return head + f"<p>mean error ({html.escape(str(errors['unit'].iloc[0]))})</p>" + table.to_html(
+                float_format=lambda v: f"{v:.2f}")
+        except Exception as e:  # noqa: BLE001  (a folder without summary.csv still shows where it is)
+            return head + f"<p>{html.escape(str(e))}</p>"
+
 
 def run(manifest, overrides=(), *, force=False, multirun=False, progress=True, **keywords):
     """Runs a manifest as `advpr run` does; `keywords` are overrides (trials=5,
