@@ -108,3 +108,12 @@ print(','.join(m['name'] for m in yaml.safe_load(open(sys.argv[1]))['methods']))
   "$work/multi/run000/manifest.resolved.yaml")
 /usr/bin/python3 "$src/tests/load_results_check.py" "$src" "$work/multi" "$order"
 echo "cli multirun and plugin kinds: ok"
+# A finished run whose result file was deleted is re-run, not skipped as finished (issue 41, finding 7).
+cp "$work/multi/run000/trials.csv" "$work/trials-before.csv"
+rm "$work/multi/run000/trials.csv"
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" trials=2 ablation.with_paradigm=false "output=$work/multi" \
+  -m 'methods.aad_75.detector.params.tp=0.6,0.9' >/dev/null 2>"$work/rerun.log"
+grep -q "re-running $work/multi/run000: its trials.csv is missing" "$work/rerun.log" || { cat "$work/rerun.log"; exit 1; }
+grep -q "skipping finished run $work/multi/run001" "$work/rerun.log" || { cat "$work/rerun.log"; exit 1; }
+cmp -s "$work/trials-before.csv" "$work/multi/run000/trials.csv" || { echo "the re-run wrote other trials"; exit 1; }
+echo "cli deleted result file: ok"

@@ -43,6 +43,9 @@ void announceFinished(const RunPlan& run, Finished finished, const RunOptions& o
   if (finished == Finished::StaleInputs && options.log)
     *options.log << fmt::format("re-running {}: its data or plugin files changed since it finished\n",
                                 run.output.string());
+  if (finished == Finished::ResultFileMissing && options.log)
+    *options.log << fmt::format("re-running {}: its {} is missing (the rest of its results are rewritten)\n",
+                                run.output.string(), missingResultFile(run));
   if (finished == Finished::OlderVersion && options.log)
     *options.log << fmt::format("re-running {}: an older advpr finished it (its record has no result_hash)\n",
                                 run.output.string());

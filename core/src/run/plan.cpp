@@ -232,7 +232,16 @@ Finished finishedRun(const RunPlan& run) {
   if (!record) return Finished::No;
   if (record->result_hash.empty()) return Finished::OlderVersion;
   if (record->result_hash != run.id.result_hash) return Finished::OtherConfiguration;
-  return record->inputs_hash == run.id.inputs_hash ? Finished::Same : Finished::StaleInputs;
+  if (record->inputs_hash != run.id.inputs_hash) return Finished::StaleInputs;
+  return missingResultFile(run).empty() ? Finished::Same : Finished::ResultFileMissing;
+}
+
+std::string missingResultFile(const RunPlan& run) {
+  std::error_code ec;
+  for (const auto& [study, shape] : run.shapes.items())
+    for (const auto& file : studyNamed(study).resultFiles())
+      if (!fs::is_regular_file(run.output / file, ec)) return file;
+  return "";
 }
 
 }  // namespace advpr

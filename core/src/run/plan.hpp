@@ -100,7 +100,11 @@ std::filesystem::path partFile(const RunPlan& run, const WorkUnit& unit);
 // Is the run's folder finished with this configuration and these inputs?
 // OlderVersion: finished by an advpr that recorded no result_hash (before
 // issue 24): run again, as an unfinished run is, not refused as another configuration.
-enum class Finished { No, Same, StaleInputs, OtherConfiguration, OlderVersion };
+// Same: finished with these inputs and every result file its studies write still there (a deleted
+// trials.csv made a "finished" run that was skipped); ResultFileMissing names nothing, the log does.
+enum class Finished { No, Same, StaleInputs, OtherConfiguration, OlderVersion, ResultFileMissing };
 Finished finishedRun(const RunPlan& run);
+// The first result file a finished run's studies write that is not in its folder ("" when all are).
+std::string missingResultFile(const RunPlan& run);
 
 }  // namespace advpr
