@@ -172,6 +172,23 @@ ADVPR_PLUGIN_PATH="$src/tests/fixtures/python" "$advpr" run "$src/experiments/de
   > "$work/shapes.txt" 2>&1 || { tail -20 "$work/shapes.txt"; fail "py_shape_check in a run"; }
 grep -q "py_shape_check fit: [0-9]* rows ([0-9]* tune)" "$work/shapes.txt" || { cat "$work/shapes.txt"; fail "fit() never ran"; }
 
+# A parameter default outside its own min/choices is refused when the plugin loads (issue 41, finding 5).
+mkdir -p "$work/bad-default"
+cat > "$work/bad-default/bad_default.py" <<'PY'
+import advpr
+
+@advpr.detector("py_bad_default", params=[advpr.param("mode", "z", choices=["a", "b"], doc="a or b")])
+class BadDefault:
+    def __init__(self, mode):
+        self.mode = mode
+
+    def detect(self, step):
+        return False, 0.0
+PY
+if "$advpr" check-plugin "$work/bad-default/bad_default.py" > "$work/bad.txt" 2>&1; then fail "a default outside its choices loaded"; fi
+grep -qF "detector 'py_bad_default' declares a default its own spec refuses (parameter 'mode' = 'z' is not one of: a, b)" \
+  "$work/bad.txt" || { cat "$work/bad.txt"; fail "bad default: no reason"; }
+
 # A Python attack's return is checked against the Attack contract (issue 41, finding 5): it was scored as
 # if it had changed nothing (None, floats, ...) or re-scored wrongly (duplicates, descending).
 for case in "none:returned None" "floats:returned [0.0, 1.0, 2.0]" "matrix:returned [[0, 1], [2, 3]]" \

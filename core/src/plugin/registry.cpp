@@ -137,6 +137,10 @@ void Registry::admit(const fs::path& canonical, const char* what,
     if (info.name.empty() || !info.create)
       fail("{} '{}': a plugin registered without a name or factory; fill PluginInfo::name and ::create", what,
            canonical.string());
+    for (const auto& spec : info.params)  // a default outside its own range or choices was used as given
+      if (const auto problem = checkParam(spec, spec.default_value))
+        fail("{} '{}': {} '{}' declares a default its own spec refuses ({}); make the default one of its values",
+             what, canonical.string(), toString(info.kind), info.name, *problem);
     if (!seen.emplace(info.kind, info.name).second)
       fail("{} '{}' registers the {} name '{}' twice; give each plugin its own name", what, canonical.string(),
            toString(info.kind), info.name);
