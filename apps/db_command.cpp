@@ -95,9 +95,12 @@ int report(const fs::path& db, const fs::path& out) {
 int addToDatabase(const fs::path& db, const std::vector<fs::path>& folders) {
   const auto summary = advpr::db::addRuns(db, folders, advpr::studyTables(), &std::cerr);
   for (const auto& s : summary.skipped) std::cerr << "  skipped " << s << "\n";
+  for (const auto& s : summary.not_folders) std::cerr << "advpr: error: " << s << "\n";
   std::cerr << fmt::format("{}: {} run{} added, {} held already\n", db.string(), summary.added,
                            summary.added == 1 ? "" : "s", summary.unchanged);
-  return 0;  // skipped folders are named; a shard whose runs another process merges has none to add
+  // A folder without a finished run is named and passed over (a shard whose runs another process merges
+  // has none to add); a path that is no folder at all is a mistake in the command: status 1.
+  return summary.not_folders.empty() ? 0 : 1;
 }
 
 int dbCommand(int argc, char** argv) {

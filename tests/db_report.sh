@@ -23,9 +23,14 @@ grep -q "1 run added" "$work/log" || { tail -3 "$work/log"; fail "run --db did n
 # Progress (issue 26, finding 6): every stage's line carries the whole sweep's share, and an ETA once it has one.
 grep -qE "paradigm [0-9]+/4, [0-9.]+/s.*; all [0-9]+%" "$work/sweep.log" || { head "$work/sweep.log"; fail "no overall share in the progress lines"; }
 grep -qE "; all [0-9]+%, ETA [0-9]+s" "$work/sweep.log" || echo "note: the sweep was too short for an overall ETA"
-"$advpr" db add "$work/evaluation" "$work/sweep" "$work/nothing-here" --db "$db" 2> "$work/add.txt" || { cat "$work/add.txt"; fail "db add"; }
+# A path that is no folder is named and fails the command (issue 41, finding 10: it exited 0); the rest go in.
+if "$advpr" db add "$work/evaluation" "$work/sweep" "$work/nothing-here" --db "$db" 2> "$work/add.txt"; then
+  fail "db add with a missing folder exited 0"
+fi
 grep -q "3 runs added, 0 held already" "$work/add.txt" || { cat "$work/add.txt"; fail "db add: counts"; }
-grep -q "skipped $work/nothing-here: no such folder" "$work/add.txt" || fail "db add does not name the folder it skipped"
+grep -q "error: $work/nothing-here: no such folder" "$work/add.txt" || fail "db add does not name the missing folder"
+if "$advpr" db add "$work/add.txt" --db "$db" 2> "$work/file.txt"; then fail "db add of a plain file exited 0"; fi
+grep -q "a file, not a results folder" "$work/file.txt" || { cat "$work/file.txt"; fail "db add of a file: no reason"; }
 count() { "$advpr" db query "$@" --db "$db" | tail -n +2 | wc -l; }
 before=$(count trials)
 "$advpr" db add "$work/default" "$work/evaluation" "$work/sweep" --db "$db" 2> "$work/again.txt"

@@ -80,7 +80,7 @@ std::vector<fs::path> runsUnder(const fs::path& folder, std::string& why) {
   std::error_code ec;
   if (fs::exists(folder / "record.json", ec)) return {folder};
   if (!fs::is_directory(folder, ec)) {
-    why = "no such folder";
+    why = fs::exists(folder, ec) ? "a file, not a results folder" : "no such folder";
     return {};
   }
   std::vector<fs::path> runs;
@@ -240,7 +240,8 @@ AddSummary addRuns(const fs::path& database, const std::vector<fs::path>& folder
   for (const auto& folder : folders) {
     std::string why;
     const auto runs = runsUnder(folder, why);
-    if (runs.empty()) summary.skipped.push_back(fmt::format("{}: {}", folder.string(), why));
+    if (runs.empty()) (why == "no such folder" || why == "a file, not a results folder" ? summary.not_folders : summary.skipped)
+                          .push_back(fmt::format("{}: {}", folder.string(), why));
     for (const auto& run : runs) {
       nlohmann::json record;
       try {

@@ -43,6 +43,7 @@ struct AddSummary {
   int added = 0;      // runs new to the database
   int unchanged = 0;  // runs it held already (same result_hash and inputs_hash)
   std::vector<std::string> skipped;  // folders that hold no finished run, with why
+  std::vector<std::string> not_folders;  // paths given that are no folder at all (a typo): an error for `db add`
 };
 // Adds every finished run under each folder (a run's output folder, or a
 // sweep's holding run000, ...): its identity and record, resolved manifest,
