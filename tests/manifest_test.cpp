@@ -301,6 +301,17 @@ TEST(ExpandEnv, DefaultsAndValues) {
   setenv("ADVPR_TEST_VAR", "/data", 1);
   EXPECT_EQ(advpr::expandEnv("${ADVPR_TEST_VAR}/x"), "/data/x");
   EXPECT_EQ(advpr::expandEnv("${ADVPR_UNSET_VAR:-../shared}/x"), "../shared/x");
+  // Issue 41, finding 10: an unset ${VAR} without a default read as "" (an image folder '/x').
+  unsetenv("ADVPR_UNSET_VAR");
+  try {
+    advpr::expandEnv("${ADVPR_UNSET_VAR}/x", "m.yaml:4: key 'dataset.reference.images'");
+    ADD_FAILURE() << "an unset variable expanded";
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("m.yaml:4: key 'dataset.reference.images': '${ADVPR_UNSET_VAR}/x' uses "
+                                         "${ADVPR_UNSET_VAR}, which is not set"), std::string::npos) << e.what();
+  }
+  const std::string message = parseError(std::string(kMinimal) + "output: \"${ADVPR_UNSET_VAR}/out\"\n");
+  EXPECT_NE(message.find("key 'output'"), std::string::npos) << message;
 }
 
 }  // namespace

@@ -29,17 +29,17 @@ using ManifestField = Field<Manifest>;
 // Where results and the feature cache go: ${VAR} expanded; defaults from the name and $HOME.
 std::vector<ManifestField> folderFields() {
   using E = YAML::Emitter;
-  return {{"output", [](YamlReader& r, const std::string& k, Manifest& m) { m.output = expandEnv(r.getString(k, "results/" + m.name)); },
+  return {{"output", [](YamlReader& r, const std::string& k, Manifest& m) { m.output = expandEnv(r.getString(k, "results/" + m.name), r.where(k)); },
            [](E& out, const Manifest& m) { out << m.output.string(); }},
           {"cache_dir",
            [](YamlReader& r, const std::string& k, Manifest& m) {
              const char* home = std::getenv("HOME");
-             m.cache_dir = expandEnv(r.getString(k, std::string(home ? home : ".") + "/.cache/advpr"));
+             m.cache_dir = expandEnv(r.getString(k, std::string(home ? home : ".") + "/.cache/advpr"), r.where(k));
            },
            [](E& out, const Manifest& m) { out << m.cache_dir.string(); }},
           {"plugin_path",
            [](YamlReader& r, const std::string& k, Manifest& m) {
-             for (const auto& p : r.getStringList(k)) m.plugin_path.push_back(resolvePath(p, r.dirOf(k)));
+             for (const auto& p : r.getStringList(k)) m.plugin_path.push_back(resolvePath(p, r.dirOf(k), r.where(k)));
            },
            [](E& out, const Manifest& m) {
              out << YAML::Flow << YAML::BeginSeq;

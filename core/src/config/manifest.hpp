@@ -271,7 +271,8 @@ SweptManifest sweepManifests(const std::filesystem::path& file, const std::vecto
                              bool multirun);
 
 // Replaces ${VAR} and ${VAR:-default} with environment values.
-std::string expandEnv(const std::string& text);
+// ${VAR} and ${VAR:-default} from the environment; an unset ${VAR} without a default fails, naming `where`.
+std::string expandEnv(const std::string& text, const std::string& where = "");
 
 }  // namespace advpr
 

@@ -15,7 +15,7 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-std::string expandEnv(const std::string& text) {
+std::string expandEnv(const std::string& text, const std::string& where) {
   static const std::regex var(R"(\$\{([A-Za-z_][A-Za-z0-9_]*)(:-([^}]*))?\})");
   std::string out;
   auto begin = std::sregex_iterator(text.begin(), text.end(), var);
@@ -24,6 +24,9 @@ std::string expandEnv(const std::string& text) {
     const auto& m = *it;
     out += text.substr(last, m.position() - last);
     const char* value = std::getenv(m[1].str().c_str());
+    if (!(value && *value) && !m[2].matched)  // it read as "" (an image folder '/reference')
+      fail("{}{}'{}' uses ${{{}}}, which is not set; export {}=..., or give it a default: ${{{}:-...}}",
+           where, where.empty() ? "" : ": ", text, m[1].str(), m[1].str(), m[1].str());
     out += (value && *value) ? std::string(value) : m[3].str();
     last = m.position() + m.length();
   }

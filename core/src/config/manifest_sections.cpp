@@ -90,9 +90,9 @@ std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& ke
   return out;
 }
 
-fs::path resolvePath(const std::string& text, const fs::path& base) {
+fs::path resolvePath(const std::string& text, const fs::path& base, const std::string& where) {
   if (text.empty()) return {};
-  fs::path p = expandEnv(text);
+  fs::path p = expandEnv(text, where);
   return p.is_absolute() ? p : (base / p).lexically_normal();
 }
 
@@ -169,7 +169,7 @@ namespace {
 // A path, resolved against the folder of the file that wrote it.
 template <typename S>
 Field<S> path(const char* key, fs::path S::*m) {
-  return {key, [m](YamlReader& r, const std::string& k, S& s) { s.*m = resolvePath(r.getString(k, ""), r.dirOf(k)); },
+  return {key, [m](YamlReader& r, const std::string& k, S& s) { s.*m = resolvePath(r.getString(k, ""), r.dirOf(k), r.where(k)); },
           [m](YAML::Emitter& out, const S& s) { out << (s.*m).string(); }};
 }
 

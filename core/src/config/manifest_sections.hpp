@@ -23,7 +23,8 @@ PluginUse parsePluginUse(YamlReader r, EntryKeys keys = EntryKeys::Plain);
 std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key, EntryKeys keys = EntryKeys::Plain);
 void emitPluginUse(YAML::Emitter& out, const PluginUse& use);
 void emitPluginList(YAML::Emitter& out, const std::vector<PluginUse>& uses);
-std::filesystem::path resolvePath(const std::string& text, const std::filesystem::path& base);
+std::filesystem::path resolvePath(const std::string& text, const std::filesystem::path& base,
+                                  const std::string& where = "");
 void parseMethods(YamlReader& r, const char* key, std::vector<MethodSpec>& out);
 void emitMethods(YAML::Emitter& out, const std::vector<MethodSpec>& methods);
 
