@@ -44,7 +44,7 @@ struct BuiltExample {
 };
 
 // Builds every example of descriptor d (an attacked image is a CNN pass) and
-// scores it with every detector: the detector loop is innermost. Nothing
+// scores it with every detector, one detector over a whole block at a time. Nothing
 // about the order or timing of calls says which examples are attacked
 // (docs/detectors.md, "What a plugin can draw"): the examples -- tuning and
 // evaluation, clean and attacked -- are scored in one order shuffled under
@@ -99,7 +99,10 @@ class DescriptorScoring {
         block.push_back(build(specs_[order_[k]]));
         if (specs_[order_[k]].attack >= 0) ++scored;
       }
-      for (std::size_t k = begin; k < end; ++k) score(block[k - begin], k);
+      // Each detector scores the whole block before the next one starts: the time between a detector's
+      // calls holds no other detector's work (its cost on an example told call_timing the verdict).
+      for (std::size_t j = 0; j < detectors_.size(); ++j)
+        for (std::size_t k = begin; k < end; ++k) score(block[k - begin], k, j);
       done += end - begin;
       bar(done, total);
     }
@@ -140,27 +143,25 @@ class DescriptorScoring {
   }
 
   // Scores one example (the k-th of the shuffled order) with every detector.
-  void score(BuiltExample& e, std::size_t k) {
+  void score(BuiltExample& e, std::size_t k, std::size_t j) {
     const ExampleSpec& spec = *e.spec;
+    if (spec.detector >= 0 && j != static_cast<std::size_t>(spec.detector)) return;
     // Ground truth only for detectors that simulate; the example is the same for all.
     const DetectionInput input = e.view();
     DetectionInput blind = input;
     blind.attacked.reset();
     blind.match_correct.reset();
-    for (std::size_t j = 0; j < detectors_.size(); ++j) {
-      if (spec.detector >= 0 && j != static_cast<std::size_t>(spec.detector)) continue;
-      Detector& detector = *detectors_[j];
-      detector.reset();  // each example on its own: no history from the previous one
-      Rng rng = Rng::forEvent(in_.plugin_key, 0, kStreamDetector, static_cast<std::uint64_t>(k));
-      const double s = detector.detect(detector.usesGroundTruth() ? input : blind, rng).score;
-      if (!std::isfinite(s)) fail("a detector returned a non-finite score for query {}", spec.frame);
-      auto& into = scores_[j];
-      const auto a = static_cast<std::size_t>(spec.attack), fi = static_cast<std::size_t>(spec.fraction);
-      (spec.attack >= 0 ? into.attacked[a][fi] : spec.tune ? into.tune_clean : into.clean)[spec.slot] = s;
-      if (spec.attack >= 0) into.attacked_error[a][fi][spec.slot] = e.error;
-      out_.scores.push_back({static_cast<std::int32_t>(d_), static_cast<std::int32_t>(j), spec.attack, spec.fraction,
-                             spec.frame, spec.tune ? 1 : 0, s});
-    }
+    Detector& detector = *detectors_[j];
+    detector.reset();  // each example on its own: no history from the previous one
+    Rng rng = Rng::forEvent(in_.plugin_key, 0, kStreamDetector, static_cast<std::uint64_t>(k));
+    const double s = detector.detect(detector.usesGroundTruth() ? input : blind, rng).score;
+    if (!std::isfinite(s)) fail("a detector returned a non-finite score for query {}", spec.frame);
+    auto& into = scores_[j];
+    const auto a = static_cast<std::size_t>(spec.attack), fi = static_cast<std::size_t>(spec.fraction);
+    (spec.attack >= 0 ? into.attacked[a][fi] : spec.tune ? into.tune_clean : into.clean)[spec.slot] = s;
+    if (spec.attack >= 0) into.attacked_error[a][fi][spec.slot] = e.error;
+    out_.scores.push_back({static_cast<std::int32_t>(d_), static_cast<std::int32_t>(j), spec.attack, spec.fraction,
+                           spec.frame, spec.tune ? 1 : 0, s});
   }
 
   const DetectorEvaluationInputs& in_;
