@@ -251,12 +251,11 @@ struct CalibrationArrays {
 // rows calibrates on them); else it gets what there is (a route too short to calibrate on runs).
 CalibrationArrays calibrationArrays(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, bool required) {
   const DescriptorData& desc = in.hasCalibrationTraverse() ? in.calibration_descriptors[d] : in.descriptors[d];
-  const std::vector<int> tune = required ? splitFrames(m, in, Split::Tune) : framesOf(m, in, Split::Tune);
-  std::vector<int> frames = required ? calibrationFrames(m, in) : framesOf(m, in, Split::Train);
-  if (!required) {
-    frames.insert(frames.end(), tune.begin(), tune.end());
-    std::sort(frames.begin(), frames.end());
-  }
+  const auto split = [&](Split which) { return required ? splitFrames(m, in, which) : framesOf(m, in, which); };
+  std::vector<int> frames = split(Split::Train);  // training first: its emptiness is the one named
+  const std::vector<int> tune = split(Split::Tune);
+  frames.insert(frames.end(), tune.begin(), tune.end());
+  std::sort(frames.begin(), frames.end());
   CalibrationArrays out;
   out.queries.resize(static_cast<Eigen::Index>(frames.size()), desc.query.cols());
   out.distances.resize(static_cast<Eigen::Index>(frames.size()), desc.reference.rows());
