@@ -17,3 +17,6 @@ target_link_libraries(advpr_bench_attack PRIVATE advpr::core)
 # The live pipeline's per-frame latency and a Python detector's overhead (docs/performance.md).
 add_executable(advpr_bench_live live_latency.cpp)
 target_link_libraries(advpr_bench_live PRIVATE advpr::core)
+# Claxton et al.'s MLP: training time and per-step scoring cost (bench/integrity_mlp_vs_torch.py).
+add_executable(advpr_bench_integrity_mlp integrity_mlp_bench.cpp)
+target_link_libraries(advpr_bench_integrity_mlp PRIVATE advpr::core)

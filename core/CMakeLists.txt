@@ -5,8 +5,10 @@
 # 5: Attack::imageBatchSize()/attackImages(): image attacks on several queries per call
 # 6: detector-aware attacks (Attack::detectorAware/attackAdaptive, advpr/threat_model.hpp);
 #    LearnedDetector::trainingTarget()
-set(ADVPR_ABI_VERSION 7 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 7)
+# 7: fit() always gets the calibration queries and distances (DetectorSetup::calibration_tune)
+# 8: LearnedDetector::ownClassifier(): a detector brings its own classifier (OwnClassifier)
+set(ADVPR_ABI_VERSION 8 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 8)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 # advpr::NAME for libadvpr_NAME.so: the plugin API's headers (include/advpr/),
@@ -71,6 +73,8 @@ add_library(advpr_core SHARED
   src/loop/attack_match.cpp
   src/loop/detector_evaluation.cpp
   src/loop/detector_stage.cpp
+  src/loop/detector_training.cpp
+  src/loop/training_environments.cpp
   src/loop/example_builder.cpp
   src/loop/paradigm.cpp
   src/loop/memory_probe.cpp

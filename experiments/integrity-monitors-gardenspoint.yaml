@@ -19,5 +19,8 @@ methods:
   - name: carson_all
     detector: {plugin: carson_integrity, params: {factors: "va,grad,area,dlows,mlows,smean,sstd,lgrad,lcoef"}}
     navigator: *probing
+  - name: claxton
+    detector: {plugin: claxton_integrity}
+    navigator: *probing
   - {name: integrity, detector: {plugin: integrity_monitor, params: {classifier: logistic_regression}}, navigator: *probing}
   - {name: temporal, detector: {plugin: temporal_consistency, params: {tolerance: 5, drift_allowance: 0.15}}, navigator: *probing}

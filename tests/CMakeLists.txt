@@ -66,7 +66,8 @@ add_executable(advpr_tests
   registry_test.cpp
   attack_source_test.cpp
   onnx_descriptor_test.cpp
-  live_pipeline_test.cpp)
+  live_pipeline_test.cpp
+  trained_elsewhere_test.cpp)
 target_link_libraries(advpr_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTest::gtest_main opencv_videoio)
 # Kernel-internal headers (config/manifest_yaml.hpp): the suite tests the kernel's own steps.
 target_include_directories(advpr_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
@@ -128,6 +129,12 @@ if(ADVPR_HAVE_TORCH)
   add_test(NAME fgsm_recall
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fgsm_recall.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
   set_tests_properties(fgsm_recall PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  # Claxton et al.'s monitor is built only with LibTorch (its MLP trains there).
+  add_executable(advpr_claxton_tests claxton_integrity_test.cpp)
+  target_link_libraries(advpr_claxton_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTest::gtest_main)
+  target_include_directories(advpr_claxton_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+  add_dependencies(advpr_claxton_tests advpr_detector_claxton_integrity)
+  gtest_discover_tests(advpr_claxton_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()
 
 add_test(NAME export_parity COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_parity.sh ${PROJECT_SOURCE_DIR})

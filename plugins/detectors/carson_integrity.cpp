@@ -31,6 +31,8 @@
 #include <advpr/error.hpp>
 #include <advpr/learned_detector.hpp>
 
+#include "history_verification.hpp"
+
 #include <algorithm>
 #include <cfenv>
 #include <cmath>
@@ -133,16 +135,13 @@ class CarsonIntegrity : public ClonableDetector<CarsonIntegrity, LearnedDetector
  public:
   explicit CarsonIntegrity(const Params& p)
       : ClonableDetector(p), factors_(parseFactors(p.getString("factors"))), normalise_(p.getBool("normalise")),
-        cutoff_(p.getDouble("cutoff")), accept_after_(p.get<int>("accept_after")) {}
+        cutoff_(p.getDouble("cutoff")), history_(p.get<int>("accept_after")) {}
 
   TrainingTarget trainingTarget() const override { return TrainingTarget::WrongMatch; }
-  void reset() override { accepted_run_ = 0; }
-  // History-based verification (Claxton et al. 2024): an estimate is
-  // accepted only once the monitor has accepted `accept_after` in a row.
+  void reset() override { history_.reset(); }
   DetectionReport detect(const DetectionInput& input, Rng& rng) override {
     DetectionReport report = LearnedDetector::detect(input, rng);
-    accepted_run_ = report.attacked ? 0 : accepted_run_ + 1;
-    if (accepted_run_ < accept_after_) report.attacked = true;
+    report.attacked = history_.flag(report.attacked);
     return report;
   }
   std::vector<std::string> featureNames() const override { return factors_; }
@@ -193,8 +192,7 @@ class CarsonIntegrity : public ClonableDetector<CarsonIntegrity, LearnedDetector
   std::vector<std::string> factors_;
   bool normalise_;
   double cutoff_;
-  int accept_after_;
-  int accepted_run_ = 0;  // the monitor's accepted verdicts in a row, this one included
+  AcceptanceRun history_;
   std::vector<double> places_;
 };
 
@@ -206,8 +204,7 @@ std::vector<ParamSpec> specs() {
                                                     "smean, sstd, lgrad, lcoef"));
   s.push_back(boolParam("normalise", false, "min-max normalise the distance row before the factors"));
   s.push_back(doubleParam("cutoff", 2.0, 1e-9, 1e12, "lgrad/lcoef: references nearer the match than this (route units)"));
-  s.push_back(intParam("accept_after", 1, 1, 1000000,
-                       "history-based verification: accept only after this many accepted verdicts in a row (1: each on its own)"));
+  s.push_back(acceptAfterParam());
   return s;
 }
 

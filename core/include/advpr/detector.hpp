@@ -61,6 +61,9 @@ struct DetectorSetup {
   const FeatureMatrix* calibration_distances = nullptr;
   const std::vector<std::uint8_t>* calibration_tune = nullptr;
   const std::vector<cv::Mat>* calibration_images = nullptr;  // their images, with image-space attacks; else null
+  // The run trains learned detectors in other environments (calibration.environments):
+  // a model's data sets are other than this one by design.
+  bool trained_elsewhere = false;
 };
 
 struct DetectionInput {

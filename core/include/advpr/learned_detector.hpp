@@ -7,11 +7,13 @@
 //
 // Parameters every learned detector declares (learnedDetectorParams()):
 // `model` (path; empty = train into <output>/detectors/), `classifier`
-// (logistic_regression | random_trees), `threshold` (probability).
+// (logistic_regression | random_trees | svm_rbf, or one the detector brings:
+// ownClassifier), `threshold` (probability).
 #pragma once
 #include <advpr/detector.hpp>
 #include <advpr/params.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -20,6 +22,24 @@
 namespace advpr {
 
 class BinaryClassifier;  // defined in the kernel; shared read-only by clones
+
+// A classifier a detector brings itself, for a model OpenCV ml does not have
+// (Claxton et al. 2024's MLP). It sees standardised rows (the kernel fits the
+// standardisation); what it learns it hands back as named matrices, which
+// the kernel writes into the model file, reads back and checks finite
+// before setState(). probability() is called from many clones at once: it
+// may not change the object.
+class OwnClassifier {
+ public:
+  using State = std::vector<std::pair<std::string, FeatureMatrix>>;
+  virtual ~OwnClassifier() = default;
+  // Labels 1 = flag; deterministic for a seed.
+  virtual void train(const FeatureMatrix& rows, const std::vector<int>& labels, std::uint64_t seed) = 0;
+  virtual double probability(const float* row, int features) const = 0;  // P(flag) in [0, 1]
+  virtual State state() const = 0;
+  // Refuses (fail, saying what is wrong) a state of the wrong names or shapes for `features` inputs.
+  virtual void setState(const State& state, int features) = 0;
+};
 
 std::vector<ParamSpec> learnedDetectorParams();
 
@@ -38,6 +58,12 @@ class LearnedDetector : public Detector {
   // 2022 and Claxton et al. 2024, which judge the localisation itself).
   enum class TrainingTarget { Attacked, WrongMatch };
   virtual TrainingTarget trainingTarget() const { return TrainingTarget::Attacked; }
+  // A fresh classifier of `kind` when the detector brings one (its spec then
+  // lists `kind` among `classifier`'s choices); null: OpenCV ml's.
+  virtual std::unique_ptr<OwnClassifier> ownClassifier(const std::string& kind) const {
+    (void)kind;
+    return nullptr;
+  }
 
   DetectionReport detect(const DetectionInput& input, Rng& rng) override;
   // Fits the features (fitFeatures) and loads `model` when that file exists.
@@ -51,6 +77,11 @@ class LearnedDetector : public Detector {
   using Provenance = std::vector<std::pair<std::string, std::string>>;
   void train(const FeatureMatrix& examples, const std::vector<int>& labels, std::uint64_t seed,
              const Provenance& provenance, const std::filesystem::path& out);
+  // A model trained in other environments keeps its probabilities on their
+  // clean threshold-tuning queries (thresholds from elsewhere); this writes
+  // the trained model to `out` again with them.
+  void storeEnvironmentTuningScores(const std::vector<double>& scores, const std::filesystem::path& out);
+  const std::vector<double>& environmentTuningScores() const;  // empty: none stored
   // Refuses, naming the file, a model that is unreadable, holds non-finite
   // values, or was trained for another classifier, features, descriptor
   // (label, dimension) or data set than this detector is used for.
@@ -63,6 +94,10 @@ class LearnedDetector : public Detector {
   const std::string& modelParam() const { return model_param_; }
   const std::string& classifierKind() const { return classifier_kind_; }
   double probability(const DetectionInput& input) const;
+  // The same for a feature vector features() made (on another map, say).
+  double probabilityOfFeatures(const std::vector<float>& features) const;
+  // The model's provenance (as train() was given it, or as its file holds it); empty without a model.
+  const Provenance& provenance() const;
 
  private:
   std::string model_param_, classifier_kind_;

@@ -14,7 +14,8 @@ namespace advpr {
 
 namespace fs = std::filesystem;
 
-// Standardisation (mean/scale from the training rows) + an OpenCV ml model.
+// Standardisation (mean/scale from the training rows) + an OpenCV ml model,
+// or the classifier the detector brought (`own`).
 class BinaryClassifier {
  public:
   std::string kind;
@@ -23,6 +24,11 @@ class BinaryClassifier {
   cv::Mat mean, scale;  // 1 x F, CV_32F
   cv::Ptr<cv::ml::StatModel> model;
   PlattScaling platt;  // svm_rbf: the SVM's decision value to a probability
+  std::shared_ptr<OwnClassifier> own;  // set instead of `model` for a detector's own classifier
+  LearnedDetector::Provenance provenance;
+  std::uint64_t seed = 0;
+  int examples = 0, attacked = 0;  // training rows, and those labelled 1
+  std::vector<double> environment_tuning_scores;  // trained elsewhere: P on those environments' clean tuning queries
 
   cv::Mat standardise(const cv::Mat& rows) const {
     cv::Mat out(rows.size(), CV_32F);
@@ -31,6 +37,7 @@ class BinaryClassifier {
   }
   double probability(const std::vector<float>& x) const {
     const cv::Mat row = standardise(cv::Mat(1, static_cast<int>(x.size()), CV_32F, const_cast<float*>(x.data())));
+    if (own) return std::clamp(own->probability(row.ptr<float>(0), row.cols), 0.0, 1.0);
     if (kind == "random_trees") {
       // Share of trees voting "attacked".
       cv::Mat votes;
@@ -64,7 +71,7 @@ LearnedDetector::LearnedDetector(const Params& p)
 
 void LearnedDetector::fit(const DetectorSetup& setup) {
   used_descriptor_ = setup.descriptor;
-  used_dataset_ = setup.dataset;
+  used_dataset_ = setup.trained_elsewhere ? std::string() : setup.dataset;
   used_dim_ = setup.reference ? static_cast<long long>(setup.reference->cols()) : -1;
   fitFeatures(setup);
   std::error_code ec;
@@ -74,10 +81,19 @@ LearnedDetector::~LearnedDetector() = default;
 LearnedDetector::LearnedDetector(const LearnedDetector&) = default;
 
 double LearnedDetector::probability(const DetectionInput& input) const {
+  if (!classifier_) return probabilityOfFeatures({});  // says there is no model, before features() runs
+  return probabilityOfFeatures(features(input));
+}
+
+const LearnedDetector::Provenance& LearnedDetector::provenance() const {
+  static const Provenance none;
+  return classifier_ ? classifier_->provenance : none;
+}
+
+double LearnedDetector::probabilityOfFeatures(const std::vector<float>& x) const {
   if (!classifier_)
     fail("learned detector has no trained model: run `advpr train-detector MANIFEST`, or leave `model` empty so "
          "the run trains one");
-  const auto x = features(input);
   if (x.size() != classifier_->feature_names.size())
     fail("learned detector produced {} features, its model was trained on {}", x.size(),
          classifier_->feature_names.size());
@@ -147,6 +163,13 @@ cv::Ptr<cv::ml::SVM> trainRbfSvm(const cv::Mat& x, const std::vector<int>& label
 void fitModel(const cv::Mat& x, const std::vector<int>& labels, std::uint64_t seed, BinaryClassifier& c) {
   cv::Mat y(static_cast<int>(labels.size()), 1, CV_32F);
   for (int r = 0; r < y.rows; ++r) y.at<float>(r, 0) = static_cast<float>(labels[r]);
+  if (c.own) {
+    FeatureMatrix rows(x.rows, x.cols);
+    for (int r = 0; r < x.rows; ++r)
+      for (int k = 0; k < x.cols; ++k) rows(r, k) = x.at<float>(r, k);
+    c.own->train(rows, labels, seed);
+    return;
+  }
   cv::setRNGSeed(static_cast<int>(seed & 0x7fffffff));  // random trees draw from OpenCV's RNG
   if (c.kind == "svm_rbf") {
     c.model = trainRbfSvm(x, labels, c.platt);
@@ -172,24 +195,57 @@ void fitModel(const cv::Mat& x, const std::vector<int>& labels, std::uint64_t se
 }
 
 // The model file: features, standardisation, counts, provenance and OpenCV's model.
-std::string modelFileText(const BinaryClassifier& c, std::uint64_t seed, int examples, int attacked,
-                          const LearnedDetector::Provenance& provenance) {
+std::string modelFileText(const BinaryClassifier& c) {
+  const auto& provenance = c.provenance;
   cv::FileStorage fsw(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fsw << "advpr_model" << 1 << "classifier" << c.kind << "seed" << std::to_string(seed);
+  fsw << "advpr_model" << 1 << "classifier" << c.kind << "seed" << std::to_string(c.seed);
   fsw << "features" << "[";
   for (const auto& n : c.feature_names) fsw << n;
   fsw << "]";
   fsw << "mean" << c.mean << "scale" << c.scale;
-  fsw << "examples" << examples << "attacked_examples" << attacked;
+  fsw << "examples" << c.examples << "attacked_examples" << c.attacked;
   if (c.kind == "svm_rbf") fsw << "platt_a" << c.platt.a << "platt_b" << c.platt.b;
+  if (!c.environment_tuning_scores.empty())
+    fsw << "environment_tuning_scores" << cv::Mat(c.environment_tuning_scores, true).reshape(1, 1);
   fsw << "training" << "{";
   // FileStorage reads a string opening with '[' or '{' as a structure: quote those.
   for (const auto& [k, v] : provenance) fsw << k << (!v.empty() && (v[0] == '[' || v[0] == '{') ? "'" + v + "'" : v);
   fsw << "}";
   fsw << "model" << "{";
-  c.model->write(fsw);
+  if (c.own) {
+    for (const auto& [name, m] : c.own->state())
+      fsw << name << cv::Mat(static_cast<int>(m.rows()), static_cast<int>(m.cols()), CV_32F, const_cast<float*>(m.data()));
+  } else {
+    c.model->write(fsw);
+  }
   fsw << "}";
   return fsw.releaseAndGetString();
+}
+
+bool isOpenCvClassifier(const std::string& kind) {
+  return kind == "logistic_regression" || kind == "random_trees" || kind == "svm_rbf";
+}
+
+// A detector's own classifier's matrices, each checked (shape against its
+// data, finite) before the classifier judges their names and shapes.
+void readOwnState(const cv::FileNode& model, int features, const fs::path& file, OwnClassifier& own) {
+  if (!model.isMap()) fail("{}: the model's 'model' section is not a mapping of matrices; retrain it", file.string());
+  OwnClassifier::State state;
+  for (const cv::FileNode& node : model) {
+    const cv::Mat m = readMatrix(node, node.name(), file);
+    if (m.type() != CV_32F || !allFinite(m))
+      fail("{}: the model's '{}' is not a finite float matrix (the file was edited or damaged); retrain it",
+           file.string(), node.name());
+    FeatureMatrix values(m.rows, m.cols);
+    for (int r = 0; r < m.rows; ++r)
+      for (int k = 0; k < m.cols; ++k) values(r, k) = m.at<float>(r, k);
+    state.emplace_back(node.name(), std::move(values));
+  }
+  try {
+    own.setState(state, features);
+  } catch (const std::exception& e) {
+    fail("{}: {}; retrain it with `advpr train-detector`", file.string(), e.what());
+  }
 }
 
 }  // namespace
@@ -200,119 +256,55 @@ void LearnedDetector::train(const FeatureMatrix& examples, const std::vector<int
   const int positives = checkTrainingSet(examples, labels, names.size());
   auto c = std::make_shared<BinaryClassifier>();
   c->kind = classifier_kind_;
+  if (!isOpenCvClassifier(c->kind)) {
+    c->own = ownClassifier(c->kind);
+    if (!c->own) fail("classifier '{}' is neither OpenCV ml's nor one this detector brings", c->kind);
+  }
   c->feature_names = names;
   cv::Mat rows(static_cast<int>(examples.rows()), static_cast<int>(examples.cols()), CV_32F);
   for (int r = 0; r < rows.rows; ++r)
     for (int k = 0; k < rows.cols; ++k) rows.at<float>(r, k) = examples(r, k);
   fitStandardisation(rows, *c);
   fitModel(c->standardise(rows), labels, seed, *c);
-  writeFileAtomic(out, modelFileText(*c, seed, static_cast<int>(labels.size()), positives, provenance));
+  c->provenance = provenance;
+  c->seed = seed;
+  c->examples = static_cast<int>(labels.size());
+  c->attacked = positives;
+  writeFileAtomic(out, modelFileText(*c));
   classifier_ = std::move(c);
+}
+
+void LearnedDetector::storeEnvironmentTuningScores(const std::vector<double>& scores, const fs::path& out) {
+  if (!classifier_) fail("no trained model to store tuning scores with in {}", out.string());
+  auto c = std::make_shared<BinaryClassifier>(*classifier_);
+  c->environment_tuning_scores = scores;
+  writeFileAtomic(out, modelFileText(*c));
+  classifier_ = std::move(c);
+}
+
+const std::vector<double>& LearnedDetector::environmentTuningScores() const {
+  static const std::vector<double> none;
+  return classifier_ ? classifier_->environment_tuning_scores : none;
 }
 
 namespace {
 
-// A provenance entry of a model file's `training:` section ("" when absent).
-std::string trainingEntry(const cv::FileStorage& fsr, const char* key) {
-  const cv::FileNode node = fsr["training"][key];
-  return node.empty() || !node.isString() ? std::string() : static_cast<std::string>(node);
-}
-
-bool allFinite(const cv::Mat& m) { return !m.empty() && cv::checkRange(m, true, nullptr, -1e30, 1e30); }
-
-// An opencv-matrix node read only once its declared size matches its data
-// (a model edited to `rows: 1000000000` made OpenCV allocate gigabytes).
-cv::Mat readMatrix(const cv::FileNode& node, const std::string& what, const fs::path& file) {
-  auto bad = [&](const std::string& why) {
-    fail("{}: the model's '{}' {} (the file was edited or damaged); retrain it with `advpr train-detector`",
-         file.string(), what, why);
-  };
-  if (!node.isMap() || !node["rows"].isInt() || !node["cols"].isInt() || !node["data"].isSeq())
-    bad("is not a matrix (rows, cols, dt, data)");
-  const long long rows = static_cast<int>(node["rows"]), cols = static_cast<int>(node["cols"]);
-  if (rows < 0 || cols < 0 || rows > 100000 || cols > 100000 || rows * cols > 10000000)
-    bad(fmt::format("declares {}x{} values", rows, cols));
-  if (static_cast<long long>(node["data"].size()) != rows * cols)
-    bad(fmt::format("declares {}x{} values but holds {}", rows, cols, node["data"].size()));
-  cv::Mat m;
-  node >> m;
-  return m;
-}
-
-// OpenCV's LogisticRegression::read trusts its input (the fuzzer crashed it
-// with a renamed `n_labels`): every entry it reads is checked first.
-void checkLogisticModel(const cv::FileNode& model, std::size_t features, const fs::path& file) {
-  auto bad = [&](const std::string& why) {
-    fail("{}: the model's logistic regression {} (the file was edited or damaged); retrain it with `advpr "
-         "train-detector`", file.string(), why);
-  };
-  if (!model.isMap()) bad("is not a mapping");
-  for (const char* key : {"alpha", "iterations", "norm", "train_method"})
-    if (!model[key].isReal() && !model[key].isInt()) bad(fmt::format("has no number '{}'", key));
-  auto matrix = [&](const char* key, int type, int rows, int cols) {
-    if (model[key].empty() || !model[key].isMap()) bad(fmt::format("has no matrix '{}'", key));
-    const cv::Mat m = readMatrix(model[key], key, file);
-    if (m.type() != type || m.rows != rows || m.cols != cols)
-      bad(fmt::format("matrix '{}' is {}x{} of type {}, not {}x{} of type {}", key, m.rows, m.cols, m.type(), rows, cols,
-                      type));
-  };
-  matrix("learnt_thetas", CV_32F, 1, static_cast<int>(features) + 1);
-  matrix("n_labels", CV_32S, 2, 1);
-  matrix("o_labels", CV_32S, 2, 1);
-}
-
-// A model's provenance against what the detector is used for (an empty or negative use checks nothing).
-void checkTrainedFor(const cv::FileStorage& fsr, const fs::path& file, const std::string& used_descriptor,
-                     long long used_dim, const std::string& used_dataset) {
-  auto refuse = [&](const char* what, const std::string& trained, const std::string& used) {
-    fail("{}: the model was trained for {} '{}', but is being used for {} '{}'; train one for it (leave `model` "
-         "empty, or `advpr train-detector`)", file.string(), what, trained.empty() ? "(not recorded)" : trained,
-         what, used);
-  };
-  if (!used_descriptor.empty() && trainingEntry(fsr, "descriptor") != used_descriptor)
-    refuse("descriptor", trainingEntry(fsr, "descriptor"), used_descriptor);
-  if (used_dim >= 0 && trainingEntry(fsr, "descriptor_dim") != std::to_string(used_dim))
-    refuse("descriptor dimension", trainingEntry(fsr, "descriptor_dim"), std::to_string(used_dim));
-  if (!used_dataset.empty() && trainingEntry(fsr, "dataset") != used_dataset)
-    refuse("data set", trainingEntry(fsr, "dataset"), used_dataset);
-}
-
-// An SVM model's Platt sigmoid, refused by name when absent or not finite.
-PlattScaling readPlatt(const cv::FileStorage& fsr, const fs::path& file) {
-  if (fsr["platt_a"].empty() || fsr["platt_b"].empty())
-    fail("{}: the SVM model has no Platt scaling (platt_a, platt_b); retrain it", file.string());
-  PlattScaling p;
-  fsr["platt_a"] >> p.a;
-  fsr["platt_b"] >> p.b;
-  if (!std::isfinite(p.a) || !std::isfinite(p.b))
-    fail("{}: the SVM model's Platt scaling holds NaN or infinite values; retrain it", file.string());
-  return p;
+// OpenCV ml's model of c.kind, each entry checked before OpenCV reads it.
+void readOpenCvModel(const cv::FileStorage& fsr, std::size_t features, const fs::path& file, BinaryClassifier& c) {
+  if (c.kind == "logistic_regression") checkLogisticModel(fsr["model"], features, file);
+  if (c.kind == "random_trees") checkRandomTreesModel(fsr["model"], features, file);
+  if (c.kind == "svm_rbf") checkSvmModel(fsr["model"], features, file);
+  c.model->read(fsr["model"]);
+  if (!c.model->isTrained())
+    fail("{}: the model's {} classifier is not trained (the file was edited or damaged); retrain it", file.string(),
+         c.kind);
+  if (c.kind == "svm_rbf") c.platt = readPlatt(fsr, file);
+  if (c.kind == "logistic_regression" &&
+      !allFinite(c.model.dynamicCast<cv::ml::LogisticRegression>()->get_learnt_thetas()))
+    fail("{}: the model's weights hold NaN or infinite values; retrain it", file.string());
 }
 
 }  // namespace
-
-// What advpr writes is text that opens with FileStorage's YAML header and
-// `advpr_model:`; OpenCV's parser loops forever on some binary input (the
-// fuzzer found one), so nothing else reaches it.
-void checkModelText(const fs::path& file) {
-  std::error_code ec;
-  const auto size = fs::file_size(file, ec);
-  if (ec) fail("{}: cannot read the detector model ({})", file.string(), ec.message());
-  if (size > (std::uintmax_t{256} << 20))
-    fail("{}: {} bytes is not a detector model advpr wrote (they are kilobytes to a few megabytes); retrain it",
-         file.string(), size);
-  const std::string text = readFile(file);
-  static const std::string header = "%YAML:1.0\n---\nadvpr_model: ";
-  if (text.compare(0, header.size(), header) != 0)
-    fail("{}: not an advpr detector model (it does not open with advpr's model header); train one with `advpr "
-         "train-detector`", file.string());
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const auto b = static_cast<unsigned char>(text[i]);
-    if (b < 0x20 && b != '\n' && b != '\r' && b != '\t')
-      fail("{}: byte {} is a control character (0x{:02x}): the model file is damaged; retrain it with `advpr "
-           "train-detector`", file.string(), i, b);
-  }
-}
 
 void LearnedDetector::loadModel(const fs::path& file) {
   auto c = std::make_shared<BinaryClassifier>();
@@ -335,25 +327,20 @@ void LearnedDetector::loadModel(const fs::path& file) {
     if (c->kind == "random_trees") c->model = cv::ml::RTrees::create();
     else if (c->kind == "logistic_regression") c->model = cv::ml::LogisticRegression::create();
     else if (c->kind == "svm_rbf") c->model = cv::ml::SVM::create();
-    else fail("{}: unknown classifier '{}'", file.string(), c->kind);
+    else if (!(c->own = ownClassifier(c->kind))) fail("{}: unknown classifier '{}'", file.string(), c->kind);
     const auto names = featureNames();
-    if (c->feature_names != names)
+    if (c->feature_names != names || c->mean.cols != static_cast<int>(names.size()))
       fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
            file.string(), c->feature_names.size(), names.size());
-    if (c->kind == "logistic_regression") checkLogisticModel(fsr["model"], names.size(), file);
-    if (c->kind == "random_trees") checkRandomTreesModel(fsr["model"], names.size(), file);
-    if (c->kind == "svm_rbf") checkSvmModel(fsr["model"], names.size(), file);
-    c->model->read(fsr["model"]);
-    if (c->feature_names != names || c->mean.cols != static_cast<int>(names.size()) || !c->model->isTrained())
-      fail("{}: the model was trained for other features ({} of them) than this detector computes ({}); retrain it",
-           file.string(), c->feature_names.size(), names.size());
-    if (c->kind == "svm_rbf") c->platt = readPlatt(fsr, file);
+    if (c->own) {
+      readOwnState(fsr["model"], static_cast<int>(names.size()), file, *c->own);
+    } else {
+      readOpenCvModel(fsr, names.size(), file, *c);
+    }
     if (!allFinite(c->mean) || !allFinite(c->scale))
       fail("{}: the model's standardisation holds NaN or infinite values; retrain it", file.string());
-    if (c->kind == "logistic_regression" &&
-        !allFinite(c->model.dynamicCast<cv::ml::LogisticRegression>()->get_learnt_thetas()))
-      fail("{}: the model's weights hold NaN or infinite values; retrain it", file.string());
     checkTrainedFor(fsr, file, used_descriptor_, used_dim_, used_dataset_);
+    c->environment_tuning_scores = readTuningScores(fsr, file);
   } catch (const Error&) {
     throw;
   } catch (const cv::Exception& e) {
@@ -362,6 +349,7 @@ void LearnedDetector::loadModel(const fs::path& file) {
     fail("{}: not a readable detector model ({}); retrain it with `advpr train-detector`", file.string(), e.what());
   }
   c->file = file.string();
+  c->provenance = provenanceOf(file);
   classifier_ = std::move(c);
 }
 

@@ -1,13 +1,25 @@
 #include "api/model_checks.hpp"
 
+#include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
+
+#include "api/platt_scaling.hpp"
 
 #include <cmath>
 #include <string>
 
 namespace advpr {
 
+namespace fs = std::filesystem;
+
 namespace {
+
+// A provenance entry of a model file's `training:` section ("" when absent).
+std::string trainingEntry(const cv::FileStorage& fsr, const char* key) {
+  const cv::FileNode node = fsr["training"][key];
+  return node.empty() || !node.isString() ? std::string() : static_cast<std::string>(node);
+}
+
 
 [[noreturn]] void bad(const char* what, const std::filesystem::path& file, const std::string& why) {
   fail("{}: the model's {} {} (the file was edited or damaged); retrain it with `advpr train-detector`", file.string(),
@@ -120,6 +132,111 @@ void checkSvmModel(const cv::FileNode& model, std::size_t features, const std::f
   const int count = intIn(df, "sv_count", 1, total, what, file);
   numbers(df, "alpha", count, false, -1e30, 1e30, what, file);
   numbers(df, "index", count, true, 0, total - 1, what, file);
+}
+
+bool allFinite(const cv::Mat& m) { return !m.empty() && cv::checkRange(m, true, nullptr, -1e30, 1e30); }
+
+// An opencv-matrix node read only once its declared size matches its data
+// (a model edited to `rows: 1000000000` made OpenCV allocate gigabytes).
+cv::Mat readMatrix(const cv::FileNode& node, const std::string& what, const fs::path& file) {
+  auto bad = [&](const std::string& why) {
+    fail("{}: the model's '{}' {} (the file was edited or damaged); retrain it with `advpr train-detector`",
+         file.string(), what, why);
+  };
+  if (!node.isMap() || !node["rows"].isInt() || !node["cols"].isInt() || !node["data"].isSeq())
+    bad("is not a matrix (rows, cols, dt, data)");
+  const long long rows = static_cast<int>(node["rows"]), cols = static_cast<int>(node["cols"]);
+  if (rows < 0 || cols < 0 || rows > 100000 || cols > 100000 || rows * cols > 10000000)
+    bad(fmt::format("declares {}x{} values", rows, cols));
+  if (static_cast<long long>(node["data"].size()) != rows * cols)
+    bad(fmt::format("declares {}x{} values but holds {}", rows, cols, node["data"].size()));
+  cv::Mat m;
+  node >> m;
+  return m;
+}
+
+// OpenCV's LogisticRegression::read trusts its input (the fuzzer crashed it
+// with a renamed `n_labels`): every entry it reads is checked first.
+void checkLogisticModel(const cv::FileNode& model, std::size_t features, const fs::path& file) {
+  auto bad = [&](const std::string& why) {
+    fail("{}: the model's logistic regression {} (the file was edited or damaged); retrain it with `advpr "
+         "train-detector`", file.string(), why);
+  };
+  if (!model.isMap()) bad("is not a mapping");
+  for (const char* key : {"alpha", "iterations", "norm", "train_method"})
+    if (!model[key].isReal() && !model[key].isInt()) bad(fmt::format("has no number '{}'", key));
+  auto matrix = [&](const char* key, int type, int rows, int cols) {
+    if (model[key].empty() || !model[key].isMap()) bad(fmt::format("has no matrix '{}'", key));
+    const cv::Mat m = readMatrix(model[key], key, file);
+    if (m.type() != type || m.rows != rows || m.cols != cols)
+      bad(fmt::format("matrix '{}' is {}x{} of type {}, not {}x{} of type {}", key, m.rows, m.cols, m.type(), rows, cols,
+                      type));
+  };
+  matrix("learnt_thetas", CV_32F, 1, static_cast<int>(features) + 1);
+  matrix("n_labels", CV_32S, 2, 1);
+  matrix("o_labels", CV_32S, 2, 1);
+}
+
+// A model's provenance against what the detector is used for (an empty or negative use checks nothing).
+void checkTrainedFor(const cv::FileStorage& fsr, const fs::path& file, const std::string& used_descriptor,
+                     long long used_dim, const std::string& used_dataset) {
+  auto refuse = [&](const char* what, const std::string& trained, const std::string& used) {
+    fail("{}: the model was trained for {} '{}', but is being used for {} '{}'; train one for it (leave `model` "
+         "empty, or `advpr train-detector`)", file.string(), what, trained.empty() ? "(not recorded)" : trained,
+         what, used);
+  };
+  if (!used_descriptor.empty() && trainingEntry(fsr, "descriptor") != used_descriptor)
+    refuse("descriptor", trainingEntry(fsr, "descriptor"), used_descriptor);
+  if (used_dim >= 0 && trainingEntry(fsr, "descriptor_dim") != std::to_string(used_dim))
+    refuse("descriptor dimension", trainingEntry(fsr, "descriptor_dim"), std::to_string(used_dim));
+  if (!used_dataset.empty() && trainingEntry(fsr, "dataset") != used_dataset)
+    refuse("data set", trainingEntry(fsr, "dataset"), used_dataset);
+}
+
+// An SVM model's Platt sigmoid, refused by name when absent or not finite.
+PlattScaling readPlatt(const cv::FileStorage& fsr, const fs::path& file) {
+  if (fsr["platt_a"].empty() || fsr["platt_b"].empty())
+    fail("{}: the SVM model has no Platt scaling (platt_a, platt_b); retrain it", file.string());
+  PlattScaling p;
+  fsr["platt_a"] >> p.a;
+  fsr["platt_b"] >> p.b;
+  if (!std::isfinite(p.a) || !std::isfinite(p.b))
+    fail("{}: the SVM model's Platt scaling holds NaN or infinite values; retrain it", file.string());
+  return p;
+}
+
+
+std::vector<double> readTuningScores(const cv::FileStorage& fsr, const fs::path& file) {
+  const cv::FileNode node = fsr["environment_tuning_scores"];
+  if (node.empty()) return {};
+  const cv::Mat m = readMatrix(node, "environment_tuning_scores", file);
+  if (m.type() != CV_64F || m.rows != 1 || !allFinite(m) || cv::checkRange(m, true, nullptr, 0.0, 1.0 + 1e-12) == false)
+    fail("{}: the model's environment_tuning_scores are not one row of probabilities (the file was edited or "
+         "damaged); retrain it with `advpr train-detector`", file.string());
+  return std::vector<double>(m.begin<double>(), m.end<double>());
+}
+
+// What advpr writes is text that opens with FileStorage's YAML header and
+// `advpr_model:`; OpenCV's parser loops forever on some binary input (the
+// fuzzer found one), so nothing else reaches it.
+void checkModelText(const fs::path& file) {
+  std::error_code ec;
+  const auto size = fs::file_size(file, ec);
+  if (ec) fail("{}: cannot read the detector model ({})", file.string(), ec.message());
+  if (size > (std::uintmax_t{256} << 20))
+    fail("{}: {} bytes is not a detector model advpr wrote (they are kilobytes to a few megabytes); retrain it",
+         file.string(), size);
+  const std::string text = readFile(file);
+  static const std::string header = "%YAML:1.0\n---\nadvpr_model: ";
+  if (text.compare(0, header.size(), header) != 0)
+    fail("{}: not an advpr detector model (it does not open with advpr's model header); train one with `advpr "
+         "train-detector`", file.string());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    if (b < 0x20 && b != '\n' && b != '\r' && b != '\t')
+      fail("{}: byte {} is a control character (0x{:02x}): the model file is damaged; retrain it with `advpr "
+           "train-detector`", file.string(), i, b);
+  }
 }
 
 }  // namespace advpr

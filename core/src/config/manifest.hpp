@@ -178,6 +178,11 @@ struct CalibrationSpec {
   // model that never saw its segment; for routes too short to spare a share.
   int folds = 0;
   int fold = 0;
+  // Trained elsewhere: learned detectors train on the calibration splits of
+  // these manifests (other environments: their data sets, descriptors of the
+  // same names, attacks and calibration), pooled into one model, and nothing
+  // of this manifest's data. Empty: this manifest's calibration split.
+  std::vector<std::filesystem::path> environments;
   // Which split query frame `query_index` of `frames` belongs to.
   Split splitOf(int query_index, int frames) const;
 };
@@ -187,6 +192,14 @@ struct DetectorEvaluationSpec {
   std::vector<double> fractions{0.1, 0.2, 0.3, 0.4, 0.5};
   std::vector<double> target_fpr{0.01, 0.05, 0.10};
   int bootstrap = 1000;  // resamples for the AUC's 95% interval
+  // Where thresholds for the target FPRs come from: this manifest's tuning
+  // split (false), or -- detectors trained elsewhere (calibration.environments)
+  // -- the clean tuning queries of the environments they trained on, nothing
+  // of this one (true: `thresholds: environments`).
+  bool thresholds_from_environments = false;
+  // The first this many clean tuning queries only (0: all): how far a few
+  // clean minutes of a new environment go.
+  int threshold_queries = 0;
 };
 
 enum class AblationGroups {

@@ -296,6 +296,23 @@ const Section<CalibrationSpec>& calibrationSection() {
        field::integer("passes", &C::passes, 1, 1000), field::text("held_out_family", &C::held_out_family),
        field::either("loop_scores", &C::loop_scores_evaluation, {"all", "evaluation"}, "evaluation"),
        field::integer("folds", &C::folds, 0, 1000), field::integer("fold", &C::fold, 0, 999),
+       {"environments",
+        [](YamlReader& r, const std::string& k, C& c) {
+          for (const auto& p : r.getStringList(k)) {
+            c.environments.push_back(resolvePath(p, r.dirOf(k), r.where(k)));
+            std::error_code ec;
+            if (!fs::is_regular_file(c.environments.back(), ec))
+              fail("{}: calibration.environments names {}, which is not a manifest file ({}); give the path of "
+                   "another environment's manifest, relative to this one", r.where(k), p,
+                   c.environments.back().string());
+          }
+        },
+        [](YAML::Emitter& out, const C& c) {
+          out << YAML::Flow << YAML::BeginSeq;
+          for (const auto& p : c.environments) out << p.string();
+          out << YAML::EndSeq;
+        },
+        [](const C& c) { return !c.environments.empty(); }},
        {"attacks", [](YamlReader& r, const std::string& k, C& c) { c.attacks = parsePluginList(r, k); },
         [](YAML::Emitter& out, const C& c) { emitPluginList(out, c.attacks); },
         [](const C& c) { return !c.attacks.empty(); }}},
@@ -315,11 +332,18 @@ const Section<DetectorEvaluationSpec>& evaluationSection() {
   // A 95% interval from fewer than 20 resamples is no interval (0 gave a zero-width "95% CI").
   static const Section<E> table{{field::reals("fractions", &E::fractions, 1e-9, 1.0),
                                  field::reals("target_fpr", &E::target_fpr, 1e-9, 1.0),
-                                 field::integer("bootstrap", &E::bootstrap, 20, 1000000)},
+                                 field::integer("bootstrap", &E::bootstrap, 20, 1000000),
+                                 field::either("thresholds", &E::thresholds_from_environments,
+                                               {"tuning", "environments"}, "environments"),
+                                 field::integer("threshold_queries", &E::threshold_queries, 0, 100000000)},
                                 false, nullptr,
                                 [](YamlReader& r, E& e) {
                                   checkList(r, "fractions", e.fractions);
                                   checkList(r, "target_fpr", e.target_fpr);
+                                  if (e.thresholds_from_environments && e.threshold_queries > 0)
+                                    fail("{}: evaluation.threshold_queries takes the first queries of this "
+                                         "environment's tuning split, which thresholds: environments does not "
+                                         "read; drop one of them", r.where("threshold_queries"));
                                 }};
   return table;
 }

@@ -221,9 +221,9 @@ DetectionGroup summarise(const DetectorEvaluationInputs& in, DetectionGroup g, c
 // A detector's groups: each attack at each share, each attack over all
 // shares (a table row), all attacks at each share (the share table), and everything.
 void addGroups(const DetectorEvaluationInputs& in, const std::string& descriptor, const std::string& detector,
-               const DetectorScores& s, std::vector<DetectionGroup>& groups) {
+               const DetectorScores& s, const std::vector<double>& threshold_scores, std::vector<DetectionGroup>& groups) {
   std::vector<double> thresholds;
-  for (double f : in.target_fpr) thresholds.push_back(metrics::thresholdForFpr(s.tune_clean, f));
+  for (double f : in.target_fpr) thresholds.push_back(metrics::thresholdForFpr(threshold_scores, f));
   // Attacked examples' scores and errors, pooled side by side.
   struct Pool {
     std::vector<double> scores, errors;
@@ -256,6 +256,25 @@ void addGroups(const DetectorEvaluationInputs& in, const std::string& descriptor
   add("all", "all", all, true, false);
 }
 
+// The clean scores thresholds are chosen on: the tuning split's (its first
+// threshold_queries, in route order), or those of the environments a
+// detector trained in (evaluation.thresholds: environments).
+std::vector<double> thresholdScores(const DetectorEvaluationInputs& in, const MethodFactory& method, std::size_t d,
+                                    const std::vector<double>& tune_clean) {
+  if (in.thresholds_from_environments) {
+    const auto* learned = dynamic_cast<const LearnedDetector*>(method.detectors[d].get());
+    std::vector<double> scores = learned ? learned->environmentTuningScores() : std::vector<double>{};
+    if (scores.empty())
+      fail("method '{}': evaluation.thresholds: environments takes thresholds from the environments its detector "
+           "trained in, but it {}; give the manifest calibration.environments and learned detectors only, or "
+           "thresholds: tuning", method.name, learned ? "was not trained elsewhere" : "learns nothing");
+    return scores;
+  }
+  if (in.threshold_queries > 0 && static_cast<std::size_t>(in.threshold_queries) < tune_clean.size())
+    return {tune_clean.begin(), tune_clean.begin() + in.threshold_queries};
+  return tune_clean;
+}
+
 }  // namespace
 
 DetectorEvaluationResult evaluateDetectors(const DetectorEvaluationInputs& in, long long& scored, std::ostream* log) {
@@ -263,7 +282,8 @@ DetectorEvaluationResult evaluateDetectors(const DetectorEvaluationInputs& in, l
   out.dataset = in.inputs->data().name;
   out.protocol = in.protocol;
   out.evaluation_queries = in.evaluation_frames.size();
-  out.tuning_queries = in.tuning_frames.size();
+  out.tuning_queries = in.threshold_queries > 0 ? std::min<std::size_t>(in.threshold_queries, in.tuning_frames.size())
+                                                : in.tuning_frames.size();
   out.fractions = in.fractions;
   out.target_fpr = in.target_fpr;
   for (const auto& d : in.inputs->descriptors) out.descriptors.push_back(d.label);
@@ -281,7 +301,13 @@ DetectorEvaluationResult evaluateDetectors(const DetectorEvaluationInputs& in, l
   for (std::size_t d = 0; d < out.descriptors.size(); ++d) total += DescriptorScoring(in, d, out).examples();
   for (std::size_t d = 0; d < out.descriptors.size(); ++d) {
     const auto scores = DescriptorScoring(in, d, out).run(scored, bar, done, total);
-    for (std::size_t k = 0; k < scores.size(); ++k) addGroups(in, out.descriptors[d], out.detectors[k], scores[k], out.groups);
+    std::size_t k = 0;
+    for (const auto& method : *in.methods)
+      if (!method.detectors.empty()) {
+        addGroups(in, out.descriptors[d], out.detectors[k], scores[k],
+                  thresholdScores(in, method, d, scores[k].tune_clean), out.groups);
+        ++k;
+      }
   }
   sortScores(out.scores);
   return out;

@@ -19,6 +19,8 @@ struct DetectorEvaluationInputs {
   ExampleSettings examples;
   std::vector<int> tuning_frames, evaluation_frames;  // splitFrames(Tune), splitFrames(Evaluation)
   std::vector<double> fractions, target_fpr;          // evaluation.fractions, evaluation.target_fpr
+  bool thresholds_from_environments = false;          // evaluation.thresholds: environments
+  int threshold_queries = 0;                          // evaluation.threshold_queries (0: the whole tuning split)
   int bootstrap = 1000;                               // evaluation.bootstrap
   std::uint64_t seed = 1;                             // the bootstrap's
   // Sealed stream keys (loop/stream_keys.hpp): the attacks' content and the

@@ -56,8 +56,8 @@ std::string mainTable(const DetectorEvaluationResult& r) {
   std::string md = fmt::format(
       "## Detector evaluation -- {} ({} evaluation / {} threshold-tuning queries)\n\nAUC with its bootstrap 95% "
       "interval, PR-AUC (average precision) with its; TPR / FPR [FPR's Wilson 95% interval] measured on the "
-      "evaluation split at the threshold chosen on the clean tuning half of the calibration split (held out from "
-      "training) for each target FPR: the target should lie in the interval. Shares attacked pooled.\n\n"
+      "evaluation split at the threshold chosen for each target FPR on clean threshold-tuning queries held out "
+      "from training (which ones: Protocol): the target should lie in the interval. Shares attacked pooled.\n\n"
       "Protocol: {}.\n\n| Descriptor | Detector | Attack | AUC [95% CI] | PR-AUC [95% CI] |",
       r.dataset, r.evaluation_queries, r.tuning_queries, r.protocol);
   for (double f : r.target_fpr) md += fmt::format(" TPR / FPR @ {:g}% |", 100 * f);

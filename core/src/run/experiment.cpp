@@ -293,6 +293,7 @@ int validateManifestFile(const fs::path& file, Registry& registry, const std::ve
     buildEveryPlugin(registry, run.manifest);
     loadDataset(run.manifest.dataset);
     if (run.manifest.dataset.hasCalibration()) loadCalibrationDataset(run.manifest.dataset);  // run refuses a missing one too
+    for (const auto& environment : run.manifest.calibration.environments) loadDataset(loadManifest(environment).dataset);
   }
   return static_cast<int>(swept.runs.size());
 }

@@ -38,12 +38,19 @@ DetectorEvaluationInputs evaluationInputs(const Manifest& m, const RunInputs& in
   in.fractions = m.evaluation.fractions;
   in.target_fpr = m.evaluation.target_fpr;
   in.bootstrap = m.evaluation.bootstrap;
+  in.thresholds_from_environments = m.evaluation.thresholds_from_environments;
+  in.threshold_queries = m.evaluation.threshold_queries;
   in.seed = m.seed;
   const StreamKeys keys = streamKeys(m.seed, inputs.hashes.query, true);
   in.truth_key = keys.truth;
   in.plugin_key = keys.plugin;
   in.examples.odometer_key = keys.truth;
   in.protocol = protocolDescription(stage);
+  if (m.evaluation.thresholds_from_environments)
+    in.protocol += "; thresholds from the clean tuning queries of the environments the detectors trained in, "
+                   "nothing of this one";
+  else if (m.evaluation.threshold_queries > 0)
+    in.protocol += fmt::format("; thresholds from the first {} clean tuning queries only", m.evaluation.threshold_queries);
   return in;
 }
 

@@ -1,0 +1,14 @@
+# Corridor as an environment of the trained-elsewhere study (issue 40): on
+# its own, the in-environment baseline (route blocks: 40% of the route in
+# blocks of 5 trains and tunes, the rest is evaluated); named in another
+# manifest's calibration.environments, where the monitors learn when
+# trained elsewhere.
+name: environment-corridor
+base: [../common/paradigm.yaml, ../common/corridor.yaml, ../common/cross-environment.yaml]
+output: results/environment-corridor
+calibration: {loop_scores: evaluation}
+descriptors:
+  - plugin: onnx
+    name: mobilenetv2-gem
+    params: {model: "${ADVPR_MODELS:-../../../shared/models}/mobilenet_v2_features.onnx", width: 320, height: 224,
+             swap_rb: true, scale: 0.00784313725490196, mean_0: 127.5, mean_1: 127.5, mean_2: 127.5, pooling: gem, gem_p: 3}
