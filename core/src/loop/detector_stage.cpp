@@ -103,10 +103,13 @@ std::string protocolDescription(const DetectorStageInputs& m) {
   if (!trained.empty()) trained = fmt::format("; learned detectors train on the attacks {} (calibration.attacks)", trained);
   std::string elsewhere;
   for (const auto& e : m.calibration.environments) elsewhere += (elsewhere.empty() ? "" : ", ") + e.filename().string();
-  if (!elsewhere.empty())
-    elsewhere = fmt::format("; learned detectors train elsewhere, on the calibration splits of {} "
-                            "(calibration.environments), nothing of this data set", elsewhere);
-  return trainingSplitDescription(m) + family + trained + elsewhere;
+  if (!elsewhere.empty())  // this run's calibration split only tunes thresholds (evaluation.thresholds: tuning)
+    return fmt::format("trained elsewhere: learned detectors train on the calibration splits of {} "
+                       "(calibration.environments), nothing of this data set; here the {} can tune thresholds "
+                       "and the query traverse evaluates{}{}",
+                       elsewhere, m.dataset.hasCalibration() ? "calibration traverse" : "calibration blocks of the route",
+                       family, trained);
+  return trainingSplitDescription(m) + family + trained;
 }
 
 std::function<std::unique_ptr<Navigator>()> navigatorFactory(const Registry& registry, const PluginUse& use) {
