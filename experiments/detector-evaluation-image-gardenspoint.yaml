@@ -26,5 +26,8 @@ methods:
   - {name: image_stats_lr, detector: {plugin: image_statistics, params: {classifier: logistic_regression}}, navigator: *probing}
   - {name: integrity, detector: {plugin: integrity_monitor}, navigator: *probing}
   - {name: feature_pca, detector: {plugin: feature_statistics, params: {statistic: mahalanobis}}, navigator: *probing}
+  # The paper group's integrity monitors (issue 40): their features of the descriptors of the attacked images.
+  - {name: carson, detector: {plugin: carson_integrity, params: {factors: "va,grad"}}, navigator: *probing}
+  - {name: claxton, detector: {plugin: claxton_integrity}, navigator: *probing}
 dataset:
   calibration: {images: "${ADVPR_DATA:-../../shared/data}/gardenspoint/night_right", glob: "*.jpg"}

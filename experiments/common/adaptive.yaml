@@ -16,6 +16,7 @@ methods:
   - {name: integrity, detector: {plugin: integrity_monitor, params: {classifier: logistic_regression}}, navigator: *probing}
   - {name: feature_pca, detector: {plugin: feature_statistics, params: {statistic: mahalanobis, components: 16}}, navigator: *probing}
   - {name: carson, detector: {plugin: carson_integrity, params: {factors: "va,grad"}}, navigator: *probing}
+  - {name: claxton, detector: {plugin: claxton_integrity}, navigator: *probing}
 # What the defender knew: learned detectors train on the paper's eight
 # oblivious attacks (on the calibration traverse or blocks), never on the
 # attack that adapts to them.
