@@ -88,7 +88,19 @@ int main(int argc, char** argv) try {
     sink += d->detect(in, rng).score;
   }
   const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / steps;
-  std::cout << "score " << a << " refs, " << b << "-d: " << us << " us/step (checksum " << sink << ")\n";
+  // The two halves: the 192 features, and the network on them.
+  const auto t1 = Clock::now();
+  std::vector<float> f;
+  for (int s = 0; s < steps; ++s) {
+    in.matched_reference = s % a;
+    f = learned.features(in);
+  }
+  const double features_us = std::chrono::duration<double, std::micro>(Clock::now() - t1).count() / steps;
+  const auto t2 = Clock::now();
+  for (int s = 0; s < steps; ++s) sink += learned.probabilityOfFeatures(f);
+  const double network_us = std::chrono::duration<double, std::micro>(Clock::now() - t2).count() / steps;
+  std::cout << "score " << a << " refs, " << b << "-d: " << us << " us/step (features " << features_us
+            << ", standardise + network " << network_us << "; checksum " << sink << ")\n";
   std::filesystem::remove(model);
   return 0;
 } catch (const std::exception& e) {

@@ -8,8 +8,8 @@ PyTorch eager, as the authors' code trains it (QVPR/pyaarapsi nn_helpers).
 
 The C++ side is build/bin/advpr_bench_integrity_mlp train EXAMPLES EPOCHS;
 tools' farm-bench times the two commands in alternating pairs
-(docs/performance.md). Both run on one thread (torch.set_num_threads(1)
-here; advpr's training calls are this small).
+(docs/performance.md). Both use LibTorch's default intra-op threads (one
+per core).
 """
 import sys
 import time
@@ -21,7 +21,6 @@ def main():
     if len(sys.argv) != 4 or sys.argv[1] != "torch":
         sys.exit(__doc__)
     examples, epochs = int(sys.argv[2]), int(sys.argv[3])
-    torch.set_num_threads(1)
     torch.manual_seed(1)
     g = torch.Generator().manual_seed(7)
     labels = (torch.arange(examples) % 2).float().unsqueeze(1)

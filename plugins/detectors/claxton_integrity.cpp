@@ -17,6 +17,7 @@
 #include "statistical_features.hpp"
 
 #include <algorithm>
+#include <array>
 #include <sstream>
 
 namespace advpr {
@@ -67,8 +68,15 @@ class ClaxtonIntegrity : public ClonableDetector<ClaxtonIntegrity, LearnedDetect
       for (const auto& f : claxton::featureNames()) names.push_back(v + "." + f);
     return names;
   }
+  // The map's descriptors, and each one's features: R's 48 are a function of the matched reference alone.
   void fitFeatures(const DetectorSetup& setup) override {
-    if (setup.reference) reference_ = std::make_shared<const FeatureMatrix>(*setup.reference);
+    if (!setup.reference) return;
+    reference_ = std::make_shared<const FeatureMatrix>(*setup.reference);
+    auto features = std::make_shared<std::vector<std::array<double, claxton::kFeatureCount>>>();
+    if (std::find(vectors_.begin(), vectors_.end(), "R") != vectors_.end())
+      for (Eigen::Index r = 0; r < reference_->rows(); ++r)
+        features->push_back(claxton::statisticalFeatures(reference_->row(r).data(), static_cast<int>(reference_->cols())));
+    reference_features_ = std::move(features);
   }
 
   std::vector<float> features(const DetectionInput& in) const override {
@@ -76,9 +84,10 @@ class ClaxtonIntegrity : public ClonableDetector<ClaxtonIntegrity, LearnedDetect
     if (!in.query || in.dim < 1) fail("claxton_integrity needs the query descriptor");
     std::vector<float> out;
     out.reserve(vectors_.size() * claxton::kFeatureCount);
-    auto append = [&](const float* x, int n) {
-      for (double c : claxton::statisticalFeatures(x, n)) out.push_back(static_cast<float>(c));
+    auto appendValues = [&](const std::array<double, claxton::kFeatureCount>& values) {
+      for (double c : values) out.push_back(static_cast<float>(c));
     };
+    auto append = [&](const float* x, int n) { appendValues(claxton::statisticalFeatures(x, n)); };
     std::vector<float> difference;
     for (const auto& v : vectors_) {
       if (v == "D") {
@@ -91,7 +100,7 @@ class ClaxtonIntegrity : public ClonableDetector<ClaxtonIntegrity, LearnedDetect
       }
       const float* r = matchedReference(in);
       if (v == "R") {
-        append(r, in.dim);
+        appendValues(reference_features_->at(static_cast<std::size_t>(in.matched_reference)));
         continue;
       }
       difference.resize(static_cast<std::size_t>(in.dim));
@@ -114,6 +123,7 @@ class ClaxtonIntegrity : public ClonableDetector<ClaxtonIntegrity, LearnedDetect
   IntegrityMlpSettings mlp_;
   AcceptanceRun history_;
   std::shared_ptr<const FeatureMatrix> reference_;  // the map, shared read-only by clones
+  std::shared_ptr<const std::vector<std::array<double, claxton::kFeatureCount>>> reference_features_;
 };
 
 std::vector<ParamSpec> specs() {

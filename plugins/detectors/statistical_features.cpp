@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
+#include <utility>
 
 namespace advpr::claxton {
 namespace {
@@ -24,14 +27,11 @@ int percentileRank(int i, int n) {
   return static_cast<int>(std::clamp<long long>(q, 1, n));
 }
 
-// Puts the values of the 1-based ranks ranks[a..b) into place in v[lo, hi).
-void selectRanks(std::vector<float>& v, long lo, long hi, const std::vector<int>& ranks, std::size_t a, std::size_t b) {
-  if (a >= b || lo >= hi) return;
-  const std::size_t mid = (a + b) / 2;
-  const long r = ranks[mid] - 1;
-  std::nth_element(v.begin() + lo, v.begin() + r, v.begin() + hi);
-  selectRanks(v, lo, r, ranks, a, mid);
-  selectRanks(v, r + 1, hi, ranks, mid + 1, b);
+// A float's bits as an unsigned key that orders as the floats do (negatives flipped whole, positives' sign set).
+std::uint32_t orderedKey(float v) {
+  std::uint32_t u;
+  std::memcpy(&u, &v, sizeof u);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
 }
 
 struct MeanSd {
@@ -63,39 +63,54 @@ double minimumGradient(const float* x, int n, int k) {
 
 }  // namespace
 
-std::vector<double> valuesAtRanks(const float* x, int n, const std::vector<int>& ranks) {
+std::vector<float> sortedValues(const float* x, int n) {
   std::vector<float> v(x, x + n);
-  selectRanks(v, 0, n, ranks, 0, ranks.size());
-  std::vector<double> out;
-  out.reserve(ranks.size());
-  for (int r : ranks) out.push_back(v[static_cast<std::size_t>(r - 1)]);
-  return out;
+  if (n < 256) {  // the buckets would cost more than the comparisons
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+  // LSD radix sort, three passes of 11 bits: no data-dependent branches, so
+  // its cost does not hang on the branch predictor (a comparison sort of a
+  // new 1,280-d descriptor each step costs several times what it does on
+  // the same vector again).
+  std::vector<std::uint32_t> keys(static_cast<std::size_t>(n)), scratch(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) keys[static_cast<std::size_t>(i)] = orderedKey(x[i]);
+  std::vector<std::uint32_t> count(2048);
+  for (int shift = 0; shift < 32; shift += 11) {
+    std::fill(count.begin(), count.end(), 0u);
+    for (std::uint32_t k : keys) ++count[(k >> shift) & 2047u];
+    std::uint32_t total = 0;
+    for (auto& c : count) total += std::exchange(c, total);
+    for (std::uint32_t k : keys) scratch[count[(k >> shift) & 2047u]++] = k;
+    keys.swap(scratch);
+  }
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t k = keys[static_cast<std::size_t>(i)];
+    const std::uint32_t u = (k & 0x80000000u) ? (k & 0x7fffffffu) : ~k;
+    std::memcpy(&v[static_cast<std::size_t>(i)], &u, sizeof u);
+  }
+  return v;
 }
 
 std::array<double, kFeatureCount> statisticalFeatures(const float* x, int n) {
   std::array<double, kFeatureCount> c{};
   if (n < 1) return c;
-  const auto [lo, hi] = std::minmax_element(x, x + n);
-  const double min = *lo, max = *hi, range = max - min;
-  const int k = static_cast<int>(lo - x);  // first minimum, 0-based
-  // Every rank the features read, once: 21 percentiles, the 5 smallest and the 5 largest.
-  std::vector<int> ranks;
-  for (int i = 0; i <= 20; ++i) ranks.push_back(percentileRank(i, n));
-  for (int j = 1; j <= 5; ++j) ranks.push_back(std::min(j, n)), ranks.push_back(std::max(n + 1 - j, 1));
-  std::sort(ranks.begin(), ranks.end());
-  ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
-  const std::vector<double> at = valuesAtRanks(x, n, ranks);
-  auto rankValue = [&](int r) { return at[static_cast<std::size_t>(std::lower_bound(ranks.begin(), ranks.end(), r) - ranks.begin())]; };
+  const std::vector<float> sorted = sortedValues(x, n);
+  const double min = sorted.front(), max = sorted.back(), range = max - min;
+  const int k = static_cast<int>(std::find(x, x + n, sorted.front()) - x);  // first minimum, 0-based
+  auto rankValue = [&](int r) { return static_cast<double>(sorted[static_cast<std::size_t>(r - 1)]); };
   auto percentile = [&](int i) { return rankValue(percentileRank(i, n)); };
   auto smallest = [&](int j) { return j <= n ? rankValue(j) : 0.0; };          // s_j; 0 past the end
   auto largest = [&](int j) { return j <= n ? rankValue(n + 1 - j) : 0.0; };   // b_j
-  const double mean = std::accumulate(x, x + n, 0.0) / n;
-  const double sd = populationMeanSd(std::vector<float>(x, x + n)).sd;
+  const double sum = std::accumulate(x, x + n, 0.0), mean = sum / n;
+  double ss = 0;
+  for (int i = 0; i < n; ++i) ss += (x[i] - mean) * (x[i] - mean);
+  const double sd = std::sqrt(ss / n);
   c[0] = ratio(mean, range);
   c[1] = ratio(sd, range);
   for (int i = 0; i <= 20; ++i) c[2 + i] = ratio(percentile(i), range);
   for (int j = 1; j <= 5; ++j) c[22 + j] = ratio(smallest(j), range), c[27 + j] = ratio(largest(j), range);
-  c[33] = ratio(std::accumulate(x, x + n, 0.0), n * range);
+  c[33] = ratio(sum, n * range);
   c[34] = max == 0 ? 0.0 : 1.0 - ratio(min, max);
   const double p25 = percentile(5), p50 = percentile(10), p75 = percentile(15);
   c[35] = ratio(p75 - p25, range);
@@ -103,6 +118,7 @@ std::array<double, kFeatureCount> statisticalFeatures(const float* x, int n) {
   c[37] = ratio(p75 - p50, p75 - p25);
   // Strict interior local minima x_{i-1} > x_i < x_{i+1}: values and 1-based indices.
   std::vector<double> minima, where;
+  minima.reserve(static_cast<std::size_t>(n / 2)), where.reserve(static_cast<std::size_t>(n / 2));
   for (int i = 1; i + 1 < n; ++i)
     if (x[i - 1] > x[i] && x[i] < x[i + 1]) minima.push_back(x[i]), where.push_back(i + 1);
   c[38] = ratio(populationMeanSd(minima).sd, n);
@@ -121,7 +137,8 @@ std::array<double, kFeatureCount> statisticalFeatures(const float* x, int n) {
   const int a = std::max(0, k - 10), b = std::min(n - 1, k + 10);
   const double eps = median(std::vector<double>(x + a, x + b + 1));
   c[44] = ratio(std::abs(eps - min), range);
-  c[45] = static_cast<double>(std::count_if(x, x + n, [&](float v) { return v < eps; })) / n;
+  const auto under = std::lower_bound(sorted.begin(), sorted.end(), eps, [](float v, double e) { return v < e; });
+  c[45] = static_cast<double>(under - sorted.begin()) / n;
   c[46] = ratio(smallest(2) - smallest(1), largest(1) - smallest(1));
   c[47] = minimumGradient(x, n, k);
   for (double& v : c)

@@ -22,8 +22,7 @@ std::array<double, kFeatureCount> statisticalFeatures(const float* x, int n);
 // Short names in the same order ("norm_mean", "p00", ..., "min_gradient").
 const std::vector<std::string>& featureNames();
 
-// The value at 1-based rank `rank` of each entry of `ranks` (ascending,
-// each in [1, n]) of x[0..n), by selection rather than a full sort.
-std::vector<double> valuesAtRanks(const float* x, int n, const std::vector<int>& ranks);
+// x[0..n) sorted ascending (a radix sort from 256 values up).
+std::vector<float> sortedValues(const float* x, int n);
 
 }  // namespace advpr::claxton

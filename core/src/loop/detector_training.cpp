@@ -159,9 +159,13 @@ void trainOne(const DetectorStageInputs& m, const RunInputs& in, std::size_t d, 
       {"passes", std::to_string(m.calibration.passes)},
       {"advpr_version", std::string(kVersion)}};
   learned.train(rows.matrix(method, names.size()), rows.labels, m.seed, provenance, out);
-  if (log)
-    *log << fmt::format("  trained {} for {} on {} calibration examples ({} attacked) -> {}\n", method,
-                        in.descriptors[d].label, rows.labels.size(), rows.labels.size() / 2, out.string());
+  if (log) {
+    const auto flagged = std::count(rows.labels.begin(), rows.labels.end(), 1);
+    const bool wrong = learned.trainingTarget() == LearnedDetector::TrainingTarget::WrongMatch;
+    *log << fmt::format("  trained {} for {} on {} calibration examples ({} {}) -> {}\n", method,
+                        in.descriptors[d].label, rows.labels.size(), flagged, wrong ? "wrong matches" : "attacked",
+                        out.string());
+  }
 }
 
 namespace {
