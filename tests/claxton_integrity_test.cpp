@@ -5,11 +5,14 @@
 // Q, R, V; the MLP trained to flag wrong matches, deterministic for a seed,
 // its cautiousness weight, and its model file read back.
 #include <advpr/learned_detector.hpp>
+#include <advpr/rng.hpp>
 
+#include "statistical_features.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -68,6 +71,25 @@ TEST(ClaxtonIntegrity, EachStatisticalFeatureMatchesAHandComputation) {
   EXPECT_NEAR(c[45], 2.0 / 5, 1e-6);               // 46 share under that median
   EXPECT_NEAR(c[46], 0.5 / r, 1e-6);               // 47 (s2 - s1) / (s_n - s1)
   EXPECT_NEAR(c[47], 0.5 * (4 + 2) - 0.5, 1e-6);   // 48 gradient at the minimum
+}
+
+TEST(ClaxtonIntegrity, TheRadixSortOrdersAsComparisonsDo) {
+  // From 256 values the features sort by radix: negatives, both zeros, ties and extremes in order.
+  advpr::Rng rng(11);
+  std::vector<float> x(1000);
+  for (auto& v : x) v = static_cast<float>(rng.normal() * 3);
+  x[5] = 0.0f, x[6] = -0.0f, x[7] = x[8] = 1.25f, x[9] = -1e30f, x[10] = 1e30f, x[11] = 1e-40f;
+  std::vector<float> expected = x;
+  std::sort(expected.begin(), expected.end());
+  const auto sorted = advpr::claxton::sortedValues(x.data(), static_cast<int>(x.size()));
+  ASSERT_EQ(sorted.size(), expected.size());
+  for (std::size_t i = 0; i < sorted.size(); ++i) EXPECT_EQ(sorted[i], expected[i]) << i;
+  // And the features of a long vector are those of its small-vector path (a comparison sort) in effect:
+  // the percentiles read the sorted values at their ranks.
+  const auto c = advpr::claxton::statisticalFeatures(x.data(), static_cast<int>(x.size()));
+  const double range = 2e30;
+  EXPECT_NEAR(c[12], expected[499] / range, 1e-12);  // P50: rank round(500) = 500
+  EXPECT_NEAR(c[23], -1e30 / range, 1e-12);         // s1
 }
 
 TEST(ClaxtonIntegrity, EndsFlatVectorsAndTheWindowFollowTheStatedRules) {
