@@ -22,6 +22,9 @@ refused "synthetic route needs >= 2 frames" "$advpr" generate-route "$work/r" fr
 "$advpr" generate-route "$work/route" frames=20 >/dev/null
 export ADVPR_ROUTE="$work/route"
 src=$(cd "$(dirname "$0")/.." && pwd)
+# Past a file-size limit the write that fails is named (issue 41, finding 3: SIGXFSZ killed advpr without a word).
+refused "failed (File too large): the file-size limit (ulimit -f)" bash -c 'ulimit -f 8; exec "$0" run "$1" trials=1 report=false output="$2" cache_dir="$3"' \
+  "$advpr" "$src/experiments/default.yaml" "$work/xfsz" "$work/xfsz-cache"
 refused "that is the filesystem root" "$advpr" run "$src/experiments/default.yaml" trials=1 report=false output=/
 refused "that is your home folder" env HOME="$work/home" "$advpr" run "$src/experiments/default.yaml" trials=1 \
   report=false "cache_dir=$work/cache" "output=$work/home/."

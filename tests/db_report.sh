@@ -38,6 +38,16 @@ grep -q "0 runs added, 4 held already" "$work/again.txt" || { cat "$work/again.t
 [ "$(count trials)" = "$before" ] || fail "adding twice changed the trials table"
 [ "$(count runs)" = 4 ] || fail "db list/query runs: $(count runs) runs"
 "$advpr" db list --db "$db" | grep -q "detector-evaluation-default" || fail "db list"
+# Eight adders at once into a new database (issue 41, finding 10: they raced on creating the schema, 6 of 60 failed).
+pids=()
+for i in 1 2 3 4 5 6 7 8; do
+  "$advpr" db add "$work/default" "$work/evaluation" "$work/sweep" --db "$work/concurrent.sqlite" 2> "$work/add$i.txt" &
+  pids+=($!)
+done
+for i in 1 2 3 4 5 6 7 8; do wait "${pids[$((i - 1))]}" || { cat "$work/add$i.txt"; fail "concurrent db add $i failed"; }; done
+[ "$("$advpr" db query runs --db "$work/concurrent.sqlite" | tail -n +2 | wc -l)" = 4 ] || fail "concurrent adds: not 4 runs"
+added=0; for i in 1 2 3 4 5 6 7 8; do n=$(grep -o "[0-9]* runs\? added" "$work/add$i.txt" | grep -o "^[0-9]*"); added=$((added + n)); done
+[ "$added" = 4 ] || fail "concurrent adds added $added runs between them, not 4"
 
 # Typed, long-form rows: per trial, per attack, per share; filters by column and by swept key.
 [ "$(count trials run_id=1 method=baseline metric=mean_error)" = 12 ] || fail "6 trials x 2 descriptors of baseline"
@@ -72,6 +82,13 @@ PY
   if "$advpr" db add "$work/damaged" --db "$work/damaged.sqlite" > "$work/bad.txt" 2>&1; then fail "trial index '$bad' was stored"; fi
   grep -qF "column 'trial' holds '$bad', not a whole number" "$work/bad.txt" || { cat "$work/bad.txt"; fail "trial index '$bad': no reason"; }
 done
+
+# A record.json nested 200,000 deep is refused by name (issue 41, finding 3: the recursive parser overflowed the stack, exit 139).
+rm -rf "$work/deep" "$work/deep.sqlite"; cp -r "$work/default" "$work/deep"
+/usr/bin/python3 -c "import sys; open(sys.argv[1], 'w').write('[' * 200000 + ']' * 200000)" "$work/deep/record.json"
+set +e; "$advpr" db add "$work/deep" --db "$work/deep.sqlite" > "$work/bad.txt" 2>&1; status=$?; set -e
+[ "$status" -eq 1 ] || { cat "$work/bad.txt"; fail "a deeply nested record.json exited $status, not 1"; }
+grep -q "deep/record.json: JSON nested more than 64 levels deep" "$work/bad.txt" || { cat "$work/bad.txt"; fail "deep record: no reason"; }
 
 # A real detector against an oblivious and a detector-aware attacker: the page ranks it by its worst case (issue 39).
 for attack in copy drift; do

@@ -2,6 +2,8 @@
 #include <advpr/error.hpp>
 
 #include <fstream>
+#include <cstring>
+#include <cerrno>
 #include <sstream>
 #include <unistd.h>
 
@@ -24,9 +26,17 @@ void writeFileAtomic(const fs::path& path, const std::string& content) {
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) fail("cannot write '{}': check that the output directory is writable", tmp.string());
+    errno = 0;
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
-    if (!out) fail("writing '{}' failed (disk full?)", tmp.string());
+    if (!out) {
+      const int why = errno;
+      std::error_code ec;
+      fs::remove(tmp, ec);  // no partial file left behind
+      fail("writing '{}' failed ({}): {}", tmp.string(), why ? std::strerror(why) : "disk full?",
+           why == EFBIG ? "the file-size limit (ulimit -f) is below what this file needs; raise it"
+                        : "free space on that disk or write elsewhere");
+    }
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);

@@ -28,6 +28,9 @@ Interrupted::~Interrupted() = default;
 void installInterruptHandlers() {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  // Past a file-size limit (ulimit -f) a write fails with EFBIG, which the
+  // writers report naming the file; SIGXFSZ's default killed advpr without a word.
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 int interruptSignal() { return received.load(); }

@@ -1,5 +1,7 @@
 #include "db/results_db.hpp"
 
+#include "base/json_depth.hpp"
+
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 
@@ -139,7 +141,9 @@ bool addRun(Connection& c, const fs::path& run, const ResultTables& tables) {
   const fs::path record_file = run / "record.json";
   nlohmann::json record;
   try {
-    record = nlohmann::json::parse(readFile(record_file));
+    const std::string text = readFile(record_file);
+    checkJsonDepth(text, record_file);
+    record = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     fail("{}: not valid JSON ({})", record_file.string(), e.what());
   }
@@ -148,11 +152,11 @@ bool addRun(Connection& c, const fs::path& run, const ResultTables& tables) {
   };
   for (const char* key : {"result_hash", "inputs_hash", "manifest_hash", "resolved_manifest"})
     if (text(key).empty()) fail("{}: no '{}'; it was written by an older advpr: run the manifest again", record_file.string(), key);
+  // Held already? Asked as the one writer: two adders that both asked first both inserted (UNIQUE failed).
+  Transaction t(c);
   auto known = c.prepare("SELECT run_id FROM runs WHERE result_hash = ? AND inputs_hash = ?");
   known.bind(1, text("result_hash")).bind(2, text("inputs_hash"));
   if (known.step()) return false;
-
-  Transaction t(c);
   auto insert = c.prepare(
       "INSERT INTO runs(result_hash, inputs_hash, manifest_hash, name, kind, folder, manifest_file, sweep_point, "
       "dataset, unit, seed, trials, git_hash, advpr_version, host, started, finished, seconds, resolved_manifest, "
@@ -245,7 +249,9 @@ AddSummary addRuns(const fs::path& database, const std::vector<fs::path>& folder
     for (const auto& run : runs) {
       nlohmann::json record;
       try {
-        record = nlohmann::json::parse(readFile(run / "record.json"));
+        const std::string text = readFile(run / "record.json");
+        checkJsonDepth(text, run / "record.json");
+        record = nlohmann::json::parse(text);
       } catch (const nlohmann::json::exception& e) {
         fail("{}: not valid JSON ({})", (run / "record.json").string(), e.what());
       }

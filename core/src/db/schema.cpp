@@ -58,19 +58,17 @@ std::string tableSql(const ResultTable& t) {
                      t.table, fmt::join(columns, ", "));
 }
 
-void openSchema(Connection& c, const ResultTables& tables) {
-  std::set<std::string> tables_before;
+namespace {
+
+std::set<std::string> tablesOf(Connection& c) {
+  std::set<std::string> names;
   auto list = c.prepare("SELECT name FROM sqlite_master WHERE type = 'table'");
-  while (list.step()) tables_before.insert(list.text(0));
-  if (tables_before.empty()) {
-    Transaction t(c);
-    c.exec(kSchema);
-    for (const auto& table : tables) c.exec(tableSql(table));
-    auto meta = c.prepare("INSERT INTO meta(key, value) VALUES (?, ?)");
-    meta.bind(1, std::string("schema")).bind(2, fmt::format("{}/{}", kSchemaName, kSchemaVersion)).run();
-    t.commit();
-    return;
-  }
+  while (list.step()) names.insert(list.text(0));
+  return names;
+}
+
+// Refuses a file that is not an advpr results database of this schema.
+void checkSchema(Connection& c, const std::set<std::string>& tables_before) {
   if (!tables_before.count("meta"))
     fail("'{}' is an SQLite database, but not an advpr results database (it has no meta table; tables: {}); "
          "point --db at another file", c.file().string(), fmt::join(tables_before, ", "));
@@ -84,12 +82,37 @@ void openSchema(Connection& c, const ResultTables& tables) {
     fail("'{}' is an SQLite database, but not an advpr results database (meta 'schema' is '{}'); point --db at another "
          "file", c.file().string(), schema);
   }
-  std::vector<const ResultTable*> missing;  // a kind met for the first time (tables are only ever added)
-  for (const auto& table : tables)
-    if (!tables_before.count(table.table)) missing.push_back(&table);
-  if (missing.empty()) return;
+}
+
+}  // namespace
+
+void openSchema(Connection& c, const ResultTables& tables) {
+  auto complete = [&](const std::set<std::string>& names) {
+    if (names.empty()) return false;
+    for (const auto& table : tables)
+      if (!names.count(table.table)) return false;
+    return true;
+  };
+  std::set<std::string> tables_before = tablesOf(c);
+  if (complete(tables_before)) {  // nothing to create: read only (a query on a read-only file works)
+    checkSchema(c, tables_before);
+    return;
+  }
+  // Something to create: look again as the one writer. Adders racing on a new file each saw it empty and
+  // both created the schema (issue 41, finding 10: 6 of 60 concurrent adds failed).
   Transaction t(c);
-  for (const auto* table : missing) c.exec(tableSql(*table));
+  tables_before = tablesOf(c);
+  if (tables_before.empty()) {
+    c.exec(kSchema);
+    for (const auto& table : tables) c.exec(tableSql(table));
+    auto meta = c.prepare("INSERT INTO meta(key, value) VALUES (?, ?)");
+    meta.bind(1, std::string("schema")).bind(2, fmt::format("{}/{}", kSchemaName, kSchemaVersion)).run();
+    t.commit();
+    return;
+  }
+  checkSchema(c, tables_before);
+  for (const auto& table : tables)  // a kind met for the first time (tables are only ever added)
+    if (!tables_before.count(table.table)) c.exec(tableSql(table));
   t.commit();
 }
 

@@ -1,5 +1,7 @@
 #include "record/run_record.hpp"
 
+#include "base/json_depth.hpp"
+
 #include <advpr/atomic_file.hpp>
 #include <advpr/plugin.hpp>
 #include <advpr/version.hpp>
@@ -87,7 +89,9 @@ std::optional<RecordStatus> finishedRecord(const std::filesystem::path& dir) {
   std::error_code ec;
   const auto file = dir / "record.json";
   if (!std::filesystem::exists(file, ec)) return std::nullopt;
-  const Json j = Json::parse(readFile(file), nullptr, /*allow_exceptions=*/false);
+  const std::string text = readFile(file);
+  if (jsonDepth(text) > kMaxJsonDepth) return std::nullopt;  // not a record advpr wrote: not finished
+  const Json j = Json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (!j.is_object() || !j.contains("complete") || j["complete"] != true) return std::nullopt;
   RecordStatus s;
   if (j.contains("manifest_hash") && j["manifest_hash"].is_string()) s.manifest_hash = j["manifest_hash"];

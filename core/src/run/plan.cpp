@@ -3,6 +3,7 @@
 #include <advpr/atomic_file.hpp>
 #include <advpr/hash.hpp>
 
+#include "base/json_depth.hpp"
 #include "loop/detector_stage.hpp"
 #include "plugin/plugin_use.hpp"
 #include "run/study.hpp"
@@ -191,7 +192,9 @@ Plan readPlan(const fs::path& plan_file) {
     fail("{} does not exist: pass the output folder of a run started with --shard or under mpirun (it writes "
          "plan.json there)", plan_file.string());
   try {
-    const Json j = Json::parse(readFile(plan_file));
+    const std::string text = readFile(plan_file);
+    checkJsonDepth(text, plan_file);
+    const Json j = Json::parse(text);
     if (j.at("format") != kPlanFormat)
       fail("{}: format '{}' is not {}; merge it with the advpr that wrote it", plan_file.string(),
            j.at("format").dump(), kPlanFormat);
