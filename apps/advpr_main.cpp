@@ -115,15 +115,16 @@ int generateRoute(int argc, char** argv) {
   return 0;
 }
 
-// "K/N" (1 <= K <= N, digits only: "1/3x" and "3/3/3" are refused) -> shard K-1 of N.
+// "K/N" (1 <= K <= N <= kMaxShards, digits only: "1/3x" and "3/3/3" are refused) -> shard K-1 of N.
 advpr::ShardSpec parseShard(const std::string& text) {
+  constexpr int kMaxShards = 999999;
   const auto slash = text.find('/');
-  auto number = [](const std::string& digits) { return static_cast<int>(advpr::strictWhole(digits, 999999).value_or(0)); };
+  auto number = [](const std::string& digits) { return static_cast<int>(advpr::strictWhole(digits, kMaxShards).value_or(0)); };
   if (slash != std::string::npos) {
     const int k = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
     if (k >= 1 && n >= 1 && k <= n) return {k - 1, n};
   }
-  advpr::fail("--shard '{}': expected K/N with 1 <= K <= N, e.g. --shard 2/4", text);
+  advpr::fail("--shard '{}': expected K/N, whole numbers with 1 <= K <= N <= {}, e.g. --shard 2/4", text, kMaxShards);
 }
 
 // "1:05:00" for 3900 s.

@@ -34,14 +34,17 @@ test ! -e "$work/out/record.json"
 if "$advpr" merge "$work/out" 2>"$work/err" >/dev/null; then echo "merge without shard 1's parts succeeded"; exit 1; fi
 grep -q "have no usable part" "$work/err"
 grep -q "missing shards: 1 (of 2)" "$work/err"
+# A mistyped part folder is named, not ignored (issue 41, finding 10).
+if "$advpr" merge "$work/out" "$work/partB" 2>"$work/err" >/dev/null; then echo "merge with a missing part folder succeeded"; exit 1; fi
+grep -q "part folder $work/partB does not exist" "$work/err"
 "$advpr" merge "$work/out" "$work/partA" >/dev/null 2>&1
 compare "$work/single" "$work/out"
 rm -rf "$work/out" "$work/partA"
 
 # A bad --shard is a clear error.
-for bad in 4/3 1/3x 3/3/3 0/2 /2 1/ -1/2; do
+for bad in 4/3 1/3x 3/3/3 0/2 /2 1/ -1/2 2/1000000; do
   if "$advpr" run "$manifest" "${args[@]}" --shard "$bad" 2>"$work/err" >/dev/null; then echo "--shard $bad accepted"; exit 1; fi
-  grep -q "expected K/N with 1 <= K <= N" "$work/err"
+  grep -q "expected K/N, whole numbers with 1 <= K <= N <= 999999" "$work/err"  # 2/1000000: the bound is stated (issue 41, finding 10)
 done
 
 # SLURM: the array script for each task with the variables SLURM sets, then

@@ -128,6 +128,10 @@ std::vector<fs::path> mergeShards(const fs::path& output, const std::vector<fs::
   const OutputClaim claim(output, false, false);
   fs::path plan_path = planFile(output);
   std::error_code ec;
+  for (const auto& folder : part_folders)  // a mistyped source was ignored, its parts reported absent (issue 41, finding 10)
+    if (!fs::is_directory(folder, ec))
+      fail("advpr merge: part folder {} {}; pass the output folders the shards wrote to", folder.string(),
+           fs::exists(folder, ec) ? "is not a folder" : "does not exist");
   for (const auto& folder : part_folders)
     if (!fs::exists(plan_path, ec) && fs::exists(planFile(folder), ec)) {
       ensureDirectory(output, "output folder");
