@@ -22,6 +22,18 @@ refused "synthetic route needs >= 2 frames" "$advpr" generate-route "$work/r" fr
 "$advpr" generate-route "$work/route" frames=20 >/dev/null
 export ADVPR_ROUTE="$work/route"
 src=$(cd "$(dirname "$0")/.." && pwd)
+# An image whose header declares more pixels than dataset.max_pixels is refused before it is decoded
+# (issue 41, finding 7: a 20000x20000 PNG was decoded into 1.6 GB).
+cp -r "$work/route" "$work/big-route"
+/usr/bin/python3 - "$work/big-route/query/frame-00003.png" <<'PY'
+import struct, sys, zlib
+ihdr = struct.pack(">IIBBBBB", 20000, 20000, 8, 2, 0, 0, 0)
+open(sys.argv[1], "wb").write(b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + b"IHDR" + ihdr + struct.pack(">I", zlib.crc32(b"IHDR" + ihdr)))
+PY
+refused "frame-00003.png' declares 20000x20000 = 400000000 pixels, over the budget of 50000000 (dataset.max_pixels)" \
+  env ADVPR_ROUTE="$work/big-route" "$advpr" run "$src/experiments/default.yaml" trials=1 report=false output="$work/big" cache_dir="$work/big-cache"
+refused "declares 64x48 = 3072 pixels, over the budget of 100" "$advpr" run "$src/experiments/default.yaml" trials=1 \
+  report=false dataset.max_pixels=100 output="$work/small" cache_dir="$work/small-cache"
 # Past a file-size limit the write that fails is named (issue 41, finding 3: SIGXFSZ killed advpr without a word).
 refused "failed (File too large): the file-size limit (ulimit -f)" bash -c 'ulimit -f 8; exec "$0" run "$1" trials=1 report=false output="$2" cache_dir="$3"' \
   "$advpr" "$src/experiments/default.yaml" "$work/xfsz" "$work/xfsz-cache"

@@ -96,7 +96,11 @@ TEST(Errors, AGigapixelPngHeaderIsRefusedByName) {
   advpr::writeFileAtomic(f, png);
   const auto e = errorOf([&] { advpr::readImage(f); });
   EXPECT_NE(e.find("huge.png"), std::string::npos) << e;
-  EXPECT_NE(e.find("resize or re-encode"), std::string::npos) << e;
+  EXPECT_NE(e.find("declares 60000x60000 = 3600000000 pixels, over the budget"), std::string::npos) << e;  // before decoding
+  // Past a raised budget OpenCV's own limit (2^30 pixels) still refuses it by name.
+  const advpr::ImagePixelBudget raised(4'000'000'000ULL);
+  const auto opencv = errorOf([&] { advpr::readImage(f); });
+  EXPECT_NE(opencv.find("resize or re-encode"), std::string::npos) << opencv;
 }
 
 TEST(Errors, ATruncatedPluginLibrarySaysSo) {

@@ -7,8 +7,12 @@
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
 
+#include <algorithm>
 #include <array>
+#include <atomic>
+#include <fstream>
 #include <mutex>
+#include <optional>
 
 namespace advpr {
 
@@ -40,9 +44,44 @@ const Codecs& codecs() {
   return loaded;
 }
 
+std::atomic<std::uint64_t> pixel_budget{kDefaultImagePixelBudget};
+
+// Width and height a PNG or JPEG header declares; nothing for other formats or a header cut short.
+std::optional<std::pair<std::uint64_t, std::uint64_t>> declaredSize(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::array<unsigned char, 64 * 1024> head{};
+  in.read(reinterpret_cast<char*>(head.data()), head.size());
+  const auto n = static_cast<std::size_t>(in.gcount());
+  auto be = [&](std::size_t at, int bytes) {
+    std::uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) v = v << 8 | head[at + static_cast<std::size_t>(i)];
+    return v;
+  };
+  static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n >= 24 && std::equal(png, png + 8, head.begin())) return std::make_pair(be(16, 4), be(20, 4));
+  if (n < 4 || head[0] != 0xFF || head[1] != 0xD8) return std::nullopt;
+  // JPEG: walk the marker segments to the first start of frame (SOF0-SOF15 but DHT, JPG and DAC).
+  for (std::size_t at = 2; at + 9 < n;) {
+    if (head[at] != 0xFF) return std::nullopt;
+    const unsigned marker = head[at + 1];
+    if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC)
+      return std::make_pair(be(at + 7, 2), be(at + 5, 2));
+    at += 2 + be(at + 2, 2);
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
+std::uint64_t imagePixelBudget() { return pixel_budget.load(); }
+ImagePixelBudget::ImagePixelBudget(std::uint64_t max_pixels) : previous_(pixel_budget.exchange(max_pixels)) {}
+ImagePixelBudget::~ImagePixelBudget() { pixel_budget.store(previous_); }
+
 cv::Mat readImage(const std::filesystem::path& path) {
+  if (const auto size = declaredSize(path); size && size->first * size->second > imagePixelBudget())
+    fail("image '{}' declares {}x{} = {} pixels, over the budget of {} (dataset.max_pixels); resize it, or raise "
+         "dataset.max_pixels if images this large are meant", path.string(), size->first, size->second,
+         size->first * size->second, imagePixelBudget());
   cv::Mat image;
   std::array<char, 512> why{};
   if (codecs().read(path.c_str(), &image, why.data(), why.size()) != 0)

@@ -255,6 +255,14 @@ Field<DatasetSpec> calibrationTraverse() {
 }
 }  // namespace
 
+// dataset.max_pixels, written only where it differs from the default (a resolved manifest, and so
+// every finished run's hash, stays as it was for the runs that leave it alone).
+Field<DatasetSpec> maxPixels() {
+  Field<DatasetSpec> f = field::integer("max_pixels", &DatasetSpec::max_pixels, 1, 4'000'000'000'000LL);
+  f.written = [](const DatasetSpec& d) { return d.max_pixels != DatasetSpec{}.max_pixels; };
+  return f;
+}
+
 const Section<DatasetSpec>& datasetSection() {
   using D = DatasetSpec;
   static const Section<D> positions{{field::oneOf("from", &D::positions_from, {"frame_number", "index", "csv"}),
@@ -267,7 +275,8 @@ const Section<DatasetSpec>& datasetSection() {
                                  field::section("reference", &D::reference, traverseSection()),
                                  field::section("query", &D::query, traverseSection()), calibrationTraverse(),
                                  field::group("positions", positions), field::real("tolerance", &D::tolerance, 0.0, 1e12),
-                                 field::integer("stride", &D::stride, 1, 1000000)},
+                                 field::integer("stride", &D::stride, 1, 1000000),
+                                 maxPixels()},
                                 false, &D::where};
   return table;
 }

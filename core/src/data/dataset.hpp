@@ -35,6 +35,7 @@ struct DatasetSpec {
   std::string unit_note;                        // what the unit means, shown beside it (Nordland: video frames)
   double tolerance = 1.0;                       // correct-match tolerance, in `unit`
   int stride = 1;                               // keep every stride-th frame
+  std::uint64_t max_pixels = 50'000'000;        // per image, checked in its header before decoding
   std::string where;
 };
 

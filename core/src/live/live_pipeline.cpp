@@ -1,3 +1,4 @@
+#include <advpr/image_io.hpp>
 #include <advpr/error.hpp>
 
 #include "describe/run_inputs.hpp"
@@ -88,6 +89,7 @@ LivePipeline::LivePipeline(const std::filesystem::path& manifest, Registry& regi
   State& s = *s_;
   s.m = liveManifest(manifest, o);
   const ThreadLimit threads(s.m.threads);  // while its inputs are described and its detectors fitted
+  const ImagePixelBudget pixels(s.m.dataset.max_pixels);
   registry.loadDefault(s.m.plugin_path);
   s.in = loadRunInputs(registry, describeInputsOf(s.m), o.log);
   s.methods = buildMethods(registry, detectorStageInputsOf(s.m), s.in, o.log);

@@ -5,6 +5,7 @@
 #include "run/part_check.hpp"
 #include "run/study.hpp"
 
+#include <advpr/image_io.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/interrupt.hpp>
 
@@ -111,6 +112,7 @@ std::size_t sharedImageBudget() {
 void UnitExecutor::compute(const RunPlan& run, const PreparedRun& prepared, const WorkUnit& unit,
                            const UnitProgress& progress) {
   const ThreadLimit threads(prepared.manifest.threads);  // describing and computing alike
+  const ImagePixelBudget pixels(prepared.manifest.dataset.max_pixels);
   Group& group = groupFor(run, prepared, unit);
   if (shared_run_ != &run) {  // one run's images at a time
     shared_images_ = std::make_unique<SharedAttackedImages>(sharedImageBudget());

@@ -1,3 +1,4 @@
+#include <advpr/image_io.hpp>
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 #include <advpr/feature_io.hpp>
@@ -266,6 +267,7 @@ std::vector<fs::path> trainDetectorsFromManifest(const fs::path& file, Registry&
   registry.loadDefault(m.plugin_path);
   if (log) *log << fmt::format("advpr train-detector {}\n", m.name);
   const ThreadLimit threads(m.threads);
+  const ImagePixelBudget pixels(m.dataset.max_pixels);
   const RunInputs inputs = loadRunInputs(registry, describeInputsOf(m), log);
   return trainDetectors(registry, detectorStageInputsOf(m), inputs, log);
 }
