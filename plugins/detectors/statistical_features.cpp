@@ -75,13 +75,15 @@ std::vector<float> sortedValues(const float* x, int n) {
   // the same vector again).
   std::vector<std::uint32_t> keys(static_cast<std::size_t>(n)), scratch(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) keys[static_cast<std::size_t>(i)] = orderedKey(x[i]);
-  std::vector<std::uint32_t> count(2048);
-  for (int shift = 0; shift < 32; shift += 11) {
-    std::fill(count.begin(), count.end(), 0u);
-    for (std::uint32_t k : keys) ++count[(k >> shift) & 2047u];
+  // The three digits' counts in one pass over the keys, then one scatter per digit.
+  std::vector<std::uint32_t> count(3 * 2048);
+  for (std::uint32_t k : keys) ++count[k & 2047u], ++count[2048 + ((k >> 11) & 2047u)], ++count[4096 + (k >> 22)];
+  for (int digit = 0; digit < 3; ++digit) {
+    std::uint32_t* c = count.data() + 2048 * digit;
     std::uint32_t total = 0;
-    for (auto& c : count) total += std::exchange(c, total);
-    for (std::uint32_t k : keys) scratch[count[(k >> shift) & 2047u]++] = k;
+    for (int b = 0; b < 2048; ++b) total += std::exchange(c[b], total);
+    const int shift = 11 * digit;
+    for (std::uint32_t k : keys) scratch[c[(k >> shift) & 2047u]++] = k;
     keys.swap(scratch);
   }
   for (int i = 0; i < n; ++i) {
