@@ -57,23 +57,10 @@ std::string runError(const fs::path& manifest, const fs::path& work) {
   return "";
 }
 
-// A key/value CSV (summary.csv, detector_evaluation.csv): every column but the last -> the last.
-std::map<std::string, double> keyedValues(const fs::path& file) {
-  std::map<std::string, double> out;
-  std::istringstream in(advpr::readFile(file));
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    const auto last = line.rfind(',');
-    out[line.substr(0, last)] = std::atof(line.substr(last + 1).c_str());
-  }
-  return out;
-}
-
 // summary.csv of a run of `manifest`: (descriptor,method,metric) -> value.
 std::map<std::string, double> runSummary(const fs::path& manifest, const fs::path& work) {
   EXPECT_EQ(runError(manifest, work), "");
-  return keyedValues(work / "out" / "summary.csv");
+  return test_support::keyedValues(work / "out" / "summary.csv");
 }
 
 TEST(AdaptiveAttack, TheDeclaredThreatModelMustFitThePlugin) {
@@ -183,7 +170,7 @@ TEST(AdaptiveAttack, TheDetectorEvaluationJudgesEachDetectorAgainstTheAttackThat
     advpr::runManifestFile(manifest, test_support::plugins(), o);
   };
   run("one", "1");
-  const auto v = keyedValues(work / "one" / "detector_evaluation.csv");
+  const auto v = test_support::keyedValues(work / "one" / "detector_evaluation.csv");
   const std::string seen = fmt::format(
       "integrity TPR@10% {} (reference) / {} (search), harmful {} / {}, mean error {} / {}",
       v.at("thumb,integrity,reference,all,tpr@0.1"), v.at("thumb,integrity,search,all,tpr@0.1"),

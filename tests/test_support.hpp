@@ -9,9 +9,11 @@
 
 #include <filesystem>
 
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 
 namespace test_support {
@@ -52,5 +54,17 @@ dataset:
   positions: {from: frame_number, pattern: "frame-(\\d+)", unit: frames}
 )yaml" + rest);
   return manifest;
+}
+// A key/value CSV (summary.csv, detector_evaluation.csv): every column but the last -> the last.
+inline std::map<std::string, double> keyedValues(const std::filesystem::path& file) {
+  std::map<std::string, double> out;
+  std::istringstream in(advpr::readFile(file));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    const auto last = line.rfind(',');
+    out[line.substr(0, last)] = std::atof(line.substr(last + 1).c_str());
+  }
+  return out;
 }
 }  // namespace test_support

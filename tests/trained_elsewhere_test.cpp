@@ -48,15 +48,7 @@ std::string run(const fs::path& manifest, const fs::path& out, const std::vector
 
 // detector_evaluation.csv: (descriptor,detector,attack,fraction,metric) -> value.
 std::map<std::string, double> evaluation(const fs::path& out) {
-  std::map<std::string, double> values;
-  std::istringstream in(advpr::readFile(out / "detector_evaluation.csv"));
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    const auto last = line.rfind(',');
-    values[line.substr(0, last)] = std::atof(line.substr(last + 1).c_str());
-  }
-  return values;
+  return test_support::keyedValues(out / "detector_evaluation.csv");
 }
 
 TEST(TrainedElsewhere, TheModelLearnsFromTheOtherEnvironmentsAndThresholdsComeFromThem) {

@@ -32,12 +32,12 @@
 #include <advpr/learned_detector.hpp>
 
 #include "history_verification.hpp"
+#include "name_list.hpp"
 
 #include <algorithm>
 #include <cfenv>
 #include <cmath>
 #include <numeric>
-#include <sstream>
 
 namespace advpr {
 namespace {
@@ -45,17 +45,7 @@ namespace {
 const std::vector<std::string> kFactors{"va", "grad", "area", "dlows", "mlows", "smean", "sstd", "lgrad", "lcoef"};
 
 std::vector<std::string> parseFactors(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string name; std::getline(in, name, ',');) {
-    name.erase(std::remove(name.begin(), name.end(), ' '), name.end());
-    if (std::find(kFactors.begin(), kFactors.end(), name) == kFactors.end())
-      fail("factor '{}' is not one of: {}", name, fmt::join(kFactors, ", "));
-    if (std::find(out.begin(), out.end(), name) != out.end()) fail("factor '{}' is listed twice", name);
-    out.push_back(name);
-  }
-  if (out.empty()) fail("factors names none; list some of: {}", fmt::join(kFactors, ", "));
-  return out;
+  return parseNameList(text, kFactors, "factors", fmt::format("{}", fmt::join(kFactors, ", ")));
 }
 
 double vaFactor(const std::vector<double>& d, double range) {

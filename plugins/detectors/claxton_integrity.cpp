@@ -14,11 +14,11 @@
 
 #include "history_verification.hpp"
 #include "integrity_mlp.hpp"
+#include "name_list.hpp"
 #include "statistical_features.hpp"
 
 #include <algorithm>
 #include <array>
-#include <sstream>
 
 namespace advpr {
 namespace {
@@ -26,17 +26,7 @@ namespace {
 const std::vector<std::string> kVectors{"D", "Q", "R", "V"};
 
 std::vector<std::string> parseVectors(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string name; std::getline(in, name, ',');) {
-    name.erase(std::remove(name.begin(), name.end(), ' '), name.end());
-    if (std::find(kVectors.begin(), kVectors.end(), name) == kVectors.end())
-      fail("vectors: '{}' is not one of D (distances), Q (query), R (matched reference), V (R - Q)", name);
-    if (std::find(out.begin(), out.end(), name) != out.end()) fail("vectors: '{}' is listed twice", name);
-    out.push_back(name);
-  }
-  if (out.empty()) fail("vectors names none; list some of D, Q, R, V");
-  return out;
+  return parseNameList(text, kVectors, "vectors", "D (distances), Q (query), R (matched reference), V (R - Q)");
 }
 
 class ClaxtonIntegrity : public ClonableDetector<ClaxtonIntegrity, LearnedDetector> {
