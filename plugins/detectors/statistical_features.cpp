@@ -34,16 +34,29 @@ std::uint32_t orderedKey(float v) {
   return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
 }
 
+// The sum of f(x_i) in eight running partial sums: one long chain of
+// dependent additions costs its latency per element, eight interleaved ones
+// let the additions overlap (the order differs from a plain loop by rounding
+// only, far under float's precision, which the features are kept in).
+template <typename T, typename F>
+double sumOf(const T* x, std::size_t n, F f) {
+  double part[8] = {};
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) part[j] += f(static_cast<double>(x[i + j]));
+  for (; i < n; ++i) part[0] += f(static_cast<double>(x[i]));
+  return ((part[0] + part[1]) + (part[2] + part[3])) + ((part[4] + part[5]) + (part[6] + part[7]));
+}
+
 struct MeanSd {
   double mean = 0, sd = 0;
 };
 template <typename T>
 MeanSd populationMeanSd(const std::vector<T>& v) {
   if (v.empty()) return {};
-  const double mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-  double ss = 0;
-  for (const T& e : v) ss += (static_cast<double>(e) - mean) * (static_cast<double>(e) - mean);
-  return {mean, std::sqrt(ss / static_cast<double>(v.size()))};
+  const double n = static_cast<double>(v.size());
+  const double mean = sumOf(v.data(), v.size(), [](double e) { return e; }) / n;
+  return {mean, std::sqrt(sumOf(v.data(), v.size(), [mean](double e) { return (e - mean) * (e - mean); }) / n)};
 }
 
 // numpy's median: the middle value, or the mean of the two middle values.
@@ -104,10 +117,9 @@ std::array<double, kFeatureCount> statisticalFeatures(const float* x, int n) {
   auto percentile = [&](int i) { return rankValue(percentileRank(i, n)); };
   auto smallest = [&](int j) { return j <= n ? rankValue(j) : 0.0; };          // s_j; 0 past the end
   auto largest = [&](int j) { return j <= n ? rankValue(n + 1 - j) : 0.0; };   // b_j
-  const double sum = std::accumulate(x, x + n, 0.0), mean = sum / n;
-  double ss = 0;
-  for (int i = 0; i < n; ++i) ss += (x[i] - mean) * (x[i] - mean);
-  const double sd = std::sqrt(ss / n);
+  const auto count = static_cast<std::size_t>(n);
+  const double sum = sumOf(x, count, [](double v) { return v; }), mean = sum / n;
+  const double sd = std::sqrt(sumOf(x, count, [mean](double v) { return (v - mean) * (v - mean); }) / n);
   c[0] = ratio(mean, range);
   c[1] = ratio(sd, range);
   for (int i = 0; i <= 20; ++i) c[2 + i] = ratio(percentile(i), range);
@@ -119,21 +131,27 @@ std::array<double, kFeatureCount> statisticalFeatures(const float* x, int n) {
   c[36] = ratio(c[0], p50);
   c[37] = ratio(p75 - p50, p75 - p25);
   // Strict interior local minima x_{i-1} > x_i < x_{i+1}: values and 1-based indices.
-  std::vector<double> minima, where;
-  minima.reserve(static_cast<std::size_t>(n / 2)), where.reserve(static_cast<std::size_t>(n / 2));
-  for (int i = 1; i + 1 < n; ++i)
-    if (x[i - 1] > x[i] && x[i] < x[i + 1]) minima.push_back(x[i]), where.push_back(i + 1);
+  // Written every step and kept where the test holds: no branch on the data.
+  std::vector<double> minima(static_cast<std::size_t>(n)), where(static_cast<std::size_t>(n));
+  std::size_t m = 0;
+  for (int i = 1; i + 1 < n; ++i) {
+    minima[m] = x[i], where[m] = i + 1;
+    m += static_cast<std::size_t>(x[i - 1] > x[i]) & static_cast<std::size_t>(x[i] < x[i + 1]);
+  }
+  minima.resize(m), where.resize(m);
   c[38] = ratio(populationMeanSd(minima).sd, n);
   c[39] = ratio(populationMeanSd(where).sd, range);
   c[40] = ratio(smallest(2) - smallest(1), range);
   c[41] = ratio(largest(2) - largest(1), range);
-  std::vector<double> separation;
-  for (std::size_t i = 0; i < minima.size(); ++i)
-    separation.push_back(ratio((minima[i] - min) * (where[i] - (k + 1)), n * range));
-  if (!separation.empty()) {
+  // |(minimum - min) (index - k)| <= range n: each ratio is finite where range n is not 0.
+  if (m > 0 && n * range != 0) {
+    std::vector<double> separation(m);
+    const double scale = n * range;
+    for (std::size_t i = 0; i < m; ++i) separation[i] = (minima[i] - min) * (where[i] - (k + 1)) / scale;
     c[42] = populationMeanSd(separation).mean;
-    const auto [slo, shi] = std::minmax_element(separation.begin(), separation.end());
-    c[43] = *shi - *slo;
+    double lo = separation[0], hi = separation[0];
+    for (double e : separation) lo = std::min(lo, e), hi = std::max(hi, e);
+    c[43] = hi - lo;
   }
   // The median of x over [k - 10, k + 10] (1-based, kept inside the vector).
   const int a = std::max(0, k - 10), b = std::min(n - 1, k + 10);
