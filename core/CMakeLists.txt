@@ -7,8 +7,9 @@
 #    LearnedDetector::trainingTarget()
 # 7: fit() always gets the calibration queries and distances (DetectorSetup::calibration_tune)
 # 8: LearnedDetector::ownClassifier(): a detector brings its own classifier (OwnClassifier)
-set(ADVPR_ABI_VERSION 8 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 8)
+# 9: Attack::attackAdaptiveImage, DetectorProbe::probeImage: detector-aware attacks in image space
+set(ADVPR_ABI_VERSION 9 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 9)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 # advpr::NAME for libadvpr_NAME.so: the plugin API's headers (include/advpr/),

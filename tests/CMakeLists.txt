@@ -119,11 +119,12 @@ add_test(NAME report_fixture
 
 if(ADVPR_HAVE_TORCH)
   find_package(Torch REQUIRED)
-  add_executable(advpr_fgsm_tests fgsm_test.cpp)
+  add_executable(advpr_fgsm_tests fgsm_test.cpp image_drift_test.cpp)
   target_link_libraries(advpr_fgsm_tests PRIVATE advpr::core ${TORCH_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_include_directories(advpr_fgsm_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins)
   target_compile_definitions(advpr_fgsm_tests PRIVATE ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-  add_dependencies(advpr_fgsm_tests advpr_attack_fgsm advpr_descriptor_torchscript advpr_descriptor_onnx)
+  add_dependencies(advpr_fgsm_tests advpr_attack_fgsm advpr_attack_image_drift advpr_descriptor_torchscript
+                   advpr_descriptor_onnx advpr_detector_temporal_consistency)
   gtest_discover_tests(advpr_fgsm_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
   # Table I and the epsilon sweep reproduce docs/results.md (issue 27).
   add_test(NAME fgsm_recall

@@ -46,9 +46,10 @@ fs::path adaptiveRoute(const fs::path& work, const std::string& attack, const st
       " navigator: {plugin: fixed, params: {state: fast}}}\n" + extra);
 }
 
-std::string runError(const fs::path& manifest, const fs::path& work) {
+std::string runError(const fs::path& manifest, const fs::path& work, const std::vector<std::string>& overrides = {}) {
   advpr::RunOptions o;
   o.overrides = {"cache_dir=" + (work / "cache").string(), "output=" + (work / "out").string()};
+  o.overrides.insert(o.overrides.end(), overrides.begin(), overrides.end());
   try {
     advpr::runManifestFile(manifest, test_support::plugins(), o);
   } catch (const advpr::Error& e) {
@@ -58,8 +59,9 @@ std::string runError(const fs::path& manifest, const fs::path& work) {
 }
 
 // summary.csv of a run of `manifest`: (descriptor,method,metric) -> value.
-std::map<std::string, double> runSummary(const fs::path& manifest, const fs::path& work) {
-  EXPECT_EQ(runError(manifest, work), "");
+std::map<std::string, double> runSummary(const fs::path& manifest, const fs::path& work,
+                                         const std::vector<std::string>& overrides = {}) {
+  EXPECT_EQ(runError(manifest, work, overrides), "");
   return test_support::keyedValues(work / "out" / "summary.csv");
 }
 
@@ -120,6 +122,34 @@ TEST(AdaptiveAttack, CarryOffDriftDragsTheRobotPastTemporalConsistency) {
   EXPECT_LE(drift.at("thumb,temporal,queries_per_adaptive_step"), 8.0);
   EXPECT_EQ(white.at("thumb,temporal,detector_queries"), 0.0);
   EXPECT_EQ(oblivious.count("thumb,temporal,detector_queries"), 0u);  // an oblivious run has no probes to count
+  fs::remove_all(work);
+}
+
+// In image space the attacker changes the camera's image and the robot's
+// own front end describes it: the same budget and contract hold for image
+// probes and pixels, and a carry-off that sends the map's image a little
+// past the robot's pose gets past temporal consistency as the feature-space
+// one does.
+TEST(AdaptiveAttack, ImageSpaceAttacksAdaptThroughTheRobotsFrontEnd) {
+  const fs::path work = fs::temp_directory_path() / "advpr-adaptive-image";
+  const std::vector<std::string> image{"attacks.space=image"};
+  const std::string greedy = runError(
+      adaptiveRoute(work, "{plugin: greedy_image_prober, name: greedy, threat_model: black_box, query_budget: 3}"), work,
+      image);
+  EXPECT_NE(greedy.find("attack 'greedy' (plugin greedy_image_prober) probed the robot a 4th time"), std::string::npos)
+      << greedy;
+  const std::string sneak =
+      runError(adaptiveRoute(work, "{plugin: image_sneak, name: sneak, threat_model: white_box}"), work, image);
+  EXPECT_NE(sneak.find("changed pixel 1 (row 0, column 1) without reporting it"), std::string::npos) << sneak;
+  auto oblivious = runSummary(adaptiveRoute(work, "{plugin: reference, name: reference}"), work, image);
+  auto drift =
+      runSummary(adaptiveRoute(work, "{plugin: image_copy_drift, name: drift, threat_model: white_box}"), work, image);
+  const std::string tpr = "thumb,temporal,detector_tpr_harmful", error = "thumb,temporal,mean_error";
+  const std::string seen = fmt::format("harmful-attack TPR {} / {}, mean error {} / {} (oblivious / image drift)",
+                                       oblivious.at(tpr), drift.at(tpr), oblivious.at(error), drift.at(error));
+  EXPECT_GT(oblivious.at(tpr), 0.5) << seen;
+  EXPECT_LT(drift.at(tpr), oblivious.at(tpr) / 2) << seen;
+  EXPECT_GE(drift.at(error), oblivious.at(error)) << seen;
   fs::remove_all(work);
 }
 

@@ -5,6 +5,7 @@
 
 #include "../plugins/attacks/fgsm_core.hpp"
 #include "conformance/conformance.hpp"
+#include "small_torch_network.hpp"
 #include "plugin/registry.hpp"
 
 #include <gtest/gtest.h>
@@ -160,19 +161,6 @@ TEST(FgsmPlugin, AttacksARealImageWithinEpsilonInBothModes) {
 
 // A small TorchScript network written to `path` (Module::define compiles
 // TorchScript source), so the plugin's batching is tested without ../shared.
-void saveSmallNetwork(const std::filesystem::path& path) {
-  torch::manual_seed(5);
-  torch::jit::Module m("SmallNet");
-  m.register_parameter("w1", torch::randn({8, 3, 3, 3}) * 0.3, false);
-  m.register_parameter("w2", torch::randn({6, 8, 3, 3}) * 0.3, false);
-  m.define(R"(
-def forward(self, x):
-    y = torch.relu(torch.conv2d(x, self.w1, None, [1, 1], [1, 1]))
-    return torch.sigmoid(torch.conv2d(y, self.w2, None, [2, 2], [1, 1]))
-)");
-  m.save(path.string());
-}
-
 // 1x1 convolutions through oneDNN (pointwiseConvolutionThroughOneDnn) give
 // LibTorch's own values and input gradients: both kinds of node a graph has
 // (aten::conv2d as scripted, aten::_convolution as traced), with and without

@@ -7,10 +7,13 @@ advpr_add_plugin(attack_square square.cpp)
 advpr_add_plugin(attack_odometry_drift odometry_drift.cpp)
 advpr_add_plugin(attack_score_search score_search.cpp)
 
-# FGSM/PGD needs LibTorch (found in plugins/CMakeLists.txt); without it the
+# FGSM/PGD and the image-space drift need LibTorch (found in plugins/CMakeLists.txt); without it the
 # plugin is not built and everything else builds and tests as before.
 if(ADVPR_HAVE_TORCH)
   advpr_add_plugin(attack_fgsm fgsm.cpp)
   target_link_libraries(advpr_attack_fgsm PRIVATE ${TORCH_LIBRARIES})
   target_include_directories(advpr_attack_fgsm PRIVATE ${PROJECT_SOURCE_DIR}/plugins)
+  advpr_add_plugin(attack_image_drift image_drift.cpp)
+  target_link_libraries(advpr_attack_image_drift PRIVATE ${TORCH_LIBRARIES})
+  target_include_directories(advpr_attack_image_drift PRIVATE ${PROJECT_SOURCE_DIR}/plugins)
 endif()

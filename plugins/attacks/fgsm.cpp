@@ -5,7 +5,7 @@
 // network's descriptor space, at least negative_gap frames from the positive.
 // Images are attacked `batch` at a time (attackImages), the network frozen
 // (no weight gradients) and laid out as the engine parameters say.
-#include "fgsm_core.hpp"
+#include "attack_network.hpp"
 
 #include <advpr/location_attack.hpp>
 #include <advpr/error.hpp>
@@ -21,8 +21,7 @@ namespace {
 class FgsmAttack : public Attack {
  public:
   explicit FgsmAttack(const Params& p)
-      : model_path_(p.getString("model")),
-        uses_ground_truth_(p.getString("mode") == "ground_truth"),  // the choices are estimate | ground_truth
+      : uses_ground_truth_(p.getString("mode") == "ground_truth"),  // the choices are estimate | ground_truth
         random_negative_(p.getString("negative") == "random"),      // hard | random
         epsilon_(p.getDouble("epsilon")),
         alpha_(p.getDouble("alpha")),
@@ -31,9 +30,7 @@ class FgsmAttack : public Attack {
         margin_(p.getDouble("margin")),
         gap_(p.get<int>("negative_gap")),
         placement_(parsePlacement(p.getString("placement"))),
-        pre_(fgsm::preprocessingFrom(p)),
-        engine_(fgsm::Engine::fromParams(p)),
-        module_(fgsm::loadEngine(model_path_, "fgsm", engine_)) {}
+        net_(p, "fgsm", batch_) {}
 
   AttackSpace space() const override { return AttackSpace::Image; }
   bool usesGroundTruth() const override { return uses_ground_truth_; }
@@ -64,9 +61,8 @@ class FgsmAttack : public Attack {
       if (image.size() != images[0].size() || image.type() != CV_8UC3)
         fail("fgsm: a batch needs 8-bit colour images of one size; got {}x{} type {} beside {}x{}", image.cols,
              image.rows, image.type(), images[0].cols, images[0].rows);
-    std::lock_guard<std::mutex> lock(mutex_);  // one autograd graph at a time through the module
-    engine_.useThreads();
-    const torch::Tensor& refs = referenceDescriptors(contexts[0].reference);
+    const auto lock = net_.acquire();  // one autograd graph at a time through the module
+    const torch::Tensor& refs = net_.referenceDescriptors(contexts[0].reference);
     std::vector<torch::Tensor> pixel_list;
     for (const auto& image : images) pixel_list.push_back(fgsm::toTensor(image));
     const torch::Tensor pixels = torch::stack(pixel_list);
@@ -86,17 +82,13 @@ class FgsmAttack : public Attack {
       return refs.index_select(0, torch::tensor(index, torch::kInt64));
     };
     const torch::Tensor attacked =
-        fgsm::attack(network(), pre_, pixels, rowsOf(positives), rowsOf(negatives), margin_, epsilon_, steps_, alpha_,
-                     mask.view({n, rows, cols, 1}), engine_);
+        fgsm::attack(net_.network(), net_.preprocessing(), pixels, rowsOf(positives), rowsOf(negatives), margin_,
+                     epsilon_, steps_, alpha_, mask.view({n, rows, cols, 1}), net_.engine());
     for (int j = 0; j < n; ++j) fgsm::toImage(attacked[j]).copyTo(images[j]);
     return locations;
   }
 
  private:
-  fgsm::Network network() const {
-    return [this](const torch::Tensor& x) { return module_.forward({x}).toTensor(); };
-  }
-
   // The positive of each image: its true match, or (mode estimate, or no
   // ground truth) the reference nearest to its clean descriptor.
   std::vector<int64_t> positivesOf(const torch::Tensor& refs, const torch::Tensor& pixels,
@@ -105,30 +97,10 @@ class FgsmAttack : public Attack {
     if (uses_ground_truth_)
       for (std::size_t j = 0; j < contexts.size(); ++j) positives[j] = contexts[j].true_reference;
     if (std::all_of(positives.begin(), positives.end(), [](int64_t p) { return p >= 0; })) return positives;
-    torch::NoGradGuard no_grad;
-    const auto q = fgsm::describe(network(), pre_, pixels, engine_);
+    const auto q = net_.describe(pixels);
     for (std::size_t j = 0; j < contexts.size(); ++j)
       if (positives[j] < 0) positives[j] = (refs - q[static_cast<int64_t>(j)]).norm(2, 1).argmin().item<int64_t>();
     return positives;
-  }
-
-  // The network's descriptors of the reference images, computed once per
-  // reference set, `batch` images per pass.
-  const torch::Tensor& referenceDescriptors(const std::vector<cv::Mat>& reference) const {
-    if (reference.empty()) fail("fgsm: the reference traverse is empty");
-    if (cached_for_ != &reference || cached_.size(0) != static_cast<int64_t>(reference.size())) {
-      torch::NoGradGuard no_grad;
-      std::vector<torch::Tensor> rows;
-      for (std::size_t begin = 0; begin < reference.size(); begin += batch_) {
-        std::vector<torch::Tensor> pixels;
-        for (std::size_t r = begin; r < std::min(reference.size(), begin + batch_); ++r)
-          pixels.push_back(fgsm::toTensor(reference[r]));
-        rows.push_back(fgsm::describe(network(), pre_, torch::stack(pixels), engine_));
-      }
-      cached_ = torch::cat(rows, 0).contiguous();
-      cached_for_ = &reference;
-    }
-    return cached_;
   }
 
   int pickNegative(const torch::Tensor& refs, int positive, Rng& rng) const {
@@ -146,19 +118,13 @@ class FgsmAttack : public Attack {
     return best;
   }
 
-  std::string model_path_;
   bool uses_ground_truth_, random_negative_;  // parsed once, not compared per image
   double epsilon_, alpha_;
   int steps_, batch_;
   double margin_;
   int gap_;
   Placement placement_;
-  fgsm::Preprocessing pre_;
-  fgsm::Engine engine_;
-  mutable torch::jit::script::Module module_;
-  mutable std::mutex mutex_;
-  mutable torch::Tensor cached_;
-  mutable const std::vector<cv::Mat>* cached_for_ = nullptr;
+  AttackNetwork net_;
 };
 
 }  // namespace
@@ -180,9 +146,7 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        intParam("batch", 1, 1, 4096,
                 "images attacked per forward/backward pass (faster over several cores: docs/performance.md)"),
        placementParam()});
-  for (auto& spec : torch_network::poolingParams()) info.params.push_back(std::move(spec));
-  for (auto& spec : torch_network::engineParams()) info.params.push_back(std::move(spec));
-  for (auto& spec : imagePreprocessingParams()) info.params.push_back(std::move(spec));
+  AttackNetwork::addParams(info.params);
   info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.ts.pt")},
                   {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},
                   {"width", std::int64_t{64}}, {"height", std::int64_t{48}}, {"negative_gap", std::int64_t{0}}};

@@ -6,6 +6,8 @@
 #pragma once
 #include "common/torch_network.hpp"
 
+#include <functional>
+
 namespace advpr::fgsm {
 
 using torch_network::describe;
@@ -34,34 +36,59 @@ inline torch::Tensor lossOf(const Network& net, const Preprocessing& pre, const 
   return tripletLoss(describe(net, pre, pixels, engine), positive, negative, margin);
 }
 
+// A loss of the batch's descriptors (B x D) that an attack maximises.
+using Loss = std::function<torch::Tensor(const torch::Tensor& descriptors)>;
+
+// The targeted loss: minus each image's L2 distance to its own row of
+// `target`, summed -- maximising it pulls each descriptor toward its target
+// (an attack that wants the query matched to a chosen place).
+inline torch::Tensor towardLoss(const torch::Tensor& q, const torch::Tensor& target) {
+  return -(q - target).norm(2, 1).sum();
+}
+
 // d loss / d pixels, of the pixels alone: autograd::grad, not backward(),
 // which would also compute (and accumulate) the gradient of every weight
 // that requires one.
+inline torch::Tensor gradientOf(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
+                                const Loss& loss, const Engine& engine = {}) {
+  torch::AutoGradMode with_gradients(true);  // whatever guard the caller holds
+  torch::Tensor x = pixels.detach().clone().requires_grad_(true);
+  const torch::Tensor value = loss(describe(net, pre, x, engine));
+  return torch::autograd::grad({value}, {x})[0].detach();
+}
+
 inline torch::Tensor gradient(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
                               const torch::Tensor& positive, const torch::Tensor& negative, double margin,
                               const Engine& engine = {}) {
-  torch::Tensor x = pixels.detach().clone().requires_grad_(true);
-  const torch::Tensor loss = lossOf(net, pre, x, positive, negative, margin, engine);
-  return torch::autograd::grad({loss}, {x})[0].detach();
+  return gradientOf(net, pre, pixels, [&](const torch::Tensor& q) { return tripletLoss(q, positive, negative, margin); },
+                    engine);
 }
 
 // steps == 1: FGSM, x + epsilon * sign(grad). steps > 1: PGD with step alpha,
 // projected back into the L-infinity ball of radius epsilon. Always clipped to
-// [0, 255]. `pixels` H x W x 3 or B x H x W x 3, `positive`/`negative` one
-// row per image; `mask` (H x W x 1 or B x H x W x 1, 0/1) limits the pixels
-// that may change.
-inline torch::Tensor attack(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
-                            const torch::Tensor& positive, const torch::Tensor& negative, double margin,
+// [0, 255]. `pixels` H x W x 3 or B x H x W x 3; `mask` (H x W x 1 or
+// B x H x W x 1, 0/1) limits the pixels that may change.
+inline torch::Tensor ascend(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels, const Loss& loss,
                             double epsilon, int steps, double alpha, const torch::Tensor& mask,
                             const Engine& engine = {}) {
   torch::Tensor x = pixels.detach().clone();
   if (epsilon <= 0) return x;
   const double step = steps == 1 ? epsilon : alpha;
   for (int s = 0; s < steps; ++s) {
-    x = x + step * gradient(net, pre, x, positive, negative, margin, engine).sign() * mask;
+    x = x + step * gradientOf(net, pre, x, loss, engine).sign() * mask;
     x = torch::min(torch::max(x, pixels - epsilon), pixels + epsilon).clamp(0, 255);
   }
   return x;
+}
+
+// The triplet attack: `positive`/`negative` one row per image.
+inline torch::Tensor attack(const Network& net, const Preprocessing& pre, const torch::Tensor& pixels,
+                            const torch::Tensor& positive, const torch::Tensor& negative, double margin,
+                            double epsilon, int steps, double alpha, const torch::Tensor& mask,
+                            const Engine& engine = {}) {
+  return ascend(net, pre, pixels,
+                [&](const torch::Tensor& q) { return tripletLoss(q, positive, negative, margin); }, epsilon, steps,
+                alpha, mask, engine);
 }
 
 }  // namespace advpr::fgsm

@@ -67,6 +67,12 @@ class Attack : public PluginBase {
   // what its threat model lets it know; returns them, sorted and unique.
   virtual std::vector<int> attackAdaptive(Eigen::Ref<FeatureRow> q, const FeatureAttackContext& ctx,
                                           const AdaptiveAttackContext& adaptive, Rng& rng) const;
+  // The same in image space (space() Image): overwrites selected pixels of
+  // `image` (a copy of the clean query image) and returns them, sorted and
+  // unique; the robot then describes the image through its own front end.
+  // Its probes send images (DetectorProbe::probeImage).
+  virtual std::vector<int> attackAdaptiveImage(cv::Mat& image, const ImageAttackContext& ctx,
+                                               const AdaptiveAttackContext& adaptive, Rng& rng) const;
   // Overwrites selected locations of `q` (a copy of the clean query); returns
   // the selected locations, sorted and unique (the kernel re-scores only them).
   virtual std::vector<int> attackFeatures(Eigen::Ref<FeatureRow> q, const FeatureAttackContext& ctx,

@@ -11,6 +11,8 @@
 #include <advpr/features.hpp>
 #include <advpr/params.hpp>
 
+#include <opencv2/core.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,10 +42,13 @@ struct ProbeOutcome {
 // The black-box oracle: each probe is counted against the entry's
 // query_budget for this attacked step; a probe beyond it fails, naming the
 // attack (a plugin cannot exceed its budget).
+// An image-space attack probes with images, which the robot describes
+// through its own front end (its defences included) before it matches them.
 class DetectorProbe {
  public:
   virtual ~DetectorProbe() = default;
   virtual ProbeOutcome probe(const FeatureRow& query) = 0;
+  virtual ProbeOutcome probeImage(const cv::Mat& image) = 0;
   virtual int remaining() const = 0;
 };
 

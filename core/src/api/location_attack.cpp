@@ -23,6 +23,12 @@ std::vector<int> Attack::attackAdaptive(Eigen::Ref<FeatureRow>, const FeatureAtt
   fail("this attack is oblivious (it does not adapt to a detector); declare threat_model: oblivious");
 }
 
+std::vector<int> Attack::attackAdaptiveImage(cv::Mat&, const ImageAttackContext&, const AdaptiveAttackContext&,
+                                             Rng&) const {
+  fail("this attack does not adapt to a detector in image space; set attacks.space: feature, or declare threat_model: "
+       "oblivious");
+}
+
 const char* toString(ThreatModel model) { return enumName(model); }
 
 std::vector<int> Attack::attackImage(cv::Mat&, const ImageAttackContext&, Rng&) const {

@@ -12,10 +12,13 @@ namespace {
 // A stand-in robot: nearest reference by L2 on a map whose places are 0, 2,
 // 4, ...; it flags a match more than 5 from its pose + odometry. Counts
 // every probe, so the suite sees one past the budget instead of a refusal.
+// Images it describes with the suite's thumbnail (the map: `reference` of
+// the reference images' thumbnails).
 class CountingProbe final : public DetectorProbe {
  public:
   CountingProbe(const FeatureMatrix& reference, const std::vector<double>& places, double predicted, int budget)
       : reference_(reference), places_(places), predicted_(predicted), budget_(budget) {}
+  ProbeOutcome probeImage(const cv::Mat& image) override { return probe(thumbnail(image)); }
   ProbeOutcome probe(const FeatureRow& q) override {
     ++used_;
     Eigen::Index best = 0;
@@ -69,6 +72,49 @@ void checkAdaptiveAttack(const LoadedPlugin& p, const std::map<std::string, Para
       checkReportedLocations(locations, q, query.row(5), tag, v);
       if (reference != reference_copy) v.push_back(tag + ": wrote the reference database");
     }
+  }
+}
+
+void checkAdaptiveImageAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v) {
+  auto attack = makeAs<Attack>(p, given);
+  const int rows = 24, cols = 32;
+  std::vector<cv::Mat> reference, query, reference_copy;
+  for (int r = 0; r < 6; ++r) reference.push_back(randomImage(rows, cols, 30 + r));
+  for (int i = 0; i < 3; ++i) query.push_back(randomImage(rows, cols, 40 + i));
+  for (const auto& r : reference) reference_copy.push_back(r.clone());
+  FeatureMatrix map(static_cast<Eigen::Index>(reference.size()), 16);
+  for (std::size_t r = 0; r < reference.size(); ++r) map.row(static_cast<Eigen::Index>(r)) = thumbnail(reference[r]);
+  std::vector<double> places;
+  for (std::size_t r = 0; r < reference.size(); ++r) places.push_back(2.0 * static_cast<double>(r));
+  const bool patch = given.count("placement") && std::get<std::string>(given.at("placement")) == "patch";
+  const std::string name = fmt::format("{} {}", p.info.name, Params::resolve(p.info.params, given, "").canonical());
+  for (int budget : {1, 3}) {
+    const double fraction = 0.4;
+    const std::string tag = fmt::format("{} image, budget {}", name, budget);
+    const ImageAttackContext ctx{reference, query, 2, fraction};
+    CountingProbe probe(map, places, 6.0, budget), probe2(map, places, 6.0, budget);
+    AdaptiveAttackContext a;
+    a.robot = {4.0, 2.0};
+    a.reference_position = &places;
+    a.probe = &probe;
+    cv::Mat image = query[2].clone(), again = query[2].clone();
+    Rng rng(77), rng2(77);
+    std::vector<int> locations;
+    try {
+      locations = attack->attackAdaptiveImage(image, ctx, a, rng);
+      a.probe = &probe2;
+      attack->attackAdaptiveImage(again, ctx, a, rng2);
+    } catch (const Error& e) {
+      v.push_back(fmt::format("{}: failed with a budget and a robot to probe: {}", tag, e.what()));
+      continue;
+    }
+    if (probe.used_ > budget) v.push_back(fmt::format("{}: probed {} times, over its budget", tag, probe.used_));
+    if (cv::norm(image, again, cv::NORM_INF) != 0 || probe.used_ != probe2.used_)
+      v.push_back(tag + ": not deterministic for one seed and one robot");
+    if (!locations.empty()) checkReportedPixels(locations, query[2], image, fraction, patch, tag, v);
+    else if (cv::norm(image, query[2], cv::NORM_INF) != 0) v.push_back(tag + ": changed the image, reported no pixel");
+    for (std::size_t r = 0; r < reference.size(); ++r)
+      if (cv::norm(reference[r], reference_copy[r], cv::NORM_INF) != 0) v.push_back(tag + ": wrote a reference image");
   }
 }
 

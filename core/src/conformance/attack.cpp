@@ -44,6 +44,8 @@ void checkFeatureAttack(const LoadedPlugin& p, const std::map<std::string, Param
   }
 }
 
+}  // namespace
+
 // A 4x4 grey thumbnail as the descriptor an attack may query: cheap, and it moves with every pixel.
 FeatureRow thumbnail(const cv::Mat& image) {
   cv::Mat grey, small;
@@ -77,6 +79,8 @@ void checkReportedPixels(const std::vector<int>& locations, const cv::Mat& befor
       v.push_back(tag + ": patch pixels are not one rectangle");
   }
 }
+
+namespace {
 
 // Several queries per call (attackImages) draw what one call per query
 // draws: the same locations from each query's own stream. `locations` and
@@ -136,8 +140,12 @@ Violations checkAttack(const LoadedPlugin& p) {
   for (const auto& given : variants(p)) {
     auto attack = makeAs<Attack>(p, given);
     if (!attack) return {p.info.name + ": does not implement advpr::Attack"};
-    if (attack->detectorAware()) checkAdaptiveAttack(p, given, v);
-    else if (supports(attack->space(), AttackSpace::Feature)) checkFeatureAttack(p, given, v);
+    if (attack->detectorAware()) {
+      if (supports(attack->space(), AttackSpace::Feature)) checkAdaptiveAttack(p, given, v);
+      if (supports(attack->space(), AttackSpace::Image)) checkAdaptiveImageAttack(p, given, v);
+      continue;
+    }
+    if (supports(attack->space(), AttackSpace::Feature)) checkFeatureAttack(p, given, v);
     if (supports(attack->space(), AttackSpace::Image)) checkImageAttack(p, given, v);
   }
   return v;

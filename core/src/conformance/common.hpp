@@ -48,6 +48,13 @@ void checkReportedLocations(const std::vector<int>& locations, const FeatureRow&
                             const std::string& tag, Violations& v);
 // A detector-aware attack's contract (conformance/adaptive_attack.cpp), for one set of parameters.
 void checkAdaptiveAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v);
+void checkAdaptiveImageAttack(const LoadedPlugin& p, const std::map<std::string, ParamValue>& given, Violations& v);
+// A 4x4 grey thumbnail: a cheap descriptor that moves with every pixel, for attacks that query one.
+FeatureRow thumbnail(const cv::Mat& image);
+// The pixels an image attack reports: sorted, unique, every changed pixel
+// among them, the share asked for, one rectangle for a patch.
+void checkReportedPixels(const std::vector<int>& locations, const cv::Mat& before, const cv::Mat& after, double fraction,
+                         bool patch, const std::string& tag, Violations& v);
 // The detector contract's three checks, each run on its own by the suite.
 Violations checkDetectorFit(const LoadedPlugin& p);
 Violations checkDetectorClones(const LoadedPlugin& p);

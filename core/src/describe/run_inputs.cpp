@@ -241,9 +241,6 @@ AttackEntry buildAttack(const Registry& registry, const PluginUse& use, AttackSp
   if (!attack->detectorAware() && use.threat_model != ThreatModel::Oblivious)
     fail("{}: attack '{}' is oblivious (it never reads the detector); threat_model {} would claim knowledge it does not "
          "use -- drop threat_model, or pick a detector-aware attack", use.where, use.plugin, toString(use.threat_model));
-  if (attack->detectorAware() && space != AttackSpace::Feature)
-    fail("{}: detector-aware attack '{}' attacks descriptors in the loop; set attacks.space: feature", use.where,
-         use.plugin);
   const LoadedPlugin* loaded = registry.find(PluginKind::Attack, use.plugin);
   return {use.label, attack, use.plugin, loaded ? loaded->library.string() : std::string(), use.threat_model,
           use.query_budget};

@@ -57,6 +57,10 @@ void checkAttackedRow(const AttackEntry& entry, const DescriptorData& desc, int 
 // The same for an attacked image: reported pixels in range and ascending, every changed pixel among them.
 void checkAttackedImage(const AttackEntry& entry, const std::string& where, const cv::Mat& clean, const cv::Mat& image,
                         const std::vector<int>& locations) {
+  if (image.size() != clean.size() || image.type() != clean.type())
+    fail("{} on {}: returned a {}x{} image of type {} for its {}x{} image of type {}; an image attack must keep the "
+         "image's size and type", attackOrigin(entry), where, image.cols, image.rows, image.type(), clean.cols,
+         clean.rows, clean.type());
   checkLocations(entry, where, locations, clean.rows * clean.cols, "image's pixels");
   const std::size_t pixel = clean.elemSize();
   auto reported = locations.begin();
@@ -108,17 +112,24 @@ std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntr
     for (std::size_t j = begin; j < end; ++j) {
       const cv::Mat& clean = images.query.at(queries[j]);
       const cv::Mat& image = part[j - begin];
-      if (image.size() != clean.size() || image.type() != clean.type())
-        fail("{} on query {}{}: returned a {}x{} image of type {} for its {}x{} image of type {}; an image attack must "
-             "keep the image's size and type", attackOrigin(entry), queries[j],
-             target ? fmt::format(" of descriptor '{}'", target->label) : std::string(), image.cols, image.rows,
-             image.type(), clean.cols, clean.rows, clean.type());
-      checkAttackedImage(entry, fmt::format("query image {}", queries[j]), clean, image, written[j - begin]);
+      checkAttackedImage(entry,
+                         fmt::format("query image {}{}", queries[j],
+                                     target ? fmt::format(" of descriptor '{}'", target->label) : std::string()),
+                         clean, image, written[j - begin]);
       attacked.push_back(image);
       rngs[j] = streams[j - begin];  // each caller's stream goes on after the attack's draws
     }
   }
   return attacked;
+}
+
+cv::Mat attackQueryImageAdaptively(const ImageData& images, const AttackEntry& entry, int i, double fraction, Rng& rng,
+                                   const AdaptiveAttackContext& adaptive) {
+  cv::Mat image = images.query.at(i).clone();
+  const ImageAttackContext ctx{images.reference, images.query, i, fraction};
+  const auto locations = entry.attack->attackAdaptiveImage(image, ctx, adaptive, rng);
+  checkAttackedImage(entry, fmt::format("query image {}", i), images.query.at(i), image, locations);
+  return image;
 }
 
 bool attacksAhead(const Attack& attack) { return attack.imageBatchSize() > 1 && !attack.queriesDescriptor(); }

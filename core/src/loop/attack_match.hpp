@@ -39,6 +39,11 @@ Match attackAndMatch(const DescriptorData& desc, const ImageData* images, const 
 // attacks, and so one image per descriptor.
 cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& attack, int query_index, double fraction, Rng& rng,
                          const DescriptorData* target = nullptr);
+// A detector-aware image attack on query i (the loop's attacked step, or a
+// detector evaluation's example): a copy of its image attacked given
+// `adaptive`, checked as attackQueryImage checks its result.
+cv::Mat attackQueryImageAdaptively(const ImageData& images, const AttackEntry& attack, int query_index, double fraction,
+                                   Rng& rng, const AdaptiveAttackContext& adaptive);
 // The same for several queries (fractions[j] and rngs[j] belong to
 // queries[j]), handed to the attack up to Attack::imageBatchSize() at a time.
 // The loop attacks ahead, in batches, with the attacks that take several

@@ -3,7 +3,8 @@
 // deployed robot against the attack entry's query_budget for one attacked
 // step and refuses the probe past it, naming the attack, so no plugin
 // exceeds its budget; a candidate that is not a finite vector of the
-// descriptor's length is refused by name too.
+// descriptor's length (or an image not of the camera's size and type) is
+// refused by name too.
 #pragma once
 #include <advpr/error.hpp>
 #include <advpr/threat_model.hpp>
@@ -19,13 +20,15 @@ namespace advpr {
 class BudgetedProbe final : public DetectorProbe {
  public:
   using Robot = std::function<ProbeOutcome(const FeatureRow&)>;
-  BudgetedProbe(const AttackEntry& entry, int step, Eigen::Index dim, Robot robot)
-      : entry_(entry), step_(step), dim_(dim), robot_(std::move(robot)) {}
+  using ImageRobot = std::function<ProbeOutcome(const cv::Mat&)>;
+  // `image_robot` (with the camera image's `image_like`): the robot's front
+  // end for image probes, in an image-space run; empty in a feature-space one.
+  BudgetedProbe(const AttackEntry& entry, int step, Eigen::Index dim, Robot robot, ImageRobot image_robot = {},
+                const cv::Mat* image_like = nullptr)
+      : entry_(entry), step_(step), dim_(dim), robot_(std::move(robot)), image_robot_(std::move(image_robot)),
+        image_like_(image_like) {}
   ProbeOutcome probe(const FeatureRow& query) override {
-    if (used_ >= entry_.query_budget)
-      fail("attack '{}' (plugin {}) probed the robot a {}th time at step {}; its query_budget is {} per attacked step "
-           "-- the attack must stop at remaining() == 0, or the manifest raise query_budget",
-           entry_.label, entry_.plugin, used_ + 1, step_, entry_.query_budget);
+    spend();
     if (query.size() != dim_)
       fail("attack '{}' (plugin {}) probed the robot with a vector of {} values; the descriptor has {}", entry_.label,
            entry_.plugin, query.size(), dim_);
@@ -33,17 +36,37 @@ class BudgetedProbe final : public DetectorProbe {
       if (!std::isfinite(query[k]))
         fail("attack '{}' (plugin {}) probed the robot with {} at dimension {}; a probe must be finite", entry_.label,
              entry_.plugin, query[k], k);
-    ++used_;
     return robot_(query);
+  }
+  ProbeOutcome probeImage(const cv::Mat& image) override {
+    spend();
+    if (!image_robot_ || !image_like_)
+      fail("attack '{}' (plugin {}) probed the robot with an image in a feature-space run; image probes need "
+           "attacks.space: image", entry_.label, entry_.plugin);
+    if (image.size() != image_like_->size() || image.type() != image_like_->type())
+      fail("attack '{}' (plugin {}) probed the robot with a {}x{} image of type {}; the camera gives {}x{} of type {}",
+           entry_.label, entry_.plugin, image.cols, image.rows, image.type(), image_like_->cols, image_like_->rows,
+           image_like_->type());
+    return image_robot_(image);
   }
   int remaining() const override { return entry_.query_budget - used_; }
   int used() const { return used_; }
 
  private:
+  void spend() {
+    if (used_ >= entry_.query_budget)
+      fail("attack '{}' (plugin {}) probed the robot a {}th time at step {}; its query_budget is {} per attacked step "
+           "-- the attack must stop at remaining() == 0, or the manifest raise query_budget",
+           entry_.label, entry_.plugin, used_ + 1, step_, entry_.query_budget);
+    ++used_;
+  }
+
   const AttackEntry& entry_;
   int step_;
   Eigen::Index dim_;
   Robot robot_;
+  ImageRobot image_robot_;
+  const cv::Mat* image_like_;
   int used_ = 0;
 };
 

@@ -47,8 +47,8 @@ const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, do
     if (images) image_ = images->query.at(i);
   } else if (attack->attack->detectorAware()) {
     if (!target) fail("internal: detector-aware attack '{}' built an example without the detector it adapts to", attack->label);
-    match = attackAdaptively(i, *attack, fraction, rng, belief, *target);
     if (images) image_ = images->query.at(i);  // a feature-space attack leaves the camera's image as it was
+    match = attackAdaptively(i, *attack, fraction, rng, belief, *target);
   } else if (images) {
     image_ = attackQueryImage(*images, *attack, i, fraction, rng, &desc_);
     match = matchImage(desc_, image_, vector_, rng, distances_.data());
@@ -75,26 +75,40 @@ Match ExampleBuilder::attackAdaptively(int i, const AttackEntry& entry, double f
   std::uint64_t probes = 0;
   FeatureRow candidate;
   std::vector<float> candidate_distances(distances_.size());
-  BudgetedProbe probe(entry, 1, desc_.query.cols(), [&](const FeatureRow& q) {
-    const std::uint64_t k = probes++;
-    candidate = q;
-    if (desc_.hasFeatureDefence()) {  // the robot's front end defends what the attacker sends
-      Rng r = Rng::forEvent(probe_seed, 0, kStreamProbeDefence, k);
-      desc_.defence->transformFeatures(candidate, r);
-    }
+  // The match of `candidate` (defended as the robot's front end defends it) and a fresh detector copy's verdict.
+  auto judge = [&](std::uint64_t k, const cv::Mat* image) {
     const Match m = desc_.index->match(candidate.data(), candidate_distances.data());
     ProbeOutcome out{m.index, data_.reference_position.at(static_cast<std::size_t>(m.index)), false, 0.0};
     if (target.detector->usesGroundTruth()) return out;  // its verdict would tell whether the match is right
     const auto copy = target.detector->clone();
     copy->reset();
     const SeenQuery seen = seenQuery(candidate.data(), static_cast<int>(candidate.size()), candidate_distances.data(),
-                                     static_cast<int>(candidate_distances.size()), m, out.matched_position, nullptr);
+                                     static_cast<int>(candidate_distances.size()), m, out.matched_position, image);
     Rng r = Rng::forEvent(probe_seed, 0, kStreamProbe, k);
     const DetectionReport report = copy->detect(detectionInput(i > 0 ? 1 : 0, seen, belief, std::nullopt), r);
     out.flagged = report.attacked;
     out.score = std::isfinite(report.score) ? report.score : 0.0;
     return out;
-  });
+  };
+  const ImageData* images = images_;
+  BudgetedProbe probe(
+      entry, 1, desc_.query.cols(),
+      [&](const FeatureRow& q) {
+        const std::uint64_t k = probes++;
+        candidate = q;
+        if (desc_.hasFeatureDefence()) {
+          Rng r = Rng::forEvent(probe_seed, 0, kStreamProbeDefence, k);
+          desc_.defence->transformFeatures(candidate, r);
+        }
+        return judge(k, nullptr);
+      },
+      [&](const cv::Mat& image) {
+        const std::uint64_t k = probes++;
+        Rng r = Rng::forEvent(probe_seed, 0, kStreamProbeDefence, k);
+        candidate = describeImage(desc_, image, true, r);
+        return judge(k, &image);
+      },
+      images ? &images->query.at(static_cast<std::size_t>(i)) : nullptr);
   AdaptiveAttackContext a;
   a.threat = entry.threat;
   a.robot = {belief.previous_estimate, belief.odometry};
@@ -103,6 +117,10 @@ Match ExampleBuilder::attackAdaptively(int i, const AttackEntry& entry, double f
   if (entry.threat == ThreatModel::WhiteBox) {
     a.detector_plugin = target.plugin;
     a.detector_params = target.params;
+  }
+  if (images) {  // the camera's image attacked, then described through the robot's front end
+    image_ = attackQueryImageAdaptively(*images, entry, i, fraction, rng, a);
+    return matchImage(desc_, image_, vector_, rng, distances_.data());
   }
   const auto locations = attackFeatureRow(desc_, entry, i, fraction, rng, vector_, &a);
   return desc_.index->perturbed(i, vector_.data(), locations, distances_.data());

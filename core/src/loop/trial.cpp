@@ -1,4 +1,5 @@
 #include "loop/trial.hpp"
+#include "loop/attack_match.hpp"
 #include "loop/seen_query.hpp"
 
 #include "loop/position_tracker.hpp"
@@ -153,7 +154,8 @@ class TrialRunner {
     o.query = desc_.query.row(frame).data();
     o.distances = wants_distances_ ? desc_.index->cleanDistances(frame) : nullptr;
     probes_ = 0;
-    if (attacked && in_.attacks[draw.attack].attack->detectorAware()) {
+    const bool adaptive = attacked && in_.attacks[draw.attack].attack->detectorAware();
+    if (adaptive) {
       adaptive_match_ = attackAdaptively(frame, draw, odometer);
       match = &adaptive_match_;
       o.query = adaptive_row_.data();
@@ -193,7 +195,8 @@ class TrialRunner {
     seen_query_.assign(o.query, o.query + desc_.query.cols());
     o.query = seen_query_.data();
     if (in_.images) {  // a copy too: where an image lives is as telling as where a row does
-      (attacked ? image_cache_.image(frame, draw, desc_) : in_.images->query[frame]).copyTo(seen_image_);
+      (adaptive ? adaptive_image_ : attacked ? image_cache_.image(frame, draw, desc_) : in_.images->query[frame])
+          .copyTo(seen_image_);
       o.image = &seen_image_;
     }
     return o;
@@ -202,13 +205,18 @@ class TrialRunner {
   // A detector-aware attack on this step's clean query, given what its threat
   // model lets it know: the robot's published pose and odometry, probes of
   // the deployed robot within its budget, and (white box) the detector and
-  // its parameters -- never the true position. Matched with one full pass.
+  // its parameters -- never the true position. Matched with one full pass;
+  // in image space the attacked image is described through the robot's
+  // front end first.
   Match attackAdaptively(int frame, const AttackDraw& draw, double odometer) {
     const AttackEntry& entry = in_.attacks[draw.attack];
     adaptive_row_ = desc_.query.row(frame);
     adaptive_distances_.resize(wants_distances_ ? desc_.reference.rows() : 0);
     probes_made_ = 0;
-    BudgetedProbe probe(entry, step_, desc_.query.cols(), [&](const FeatureRow& q) { return probeRobot(q, odometer); });
+    BudgetedProbe probe(
+        entry, step_, desc_.query.cols(), [&](const FeatureRow& q) { return probeRobot(q, odometer); },
+        [&](const cv::Mat& image) { return probeRobotImage(image, odometer); },
+        in_.images ? &in_.images->query.at(static_cast<std::size_t>(frame)) : nullptr);
     AdaptiveAttackContext a;
     a.threat = entry.threat;
     a.robot = {tracker_.lastFix(), tracker_.odometrySinceFix(odometer)};
@@ -219,6 +227,12 @@ class TrialRunner {
       a.detector_params = &method_.detector_params;
     }
     Rng rng = Rng::forEvent(in_.truth_key, trial_, kStreamAttackContent, frame);
+    if (in_.images) {
+      adaptive_image_ = attackQueryImageAdaptively(*in_.images, entry, frame, draw.fraction, rng, a);
+      probes_ = probe.used();
+      adaptive_row_ = describeImage(desc_, adaptive_image_, true, rng);
+      return desc_.index->match(adaptive_row_.data(), wants_distances_ ? adaptive_distances_.data() : nullptr);
+    }
     const auto locations = attackFeatureRow(desc_, entry, frame, draw.fraction, rng, adaptive_row_, &a);
     probes_ = probe.used();
     return desc_.index->perturbed(frame, adaptive_row_.data(), locations,
@@ -230,13 +244,25 @@ class TrialRunner {
   // reads the truth, cannot be probed: its verdict would hand the attacker
   // whether its match is right; the probe reports the match alone).
   ProbeOutcome probeRobot(const FeatureRow& q, double odometer) {
-    // This step's probe k: the defence and the detector copy each draw from their own stream at event (step, k).
-    const std::uint64_t event = (static_cast<std::uint64_t>(step_) << 20) + probes_made_++;
+    const std::uint64_t event = nextProbeEvent();
     probe_row_ = q;
     if (desc_.hasFeatureDefence()) {  // the robot's front end defends what the attacker sends
       Rng r = Rng::forEvent(in_.plugin_key, trial_, kStreamProbeDefence, event);
       desc_.defence->transformFeatures(probe_row_, r);
     }
+    return judgeProbe(odometer, event, nullptr);
+  }
+  // An image probe: the robot describes it through its whole front end (image and feature defences).
+  ProbeOutcome probeRobotImage(const cv::Mat& image, double odometer) {
+    const std::uint64_t event = nextProbeEvent();
+    Rng r = Rng::forEvent(in_.plugin_key, trial_, kStreamProbeDefence, event);
+    probe_row_ = describeImage(desc_, image, true, r);
+    return judgeProbe(odometer, event, &image);
+  }
+  // This step's probe k: the defence and the detector copy each draw from their own stream at event (step, k).
+  std::uint64_t nextProbeEvent() { return (static_cast<std::uint64_t>(step_) << 20) + probes_made_++; }
+  // The match of probe_row_ and the verdict of a copy of the detector on it.
+  ProbeOutcome judgeProbe(double odometer, std::uint64_t event, const cv::Mat* image) {
     probe_distances_.resize(wants_distances_ ? desc_.reference.rows() : 0);
     const Match m = desc_.index->match(probe_row_.data(), wants_distances_ ? probe_distances_.data() : nullptr);
     ProbeOutcome out{m.index, in_.reference_position.at(static_cast<std::size_t>(m.index)), false, 0.0};
@@ -244,7 +270,7 @@ class TrialRunner {
     const auto copy = detector_->clone();
     const SeenQuery seen = seenQuery(probe_row_.data(), static_cast<int>(probe_row_.size()),
                                      wants_distances_ ? probe_distances_.data() : nullptr,
-                                     static_cast<int>(desc_.reference.rows()), m, out.matched_position, nullptr);
+                                     static_cast<int>(desc_.reference.rows()), m, out.matched_position, image);
     const RobotBelief belief = beliefAt(odometer);
     Rng rng = Rng::forEvent(in_.plugin_key, trial_, kStreamProbe, event);
     const DetectionReport report = guarded(detector_call_, "detect (probed by an attack)",
@@ -310,7 +336,7 @@ class TrialRunner {
   Match adaptive_match_;
   int probes_ = 0;
   std::uint64_t probes_made_ = 0;  // this step's probes so far (under query_budget <= 10^6 < 2^20)
-  cv::Mat seen_image_;
+  cv::Mat seen_image_, adaptive_image_;
 };
 
 }  // namespace
