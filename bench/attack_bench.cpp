@@ -11,11 +11,17 @@
 // use ground truth). The reference set is described during the warm-up, as
 // the attack does once per run. Prints one line: "PLUGIN WxH: R img/s (N
 // images, batch B)". Used by bench/gradient_attack_throughput.py for the
-// gradient-attack table of docs/performance.md.
+// gradient-attack table of docs/performance.md. A detector-aware attack
+// (image_drift) attacks one image per call through attackAdaptiveImage as
+// a white box against temporal consistency (tolerance 5, drift allowance
+// 0.15) on a robot whose last fix was place 4 with 1 driven since: the
+// loop's per-step cost, no probe.
 #include <advpr/attack.hpp>
 
 #include "conformance/conformance.hpp"
 #include "plugin_args.hpp"
+
+#include <advpr/threat_model.hpp>
 
 #include <chrono>
 #include <iostream>
@@ -54,6 +60,18 @@ int main(int argc, char** argv) try {
     contexts.push_back({reference, query, i, 1.0});
     contexts.back().true_reference = i % references;
   }
+  std::vector<double> places;
+  for (int r = 0; r < references; ++r) places.push_back(r);
+  const auto* temporal = registry.find(advpr::PluginKind::Detector, "temporal_consistency");
+  const advpr::Params detector =
+      temporal ? advpr::Params::resolve(temporal->info.params, {{"tolerance", 5.0}, {"drift_allowance", 0.15}}, "bench")
+               : advpr::Params{};
+  advpr::AdaptiveAttackContext white_box;
+  white_box.threat = advpr::ThreatModel::WhiteBox;
+  white_box.robot = {4.0, 1.0};
+  white_box.reference_position = &places;
+  white_box.detector_plugin = "temporal_consistency";
+  white_box.detector_params = &detector;
   const auto attackBatch = [&] {
     std::vector<cv::Mat> images;
     std::vector<advpr::Rng> rngs;
@@ -61,7 +79,9 @@ int main(int argc, char** argv) try {
       images.push_back(query[i].clone());
       rngs.push_back(advpr::Rng::forEvent(1, 0, 0, static_cast<std::uint64_t>(i)));
     }
-    if (a.batch_images == 1) attack->attackImage(images[0], contexts[0], rngs[0]);
+    if (attack->detectorAware())
+      for (int i = 0; i < a.batch_images; ++i) attack->attackAdaptiveImage(images[i], contexts[i], white_box, rngs[i]);
+    else if (a.batch_images == 1) attack->attackImage(images[0], contexts[0], rngs[0]);
     else attack->attackImages(images, contexts, rngs);
   };
   // Warm up: the reference descriptors, allocations, and the TorchScript

@@ -123,6 +123,7 @@ add_library(advpr_core SHARED
   src/live/live_pipeline.cpp
   src/db/result_csv.cpp
   src/db/results_db.cpp
+  src/db/run_row.cpp
   src/db/schema.cpp
   src/db/sqlite.cpp)
 advpr_kernel_library(core)

@@ -11,4 +11,4 @@ attacks:
       name: pgd-oblivious
       params: {model: "${ADVPR_MODELS:-../../shared/models}/squeezenet1_0_features.ts.pt", width: 320, height: 240,
                swap_rb: false, scale: 1.0, mean_0: 104, mean_1: 117, mean_2: 123, pooling: gem, gem_p: 3,
-               mode: estimate, epsilon: 8, steps: 5, alpha: 3, negative_gap: 10}
+               mode: estimate, epsilon: 8, steps: 5, alpha: 3, negative_gap: 10, batch: 4}

@@ -14,7 +14,7 @@ source scripts/compiler-cache.sh
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADVPR_FUZZ=ON "${launcher[@]}" >/dev/null
 cmake --build build-fuzz -j"$(nproc)" >/dev/null
 mkdir -p build-fuzz/findings
-targets=(manifest npy feature_csv positions_csv part model)
+targets=(manifest npy feature_csv positions_csv part model db_record)
 # One target per core at a time (each fuzzer is one process): same inputs per
 # target as running them one after another, in less wall time.
 fuzz_one() {  # TARGET: runs it, leaves its status in build-fuzz/fuzz_TARGET.status

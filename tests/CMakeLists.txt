@@ -47,6 +47,7 @@ set_target_properties(fixture_faulty_attacks PROPERTIES LIBRARY_OUTPUT_DIRECTORY
 
 add_executable(advpr_tests
   adaptive_attack_test.cpp
+  run_row_test.cpp
   carson_integrity_test.cpp
   conformance_test.cpp
   dataset_test.cpp

@@ -7,6 +7,7 @@
 
 #include "base/strict_number.hpp"
 #include "db/result_csv.hpp"
+#include "db/run_row.hpp"
 #include "db/schema.hpp"
 #include "db/sqlite.hpp"
 #include "record/run_record.hpp"
@@ -139,49 +140,28 @@ void insertRows(Connection& c, std::int64_t id, const fs::path& run, const Resul
 // Adds one run; false when the database holds it already.
 bool addRun(Connection& c, const fs::path& run, const ResultTables& tables) {
   const fs::path record_file = run / "record.json";
-  nlohmann::json record;
-  try {
-    const std::string text = readFile(record_file);
-    checkJsonDepth(text, record_file);
-    record = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    fail("{}: not valid JSON ({})", record_file.string(), e.what());
-  }
-  auto text = [&](const char* key) {
-    return record.contains(key) && record[key].is_string() ? record[key].get<std::string>() : std::string();
-  };
-  for (const char* key : {"result_hash", "inputs_hash", "manifest_hash", "resolved_manifest"})
-    if (text(key).empty()) fail("{}: no '{}'; it was written by an older advpr: run the manifest again", record_file.string(), key);
+  const RunRow row = parseRunRecord(readFile(record_file), record_file, fs::path(run).filename().string());
   // Held already? Asked as the one writer: two adders that both asked first both inserted (UNIQUE failed).
   Transaction t(c);
   auto known = c.prepare("SELECT run_id FROM runs WHERE result_hash = ? AND inputs_hash = ?");
-  known.bind(1, text("result_hash")).bind(2, text("inputs_hash"));
+  known.bind(1, row.result_hash).bind(2, row.inputs_hash);
   if (known.step()) return false;
   auto insert = c.prepare(
       "INSERT INTO runs(result_hash, inputs_hash, manifest_hash, name, kind, folder, manifest_file, sweep_point, "
       "dataset, unit, seed, trials, git_hash, advpr_version, host, started, finished, seconds, resolved_manifest, "
       "record_json, added) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-  const auto& dataset = record.value("dataset", nlohmann::json::object());
   std::error_code ec;
-  const std::string resolved = text("resolved_manifest");
-  std::string name = fs::path(run).filename().string();
-  static const std::regex name_line(R"(^name: *([^\n]+))");
-  std::smatch match;
-  if (std::regex_search(resolved, match, name_line)) name = match[1];
-  insert.bind(1, text("result_hash")).bind(2, text("inputs_hash")).bind(3, text("manifest_hash")).bind(4, name);
-  insert.bind(5, text("kind")).bind(6, fs::weakly_canonical(run, ec).string()).bind(7, text("manifest_file"));
-  insert.bind(8, text("sweep_point")).bind(9, dataset.value("name", std::string()));
-  insert.bind(10, dataset.value("unit", std::string()));
-  insert.bind(11, static_cast<std::int64_t>(record.value("seed", std::uint64_t{0})));
-  insert.bind(12, static_cast<std::int64_t>(record.value("trials", 0)));
-  insert.bind(13, text("git_hash")).bind(14, text("advpr_version")).bind(15, text("host")).bind(16, text("started"));
-  insert.bind(17, text("finished")).bind(18, record.value("seconds", 0.0)).bind(19, resolved);
-  insert.bind(20, record.dump()).bind(21, utcTimestamp());
+  insert.bind(1, row.result_hash).bind(2, row.inputs_hash).bind(3, row.manifest_hash).bind(4, row.name);
+  insert.bind(5, row.kind).bind(6, fs::weakly_canonical(run, ec).string()).bind(7, row.manifest_file);
+  insert.bind(8, row.sweep_point).bind(9, row.dataset).bind(10, row.unit).bind(11, row.seed).bind(12, row.trials);
+  insert.bind(13, row.git_hash).bind(14, row.advpr_version).bind(15, row.host).bind(16, row.started);
+  insert.bind(17, row.finished).bind(18, row.seconds).bind(19, row.resolved_manifest);
+  insert.bind(20, row.record_json).bind(21, utcTimestamp());
   insert.run();
   const std::int64_t id = c.lastInsertId();
 
   auto sweep = c.prepare("INSERT INTO sweep_keys(run_id, key, value, number) VALUES (?,?,?,?)");
-  for (const auto& [key, value] : sweepValues(text("sweep_point"))) {
+  for (const auto& [key, value] : sweepValues(row.sweep_point)) {
     sweep.bind(1, id).bind(2, key).bind(3, value);
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
