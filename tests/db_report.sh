@@ -90,6 +90,15 @@ set +e; "$advpr" db add "$work/deep" --db "$work/deep.sqlite" > "$work/bad.txt" 
 [ "$status" -eq 1 ] || { cat "$work/bad.txt"; fail "a deeply nested record.json exited $status, not 1"; }
 grep -q "deep/record.json: JSON nested more than 64 levels deep" "$work/bad.txt" || { cat "$work/bad.txt"; fail "deep record: no reason"; }
 
+# A finished run whose summary.csv is gone is refused by name, not added without its rows (issue 41, finding 7),
+# so the repaired folder is not "held already" for good.
+rm -rf "$work/gutted" "$work/gutted.sqlite"; cp -r "$work/default" "$work/gutted"; rm "$work/gutted/summary.csv"
+if "$advpr" db add "$work/gutted" --db "$work/gutted.sqlite" > "$work/bad.txt" 2>&1; then fail "a run without summary.csv was added"; fi
+grep -q "gutted: record.json says the run finished, but its summary.csv is missing" "$work/bad.txt" || { cat "$work/bad.txt"; fail "missing summary.csv: no reason"; }
+cp "$work/default/summary.csv" "$work/gutted/"
+"$advpr" db add "$work/gutted" --db "$work/gutted.sqlite" > "$work/bad.txt" 2>&1 || { cat "$work/bad.txt"; fail "the repaired run was refused"; }
+grep -q "1 run added" "$work/bad.txt" || { cat "$work/bad.txt"; fail "the repaired run was not added"; }
+
 # A real detector against an oblivious and a detector-aware attacker: the page ranks it by its worst case (issue 39).
 for attack in copy drift; do
   entry="{plugin: reference, name: copy}"

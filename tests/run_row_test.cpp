@@ -18,7 +18,7 @@ std::string errorOf(const std::string& text) {
 }
 
 const std::string kHashes =
-    R"("result_hash": "r", "inputs_hash": "i", "manifest_hash": "m", "resolved_manifest": "name: study\nkind: paradigm\n")";
+    R"("complete": true, "result_hash": "r", "inputs_hash": "i", "manifest_hash": "m", "resolved_manifest": "name: study\nkind: paradigm\n")";
 
 TEST(RunRecord, ReadsEachFieldWithItsType) {
   const auto row = advpr::db::parseRunRecord(
@@ -36,8 +36,11 @@ TEST(RunRecord, ReadsEachFieldWithItsType) {
 
 TEST(RunRecord, RefusesWrongShapesAndTypesByName) {
   EXPECT_NE(errorOf("[1, 2]").find("runs/x/record.json: a run record is a JSON object, this is array"), std::string::npos);
-  EXPECT_NE(errorOf("{\"result_hash\": \"r\"}").find("no 'inputs_hash'; it was written by an older advpr"),
+  EXPECT_NE(errorOf(R"({"complete": true, "result_hash": "r"})").find("no 'inputs_hash'; it was written by an older advpr"),
             std::string::npos);
+  EXPECT_NE(errorOf(R"({"complete": "yes"})").find("'complete' is \"yes\", not true or false"), std::string::npos);
+  // An unfinished run's record is not read further: it is skipped, not refused.
+  EXPECT_FALSE(advpr::db::parseRunRecord(R"({"complete": false, "seed": "x"})", "r.json", "run000").complete);
   EXPECT_NE(errorOf("{" + kHashes + R"(, "seed": "3"})").find("'seed' is \"3\", not a whole number"), std::string::npos);
   EXPECT_NE(errorOf("{" + kHashes + R"(, "trials": -1})").find("'trials' is -1"), std::string::npos);
   EXPECT_NE(errorOf("{" + kHashes + R"(, "seed": 1e30})").find("'seed' is 1e+30"), std::string::npos);

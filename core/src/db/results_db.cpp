@@ -1,6 +1,5 @@
 #include "db/results_db.hpp"
 
-#include "base/json_depth.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
@@ -12,7 +11,6 @@
 #include "db/sqlite.hpp"
 #include "record/run_record.hpp"
 
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <climits>
@@ -138,9 +136,12 @@ void insertRows(Connection& c, std::int64_t id, const fs::path& run, const Resul
 }
 
 // Adds one run; false when the database holds it already.
-bool addRun(Connection& c, const fs::path& run, const ResultTables& tables) {
-  const fs::path record_file = run / "record.json";
-  const RunRow row = parseRunRecord(readFile(record_file), record_file, fs::path(run).filename().string());
+bool addRun(Connection& c, const fs::path& run, const RunRow& row, const ResultTables& tables) {
+  // The files of the run's own kind hold its results: a finished run without one would go in without a row.
+  for (const auto& table : tables)
+    if (table.study == row.kind && !fs::exists(run / table.file))
+      fail("{}: record.json says the run finished, but its {} is missing; run its manifest again (advpr run "
+           "MANIFEST --force) and add the folder then", run.string(), table.file);
   // Held already? Asked as the one writer: two adders that both asked first both inserted (UNIQUE failed).
   Transaction t(c);
   auto known = c.prepare("SELECT run_id FROM runs WHERE result_hash = ? AND inputs_hash = ?");
@@ -227,19 +228,13 @@ AddSummary addRuns(const fs::path& database, const std::vector<fs::path>& folder
     if (runs.empty()) (why == "no such folder" || why == "a file, not a results folder" ? summary.not_folders : summary.skipped)
                           .push_back(fmt::format("{}: {}", folder.string(), why));
     for (const auto& run : runs) {
-      nlohmann::json record;
-      try {
-        const std::string text = readFile(run / "record.json");
-        checkJsonDepth(text, run / "record.json");
-        record = nlohmann::json::parse(text);
-      } catch (const nlohmann::json::exception& e) {
-        fail("{}: not valid JSON ({})", (run / "record.json").string(), e.what());
-      }
-      if (!record.value("complete", false)) {
+      const fs::path record_file = run / "record.json";
+      const RunRow row = parseRunRecord(readFile(record_file), record_file, fs::path(run).filename().string());
+      if (!row.complete) {
         summary.skipped.push_back(fmt::format("{}: not finished (record.json says complete: false)", run.string()));
         continue;
       }
-      const bool added = addRun(c, run, tables);
+      const bool added = addRun(c, run, row, tables);
       ++(added ? summary.added : summary.unchanged);
       if (log) *log << fmt::format("  {} {}\n", added ? "added" : "held already", run.string());
     }

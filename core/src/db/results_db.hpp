@@ -36,6 +36,7 @@ struct ResultTable {
   std::string table;  // in the database
   std::string query;  // its name for `advpr db query`
   std::vector<std::pair<std::string, Field>> columns;  // CSV column -> its field, in the table's column order
+  std::string study;  // the experiment kind whose runs must hold `file` (set by run/studies studyTables())
 };
 using ResultTables = std::vector<ResultTable>;
 

@@ -47,6 +47,11 @@ RunRow parseRunRecord(const std::string& text, const std::filesystem::path& file
   }
   if (!record.is_object()) fail("{}: a run record is a JSON object, this is {}", where, record.type_name());
   RunRow row;
+  if (const auto c = record.find("complete"); c != record.end() && !c->is_null()) {
+    if (!c->is_boolean()) fail("{}: 'complete' is {}, not true or false", where, c->dump());
+    row.complete = c->get<bool>();
+  }
+  if (!row.complete) return row;
   row.result_hash = textAt(record, "result_hash", where);
   row.inputs_hash = textAt(record, "inputs_hash", where);
   row.manifest_hash = textAt(record, "manifest_hash", where);

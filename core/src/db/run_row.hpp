@@ -11,6 +11,7 @@
 namespace advpr::db {
 
 struct RunRow {
+  bool complete = false;  // record.json's `complete`; an unfinished run's other fields are not read
   std::string result_hash, inputs_hash, manifest_hash, resolved_manifest;  // required, non-empty
   std::string name;  // the resolved manifest's `name:` line, else the run folder's name
   std::string kind, manifest_file, sweep_point, git_hash, advpr_version, host, started, finished;

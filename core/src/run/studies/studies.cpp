@@ -28,7 +28,10 @@ void registerStudy(const Study& study) {
 db::ResultTables studyTables() {
   db::ResultTables out;
   for (const Study* s : studies())
-    for (auto& table : s->databaseTables()) out.push_back(std::move(table));
+    for (auto& table : s->databaseTables()) {
+      table.study = s->name();
+      out.push_back(std::move(table));
+    }
   return out;
 }
 
