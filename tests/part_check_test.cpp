@@ -114,6 +114,13 @@ TEST_F(PartCheckTest, DamagedTruncatedMislabelledAndForeignPartsAreNamed) {
   // The paradigm unit's part under the ablation unit's name.
   advpr::writePart(file, part(paradigm, paradigmCells(5), 5));
   EXPECT_NE(advpr::checkPart(run, ablation, file).problem.find("mislabelled"), std::string::npos);
+  // A part that is a link to a source with no end is named, not read until memory runs out (issue 41, finding 7).
+  fs::remove(file);
+  fs::create_symlink("/dev/zero", file);
+  EXPECT_NE(advpr::checkPart(run, ablation, file).problem.find("gave more than 256 MiB without saying its size"),
+            std::string::npos) << advpr::checkPart(run, ablation, file).problem;
+  fs::remove(file);
+  advpr::writePart(file, part(paradigm, paradigmCells(5), 5));
   // Set aside: out of the way of a good copy, kept for a look.
   const fs::path moved = advpr::setAside(run, file);
   EXPECT_FALSE(fs::exists(file));

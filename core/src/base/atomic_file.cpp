@@ -69,8 +69,17 @@ std::string readFile(const fs::path& path) {
     in.clear();
     in.seekg(0, std::ios::beg);
   }
+  // Bounded: a source that never ends (/dev/zero, a link to it) would
+  // otherwise be read until memory runs out.
+  const std::size_t start = out.size();
   char chunk[65536];
-  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) out.append(chunk, static_cast<std::size_t>(in.gcount()));
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    out.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (out.size() - start > kUnsizedReadLimit)
+      fail("cannot read '{}': it gave more than {} MiB without saying its size or ending (a device such as /dev/zero, "
+           "or a link to one?); advpr reads regular files, and at most {} MiB from a pipe", path.string(),
+           kUnsizedReadLimit >> 20, kUnsizedReadLimit >> 20);
+  }
   return out;
 }
 
