@@ -9,8 +9,10 @@ metadata name matplotlib's version) are left out, and so is the report
 folder's list of its own files (report/.advpr-report, added in session 14).
 A trained detector model (detectors/*.yml) loses its training key, which
 digests kAbiVersion (a model trained under another ABI is retrained, not
-reused): the ABI bump of issue 27 changed every key and nothing else, as the
-identical scores those models give show.
+reused), and the paths of the feature caches it was trained from, whose
+names digest it too; record.json loses its abi_version. An ABI bump (issue
+27's, issue 39's to 9) changes those and nothing else, as the identical
+scores those models give show.
 """
 import hashlib
 import json
@@ -23,7 +25,8 @@ import distributed_compare  # noqa: E402
 
 # inputs_hash digests the plugin libraries too: any rebuild (a relink) changes it.
 # result_hash (issue 24) is a key added after the digests were recorded.
-VOLATILE = distributed_compare.VOLATILE | {"git_hash", "overrides", "manifest_file", "inputs_hash", "result_hash"}
+VOLATILE = distributed_compare.VOLATILE | {"git_hash", "overrides", "manifest_file", "inputs_hash", "result_hash",
+                                           "abi_version"}
 VOLATILE_DESCRIPTOR = distributed_compare.VOLATILE_DESCRIPTOR | {"reference_features", "query_features"}
 SKIPPED_SUFFIXES = (".lock", ".png", ".svg", ".html")
 
@@ -35,7 +38,8 @@ def normalised_record(path):
 
 def normalised_model(path):
     # FileStorage quotes a key that opens with a digit: strip it either way.
-    return re.sub(rb'(?m)^   key: "?[0-9a-f]+"?\n', b"", open(path, "rb").read())
+    text = re.sub(rb'(?m)^   key: "?[0-9a-f]+"?\n', b"", open(path, "rb").read())
+    return re.sub(rb'(?m)^   (reference|query)_features: .*\n', b"", text)
 
 
 def digests(root):
