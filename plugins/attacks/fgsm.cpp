@@ -70,20 +70,16 @@ class FgsmAttack : public Attack {
     const int rows = images[0].rows, cols = images[0].cols, n = static_cast<int>(images.size());
     std::vector<int64_t> negatives(n);
     std::vector<std::vector<int>> locations(n);
-    // The perturbation is confined to the selected pixels (all of them at fraction 1).
-    torch::Tensor mask = torch::zeros({n, rows * cols}, torch::kFloat32);
-    float* m = mask.data_ptr<float>();
     for (int j = 0; j < n; ++j) {
       negatives[j] = pickNegative(refs, static_cast<int>(positives[j]), rngs[j]);
       locations[j] = selectPixelLocations(rows, cols, contexts[j].fraction, placement_, rngs[j]);
-      for (int loc : locations[j]) m[static_cast<std::size_t>(j) * rows * cols + loc] = 1.0f;
     }
     const auto rowsOf = [&](const std::vector<int64_t>& index) {
       return refs.index_select(0, torch::tensor(index, torch::kInt64));
     };
     const torch::Tensor attacked =
         fgsm::attack(net_.network(), net_.preprocessing(), pixels, rowsOf(positives), rowsOf(negatives), margin_,
-                     epsilon_, steps_, alpha_, mask.view({n, rows, cols, 1}), net_.engine());
+                     epsilon_, steps_, alpha_, fgsm::pixelMask(rows, cols, locations), net_.engine());
     for (int j = 0; j < n; ++j) fgsm::toImage(attacked[j]).copyTo(images[j]);
     return locations;
   }

@@ -7,6 +7,7 @@
 #include "common/torch_network.hpp"
 
 #include <functional>
+#include <vector>
 
 namespace advpr::fgsm {
 
@@ -34,6 +35,17 @@ inline torch::Tensor lossOf(const Network& net, const Preprocessing& pre, const 
                             const torch::Tensor& positive, const torch::Tensor& negative, double margin,
                             const Engine& engine = {}) {
   return tripletLoss(describe(net, pre, pixels, engine), positive, negative, margin);
+}
+
+// The pixels each image's perturbation is confined to (all of them at
+// fraction 1): B x H x W x 1, 1 at image j's locations[j] (row * cols + col).
+inline torch::Tensor pixelMask(int rows, int cols, const std::vector<std::vector<int>>& locations) {
+  const auto n = static_cast<int64_t>(locations.size());
+  torch::Tensor mask = torch::zeros({n, static_cast<int64_t>(rows) * cols}, torch::kFloat32);
+  float* m = mask.data_ptr<float>();
+  for (std::size_t j = 0; j < locations.size(); ++j)
+    for (int loc : locations[j]) m[j * static_cast<std::size_t>(rows) * cols + static_cast<std::size_t>(loc)] = 1.0f;
+  return mask.view({n, rows, cols, 1});
 }
 
 // A loss of the batch's descriptors (B x D) that an attack maximises.

@@ -41,9 +41,7 @@ class ImageDrift : public Attack {
                          : places.at(static_cast<std::size_t>(
                                (refs - net_.describe(pixels)).norm(2, 1).argmin().item<int64_t>()));
     const auto locations = selectPixelLocations(image.rows, image.cols, ctx.fraction, placement_, rng);
-    torch::Tensor mask = torch::zeros({image.rows * image.cols}, torch::kFloat32);
-    for (int loc : locations) mask[loc] = 1.0f;
-    mask = mask.view({1, image.rows, image.cols, 1});
+    const torch::Tensor mask = fgsm::pixelMask(image.rows, image.cols, {locations});
     std::map<double, cv::Mat> made;  // each candidate's image, by offset: the one sent is not made twice
     auto toward = [&](double offset) -> const cv::Mat& {
       auto found = made.find(offset);

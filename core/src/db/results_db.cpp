@@ -1,6 +1,5 @@
 #include "db/results_db.hpp"
 
-
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 
@@ -10,7 +9,6 @@
 #include "db/schema.hpp"
 #include "db/sqlite.hpp"
 #include "record/run_record.hpp"
-
 
 #include <algorithm>
 #include <climits>

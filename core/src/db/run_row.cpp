@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <regex>
+#include <utility>
 
 namespace advpr::db {
 
@@ -52,17 +53,14 @@ RunRow parseRunRecord(const std::string& text, const std::filesystem::path& file
     row.complete = c->get<bool>();
   }
   if (!row.complete) return row;
-  row.result_hash = textAt(record, "result_hash", where);
-  row.inputs_hash = textAt(record, "inputs_hash", where);
-  row.manifest_hash = textAt(record, "manifest_hash", where);
-  row.resolved_manifest = textAt(record, "resolved_manifest", where);
-  for (const auto* key : {&row.result_hash, &row.inputs_hash, &row.manifest_hash, &row.resolved_manifest})
-    if (key->empty())
-      fail("{}: no '{}'; it was written by an older advpr: run the manifest again", where,
-           key == &row.result_hash     ? "result_hash"
-           : key == &row.inputs_hash   ? "inputs_hash"
-           : key == &row.manifest_hash ? "manifest_hash"
-                                       : "resolved_manifest");
+  const std::pair<const char*, std::string*> required[] = {{"result_hash", &row.result_hash},
+                                                           {"inputs_hash", &row.inputs_hash},
+                                                           {"manifest_hash", &row.manifest_hash},
+                                                           {"resolved_manifest", &row.resolved_manifest}};
+  for (const auto& [key, field] : required) {
+    *field = textAt(record, key, where);
+    if (field->empty()) fail("{}: no '{}'; it was written by an older advpr: run the manifest again", where, key);
+  }
   row.name = folder_name;
   static const std::regex name_line(R"(^name: *([^\n]+))");
   std::smatch match;

@@ -230,8 +230,8 @@ class TrialRunner {
     if (in_.images) {
       adaptive_image_ = attackQueryImageAdaptively(*in_.images, entry, frame, draw.fraction, rng, a);
       probes_ = probe.used();
-      adaptive_row_ = describeImage(desc_, adaptive_image_, true, rng);
-      return desc_.index->match(adaptive_row_.data(), wants_distances_ ? adaptive_distances_.data() : nullptr);
+      return matchImage(desc_, adaptive_image_, adaptive_row_, rng,
+                        wants_distances_ ? adaptive_distances_.data() : nullptr);
     }
     const auto locations = attackFeatureRow(desc_, entry, frame, draw.fraction, rng, adaptive_row_, &a);
     probes_ = probe.used();
