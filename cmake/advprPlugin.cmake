@@ -10,6 +10,9 @@ function(advpr_add_plugin name)
     target_link_options(advpr_${name} PRIVATE -Wl,--no-undefined)
   endif()
   set_target_properties(advpr_${name} PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
+  # The conformance suite lists the plugins on disk when its tests are
+  # discovered; in-tree, it depends on every plugin target recorded here.
+  set_property(GLOBAL APPEND PROPERTY ADVPR_PLUGIN_TARGETS advpr_${name})
   if(DEFINED ADVPR_PLUGIN_OUTPUT_DIR)
     set_target_properties(advpr_${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ADVPR_PLUGIN_OUTPUT_DIR})
   endif()

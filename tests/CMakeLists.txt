@@ -46,6 +46,7 @@ set_target_properties(fixture_faulty_attacks PROPERTIES LIBRARY_OUTPUT_DIRECTORY
   OUTPUT_NAME faulty_attacks PREFIX "lib")
 
 add_executable(advpr_tests
+  private_tmpdir.cpp
   adaptive_attack_test.cpp
   run_row_test.cpp
   carson_integrity_test.cpp
@@ -79,6 +80,10 @@ target_compile_definitions(advpr_tests PRIVATE
   ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_dependencies(advpr_tests advpr fixture_failing_descriptor fixture_faulty_detectors fixture_faulty_attacks
   fixture_throwing_registration_int fixture_throwing_registration_std fixture_registers_twice)
+# Conformance instances are listed from the plugins on disk at discovery time:
+# every plugin is built first (a fresh build once missed attack_image_drift).
+get_property(plugin_targets GLOBAL PROPERTY ADVPR_PLUGIN_TARGETS)
+add_dependencies(advpr_tests ${plugin_targets})
 foreach(fixture wrong_abi not_a_plugin duplicate_a duplicate_b broken_attack broken_navigator broken_defence_matcher)
   add_dependencies(advpr_tests fixture_${fixture})
 endforeach()
@@ -120,7 +125,7 @@ add_test(NAME report_fixture
 
 if(ADVPR_HAVE_TORCH)
   find_package(Torch REQUIRED)
-  add_executable(advpr_fgsm_tests fgsm_test.cpp image_drift_test.cpp)
+  add_executable(advpr_fgsm_tests fgsm_test.cpp image_drift_test.cpp private_tmpdir.cpp)
   target_link_libraries(advpr_fgsm_tests PRIVATE advpr::core ${TORCH_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_include_directories(advpr_fgsm_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins)
   target_compile_definitions(advpr_fgsm_tests PRIVATE ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
@@ -132,7 +137,7 @@ if(ADVPR_HAVE_TORCH)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fgsm_recall.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
   set_tests_properties(fgsm_recall PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   # Claxton et al.'s monitor is built only with LibTorch (its MLP trains there).
-  add_executable(advpr_claxton_tests claxton_integrity_test.cpp ${PROJECT_SOURCE_DIR}/plugins/detectors/statistical_features.cpp)
+  add_executable(advpr_claxton_tests claxton_integrity_test.cpp private_tmpdir.cpp ${PROJECT_SOURCE_DIR}/plugins/detectors/statistical_features.cpp)
   target_link_libraries(advpr_claxton_tests PRIVATE advpr::core yaml-cpp GTest::gtest GTest::gtest_main)
   target_include_directories(advpr_claxton_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${PROJECT_SOURCE_DIR}/plugins/detectors)
   add_dependencies(advpr_claxton_tests advpr_detector_claxton_integrity)
