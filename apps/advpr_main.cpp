@@ -189,6 +189,7 @@ int runOrValidate(const std::string& command, int argc, char** argv, const MpiSe
     return 0;
   }
   options.log = &std::cerr;
+  options.tables = &std::cout;  // the results on stdout, progress and logs on stderr
   const auto folders = advpr::runManifestFile(argv[2], registry, options);
   for (const auto& out : folders) std::cout << out.string() << "\n";
   // Every shard returns every run's folder; the merging process's records are the complete ones.

@@ -7,8 +7,12 @@ work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 "$advpr" generate-route "$work/route" frames=120 >/dev/null
 export ADVPR_ROUTE="$work/route"
 args=(trials=8 report=false "cache_dir=$work/cache")
-"$advpr" run "$src/experiments/default.yaml" "${args[@]}" "output=$work/a" 2>"$work/log_a" >/dev/null
-grep -q "Table II layout" "$work/log_a"
+"$advpr" run "$src/experiments/default.yaml" "${args[@]}" "output=$work/a" 2>"$work/log_a" >"$work/out_a"
+# The tables on stdout, with the output folder; progress and notes on stderr.
+grep -q "Table II layout" "$work/out_a"
+grep -qx "$work/a" "$work/out_a"
+if grep -q "Table II layout" "$work/log_a"; then echo "the tables went to stderr"; exit 1; fi
+grep -q "results in $work/a" "$work/log_a"
 for f in trials.csv summary.csv lov_curve.csv table2.md table2.csv results.json record.json manifest.resolved.yaml; do
   test -s "$work/a/$f" || { echo "missing $f"; exit 1; }
 done

@@ -28,8 +28,8 @@ grep -q "overreaching: FAILS" "$work/check"
 grep -q "$work/prefix/lib/advpr/plugins/libadvpr_attack_flat.so" <<<"$listing"
 "$work/prefix/bin/advpr" generate-route "$work/route" frames=100 >/dev/null
 cd "$work/plugin"
-ADVPR_ROUTE="$work/route" "$work/prefix/bin/advpr" run manifest.yaml "cache_dir=$work/cache" 2>"$work/log" >/dev/null
-grep -q "Table II layout" "$work/log"
+ADVPR_ROUTE="$work/route" "$work/prefix/bin/advpr" run manifest.yaml "cache_dir=$work/cache" 2>"$work/log" >"$work/out"
+grep -q "Table II layout" "$work/out"
 grep -q "route_prior" results/gaussian-template/summary.csv
 test -s results/gaussian-template/record.json
 # A plugin that calls into the kernel (not the plugin API, advpr::api) does not link.

@@ -116,7 +116,7 @@ bool mergeAfterBarrier(const Plan& plan, const RunOptions& options) {
   std::vector<std::pair<std::size_t, MissingPart>> missing;
   for (std::size_t r = 0; r < plan.runs.size(); ++r) {
     std::vector<MissingPart> absent;
-    if (mergeRun(plan.runs[r], options.log, &absent) == MergeOutcome::Merged) {
+    if (mergeRun(plan.runs[r], options.log, &absent, options.tables) == MergeOutcome::Merged) {
       merged_any = true;
       reportMerged(plan.runs[r], options.log);
     }
@@ -195,7 +195,7 @@ bool computeShard(const PlannedManifest& planned, Registry& registry, const RunO
       *options.log << fmt::format("[sweep {}/{}] {}\n", r + 1, plan.runs.size(), run.id.sweep_point);
     executeUnits(run, planned.prepared[r], mine[r], registry, options.log, &work);
     std::vector<MissingPart> missing;
-    const MergeOutcome outcome = mergeRun(run, options.log, &missing);
+    const MergeOutcome outcome = mergeRun(run, options.log, &missing, options.tables);
     if (outcome == MergeOutcome::Merged) {
       merged_any = true;
       reportMerged(run, options.log);

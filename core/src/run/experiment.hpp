@@ -28,7 +28,8 @@ struct RunOptions {
   std::vector<std::string> overrides;
   bool force = false;     // re-run finished runs
   bool multirun = false;  // -m: `key=a,b,c` overrides expand to one run per value (Hydra style)
-  std::ostream* log = nullptr;
+  std::ostream* log = nullptr;     // progress and notes (the CLI: stderr)
+  std::ostream* tables = nullptr;  // each finished run's tables (the CLI: stdout); null: the log
   ShardSpec shard;
   // Set by a launcher whose processes run together (MPI): called by every
   // process after planning and after computing its units. With it, shard 0

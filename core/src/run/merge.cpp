@@ -78,7 +78,7 @@ void removeParts(const RunPlan& run) {
 
 }  // namespace
 
-MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<MissingPart>* missing) {
+MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<MissingPart>* missing, std::ostream* tables) {
   ensureDirectory(run.output, "output folder");
   const FileLock lock(run.output / ".merge.lock", "merging " + run.output.string(), log);
   if (finishedRun(run) == Finished::Same) return MergeOutcome::AlreadyFinished;
@@ -100,7 +100,8 @@ MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<Missing
   // Written last: its presence marks the run as finished.
   writeFileAtomic(run.output / "record.json", recordJson(record));
   removeParts(run);
-  if (log) *log << "\n" << table << "\n" << fmt::format("  results in {} ({:.1f} s of work)\n", run.output.string(), record.seconds);
+  if (std::ostream* out = tables ? tables : log) *out << "\n" << table << "\n" << std::flush;
+  if (log) *log << fmt::format("  results in {} ({:.1f} s of work)\n", run.output.string(), record.seconds);
   return MergeOutcome::Merged;
 }
 

@@ -17,7 +17,9 @@ enum class MergeOutcome { Merged, AlreadyFinished, MissingParts };
 // Under a lock on the run folder, so shards finishing together merge once.
 // Unusable parts are set aside (run/part_check.hpp); `missing` (if set)
 // receives every unit without a usable part and why.
-MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<MissingPart>* missing = nullptr);
+// Its tables are printed to `tables` (null: `log`), progress and notes to `log`.
+MergeOutcome mergeRun(const RunPlan& run, std::ostream* log, std::vector<MissingPart>* missing = nullptr,
+                      std::ostream* tables = nullptr);
 
 // After a merge: the run's report (when it asks for one); a signal that came
 // meanwhile stops here, the run's results being complete (run/merge_shards.cpp).
