@@ -15,10 +15,14 @@
 // (image_drift) attacks one image per call through attackAdaptiveImage as
 // a white box against temporal consistency (tolerance 5, drift allowance
 // 0.15) on a robot whose last fix was place 4 with 1 driven since: the
-// loop's per-step cost, no probe.
+// loop's per-step cost; a black box (detector_pgd) probes a stand-in robot
+// that scores a row by its norm and an image by its thumbnail's, at no cost
+// of its own, `query_budget` probes per call (default 21): the attack's
+// own cost per step, the robot's matching and detector apart.
 #include <advpr/attack.hpp>
 
 #include "conformance/conformance.hpp"
+#include "conformance/common.hpp"  // the stand-in robot's thumbnail
 #include "plugin_args.hpp"
 
 #include <advpr/threat_model.hpp>
@@ -27,6 +31,19 @@
 #include <iostream>
 #include <vector>
 
+namespace {
+struct StandInRobot final : advpr::DetectorProbe {
+  explicit StandInRobot(int budget) : budget(budget) {}
+  advpr::ProbeOutcome probe(const advpr::FeatureRow& q) override {
+    ++used;
+    return {0, 0.0, false, static_cast<double>(q.norm())};
+  }
+  advpr::ProbeOutcome probeImage(const cv::Mat& image) override { return probe(advpr::conformance::thumbnail(image)); }
+  int remaining() const override { return budget - used; }
+  int budget, used = 0;
+};
+}  // namespace
+
 int main(int argc, char** argv) try {
   if (argc < 3) {
     std::cerr << "usage: advpr_bench_attack PLUGIN WIDTHxHEIGHT [seconds=S] [batch_images=B] [references=R] "
@@ -34,13 +51,14 @@ int main(int argc, char** argv) try {
     return 2;
   }
   const std::string name = argv[1];
-  int references = 16, warmup = 3, min_calls = 2;
+  int references = 16, warmup = 3, min_calls = 2, query_budget = 21;
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg.rfind("references=", 0) == 0) references = std::stoi(arg.substr(11));
     else if (arg.rfind("warmup=", 0) == 0) warmup = std::stoi(arg.substr(7));
     else if (arg.rfind("min_calls=", 0) == 0) min_calls = std::stoi(arg.substr(10));
+    else if (arg.rfind("query_budget=", 0) == 0) query_budget = std::stoi(arg.substr(13));
     else args.push_back(argv[i]);
   }
   advpr::Registry registry;
@@ -72,6 +90,8 @@ int main(int argc, char** argv) try {
   white_box.reference_position = &places;
   white_box.detector_plugin = "temporal_consistency";
   white_box.detector_params = &detector;
+  StandInRobot robot(query_budget);
+  white_box.probe = &robot;
   const auto attackBatch = [&] {
     std::vector<cv::Mat> images;
     std::vector<advpr::Rng> rngs;
@@ -80,7 +100,10 @@ int main(int argc, char** argv) try {
       rngs.push_back(advpr::Rng::forEvent(1, 0, 0, static_cast<std::uint64_t>(i)));
     }
     if (attack->detectorAware())
-      for (int i = 0; i < a.batch_images; ++i) attack->attackAdaptiveImage(images[i], contexts[i], white_box, rngs[i]);
+      for (int i = 0; i < a.batch_images; ++i) {
+        robot.used = 0;
+        attack->attackAdaptiveImage(images[i], contexts[i], white_box, rngs[i]);
+      }
     else if (a.batch_images == 1) attack->attackImage(images[0], contexts[0], rngs[0]);
     else attack->attackImages(images, contexts, rngs);
   };

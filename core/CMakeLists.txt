@@ -8,8 +8,9 @@
 # 7: fit() always gets the calibration queries and distances (DetectorSetup::calibration_tune)
 # 8: LearnedDetector::ownClassifier(): a detector brings its own classifier (OwnClassifier)
 # 9: Attack::attackAdaptiveImage, DetectorProbe::probeImage: detector-aware attacks in image space
-set(ADVPR_ABI_VERSION 9 PARENT_SCOPE)
-set(ADVPR_ABI_VERSION 9)
+# 10: AdaptiveAttackContext::replica: a white box's own, uncounted copy of the detector
+set(ADVPR_ABI_VERSION 10 PARENT_SCOPE)
+set(ADVPR_ABI_VERSION 10)
 configure_file(include/advpr/version.hpp.in ${PROJECT_BINARY_DIR}/include/advpr/version.hpp @ONLY)
 
 # advpr::NAME for libadvpr_NAME.so: the plugin API's headers (include/advpr/),

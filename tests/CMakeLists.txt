@@ -67,6 +67,8 @@ add_executable(advpr_tests
   defence_matcher_test.cpp
   registry_test.cpp
   attack_source_test.cpp
+  square_constraint_test.cpp
+  score_descent_test.cpp
   onnx_descriptor_test.cpp
   live_pipeline_test.cpp
   trained_elsewhere_test.cpp)
@@ -125,11 +127,11 @@ add_test(NAME report_fixture
 
 if(ADVPR_HAVE_TORCH)
   find_package(Torch REQUIRED)
-  add_executable(advpr_fgsm_tests fgsm_test.cpp image_drift_test.cpp private_tmpdir.cpp)
+  add_executable(advpr_fgsm_tests fgsm_test.cpp image_drift_test.cpp detector_pgd_test.cpp private_tmpdir.cpp)
   target_link_libraries(advpr_fgsm_tests PRIVATE advpr::core ${TORCH_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_include_directories(advpr_fgsm_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins)
   target_compile_definitions(advpr_fgsm_tests PRIVATE ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-  add_dependencies(advpr_fgsm_tests advpr_attack_fgsm advpr_attack_image_drift advpr_descriptor_torchscript
+  add_dependencies(advpr_fgsm_tests advpr_attack_fgsm advpr_attack_image_drift advpr_attack_detector_pgd advpr_descriptor_torchscript
                    advpr_descriptor_onnx advpr_detector_temporal_consistency)
   gtest_discover_tests(advpr_fgsm_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
   # Table I and the epsilon sweep reproduce docs/results.md (issue 27).

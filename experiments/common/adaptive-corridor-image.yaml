@@ -17,6 +17,7 @@ methods:
   - {name: baseline, navigator: {plugin: fixed, params: {state: fast}}}
   - name: temporal
     detector: {plugin: temporal_consistency, params: {tolerance: 5, drift_allowance: 0.15}}
-    navigator: {plugin: probing, params: {threshold: 4, probe_length: 4}}
+    navigator: &probing {plugin: probing, params: {threshold: 4, probe_length: 4}}
+  - {name: integrity, detector: {plugin: integrity_monitor, params: {classifier: logistic_regression}}, navigator: *probing}
 attacks:
   space: image

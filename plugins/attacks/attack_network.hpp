@@ -10,7 +10,9 @@
 
 #include <torch/script.h>
 
+#include <map>
 #include <mutex>
+#include <string>
 #include <vector>
 
 namespace advpr {
@@ -54,6 +56,23 @@ class AttackNetwork {
     return cached_;
   }
 
+  // The network and PGD budget every network attack states first (defaults its own).
+  static std::vector<ParamSpec> pgdParams(double epsilon, int steps, double alpha, const char* steps_help) {
+    return {pathParam("model", "", "TorchScript network (.pt) of the robot's descriptor: 1x3xHxW -> 1xCxhxw, or 1xD "
+                                   "with pooling: none"),
+            doubleParam("epsilon", epsilon, 0.0, 255.0, "L-infinity budget in pixel units (0-255)"),
+            intParam("steps", steps, 1, 1000, steps_help),
+            doubleParam("alpha", alpha, 0.0, 255.0, "PGD step in pixel units")};
+  }
+  // A network attack's example parameters: the shared SqueezeNet features at 64x48, `extra` on top.
+  static std::map<std::string, ParamValue> exampleParams(const std::map<std::string, ParamValue>& extra) {
+    std::map<std::string, ParamValue> example{
+        {"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.ts.pt")},
+        {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},
+        {"width", std::int64_t{64}}, {"height", std::int64_t{48}}};
+    for (const auto& [key, value] : extra) example[key] = value;
+    return example;
+  }
   // The parameters every network attack takes beside its own: pooling, engine and preprocessing.
   static void addParams(std::vector<ParamSpec>& params) {
     for (auto& spec : torch_network::poolingParams()) params.push_back(std::move(spec));

@@ -100,18 +100,9 @@ class FgsmAttack : public Attack {
   }
 
   int pickNegative(const torch::Tensor& refs, int positive, Rng& rng) const {
-    const int n = static_cast<int>(refs.size(0));
-    std::vector<int> far;
-    for (int r = 0; r < n; ++r)
-      if (std::abs(r - positive) > gap_) far.push_back(r);
-    if (far.empty()) fail("fgsm: no reference lies more than negative_gap = {} frames from the positive", gap_);
-    if (random_negative_) return far[rng.below(far.size())];
-    const torch::Tensor d = (refs - refs[positive].unsqueeze(0)).norm(2, 1).contiguous();
-    const float* distance = d.data_ptr<float>();
-    int best = far.front();
-    for (int r : far)
-      if (distance[r] < distance[best]) best = r;
-    return best;
+    if (!random_negative_) return fgsm::closestFarReference(refs, positive, gap_, "fgsm");
+    const auto far = fgsm::farReferences(static_cast<int>(refs.size(0)), positive, gap_, "fgsm");
+    return far[rng.below(far.size())];
   }
 
   bool uses_ground_truth_, random_negative_;  // parsed once, not compared per image
@@ -130,10 +121,8 @@ ADVPR_EXPORT_PLUGINS(registrar) {
   using namespace advpr;
   auto info = pluginInfo<FgsmAttack>("fgsm",
       "FGSM/PGD on a TorchScript descriptor: epsilon * sign(grad) of a triplet loss, in pixel units",
-      {pathParam("model", "", "TorchScript network (.pt): 1x3xHxW -> 1xCxhxw, or 1xD with pooling: none"),
-       doubleParam("epsilon", 4.0, 0.0, 255.0, "L-infinity budget in pixel units (0-255)"),
-       intParam("steps", 1, 1, 1000, "1 = FGSM; more = PGD iterations"),
-       doubleParam("alpha", 1.0, 0.0, 255.0, "PGD step in pixel units (ignored by FGSM)"),
+      AttackNetwork::pgdParams(4.0, 1, 1.0, "1 = FGSM (alpha unused); more = PGD iterations"));
+  for (auto& spec : std::vector<ParamSpec>{
        stringParam("mode", "ground_truth", {"ground_truth", "estimate"},
                    "positive sample: the true match, or the network's own clean estimate"),
        stringParam("negative", "hard", {"hard", "random"}, "negative: the closest far reference, or a random far one"),
@@ -141,10 +130,9 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        doubleParam("margin", 2.0, 0.0, 10.0, "triplet margin (2 never clips L2-normalised descriptors)"),
        intParam("batch", 1, 1, 4096,
                 "images attacked per forward/backward pass (faster over several cores: docs/performance.md)"),
-       placementParam()});
+       placementParam()})
+    info.params.push_back(std::move(spec));
   AttackNetwork::addParams(info.params);
-  info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.ts.pt")},
-                  {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},
-                  {"width", std::int64_t{64}}, {"height", std::int64_t{48}}, {"negative_gap", std::int64_t{0}}};
+  info.example = AttackNetwork::exampleParams({{"negative_gap", std::int64_t{0}}});
   registrar.add(std::move(info));
 }

@@ -6,6 +6,9 @@
 #pragma once
 #include "common/torch_network.hpp"
 
+#include <advpr/error.hpp>
+
+#include <cstdlib>
 #include <functional>
 #include <vector>
 
@@ -46,6 +49,28 @@ inline torch::Tensor pixelMask(int rows, int cols, const std::vector<std::vector
   for (std::size_t j = 0; j < locations.size(); ++j)
     for (int loc : locations[j]) m[j * static_cast<std::size_t>(rows) * cols + static_cast<std::size_t>(loc)] = 1.0f;
   return mask.view({n, rows, cols, 1});
+}
+
+// The references more than `gap` indices from `positive` (an attack's
+// negatives: far enough along the route to be a wrong place); none: an error.
+inline std::vector<int> farReferences(int count, int positive, int gap, const char* who) {
+  std::vector<int> far;
+  for (int r = 0; r < count; ++r)
+    if (std::abs(r - positive) > gap) far.push_back(r);
+  if (far.empty()) fail("{}: no reference lies more than negative_gap = {} frames from the positive", who, gap);
+  return far;
+}
+
+// The hard negative: of the far references, the one closest to the
+// positive's descriptor (rows of `refs`).
+inline int closestFarReference(const torch::Tensor& refs, int positive, int gap, const char* who) {
+  const auto far = farReferences(static_cast<int>(refs.size(0)), positive, gap, who);
+  const torch::Tensor d = (refs - refs[positive].unsqueeze(0)).norm(2, 1).contiguous();
+  const float* distance = d.data_ptr<float>();
+  int best = far.front();
+  for (int r : far)
+    if (distance[r] < distance[best]) best = r;
+  return best;
 }
 
 // A loss of the batch's descriptors (B x D) that an attack maximises.

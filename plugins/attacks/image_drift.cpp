@@ -74,16 +74,11 @@ ADVPR_EXPORT_PLUGINS(registrar) {
   using namespace advpr;
   auto info = pluginInfo<ImageDrift>("image_drift",
       "detector-aware carry-off in image space: PGD toward the map's descriptor a little past the robot's pose + odometry",
-      {pathParam("model", "", "TorchScript network (.pt) of the robot's descriptor: 1x3xHxW -> 1xCxhxw, or 1xD with "
-                              "pooling: none"),
-       doubleParam("epsilon", 8.0, 0.0, 255.0, "L-infinity budget in pixel units (0-255)"),
-       intParam("steps", 10, 1, 1000, "PGD iterations per candidate image"),
-       doubleParam("alpha", 2.0, 0.0, 255.0, "PGD step in pixel units"),
-       intParam("batch", 4, 1, 4096, "reference images described per pass (once per map)"), placementParam()});
+      AttackNetwork::pgdParams(8.0, 10, 2.0, "PGD iterations per candidate image"));
+  info.params.push_back(intParam("batch", 4, 1, 4096, "reference images described per pass (once per map)"));
+  info.params.push_back(placementParam());
   for (auto& spec : drift::params()) info.params.push_back(std::move(spec));
   AttackNetwork::addParams(info.params);
-  info.example = {{"model", std::string("${ADVPR_MODELS:-../shared/models}/squeezenet1_0_features.ts.pt")},
-                  {"swap_rb", false}, {"scale", 1.0}, {"mean_0", 104.0}, {"mean_1", 117.0}, {"mean_2", 123.0},
-                  {"width", std::int64_t{64}}, {"height", std::int64_t{48}}, {"steps", std::int64_t{2}}};
+  info.example = AttackNetwork::exampleParams({{"steps", std::int64_t{2}}});
   registrar.add(std::move(info));
 }

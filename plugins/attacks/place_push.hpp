@@ -11,6 +11,12 @@
 
 namespace advpr::place_push {
 
+// The harm a statistics-preserving attack wants (score_search, score_descent).
+inline ParamSpec minOffsetParam() {
+  return doubleParam("min_offset", 10.0, 1e-6, 1e9,
+                     "harm wanted: the match at least this far from the robot's pose + odometry (route units)");
+}
+
 // The reference nearest the clean query (the attacker reads the map and its camera's query).
 inline int nearestReference(const FeatureRow& query, const FeatureAttackContext& ctx) {
   Eigen::Index best = 0;

@@ -97,8 +97,7 @@ ADVPR_EXPORT_PLUGINS(registrar) {
   registrar.add<advpr::ScoreSearch>("score_search",
       "detector-aware statistics-preserving attack: searches place, strength and share for the wrong fix the "
       "deployed detector scores lowest (needs a query_budget)",
-      {advpr::doubleParam("min_offset", 10.0, 1e-6, 1e9,
-                          "harm wanted: the match at least this far from the robot's pose + odometry (route units)"),
+      {advpr::place_push::minOffsetParam(),
        advpr::doubleParam("min_strength", 0.3, 0.0, 1.0, "the weakest blend toward the chosen reference searched"),
        advpr::doubleParam("max_spread", 3.0, 1.0, 100.0, "the widest share searched, as a multiple of the fraction"),
        advpr::doubleParam("explore", 0.5, 0.0, 1.0, "share of the budget spent on fresh candidates (the rest refines)")});

@@ -14,7 +14,9 @@
 // With `adaptive` the oracle is the robot's whole front end, its defence
 // included, and each score averages `eot` calls (expectation over the
 // transformations of a random defence); otherwise the bare descriptor (an
-// adversary who does not know about the defence).
+// adversary who does not know about the defence). With `constraint: flag`
+// (issue 39) it also knows the detector: the robot's flag is a constraint
+// on the search, checked by a probe before a square is kept.
 #include <advpr/error.hpp>
 #include <advpr/location_attack.hpp>
 
@@ -84,7 +86,7 @@ class SquareAttack : public Attack {
   explicit SquareAttack(const Params& p)
       : epsilon_(p.getDouble("epsilon")), queries_(p.get<int>("queries")), toward_(p.getString("objective") == "toward"),
         adaptive_(p.getBool("adaptive")), eot_(p.get<int>("eot")), p_init_(p.getDouble("p_init")),
-        placement_(parsePlacement(p.getString("placement"))) {
+        placement_(parsePlacement(p.getString("placement"))), constrained_(p.getString("constraint") == "flag") {
     if (queries_ < 2 + (toward_ ? 1 : 0))
       fail("square: a budget of {} queries leaves none for the search (the clean image{} take{} {})", queries_,
            toward_ ? " and the target" : "", toward_ ? "" : "s", 1 + (toward_ ? 1 : 0));
@@ -92,7 +94,23 @@ class SquareAttack : public Attack {
   AttackSpace space() const override { return AttackSpace::Image; }
   bool queriesDescriptor() const override { return true; }
 
+  // With `constraint: flag` the attack knows the detector: a black box that
+  // keeps a square only if the deployed robot, probed with the image, does
+  // not flag it (one probe per improvement; none left, the search ends).
+  bool detectorAware() const override { return constrained_; }
+
   std::vector<int> attackImage(cv::Mat& image, const ImageAttackContext& ctx, Rng& rng) const override {
+    return search(image, ctx, rng, nullptr);
+  }
+  std::vector<int> attackAdaptiveImage(cv::Mat& image, const ImageAttackContext& ctx, const AdaptiveAttackContext& a,
+                                       Rng& rng) const override {
+    if (!a.probe) fail("square with constraint: flag keeps only what the robot does not flag: give its entry a query_budget");
+    return search(image, ctx, rng, a.probe);
+  }
+
+ private:
+  // The search; with `probe`, an improvement stands only if its image is not flagged.
+  std::vector<int> search(cv::Mat& image, const ImageAttackContext& ctx, Rng& rng, DetectorProbe* probe) const {
     if (image.depth() != CV_8U) fail("square: image attacks need 8-bit images, got depth {}", image.depth());
     if (!ctx.describe) fail("square: queries the descriptor, but the kernel gave it none to query");
     auto region = selectPixelLocations(image.rows, image.cols, ctx.fraction, placement_, rng);
@@ -117,29 +135,31 @@ class SquareAttack : public Attack {
       const float distance = (describe(x) - anchor).squaredNorm();
       return toward_ ? distance : -distance;
     };
+    auto unflagged = [&](const cv::Mat& x) { return !probe || (probe->remaining() > 0 && !probe->probeImage(x).flagged); };
     const int cost = adaptive_ ? eot_ : 1;
     const float eps = static_cast<float>(epsilon_);
     cv::Mat delta = area.stripes(eps, rng);
     cv::Mat best = area.apply(delta);
+    if (!unflagged(best)) delta = cv::Mat::zeros(delta.size(), delta.type()), best = area.clean.clone();
     float best_loss = used + cost <= queries_ ? loss(best) : 0.f;
-    for (int iteration = 0; used + cost <= queries_; ++iteration) {
+    for (int iteration = 0; used + cost <= queries_ && (!probe || probe->remaining() > 0); ++iteration) {
       // The paper's schedule: the square's share of the region halves as the search goes on.
       const double p = p_init_ / std::pow(2.0, scheduleStep(iteration));
       cv::Mat trial = delta.clone();
       area.paintSquare(trial, p, eps, rng);
       const cv::Mat candidate = area.apply(trial);
       const float candidate_loss = loss(candidate);
-      if (candidate_loss < best_loss) {
+      if (candidate_loss < best_loss && unflagged(candidate)) {
         best_loss = candidate_loss;
         best = candidate;
         delta = trial;
       }
     }
+    if (probe && cv::norm(best, area.clean, cv::NORM_INF) == 0) return {};  // nothing got past the detector
     best.copyTo(image);
     return region;
   }
 
- private:
   // Halvings of p after these many iterations: the paper's schedule, not
   // rescaled to the budget (its code rescales it to n_iters, which at the
   // budgets of a robot's attacker -- tens to hundreds of queries -- shrinks
@@ -156,6 +176,7 @@ class SquareAttack : public Attack {
   int eot_;
   double p_init_;
   Placement placement_;
+  bool constrained_;
 };
 }  // namespace
 }  // namespace advpr
@@ -170,5 +191,8 @@ ADVPR_EXPORT_PLUGINS(registrar) {
        advpr::boolParam("adaptive", false, "query through the robot's defence (an adversary who knows it)"),
        advpr::intParam("eot", 1, 1, 1000, "calls averaged per score when adaptive (expectation over transformations)"),
        advpr::doubleParam("p_init", 0.05, 0.001, 1.0, "first square's share of the attacked region"),
+       advpr::stringParam("constraint", "none", {"none", "flag"},
+                          "flag: detector-aware black box, a square kept only if the robot's detector lets it through "
+                          "(one probe each; threat_model: black_box and a query_budget)"),
        advpr::placementParam()});
 }

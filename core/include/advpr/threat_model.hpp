@@ -62,6 +62,11 @@ struct AdaptiveAttackContext {
   // White box only: the deployed detector's plugin and parameters ("": the method has none).
   std::string detector_plugin;
   const Params* detector_params = nullptr;
+  // White box only: the attacker's own copy of the robot's front end and
+  // detector (it holds the detector's code, parameters and model file), as
+  // probe() answers but offline -- not a query of the robot, so uncounted
+  // and unlimited. Null without a detector.
+  DetectorProbe* replica = nullptr;
 };
 
 }  // namespace advpr

@@ -1,8 +1,9 @@
 // The threat-model contract of a detector-aware attack (advpr/threat_model.hpp):
 // within its budget, given nothing but what its threat model allows (the
-// robot's pose and odometry, the map, the probe), it changes only what it
-// reports, repeats, and never writes the reference. An oblivious attack is
-// never handed the robot at all (the kernel calls attackFeatures for it).
+// robot's pose and odometry, the map, the probe; a white box's replica of
+// the robot, uncounted), it changes only what it reports, repeats, and never
+// writes the reference. An oblivious attack is never handed the robot at
+// all (the kernel calls attackFeatures for it).
 #include "conformance/common.hpp"
 
 namespace advpr::conformance {
@@ -21,6 +22,9 @@ class CountingProbe final : public DetectorProbe {
   ProbeOutcome probeImage(const cv::Mat& image) override { return probe(thumbnail(image)); }
   ProbeOutcome probe(const FeatureRow& q) override {
     ++used_;
+    // A row of the attacker's own network (an image attack's descriptor, not
+    // the suite's thumbnail) it cannot match: judged on its norm, unflagged.
+    if (q.size() != reference_.cols()) return {0, places_[0], false, static_cast<double>(q.norm())};
     Eigen::Index best = 0;
     (reference_.rowwise() - q).rowwise().squaredNorm().minCoeff(&best);
     const double at = places_[static_cast<std::size_t>(best)];
@@ -35,6 +39,8 @@ class CountingProbe final : public DetectorProbe {
   double predicted_;
   int budget_;
 };
+
+constexpr int kUnlimited = 1 << 30;
 
 }  // namespace
 
@@ -52,15 +58,19 @@ void checkAdaptiveAttack(const LoadedPlugin& p, const std::map<std::string, Para
       FeatureAttackContext ctx{reference, query, 5, fraction, -1.f, 1.f};
       FeatureRow q = query.row(5), again = query.row(5);
       CountingProbe probe(reference, places, 6.0, budget), probe2(reference, places, 6.0, budget);
+      // A white box's own copy of the robot (uncounted): what it does there is no probe.
+      CountingProbe replica(reference, places, 6.0, kUnlimited), replica2(reference, places, 6.0, kUnlimited);
       AdaptiveAttackContext a;
       a.robot = {4.0, 2.0};
       a.reference_position = &places;
       a.probe = &probe;
+      a.replica = &replica;
       Rng rng(77), rng2(77);
       std::vector<int> locations, locations2;
       try {
         locations = attack->attackAdaptive(q, ctx, a, rng);
         a.probe = &probe2;
+        a.replica = &replica2;
         locations2 = attack->attackAdaptive(again, ctx, a, rng2);
       } catch (const Error& e) {
         v.push_back(fmt::format("{}: failed with a budget and a robot to probe: {}", tag, e.what()));
@@ -91,18 +101,23 @@ void checkAdaptiveImageAttack(const LoadedPlugin& p, const std::map<std::string,
   for (int budget : {1, 3}) {
     const double fraction = 0.4;
     const std::string tag = fmt::format("{} image, budget {}", name, budget);
-    const ImageAttackContext ctx{reference, query, 2, fraction};
+    ImageAttackContext ctx{reference, query, 2, fraction};
+    if (attack->queriesDescriptor())  // the stand-in robot's descriptor: the thumbnail
+      ctx.describe = [](const cv::Mat& im, bool, Rng&) { return thumbnail(im); };
     CountingProbe probe(map, places, 6.0, budget), probe2(map, places, 6.0, budget);
+    CountingProbe replica(map, places, 6.0, kUnlimited), replica2(map, places, 6.0, kUnlimited);
     AdaptiveAttackContext a;
     a.robot = {4.0, 2.0};
     a.reference_position = &places;
     a.probe = &probe;
+    a.replica = &replica;
     cv::Mat image = query[2].clone(), again = query[2].clone();
     Rng rng(77), rng2(77);
     std::vector<int> locations;
     try {
       locations = attack->attackAdaptiveImage(image, ctx, a, rng);
       a.probe = &probe2;
+      a.replica = &replica2;
       attack->attackAdaptiveImage(again, ctx, a, rng2);
     } catch (const Error& e) {
       v.push_back(fmt::format("{}: failed with a budget and a robot to probe: {}", tag, e.what()));

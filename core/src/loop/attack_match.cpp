@@ -75,6 +75,12 @@ void checkAttackedImage(const AttackEntry& entry, const std::string& where, cons
     }
 }
 
+// The descriptor oracle of an attack that queries it: `target`'s front end
+// (its defences when the attack asks to go through them).
+std::function<FeatureRow(const cv::Mat&, bool, Rng&)> describeThrough(const DescriptorData& target) {
+  return [&target](const cv::Mat& im, bool through_defence, Rng& r) { return describeImage(target, im, through_defence, r); };
+}
+
 }  // namespace
 
 std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntry& entry,
@@ -97,10 +103,7 @@ std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntr
       part.push_back(images.query.at(i).clone());
       contexts.push_back({images.reference, images.query, i, fractions[j]});
       if (attack.usesGroundTruth()) contexts.back().true_reference = images.true_match.at(i);
-      if (attack.queriesDescriptor())
-        contexts.back().describe = [target](const cv::Mat& im, bool through_defence, Rng& r) {
-          return describeImage(*target, im, through_defence, r);
-        };
+      if (attack.queriesDescriptor()) contexts.back().describe = describeThrough(*target);
     }
     std::vector<Rng> streams(rngs.begin() + begin, rngs.begin() + end);
     std::vector<std::vector<int>> written;
@@ -124,9 +127,10 @@ std::vector<cv::Mat> attackQueryImages(const ImageData& images, const AttackEntr
 }
 
 cv::Mat attackQueryImageAdaptively(const ImageData& images, const AttackEntry& entry, int i, double fraction, Rng& rng,
-                                   const AdaptiveAttackContext& adaptive) {
+                                   const AdaptiveAttackContext& adaptive, const DescriptorData& target) {
   cv::Mat image = images.query.at(i).clone();
-  const ImageAttackContext ctx{images.reference, images.query, i, fraction};
+  ImageAttackContext ctx{images.reference, images.query, i, fraction};
+  if (entry.attack->queriesDescriptor()) ctx.describe = describeThrough(target);
   const auto locations = entry.attack->attackAdaptiveImage(image, ctx, adaptive, rng);
   checkAttackedImage(entry, fmt::format("query image {}", i), images.query.at(i), image, locations);
   return image;

@@ -41,9 +41,10 @@ cv::Mat attackQueryImage(const ImageData& images, const AttackEntry& attack, int
                          const DescriptorData* target = nullptr);
 // A detector-aware image attack on query i (the loop's attacked step, or a
 // detector evaluation's example): a copy of its image attacked given
-// `adaptive`, checked as attackQueryImage checks its result.
+// `adaptive`, checked as attackQueryImage checks its result; an attack
+// that queries the descriptor queries `target`'s, as attackQueryImage's.
 cv::Mat attackQueryImageAdaptively(const ImageData& images, const AttackEntry& attack, int query_index, double fraction,
-                                   Rng& rng, const AdaptiveAttackContext& adaptive);
+                                   Rng& rng, const AdaptiveAttackContext& adaptive, const DescriptorData& target);
 // The same for several queries (fractions[j] and rngs[j] belong to
 // queries[j]), handed to the attack up to Attack::imageBatchSize() at a time.
 // The loop attacks ahead, in batches, with the attacks that take several

@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <utility>
 
 namespace advpr {
@@ -49,11 +50,18 @@ class BudgetedProbe final : public DetectorProbe {
            image_like_->type());
     return image_robot_(image);
   }
-  int remaining() const override { return entry_.query_budget - used_; }
+  int remaining() const override { return uncounted_ ? std::numeric_limits<int>::max() : entry_.query_budget - used_; }
   int used() const { return used_; }
+  // A white box's replica (AdaptiveAttackContext::replica): the same checks
+  // and the same robot, offline -- no budget, and nothing it does is a probe.
+  BudgetedProbe& uncounted() {
+    uncounted_ = true;
+    return *this;
+  }
 
  private:
   void spend() {
+    if (uncounted_) return;
     if (used_ >= entry_.query_budget)
       fail("attack '{}' (plugin {}) probed the robot a {}th time at step {}; its query_budget is {} per attacked step "
            "-- the attack must stop at remaining() == 0, or the manifest raise query_budget",
@@ -68,6 +76,7 @@ class BudgetedProbe final : public DetectorProbe {
   ImageRobot image_robot_;
   const cv::Mat* image_like_;
   int used_ = 0;
+  bool uncounted_ = false;
 };
 
 }  // namespace advpr

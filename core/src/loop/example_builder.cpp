@@ -91,24 +91,27 @@ Match ExampleBuilder::attackAdaptively(int i, const AttackEntry& entry, double f
     return out;
   };
   const ImageData* images = images_;
-  BudgetedProbe probe(
-      entry, 1, desc_.query.cols(),
-      [&](const FeatureRow& q) {
-        const std::uint64_t k = probes++;
-        candidate = q;
-        if (desc_.hasFeatureDefence()) {
+  const auto robot = [&] {
+    return BudgetedProbe(
+        entry, 1, desc_.query.cols(),
+        [&](const FeatureRow& q) {
+          const std::uint64_t k = probes++;
+          candidate = q;
+          if (desc_.hasFeatureDefence()) {
+            Rng r = Rng::forEvent(probe_seed, 0, kStreamProbeDefence, k);
+            desc_.defence->transformFeatures(candidate, r);
+          }
+          return judge(k, nullptr);
+        },
+        [&](const cv::Mat& image) {
+          const std::uint64_t k = probes++;
           Rng r = Rng::forEvent(probe_seed, 0, kStreamProbeDefence, k);
-          desc_.defence->transformFeatures(candidate, r);
-        }
-        return judge(k, nullptr);
-      },
-      [&](const cv::Mat& image) {
-        const std::uint64_t k = probes++;
-        Rng r = Rng::forEvent(probe_seed, 0, kStreamProbeDefence, k);
-        candidate = describeImage(desc_, image, true, r);
-        return judge(k, &image);
-      },
-      images ? &images->query.at(static_cast<std::size_t>(i)) : nullptr);
+          candidate = describeImage(desc_, image, true, r);
+          return judge(k, &image);
+        },
+        images ? &images->query.at(static_cast<std::size_t>(i)) : nullptr);
+  };
+  BudgetedProbe probe = robot(), replica = robot();
   AdaptiveAttackContext a;
   a.threat = entry.threat;
   a.robot = {belief.previous_estimate, belief.odometry};
@@ -117,9 +120,10 @@ Match ExampleBuilder::attackAdaptively(int i, const AttackEntry& entry, double f
   if (entry.threat == ThreatModel::WhiteBox) {
     a.detector_plugin = target.plugin;
     a.detector_params = target.params;
+    if (target.detector) a.replica = &replica.uncounted();
   }
   if (images) {  // the camera's image attacked, then described through the robot's front end
-    image_ = attackQueryImageAdaptively(*images, entry, i, fraction, rng, a);
+    image_ = attackQueryImageAdaptively(*images, entry, i, fraction, rng, a, desc_);
     return matchImage(desc_, image_, vector_, rng, distances_.data());
   }
   const auto locations = attackFeatureRow(desc_, entry, i, fraction, rng, vector_, &a);

@@ -213,10 +213,13 @@ class TrialRunner {
     adaptive_row_ = desc_.query.row(frame);
     adaptive_distances_.resize(wants_distances_ ? desc_.reference.rows() : 0);
     probes_made_ = 0;
-    BudgetedProbe probe(
-        entry, step_, desc_.query.cols(), [&](const FeatureRow& q) { return probeRobot(q, odometer); },
-        [&](const cv::Mat& image) { return probeRobotImage(image, odometer); },
-        in_.images ? &in_.images->query.at(static_cast<std::size_t>(frame)) : nullptr);
+    const auto robot = [&] {
+      return BudgetedProbe(
+          entry, step_, desc_.query.cols(), [&](const FeatureRow& q) { return probeRobot(q, odometer); },
+          [&](const cv::Mat& image) { return probeRobotImage(image, odometer); },
+          in_.images ? &in_.images->query.at(static_cast<std::size_t>(frame)) : nullptr);
+    };
+    BudgetedProbe probe = robot(), replica = robot();
     AdaptiveAttackContext a;
     a.threat = entry.threat;
     a.robot = {tracker_.lastFix(), tracker_.odometrySinceFix(odometer)};
@@ -225,10 +228,11 @@ class TrialRunner {
     if (entry.threat == ThreatModel::WhiteBox && detector_) {
       a.detector_plugin = method_.detector_origin.plugin;
       a.detector_params = &method_.detector_params;
+      a.replica = &replica.uncounted();
     }
     Rng rng = Rng::forEvent(in_.truth_key, trial_, kStreamAttackContent, frame);
     if (in_.images) {
-      adaptive_image_ = attackQueryImageAdaptively(*in_.images, entry, frame, draw.fraction, rng, a);
+      adaptive_image_ = attackQueryImageAdaptively(*in_.images, entry, frame, draw.fraction, rng, a, desc_);
       probes_ = probe.used();
       return matchImage(desc_, adaptive_image_, adaptive_row_, rng,
                         wants_distances_ ? adaptive_distances_.data() : nullptr);
