@@ -4,9 +4,7 @@
 # detector -- the statistics-preserving score search (black box: 16 probes
 # of the detector per query) and the carry-off drift (black box: 8 probes;
 # white box: the detector's parameters, and 8 probes where they do not
-# give its allowance) -- and the same aim as a white box, by descent on
-# the detector's own score through its replica (score_descent). TPR at
-# 1/5/10% FPR for each, with
+# give its allowance). TPR at 1/5/10% FPR for each, with
 # the harm each does (mean error, share matched outside the tolerance), so
 # that detectors are compared at equal harm. The learned detectors train on
 # the eight oblivious attacks only (calibration.attacks).
@@ -27,4 +25,3 @@ attacks:
     - {plugin: score_search, name: search-black-box, threat_model: black_box, query_budget: 16}
     - {plugin: odometry_drift, name: drift-black-box, threat_model: black_box, query_budget: 8}
     - {plugin: odometry_drift, name: drift-white-box, threat_model: white_box, query_budget: 8}
-    - {plugin: score_descent, name: descent-white-box, threat_model: white_box}
