@@ -190,6 +190,15 @@ TEST(LearnedDetector, AModelOpenCvWouldCrashOnIsRefusedByNameAndAValidSvmLoads) 
   auto& learned = dynamic_cast<advpr::LearnedDetector&>(*svm);
   learned.loadModel(corpus + "svm-two-vectors.yml");
   EXPECT_TRUE(learned.hasModel());
+  // The fuzzer's finding: class_labels with `rows:z2`; OpenCV's SVM::read allocated 8 GB for it.
+  auto svm2 = test_support::make<advpr::Detector>("integrity_monitor", {{"classifier", std::string("svm_rbf")}});
+  try {
+    dynamic_cast<advpr::LearnedDetector&>(*svm2).loadModel(corpus + "svm-malformed-class-labels.yml");
+    ADD_FAILURE() << "a model with a malformed matrix loaded";
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the model's 'model.class_labels' is not a matrix"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -291,6 +291,7 @@ namespace {
 
 // OpenCV ml's model of c.kind, each entry checked before OpenCV reads it.
 void readOpenCvModel(const cv::FileStorage& fsr, std::size_t features, const fs::path& file, BinaryClassifier& c) {
+  checkEveryMatrix(fsr["model"], "model", file);
   if (c.kind == "logistic_regression") checkLogisticModel(fsr["model"], features, file);
   if (c.kind == "random_trees") checkRandomTreesModel(fsr["model"], features, file);
   if (c.kind == "svm_rbf") checkSvmModel(fsr["model"], features, file);

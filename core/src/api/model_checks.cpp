@@ -138,7 +138,8 @@ bool allFinite(const cv::Mat& m) { return !m.empty() && cv::checkRange(m, true, 
 
 // An opencv-matrix node read only once its declared size matches its data
 // (a model edited to `rows: 1000000000` made OpenCV allocate gigabytes).
-cv::Mat readMatrix(const cv::FileNode& node, const std::string& what, const fs::path& file) {
+namespace {
+void checkMatrix(const cv::FileNode& node, const std::string& what, const fs::path& file) {
   auto bad = [&](const std::string& why) {
     fail("{}: the model's '{}' {} (the file was edited or damaged); retrain it with `advpr train-detector`",
          file.string(), what, why);
@@ -150,9 +151,30 @@ cv::Mat readMatrix(const cv::FileNode& node, const std::string& what, const fs::
     bad(fmt::format("declares {}x{} values", rows, cols));
   if (static_cast<long long>(node["data"].size()) != rows * cols)
     bad(fmt::format("declares {}x{} values but holds {}", rows, cols, node["data"].size()));
+}
+}  // namespace
+
+cv::Mat readMatrix(const cv::FileNode& node, const std::string& what, const fs::path& file) {
+  checkMatrix(node, what, file);
   cv::Mat m;
   node >> m;
   return m;
+}
+
+// OpenCV ml's readers also take matrices this code does not name (an SVM's
+// class_labels, a forest's var_type): a fuzzed `rows:z2` made OpenCV
+// allocate 8 GB. Every map that looks like a matrix (it has `dt` or `data`)
+// is checked as readMatrix checks one, before OpenCV reads any of it.
+void checkEveryMatrix(const cv::FileNode& node, const std::string& where, const fs::path& file, int depth) {
+  if (depth > 32) fail("{}: the model nests more than 32 levels deep at '{}'; retrain it", file.string(), where);
+  if (node.isMap() && (!node["dt"].empty() || !node["data"].empty())) return checkMatrix(node, where, file);
+  if (!node.isMap() && !node.isSeq()) return;
+  int index = 0;
+  for (const cv::FileNode& child : node) {
+    const std::string name = node.isMap() ? child.name() : std::to_string(index);
+    checkEveryMatrix(child, where.empty() ? name : where + "." + name, file, depth + 1);
+    ++index;
+  }
 }
 
 // OpenCV's LogisticRegression::read trusts its input (the fuzzer crashed it

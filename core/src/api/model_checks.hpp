@@ -27,6 +27,9 @@ void checkSvmModel(const cv::FileNode& model, std::size_t features, const std::f
 bool allFinite(const cv::Mat& m);
 // An opencv-matrix node, read only once its declared size matches its data.
 cv::Mat readMatrix(const cv::FileNode& node, const std::string& what, const std::filesystem::path& file);
+// Every matrix anywhere under `node` (named by its path from `where`) checked as readMatrix checks one.
+void checkEveryMatrix(const cv::FileNode& node, const std::string& where, const std::filesystem::path& file,
+                      int depth = 0);
 // OpenCV's LogisticRegression over `features` inputs, every entry it reads present and of the right shape.
 void checkLogisticModel(const cv::FileNode& model, std::size_t features, const std::filesystem::path& file);
 // The model's provenance against what the detector is used for (an empty or negative use checks nothing).
