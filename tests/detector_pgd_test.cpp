@@ -3,7 +3,8 @@
 // score grows along the very direction the oblivious attack moves the
 // descriptor: at lambda 0 the attack is the oblivious PGD (fgsm, mode
 // estimate) pixel for pixel (one probe: the final check); with the score in the loss it lands where the
-// score is lower, within its probe budget; a flagged final image is not sent.
+// score is lower, within its probe budget; a flagged final image is not sent;
+// a white box lands there through its replica alone.
 #include <advpr/attack.hpp>
 
 #include "../plugins/attacks/fgsm_core.hpp"
@@ -85,6 +86,19 @@ TEST(DetectorPgd, TradesTheLossForALowerDetectorScoreWithinItsBudget) {
   cv::absdiff(blind, oblivious, differ);
   EXPECT_LE(cv::countNonZero(differ.reshape(1)), 3) << "lambda 0 is the oblivious PGD";
   EXPECT_EQ(unused.used, 1) << "lambda 0 spends only the final image's check";
+  // One step is FGSM for both: a step of epsilon (the PGD loop is fgsm's own).
+  cv::Mat fgsm_step = query[2].clone(), blind_step = query[2].clone();
+  Rng rng_g(3), rng_h(3);
+  const std::map<std::string, ParamValue> one_step{{"steps", std::int64_t{1}}};
+  auto fgsm_params = one_step;
+  fgsm_params.emplace("mode", std::string("estimate"));
+  make("fgsm", fgsm_params)->attackImage(fgsm_step, ctx, rng_g);
+  auto pgd_params = one_step;
+  pgd_params.emplace("lambda", 0.0);
+  make("detector_pgd", pgd_params)->attackAdaptiveImage(blind_step, ctx, a, rng_h);
+  EXPECT_EQ(cv::norm(fgsm_step, query[2], cv::NORM_INF), 12.0);
+  cv::absdiff(blind_step, fgsm_step, differ);
+  EXPECT_LE(cv::countNonZero(differ.reshape(1)), 3) << "at steps 1 both take one step of epsilon";
   // With the score in the loss, halfway between the clean and the oblivious score flags.
   const int budget = 1 + 8 * 2 * 4;
   LinearScoreProbe probe(w, 0.5 * (clean_score + oblivious_score), describe, budget);
@@ -109,6 +123,32 @@ TEST(DetectorPgd, TradesTheLossForALowerDetectorScoreWithinItsBudget) {
   EXPECT_TRUE(make("detector_pgd", {{"lambda", 2.0}, {"directions", std::int64_t{4}}})
                   ->attackAdaptiveImage(held, ctx, a, rng_d).empty());
   EXPECT_EQ(cv::norm(held, query[2], cv::NORM_INF), 0.0);
+  // A white box differentiates its own replica of the detector (every
+  // coordinate, uncounted) and spends no probe of the robot: it needs none.
+  LinearScoreProbe replica(w, 0.5 * (clean_score + oblivious_score), describe, 1 << 30);
+  AdaptiveAttackContext white;
+  white.threat = ThreatModel::WhiteBox;
+  white.reference_position = &places;
+  white.replica = &replica;
+  cv::Mat white_box = query[2].clone();
+  Rng rng_e(3);
+  ASSERT_EQ(make("detector_pgd", {{"lambda", 2.0}})->attackAdaptiveImage(white_box, ctx, white, rng_e).size(), 20u * 24u);
+  const double white_score = (describe(white_box) * w).sum().item<double>();
+  EXPECT_LT(white_score, 0.5 * (clean_score + oblivious_score)) << clean_score << " / " << oblivious_score;
+  EXPECT_EQ(replica.used, 8 * 2 * w.size(0) + 1) << "a central difference along every coordinate, every step";
+  LinearScoreProbe sparse(w, 0.5 * (clean_score + oblivious_score), describe, 1 << 30);
+  white.replica = &sparse;
+  cv::Mat block = query[2].clone();
+  Rng rng_i(3);
+  make("detector_pgd", {{"lambda", 2.0}, {"coordinates", std::int64_t{4}}})->attackAdaptiveImage(block, ctx, white, rng_i);
+  EXPECT_EQ(sparse.used, 8 * 2 * 4 + 1) << "coordinates: 4 -- four central differences a step, and the final check";
+  // Without a detector to differentiate, the white box is the oblivious PGD.
+  white.replica = nullptr;
+  cv::Mat undefended = query[2].clone();
+  Rng rng_f(3);
+  make("detector_pgd", {{"lambda", 2.0}})->attackAdaptiveImage(undefended, ctx, white, rng_f);
+  cv::absdiff(undefended, oblivious, differ);
+  EXPECT_LE(cv::countNonZero(differ.reshape(1)), 3);
   fs::remove(model);
 }
 

@@ -100,7 +100,7 @@ class ScoreDescent : public Attack {
   // `coordinates` of the attacked dimensions, drawn without replacement (all of them when fewer).
   std::vector<int> pick(std::vector<int> dims, Rng& rng) const {
     const std::size_t n = std::min(dims.size(), static_cast<std::size_t>(coordinates_));
-    for (std::size_t j = 0; j < n; ++j) std::swap(dims[j], dims[j + rng.below(dims.size() - j)]);
+    rng.partialShuffle(dims, n);
     dims.resize(n);
     return dims;
   }

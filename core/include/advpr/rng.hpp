@@ -8,6 +8,8 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace advpr {
 
@@ -58,6 +60,12 @@ class Rng {
     return x % n;
   }
   bool bernoulli(double p) { return uniform() < p; }
+  // The first k of `v` become a uniform draw of k of its items without
+  // replacement, in draw order (partial Fisher-Yates; k <= v.size()).
+  template <typename T>
+  void partialShuffle(std::vector<T>& v, std::size_t k) {
+    for (std::size_t i = 0; i < k; ++i) std::swap(v[i], v[i + below(v.size() - i)]);
+  }
   // Standard normal (Box-Muller, two uniforms per draw: the same on every platform).
   double normal() {
     const double u1 = 1.0 - uniform(), u2 = uniform();  // u1 in (0, 1]

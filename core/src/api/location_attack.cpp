@@ -72,7 +72,7 @@ int countFor(std::int64_t total, double fraction) {
 std::vector<int> sampleDistinct(int n, int k, Rng& rng) {
   std::vector<int> pool(n);
   std::iota(pool.begin(), pool.end(), 0);
-  for (int i = 0; i < k; ++i) std::swap(pool[i], pool[i + rng.below(n - i)]);
+  rng.partialShuffle(pool, static_cast<std::size_t>(k));
   // Increasing order by marking the drawn and reading the marks back: O(n);
   // sorting them was 3% of the feature-space paradigm's profile.
   std::vector<unsigned char> drawn(n, 0);
