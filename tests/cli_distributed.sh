@@ -61,6 +61,29 @@ ADVPR="$advpr" bash "$src/scripts/slurm/merge.sbatch" "$work/out" >/dev/null 2>&
 compare "$work/single" "$work/out"
 rm -rf "$work/out"
 
+# A sweep computes what no swept key changes once (issue 42, finding 3): the
+# attack ablation is run000's, shared by run001, whose ablation files are
+# those of a run of its point alone; shards of the sweep merge to the same bytes.
+sweep=(-m scenario.zones=3,4)
+"$advpr" run "$manifest" "${args[@]}" "${sweep[@]}" >/dev/null 2>"$work/log_sweep"
+mv "$work/out" "$work/single_sweep"
+python3 - "$work/single_sweep/plan.json" <<'PY'
+import json, sys
+runs = json.load(open(sys.argv[1]))["runs"]
+ablation = [[u for u in r["units"] if u["study"] == "attack_ablation"] for r in runs]
+assert ablation[0] and all(u["shared"] and u["shared_owner"] == -1 for u in ablation[0]), ablation[0]
+assert [u["shared"] for u in ablation[1]] == [u["shared"] for u in ablation[0]], "the points share one part per unit"
+assert all(u["shared_owner"] == 0 and u["cost"] == 0 for u in ablation[1]), ablation[1]
+assert all(not u["shared"] for r in runs for u in r["units"] if u["study"] == "paradigm"), "the paradigm is swept"
+PY
+test ! -e "$work/single_sweep/parts" || { echo "shared parts left after the sweep"; exit 1; }
+"$advpr" run "$manifest" "${args[@]}" scenario.zones=4 >/dev/null 2>&1
+for f in ablation.csv ablation_summary.csv ablation.md; do cmp "$work/out/$f" "$work/single_sweep/run001/$f"; done
+rm -rf "$work/out"
+for k in 2 1; do "$advpr" run "$manifest" "${args[@]}" "${sweep[@]}" --shard "$k/2" >/dev/null 2>&1; done
+compare "$work/single_sweep" "$work/out"
+rm -rf "$work/out"
+
 if [ "$with_mpi" != "ON" ] || ! command -v mpirun >/dev/null; then
   echo "SKIP the MPI part: advpr built without MPI or no mpirun (install libopenmpi-dev openmpi-bin)"
   exit 0
@@ -70,9 +93,6 @@ mpi=(mpirun --oversubscribe -n 2)
 export OMPI_MCA_btl=self,vader OMPI_MCA_plm=isolated OMPI_MCA_btl_vader_single_copy_mechanism=none 2>/dev/null || true
 
 # A sweep under mpirun -n 2 against one process.
-sweep=(-m scenario.zones=3,4)
-"$advpr" run "$manifest" "${args[@]}" "${sweep[@]}" >/dev/null 2>&1
-mv "$work/out" "$work/single_sweep"
 "${mpi[@]}" "$advpr" run "$manifest" "${args[@]}" "${sweep[@]}" >/dev/null 2>"$work/log_mpi"
 compare "$work/single_sweep" "$work/out"
 rm -rf "$work/out"

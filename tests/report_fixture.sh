@@ -50,12 +50,17 @@ report.fig6(rows, sys.argv[3])
 order = list(dict.fromkeys(r["descriptor"] for r in rows))
 assert seen == order, (seen, order)
 PY
-# A sweep: Table II's metrics against the swept value, the swept method marked.
-ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=3 report=false ablation.with_paradigm=false \
+# A sweep: Table II's metrics against the swept value, the swept method marked; only what varies is drawn
+# (issue 42, finding 3): the ablation, computed once, is one table, and the methods tp does not touch are named.
+ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=3 report=false \
   "output=$work/sweep" "cache_dir=$work/cache" -m 'methods.aad_75.detector.params.tp=0.6,0.9' 2>/dev/null >/dev/null
 "$advpr" report "$work/sweep" 2>/dev/null
 test -s "$work/sweep/report/sweep_table2.png"
 grep -q "aad_75 \[tp = x\]" "$work/sweep/report/sweep_table2.md"
+! grep -q "baseline" "$work/sweep/report/sweep_table2.md" || { echo "a line no swept key changes is drawn"; exit 1; }
+grep -q "so not drawn: .*thumbnail-32x24 / baseline" "$work/sweep/report/report.html"
+grep -q "the sweep computed it once" "$work/sweep/report/report.html"
+test ! -e "$work/sweep/report/sweep_recall.png" || { echo "the shared ablation is plotted as flat lines"; exit 1; }
 # A sweep renders its overview once (not a report per point), unless report: all (issue 26, finding 4);
 # the overview links a point without a report to its folder and says how to render it.
 ADVPR_ROUTE="$work/route" "$advpr" run "$src/experiments/default.yaml" trials=2 ablation.with_paradigm=false \

@@ -177,9 +177,11 @@ class SweepLayout:
         ax.set_xlabel(self.x or "sweep point")
 
 
-# Distinct styles for many lines: 10 colours x 4 markers x 2 dash patterns before any repeats.
+# Distinct styles for many lines: 20 colours (tab10, then tab20's light tones) x 4 markers x 2 dash patterns
+# before any repeats; up to 10 lines keep tab10's strong colours.
 def line_style(i):
-    return dict(color=plt.get_cmap("tab10")(i % 10), marker="osD^"[(i // 10) % 4], linestyle=["-", "--"][(i // 40) % 2])
+    colour = plt.get_cmap("tab10")(i) if i < 10 else plt.get_cmap("tab20")(2 * ((i - 10) % 10) + 1)
+    return dict(color=colour, marker="osD^"[(i // 20) % 4], linestyle=["-", "--"][(i // 80) % 2])
 
 
 def sweep_report(results, runs):
@@ -220,6 +222,11 @@ def _table(title, columns, rows):
     return md
 
 
+def _constant(values):
+    values = list(values)
+    return all(v == values[0] or (v != v and values[0] != values[0]) for v in values)
+
+
 def sweep_recall(results, points, layout, out):
     series = defaultdict(dict)  # line label -> x -> recall (%)
     for p in points:
@@ -236,6 +243,14 @@ def sweep_recall(results, points, layout, out):
     if not series:
         return []
     xs = sorted({x for line in series.values() for x in line})
+    if all(_constant(line.values()) for line in series.values()):  # computed once per sweep (a shared study)
+        md = ["\n| descriptor | Recall@1 (%) of attacked queries |", "|---|---:|"]
+        md += [f"| {name} | {next(iter(line.values())):.2f} |" for name, line in series.items()]
+        with open(os.path.join(out, "sweep_recall.md"), "w") as f:
+            f.write("\n".join(md) + "\n")
+        return ["<h2>Recall@1 of attacked queries</h2><p>The attack ablation is the same at every point: no swept "
+                "key changes it, so the sweep computed it once.</p>",
+                "<div class='scroll'>" + md_to_html("\n".join(md)) + "</div>"]
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for i, (name, line) in enumerate(series.items()):
         ax.plot(xs, [line.get(x, float("nan")) for x in xs], label=name, **line_style(i))
@@ -243,7 +258,7 @@ def sweep_recall(results, points, layout, out):
     ax.set_ylabel("Recall@1 of attacked queries (%)")
     ax.set_ylim(0, 100)  # the whole range: a small change is not drawn as a cliff
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+    ax.legend(fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     save(fig, out, "sweep_recall")
     md = _table("Recall@1 (%) of attacked queries", layout.columns(xs),
                 [(name, [line.get(x, float("nan")) for x in xs]) for name, line in series.items()])
@@ -277,6 +292,16 @@ def sweep_table2(results, points, layout, out, unit):
                 series[facet][name].setdefault(layout.x_of(p), {})[r["metric"]] = float(r["value"])
     if not series:
         return []
+    # Only what varies is drawn: a line the same at every x (a method no swept key touches) is listed instead.
+    flat = sorted({n for f in series for n, line in series[f].items()
+                   if all(_constant(v.get(m, float("nan")) for v in line.values()) for m, _, _ in SWEEP_METRICS)})
+    for f in series:
+        for n in flat:
+            series[f].pop(n, None)
+    series = {f: lines for f, lines in series.items() if lines}
+    if not series:
+        return [f"<h2>Table II metrics</h2><p>No method's Table II metrics change across the sweep "
+                f"({html.escape(', '.join(flat))}).</p>"]
     facets = [f for f in layout.facet_values if f in series]
     fig, axes = plt.subplots(len(facets), len(SWEEP_METRICS), figsize=(5 * len(SWEEP_METRICS), 3.8 * len(facets)),
                              squeeze=False)
@@ -300,9 +325,10 @@ def sweep_table2(results, points, layout, out, unit):
             md += _table(title + (f", {layout.facet} = {facet}" if layout.facet else ""), layout.columns(xs), rows)
     handles, labels = axes[0][-1].get_legend_handles_labels()
     fig.tight_layout()
-    fig.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 0.98), borderaxespad=0)
+    fig.legend(handles, labels, fontsize=9, loc="upper left", bbox_to_anchor=(1.0, 0.98), borderaxespad=0)
     save(fig, out, "sweep_table2")
     with open(os.path.join(out, "sweep_table2.md"), "w") as f:
         f.write("Table II metrics per swept value\n" + "\n".join(md) + "\n")
-    return ["<h2>Table II metrics vs swept value</h2><img src='sweep_table2.png' style='max-width:100%'>",
+    unchanged = (f"<p>The same at every point, so not drawn: {html.escape(', '.join(flat))}.</p>" if flat else "")
+    return ["<h2>Table II metrics vs swept value</h2><img src='sweep_table2.png' style='max-width:100%'>" + unchanged,
             "<div class='scroll'>" + md_to_html("\n".join(md)) + "</div>"]

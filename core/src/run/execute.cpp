@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <tuple>
 
 namespace advpr {
 
@@ -25,8 +26,7 @@ Part partOf(const RunPlan& run, const WorkUnit& unit, UnitOutcome outcome, const
   Part part;
   part.unit = unit.id;
   part.study = unit.study;
-  part.result_hash = run.id.result_hash;
-  part.inputs_hash = run.id.inputs_hash;
+  std::tie(part.result_hash, part.inputs_hash) = partIdentity(run, unit);
   part.host = hostName();
   part.started = started;
   part.descriptors = inputs.records;

@@ -80,7 +80,12 @@ PlannedManifest planRuns(const fs::path& file, Registry& registry, const RunOpti
   for (const auto& run : plan.runs) checkOutputFolder(run.output);
   for (const auto& run : plan.runs) announceFinished(run, finishedRun(run), options);
   if (options.shard.index == 0 && options.force)
-    for (const auto& run : plan.runs) clearRun(run);
+    for (const auto& run : plan.runs) {
+      clearRun(run);
+      std::error_code ec;
+      for (const auto& unit : run.units)
+        if (!unit.shared.empty()) fs::remove(partFile(run, unit), ec);  // computed again, as the run's own
+    }
   planned.plan.command = {fs::absolute(file).lexically_normal().string(), options.overrides, options.multirun,
                           options.shard.count};
   ensureDirectory(plan.base_output, "output folder");
@@ -142,7 +147,9 @@ void computeFromQueue(const PlannedManifest& planned, Registry& registry, const 
     for (std::size_t i = queue.take(); i < order.size(); i = queue.take()) {
       const auto [r, u] = order[i];
       const RunPlan& run = plan.runs[r];
-      if (finishedRun(run) == Finished::Same || validPart(run, run.units[u], options.log)) continue;
+      if (finishedRun(run) == Finished::Same || ownerComputes(plan, run.units[u]) ||
+          validPart(run, run.units[u], options.log))
+        continue;
       if (!opened[r]) {
         registry.loadDefault(planned.prepared[r].manifest.plugin_path);
         ensureDirectory(run.output, "output folder");
@@ -193,7 +200,10 @@ bool computeShard(const PlannedManifest& planned, Registry& registry, const RunO
     }
     if (options.log && plan.sweep && !mine[r].empty())
       *options.log << fmt::format("[sweep {}/{}] {}\n", r + 1, plan.runs.size(), run.id.sweep_point);
-    executeUnits(run, planned.prepared[r], mine[r], registry, options.log, &work);
+    std::vector<std::size_t> units;  // a shared unit is computed by its owner run
+    for (std::size_t u : mine[r])
+      if (!ownerComputes(plan, run.units[u])) units.push_back(u);
+    executeUnits(run, planned.prepared[r], units, registry, options.log, &work);
     std::vector<MissingPart> missing;
     const MergeOutcome outcome = mergeRun(run, options.log, &missing, options.tables);
     if (outcome == MergeOutcome::Merged) {
@@ -231,6 +241,7 @@ std::vector<fs::path> runManifestFile(const fs::path& file, Registry& registry, 
   } else {
     merged_any = computeShard(planned, registry, options);
   }
+  if (plan.sweep) removeSharedParts(plan);
   // A sweep also gets an overview page (metric vs swept value) in its base folder.
   if (plan.sweep && plan.report && options.log && merged_any && allFinished(plan))
     renderReport(plan.base_output, *options.log);

@@ -70,9 +70,11 @@ std::string writeStudies(const RunPlan& run, const std::vector<Part>& parts, Run
 
 // Everything in the parts is in the results now: the run's own part files go,
 // and the folder if nothing else is in it (never a file advpr did not write).
+// Shared parts stay until the sweep's last run is merged (removeSharedParts).
 void removeParts(const RunPlan& run) {
   std::error_code ec;
-  for (const auto& unit : run.units) fs::remove(partFile(run, unit), ec);
+  for (const auto& unit : run.units)
+    if (unit.shared.empty()) fs::remove(partFile(run, unit), ec);
   fs::remove(partsDir(run), ec);  // only when empty
 }
 

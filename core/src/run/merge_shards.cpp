@@ -165,6 +165,8 @@ std::vector<fs::path> mergeShards(const fs::path& output, const std::vector<fs::
     outputs.push_back(run.output);
   }
   if (!missing.empty()) failMissing(plan, output, missing, true);
+  plan.base_output = output;  // the runs sit under it now
+  if (plan.sweep) removeSharedParts(plan);
   if (plan.sweep && plan.report && log && merged_any) renderReport(output, *log);
   return outputs;
 }

@@ -22,12 +22,13 @@ PartCheck checkPart(const RunPlan& run, const WorkUnit& unit, const fs::path& fi
   if (p.unit != unit.id || p.study != unit.study)
     return {std::nullopt, fmt::format("{}: mislabelled: it holds unit {} of study {}, not {} of {}", name, p.unit,
                                       p.study, unit.id, unit.study)};
-  if (p.result_hash != run.id.result_hash)
+  const auto [result_hash, inputs_hash] = partIdentity(run, unit);
+  if (p.result_hash != result_hash)
     return {std::nullopt, fmt::format("{}: foreign: it belongs to another configuration (result hash {}; this run's "
-                                      "is {})", name, p.result_hash, run.id.result_hash)};
-  if (p.inputs_hash != run.id.inputs_hash)
+                                      "is {})", name, p.result_hash, result_hash)};
+  if (p.inputs_hash != inputs_hash)
     return {std::nullopt, fmt::format("{}: stale: computed from other data, plugins or models (inputs hash {}; this "
-                                      "run's is {})", name, p.inputs_hash, run.id.inputs_hash)};
+                                      "run's is {})", name, p.inputs_hash, inputs_hash)};
   try {
     const std::string problem = studyNamed(unit.study).problemIn(run, unit, p);
     if (!problem.empty()) return {std::nullopt, fmt::format("{}: does not fit the plan: {}", name, problem)};

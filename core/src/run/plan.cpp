@@ -45,7 +45,8 @@ std::string threatModels(const std::vector<PluginUse>& attacks, bool first) {
 
 // 3: each run holds its studies' part shapes (Study::shape) and the part identity (result_hash).
 // 4: written member by member (ADVPR_JSON_FIELDS): a run's identity is "id".
-constexpr const char* kPlanFormat = "advpr-plan/4";
+// 5: units shared across a sweep's points (WorkUnit::shared, shared_owner).
+constexpr const char* kPlanFormat = "advpr-plan/5";
 
 // What a finished run depends on besides its resolved manifest: the bytes of
 // every data file, of every plugin library it loads and of every file a
@@ -124,6 +125,41 @@ std::vector<WorkUnit> unitsOf(const Manifest& m, std::size_t queries) {
   return units;
 }
 
+// Marks the units that sweep points share: for each study with
+// sharedInputs(), the points whose reduced manifests (and the bytes those
+// read) agree compute its units once, in the first such point.
+void shareAcrossSweep(Registry& registry, PlannedManifest& out) {
+  for (const Study* study : studies()) {
+    std::map<std::string, std::size_t> first;  // key -> the first run that has it
+    for (std::size_t r = 0; r < out.plan.runs.size(); ++r) {
+      const std::optional<Manifest> reads = study->sharedInputs(out.prepared[r].manifest);
+      if (!reads) continue;
+      const std::string key = Hasher()
+                                  .add(study->name())
+                                  .add(resultHash(registry, *reads))
+                                  .add(inputsHash(registry, *reads, out.prepared[r].listed.hashes))
+                                  .hex();
+      const auto [it, fresh] = first.try_emplace(key, r);
+      for (WorkUnit& unit : out.plan.runs[r].units) {
+        if (unit.study != study->name()) continue;
+        unit.shared = Hasher().add(key).add(unit.id).hex();
+        if (!fresh) {
+          unit.shared_owner = static_cast<int>(it->second);
+          unit.cost = 0;  // its owner's work
+        }
+      }
+    }
+    // A key no other point has is the run's own after all.
+    std::map<std::string, int> uses;
+    for (const auto& run : out.plan.runs)
+      for (const auto& unit : run.units)
+        if (!unit.shared.empty()) ++uses[unit.shared];
+    for (auto& run : out.plan.runs)
+      for (auto& unit : run.units)
+        if (!unit.shared.empty() && uses[unit.shared] < 2) unit.shared.clear();
+  }
+}
+
 }  // namespace
 
 PlannedManifest planManifest(const fs::path& file, Registry& registry, const std::vector<std::string>& overrides,
@@ -176,6 +212,7 @@ PlannedManifest planManifest(const fs::path& file, Registry& registry, const std
     plan.runs.push_back(std::move(run));
     out.prepared.push_back(std::move(prepared));
   }
+  if (plan.sweep) shareAcrossSweep(registry, out);
   return out;
 }
 
@@ -228,7 +265,30 @@ std::vector<std::pair<std::size_t, std::size_t>> unitsOfShard(const Plan& plan, 
 }
 
 fs::path partsDir(const RunPlan& run) { return run.output / "parts"; }
-fs::path partFile(const RunPlan& run, const WorkUnit& unit) { return partsDir(run) / (unit.id + ".part"); }
+fs::path partFile(const RunPlan& run, const WorkUnit& unit) {
+  if (unit.shared.empty()) return partsDir(run) / (unit.id + ".part");
+  return run.output.parent_path() / "parts" / fmt::format("{}-{}.part", unit.id, unit.shared.substr(0, 16));
+}
+
+std::pair<std::string, std::string> partIdentity(const RunPlan& run, const WorkUnit& unit) {
+  if (unit.shared.empty()) return {run.id.result_hash, run.id.inputs_hash};
+  return {unit.shared, unit.shared};
+}
+
+bool ownerComputes(const Plan& plan, const WorkUnit& unit) {
+  if (unit.shared_owner < 0 || static_cast<std::size_t>(unit.shared_owner) >= plan.runs.size()) return false;
+  return finishedRun(plan.runs[static_cast<std::size_t>(unit.shared_owner)]) != Finished::Same;
+}
+
+void removeSharedParts(const Plan& plan) {
+  if (!std::all_of(plan.runs.begin(), plan.runs.end(), [](const RunPlan& r) { return finishedRun(r) == Finished::Same; }))
+    return;
+  std::error_code ec;
+  for (const auto& run : plan.runs)
+    for (const auto& unit : run.units)
+      if (!unit.shared.empty()) fs::remove(partFile(run, unit), ec);
+  fs::remove(plan.base_output / "parts", ec);  // only when empty
+}
 
 Finished finishedRun(const RunPlan& run) {
   const auto record = finishedRecord(run.output);

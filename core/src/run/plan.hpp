@@ -27,9 +27,15 @@ struct WorkUnit {
   int descriptor = -1;  // index into the run's descriptors; -1: all of them
   int begin = 0, end = 0;  // paradigm: trials [begin, end); ablation: its jobs [begin, end)
   double cost = 0;  // relative estimate: query steps x methods, x kImageStepCost in image space (run/study.hpp)
+  // In a sweep, a unit of a study whose inputs no swept key changes
+  // (Study::sharedInputs) is computed once for every point that agrees on
+  // them: `shared` keys its one part (in the sweep's parts/ folder, not the
+  // run's), `shared_owner` is the run that computes it (-1: this one).
+  std::string shared;
+  int shared_owner = -1;
 };
 
-ADVPR_JSON_FIELDS(WorkUnit, id, study, descriptor, begin, end, cost)
+ADVPR_JSON_FIELDS(WorkUnit, id, study, descriptor, begin, end, cost, shared, shared_owner)
 
 // One sweep point: what executing and merging it needs, as data.
 struct RunPlan {
@@ -95,7 +101,16 @@ std::filesystem::path planFile(const std::filesystem::path& base_output);
 std::vector<std::pair<std::size_t, std::size_t>> unitsOfShard(const Plan& plan, int index, int count);
 
 std::filesystem::path partsDir(const RunPlan& run);
+// A unit's part: parts/ of its run, or of the sweep's base folder for a shared unit.
 std::filesystem::path partFile(const RunPlan& run, const WorkUnit& unit);
+// The configuration and inputs a unit's part must have been computed from:
+// the run's result and inputs hashes, or a shared unit's own key for both.
+std::pair<std::string, std::string> partIdentity(const RunPlan& run, const WorkUnit& unit);
+// Is `unit` a copy of a shared unit whose owner run, not finished yet, will
+// compute it? (Then no other run computes it; a finished owner's is recomputed where missing.)
+bool ownerComputes(const Plan& plan, const WorkUnit& unit);
+// Once every run of the sweep is finished: its shared parts (and the base parts/ folder, if that empties it).
+void removeSharedParts(const Plan& plan);
 
 // Is the run's folder finished with this configuration and these inputs?
 // OlderVersion: finished by an advpr that recorded no result_hash (before

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -77,6 +78,11 @@ class Study {
   // Appends the run's units, each with a relative cost estimate (only the balance between shards depends on it).
   virtual void planUnits(const Manifest& m, std::size_t queries, std::vector<WorkUnit>& units) const = 0;
   virtual bool needsMethods() const = 0;
+  // The manifest cut to what this study's units read, every other section
+  // at its default: sweep points whose cuts (and the bytes those name) agree
+  // share its units, computed once (WorkUnit::shared). nullopt: its units
+  // read the whole manifest, and every point computes its own.
+  virtual std::optional<Manifest> sharedInputs(const Manifest&) const { return std::nullopt; }
   // What its parts must hold in this run (plan.json "shapes"), for problemIn.
   virtual Json shape(const Manifest& m, std::size_t queries) const = 0;
   // Why `part` cannot be `unit`'s: an index, a length or a name that does not

@@ -109,6 +109,23 @@ class AttackAblationStudy final : public StudyOf<AblationResult> {
         addBlocks(d, ablationJobs(settings, 1, static_cast<int>(queries)), nq * fractions * kAttackedMatchCost);
   }
 
+  // Every query attacked, whatever the robot does: the data, the
+  // descriptors (and their defences), the matching, the attacks, the seed and
+  // the ablation's own keys -- not the methods, the scenario, the detectors'
+  // calibration and evaluation, the paradigm's trials or the metrics.
+  std::optional<Manifest> sharedInputs(const Manifest& m) const override {
+    Manifest reads = m;
+    const Manifest defaults;
+    reads.name.clear();
+    reads.trials = defaults.trials;
+    reads.scenario = defaults.scenario;
+    reads.methods.clear();
+    reads.lov_threshold = defaults.lov_threshold;
+    reads.calibration = defaults.calibration;
+    reads.evaluation = defaults.evaluation;
+    return reads;
+  }
+
   Json shape(const Manifest& m, std::size_t queries) const override {
     return Json{{"groups", ablationGroups(ablationSettingsOf(m))},
                 {"fractions", m.ablation.fractions},
