@@ -114,6 +114,10 @@ EOF
   "$advpr" run "$work/adaptive-$attack.yaml" output="$work/adaptive-$attack" "${common[@]}" --db="$db" > /dev/null 2>&1 \
     || fail "adaptive run ($attack)"
 done
+# A sweep whose points are as long as real ones (the comparison page must still fit 1400 px).
+"$advpr" run "$work/adaptive-copy.yaml" output="$work/adaptive-sweep" "${common[@]}" --db="$db" \
+  -m methods.temporal.detector.params.drift_allowance=0.1,0.15 methods.temporal.detector.params.tolerance=3,5 \
+  > /dev/null 2>&1 || fail "adaptive sweep"
 
 # The page never replaces the database or a file it did not write (issue 41, item 1); it replaces its own.
 size=$(stat -c %s "$db")
@@ -136,7 +140,18 @@ if [ -z "$browser" ]; then echo "chromium is absent: the page is not loaded in a
 flags=(--headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1400,1800)
 timeout 120 "$browser" "${flags[@]}" --enable-logging=stderr --dump-dom "file://$work/page/comparison.html" > "$work/dom.html" 2> "$work/console.txt"
 check=$(grep -o 'selfcheck: [^<]*' "$work/dom.html" | tail -1)
-[[ "$check" == "selfcheck: errors=0 images=0 broken=0 rows="* ]] || { echo "$check"; fail "the page reports errors or broken images"; }
+[[ "$check" == "selfcheck: errors=0 images=0 broken=0 wide=0 rows="* ]] || { echo "$check"; fail "the page reports errors, broken images or a table wider than 1400 px"; }
+# The loop table keeps each run's and each sweep point's rows together (issue 42, finding 4).
+python3 - "$work/dom.html" <<'PY' || fail "the loop table mixes runs and sweep points"
+import re, sys
+dom = open(sys.argv[1]).read()
+body = dom[dom.index('id="loop"'):]
+body = body[:body.index("</table>")]
+keys = [(m.group(1), m.group(2)) for m in re.finditer(r'<tr[^>]*data-run="([^"]*)"[^>]*data-point="([^"]*)"', body)]
+blocks = [k for i, k in enumerate(keys) if i == 0 or keys[i - 1] != k]
+assert len(keys) > 10 and len(blocks) == len(set(blocks)), blocks
+assert any("drift_allowance=0.15,methods.temporal" in p for _, p in keys), "the long sweep point is on the page"
+PY
 rows=${check##*rows=}; [ "${rows%% *}" -gt 20 ] || fail "the page shows only $rows rows"
 if grep -E "CONSOLE.*(Uncaught|Error)" "$work/console.txt"; then fail "console errors"; fi
 timeout 120 "$browser" "${flags[@]}" --screenshot="$work/comparison.png" "file://$work/page/comparison.html" > /dev/null 2>&1

@@ -25,7 +25,9 @@ h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 2em; } h3 { font-siz
 .scroll { overflow-x: auto; max-width: 100%; }
 table { border-collapse: collapse; font-size: 0.85em; }
 th, td { border: 1px solid #ccc; padding: 3px 7px; text-align: right; white-space: nowrap; }
-th { background: #f0f0f0; } td.text { text-align: left; }
+th { background: #f0f0f0; white-space: normal; max-width: 6em; vertical-align: bottom; } td.text { text-align: left; }
+td.wrap { white-space: normal; min-width: 12em; max-width: 18em; }
+td.point { white-space: normal; overflow-wrap: anywhere; max-width: 12em; color: #555; font-size: 0.9em; }
 tr.best td { background: #e8f4e8; }
 .filters { margin: 0.5em 0; } .filters label { margin-right: 1em; }
 .note { color: #555; font-size: 0.85em; max-width: 60em; }
@@ -53,9 +55,15 @@ window.addEventListener('load', function () {
   });
   var images = document.querySelectorAll('img'), broken = 0;
   images.forEach(function (i) { if (!i.complete || i.naturalWidth === 0) broken++; });
+  // Tables whose right edge lies past the window: a column a reader would have to scroll to.
+  var wide = 0;
+  document.querySelectorAll('table').forEach(function (t) {
+    if (t.getBoundingClientRect().left + t.scrollWidth > window.innerWidth) wide++;
+  });
   document.getElementById('selfcheck').textContent =
       'selfcheck: errors=' + pageErrors.length + ' images=' + images.length + ' broken=' + broken +
-      ' rows=' + document.querySelectorAll('tbody tr').length + (pageErrors.length ? ' ' + pageErrors.join('; ') : '');
+      ' wide=' + wide + ' rows=' + document.querySelectorAll('tbody tr').length +
+      (pageErrors.length ? ' ' + pageErrors.join('; ') : '');
 });
 """
 
@@ -179,33 +187,37 @@ def loop_leaderboard(db, runs, out_dir):
         mean, half = interval(values)
         r = rates.get((run_id, descriptor, method), {})
         simulated = bool(r.get("simulated"))
-        link = f'<td class="text"><a href="{report_link(run, out_dir)}">{html.escape(run["name"])}</a></td>'
-        cells = ([text_cell(run["dataset"]), link, text_cell(descriptor),
-                  text_cell(method + (" (sim.)" if simulated else "")),
+        link = f'<td class="text wrap"><a href="{report_link(run, out_dir)}">{html.escape(run["name"])}</a></td>'
+        point = run["sweep_point"] or ""
+        cells = ([text_cell(run["dataset"]), link, f'<td class="text point">{html.escape(point or "–")}</td>',
+                  text_cell(descriptor), text_cell(method + (" (sim.)" if simulated else "")),
                   f"<td>{number(mean, 2)} ± {number(half, 2)}</td>", f"<td>{len(values)}</td>"] +
-                 [f"<td>{number(r.get(k))}</td>" for k in LOOP_RATES] + [text_cell(run["sweep_point"] or "")])
+                 [f"<td>{number(r.get(k))}</td>" for k in LOOP_RATES])
         rows.append((mean if mean is not None else math.inf, cells,
                      {"dataset": run["dataset"], "descriptor": descriptor, "method": method, "run": run["name"],
-                      "simulated": simulated}))
-    rows.sort(key=lambda r: (r[2]["dataset"], r[2]["run"], r[2]["descriptor"], r[0]))
-    # The best *real* method: a simulated detector reads the ground truth, so it is no candidate.
+                      "point": point or "–", "simulated": simulated, "order": run_id}))
+    # A study's rows together: its run (manifest), then each sweep point's descriptors with their methods by error.
+    rows.sort(key=lambda r: (r[2]["dataset"], r[2]["run"], r[2]["order"], r[2]["descriptor"], r[0]))
+    # The best *real* method of each run and descriptor: a simulated detector reads the ground truth, so it is no candidate.
     best = {}
     for mean, _, a in rows:
         if a["simulated"]:
             continue
-        key = (a["dataset"], a["run"], a["descriptor"])
+        key = (a["dataset"], a["order"], a["descriptor"])
         best[key] = min(best.get(key, math.inf), mean)
     unit = {r["dataset"]: r["unit"] for r in runs.values()}
     note = ", ".join(f"{d}: {u}" for d, u in sorted(unit.items()) if d)
     return (f'<p class="note">Mean along-track error (units: {html.escape(note)}) with a 95% interval over trials '
             '(normal approximation), and each detector\'s rates in the loop split by what they flag; '
-            '(sim.) marks a simulated detector, which reads the ground truth; the best real method of each run and '
-            'descriptor is shaded.</p>' +
-            table("loop", ["data set", "run", "descriptor", "method", "mean error ± 95%", "trials"] +
-                  [LOOP_RATE_HEADINGS[k] for k in LOOP_RATES] + ["sweep point"],
-                  [(cells, a, "best" if not a["simulated"] and mean == best.get((a["dataset"], a["run"], a["descriptor"]))
+            '(sim.) marks a simulated detector, which reads the ground truth. Rows are grouped by run and sweep '
+            'point (each point of a sweep is a run of its own); the best real method of each run and descriptor is '
+            'shaded.</p>' +
+            table("loop", ["data set", "run", "sweep point", "descriptor", "method", "mean error ± 95%", "trials"] +
+                  [LOOP_RATE_HEADINGS[k] for k in LOOP_RATES],
+                  [(cells, {k: v for k, v in a.items() if k != "order"},
+                    "best" if not a["simulated"] and mean == best.get((a["dataset"], a["order"], a["descriptor"]))
                     else "") for mean, cells, a in rows],
-                  ["dataset", "descriptor", "method", "run"]))
+                  ["dataset", "run", "point", "descriptor", "method"]))
 
 
 def attackers_of(run):
