@@ -169,6 +169,9 @@ if(ADVPR_HAVE_PYTHON)
   add_test(NAME python_plugins
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_plugins.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR}
             ${PROJECT_BINARY_DIR}/lib/advpr/python)
+  add_test(NAME python_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_package.sh ${PROJECT_SOURCE_DIR}
+                                       ${PROJECT_BINARY_DIR})
+  set_tests_properties(python_package PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 add_test(NAME db_report
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/db_report.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})

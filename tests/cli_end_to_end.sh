@@ -13,6 +13,20 @@ grep -q "Table II layout" "$work/out_a"
 grep -qx "$work/a" "$work/out_a"
 if grep -q "Table II layout" "$work/log_a"; then echo "the tables went to stderr"; exit 1; fi
 grep -q "results in $work/a" "$work/log_a"
+# Progress in a log: plain lines (no carriage returns); on a terminal (a pseudo-terminal
+# from util-linux's script): each stage one line redrawn in place (issue 42, finding 6).
+if grep -q $'\r' "$work/log_a"; then echo "progress in a log redraws lines"; exit 1; fi
+if command -v script >/dev/null; then
+  script -qec "'$advpr' run '$src/experiments/default.yaml' ${args[*]} output='$work/tty' 2>&1 >/dev/null" /dev/null \
+    > "$work/log_tty" < /dev/null
+  grep -q $'\r\033\[K  paradigm' "$work/log_tty" || { cat -v "$work/log_tty" | head; echo "no progress line redrawn"; exit 1; }
+  shown=$(tr '\r' '\n' < "$work/log_tty" | grep -c "^.*paradigm [0-9]*/8" || true)
+  lines=$(grep -c "" "$work/log_tty")
+  [ "$lines" -lt 30 ] || { echo "$lines lines on a terminal: progress is not redrawn in place"; exit 1; }
+  [ "$shown" -ge 2 ] || { echo "the redrawn line showed no progress ($shown)"; exit 1; }
+else
+  echo "note: no script(1) (util-linux): the terminal's progress line is not checked"
+fi
 for f in trials.csv summary.csv lov_curve.csv table2.md table2.csv results.json record.json manifest.resolved.yaml; do
   test -s "$work/a/$f" || { echo "missing $f"; exit 1; }
 done

@@ -1,5 +1,16 @@
 """The kernel's commands for Python: run, validate, plugins (advpr._advpr)."""
+from __future__ import annotations
+
 import os
+from typing import TYPE_CHECKING, Any, Dict, List, Sequence, Union
+
+if TYPE_CHECKING:  # for annotations only: pandas stays optional
+    import pandas
+
+    from ._advpr import LivePipeline, PluginInfo
+
+PathLike = Union[str, "os.PathLike[str]"]
+Overrides = Union[str, Sequence[str]]
 
 from .results import load_runs
 
@@ -37,24 +48,24 @@ def _call(fn, *args):
 class Results:
     """The output folders of a run (one per sweep point) and their tables."""
 
-    def __init__(self, folders):
+    def __init__(self, folders: Sequence[PathLike]) -> None:
         self.folders = [os.fspath(f) for f in folders]
 
     @property
-    def folder(self):
+    def folder(self) -> str:
         return self.folders[0] if len(self.folders) == 1 else os.path.commonpath(self.folders)
 
-    def table(self, name="summary", as_rows=False):
+    def table(self, name: str = "summary", as_rows: bool = False) -> "pandas.DataFrame | List[Dict[str, Any]]":
         return load_runs(self.folders, name, as_rows)
 
     summary = property(lambda self: self.table("summary"), doc="summary.csv of every run: a DataFrame")
     trials = property(lambda self: self.table("trials"), doc="trials.csv of every run: one row per trial x metric")
     evaluation = property(lambda self: self.table("evaluation"), doc="detector_evaluation.csv of every run")
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"advpr.Results({self.folder!r}, runs={len(self.folders)})"
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         """In Jupyter: where the results are and each method's mean error per descriptor (and sweep point)."""
         import html
         head = f"<p><b>advpr.Results</b> {html.escape(self.folder)}: {len(self.folders)} run(s)</p>"
@@ -70,19 +81,20 @@ class Results:
             return head + f"<p>{html.escape(str(e))}</p>"
 
 
-def run(manifest, overrides=(), *, force=False, multirun=False, progress=True, **keywords):
+def run(manifest: PathLike, overrides: Overrides = (), *, force: bool = False, multirun: bool = False,
+        progress: bool = True, **keywords: Any) -> Results:
     """Runs a manifest as `advpr run` does; `keywords` are overrides (trials=5,
     **{"scenario.zones": 4}). Returns its Results. Progress goes to stderr."""
     folders = _call(lambda k: k.run, os.fspath(manifest), _overrides(overrides, keywords), force, multirun, progress)
     return Results(folders)
 
 
-def validate(manifest, overrides=(), *, multirun=False, **keywords):
+def validate(manifest: PathLike, overrides: Overrides = (), *, multirun: bool = False, **keywords: Any) -> int:
     """Checks a manifest, its plugins, parameters and data; returns the number of runs it makes."""
     return _call(lambda k: k.validate, os.fspath(manifest), _overrides(overrides, keywords), multirun)
 
 
-def plugins(kind=None, plugin_path=()):
+def plugins(kind: "str | None" = None, plugin_path: Sequence[PathLike] = ()) -> "pandas.DataFrame | List[PluginInfo]":
     """Every plugin on the plugin path (and `plugin_path`), as a DataFrame when
     pandas is there (else a list of dicts): kind, name, summary, library, params."""
     found = _call(lambda k: k.plugins, [os.fspath(p) for p in plugin_path])
@@ -95,7 +107,8 @@ def plugins(kind=None, plugin_path=()):
     return pandas.DataFrame(found, columns=["kind", "name", "summary", "library", "params"])
 
 
-def live(manifest, overrides=(), *, descriptor="", method="", **keywords):
+def live(manifest: PathLike, overrides: Overrides = (), *, descriptor: str = "", method: str = "",
+         **keywords: Any) -> "LivePipeline":
     """The live pipeline of one descriptor and one method of a paradigm manifest
     (docs/python.md, "Live pipeline"): pipeline.step(image, odometry) -> dict
     with reference, position, estimate, flagged, score, state, latency_ms, for

@@ -21,17 +21,22 @@ copy (numpy.array(view)) of what you need later. Randomness comes from
 `seed` (numpy.random.default_rng(seed)), never from global state, so runs are
 reproducible for any thread count.
 """
+from __future__ import annotations
+
 import importlib.util
+from typing import Any, Callable, Dict, Iterable, Optional, Sequence, TypeVar
 import math
 import os
 import sys
 import traceback
 
+C = TypeVar("C", bound=type)  # the decorated class, returned as it is
 KINDS = ("detector", "attack", "defence", "matcher", "navigator")
 _registered = []  # filled while a plugin file is imported
 
 
-def param(name, default, *, min=None, max=None, choices=(), doc="", path=False):
+def param(name: str, default: "bool | int | float | str", *, min: Optional[float] = None,
+          max: Optional[float] = None, choices: Iterable[str] = (), doc: str = "", path: bool = False) -> Dict[str, Any]:
     """A parameter: its type is the default's (bool, int, float or str)."""
     if isinstance(default, bool):
         kind = "bool"
@@ -72,7 +77,7 @@ def _register(kind, name, summary, params, extra):
     return wrap
 
 
-def detector(name, *, summary="", params=()):
+def detector(name: str, *, summary: str = "", params: Sequence[Dict[str, Any]] = ()) -> Callable[[C], C]:
     """A detector: detect(step) -> (flagged, score); optional fit(setup), reset().
 
     Class attributes: needs_distances (True), needs_images (False),
@@ -80,7 +85,7 @@ def detector(name, *, summary="", params=()):
     return _register("detector", name, summary, params, {})
 
 
-def attack(name, *, space, summary="", params=()):
+def attack(name: str, *, space: str, summary: str = "", params: Sequence[Dict[str, Any]] = ()) -> Callable[[C], C]:
     """An attack: space "feature" (attack_features(q, ctx) -> locations, q written
     in place) or "image" (attack_image(image, ctx) -> pixel indices row*cols+col,
     image written in place). Class attribute uses_ground_truth (False)."""
@@ -89,7 +94,8 @@ def attack(name, *, space, summary="", params=()):
     return _register("attack", name, summary, params, {"space": space})
 
 
-def defence(name, *, space, applies_to_reference, random=False, summary="", params=()):
+def defence(name: str, *, space: str, applies_to_reference: bool, random: bool = False, summary: str = "",
+            params: Sequence[Dict[str, Any]] = ()) -> Callable[[C], C]:
     """A defence: space "feature" (transform_features(row, seed) in place; optional
     fit(reference)) or "image" (transform_image(image, seed) -> new image of the
     same shape and dtype)."""
@@ -99,13 +105,13 @@ def defence(name, *, space, applies_to_reference, random=False, summary="", para
                      {"space": space, "applies_to_reference": bool(applies_to_reference), "random": bool(random)})
 
 
-def matcher(name, *, summary="", params=()):
+def matcher(name: str, *, summary: str = "", params: Sequence[Dict[str, Any]] = ()) -> Callable[[C], C]:
     """A place matcher: observe(obs) -> (reference, score, second_score); optional
     fit(setup), reset(). Class attribute needs_distances (True)."""
     return _register("matcher", name, summary, params, {})
 
 
-def navigator(name, *, summary="", params=()):
+def navigator(name: str, *, summary: str = "", params: Sequence[Dict[str, Any]] = ()) -> Callable[[C], C]:
     """A navigator: reset(setup), decide(obs) -> state index."""
     return _register("navigator", name, summary, params, {})
 

@@ -22,17 +22,23 @@ manifest's: a pivot keeps the paper's column order, not the alphabet's), and
 
     advpr.wide(advpr.load("results/table2-corridor"))[["descriptor", "method", "mean_error", "attacked_share"]]
 """
+from __future__ import annotations
+
 import csv
+from typing import TYPE_CHECKING, Any, Dict, List, Sequence
 import json
 import os
 import re
+
+if TYPE_CHECKING:  # for annotations only: pandas stays optional
+    import pandas
 
 TABLES = {"summary": "summary.csv", "trials": "trials.csv", "evaluation": "detector_evaluation.csv"}
 # A sweep point is written "key=value,key2=value2"; a value may hold commas (a list), a key never does.
 _NEXT_KEY = re.compile(r",(?=[A-Za-z_][\w.\-]*=)")
 
 
-def sweep_values(label):
+def sweep_values(label: str) -> Dict[str, str]:
     """{'scenario.zones': '4', 'methods.aad.detector.params.tp': '0.9'} from a run's sweep_point."""
     if not label:
         return {}
@@ -114,7 +120,7 @@ def _frame(rows, sweep_keys):
     return frame
 
 
-def wide(frame):
+def wide(frame: "pandas.DataFrame") -> "pandas.DataFrame":
     """A long table from load() as one row per everything-but-the-metric and one column per metric
     (rows keep their order; a pooled share, NaN, stays a row of its own)."""
     index = [c for c in frame.columns if c not in ("metric", "value")]
@@ -124,12 +130,14 @@ def wide(frame):
     return out
 
 
-def load(folder, table="summary", as_rows=False):
+def load(folder: "str | os.PathLike[str]", table: str = "summary",
+         as_rows: bool = False) -> "pandas.DataFrame | List[Dict[str, Any]]":
     """The runs under `folder` as one long table (see the module's help)."""
     return load_runs(_runs(folder), table, as_rows)
 
 
-def load_runs(runs, table="summary", as_rows=False):
+def load_runs(runs: Sequence["str | os.PathLike[str]"], table: str = "summary",
+              as_rows: bool = False) -> "pandas.DataFrame | List[Dict[str, Any]]":
     """The given run folders (each holding record.json) as one long table."""
     if table not in TABLES:
         raise ValueError(f"table must be one of {', '.join(TABLES)}, not {table!r}")
