@@ -42,6 +42,14 @@ frame, name, reference, reference_name, position (the VPR estimate),
 distance, estimate (the robot's position after the detector; null when
 excluded), flagged, score, state, latency_ms.
 
+The estimate is the VPR position when the detector accepts it. A flagged
+frame follows scenario.rejected_estimate: dead_reckoning moves the last
+accepted fix on by the odometry; before any fix (scenario.start: unknown)
+that is the middle of the route still ahead of the distance driven, and
+with start known, the start plus it. hold_last keeps the last fix (the
+route's middle before one); accept takes the VPR position anyway; exclude
+writes null.
+
   --input VIDEO     a video file (OpenCV VideoCapture: avi, mp4, mkv, ...)
   --input N         camera N (where the machine has one)
   --input FOLDER    the images of a folder (jpg, png, ppm, bmp), in name order

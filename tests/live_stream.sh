@@ -13,6 +13,8 @@ work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 export ADVPR_PLUGIN_INDEX="$work/index" ADVPR_ROUTE="$work/route"
 fail() { echo "FAIL: $*"; exit 1; }
 "$advpr" generate-route "$work/route" frames=90 > /dev/null
+# --help says what the estimate is before the robot's first fix (issue 42, finding 8).
+"$advpr" stream --help | tr '\n' ' ' | grep -q "before any fix (scenario.start: unknown)" || fail "stream --help: the estimate before a fix"
 common=(cache_dir="$work/cache" --descriptor hog-64x48)
 # A real detector in the live manifest: temporal consistency with the probing navigator.
 methods='methods=[{name: temporal, detector: {plugin: temporal_consistency, params: {tolerance: 3}}, navigator: {plugin: probing, params: {threshold: 2, probe_length: 3}}}]'

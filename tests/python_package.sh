@@ -55,4 +55,41 @@ wheel=$(ls "$work"/dist/advpr-"$version"-cp3*-linux_*.whl) || fail "no platform 
 $py -m venv --system-site-packages "$work/venv2"
 "$work/venv2/bin/pip" install -q "$wheel" > "$work/pip2.log" 2>&1 || { cat "$work/pip2.log"; fail "pip install of the wheel"; }
 check "$work/venv2"
-echo "python package: pip install and a wheel, offline: ok ($(basename "$wheel"))"
+# A Python user's first hour as docs/python.md writes it: the installed package runs a manifest with
+# the detector the guide shows (its code taken from the guide), which passes check-plugin and
+# goes into the results database beside the built-in ones.
+mkdir -p "$work/first-hour/plugins-in-python"
+$py - "$src/docs/python.md" "$work/first-hour/plugins-in-python/threshold.py" <<'PY'
+import re, sys
+guide = open(sys.argv[1]).read()
+section = guide[guide.index("## Writing a Python plugin"):]
+code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+assert "@advpr.detector(\"py_threshold\"" in code, code
+open(sys.argv[2], "w").write(code)
+PY
+"$build/bin/advpr" check-plugin "$work/first-hour/plugins-in-python/threshold.py" > "$work/check.txt" 2>&1 \
+  || { cat "$work/check.txt"; fail "check-plugin of the guide's detector"; }
+cat > "$work/first-hour/mine.yaml" <<YAML
+name: mine
+base: [$src/experiments/default.yaml]
+trials: 3
+ablation: {with_paradigm: false}
+plugin_path: [plugins-in-python]
+methods:
+  - {name: baseline, navigator: {plugin: fixed, params: {state: fast}}}
+  - {name: threshold, detector: {plugin: py_threshold, params: {threshold: 0.3}}, navigator: {plugin: probing}}
+YAML
+(cd "$work/first-hour" && ADVPR_ROUTE="$work/route" "$work/venv2/bin/python" - <<'PY') || fail "the first hour in Python"
+import advpr
+r = advpr.run("mine.yaml", output="results/mine", progress=False)
+w = advpr.wide(r.summary)
+assert list(w["method"].cat.categories) == ["baseline", "threshold"], w["method"]
+assert (w[w.method == "threshold"]["detector_tpr"].notna()).all()
+PY
+"$build/bin/advpr" db add "$work/first-hour/results/mine" --db "$work/first-hour/results.sqlite" > /dev/null 2>&1 \
+  || fail "db add of the Python user's run"
+"$build/bin/advpr" db query summary method=threshold metric=mean_error --db "$work/first-hour/results.sqlite" \
+  | grep -q "threshold" || fail "the Python detector is not in the database"
+"$build/bin/advpr" db report "$work/first-hour/comparison.html" --db "$work/first-hour/results.sqlite" > /dev/null \
+  && grep -q ">threshold<" "$work/first-hour/comparison.html" || fail "the comparison page has no Python detector"
+echo "python package: pip install and a wheel, offline, and the first hour: ok ($(basename "$wheel"))"
