@@ -32,6 +32,7 @@ class KernelSignals {
     advpr::installInterruptHandlers();
   }
   ~KernelSignals() {
+    advpr::releaseInterruptHandlers();
     advpr::clearInterrupt();  // handled: raised as KeyboardInterrupt
     sigaction(SIGINT, &int_, nullptr);
     sigaction(SIGTERM, &term_, nullptr);

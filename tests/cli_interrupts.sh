@@ -23,6 +23,62 @@ for sig in INT TERM; do
     [ ! -e "$out/$f" ] || { echo "SIG$sig left $f behind"; exit 1; }
   done
 done
+# A plugin that never returns, and that set SIGTERM aside for itself, cannot keep advpr alive (issue 41,
+# finding 4): advpr's handler is put back, and the first SIGTERM ends the run once it has waited the
+# grace period for a safe point -- no second signal needed.
+if ls "$(dirname "$advpr")/../lib/advpr/plugins/"*_py.so >/dev/null 2>&1; then
+  mkdir -p "$work/stuck"
+  cat > "$work/stuck/stuck.py" <<PY
+import ctypes, time
+import advpr
+ctypes.CDLL(None).signal(15, ctypes.c_void_p(1))  # SIGTERM -> SIG_IGN: a plugin that keeps it for itself
+@advpr.detector("py_stuck", summary="sleeps in detect")
+class Stuck:
+    needs_distances = False
+    def detect(self, step):
+        open("$work/stuck/in-detect", "w").close()
+        time.sleep(3600)
+        return False, 0.0
+PY
+  cat > "$work/stuck.yaml" <<YAML
+name: stuck
+base: [$src/experiments/default.yaml]
+trials: 2
+ablation: {with_paradigm: false}
+plugin_path: [stuck]
+methods: [{name: stuck, detector: {plugin: py_stuck}, navigator: {plugin: probing}}]
+YAML
+  ADVPR_STOP_GRACE_S=2 "$advpr" run "$work/stuck.yaml" "${args[@]}" "output=$work/run-stuck" >/dev/null 2>"$work/err-stuck" &
+  pid=$!
+  for _ in $(seq 1 600); do [ -e "$work/stuck/in-detect" ] && break; sleep 0.1; done
+  [ -e "$work/stuck/in-detect" ] || { cat "$work/err-stuck"; echo "the stuck detector was never called"; exit 1; }
+  sleep 0.5
+  kill -TERM "$pid"
+  start=$(date +%s)
+  (sleep 30; kill -KILL "$pid") >/dev/null 2>&1 & killer=$!  # a failure here is a process that never stops
+  set +e; wait "$pid"; status=$?; set -e
+  kill "$killer" 2>/dev/null || true
+  took=$(( $(date +%s) - start ))
+  [ "$status" -eq 143 ] || { echo "stuck plugin: exit $status, expected 143"; cat "$work/err-stuck"; exit 1; }
+  [ "$took" -le 6 ] || { echo "stuck plugin: advpr took $took s to stop after SIGTERM (grace 2 s)"; exit 1; }
+  grep -q "a plugin replaced advpr's SIGINT/SIGTERM handler" "$work/err-stuck"
+  grep -q "did not reach a safe point within the grace period" "$work/err-stuck"
+else
+  echo "note: advpr built without Python plugins: the stuck-plugin check is skipped"
+fi
+
+# advpr stream blocked opening a FIFO no one writes: the first SIGTERM ends it after the grace period.
+mkfifo "$work/camera.fifo"
+ADVPR_STOP_GRACE_S=1 "$advpr" stream "$src/experiments/default.yaml" --input "$work/camera.fifo" "cache_dir=$work/cache" \
+  >/dev/null 2>"$work/err-fifo" &
+pid=$!
+sleep 3
+kill -TERM "$pid"
+(sleep 30; kill -KILL "$pid") >/dev/null 2>&1 & killer=$!
+set +e; wait "$pid"; status=$?; set -e
+kill "$killer" 2>/dev/null || true
+[ "$status" -eq 143 ] || { echo "stream on a FIFO: exit $status, expected 143"; cat "$work/err-fifo"; exit 1; }
+
 # A report interrupted (the renderer exits 130): the run's results are complete,
 # the command says so and exits non-zero, and the next run rebuilds the report.
 printf '#!/bin/sh\nexit 130\n' >"$work/interrupted-python"; chmod +x "$work/interrupted-python"
