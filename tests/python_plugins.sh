@@ -212,4 +212,54 @@ ADVPR_PLUGIN_PATH="$src/tests/fixtures/python" "$advpr" stream "$src/experiments
 grep -q "noise from a plugin" "$work/noisy.log" || fail "the plugin's print() is not in the log"
 python3 -c "import json, sys; rows = [json.loads(l) for l in open(sys.argv[1])]; assert len(rows) == 5, len(rows)" \
   "$work/noisy.jsonl" || { head -3 "$work/noisy.jsonl"; fail "a plugin's print() reached the JSON lines"; }
+# Each plugin folder is its own namespace, its helpers part of the inputs, and a plugin cannot end or fork
+# advpr (issue 41, finding 5): two folders with a _common.py each get their own; editing a helper makes a
+# finished run stale; os._exit() fails the run by name; a child a plugin forks ends when it returns to advpr.
+for side in flags:True quiet:False; do
+  folder=${side%%:*}; flag=${side#*:}
+  mkdir -p "$work/ns-$folder"
+  printf 'FLAG = %s\n' "$flag" > "$work/ns-$folder/_common.py"
+  cat > "$work/ns-$folder/ns_$folder.py" <<PY
+import os
+import advpr
+from _common import FLAG
+
+@advpr.detector("py_ns_$folder", params=[advpr.param("mode", "plain", choices=["plain", "exit", "fork"])])
+class Namespaced:
+    needs_distances = False
+    def __init__(self, mode):
+        self.mode = mode
+    def detect(self, step):
+        if self.mode == "exit":
+            os._exit(0)
+        if self.mode == "fork" and step.step == 2:
+            os.fork()  # parent and child both return
+        return FLAG, float(FLAG)
+PY
+done
+ns_run() {  # ns_run OUTPUT [MODE]: both folders' detectors in one run
+  "$advpr" run "$src/experiments/default.yaml" trials=2 report=false "cache_dir=$work/cache" "output=$1" \
+    ablation.with_paradigm=false "plugin_path=[$work/ns-flags, $work/ns-quiet]" \
+    "methods=[{name: flags, detector: {plugin: py_ns_flags, params: {mode: ${2:-plain}}}, navigator: {plugin: probing}},
+              {name: quiet, detector: {plugin: py_ns_quiet}, navigator: {plugin: probing}}]"
+}
+ns_run "$work/ns" > /dev/null 2> "$work/ns.txt" || { tail -5 "$work/ns.txt"; fail "two plugin folders with a _common.py each"; }
+python3 - "$work/ns/summary.csv" <<'PY' || fail "a plugin folder imported another folder's _common.py"
+import csv, sys
+fpr = {r["method"]: float(r["value"]) for r in csv.DictReader(open(sys.argv[1])) if r["metric"] == "detector_fpr"}
+assert fpr["flags"] == 1.0 and fpr["quiet"] == 0.0, fpr
+PY
+printf 'FLAG = False\n' > "$work/ns-flags/_common.py"
+ns_run "$work/ns" > /dev/null 2> "$work/ns-again.txt" || fail "the run after editing a helper"
+grep -q "re-running $work/ns: its data or plugin files changed" "$work/ns-again.txt" \
+  || { cat "$work/ns-again.txt"; fail "editing a helper module did not make the finished run stale"; }
+if ns_run "$work/ns-exit" exit > /dev/null 2> "$work/ns-exit.txt"; then fail "os._exit() in a plugin ended advpr with 0"; fi
+grep -q "a plugin may not end advpr" "$work/ns-exit.txt" || { tail -5 "$work/ns-exit.txt"; fail "os._exit(): no message"; }
+ns_run "$work/ns-fork" fork > /dev/null 2> "$work/ns-fork.txt" || { tail -5 "$work/ns-fork.txt"; fail "a forking plugin"; }
+sleep 1
+[ -z "$(pgrep -f -- "output=$work/ns-fork" || true)" ] || fail "a process the plugin forked is still running"
+[ ! -e "$work/ns-fork/parts" ] || fail "a forking plugin left part files behind"
+ns_run "$work/ns-plain" > /dev/null 2>&1
+cmp "$work/ns-fork/summary.csv" "$work/ns-plain/summary.csv" || fail "a forking plugin changed the results"
+
 echo "python plugins: ok"

@@ -2,12 +2,24 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 namespace advpr::python {
 
 namespace {
 py::object* context_type = nullptr;  // never released: the interpreter outlives every plugin
 py::object* step_type = nullptr;
 }  // namespace
+
+namespace {
+pid_t advpr_pid = 0;
+}  // namespace
+
+void rememberAdvprProcess() { advpr_pid = ::getpid(); }
+
+void endIfForkedChild() {
+  if (advpr_pid != 0 && ::getpid() != advpr_pid) ::_exit(0);
+}
 
 void cachePluginTypes() {
   if (context_type) return;

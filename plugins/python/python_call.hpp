@@ -62,8 +62,18 @@ std::string methodLocation(const PluginSource& source, const char* method);
 // without it every call from a kernel thread made and destroyed one (~10 us).
 void keepThreadState();
 
+// The process advpr runs in, remembered when Python starts; a process a
+// plugin forks that comes back into advpr's code (it would go on with the
+// run and write its parts) ends there, silently, on leaving the call.
+void rememberAdvprProcess();
+void endIfForkedChild();
+struct ForkedChildEnds {
+  ~ForkedChildEnds() { endIfForkedChild(); }
+};
+
 template <typename F>
 auto withPython(const PluginSource& source, const char* method, F&& f) -> decltype(f()) {
+  const ForkedChildEnds child_ends;
   keepThreadState();
   py::gil_scoped_acquire gil;
   try {

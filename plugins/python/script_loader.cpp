@@ -46,9 +46,16 @@ void startPython() {
   static std::once_flag once;
   std::call_once(once, [] {
     pinLibraries();
+    rememberAdvprProcess();
     if (Py_IsInitialized()) return;  // advpr was imported from Python
     // No signal handlers: SIGINT stays advpr's (a run stops at a safe point).
     py::initialize_interpreter(false);
+    {
+      py::gil_scoped_acquire gil;
+      auto path = py::module_::import("sys").attr("path").cast<py::list>();
+      path.insert(0, packageFolder().string());
+      py::module_::import("advpr.plugin").attr("_guard_process")();  // advpr's own process: os._exit raises
+    }
     PyEval_SaveThread();  // every call takes the GIL from here on, from any thread
   });
   py::gil_scoped_acquire gil;

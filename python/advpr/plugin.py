@@ -29,6 +29,7 @@ import math
 import os
 import sys
 import traceback
+import zlib
 
 C = TypeVar("C", bound=type)  # the decorated class, returned as it is
 KINDS = ("detector", "attack", "defence", "matcher", "navigator")
@@ -143,14 +144,35 @@ class Context:
         return value
 
 
+_helpers = {}  # plugin folder -> {module name: module} of the helpers its files imported
+
+
+def _folder_of(module):
+    file = getattr(module, "__file__", None)
+    return os.path.dirname(os.path.abspath(file)) if file else None
+
+
 def _load(path):
-    """Imports one plugin file; returns what it registered."""
+    """Imports one plugin file; returns what it registered.
+
+    Each plugin folder is its own namespace: while a file loads, only its own
+    folder is searched for helpers (`import _common` finds this folder's
+    _common.py, never another plugin folder's), and the helpers other folders'
+    files imported are set aside, so two folders may each have a _common.py.
+    Import helpers at the top of the file: that is when the folder is set up."""
     path = os.path.abspath(path)
     folder = os.path.dirname(path)
-    if folder not in sys.path:  # its helpers (_common.py) import by name
-        sys.path.insert(0, folder)
     stem = os.path.splitext(os.path.basename(path))[0]
-    module_name = "advpr_plugin_" + "".join(c if c.isalnum() else "_" for c in stem)
+    tag = format(zlib.crc32(folder.encode()), "08x")  # one module per file, whichever folder it is in
+    module_name = "advpr_plugin_" + "".join(c if c.isalnum() else "_" for c in stem) + "_" + tag
+    others = [f for f in _helpers if f != folder]
+    for f in others:  # other folders' helpers out of the way
+        for name in _helpers[f]:
+            sys.modules.pop(name, None)
+    sys.modules.update(_helpers.get(folder, {}))
+    saved_path = list(sys.path)
+    sys.path[:] = [folder] + [p for p in sys.path if p != folder and p not in others]
+    before = set(sys.modules)
     spec = importlib.util.spec_from_file_location(module_name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[module_name] = module
@@ -161,9 +183,29 @@ def _load(path):
         del sys.modules[module_name]
         del _registered[start:]
         raise
+    finally:
+        sys.path[:] = [folder] + [p for p in saved_path if p != folder]
+    mine = _helpers.setdefault(folder, {})
+    for name in set(sys.modules) - before - {module_name}:
+        if _folder_of(sys.modules[name]) == folder:
+            mine[name] = sys.modules[name]
     found = _registered[start:]
     del _registered[start:]
     return [r for r in found if r["file"] == path] or found
+
+
+def _guard_process():
+    """In advpr's own interpreter: os._exit in a plugin raises instead of ending
+    advpr without a word (a process the plugin forked still ends with it)."""
+    pid = os.getpid()
+    real_exit = os._exit
+
+    def _exit(status):
+        if os.getpid() == pid:
+            raise SystemExit(f"os._exit({status}) was called in a plugin: a plugin may not end advpr "
+                             "(raise an exception to fail the run)")
+        real_exit(status)
+    os._exit = _exit
 
 
 def _where(exc, plugin_file, cls=None, method=None, tb=None):

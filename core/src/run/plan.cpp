@@ -48,9 +48,25 @@ std::string threatModels(const std::vector<PluginUse>& attacks, bool first) {
 // 5: units shared across a sweep's points (WorkUnit::shared, shared_owner).
 constexpr const char* kPlanFormat = "advpr-plan/5";
 
+// A plugin script's helper modules: the `_*.py` files beside it, which its
+// folder's plugins import (docs/python.md), in name order; none for a library.
+std::vector<fs::path> scriptHelpers(const fs::path& library) {
+  std::vector<fs::path> helpers;
+  std::error_code ec;
+  if (library.extension() != ".py") return helpers;
+  for (const auto& entry : fs::directory_iterator(library.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 3 && name[0] == '_' && entry.path().extension() == ".py" && entry.is_regular_file(ec))
+      helpers.push_back(entry.path());
+  }
+  std::sort(helpers.begin(), helpers.end());
+  return helpers;
+}
+
 // What a finished run depends on besides its resolved manifest: the bytes of
-// every data file, of every plugin library it loads and of every file a
-// plugin parameter names (models). A change to any of them re-runs it.
+// every data file, of every plugin library or script it loads (a script's
+// helper modules too) and of every file a plugin parameter names (models). A
+// change to any of them re-runs it.
 std::string inputsHash(const Registry& registry, const Manifest& m, const TraverseHashes& traverses) {
   Hasher h;
   // Each file's digest once: eight attacks share four libraries, seven methods a navigator's.
@@ -73,6 +89,7 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
     if (!plugin) return;  // reported when the run builds it
     std::error_code ec;
     if (fs::is_regular_file(plugin->library, ec)) h.add(digest(plugin->library));
+    for (const fs::path& helper : scriptHelpers(plugin->library)) h.add(helper.filename().string()).add(digest(helper));
     const Params params = resolvePluginParams(registry, kind, use);
     for (const auto& spec : plugin->info.params) {
       if (!spec.is_path) continue;
