@@ -44,6 +44,7 @@ add_library(advpr_api SHARED
   src/base/interrupt.cpp
   src/base/large_buffers.cpp
   src/base/parallel.cpp
+  src/base/signal_stack.cpp
   src/api/defence.cpp
   src/api/descriptor.cpp
   src/api/feature_io.cpp
@@ -90,6 +91,7 @@ add_library(advpr_core SHARED
   src/match/perturbed_batch.cpp
   src/plugin/call_guard.cpp
   src/plugin/elf_check.cpp
+  src/plugin/load_probe.cpp
   src/plugin/plugin_index.cpp
   src/conformance/adaptive_attack.cpp
   src/conformance/attack.cpp

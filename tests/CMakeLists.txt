@@ -39,6 +39,16 @@ target_link_libraries(fixture_registers_twice PRIVATE advpr::core)
 set_target_properties(fixture_registers_twice PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-registration OUTPUT_NAME registers_twice PREFIX "lib")
 
+# Libraries that crash while they load, each alone in its folder (it is left out, the others load).
+foreach(variant CRASH_SEGV CRASH_THROW ABI_AS_DATA)
+  string(TOLOWER ${variant} name)
+  add_library(fixture_load_${name} MODULE fixtures/crashing_load.cpp)
+  target_link_libraries(fixture_load_${name} PRIVATE advpr::core)
+  target_compile_definitions(fixture_load_${name} PRIVATE ${variant})
+  set_target_properties(fixture_load_${name} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/test-fixtures-crashing-load OUTPUT_NAME load_${name} PREFIX "lib")
+endforeach()
+
 # Attacks that return NaN, a location past the vector or a resized image (tests/plugin_outputs.sh).
 add_library(fixture_faulty_attacks MODULE fixtures/faulty_attacks.cpp)
 target_link_libraries(fixture_faulty_attacks PRIVATE advpr::core)
@@ -78,10 +88,12 @@ target_include_directories(advpr_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(advpr_tests PRIVATE
   ADVPR_FIXTURE_DIR="${FIXTURE_DIR}"
   ADVPR_REGISTRATION_FIXTURE_DIR="${PROJECT_BINARY_DIR}/lib/test-fixtures-registration"
+  ADVPR_CRASHING_LOAD_DIR="${PROJECT_BINARY_DIR}/lib/test-fixtures-crashing-load"
   ADVPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ADVPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_dependencies(advpr_tests advpr fixture_failing_descriptor fixture_faulty_detectors fixture_faulty_attacks
-  fixture_throwing_registration_int fixture_throwing_registration_std fixture_registers_twice)
+  fixture_throwing_registration_int fixture_throwing_registration_std fixture_registers_twice
+  fixture_load_crash_segv fixture_load_crash_throw fixture_load_abi_as_data)
 # Conformance instances are listed from the plugins on disk at discovery time:
 # every plugin is built first (a fresh build once missed attack_image_drift).
 get_property(plugin_targets GLOBAL PROPERTY ADVPR_PLUGIN_TARGETS)

@@ -262,4 +262,31 @@ sleep 1
 ns_run "$work/ns-plain" > /dev/null 2>&1
 cmp "$work/ns-fork/summary.csv" "$work/ns-plain/summary.csv" || fail "a forking plugin changed the results"
 
+# A Python plugin that overflows the C stack (recursion through C past a raised limit) is named, not a bare
+# SIGSEGV (issue 41, finding 3): the crash handler runs on an alternate signal stack.
+mkdir -p "$work/deep"
+cat > "$work/deep/deep.py" <<'PY'
+import sys
+import advpr
+
+@advpr.detector("py_deep", summary="overflows the C stack")
+class Deep:
+    needs_distances = False
+    def detect(self, step):
+        sys.setrecursionlimit(10**8)
+        x = []
+        for _ in range(10**6):
+            x = [x]
+        return len(repr(x)) > 0, 0.0
+PY
+set +e
+"$advpr" run "$src/experiments/default.yaml" trials=1 report=false "cache_dir=$work/cache" "output=$work/deep-out" \
+  ablation.with_paradigm=false "plugin_path=[$work/deep]" \
+  'methods=[{name: deep, detector: {plugin: py_deep}, navigator: {plugin: probing}}]' > /dev/null 2> "$work/deep.txt"
+status=$?
+set -e
+[ "$status" -eq 139 ] || { tail -3 "$work/deep.txt"; fail "a C stack overflow in a plugin: exit $status, not 139"; }
+grep -q "fatal signal SIGSEGV inside detector plugin 'py_deep' ($work/deep/deep.py) in detect()" "$work/deep.txt" \
+  || { tail -3 "$work/deep.txt"; fail "a C stack overflow in a Python plugin is not named"; }
+
 echo "python plugins: ok"

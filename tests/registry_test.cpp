@@ -1,4 +1,5 @@
 #include <advpr/attack.hpp>
+#include <advpr/detector.hpp>
 #include <advpr/error.hpp>
 
 #include "plugin/registry.hpp"
@@ -69,6 +70,29 @@ TEST(Registry, ALibraryRegisteringOneNameTwiceIsRefusedWithNothingAdded) {
   SUCCEED();
 }
 
+TEST(Registry, ALibraryThatCrashesWhileLoadingIsLeftOutByNameAndTheRestLoad) {
+  // A private index: the libraries are new to it, so each is first read in a child process.
+  const auto index = std::filesystem::temp_directory_path() / "crashing-load-index";
+  std::filesystem::remove_all(index);
+  setenv("ADVPR_PLUGIN_INDEX", index.c_str(), 1);
+  advpr::Registry registry;
+  testing::internal::CaptureStderr();
+  registry.loadDirectory(ADVPR_CRASHING_LOAD_DIR);
+  registry.loadDefault();
+  const std::string warnings = testing::internal::GetCapturedStderr();
+  unsetenv("ADVPR_PLUGIN_INDEX");
+  for (const char* expected :
+       {"libload_crash_segv.so crashed with SIGSEGV in its static constructors",
+        "libload_crash_throw.so threw 'a static constructor that throws' in its static constructors",
+        "libload_abi_as_data.so crashed with SIGSEGV in advpr_plugin_abi_version()"})
+    EXPECT_NE(warnings.find(expected), std::string::npos) << warnings;
+  EXPECT_NE(registry.find(advpr::PluginKind::Detector, "temporal_consistency"), nullptr) << "the healthy libraries load";
+  const auto message = errorOf([&] { registry.create<advpr::Detector>("abi_as_data", advpr::Params{}); });
+  EXPECT_NE(message.find("left out of the plugins, it may be in one of these"), std::string::npos) << message;
+  EXPECT_NE(message.find("libload_abi_as_data.so: crashed with SIGSEGV"), std::string::npos) << message;
+  std::filesystem::remove_all(index);
+}
+
 TEST(Registry, RefusesALibraryThatIsNotAPlugin) {
   advpr::Registry registry;
   const auto message = errorOf([&] { registry.loadLibrary(ADVPR_FIXTURE_DIR "/libnot_a_plugin.so"); });
@@ -94,9 +118,10 @@ TEST(Registry, IndexedLibrariesLoadOnlyWhenAPluginIsAskedFor) {
   fs::copy_file(ADVPR_FIXTURE_DIR "/libduplicate_a.so", tmp / "plugins" / "libduplicate_a.so");
   ::setenv("ADVPR_PLUGIN_INDEX", (tmp / "index").c_str(), 1);
   {
-    advpr::Registry first;  // not indexed yet: loaded, and indexed
+    advpr::Registry first;  // not indexed yet: read (and indexed) in a child process, deferred here
     first.loadDirectory(tmp / "plugins");
-    EXPECT_EQ(first.loadedLibraries(), 1u);
+    EXPECT_EQ(first.loadedLibraries(), 0u);
+    EXPECT_TRUE(std::filesystem::exists(tmp / "index")) << "the child indexed the library";
   }
   {
     advpr::Registry second;

@@ -1,6 +1,8 @@
 #include <advpr/interrupt.hpp>
 #include <advpr/parallel.hpp>
 
+#include "base/signal_stack.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <exception>
@@ -41,7 +43,11 @@ void parallelFor(int n, int threads, const std::function<void(int)>& work) {
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  for (int t = 1; t < threads; ++t)
+    pool.emplace_back([&] {
+      ensureSignalStack();  // a plugin that overflows this thread's stack is still named
+      worker();
+    });
   worker();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);

@@ -1,5 +1,7 @@
 #include "plugin/call_guard.hpp"
 
+#include "base/signal_stack.hpp"
+
 #include <fmt/format.h>
 
 #include <csignal>
@@ -88,9 +90,17 @@ PluginCallScope::PluginCallScope(const PluginCall& call) : previous_(current_cal
 PluginCallScope::~PluginCallScope() { current_call = previous_; }
 
 void installCrashHandlers() {
+  ensureSignalStack();  // the calling (main) thread's
   static std::once_flag once;
   std::call_once(once, [] {
-    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, onFatalSignal);
+    // On the thread's alternate stack (base/signal_stack.hpp): a stack overflow is reported too.
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) {
+      struct sigaction action {};
+      action.sa_handler = onFatalSignal;
+      sigemptyset(&action.sa_mask);
+      action.sa_flags = SA_ONSTACK;
+      sigaction(sig, &action, nullptr);
+    }
   });
 }
 

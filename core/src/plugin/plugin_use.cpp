@@ -16,9 +16,9 @@ Params resolveNow(const Registry& registry, PluginKind kind, const PluginUse& us
     std::vector<std::string> known;
     for (const auto* p : registry.list(kind)) known.push_back(p->info.name);
     fail("{}: no {} plugin named '{}' is loaded{} (known: {}); check the name or add its folder to "
-         "plugin_path / ADVPR_PLUGIN_PATH",
+         "plugin_path / ADVPR_PLUGIN_PATH{}",
          use.plugin_where.empty() ? use.where : use.plugin_where, toString(kind), use.plugin, didYouMean(use.plugin, known),
-         known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")));
+         known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")), registry.leftOutNote());
   }
   auto given = use.params;
   for (const auto& spec : plugin->info.params) {

@@ -3,6 +3,7 @@
 #include <advpr/hash.hpp>
 
 #include "plugin/elf_check.hpp"
+#include "plugin/load_probe.hpp"
 #include "plugin/plugin_index.hpp"
 #include "plugin/registry.hpp"
 
@@ -13,6 +14,7 @@
 #include <cstdlib>
 #include <map>
 #include <optional>
+#include <iostream>
 #include <set>
 #include <sstream>
 
@@ -36,6 +38,7 @@ struct Registry::Libraries {
   std::map<std::string, fs::path> script_loaders;
   std::map<std::string, boost::dll::shared_library> loader_handles;
   std::vector<fs::path> unloadable_scripts;  // scripts no loader on the path reads (for messages)
+  std::vector<std::string> left_out;         // "library: why", libraries that crashed when first read
 };
 
 Registry::Registry() : libraries_(std::make_unique<Libraries>()) {}
@@ -91,9 +94,19 @@ void Registry::loadLibrary(const fs::path& library) {
   if (isScript(canonical)) return loadScript(canonical);
 
   checkElfFile(canonical);  // before dlopen: mapping a truncated file can crash the loader
+  const auto stage = [&](const char* what) {
+    if (stage_) stage_(what);
+  };
   boost::dll::shared_library lib;
   boost::system::error_code load_error;
-  lib.load(canonical.string(), load_error, boost::dll::load_mode::rtld_lazy);
+  stage("its static constructors (while the loader mapped it)");
+  try {
+    lib.load(canonical.string(), load_error, boost::dll::load_mode::rtld_lazy);
+  } catch (const std::exception& e) {  // a static constructor threw through the loader
+    throw PluginCodeThrew(fmt::format("plugin library '{}' threw from its static constructors while it loaded: {}; "
+                                      "fix it or remove it from the plugin path", canonical.string(), e.what()),
+                          e.what());
+  }
   if (load_error)
     fail("cannot load plugin library '{}': {}. It may be truncated, not a shared library, or built for another "
          "platform: rebuild it against this advpr, or remove it from the plugin path",
@@ -102,12 +115,14 @@ void Registry::loadLibrary(const fs::path& library) {
     fail("'{}' is not an advpr plugin: it exports no {}()/{}(); define them with "
          "ADVPR_EXPORT_PLUGINS (see docs/writing-a-plugin.md)",
          canonical.string(), ADVPR_PLUGIN_SYMBOL_ABI, ADVPR_PLUGIN_SYMBOL_REGISTER);
+  stage(ADVPR_PLUGIN_SYMBOL_ABI "()");
   const int abi = lib.get<int()>(ADVPR_PLUGIN_SYMBOL_ABI)();
   if (abi != kAbiVersion)
     fail("plugin '{}' was built for advpr ABI version {}, this advpr has ABI version {}; rebuild "
          "the plugin against the installed advpr",
          canonical.string(), abi, kAbiVersion);
 
+  stage(ADVPR_PLUGIN_SYMBOL_REGISTER "()");
   auto& registerPlugins = lib.get<void(PluginRegistrar&)>(ADVPR_PLUGIN_SYMBOL_REGISTER);
   admit(canonical, "plugin library", [&](PluginRegistrar& registrar) { registerPlugins(registrar); });
   libraries_->handles.push_back(std::move(lib));
@@ -204,6 +219,33 @@ void Registry::deferOrLoad(const fs::path& library) {
   libraries_->known.insert(canonical);
 }
 
+// The libraries the index does not know are first read in child processes
+// (plugin/load_probe.hpp): each that crashes there is left out and named;
+// the others the children indexed, so deferOrLoad defers them.
+void Registry::probeNew(const std::vector<fs::path>& libs) {
+  std::vector<fs::path> fresh;
+  std::error_code ec;
+  for (const auto& lib : libs) {
+    const fs::path canonical = fs::canonical(lib, ec);
+    if (!ec && !libraries_->known.count(canonical) && !readIndex(canonical)) fresh.push_back(canonical);
+  }
+  if (fresh.empty()) return;
+  const auto crashes = crashesWhileLoading(fresh, [](const fs::path& library, const StageMark& mark) {
+    Registry probe;
+    probe.stage_ = mark;
+    probe.loadLibrary(library);
+    mark("its static destructors (while it was unloaded)");
+  });
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    if (crashes[i].empty()) continue;
+    libraries_->left_out.push_back(fmt::format("{}: {}", fresh[i].string(), crashes[i]));
+    libraries_->known.insert(fresh[i]);
+    std::cerr << fmt::format("advpr: warning: plugin library {} {}; it is left out of the plugins -- fix it or "
+                             "remove it from the plugin path\n",
+                             fresh[i].string(), crashes[i]);
+  }
+}
+
 void Registry::loadAllDeferred() const {
   while (!libraries_->deferred.empty()) {
     const fs::path library = libraries_->deferred.begin()->second;  // a copy: loading erases the entry
@@ -212,6 +254,11 @@ void Registry::loadAllDeferred() const {
 }
 
 std::size_t Registry::loadedLibraries() const { return libraries_->loaded.size(); }
+
+std::string Registry::leftOutNote() const {
+  if (libraries_->left_out.empty()) return "";
+  return fmt::format("; left out of the plugins, it may be in one of these: {}", fmt::join(libraries_->left_out, "; "));
+}
 
 void Registry::loadDirectory(const fs::path& dir) {
   std::error_code ec;
@@ -231,6 +278,7 @@ void Registry::loadDirectory(const fs::path& dir) {
   }
   std::sort(libs.begin(), libs.end());  // deterministic order, deterministic errors
   std::sort(scripts.begin(), scripts.end());
+  probeNew(libs);
   for (const auto& lib : libs) deferOrLoad(lib);
   for (const auto& script : scripts) {
     if (libraries_->script_loaders.count(script.extension().string()))
@@ -327,8 +375,9 @@ std::unique_ptr<PluginBase> Registry::createBase(PluginKind kind, const std::str
                             "for them (e.g. {}: build it with Python support, docs/python.md)",
                             libraries_->unloadable_scripts.size(), libraries_->unloadable_scripts.front().string());
     fail("no {} plugin named '{}' is loaded (known: {}); check the name, or add its directory "
-         "to ADVPR_PLUGIN_PATH{}",
-         toString(kind), name, known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")), scripts);
+         "to ADVPR_PLUGIN_PATH{}{}",
+         toString(kind), name, known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")), scripts,
+         leftOutNote());
   }
   return plugin->info.create(params);
 }

@@ -55,6 +55,9 @@ class Registry {
   std::vector<const LoadedPlugin*> from(const std::filesystem::path& library) const;
   // How many plugin libraries are loaded into the process (not deferred).
   std::size_t loadedLibraries() const;
+  // The libraries left out because they crashed when first read
+  // (plugin/load_probe.hpp), for the messages that cannot find a plugin: "" when none.
+  std::string leftOutNote() const;
 
   // Builds plugin `name` as `Interface`, from validated params; the kind is
   // the one the interface declares (Interface::kPluginKind), as ROS
@@ -78,6 +81,9 @@ class Registry {
   static bool isScriptName(const std::string& file_name);
   static bool isScript(const std::filesystem::path& file);
   void deferOrLoad(const std::filesystem::path& library);
+  void probeNew(const std::vector<std::filesystem::path>& libs);
+  // Called at each stage of loadLibrary (the load probe's child records where it died).
+  std::function<void(const char*)> stage_;
   void loadAllDeferred() const;
   struct Libraries;
   std::unique_ptr<Libraries> libraries_;  // kept loaded for the registry's lifetime
