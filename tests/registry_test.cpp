@@ -81,15 +81,18 @@ TEST(Registry, ALibraryThatCrashesWhileLoadingIsLeftOutByNameAndTheRestLoad) {
   registry.loadDefault();
   const std::string warnings = testing::internal::GetCapturedStderr();
   unsetenv("ADVPR_PLUGIN_INDEX");
+  // (Under AddressSanitizer the child's segfault is ASan's report and then SIGABRT: the signal's name varies.)
   for (const char* expected :
-       {"libload_crash_segv.so crashed with SIGSEGV in its static constructors",
-        "libload_crash_throw.so threw 'a static constructor that throws' in its static constructors",
-        "libload_abi_as_data.so crashed with SIGSEGV in advpr_plugin_abi_version()"})
+       {"libload_crash_segv.so crashed with SIG", "libload_crash_throw.so threw 'a static constructor that throws' in its static constructors",
+        "libload_abi_as_data.so crashed with SIG"})
     EXPECT_NE(warnings.find(expected), std::string::npos) << warnings;
+  EXPECT_NE(warnings.find("in its static constructors (while the loader mapped it) when advpr first read it"),
+            std::string::npos) << warnings;
+  EXPECT_NE(warnings.find("in advpr_plugin_abi_version() when advpr first read it"), std::string::npos) << warnings;
   EXPECT_NE(registry.find(advpr::PluginKind::Detector, "temporal_consistency"), nullptr) << "the healthy libraries load";
   const auto message = errorOf([&] { registry.create<advpr::Detector>("abi_as_data", advpr::Params{}); });
   EXPECT_NE(message.find("left out of the plugins, it may be in one of these"), std::string::npos) << message;
-  EXPECT_NE(message.find("libload_abi_as_data.so: crashed with SIGSEGV"), std::string::npos) << message;
+  EXPECT_NE(message.find("libload_abi_as_data.so: crashed with SIG"), std::string::npos) << message;
   std::filesystem::remove_all(index);
 }
 
