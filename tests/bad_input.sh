@@ -18,6 +18,12 @@ refused "needs a whole number from 0 to 1000000" "$advpr" generate-route "$work/
 refused "needs a whole number from 0 to 1000000" "$advpr" generate-route "$work/r" frames=-5
 refused "needs a whole number" "$advpr" generate-route "$work/r" seed=1x
 refused "synthetic route needs >= 2 frames" "$advpr" generate-route "$work/r" frames=1
+# A manifest that is a folder, a FIFO or a device is named as what it is (issue 41, finding 10: "does not exist").
+mkdir -p "$work/a-folder"; mkfifo "$work/a-fifo"
+refused "manifest '$work/a-folder' is a folder, not a file" "$advpr" run "$work/a-folder"
+refused "manifest '$work/a-fifo' is a FIFO, not a regular file" "$advpr" validate "$work/a-fifo"
+refused "manifest '/dev/zero' is a device, not a regular file" "$advpr" run /dev/zero
+refused "manifest '$work/no-such.yaml' does not exist" "$advpr" run "$work/no-such.yaml"
 # Output folders advpr must not own: the filesystem root and the home folder (issue 28: output=/ wrote results into /).
 "$advpr" generate-route "$work/route" frames=20 >/dev/null
 export ADVPR_ROUTE="$work/route"

@@ -32,6 +32,13 @@ for f in trials.csv summary.csv lov_curve.csv table2.md table2.csv results.json 
 done
 grep -q '"seed": 2025' "$work/a/record.json"
 grep -q '"complete": true' "$work/a/record.json"
+# The run's own cache folder inside its output folder is advpr's (issue 41, finding 10: it was refused on the
+# next run as "files advpr did not write").
+inside=(trials=2 report=false "output=$work/inside" "cache_dir=$work/inside/cache")
+"$advpr" run "$src/experiments/default.yaml" "${inside[@]}" >/dev/null 2>&1
+"$advpr" run "$src/experiments/default.yaml" "${inside[@]}" >/dev/null 2>"$work/log_inside" \
+  || { cat "$work/log_inside"; echo "a cache folder inside the output folder was refused"; exit 1; }
+grep -q "skipping finished run" "$work/log_inside"
 # Same seed, fresh folder (features from the cache): identical results.
 "$advpr" run "$src/experiments/default.yaml" "${args[@]}" "output=$work/b" 2>/dev/null >/dev/null
 for f in trials.csv summary.csv table2.md lov_curve.csv; do cmp "$work/a/$f" "$work/b/$f"; done

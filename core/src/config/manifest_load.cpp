@@ -4,6 +4,8 @@
 #include <advpr/interrupt.hpp>
 
 #include "config/manifest.hpp"
+
+#include "base/file_kind.hpp"
 #include "config/manifest_sections.hpp"
 #include "config/manifest_yaml.hpp"
 #include "config/yaml_reader.hpp"
@@ -244,7 +246,7 @@ void checkNesting(const std::string& text, const fs::path& file) {
 
 YAML::Node loadYamlFile(const fs::path& file, int depth) {
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) fail("manifest '{}' does not exist", file.string());
+  if (!fs::is_regular_file(file, ec)) fail("manifest '{}' {}", file.string(), notARegularFile(file));
   if (depth > 8) fail("{}: 'base' manifests nest more than 8 deep (a cycle?)", file.string());
   YAML::Node root;
   try {

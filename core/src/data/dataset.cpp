@@ -3,6 +3,7 @@
 #include <advpr/feature_io.hpp>
 #include <advpr/parallel.hpp>
 
+#include "base/file_kind.hpp"
 #include "base/strict_number.hpp"
 #include "data/dataset.hpp"
 
@@ -46,13 +47,9 @@ std::vector<fs::path> listImages(const fs::path& dir, const std::string& glob, c
   ::closedir(folder);
   if (!refused.empty()) {
     const fs::path bad = dir / refused;
-    const auto status = fs::symlink_status(bad, ec);
-    const char* what = fs::is_symlink(status) ? (fs::exists(bad, ec) ? "a link to something that is not a regular file"
-                                                                      : "a dangling or looping link")
-                       : fs::is_fifo(status) ? "a FIFO" : fs::is_character_file(status) ? "a device" : "not a regular file";
-    fail("{}: '{}' matches '{}' but is {}; a traverse's frames are regular files -- replace it with the image, or "
+    fail("{}: '{}' matches '{}' but {}; a traverse's frames are regular files -- replace it with the image, or "
          "move it out of the folder (one frame dropped would shift every position after it)", where, bad.string(),
-         glob, what);
+         glob, notARegularFile(bad));
   }
   // One folder: ordering the names is ordering the paths, without comparing
   // path objects component by component (a third of listing 3,576 frames).

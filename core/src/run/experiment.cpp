@@ -76,7 +76,9 @@ PlannedManifest planRuns(const fs::path& file, Registry& registry, const RunOpti
                          std::optional<OutputClaim>& claim) {
   PlannedManifest planned = planManifest(file, registry, options.overrides, options.multirun);
   const Plan& plan = planned.plan;
-  claim.emplace(plan.base_output, options.shard.count > 1, options.force);
+  std::vector<fs::path> caches;  // a cache_dir inside the output folder is advpr's own
+  for (const auto& prepared : planned.prepared) caches.push_back(fs::absolute(prepared.manifest.cache_dir));
+  claim.emplace(plan.base_output, options.shard.count > 1, options.force, caches);
   for (const auto& run : plan.runs) checkOutputFolder(run.output);
   for (const auto& run : plan.runs) announceFinished(run, finishedRun(run), options);
   if (options.shard.index == 0 && options.force)

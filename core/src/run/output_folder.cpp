@@ -51,13 +51,25 @@ bool isPartsFolder(const fs::path& parts) {
   return true;
 }
 
+// Is `entry` (a child of the output folder) one of `own` or a folder above one?
+bool holdsOwn(const fs::path& entry, const std::vector<fs::path>& own) {
+  std::error_code ec;
+  const fs::path e = fs::weakly_canonical(entry, ec);
+  for (const auto& o : own) {
+    const fs::path rel = fs::weakly_canonical(o, ec).lexically_relative(e);
+    if (!rel.empty() && *rel.begin() != "..") return true;
+  }
+  return false;
+}
+
 // Up to three entries advpr did not write, for the message that refuses the folder.
-std::string foreignEntries(const fs::path& folder) {
+std::string foreignEntries(const fs::path& folder, const std::vector<fs::path>& own) {
   std::string out;
   int n = 0;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(folder, ec)) {
     if (isAdvprEntry(e.path()) && (e.path().filename() != "parts" || isPartsFolder(e.path()))) continue;
+    if (holdsOwn(e.path(), own)) continue;  // the run's own cache folder, say
     if (n++ == 3) return out + ", ...";
     out += (out.empty() ? "" : ", ") + e.path().filename().string() + (e.is_directory() ? "/" : "");
   }
@@ -138,10 +150,10 @@ void removeStaleTemporaries(const fs::path& base_output) {
   }
 }
 
-OutputClaim::OutputClaim(const fs::path& base_output, bool shared, bool allow_foreign) {
+OutputClaim::OutputClaim(const fs::path& base_output, bool shared, bool allow_foreign, const std::vector<fs::path>& own) {
   checkOutputFolder(base_output);
   std::error_code ec;
-  const std::string foreign = fs::is_directory(base_output, ec) ? foreignEntries(base_output) : "";
+  const std::string foreign = fs::is_directory(base_output, ec) ? foreignEntries(base_output, own) : "";
   if (!foreign.empty() && !allow_foreign)
     fail("output folder '{}' holds files advpr did not write ({}); advpr replaces and deletes its result files in its "
          "output folder, so it takes an empty or new one: choose another output=..., or pass --force to use this one "

@@ -25,7 +25,9 @@ class OutputClaim {
   // Claims `base_output` (created if missing). `shared`: this process is one
   // of several shards of the same plan, which hold the folder together; else
   // it holds it alone. `allow_foreign`: use a folder holding other files anyway.
-  OutputClaim(const std::filesystem::path& base_output, bool shared, bool allow_foreign);
+  // `own`: folders the run itself names (its cache_dir), advpr's wherever they lie.
+  OutputClaim(const std::filesystem::path& base_output, bool shared, bool allow_foreign,
+              const std::vector<std::filesystem::path>& own = {});
   ~OutputClaim();
   OutputClaim(const OutputClaim&) = delete;
   OutputClaim& operator=(const OutputClaim&) = delete;
