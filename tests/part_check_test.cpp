@@ -1,6 +1,7 @@
 // Parts are checked before they are used (issue 24): a damaged, truncated,
 // mislabelled or foreign part, or one whose indices or lengths do not fit
 // the plan, is named as such and never reaches a writer.
+#include "base/cbor_depth.hpp"
 #include "run/part_check.hpp"
 #include "run/studies/paradigm_part.hpp"
 #include "run/study.hpp"
@@ -119,7 +120,17 @@ TEST_F(PartCheckTest, DamagedTruncatedMislabelledAndForeignPartsAreNamed) {
   fs::create_symlink("/dev/zero", file);
   EXPECT_NE(advpr::checkPart(run, ablation, file).problem.find("gave more than 256 MiB without saying its size"),
             std::string::npos) << advpr::checkPart(run, ablation, file).problem;
+  // Nested 200,000 deep, as the envelope and as a body with a valid checksum: refused before the recursive
+  // reader overflows the stack (issue 41's CBOR part depth); a part's real nesting passes.
   fs::remove(file);
+  const std::string deep = std::string(200000, '\x81') + '\x00';
+  for (const std::string& bytes : {deep, advpr::partEnvelope(deep)}) {
+    advpr::writeFileAtomic(file, bytes);
+    EXPECT_NE(advpr::checkPart(run, ablation, file).problem.find("CBOR nested more than 64 levels deep"),
+              std::string::npos) << advpr::checkPart(run, ablation, file).problem;
+  }
+  EXPECT_EQ(advpr::cborDepth(std::string("\x9f\x81\x81\x00\xff", 5)), 3);  // indefinite, then two definite arrays
+  EXPECT_EQ(advpr::cborDepth(std::string("\xa1\x61k\x82\x01\x02", 6)), 2);  // {"k": [1, 2]}
   advpr::writePart(file, part(paradigm, paradigmCells(5), 5));
   // Set aside: out of the way of a good copy, kept for a look.
   const fs::path moved = advpr::setAside(run, file);

@@ -1,5 +1,7 @@
 #include "run/part.hpp"
 
+#include "base/cbor_depth.hpp"
+
 #include "run/study.hpp"
 
 #include <advpr/atomic_file.hpp>
@@ -73,6 +75,12 @@ void writePart(const fs::path& file, const Part& part) {
 }
 
 Part partFromBytes(const std::string& bytes, const fs::path& file) {
+  const auto checkDepth = [&](const std::string& cbor) {
+    if (cborDepth(cbor) > kMaxCborDepth)
+      fail("{}: CBOR nested more than {} levels deep; advpr's parts nest a few levels, so this file is not one "
+           "(compute its unit again: delete it)", file.string(), kMaxCborDepth);
+  };
+  checkDepth(bytes);
   Json envelope = Json::from_cbor(bytes.begin(), bytes.end(), /*strict=*/true, /*allow_exceptions=*/false);
   if (envelope.is_discarded() || !envelope.is_object())
     fail("{}: truncated or damaged (not a whole CBOR document, {} bytes)", file.string(), bytes.size());
@@ -85,6 +93,7 @@ Part partFromBytes(const std::string& bytes, const fs::path& file) {
     const std::string expected = envelope.at("checksum").get<std::string>();
     if (checksumOf(body) != expected)
       fail("{}: damaged (its checksum {} does not match its content, {})", file.string(), expected, checksumOf(body));
+    checkDepth(body);
     const Json j = Json::from_cbor(body.begin(), body.end());
     return partFromBody(j, file);
   } catch (const Json::exception& e) {
