@@ -18,7 +18,9 @@
 // loop's per-step cost; a black box (detector_pgd) probes a stand-in robot
 // that scores a row by its norm and an image by its thumbnail's, at no cost
 // of its own, `query_budget` probes per call (default 21): the attack's
-// own cost per step, the robot's matching and detector apart.
+// own cost per step, the robot's matching and detector apart. `replica=1`
+// also hands the attack a replica of that stand-in (a white box that
+// differentiates it: detector_pgd's central differences).
 #include <advpr/attack.hpp>
 
 #include "conformance/conformance.hpp"
@@ -52,6 +54,7 @@ int main(int argc, char** argv) try {
   }
   const std::string name = argv[1];
   int references = 16, warmup = 3, min_calls = 2, query_budget = 21;
+  bool replica = false;
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -59,6 +62,7 @@ int main(int argc, char** argv) try {
     else if (arg.rfind("warmup=", 0) == 0) warmup = std::stoi(arg.substr(7));
     else if (arg.rfind("min_calls=", 0) == 0) min_calls = std::stoi(arg.substr(10));
     else if (arg.rfind("query_budget=", 0) == 0) query_budget = std::stoi(arg.substr(13));
+    else if (arg == "replica=1") replica = true;
     else args.push_back(argv[i]);
   }
   advpr::Registry registry;
@@ -90,8 +94,9 @@ int main(int argc, char** argv) try {
   white_box.reference_position = &places;
   white_box.detector_plugin = "temporal_consistency";
   white_box.detector_params = &detector;
-  StandInRobot robot(query_budget);
+  StandInRobot robot(query_budget), copy(1 << 30);
   white_box.probe = &robot;
+  if (replica) white_box.replica = &copy;  // the white box's own stand-in, uncounted
   const auto attackBatch = [&] {
     std::vector<cv::Mat> images;
     std::vector<advpr::Rng> rngs;
