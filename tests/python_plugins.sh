@@ -262,6 +262,17 @@ sleep 1
 ns_run "$work/ns-plain" > /dev/null 2>&1
 cmp "$work/ns-fork/summary.csv" "$work/ns-plain/summary.csv" || fail "a forking plugin changed the results"
 
+# An activated virtualenv (or a pyenv python3) first on PATH does not lend the embedded Python its prefix
+# (issue 41, finding 10: plugins then failed with "No module named 'numpy'"); ADVPR_EMBEDDED_PYTHON names another.
+python3 -m venv --without-pip "$work/venv"
+( . "$work/venv/bin/activate"
+  "$advpr" check-plugin "$src/examples/python/isolation_forest_detector.py" > "$work/venv-check.txt" 2>&1 ) \
+  || { tail -5 "$work/venv-check.txt"; fail "with a virtualenv active, a plugin that imports NumPy and scikit-learn failed"; }
+printf 'import advpr\nimport advpr_no_such_module\n' > "$work/missing_module.py"
+if "$advpr" check-plugin "$work/missing_module.py" > "$work/missing.txt" 2>&1; then fail "a missing module loaded"; fi
+grep -q "advpr's Python is .* with prefix .*: install the module for it" "$work/missing.txt" \
+  || { tail -3 "$work/missing.txt"; fail "a missing module does not say which Python looked for it"; }
+
 # A Python plugin that overflows the C stack (recursion through C past a raised limit) is named, not a bare
 # SIGSEGV (issue 41, finding 3): the crash handler runs on an alternate signal stack.
 mkdir -p "$work/deep"

@@ -15,6 +15,7 @@
 
 #include <dlfcn.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 
@@ -42,14 +43,28 @@ void pinLibraries() {
   dlopen(info.dli_fname, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE | RTLD_GLOBAL);
 }
 
+// $ADVPR_EMBEDDED_PYTHON, else the interpreter advpr was built against.
+std::string embeddedPython() {
+  const char* chosen = std::getenv("ADVPR_EMBEDDED_PYTHON");
+  return chosen && *chosen ? chosen : ADVPR_PYTHON_EXECUTABLE;
+}
+
 void startPython() {
   static std::once_flag once;
   std::call_once(once, [] {
     pinLibraries();
     rememberAdvprProcess();
     if (Py_IsInitialized()) return;  // advpr was imported from Python
-    // No signal handlers: SIGINT stays advpr's (a run stops at a safe point).
-    py::initialize_interpreter(false);
+    // The build's interpreter, not the first python3 on PATH: an activated
+    // virtualenv or a pyenv build would lend its prefix, and its site-packages
+    // lack Debian's NumPy (docs/python.md). No signal handlers: SIGINT stays
+    // advpr's (a run stops at a safe point).
+    PyConfig config;
+    PyConfig_InitPythonConfig(&config);
+    config.install_signal_handlers = 0;
+    const std::string program = embeddedPython();
+    PyConfig_SetBytesString(&config, &config.program_name, program.c_str());
+    py::initialize_interpreter(&config, 0, nullptr, false);
     {
       py::gil_scoped_acquire gil;
       auto path = py::module_::import("sys").attr("path").cast<py::list>();
@@ -156,7 +171,12 @@ void loadScript(const char* path, PluginRegistrar& registrar) {
                           w[2].cast<std::string>());
     } catch (py::error_already_set&) {
     }
-    fail("importing it raised: {}", where);
+    std::string hint;
+    if (e.matches(PyExc_ImportError))
+      hint = fmt::format("\n(advpr's Python is {} with prefix {}: install the module for it -- Debian's python3-... "
+                         "package -- or name another interpreter with ADVPR_EMBEDDED_PYTHON; docs/python.md)",
+                         embeddedPython(), py::module_::import("sys").attr("prefix").cast<std::string>());
+    fail("importing it raised: {}{}", where, hint);
   }
   if (registered.empty())
     fail("it declares no plugin: decorate a class with @advpr.detector(...), @advpr.attack(...), ... "
