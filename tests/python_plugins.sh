@@ -262,6 +262,30 @@ sleep 1
 ns_run "$work/ns-plain" > /dev/null 2>&1
 cmp "$work/ns-fork/summary.csv" "$work/ns-plain/summary.csv" || fail "a forking plugin changed the results"
 
+# A detector's score that is no real number is named with its value and type (issue 41, finding 10: "Unable to
+# convert call argument to Python object").
+mkdir -p "$work/returns"
+cat > "$work/returns/returns.py" <<'PY'
+import advpr
+
+@advpr.detector("py_returns", params=[advpr.param("kind", "str", choices=["str", "complex", "huge"])])
+class Returns:
+    needs_distances = False
+    def __init__(self, kind):
+        self.score = {"str": "abc", "complex": 1j, "huge": 10**400}[kind]
+    def detect(self, step):
+        return True, self.score
+PY
+for case in "str:the score 'abc' of type str" "complex:the score 1j of type complex" "huge:which is no double"; do
+  kind=${case%%:*}; text=${case#*:}
+  if "$advpr" run "$src/experiments/default.yaml" trials=1 report=false "cache_dir=$work/cache" "output=$work/ret-$kind" \
+       ablation.with_paradigm=false "plugin_path=[$work/returns]" \
+       "methods=[{name: r, detector: {plugin: py_returns, params: {kind: $kind}}, navigator: {plugin: probing}}]" \
+       > /dev/null 2> "$work/ret.txt"; then fail "a score '$kind' was used"; fi
+  grep -qF "$text" "$work/ret.txt" || { tail -2 "$work/ret.txt"; fail "score '$kind': no '$text'"; }
+  ! grep -q "Unable to convert" "$work/ret.txt" || fail "score '$kind': pybind11's message"
+done
+
 # An activated virtualenv (or a pyenv python3) first on PATH does not lend the embedded Python its prefix
 # (issue 41, finding 10: plugins then failed with "No module named 'numpy'"); ADVPR_EMBEDDED_PYTHON names another.
 python3 -m venv --without-pip "$work/venv"

@@ -78,16 +78,33 @@ void raiseFromPython(const PluginSource& source, const char* method, py::error_a
   int line = source.line;
   try {
     auto where = py::module_::import("advpr.plugin")
-                     .attr("_where")(error.value(), source.file, source.cls.get(), method, error.trace())
+                     .attr("_where")(error.value(), source.file, source.cls.get(), method,
+                                     error.trace() ? error.trace() : py::object(py::none()))
                      .cast<py::tuple>();
     file = where[0].cast<std::string>();
     line = where[1].cast<int>();
     text = where[2].cast<std::string>();
-  } catch (py::error_already_set&) {
+  } catch (const std::exception&) {  // an error raised by advpr's own conversions has no traceback to read
   }
   const std::string type = error.type() ? py::str(error.type().attr("__name__")).cast<std::string>() : "error";
   const std::string message = error.value() ? py::str(error.value()).cast<std::string>() : "";
   fail("{} raised {} in {}() at {}:{}: {}\n{}", describe(source), type, method, file, line, message, text);
+}
+
+double realNumber(const PluginSource& source, const char* method, const char* what, const py::handle& value) {
+  const bool real = !py::isinstance<py::str>(value) && !py::isinstance<py::bytes>(value) && !PyComplex_Check(value.ptr()) &&
+                    PyNumber_Check(value.ptr());
+  if (real) {
+    try {
+      return py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>();
+    } catch (py::error_already_set& e) {  // 10**400: too large for a double
+      fail("{}: {}() returned {} {}, which is no double ({}) (at {})", describe(source), method, what, shortRepr(value),
+           py::str(e.value()).cast<std::string>(), methodLocation(source, method));
+    }
+  }
+  fail("{}: {}() returned {} {} of type {}; it is a real number (int, float or a NumPy scalar) (at {})",
+       describe(source), method, what, shortRepr(value), py::str(value.get_type().attr("__name__")).cast<std::string>(),
+       methodLocation(source, method));
 }
 
 bool PythonInstance::has(const char* method) const { return py::hasattr(object(), method); }

@@ -62,6 +62,10 @@ std::string methodLocation(const PluginSource& source, const char* method);
 // without it every call from a kernel thread made and destroyed one (~10 us).
 void keepThreadState();
 
+// A number a plugin returned, as a double; anything else (a str, a complex,
+// 10**400, None) fails naming the plugin, the method, `what` and the value.
+double realNumber(const PluginSource& source, const char* method, const char* what, const py::handle& value);
+
 // The process advpr runs in, remembered when Python starts; a process a
 // plugin forks that comes back into advpr's code (it would go on with the
 // run and write its parts) ends there, silently, on leaving the call.

@@ -41,8 +41,12 @@ class PythonDefence : public Defence {
                         py::array(result).dtype().is(py::dtype::of<std::uint8_t>());
       if (!same)
         fail("{}: transform_image() returned {}; it returns a uint8 array of the input's shape ({}x{}x{}) (at {})",
-             describe(py_.source()), py::repr(result.attr("shape")).cast<std::string>(), image.rows, image.cols,
-             image.channels(), methodLocation(py_.source(), "transform_image"));
+             describe(py_.source()),
+             py::hasattr(result, "shape") && py::hasattr(result, "dtype")
+                 ? fmt::format("an array of shape {} and dtype {}", py::repr(result.attr("shape")).cast<std::string>(),
+                               py::str(result.attr("dtype")).cast<std::string>())
+                 : shortRepr(result),
+             image.rows, image.cols, image.channels(), methodLocation(py_.source(), "transform_image"));
       cv::Mat out(image.rows, image.cols, image.type());
       std::memcpy(out.data, pixels.data(), out.total() * out.elemSize());
       return out;

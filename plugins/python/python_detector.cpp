@@ -84,7 +84,7 @@ class PythonDetector : public Detector {
              describe(py_.source()), shortRepr(result), methodLocation(py_.source(), "detect"));
       auto pair = result.cast<py::tuple>();
       report.attacked = py::bool_(pair[0]).cast<bool>();
-      report.score = py::float_(pair[1]).cast<double>();
+      report.score = realNumber(py_.source(), "detect", "the score", pair[1]);
       if (!std::isfinite(report.score))
         fail("{}: detect() returned a non-finite score ({}) at step {} (at {}); scores are finite numbers",
              describe(py_.source()), report.score, in.step, methodLocation(py_.source(), "detect"));

@@ -43,7 +43,8 @@ class PythonMatcher : public PlaceMatcher {
         fail("{}: observe() returned {}; it returns (reference, score, second_score) (at {})", describe(py_.source()),
              shortRepr(result), methodLocation(py_.source(), "observe"));
       auto t = result.cast<py::tuple>();
-      return PlaceEstimate{t[0].cast<int>(), py::float_(t[1]).cast<float>(), py::float_(t[2]).cast<float>()};
+      return PlaceEstimate{t[0].cast<int>(), static_cast<float>(realNumber(py_.source(), "observe", "the score", t[1])),
+                           static_cast<float>(realNumber(py_.source(), "observe", "the second score", t[2]))};
     });
   }
   std::unique_ptr<PlaceMatcher> clone() const override { return std::make_unique<PythonMatcher>(py_.clone()); }
