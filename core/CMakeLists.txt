@@ -44,6 +44,7 @@ add_library(advpr_api SHARED
   src/base/interrupt.cpp
   src/base/large_buffers.cpp
   src/base/parallel.cpp
+  src/base/process.cpp
   src/base/signal_stack.cpp
   src/api/defence.cpp
   src/api/descriptor.cpp

@@ -1,5 +1,7 @@
 #include "python_call.hpp"
 
+#include <advpr/process.hpp>
+
 #include <fmt/format.h>
 
 #include <unistd.h>
@@ -11,14 +13,8 @@ py::object* context_type = nullptr;  // never released: the interpreter outlives
 py::object* step_type = nullptr;
 }  // namespace
 
-namespace {
-pid_t advpr_pid = 0;
-}  // namespace
-
-void rememberAdvprProcess() { advpr_pid = ::getpid(); }
-
 void endIfForkedChild() {
-  if (advpr_pid != 0 && ::getpid() != advpr_pid) ::_exit(0);
+  if (!inAdvprProcess()) ::_exit(0);  // a child the plugin forked, back in advpr's code
 }
 
 void cachePluginTypes() {

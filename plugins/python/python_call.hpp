@@ -66,10 +66,9 @@ void keepThreadState();
 // 10**400, None) fails naming the plugin, the method, `what` and the value.
 double realNumber(const PluginSource& source, const char* method, const char* what, const py::handle& value);
 
-// The process advpr runs in, remembered when Python starts; a process a
-// plugin forks that comes back into advpr's code (it would go on with the
-// run and write its parts) ends there, silently, on leaving the call.
-void rememberAdvprProcess();
+// A process a plugin forks that comes back into advpr's code (it would go
+// on with the run and write its parts) ends there, silently, on leaving the
+// call (advpr/process.hpp: advpr's own children are advpr's).
 void endIfForkedChild();
 struct ForkedChildEnds {
   ~ForkedChildEnds() { endIfForkedChild(); }

@@ -53,7 +53,6 @@ void startPython() {
   static std::once_flag once;
   std::call_once(once, [] {
     pinLibraries();
-    rememberAdvprProcess();
     if (Py_IsInitialized()) return;  // advpr was imported from Python
     // The build's interpreter, not the first python3 on PATH: an activated
     // virtualenv or a pyenv build would lend its prefix, and its site-packages

@@ -1,4 +1,5 @@
 // The suite: each check in a child process, violations grouped, the kind's contract chosen.
+#include <advpr/process.hpp>
 #include <advpr/plugin_kinds.hpp>
 
 #include "conformance/common.hpp"
@@ -28,6 +29,7 @@ Violations isolated(const LoadedPlugin& p, const char* check, const std::functio
     return fn();
   }
   if (child == 0) {
+    adoptForkedChild();  // advpr's own child: a Python plugin's calls here are advpr's
     close(fds[0]);
     // A fatal signal in the check names the plugin (the crash handlers print it) before the parent reports it.
     const std::string library = p.library.string();

@@ -1,6 +1,7 @@
 #include "plugin/load_probe.hpp"
 
 #include <advpr/error.hpp>
+#include <advpr/process.hpp>
 
 #include <fmt/format.h>
 
@@ -90,6 +91,7 @@ ChildEnd runChild(const std::vector<fs::path>& libraries, std::size_t first, con
     return end;
   }
   if (pid == 0) {
+    adoptForkedChild();
     close(fds[0]);
     probeChild(libraries, first, load, fds[1]);
   }
