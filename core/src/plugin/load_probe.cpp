@@ -75,7 +75,8 @@ std::string stageOr(const std::string& stage) {
 struct ChildEnd {
   std::vector<std::pair<std::size_t, std::string>> threw;  // libraries whose own code threw, and how
   bool crashed = false;
-  int signal = 0;
+  int signal = 0;  // 0: it exited (status) instead
+  int status = 0;
   std::size_t library = 0;  // the one it died in
   std::string stage;
 };
@@ -109,16 +110,21 @@ ChildEnd runChild(const std::vector<fs::path>& libraries, std::size_t first, con
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   std::size_t library = first;
+  bool finished = true;  // the last library begun was also done
   std::string stage;
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
-    if (line.rfind("L ", 0) == 0) library = std::stoul(line.substr(2)), stage.clear();
+    if (line.rfind("L ", 0) == 0) library = std::stoul(line.substr(2)), stage.clear(), finished = false;
     else if (line.rfind("S ", 0) == 0) stage = line.substr(2);
     else if (line.rfind("X ", 0) == 0) end.threw.emplace_back(library, line.substr(2) + " in " + stageOr(stage));
+    else if (line.rfind("D ", 0) == 0) finished = true;
   }
-  if (!WIFSIGNALED(status)) return end;
+  // Ended inside a library's load -- by a signal, or by an exit of its code's
+  // own (a sanitizer's report, exit() in a static constructor): that library did it.
+  if (finished && !WIFSIGNALED(status)) return end;
   end.crashed = true;
-  end.signal = WTERMSIG(status);
+  end.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+  end.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   end.library = library;
   end.stage = stageOr(stage);
   return end;
@@ -134,8 +140,10 @@ std::vector<std::string> crashesWhileLoading(const std::vector<fs::path>& librar
     const ChildEnd end = runChild(libraries, first, load, probed);
     for (const auto& [library, how] : end.threw) why[library] = how + " when advpr first read it (in a child process)";
     if (!probed || !end.crashed) break;
-    why[end.library] = fmt::format("crashed with {} in {} when advpr first read it (in a child process)",
-                                   signalName(end.signal), end.stage);
+    why[end.library] = end.signal ? fmt::format("crashed with {} in {} when advpr first read it (in a child process)",
+                                                signalName(end.signal), end.stage)
+                                  : fmt::format("ended the process (exit status {}) in {} when advpr first read it "
+                                                "(in a child process)", end.status, end.stage);
     first = end.library + 1;
   }
   return why;
