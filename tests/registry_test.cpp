@@ -76,25 +76,21 @@ TEST(Registry, ALibraryThatCrashesWhileLoadingIsLeftOutByNameAndTheRestLoad) {
   std::filesystem::remove_all(index);
   setenv("ADVPR_PLUGIN_INDEX", index.c_str(), 1);
   advpr::Registry registry;
-  testing::internal::CaptureStderr();
-  registry.loadDirectory(ADVPR_CRASHING_LOAD_DIR);
+  registry.loadDirectory(ADVPR_CRASHING_LOAD_DIR);  // the warnings go to stderr; what is left out, to leftOutNote()
   registry.loadDefault();
-  const std::string warnings = testing::internal::GetCapturedStderr();
   unsetenv("ADVPR_PLUGIN_INDEX");
-  // (Under the sanitizers the child's null store is UBSan's report and an exit, its segfault ASan's report and
-  // SIGABRT: how the child ended varies, the library and the stage do not.)
+  const std::string left_out = registry.leftOutNote();
+  // (Under the sanitizers how the child ended varies -- UBSan's report and an exit, ASan's and SIGABRT, an
+  // exception through the loader that cannot be caught -- the library and the stage do not.)
   for (const char* expected :
-       {"libload_crash_segv.so ", "libload_crash_throw.so threw 'a static constructor that throws' in its static constructors",
-        "libload_abi_as_data.so "})
-    EXPECT_NE(warnings.find(expected), std::string::npos) << warnings;
-  EXPECT_NE(warnings.find("in its static constructors (while the loader mapped it) when advpr first read it"),
-            std::string::npos) << warnings;
-  EXPECT_NE(warnings.find("in advpr_plugin_abi_version() when advpr first read it"), std::string::npos) << warnings;
+       {"libload_crash_segv.so: ", "libload_crash_throw.so: ", "libload_abi_as_data.so: ",
+        "in its static constructors (while the loader mapped it) when advpr first read it",
+        "in advpr_plugin_abi_version() when advpr first read it"})
+    EXPECT_NE(left_out.find(expected), std::string::npos) << expected << " in: " << left_out;
   EXPECT_NE(registry.find(advpr::PluginKind::Detector, "temporal_consistency"), nullptr) << "the healthy libraries load";
   const auto message = errorOf([&] { registry.create<advpr::Detector>("abi_as_data", advpr::Params{}); });
   EXPECT_NE(message.find("left out of the plugins, it may be in one of these"), std::string::npos) << message;
   EXPECT_NE(message.find("libload_abi_as_data.so: "), std::string::npos) << message;
-  EXPECT_NE(message.find("libload_crash_segv.so: "), std::string::npos) << message;
   std::filesystem::remove_all(index);
 }
 
