@@ -275,12 +275,19 @@ class Returns:
         self.score = {"str": "abc", "complex": 1j, "huge": 10**400}[kind]
     def detect(self, step):
         return True, self.score
+
+@advpr.defence("py_returns_none", space="image", applies_to_reference=False)
+class ReturnsNone:
+    def transform_image(self, image, seed):
+        return None
 PY
 # check-plugin runs its checks in child processes of its own: they are advpr's, and the bad score fails them.
 if "$advpr" check-plugin "$work/returns/returns.py" > "$work/ret-check.txt" 2>&1; then
   cat "$work/ret-check.txt"; fail "check-plugin passed a detector whose score is a str"
 fi
 grep -qF "detect() returned the score 'abc' of type str" "$work/ret-check.txt" || { cat "$work/ret-check.txt"; fail "check-plugin: no reason"; }
+grep -qF "transform_image() returned None; it returns a uint8 array" "$work/ret-check.txt" \
+  || { cat "$work/ret-check.txt"; fail "check-plugin: an image defence returning None"; }
 for case in "str:the score 'abc' of type str" "complex:the score 1j of type complex" "huge:which is no double"; do
   kind=${case%%:*}; text=${case#*:}
   if "$advpr" run "$src/experiments/default.yaml" trials=1 report=false "cache_dir=$work/cache" "output=$work/ret-$kind" \
