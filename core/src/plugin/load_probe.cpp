@@ -44,22 +44,21 @@ std::string signalName(int sig) {
 [[noreturn]] void probeChild(const std::vector<fs::path>& libraries, std::size_t first, const ProbeLoad& load, int out) {
   for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);  // die, report nothing
   const auto say = [out](const std::string& line) { (void)!write(out, (line + "\n").data(), line.size() + 1); };
+  const auto threw = [&](std::string what) {  // the library's own code threw: it is left out
+    for (char& c : what)
+      if (c == '\n') c = ' ';
+    say("X threw '" + what + "'");
+  };
   for (std::size_t i = first; i < libraries.size(); ++i) {
     say(fmt::format("L {}", i));
     try {
       load(libraries[i], [&](const char* stage) { say(std::string("S ") + stage); });
-    } catch (const PluginCodeThrew& e) {  // the library's own code threw (a static constructor): it is left out
-      std::string what = e.cause();
-      for (char& c : what)
-        if (c == '\n') c = ' ';
-      say("X threw '" + what + "'");
+    } catch (const PluginCodeThrew& e) {  // a static constructor's exception, through the loader
+      threw(e.cause());
     } catch (const Error&) {
       // An ordinary error: advpr reports it when it loads the library itself.
-    } catch (const std::exception& e) {  // from the library's own code: it is left out
-      std::string what = e.what();
-      for (char& c : what)
-        if (c == '\n') c = ' ';
-      say("X threw '" + what + "'");
+    } catch (const std::exception& e) {
+      threw(e.what());
     } catch (...) {
       say("X threw something that is not an exception");
     }

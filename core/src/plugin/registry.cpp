@@ -203,12 +203,18 @@ void Registry::loadScript(const fs::path& canonical) {
 }
 
 void Registry::deferOrLoad(const fs::path& library) {
+  if (!deferIndexed(library)) loadLibrary(library);
+}
+
+// Defers a library the index knows (true; also for one known already); false
+// when it has no index entry, without loading it.
+bool Registry::deferIndexed(const fs::path& library) {
   std::error_code ec;
   const fs::path canonical = fs::canonical(library, ec);
   if (ec) fail("plugin library '{}' does not exist", library.string());
-  if (libraries_->known.count(canonical)) return;
+  if (libraries_->known.count(canonical)) return true;
   const auto names = readIndex(canonical);
-  if (!names) return loadLibrary(canonical);
+  if (!names) return false;
   for (const auto& [kind, name] : *names) {
     auto it = plugins_.find({kind, name});
     if (it != plugins_.end()) nameTaken(kind, name, it->second.library, canonical);
@@ -217,18 +223,13 @@ void Registry::deferOrLoad(const fs::path& library) {
   }
   for (const auto& key : *names) libraries_->deferred.emplace(key, canonical);
   libraries_->known.insert(canonical);
+  return true;
 }
 
-// The libraries the index does not know are first read in child processes
-// (plugin/load_probe.hpp): each that crashes there is left out and named;
-// the others the children indexed, so deferOrLoad defers them.
-void Registry::probeNew(const std::vector<fs::path>& libs) {
-  std::vector<fs::path> fresh;
-  std::error_code ec;
-  for (const auto& lib : libs) {
-    const fs::path canonical = fs::canonical(lib, ec);
-    if (!ec && !libraries_->known.count(canonical) && !readIndex(canonical)) fresh.push_back(canonical);
-  }
+// Libraries the index does not know (canonical paths) are first read in
+// child processes (plugin/load_probe.hpp): each that crashes there is left
+// out and named; the others the children indexed, so deferOrLoad defers them.
+void Registry::probeNew(const std::vector<fs::path>& fresh) {
   if (fresh.empty()) return;
   const auto crashes = crashesWhileLoading(fresh, [](const fs::path& library, const StageMark& mark) {
     Registry probe;
@@ -278,8 +279,11 @@ void Registry::loadDirectory(const fs::path& dir) {
   }
   std::sort(libs.begin(), libs.end());  // deterministic order, deterministic errors
   std::sort(scripts.begin(), scripts.end());
-  probeNew(libs);
-  for (const auto& lib : libs) deferOrLoad(lib);
+  std::vector<fs::path> fresh;  // the index's libraries are deferred at once, each index entry read once
+  for (const auto& lib : libs)
+    if (!deferIndexed(lib)) fresh.push_back(fs::canonical(lib));
+  probeNew(fresh);
+  for (const auto& lib : fresh) deferOrLoad(lib);
   for (const auto& script : scripts) {
     if (libraries_->script_loaders.count(script.extension().string()))
       deferOrLoad(script);

@@ -81,7 +81,8 @@ class Registry {
   static bool isScriptName(const std::string& file_name);
   static bool isScript(const std::filesystem::path& file);
   void deferOrLoad(const std::filesystem::path& library);
-  void probeNew(const std::vector<std::filesystem::path>& libs);
+  bool deferIndexed(const std::filesystem::path& library);
+  void probeNew(const std::vector<std::filesystem::path>& fresh);
   // Called at each stage of loadLibrary (the load probe's child records where it died).
   std::function<void(const char*)> stage_;
   void loadAllDeferred() const;
