@@ -97,7 +97,7 @@ TEST(Dataset, PositionCsvRejectsNonFiniteAndDuplicateRowsAndSkipsABom) {
   const auto e = errorWith("name,x,y\n0,0,1\n1,3,9\n1,3,4.5\n2,3,4.5\n");
   EXPECT_NE(e.find("q.csv:4: frame '1' is listed twice (first on line 3)"), std::string::npos) << e;
   // Trailing garbage is not a number (stod read "0abc" as 0: issue 28).
-  for (const char* bad : {"0abc", "1.5x", "", "3 4"}) {
+  for (const char* bad : {"0abc", "1.5x", "", "3 4", "0x5", "-0X1p3"}) {
     const auto g = errorWith(std::string("name,x,y\n0,0,1\n1,") + bad + ",9\n2,3,4.5\n");
     EXPECT_NE(g.find("q.csv:3: x and y must be numbers"), std::string::npos) << bad << ": " << g;
   }
@@ -158,6 +158,9 @@ TEST(Dataset, AFrameThatIsNoRegularFileOrSharesANumberIsRefusedByName) {
   EXPECT_NE(errorOf(dir / "dangling").find("frame-3.png' matches '*.png' but is a dangling"), std::string::npos);
   ASSERT_EQ(::mkfifo((folder("fifo") / "frame-3.png").c_str(), 0600), 0);
   EXPECT_NE(errorOf(dir / "fifo").find("but is a FIFO"), std::string::npos) << errorOf(dir / "fifo");
+  fs::create_directories(folder("subfolder") / "frame-3.png");  // a folder named like a frame was skipped
+  EXPECT_NE(errorOf(dir / "subfolder").find("frame-3.png' matches '*.png' but is a folder, not a file"),
+            std::string::npos) << errorOf(dir / "subfolder");
   advpr::writeFileAtomic(folder("twins") / "frame-01.png", "x");
   EXPECT_NE(errorOf(dir / "twins").find("frames 'frame-01' and 'frame-1' both have frame number 1"), std::string::npos) << errorOf(dir / "twins");
   advpr::writeFileAtomic(folder("huge") / "frame-99999999999999999999.png", "x");

@@ -53,6 +53,7 @@ expect_error "--frames '-5': the number of frames to stream is a whole number" -
 expect_error "--frames 'abc'" --batch --frames abc cache_dir="$work/cache"
 expect_error "--advance 'abc': the distance driven between frames is a finite number" --batch --advance abc cache_dir="$work/cache"
 expect_error "--advance 'inf'" --batch --advance inf cache_dir="$work/cache"
+expect_error "--advance '0x5'" --batch --advance 0x5 cache_dir="$work/cache"  # a C hex float (strtod read 5)
 expect_error "--input '99999999999999999999': a camera number is at most 9999" --input 99999999999999999999 cache_dir="$work/cache"
 # A stdout that cannot be written fails the stream, by name (it exited 0).
 if "$advpr" stream "$src/experiments/default.yaml" --batch "${common[@]}" > /dev/full 2> "$work/full.txt"; then

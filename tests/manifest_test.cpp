@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <cstdio>
 
 #include <filesystem>
@@ -359,6 +361,16 @@ TEST(Manifest, NamesThatWouldEscapeTheOutputFolderOrTheTerminalAreRefused) {
   text = kMinimal;
   message = parseError(text.replace(text.find("{plugin: precomputed}"), 21, "{plugin: precomputed, name: /abs/path}"));
   EXPECT_NE(message.find("must be a plain name"), std::string::npos) << message;
+  // The fresh pass of issue 41: the experiment's and the data set's names were not checked, nor spaces at the ends.
+  const std::tuple<std::string, std::string, std::string> cases[] = {
+      {"name: tiny", "name: ../../evil", "key 'name': name '../../evil' must be a plain name"},
+      {"  positions:", "  name: a/b\n  positions:", "key 'dataset.name': name 'a/b' must be a plain name"},
+      {"name: baseline", "name: \" padded \"", "name ' padded ' must be a plain name"}};
+  for (const auto& [from, to, expected] : cases) {
+    text = kMinimal;
+    message = parseError(text.replace(text.find(from), from.size(), to));
+    EXPECT_NE(message.find(expected), std::string::npos) << message;
+  }
 }
 
 TEST(Manifest, NamesAndValuesThatWouldCorruptTablesAreRefused) {

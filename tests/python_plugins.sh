@@ -268,13 +268,21 @@ mkdir -p "$work/returns"
 cat > "$work/returns/returns.py" <<'PY'
 import advpr
 
-@advpr.detector("py_returns", params=[advpr.param("kind", "str", choices=["str", "complex", "huge"])])
+@advpr.detector("py_returns", params=[advpr.param("kind", "str", choices=["str", "complex", "huge", "flag"])])
 class Returns:
     needs_distances = False
     def __init__(self, kind):
-        self.score = {"str": "abc", "complex": 1j, "huge": 10**400}[kind]
+        self.score = {"str": "abc", "complex": 1j, "huge": 10**400, "flag": 0.5}[kind]
+        self.flag = "yes" if kind == "flag" else True  # Python's truth value took any non-empty str as True
     def detect(self, step):
-        return True, self.score
+        return self.flag, self.score
+
+@advpr.navigator("py_returns_state", params=[advpr.param("kind", "float", choices=["float", "bool", "huge"])])
+class ReturnsState:
+    def __init__(self, kind):
+        self.state = {"float": 1.0, "bool": True, "huge": 2**70}[kind]
+    def decide(self, obs):
+        return self.state
 
 @advpr.defence("py_returns_none", space="image", applies_to_reference=False)
 class ReturnsNone:
@@ -288,14 +296,18 @@ fi
 grep -qF "detect() returned the score 'abc' of type str" "$work/ret-check.txt" || { cat "$work/ret-check.txt"; fail "check-plugin: no reason"; }
 grep -qF "transform_image() returned None; it returns a uint8 array" "$work/ret-check.txt" \
   || { cat "$work/ret-check.txt"; fail "check-plugin: an image defence returning None"; }
-for case in "str:the score 'abc' of type str" "complex:the score 1j of type complex" "huge:which is no double"; do
+# A flag that is no bool and a state index that is no int are named too (the fresh pass of issue 41: 'yes' was a flag).
+for case in "str:the score 'abc' of type str" "complex:the score 1j of type complex" "huge:which is no double" \
+            "flag:the flag 'yes' of type str" "state-float:the state index 1.0 of type float" \
+            "state-bool:the state index True of type bool" "state-huge:which does not fit an int"; do
   kind=${case%%:*}; text=${case#*:}
+  method="{name: r, detector: {plugin: py_returns, params: {kind: $kind}}, navigator: {plugin: probing}}"
+  [ "${kind#state-}" != "$kind" ] && method="{name: r, navigator: {plugin: py_returns_state, params: {kind: ${kind#state-}}}}"
   if "$advpr" run "$src/experiments/default.yaml" trials=1 report=false "cache_dir=$work/cache" "output=$work/ret-$kind" \
-       ablation.with_paradigm=false "plugin_path=[$work/returns]" \
-       "methods=[{name: r, detector: {plugin: py_returns, params: {kind: $kind}}, navigator: {plugin: probing}}]" \
-       > /dev/null 2> "$work/ret.txt"; then fail "a score '$kind' was used"; fi
-  grep -qF "$text" "$work/ret.txt" || { tail -2 "$work/ret.txt"; fail "score '$kind': no '$text'"; }
-  ! grep -q "Unable to convert" "$work/ret.txt" || fail "score '$kind': pybind11's message"
+       ablation.with_paradigm=false "plugin_path=[$work/returns]" "methods=[$method]" \
+       > /dev/null 2> "$work/ret.txt"; then fail "a return '$kind' was used"; fi
+  grep -qF "$text" "$work/ret.txt" || { tail -2 "$work/ret.txt"; fail "return '$kind': no '$text'"; }
+  ! grep -q "Unable to convert\|Unable to cast" "$work/ret.txt" || fail "return '$kind': pybind11's message"
 done
 
 # An activated virtualenv (or a pyenv python3) first on PATH does not lend the embedded Python its prefix

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <climits>
+
 #include <unistd.h>
 
 namespace advpr::python {
@@ -100,6 +102,36 @@ double realNumber(const PluginSource& source, const char* method, const char* wh
   }
   fail("{}: {}() returned {} {} of type {}; it is a real number (int, float or a NumPy scalar) (at {})",
        describe(source), method, what, shortRepr(value), py::str(value.get_type().attr("__name__")).cast<std::string>(),
+       methodLocation(source, method));
+}
+
+int wholeNumber(const PluginSource& source, const char* method, const char* what, const py::handle& value) {
+  const bool integer = !PyBool_Check(value.ptr()) && PyIndex_Check(value.ptr()) && !PyFloat_Check(value.ptr());
+  if (integer) {
+    const py::int_ number(py::reinterpret_borrow<py::object>(value));
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(number.ptr(), &overflow);
+    if (overflow == 0 && v >= INT_MIN && v <= INT_MAX) return static_cast<int>(v);
+    fail("{}: {}() returned {} {}, which does not fit an int (at {})", describe(source), method, what,
+         shortRepr(value), methodLocation(source, method));
+  }
+  fail("{}: {}() returned {} {} of type {}; it is a whole number (an int or a NumPy integer) (at {})",
+       describe(source), method, what, shortRepr(value), py::str(value.get_type().attr("__name__")).cast<std::string>(),
+       methodLocation(source, method));
+}
+
+bool truthValue(const PluginSource& source, const char* method, const char* what, const py::handle& value) {
+  if (PyBool_Check(value.ptr())) return value.ptr() == Py_True;
+  const auto type = value.get_type();
+  const bool numpy_bool = py::str(type.attr("__module__")).cast<std::string>() == "numpy" &&
+                          py::str(type.attr("__name__")).cast<std::string>().rfind("bool", 0) == 0;
+  if (numpy_bool) return py::bool_(py::reinterpret_borrow<py::object>(value)).cast<bool>();
+  if (PyLong_Check(value.ptr())) {
+    if (PyObject_RichCompareBool(value.ptr(), py::int_(0).ptr(), Py_EQ) == 1) return false;
+    if (PyObject_RichCompareBool(value.ptr(), py::int_(1).ptr(), Py_EQ) == 1) return true;
+  }
+  fail("{}: {}() returned {} {} of type {}; it is a bool (True or False; a NumPy bool or 0/1 also do) (at {})",
+       describe(source), method, what, shortRepr(value), py::str(type.attr("__name__")).cast<std::string>(),
        methodLocation(source, method));
 }
 

@@ -66,6 +66,16 @@ void keepThreadState();
 // 10**400, None) fails naming the plugin, the method, `what` and the value.
 double realNumber(const PluginSource& source, const char* method, const char* what, const py::handle& value);
 
+// An index a plugin returned, as an int: a Python or NumPy integer (not a
+// bool, a float or a str) that fits one; anything else fails naming the
+// plugin, the method, `what` and the value.
+int wholeNumber(const PluginSource& source, const char* method, const char* what, const py::handle& value);
+
+// A yes/no a plugin returned: a bool, a NumPy bool or the int 0 or 1; anything
+// else ('yes', 0.5, [True]) fails naming the plugin, the method, `what` and the
+// value, where Python's truth value would take any non-empty str as True.
+bool truthValue(const PluginSource& source, const char* method, const char* what, const py::handle& value);
+
 // A process a plugin forks that comes back into advpr's code (it would go
 // on with the run and write its parts) ends there, silently, on leaving the
 // call (advpr/process.hpp: advpr's own children are advpr's).

@@ -83,7 +83,7 @@ class PythonDetector : public Detector {
         fail("{}: detect() returned {}; it returns (flagged, score), e.g. `return score > t, score` (at {})",
              describe(py_.source()), shortRepr(result), methodLocation(py_.source(), "detect"));
       auto pair = result.cast<py::tuple>();
-      report.attacked = py::bool_(pair[0]).cast<bool>();
+      report.attacked = truthValue(py_.source(), "detect", "the flag", pair[0]);
       report.score = realNumber(py_.source(), "detect", "the score", pair[1]);
       if (!std::isfinite(report.score))
         fail("{}: detect() returned a non-finite score ({}) at step {} (at {}); scores are finite numbers",

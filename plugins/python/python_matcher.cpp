@@ -43,7 +43,7 @@ class PythonMatcher : public PlaceMatcher {
         fail("{}: observe() returned {}; it returns (reference, score, second_score) (at {})", describe(py_.source()),
              shortRepr(result), methodLocation(py_.source(), "observe"));
       auto t = result.cast<py::tuple>();
-      return PlaceEstimate{t[0].cast<int>(), static_cast<float>(realNumber(py_.source(), "observe", "the score", t[1])),
+      return PlaceEstimate{wholeNumber(py_.source(), "observe", "the reference", t[0]), static_cast<float>(realNumber(py_.source(), "observe", "the score", t[1])),
                            static_cast<float>(realNumber(py_.source(), "observe", "the second score", t[2]))};
     });
   }

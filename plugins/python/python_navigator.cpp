@@ -31,12 +31,7 @@ class PythonNavigator : public Navigator {
           py::arg("step") = o.step, py::arg("previous_state") = o.previous_state, py::arg("detection") = detection,
           py::arg("zone") = o.zone ? py::object(py::int_(*o.zone)) : py::object(py::none()), py::arg("seed") = seed);
       py::object result = py_.object().attr("decide")(obs);
-      try {
-        return result.cast<int>();
-      } catch (const py::cast_error&) {
-        fail("{}: decide() returned {}; it returns the index of a declared state (at {})", describe(py_.source()),
-             shortRepr(result), methodLocation(py_.source(), "decide"));
-      }
+      return wholeNumber(py_.source(), "decide", "the state index", result);
     });
   }
 

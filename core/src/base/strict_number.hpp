@@ -1,6 +1,7 @@
-// Internal: a whole text cell read as a number, or nothing. strtod's grammar
-// with spaces around it allowed and nothing else: "1.23abc" and "0abc" are
-// not numbers (strtod and stod stop early and call them 1.23 and 0).
+// Internal: a whole text cell read as a number, or nothing. strtod's decimal
+// grammar with spaces around it allowed and nothing else: "1.23abc" and "0abc"
+// are not numbers (strtod and stod stop early and call them 1.23 and 0), nor
+// is a C hexadecimal float such as "0x5" (strtod reads it as 5).
 #pragma once
 #include <cctype>
 #include <cstdlib>
@@ -13,6 +14,10 @@ namespace detail {
 template <typename T, typename Parse>
 std::optional<T> strictParse(const std::string& cell, Parse parse) {
   const char* begin = cell.c_str();
+  const char* digits = begin;
+  while (*digits && std::isspace(static_cast<unsigned char>(*digits))) ++digits;
+  if (*digits == '+' || *digits == '-') ++digits;
+  if (digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X')) return std::nullopt;
   char* end = nullptr;
   const T value = parse(begin, &end);
   if (end == begin) return std::nullopt;

@@ -68,7 +68,7 @@ const Section<Manifest>& manifestSection() {
   static const Section<M> metrics{{field::real("lov_threshold", &M::lov_threshold, 0.0, 1.0)}};
   static const Section<M> table = [] {
     Section<M> t;
-    t.fields = {{"name", [](YamlReader& r, const std::string& k, M& m) { m.name = r.getString(k, m.file.stem().string()); },
+    t.fields = {{"name", [](YamlReader& r, const std::string& k, M& m) { m.name = plainName(r, k, r.getString(k, m.file.stem().string())); },
                  [](E& out, const M& m) { out << m.name; }},
                 field::named("kind", &M::kind), field::integer("seed", &M::seed, 0, INT64_MAX),
                 field::integer("trials", &M::trials, 1, 1000000), field::integer("threads", &M::threads, 0, 1024)};

@@ -14,21 +14,23 @@ namespace fs = std::filesystem;
 
 // A name that becomes part of file names (models, caches) and of printed
 // tables: no path separator, no "." or "..", no control character (an ANSI
-// escape would reach the terminal and table2.md).
+// escape would reach the terminal and table2.md), no space at either end (a
+// CSV reader that trims would see another name).
 std::string plainName(YamlReader& r, const std::string& key, const std::string& name) {
   const bool dots = name == "." || name == "..";
+  const bool padded = !name.empty() && (name.front() == ' ' || name.back() == ' ');
   // A name is a word: it names files (no path), table cells (no CSV quote or comma, no Markdown '|') and terminal lines.
   const auto bad = std::find_if(name.begin(), name.end(), [](char c) {
     return c == '/' || c == '\\' || c == ',' || c == '"' || c == '|' || static_cast<unsigned char>(c) < 0x20 ||
            c == 0x7f;
   });
-  if (name.empty() || dots || bad != name.end()) {
+  if (name.empty() || dots || padded || bad != name.end()) {
     std::string shown;  // the name as it can be printed: control characters as \xNN
     for (char c : name.substr(0, 80))
       shown += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? fmt::format("\\x{:02x}", static_cast<unsigned char>(c))
                                                                   : std::string(1, c);
     fail("{}: name '{}' must be a plain name (it names files and table cells): not empty, no '/', '\\', ',', '\"', "
-         "'|', control characters, '.' or '..'; e.g. my-method_2", r.where(key), shown);
+         "'|', control characters, '.', '..' or a space at either end; e.g. my-method_2", r.where(key), shown);
   }
   return name;
 }
@@ -270,7 +272,7 @@ const Section<DatasetSpec>& datasetSection() {
                                      {"unit", [](YamlReader& r, const std::string& k, D& d) { d.unit = plainName(r, k, r.getString(k, d.unit)); },
                                       [](YAML::Emitter& out, const D& d) { out << d.unit; }},
                                      field::text("unit_note", &D::unit_note)}};
-  static const Section<D> table{{{"name", [](YamlReader& r, const std::string& k, D& d) { d.name = r.getString(k, "dataset"); },
+  static const Section<D> table{{{"name", [](YamlReader& r, const std::string& k, D& d) { d.name = plainName(r, k, r.getString(k, "dataset")); },
                                   [](YAML::Emitter& out, const D& d) { out << d.name; }},
                                  field::section("reference", &D::reference, traverseSection()),
                                  field::section("query", &D::query, traverseSection()), calibrationTraverse(),

@@ -19,6 +19,8 @@ namespace advpr {
 
 // Which keys an entry may have beside plugin, name and params.
 enum class EntryKeys { Plain, WithDefence, WithThreatModel };
+// `name` checked as a word (a file name and a table cell), or an error naming `key` and the rule.
+std::string plainName(YamlReader& r, const std::string& key, const std::string& name);
 PluginUse parsePluginUse(YamlReader r, EntryKeys keys = EntryKeys::Plain);
 std::vector<PluginUse> parsePluginList(YamlReader& parent, const std::string& key, EntryKeys keys = EntryKeys::Plain);
 void emitPluginUse(YAML::Emitter& out, const PluginUse& use);

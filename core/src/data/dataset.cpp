@@ -42,7 +42,9 @@ std::vector<fs::path> listImages(const fs::path& dir, const std::string& glob, c
     bool regular = entry->d_type == DT_REG;
     if (entry->d_type == DT_UNKNOWN || entry->d_type == DT_LNK) regular = fs::is_regular_file(dir / entry->d_name, ec);
     if (regular) names.push_back(entry->d_name);
-    else if (entry->d_type != DT_DIR && refused.empty()) refused = entry->d_name;
+    // "." and ".." match a leading '*'; any other folder whose name matches the glob (frame-00999.png/) is no frame.
+    else if (std::strcmp(entry->d_name, ".") != 0 && std::strcmp(entry->d_name, "..") != 0 && refused.empty())
+      refused = entry->d_name;
   }
   ::closedir(folder);
   if (!refused.empty()) {
