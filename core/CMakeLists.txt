@@ -69,6 +69,7 @@ add_library(advpr_core SHARED
   src/config/stage_inputs.cpp
   src/config/sweep.cpp
   src/config/yaml_reader.cpp
+  src/data/bag_traverse.cpp
   src/data/dataset.cpp
   src/data/synthetic.cpp
   src/describe/defend.cpp
@@ -153,6 +154,41 @@ target_link_libraries(advpr_image_codecs PRIVATE opencv_core opencv_imgcodecs)
 target_include_directories(advpr_image_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(advpr_image_codecs PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
 add_dependencies(advpr_api advpr_image_codecs)
+
+# ROS 1 bags as traverses (data/bag_traverse.hpp), in a module of its own loaded when a manifest names a bag:
+# built where Debian's ROS packages are (librosbag-dev, libsensor-msgs-dev, libnav-msgs-dev), left out otherwise.
+option(ADVPR_WITH_ROS "Read ROS bags and build the advpr_ros node where Debian's ROS 1 packages are found" ON)
+if(ADVPR_WITH_ROS)
+  find_path(ADVPR_ROSBAG_INCLUDE rosbag/view.h)
+  find_path(ADVPR_ROS_MSGS_INCLUDE NAMES nav_msgs/Odometry.h sensor_msgs/CompressedImage.h)
+  # rosbag/bag.h includes <pluginlib/class_loader.hpp>, which Debian installs one folder down, as it does
+  # what that includes in turn (class_loader, rcpputils, rcutils, ament_index_cpp).
+  find_path(ADVPR_PLUGINLIB_INCLUDE pluginlib/class_loader.hpp PATH_SUFFIXES pluginlib)
+  foreach(dep class_loader rcpputils rcutils ament_index_cpp)
+    find_path(ADVPR_ROS_INCLUDE_${dep} ${dep} PATH_SUFFIXES ${dep})
+    list(APPEND ADVPR_PLUGINLIB_INCLUDE ${ADVPR_ROS_INCLUDE_${dep}})
+  endforeach()
+  foreach(lib rosbag_storage roscpp_serialization rostime cpp_common console_bridge)
+    find_library(ADVPR_ROS_LIB_${lib} ${lib})
+    list(APPEND ADVPR_ROSBAG_LIBS ${ADVPR_ROS_LIB_${lib}})
+  endforeach()
+  if(ADVPR_ROSBAG_INCLUDE AND ADVPR_ROS_MSGS_INCLUDE AND ADVPR_PLUGINLIB_INCLUDE AND ADVPR_ROS_LIB_rosbag_storage AND ADVPR_ROS_LIB_rostime
+     AND ADVPR_ROS_LIB_roscpp_serialization AND ADVPR_ROS_LIB_cpp_common AND ADVPR_ROS_LIB_console_bridge)
+    set(ADVPR_HAVE_ROSBAG ON PARENT_SCOPE)
+    add_library(advpr_rosbag MODULE src/data/rosbag_module.cpp)
+    target_link_libraries(advpr_rosbag PRIVATE advpr_api ${ADVPR_ROSBAG_LIBS} Boost::filesystem)
+    target_include_directories(advpr_rosbag PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_include_directories(advpr_rosbag SYSTEM PRIVATE ${ADVPR_ROSBAG_INCLUDE} ${ADVPR_ROS_MSGS_INCLUDE}
+                                                              ${ADVPR_PLUGINLIB_INCLUDE})
+    set_target_properties(advpr_rosbag PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
+    add_dependencies(advpr_core advpr_rosbag)
+    install(TARGETS advpr_rosbag LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    message(STATUS "advpr: ROS bags readable (librosbag found)")
+  else()
+    message(STATUS "advpr: librosbag not found -- ROS bag traverses and advpr_ros are left out "
+                   "(scripts/install-deps.sh installs Debian's ROS packages)")
+  endif()
+endif()
 
 install(FILES ${PROJECT_BINARY_DIR}/include/advpr/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/advpr)
 # report.py sits where the installed layout has it, so the build tree works alike.

@@ -127,14 +127,14 @@ TEST(Zones, IndependentAllocationVariesTheCounts) {
 TEST(Odometry, ExactWithoutDriftAndDriftingLinearlyWithDistance) {
   std::vector<double> pos;
   for (int i = 0; i < 201; ++i) pos.push_back(2.0 * i);
-  EXPECT_EQ(advpr::odometerReadings(pos, {0.0, 0.0}, 1, 0), std::vector<double>(pos.begin(), pos.end()));
+  EXPECT_EQ(advpr::odometerReadings(pos, {}, {0.0, 0.0}, 1, 0), std::vector<double>(pos.begin(), pos.end()));
   const advpr::OdometrySpec model{0.05, 0.1};
-  EXPECT_EQ(advpr::odometerReadings(pos, model, 1, 3), advpr::odometerReadings(pos, model, 1, 3)) << "common random numbers";
+  EXPECT_EQ(advpr::odometerReadings(pos, {}, model, 1, 3), advpr::odometerReadings(pos, {}, model, 1, 3)) << "common random numbers";
   // Error after 400 units: sd = sqrt((0.05 * 400)^2 + 0.1^2 * 2 * 400) = 20.2.
   double sq = 0;
   const int trials = 2000;
   for (int t = 0; t < trials; ++t) {
-    const double e = advpr::odometerReadings(pos, model, 1, t).back() - pos.back();
+    const double e = advpr::odometerReadings(pos, {}, model, 1, t).back() - pos.back();
     sq += e * e;
   }
   EXPECT_NEAR(std::sqrt(sq / trials), 20.2, 1.5);

@@ -101,6 +101,7 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
   m.file = file;
   YamlReader r(root, "", file);
   parseInto(r, manifestSection(), m);
+  m.dataset.unpack_dir = m.cache_dir;  // bag traverses unpack into the cache (data/bag_traverse.hpp)
   // Checks across keys.
   if (m.descriptors.empty()) fail("{}: 'descriptors' must list at least one descriptor", file.string());
   if (m.attacks.list.empty()) fail("{}: attacks.list must name at least one attack", file.string());

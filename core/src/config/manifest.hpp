@@ -78,9 +78,13 @@ const char* toString(ZoneAllocation mode);
 // grows linearly with the distance driven, `drift` of it), jitter_k ~
 // N(0, jitter^2) per step (slip; grows with the square root). Both are common
 // random numbers: every method of a trial sees the same odometry at a place.
+// `source: recorded` instead reads the odometer the query traverse recorded
+// (a ROS bag's odometry topic, dataset.query.odometry_topic): the same
+// readings every trial, drift and all, as the robot's wheels measured them.
 struct OdometrySpec {
   double drift = 0.05;
   double jitter = 0.1;
+  bool recorded = false;
 };
 
 // How the robot really moves (docs/paradigm.md, "Motion"). A step of

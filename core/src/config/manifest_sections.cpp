@@ -238,10 +238,18 @@ Field<AttackSpec> fraction() {
 }  // namespace
 
 const Section<TraverseSpec>& traverseSection() {
-  static const Section<TraverseSpec> table{{path("images", &TraverseSpec::images), field::text("glob", &TraverseSpec::glob),
-                                            path("features", &TraverseSpec::features),
-                                            path("positions", &TraverseSpec::positions)},
-                                           false, &TraverseSpec::where};
+  using T = TraverseSpec;
+  // A bag's keys are written only for a bag traverse: a folder's resolved manifest stays as it was.
+  auto forBag = [](Field<T> f) {
+    f.written = [](const T& t) { return !t.bag.empty(); };
+    return f;
+  };
+  static const Section<T> table{
+      {path("images", &T::images), field::text("glob", &T::glob), path("features", &T::features),
+       path("positions", &T::positions), forBag(path("bag", &T::bag)), forBag(field::text("image_topic", &T::image_topic)),
+       forBag(field::text("pose_topic", &T::pose_topic)), forBag(field::text("odometry_topic", &T::odometry_topic)),
+       forBag(field::real("sync_tolerance", &T::sync_tolerance, 1e-6, 60.0))},
+      false, &T::where};
   return table;
 }
 
@@ -267,7 +275,7 @@ Field<DatasetSpec> maxPixels() {
 
 const Section<DatasetSpec>& datasetSection() {
   using D = DatasetSpec;
-  static const Section<D> positions{{field::oneOf("from", &D::positions_from, {"frame_number", "index", "csv"}),
+  static const Section<D> positions{{field::oneOf("from", &D::positions_from, {"frame_number", "index", "csv", "bag"}),
                                      field::text("pattern", &D::frame_pattern), field::real("scale", &D::scale, 1e-12, 1e12),
                                      {"unit", [](YamlReader& r, const std::string& k, D& d) { d.unit = plainName(r, k, r.getString(k, d.unit)); },
                                       [](YAML::Emitter& out, const D& d) { out << d.unit; }},
@@ -283,12 +291,21 @@ const Section<DatasetSpec>& datasetSection() {
   return table;
 }
 
+// scenario.odometry.source: simulated (the drift model) or recorded; written only when recorded, so the
+// resolved manifests (and hashes) of simulated runs stay as they were.
+Field<OdometrySpec> odometrySource() {
+  Field<OdometrySpec> f = field::either("source", &OdometrySpec::recorded, {"simulated", "recorded"}, "recorded");
+  f.written = [](const OdometrySpec& o) { return o.recorded; };
+  return f;
+}
+
 const Section<ScenarioSpec>& scenarioSection() {
   using S = ScenarioSpec;
   static const Section<S> probability{{field::real("safe", &S::attack_probability_safe, 0, 1),
                                        field::real("unsafe", &S::attack_probability_unsafe, 0, 1)}, true};
   static const Section<OdometrySpec> odometry{{field::real("drift", &OdometrySpec::drift, 0.0, 1.0),
-                                               field::real("jitter", &OdometrySpec::jitter, 0.0, 1.0)}, true};
+                                               field::real("jitter", &OdometrySpec::jitter, 0.0, 1.0),
+                                               odometrySource()}, true};
   static const Section<MotionSpec> motion{{field::real("speed", &MotionSpec::speed, 0.0, 0.5),
                                            field::real("segment", &MotionSpec::segment, 0.0, 1.0)}, true};
   static const Section<S> table{{field::integer("zones", &S::zones, 1, 1000000), states(), initialState(),

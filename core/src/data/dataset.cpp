@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <regex>
@@ -71,6 +73,7 @@ std::map<std::string, PositionRow> parsePositionCsv(const std::string& text, con
   std::stringstream in(withoutBom(text));
   std::map<std::string, PositionRow> rows;
   std::map<std::string, int> first_line;
+  std::ptrdiff_t heading_column = PTRDIFF_MAX;  // only a header names one
   std::string line;
   for (int line_no = 1; std::getline(in, line); ++line_no) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -78,29 +81,54 @@ std::map<std::string, PositionRow> parsePositionCsv(const std::string& text, con
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
-    if (line_no == 1 && cells.size() >= 1 && cells[0] == "name") continue;
+    if (line_no == 1 && cells.size() >= 1 && (cells[0] == "name" || cells[0] == "file")) {
+      heading_column = std::find(cells.begin(), cells.end(), "heading") - cells.begin();
+      continue;
+    }
     if (cells.size() < 3)
-      fail("{}:{}: expected name,x,y[,t], got '{}'", path.string(), line_no, line);
+      fail("{}:{}: expected name,x,y[,heading,t], got '{}'", path.string(), line_no, line);
     const auto x = strictDouble(cells[1]), y = strictDouble(cells[2]);
     if (!x || !y) fail("{}:{}: x and y must be numbers, got '{}'", path.string(), line_no, line);
-    const PositionRow row{*x, *y};
+    PositionRow row{*x, *y};
     if (!std::isfinite(row.x) || !std::isfinite(row.y))
       fail("{}:{}: x and y must be finite numbers, got '{}'; fix or drop the row", path.string(), line_no, line);
-    if (auto [it, fresh] = first_line.emplace(cells[0], line_no); !fresh)
+    if (heading_column < static_cast<std::ptrdiff_t>(cells.size())) {
+      const auto heading = strictDouble(cells[static_cast<std::size_t>(heading_column)]);
+      if (!heading || !std::isfinite(*heading))
+        fail("{}:{}: the heading must be a finite number (radians), got '{}'", path.string(), line_no, line);
+      row.heading = *heading;
+    }
+    // A `file` column names the image with its extension (Image000.jpg); frames are known by stem.
+    const std::string name = fs::path(cells[0]).extension().empty() ? cells[0] : fs::path(cells[0]).stem().string();
+    if (auto [it, fresh] = first_line.emplace(name, line_no); !fresh)
       fail("{}:{}: frame '{}' is listed twice (first on line {}); keep one row per frame", path.string(), line_no,
-           cells[0], it->second);
-    rows[cells[0]] = row;
+           name, it->second);
+    rows[name] = row;
   }
   return rows;
 }
 
 namespace {
 
+// A bag traverse as the folder traverse it unpacks to (its frames, positions and odometry in the cache).
+void unpackBagTraverse(TraverseSpec& t, const DatasetSpec& spec) {
+  if (t.bag.empty()) return;
+  if (!t.images.empty() || !t.features.empty())
+    fail("{}: give one of 'images', 'features' or 'bag', not two", t.where);
+  const char* home = std::getenv("HOME");
+  const fs::path cache = spec.unpack_dir.empty() ? fs::path(home ? home : ".") / ".cache/advpr" : spec.unpack_dir;
+  const UnpackedBag unpacked = unpackBag(t.bagSpec(), cache, t.where);
+  t.images = unpacked.images;
+  t.glob = unpacked.glob;
+  t.positions = unpacked.positions;
+  t.odometry = unpacked.odometry;
+}
+
 Traverse makeTraverse(const std::string& role, const TraverseSpec& spec) {
   Traverse t;
   t.role = role;
   if (!spec.images.empty() == !spec.features.empty())
-    fail("{}: give exactly one of 'images' (a folder) or 'features' (a .npy/.csv file)", spec.where);
+    fail("{}: give exactly one of 'images' (a folder), 'features' (a .npy/.csv file) or 'bag' (a ROS bag)", spec.where);
   if (!spec.images.empty()) {
     t.images = listImages(spec.images, spec.glob, spec.where);
     t.names.reserve(t.images.size());
@@ -170,16 +198,16 @@ std::vector<double> pathLength(const std::vector<PositionRow>& xy) {
   return s;
 }
 
-std::vector<PositionRow> lookupRows(const Traverse& t, const TraverseSpec& spec) {
-  if (spec.positions.empty())
+std::vector<PositionRow> lookupRows(const Traverse& t, const TraverseSpec& spec, const fs::path& file) {
+  if (file.empty())
     fail("{}: positions.from is csv but this traverse has no 'positions' file", spec.where);
-  auto rows = parsePositionCsv(readFile(spec.positions), spec.positions);
+  auto rows = parsePositionCsv(readFile(file), file);
   std::vector<PositionRow> out;
   for (const auto& name : t.names) {
     auto it = rows.find(name);
     if (it == rows.end())
       fail("{}: frame '{}' has no row in positions file '{}'; every frame needs name,x,y",
-           spec.where, name, spec.positions.string());
+           spec.where, name, file.string());
     out.push_back(it->second);
   }
   return out;
@@ -204,7 +232,33 @@ Dataset loadCalibrationDataset(const DatasetSpec& spec) {
   return loadDataset(held_out);
 }
 
-Dataset loadDataset(const DatasetSpec& spec) {
+// Positions in the plane (a CSV, or each bag's pose topic): the along-track
+// position is the path length along the reference trajectory, and a query is
+// where its nearest reference point is along it.
+void planePositions(Dataset& d, const DatasetSpec& spec) {
+  if (spec.positions_from == "bag")
+    for (const TraverseSpec* t : {&spec.reference, &spec.query})
+      if (t->bag.empty()) fail("{}: positions.from is bag, but this traverse is no bag; give it `bag: FILE.bag`, or "
+                               "its positions as a CSV (positions.from: csv)", t->where);
+  d.reference_xy = lookupRows(d.reference, spec.reference, spec.reference.positions);
+  const auto query_xy = lookupRows(d.query, spec.query, spec.query.positions);
+  d.reference_position = pathLength(d.reference_xy);
+  for (const auto& q : query_xy) {
+    std::size_t best = 0;
+    double best_d = INFINITY;
+    for (std::size_t r = 0; r < d.reference_xy.size(); ++r) {
+      const double dist = std::hypot(d.reference_xy[r].x - q.x, d.reference_xy[r].y - q.y);
+      if (dist < best_d) best_d = dist, best = r;
+    }
+    d.query_position.push_back(d.reference_position[best]);
+  }
+}
+
+Dataset loadDataset(const DatasetSpec& given) {
+  DatasetSpec spec = given;
+  unpackBagTraverse(spec.reference, spec);
+  unpackBagTraverse(spec.query, spec);
+  unpackBagTraverse(spec.calibration, spec);
   Dataset d;
   d.name = spec.name;
   d.unit = spec.unit;
@@ -230,23 +284,13 @@ Dataset loadDataset(const DatasetSpec& spec) {
   } else if (spec.positions_from == "index") {
     for (std::size_t i = 0; i < d.reference.size(); ++i) d.reference_position.push_back(i * spec.scale * spec.stride);
     for (std::size_t i = 0; i < d.query.size(); ++i) d.query_position.push_back(i * spec.scale * spec.stride);
-  } else if (spec.positions_from == "csv") {
-    const auto ref_xy = lookupRows(d.reference, spec.reference);
-    const auto query_xy = lookupRows(d.query, spec.query);
-    d.reference_position = pathLength(ref_xy);
-    // A query is where its nearest reference point is along the reference path.
-    for (const auto& q : query_xy) {
-      std::size_t best = 0;
-      double best_d = INFINITY;
-      for (std::size_t r = 0; r < ref_xy.size(); ++r) {
-        const double dist = std::hypot(ref_xy[r].x - q.x, ref_xy[r].y - q.y);
-        if (dist < best_d) best_d = dist, best = r;
-      }
-      d.query_position.push_back(d.reference_position[best]);
-    }
+  } else if (spec.positions_from == "csv" || spec.positions_from == "bag") {
+    planePositions(d, spec);
   } else {
-    fail("{}: positions.from '{}' is not one of: frame_number, index, csv", spec.where, spec.positions_from);
+    fail("{}: positions.from '{}' is not one of: frame_number, index, csv, bag", spec.where, spec.positions_from);
   }
+  // The query's own odometer, where it recorded one: the path length of its odometry poses.
+  if (!spec.query.odometry.empty()) d.query_odometry = pathLength(lookupRows(d.query, spec.query, spec.query.odometry));
   return d;
 }
 

@@ -26,7 +26,7 @@ ExampleBuilder::ExampleBuilder(const ExampleSettings& settings, const RunInputs&
       desc_(onCalibrationTraverse(in, split) ? in.calibration_descriptors.at(desc) : in.descriptors.at(desc)),
       images_(onCalibrationTraverse(in, split) ? (in.calibration_images ? &*in.calibration_images : nullptr)
                                                : in.imageData()),
-      odometer_(odometerReadings(data_.query_position, settings.odometry, settings.odometer_key, 0)),
+      odometer_(odometerReadings(data_.query_position, data_.query_odometry, settings.odometry, settings.odometer_key, 0)),
       vector_(desc_.query.cols()), distances_(desc_.reference.rows()) {}
 
 const DetectionInput& ExampleBuilder::build(int i, const AttackEntry* attack, double fraction, Rng& rng,

@@ -71,7 +71,7 @@ TrialPlan trialPlan(const ParadigmInputs& in, int trial) {
   TrialPlan plan{planZones(in.query_position, in.scenario.zones, static_cast<int>(in.scenario.states.size()),
                            in.scenario.zone_allocation, in.truth_key, trial),
                  {},
-                 odometerReadings(in.query_position, in.scenario.odometry, in.truth_key, trial),
+                 odometerReadings(in.query_position, in.query_odometry, in.scenario.odometry, in.truth_key, trial),
                  TrueMotion(in.scenario.motion, in.truth_key, trial)};
   for (int i = 0; i < static_cast<int>(in.query_position.size()); ++i) plan.draws.push_back(drawAttack(in, trial, i));
   return plan;

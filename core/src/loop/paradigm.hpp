@@ -67,6 +67,7 @@ struct ParadigmInputs {
   // (null: every unit attacks its own).
   SharedAttackedImages* shared_images = nullptr;
   std::vector<double> reference_position, query_position;
+  std::vector<double> query_odometry;  // the traverse's recorded odometer, where it has one (Dataset::query_odometry)
   double tolerance = 1.0;
   std::string unit = "frames";
   std::vector<AttackEntry> attacks;

@@ -31,9 +31,17 @@ ZonePlan planZones(const std::vector<double>& query_position, int zones, int sta
   return plan;
 }
 
-std::vector<double> odometerReadings(const std::vector<double>& query_position, const OdometrySpec& odometry,
-                                     std::uint64_t seed, int trial) {
+std::vector<double> odometerReadings(const std::vector<double>& query_position, const std::vector<double>& recorded,
+                                     const OdometrySpec& odometry, std::uint64_t seed, int trial) {
   const std::size_t n = query_position.size();
+  if (odometry.recorded) {
+    if (recorded.size() != n)
+      fail("scenario.odometry.source is recorded, but the query traverse recorded no odometry ({} readings for {} "
+           "frames); give dataset.query a bag with an odometry_topic, or use source: simulated", recorded.size(), n);
+    std::vector<double> reading(recorded);
+    for (double& r : reading) r -= recorded.front();
+    return reading;
+  }
   std::vector<double> reading(n, 0.0);
   // The scale error is drawn once per trial (index n: no frame uses it), the
   // jitter once per frame-to-frame segment, so every method sees the same odometer.

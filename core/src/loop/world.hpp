@@ -20,8 +20,9 @@ ZonePlan planZones(const std::vector<double>& query_position, int zones, int sta
 
 // What the odometer reads at every query frame of one trial (reading[0] = 0),
 // from the true positions and the OdometrySpec's drift model; shared by every
-// method of the trial (common random numbers).
-std::vector<double> odometerReadings(const std::vector<double>& query_position, const OdometrySpec& odometry,
-                                     std::uint64_t seed, int trial);
+// method of the trial (common random numbers). With `odometry.recorded`, the
+// traverse's recorded odometer (`recorded`, one reading per query frame) instead.
+std::vector<double> odometerReadings(const std::vector<double>& query_position, const std::vector<double>& recorded,
+                                     const OdometrySpec& odometry, std::uint64_t seed, int trial);
 
 }  // namespace advpr

@@ -84,6 +84,12 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
     std::error_code ec;
     if (!p.empty() && fs::is_regular_file(p, ec)) h.add(readFile(p));
   }
+  for (const TraverseSpec* t : {&m.dataset.reference, &m.dataset.query, &m.dataset.calibration}) {
+    std::error_code ec;  // a bag traverse: its bytes and the topics its frames, poses and odometry come from
+    if (!t->bag.empty() && fs::is_regular_file(t->bag, ec))
+      h.add("bag").add(digest(t->bag)).add(t->image_topic).add(t->pose_topic).add(t->odometry_topic)
+          .add(fmt::format("{}", t->sync_tolerance));
+  }
   auto addUse = [&](PluginKind kind, const PluginUse& use) {
     const LoadedPlugin* plugin = registry.find(kind, use.plugin);
     if (!plugin) return;  // reported when the run builds it
@@ -119,6 +125,7 @@ std::string resultHash(const Registry& registry, const Manifest& m) {
     t->images.clear();
     t->features.clear();
     t->positions.clear();
+    t->bag.clear();  // its topics then go unwritten: they are in inputs_hash, beside the bag's bytes
   }
   forEachPluginUse(r, [&](PluginKind kind, PluginUse& use) {
     if (const LoadedPlugin* plugin = registry.find(kind, use.plugin))

@@ -25,6 +25,7 @@ ParadigmInputs paradigmInputs(const Manifest& m, const RunInputs& inputs, const 
   in.images = inputs.imageData();
   in.reference_position = inputs.data().reference_position;
   in.query_position = inputs.data().query_position;
+  in.query_odometry = inputs.data().query_odometry;
   in.tolerance = inputs.data().tolerance;
   in.unit = inputs.data().unit;
   in.attacks = inputs.attacks;
