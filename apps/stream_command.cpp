@@ -6,6 +6,7 @@
 
 #include "base/strict_number.hpp"
 #include "live/live.hpp"
+#include "live_step_json.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
@@ -136,21 +137,6 @@ std::function<double(int)> odometrySource(const std::string& file, double advanc
   };
 }
 
-nlohmann::ordered_json toJson(const advpr::LiveStep& s, const std::string& name) {
-  nlohmann::ordered_json j;
-  j["frame"] = s.step;
-  j["name"] = name;
-  j["reference"] = s.reference;
-  j["reference_name"] = s.reference_name;
-  j["position"] = s.position;
-  j["distance"] = s.distance;
-  j["estimate"] = s.estimate ? nlohmann::ordered_json(*s.estimate) : nlohmann::ordered_json(nullptr);
-  j["flagged"] = s.flagged;
-  j["score"] = s.score ? nlohmann::ordered_json(*s.score) : nlohmann::ordered_json(nullptr);
-  j["state"] = s.state_name;
-  j["latency_ms"] = s.latency_ms;
-  return j;
-}
 
 }  // namespace
 

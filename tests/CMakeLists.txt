@@ -177,6 +177,11 @@ set_tests_properties(export_parity PROPERTIES COST 25)
 
 add_test(NAME live_stream
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_stream.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+# ROS (docs/ros.md): bags as traverses, and the node against a real rosmaster; skipped without Debian's ROS packages.
+add_test(NAME ros_bags COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_bags.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
+add_test(NAME ros_node COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_node.sh $<TARGET_FILE:advpr>
+                               $<IF:$<TARGET_EXISTS:advpr_ros>,$<TARGET_FILE:advpr_ros>,none> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ros_bags ros_node PROPERTIES SKIP_RETURN_CODE 77)
 if(ADVPR_HAVE_PYTHON)
   add_test(NAME python_plugins
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_plugins.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR}

@@ -121,6 +121,9 @@ Manifest parseManifest(const YAML::Node& root, const fs::path& file) {
     fail("{}: calibration.folds {} cuts the query traverse into folds, but dataset.calibration gives a held-out "
          "traverse to train on and the whole query traverse is evaluated; drop folds (or the calibration traverse)",
          file.string(), m.calibration.folds);
+  if (m.scenario.odometry.recorded && (m.dataset.query.bag.empty() || m.dataset.query.odometry_topic.empty()))
+    fail("{}: scenario.odometry.source is recorded, but the query traverse recorded no odometry; give dataset.query "
+         "a bag with an odometry_topic, or use source: simulated", file.string());
   if (m.kind == ExperimentKind::Paradigm && m.methods.empty())
     fail("{}: a paradigm manifest needs at least one entry in 'methods'", file.string());
   if (m.kind == ExperimentKind::DetectorEvaluation) {

@@ -3,6 +3,7 @@
 // first time a manifest names a bag (data/bag_traverse.cpp), so that no other
 // run pays for loading them and advpr builds without them.
 #include "data/bag_traverse.hpp"
+#include "data/ros_messages.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
@@ -17,7 +18,6 @@
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 
-#include <opencv2/imgproc.hpp>
 
 #include <fmt/format.h>
 
@@ -32,20 +32,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Sample {  // a pose at a time stamp (seconds)
-  double t, x, y, heading;
-};
-
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
-
-Sample sampleOf(const ros::Time& stamp, const geometry_msgs::Pose& p) {
-  return {stamp.toSec(), p.position.x, p.position.y, yawOf(p.orientation)};
-}
-
 // The pose of a message on a pose or odometry topic, whichever of the three usual types it is.
-bool poseSample(const rosbag::MessageInstance& m, Sample& out) {
+bool poseSample(const rosbag::MessageInstance& m, PoseSample& out) {
   if (auto s = m.instantiate<geometry_msgs::PoseStamped>()) return out = sampleOf(s->header.stamp, s->pose), true;
   if (auto s = m.instantiate<geometry_msgs::PoseWithCovarianceStamped>())
     return out = sampleOf(s->header.stamp, s->pose.pose), true;
@@ -53,29 +41,10 @@ bool poseSample(const rosbag::MessageInstance& m, Sample& out) {
   return false;
 }
 
-// A raw image as 8-bit BGR or grey, or an error naming the encoding.
-cv::Mat rawImage(const sensor_msgs::Image& img, const std::string& where) {
-  const std::string& e = img.encoding;
-  const int channels = e == "mono8" ? 1 : (e == "bgr8" || e == "rgb8") ? 3 : (e == "bgra8" || e == "rgba8") ? 4 : 0;
-  if (channels == 0)
-    fail("{}: image encoding '{}' is not one advpr reads (mono8, bgr8, rgb8, bgra8, rgba8)", where, e);
-  if (img.step < img.width * static_cast<unsigned>(channels) || img.data.size() < std::size_t(img.step) * img.height)
-    fail("{}: a {}x{} {} image with step {} holds {} bytes; the message is damaged", where, img.width, img.height, e,
-         img.step, img.data.size());
-  const cv::Mat view(static_cast<int>(img.height), static_cast<int>(img.width), CV_8UC(channels),
-                     const_cast<std::uint8_t*>(img.data.data()), img.step);
-  cv::Mat out;
-  if (e == "rgb8") cv::cvtColor(view, out, cv::COLOR_RGB2BGR);
-  else if (e == "rgba8") cv::cvtColor(view, out, cv::COLOR_RGBA2BGR);
-  else if (e == "bgra8") cv::cvtColor(view, out, cv::COLOR_BGRA2BGR);
-  else out = view.clone();
-  return out;
-}
-
 struct Recorded {
   std::vector<std::string> frames;  // file names, in stamp order
   std::vector<double> stamps;
-  std::vector<Sample> poses, odometry;
+  std::vector<PoseSample> poses, odometry;
 };
 
 // Writes frame k of the image topic into `dir`; returns its file name.
@@ -107,11 +76,14 @@ Recorded readBag(const BagSpec& spec, const fs::path& dir, const std::string& wh
   } catch (const rosbag::BagException& e) {
     fail("{}: cannot read ROS bag '{}': {}", where, spec.bag.string(), e.what());
   }
+  if (spec.image_topic == spec.pose_topic || spec.image_topic == spec.odometry_topic || spec.pose_topic == spec.odometry_topic)
+    fail("{}: image_topic '{}', pose_topic '{}' and odometry_topic '{}' must be three different topics of the bag",
+         where, spec.image_topic, spec.pose_topic, spec.odometry_topic);
   std::vector<std::string> topics{spec.image_topic, spec.pose_topic};
   if (!spec.odometry_topic.empty()) topics.push_back(spec.odometry_topic);
   rosbag::View view(bag, rosbag::TopicQuery(topics));
   for (const rosbag::MessageInstance& m : view) {
-    Sample s{};
+    PoseSample s{};
     if (m.getTopic() == spec.image_topic) {
       double stamp = 0;
       r.frames.push_back(writeFrame(m, dir, r.frames.size(), stamp, where));
@@ -131,34 +103,12 @@ Recorded readBag(const BagSpec& spec, const fs::path& dir, const std::string& wh
   return r;
 }
 
-// The pose at `t`, between the samples around it (each within `tolerance` s).
-Sample interpolate(std::vector<Sample>& samples, double t, double tolerance, const std::string& what) {
-  const auto after = std::lower_bound(samples.begin(), samples.end(), t, [](const Sample& s, double v) { return s.t < v; });
-  if (after != samples.end() && after->t == t) return *after;
-  const bool inside = after != samples.begin() && after != samples.end();
-  const double gap = inside ? std::max(t - std::prev(after)->t, after->t - t)
-                            : (after == samples.end() ? t - samples.back().t : samples.front().t - t);
-  if (gap > tolerance)
-    fail("{} at {:.3f} s: the nearest messages are {:.3f} s away, more than sync_tolerance {} s; record them "
-         "faster, or raise dataset.*.sync_tolerance", what, t, gap, tolerance);
-  if (!inside) {  // before the first or after the last message, within the tolerance: that message's pose
-    Sample edge = after == samples.end() ? samples.back() : samples.front();
-    edge.t = t;
-    return edge;
-  }
-  const Sample& a = *std::prev(after);
-  const Sample& b = *after;
-  const double f = (t - a.t) / (b.t - a.t);
-  const double turn = std::remainder(b.heading - a.heading, 2 * M_PI);  // the short way round
-  return {t, a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), std::remainder(a.heading + f * turn, 2 * M_PI)};
-}
-
-void writeRows(const fs::path& file, const Recorded& r, std::vector<Sample>& samples, double tolerance,
+void writeRows(const fs::path& file, const Recorded& r, std::vector<PoseSample>& samples, double tolerance,
                const std::string& where, const std::string& topic) {
-  std::stable_sort(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) { return a.t < b.t; });
+  std::stable_sort(samples.begin(), samples.end(), [](const PoseSample& a, const PoseSample& b) { return a.t < b.t; });
   std::string csv = "name,x,y,heading,t\n";
   for (std::size_t k = 0; k < r.frames.size(); ++k) {
-    const Sample s = interpolate(samples, r.stamps[k], tolerance, fmt::format("{}: frame {} ({})", where, k, topic));
+    const PoseSample s = poseAt(samples, r.stamps[k], tolerance, fmt::format("{}: frame {} ({})", where, k, topic));
     csv += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.9f}\n", fs::path(r.frames[k]).stem().string(), s.x, s.y,
                        s.heading, s.t);
   }

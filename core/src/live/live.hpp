@@ -8,6 +8,7 @@
 // run of the same manifest builds them (features cached alike), so the live
 // loop and the batch run of the same frames agree (tests/live_stream.sh).
 #pragma once
+#include "data/dataset.hpp"
 #include "plugin/registry.hpp"
 
 #include <opencv2/core/mat.hpp>
@@ -66,6 +67,9 @@ class LivePipeline {
   const std::string& methodName() const;
   int referenceCount() const;
   int batchQueryCount() const;  // frames of the manifest's query traverse
+  // Where reference frame `reference` is in the plane, where the map has 2-D
+  // positions (a positions CSV or a bag's pose topic); empty otherwise.
+  std::optional<PositionRow> referencePose(int reference) const;
 
  private:
   struct State;

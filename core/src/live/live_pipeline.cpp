@@ -243,6 +243,11 @@ const std::string& LivePipeline::unit() const { return s_->in.data().unit; }
 const std::string& LivePipeline::descriptorLabel() const { return s_->desc->label; }
 const std::string& LivePipeline::methodName() const { return s_->methods.front().name; }
 int LivePipeline::referenceCount() const { return static_cast<int>(s_->distances.size()); }
+std::optional<PositionRow> LivePipeline::referencePose(int reference) const {
+  const auto& plane = s_->in.data().reference_xy;
+  if (reference < 0 || reference >= static_cast<int>(plane.size())) return std::nullopt;
+  return plane[static_cast<std::size_t>(reference)];
+}
 int LivePipeline::batchQueryCount() const { return static_cast<int>(s_->desc->query.rows()); }
 
 }  // namespace advpr
