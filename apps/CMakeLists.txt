@@ -34,7 +34,12 @@ if(ADVPR_HAVE_ROSBAG AND ADVPR_ROSCPP_INCLUDE AND ADVPR_ROSCPP_LIB AND ADVPR_ROS
     target_link_libraries(advpr_ros PRIVATE ${ADVPR_NODE_LIB_${lib}})
   endforeach()
   target_link_libraries(advpr_ros PRIVATE advpr::core opencv_imgcodecs nlohmann_json::nlohmann_json Boost::filesystem)
+  # Installed twice (bin/, and lib/advpr/ for roslaunch): the kernel is found from either.
+  set_target_properties(advpr_ros PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/..")
   install(TARGETS advpr_ros RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # A ROS package as roslaunch finds one: package.xml and the launch file in share/advpr, the node in lib/advpr.
+  install(TARGETS advpr_ros RUNTIME DESTINATION ${CMAKE_INSTALL_LIBDIR}/advpr)
+  install(FILES ros/package.xml ros/advpr.launch DESTINATION ${CMAKE_INSTALL_DATADIR}/advpr)
   message(STATUS "advpr: advpr_ros (ROS 1 node) ON")
 else()
   message(STATUS "advpr: advpr_ros OFF (install libroscpp-dev and librosbag-dev: scripts/install-deps.sh)")

@@ -10,6 +10,9 @@
 # same. Prints the node's own time per frame beside the pipeline's. Stops
 # everything it started; skips, saying why, without the ROS packages.
 # usage: ros_node.sh ADVPR ADVPR_ROS|none SOURCE_DIR
+# ROS_NODE_REFERENCE and ROS_NODE_QUERY (folders of *.jpg) and
+# ROS_NODE_DESCRIPTOR (a descriptor entry) run it on other frames instead
+# (bench/ros_node_latency.sh: Gardens Point with SqueezeNet-GeM).
 set -euo pipefail
 advpr=$(realpath "$1"); node=$2; src=$(realpath "$3")
 py=/usr/bin/python3
@@ -32,9 +35,16 @@ export ROS_MASTER_URI="http://127.0.0.1:$port" ROS_HOME="$work/ros" ROS_LOG_DIR=
 export ADVPR_PLUGIN_INDEX="$work/index"
 mkdir -p "$ROS_HOME"
 
-"$advpr" generate-route "$work/route" frames=60 > /dev/null
-"$py" "$src/tools/make_test_bag.py" "$work/route/reference" "$work/ref.bag" --glob '*.png' --spacing 1.0 > /dev/null
-"$py" "$src/tools/make_test_bag.py" "$work/route/query" "$work/query.bag" --glob '*.png' --spacing 1.0 --side 0.3 \
+if [ -n "${ROS_NODE_QUERY:-}" ]; then
+  reference=$ROS_NODE_REFERENCE query=$ROS_NODE_QUERY glob='*.jpg' spacing=2.0 tolerance=5
+else
+  "$advpr" generate-route "$work/route" frames=60 > /dev/null
+  reference=$work/route/reference query=$work/route/query glob='*.png' spacing=1.0 tolerance=2.5
+fi
+frames=$(find "$query" -maxdepth 1 -name "$glob" | wc -l)
+descriptor=${ROS_NODE_DESCRIPTOR:-"{plugin: hog, name: hog-64x48, params: {width: 64, height: 48, cell: 8}}"}
+"$py" "$src/tools/make_test_bag.py" "$reference" "$work/ref.bag" --glob "$glob" --spacing "$spacing" > /dev/null
+"$py" "$src/tools/make_test_bag.py" "$query" "$work/query.bag" --glob "$glob" --spacing "$spacing" --side 0.3 \
   --compressed > /dev/null
 cat > "$work/live.yaml" <<YAML
 base: [$src/experiments/default.yaml]
@@ -44,9 +54,9 @@ dataset:
   reference: {images: null, glob: null, bag: ref.bag}
   query: {images: null, glob: null, bag: query.bag, image_topic: /camera/image_raw/compressed, odometry_topic: /odom}
   positions: {from: bag, unit: m, pattern: null}
-  tolerance: 2.5
+  tolerance: $tolerance
 cache_dir: $work/cache
-descriptors: [{plugin: hog, name: hog-64x48, params: {width: 64, height: 48, cell: 8}}]
+descriptors: [$descriptor]
 methods:
   - {name: temporal, detector: {plugin: temporal_consistency, params: {tolerance: 3}},
      navigator: {plugin: probing, params: {threshold: 2, probe_length: 3}}}
@@ -55,8 +65,12 @@ YAML
 rosmaster --core -p "$port" > "$work/master.log" 2>&1 & pids+=($!)
 for _ in $(seq 100); do rostopic list > /dev/null 2>&1 && break; sleep 0.1; done
 rostopic list > /dev/null 2>&1 || fail "rosmaster did not come up on port $port"
-"$node" __name:=advpr _manifest:="$work/live.yaml" _image_topic:=/camera/image_raw/compressed _odometry_topic:=/odom \
-  > "$work/node.log" 2>&1 & pids+=($!)
+# Through the launch file, as a user starts it: a ROS package of the build's node, package.xml and advpr.launch.
+mkdir -p "$work/pkg/advpr"
+ln -s "$(realpath "$node")" "$work/pkg/advpr/advpr_ros"
+ln -s "$src/apps/ros/package.xml" "$src/apps/ros/advpr.launch" "$work/pkg/advpr/"
+ROS_PACKAGE_PATH="$work/pkg" roslaunch advpr advpr.launch manifest:="$work/live.yaml" \
+  image_topic:=/camera/image_raw/compressed odometry_topic:=/odom > "$work/node.log" 2>&1 & pids+=($!)
 for _ in $(seq 600); do grep -q "advpr_ros: ready" "$work/node.log" && break; sleep 0.1; done
 grep -q "advpr_ros: ready" "$work/node.log" || fail "advpr_ros did not get ready"
 rosbag record -O "$work/out.bag" /advpr/result /advpr/pose /advpr/flagged /advpr/decision /advpr/estimate __name:=advpr_test_record \
@@ -66,7 +80,7 @@ rostopic info /advpr/result 2>/dev/null | grep -q advpr_test_record || fail "ros
 rosbag play -q -r 4 "$work/query.bag" > "$work/play.log" 2>&1 || fail "rosbag play"
 sleep 2
 kill -INT "${pids[2]}"; wait "${pids[2]}" 2>/dev/null || true  # rosbag record closes its bag on SIGINT
-kill -0 "${pids[1]}" 2>/dev/null || fail "advpr_ros ended during the play"
+rosnode list 2>/dev/null | grep -qx /advpr || fail "advpr_ros ended during the play"
 
 # The same frames through advpr stream: the unpacked query images, the distance driven between them.
 unpacked=$(ls -d "$work"/cache/bags/query-*/ | head -1)
@@ -79,16 +93,16 @@ for a, b in zip(rows, rows[1:]):
 PY
 "$advpr" stream "$work/live.yaml" --input "$unpacked" --odometry "$work/driven.txt" > "$work/stream.jsonl" 2> "$work/stream.log" \
   || { cat "$work/stream.log"; fail "advpr stream on the unpacked bag"; }
-"$py" - "$work" <<'PY' || fail "the node's output differs from advpr stream"
+"$py" - "$work" "$frames" <<'PY' || fail "the node's output differs from advpr stream"
 import json, math, statistics, sys
 import rosbag
-work = sys.argv[1]
+work, frames = sys.argv[1], int(sys.argv[2])
 topics = {}
 for topic, msg, _ in rosbag.Bag(f"{work}/out.bag").read_messages():
     topics.setdefault(topic, []).append(msg)
 node = [json.loads(m.data) for m in topics["/advpr/result"]]
 stream = [json.loads(l) for l in open(f"{work}/stream.jsonl")]
-assert len(node) == len(stream) == 60, (len(node), len(stream))
+assert len(node) == len(stream) == frames, (len(node), len(stream), frames)
 for n, s in zip(node, stream):
     for k in ("reference", "reference_name", "flagged", "state"):
         assert n[k] == s[k], (s["frame"], k, n[k], s[k])
@@ -99,10 +113,11 @@ assert [m.data for m in topics["/advpr/flagged"]] == [s["flagged"] for s in stre
 assert [m.data for m in topics["/advpr/decision"]] == [s["state"] for s in stream]
 estimates = [m.data for m in topics["/advpr/estimate"]]
 assert all((s["estimate"] is None and math.isnan(e)) or e == s["estimate"] for e, s in zip(estimates, stream))
-assert len(topics["/advpr/pose"]) == 60 and all(p.header.frame_id == "map" for p in topics["/advpr/pose"])
+assert len(topics["/advpr/pose"]) == frames and all(p.header.frame_id == "map" for p in topics["/advpr/pose"])
 assert any(s["flagged"] for s in stream) and len({s["state"] for s in stream}) == 2, "no flag or state change to compare"
-own = statistics.median(n["node_ms"] - n["latency_ms"] for n in node)
-print(f"advpr_ros: 60 frames, {sum(s['flagged'] for s in stream)} flagged, the same as advpr stream; per frame "
-      f"the pipeline {statistics.median(n['latency_ms'] for n in node):.3f} ms (stream "
-      f"{statistics.median(s['latency_ms'] for s in stream):.3f} ms), the node's own (decode, odometry, JSON) {own:.3f} ms")
+median = lambda key, rows=node: statistics.median(r[key] for r in rows)
+own = statistics.median(n["node_ms"] - n["latency_ms"] - n["decode_ms"] for n in node)
+print(f"advpr_ros: {frames} frames, {sum(s['flagged'] for s in stream)} flagged, the same as advpr stream; median per "
+      f"frame: pipeline {median('latency_ms'):.3f} ms in the node, {median('latency_ms', stream):.3f} ms in advpr "
+      f"stream; decoding the message {median('decode_ms'):.3f} ms; the node's own (odometry, JSON) {own:.3f} ms")
 PY

@@ -169,6 +169,7 @@ class AdvprNode {
     auto json = advpr_cli::toJson(s, frame.name);
     json["stamp"] = frame.stamp.toSec();
     json["wait_ms"] = wait_ms;  // waiting for odometry past the frame's stamp
+    json["decode_ms"] = frame.decode_ms;  // the message to an image (advpr stream reads a file instead)
     // The node's own time on the frame: decoding, reading the odometry, the pipeline (latency_ms) and publishing.
     json["node_ms"] = frame.decode_ms + msSince(start);
     publish(s, frame, json.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));

@@ -27,13 +27,13 @@ struct TraverseSpec {
   std::string glob = "*";          // file-name pattern inside `images`
   std::filesystem::path features;  // .npy/.csv feature file, or empty
   std::filesystem::path positions; // CSV name,x,y[,heading,t] when positions.from == csv
+  std::string where;               // manifest location, for error messages
   // A ROS bag instead of `images` (data/bag_traverse.hpp): frames, poses and odometry on their topics.
   std::filesystem::path bag;
   std::string image_topic = BagSpec{}.image_topic, pose_topic = BagSpec{}.pose_topic, odometry_topic;
   double sync_tolerance = BagSpec{}.sync_tolerance;
   BagSpec bagSpec() const { return {bag, image_topic, pose_topic, odometry_topic, sync_tolerance}; }
   std::filesystem::path odometry;  // set by loadDataset for an unpacked bag: its odometry rows
-  std::string where;               // manifest location, for error messages
 };
 
 struct DatasetSpec {
