@@ -186,3 +186,34 @@ TEST(Dataset, FeatureFileRowsMustMatchFrames) {
     EXPECT_NE(std::string(e.what()).find("frame '3' has no row"), std::string::npos) << e.what();
   }
 }
+
+// Issue 43: the VPR-datasets layout, positions in the names (@UTM_east@UTM_north@...@heading@...@.jpg):
+// along-track positions are the path length in metres, headings in radians; a name out of the layout is named.
+TEST(Dataset, PositionsFromUtmFileNames) {
+  const fs::path dir = fs::temp_directory_path() / "advpr-utm-names";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "db");
+  fs::create_directories(dir / "q");
+  const char* db[] = {"@0500000.00@4000000.00@10@S@0@0@p@t@90@0@0@0@0@@", "@0500003.00@4000004.00@10@S@0@0@p@t@@0@0@0@0@@",
+                      "@0500003.00@4000014.00@10@S@0@0@p@t@0@0@0@0@0@@"};
+  for (const char* name : db) advpr::writeFileAtomic(dir / "db" / (std::string(name) + ".jpg"), "x");
+  advpr::writeFileAtomic(dir / "q" / "@0500003.50@4000013.00@10@S@@.jpg", "x");
+  advpr::DatasetSpec s = imageSpec(dir / "db", dir / "q", "*.jpg", "");
+  s.positions_from = "utm";
+  s.unit = "m";
+  const advpr::Dataset d = advpr::loadDataset(s);
+  EXPECT_EQ(d.reference_position, (std::vector<double>{0.0, 5.0, 15.0}));
+  EXPECT_EQ(d.query_position, (std::vector<double>{15.0}));  // nearest reference: the third
+  ASSERT_EQ(d.reference_xy.size(), 3u);
+  EXPECT_NEAR(d.reference_xy[0].heading, M_PI / 2, 1e-12);
+  EXPECT_TRUE(std::isnan(d.reference_xy[1].heading)) << "an empty heading field is no heading";
+  advpr::writeFileAtomic(dir / "q" / "frame-7.jpg", "x");
+  try {
+    advpr::loadDataset(s);
+    FAIL() << "a name out of the layout was read";
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame-7.jpg' is not named in the @UTM_east@UTM_north@...@ layout"),
+              std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}

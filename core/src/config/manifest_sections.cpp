@@ -275,7 +275,7 @@ Field<DatasetSpec> maxPixels() {
 
 const Section<DatasetSpec>& datasetSection() {
   using D = DatasetSpec;
-  static const Section<D> positions{{field::oneOf("from", &D::positions_from, {"frame_number", "index", "csv", "bag"}),
+  static const Section<D> positions{{field::oneOf("from", &D::positions_from, {"frame_number", "index", "csv", "bag", "utm"}),
                                      field::text("pattern", &D::frame_pattern), field::real("scale", &D::scale, 1e-12, 1e12),
                                      {"unit", [](YamlReader& r, const std::string& k, D& d) { d.unit = plainName(r, k, r.getString(k, d.unit)); },
                                       [](YAML::Emitter& out, const D& d) { out << d.unit; }},

@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <tuple>
@@ -213,6 +214,34 @@ std::vector<PositionRow> lookupRows(const Traverse& t, const TraverseSpec& spec,
   return out;
 }
 
+// The VPR-datasets layout (gmberton's VPR-datasets-downloader): a frame's
+// position in its name, @UTM_east@UTM_north@zone@letter@lat@lon@pano@tile@heading@...@.jpg
+// (the heading in degrees, where the name gives one).
+std::vector<PositionRow> utmRows(const Traverse& t, const TraverseSpec& spec) {
+  std::vector<PositionRow> out;
+  for (std::size_t i = 0; i < t.names.size(); ++i) {
+    const std::string file = t.images.empty() ? t.names[i] : t.images[i].string();
+    std::vector<std::string> fields;
+    std::stringstream ss(t.names[i]);
+    for (std::string f; std::getline(ss, f, '@');) fields.push_back(f);
+    const auto east = fields.size() > 2 && fields[0].empty() ? strictDouble(fields[1]) : std::nullopt;
+    const auto north = fields.size() > 2 && fields[0].empty() ? strictDouble(fields[2]) : std::nullopt;
+    if (!east || !north || !std::isfinite(*east) || !std::isfinite(*north))
+      fail("{}: '{}' is not named in the @UTM_east@UTM_north@...@ layout (positions.from: utm), e.g. "
+           "@0543256.96@4178906.85@10@S@...@.jpg; rename it, or give the positions as a CSV", spec.where, file);
+    PositionRow row{*east, *north};
+    if (fields.size() > 9 && !fields[9].empty()) {
+      const auto degrees = strictDouble(fields[9]);
+      if (!degrees || !std::isfinite(*degrees))
+        fail("{}: '{}': the heading field (the 9th after @) is '{}', not a number of degrees", spec.where, file,
+             fields[9]);
+      row.heading = *degrees * M_PI / 180.0;
+    }
+    out.push_back(row);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<int> Dataset::trueMatches() const {
@@ -240,8 +269,9 @@ void planePositions(Dataset& d, const DatasetSpec& spec) {
     for (const TraverseSpec* t : {&spec.reference, &spec.query})
       if (t->bag.empty()) fail("{}: positions.from is bag, but this traverse is no bag; give it `bag: FILE.bag`, or "
                                "its positions as a CSV (positions.from: csv)", t->where);
-  d.reference_xy = lookupRows(d.reference, spec.reference, spec.reference.positions);
-  const auto query_xy = lookupRows(d.query, spec.query, spec.query.positions);
+  const bool utm = spec.positions_from == "utm";
+  d.reference_xy = utm ? utmRows(d.reference, spec.reference) : lookupRows(d.reference, spec.reference, spec.reference.positions);
+  const auto query_xy = utm ? utmRows(d.query, spec.query) : lookupRows(d.query, spec.query, spec.query.positions);
   d.reference_position = pathLength(d.reference_xy);
   for (const auto& q : query_xy) {
     std::size_t best = 0;
@@ -284,10 +314,10 @@ Dataset loadDataset(const DatasetSpec& given) {
   } else if (spec.positions_from == "index") {
     for (std::size_t i = 0; i < d.reference.size(); ++i) d.reference_position.push_back(i * spec.scale * spec.stride);
     for (std::size_t i = 0; i < d.query.size(); ++i) d.query_position.push_back(i * spec.scale * spec.stride);
-  } else if (spec.positions_from == "csv" || spec.positions_from == "bag") {
+  } else if (spec.positions_from == "csv" || spec.positions_from == "bag" || spec.positions_from == "utm") {
     planePositions(d, spec);
   } else {
-    fail("{}: positions.from '{}' is not one of: frame_number, index, csv, bag", spec.where, spec.positions_from);
+    fail("{}: positions.from '{}' is not one of: frame_number, index, csv, bag, utm", spec.where, spec.positions_from);
   }
   // The query's own odometer, where it recorded one: the path length of its odometry poses.
   if (!spec.query.odometry.empty()) d.query_odometry = pathLength(lookupRows(d.query, spec.query, spec.query.odometry));
