@@ -50,11 +50,56 @@ def at(points, t):
     return tuple(a[j] + f * (b[j] - a[j]) for j in range(3))
 
 
+def write_camera(bag, a, names, topic):
+    """Every frame on the camera topic, stamped at capture (k / rate seconds after the start)."""
+    for k, name in enumerate(names):
+        stamp = rospy.Time.from_sec(a.start + k / a.rate)
+        path = os.path.join(a.folder, name)
+        if a.compressed:
+            msg = CompressedImage(format="jpeg" if name.lower().endswith((".jpg", ".jpeg")) else "png",
+                                  data=open(path, "rb").read())
+        else:
+            img = cv2.imread(path, cv2.IMREAD_COLOR)
+            msg = Image(height=img.shape[0], width=img.shape[1], encoding="bgr8", is_bigendian=0,
+                        step=img.shape[1] * 3, data=img.tobytes())
+        msg.header.stamp, msg.header.frame_id, msg.header.seq = stamp, "camera", k
+        bag.write(topic, msg, stamp)
+
+
+def write_poses(bag, a, points):
+    """Ground truth and odometry at 20 Hz, on a clock 13 ms off the camera's; the odometer
+    integrates the motion with a scale error (once) and per-step noise."""
+    rng = random.Random(a.seed)
+    scale = 1.0 + rng.gauss(0.0, a.drift)
+    ox = oy = 0.0
+    prev, t, end = None, 0.013, (len(points) - 1) / a.rate
+    while t <= end + 0.1:
+        x, y, h = at(points, min(t * a.rate, len(points) - 1.0))
+        stamp = rospy.Time.from_sec(a.start + t)
+        pose = PoseStamped()
+        pose.header.stamp, pose.header.frame_id = stamp, "map"
+        pose.pose.position.x, pose.pose.position.y = x, y
+        (pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z,
+         pose.pose.orientation.w) = quaternion(h)
+        bag.write(a.pose_topic, pose, stamp)
+        if prev is not None:
+            step = math.hypot(x - prev[0], y - prev[1]) * (scale + rng.gauss(0.0, a.jitter))
+            ox, oy = ox + step * math.cos(h), oy + step * math.sin(h)
+        prev = (x, y)
+        odom = Odometry()
+        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "odom", "base_link"
+        odom.pose.pose.position.x, odom.pose.pose.position.y = ox, oy
+        (odom.pose.pose.orientation.x, odom.pose.pose.orientation.y, odom.pose.pose.orientation.z,
+         odom.pose.pose.orientation.w) = quaternion(h)
+        bag.write(a.odometry_topic, odom, stamp)
+        t += 0.05
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("folder"), p.add_argument("out")
     p.add_argument("--glob", default="*.jpg")
-    p.add_argument("--compressed", action="store_true", help="sensor_msgs/CompressedImage with the files' JPEG bytes")
+    p.add_argument("--compressed", action="store_true", help="sensor_msgs/CompressedImage with the files' own bytes")
     p.add_argument("--spacing", type=float, default=2.0, help="metres of path between frames")
     p.add_argument("--side", type=float, default=0.0, help="sideways offset of the whole path, metres")
     p.add_argument("--rate", type=float, default=2.0, help="frames per second")
@@ -69,48 +114,10 @@ def main():
     names = sorted(n for n in os.listdir(a.folder) if fnmatch.fnmatch(n, a.glob))
     if len(names) < 2:
         raise SystemExit(f"{a.folder}: fewer than two files match {a.glob}")
-    points = trajectory(len(names), a.spacing, a.side)
-    rng = random.Random(a.seed)
     image_topic = a.image_topic + ("/compressed" if a.compressed else "")
     with rosbag.Bag(a.out, "w") as bag:
-        for k, name in enumerate(names):  # the camera, stamped at capture
-            stamp = rospy.Time.from_sec(a.start + k / a.rate)
-            path = os.path.join(a.folder, name)
-            if a.compressed:
-                msg = CompressedImage(format="jpeg", data=open(path, "rb").read())
-            else:
-                img = cv2.imread(path, cv2.IMREAD_COLOR)
-                msg = Image(height=img.shape[0], width=img.shape[1], encoding="bgr8", is_bigendian=0,
-                            step=img.shape[1] * 3, data=img.tobytes())
-            msg.header.stamp, msg.header.frame_id, msg.header.seq = stamp, "camera", k
-            bag.write(image_topic, msg, stamp)
-        # Pose and odometry at 20 Hz, on a clock offset from the camera's by 13 ms.
-        scale = 1.0 + rng.gauss(0.0, a.drift)
-        ox = oy = 0.0
-        prev = None
-        t = 0.013
-        end = (len(names) - 1) / a.rate
-        while t <= end + 0.1:
-            tf = min(t * a.rate, len(names) - 1.0)
-            x, y, h = at(points, tf)
-            stamp = rospy.Time.from_sec(a.start + t)
-            pose = PoseStamped()
-            pose.header.stamp, pose.header.frame_id = stamp, "map"
-            pose.pose.position.x, pose.pose.position.y = x, y
-            (pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z,
-             pose.pose.orientation.w) = quaternion(h)
-            bag.write(a.pose_topic, pose, stamp)
-            if prev is not None:  # the odometer integrates the motion with its own errors
-                step = math.hypot(x - prev[0], y - prev[1]) * (scale + rng.gauss(0.0, a.jitter))
-                ox, oy = ox + step * math.cos(h), oy + step * math.sin(h)
-            prev = (x, y)
-            odom = Odometry()
-            odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "odom", "base_link"
-            odom.pose.pose.position.x, odom.pose.pose.position.y = ox, oy
-            (odom.pose.pose.orientation.x, odom.pose.pose.orientation.y, odom.pose.pose.orientation.z,
-             odom.pose.pose.orientation.w) = quaternion(h)
-            bag.write(a.odometry_topic, odom, stamp)
-            t += 0.05
+        write_camera(bag, a, names, image_topic)
+        write_poses(bag, a, trajectory(len(names), a.spacing, a.side))
     print(f"{a.out}: {len(names)} frames on {image_topic}, poses on {a.pose_topic}, odometry on {a.odometry_topic}")
 
 
