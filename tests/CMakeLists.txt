@@ -182,6 +182,7 @@ add_test(NAME ros_bags COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_bags.sh $<TA
 add_test(NAME ros_node COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_node.sh $<TARGET_FILE:advpr>
                                $<IF:$<TARGET_EXISTS:advpr_ros>,$<TARGET_FILE:advpr_ros>,none> ${PROJECT_SOURCE_DIR})
 set_tests_properties(ros_bags ros_node PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME vpr_layouts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vpr_layouts.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR})
 if(ADVPR_HAVE_PYTHON)
   add_test(NAME python_plugins
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_plugins.sh $<TARGET_FILE:advpr> ${PROJECT_SOURCE_DIR}
