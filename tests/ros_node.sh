@@ -73,7 +73,8 @@ ROS_PACKAGE_PATH="$work/pkg" roslaunch advpr advpr.launch manifest:="$work/live.
   image_topic:=/camera/image_raw/compressed odometry_topic:=/odom > "$work/node.log" 2>&1 & pids+=($!)
 for _ in $(seq 600); do grep -q "advpr_ros: ready" "$work/node.log" && break; sleep 0.1; done
 grep -q "advpr_ros: ready" "$work/node.log" || fail "advpr_ros did not get ready"
-rosbag record -O "$work/out.bag" /advpr/result /advpr/pose /advpr/flagged /advpr/decision /advpr/estimate __name:=advpr_test_record \
+rosbag record -O "$work/out.bag" /advpr/result /advpr/pose /advpr/vpr_pose /advpr/flagged /advpr/decision /advpr/estimate \
+  __name:=advpr_test_record \
   > "$work/record.log" 2>&1 & pids+=($!)
 for _ in $(seq 100); do rostopic info /advpr/result 2>/dev/null | grep -q advpr_test_record && break; sleep 0.1; done
 rostopic info /advpr/result 2>/dev/null | grep -q advpr_test_record || fail "rosbag record did not subscribe"
@@ -113,7 +114,16 @@ assert [m.data for m in topics["/advpr/flagged"]] == [s["flagged"] for s in stre
 assert [m.data for m in topics["/advpr/decision"]] == [s["state"] for s in stream]
 estimates = [m.data for m in topics["/advpr/estimate"]]
 assert all((s["estimate"] is None and math.isnan(e)) or e == s["estimate"] for e, s in zip(estimates, stream))
-assert len(topics["/advpr/pose"]) == frames and all(p.header.frame_id == "map" for p in topics["/advpr/pose"])
+# ~vpr_pose is the matched reference's pose, ~pose the estimate's point on the reference trajectory: the same
+# where the detector accepted the fix (the estimate is the VPR position), elsewhere not.
+poses, places = topics["/advpr/pose"], topics["/advpr/vpr_pose"]
+assert len(places) == frames and len(poses) == sum(s["estimate"] is not None for s in stream), (len(poses), len(places))
+assert all(p.header.frame_id == "map" for p in poses + places)
+xy = lambda m: (m.pose.position.x, m.pose.position.y)
+accepted = [i for i, s in enumerate(stream) if s["estimate"] == s["position"]]
+assert accepted and all(max(abs(a - b) for a, b in zip(xy(poses[i]), xy(places[i]))) < 1e-9 for i in accepted)
+moved = [i for i, s in enumerate(stream) if s["flagged"] and abs(s["estimate"] - s["position"]) > 1.0]
+assert all(max(abs(a - b) for a, b in zip(xy(poses[i]), xy(places[i]))) > 0.5 for i in moved), "a rejected fix's pose"
 assert any(s["flagged"] for s in stream) and len({s["state"] for s in stream}) == 2, "no flag or state change to compare"
 median = lambda key, rows=node: statistics.median(r[key] for r in rows)
 own = statistics.median(n["node_ms"] - n["latency_ms"] - n["decode_ms"] for n in node)

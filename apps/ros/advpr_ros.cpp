@@ -63,6 +63,7 @@ class AdvprNode {
     score_ = params.advertise<std_msgs::Float64>("score", kQueue);
     decision_ = params.advertise<std_msgs::String>("decision", kQueue);
     pose_ = params.advertise<geometry_msgs::PoseStamped>("pose", kQueue);
+    vpr_pose_ = params.advertise<geometry_msgs::PoseStamped>("vpr_pose", kQueue);
     std::cerr << fmt::format("advpr_ros: ready -- descriptor {}, method {}, map of {} references ({}); images on {}, "
                              "odometry on {}\n", pipeline_.descriptorLabel(), pipeline_.methodName(),
                              pipeline_.referenceCount(), pipeline_.unit(), image_sub_.getTopic(),
@@ -192,17 +193,22 @@ class AdvprNode {
     flagged_.publish(flag);
     text.data = s.state_name;
     decision_.publish(text);
-    if (const auto pose = pipeline_.referencePose(s.reference)) {  // the matched place, where the map is 2-D
-      geometry_msgs::PoseStamped p;
-      p.header.stamp = frame.stamp;
-      p.header.frame_id = "map";
-      p.pose.position.x = pose->x;
-      p.pose.position.y = pose->y;
-      const double h = std::isfinite(pose->heading) ? pose->heading : 0.0;
-      p.pose.orientation.z = std::sin(h / 2);
-      p.pose.orientation.w = std::cos(h / 2);
-      pose_.publish(p);
-    }
+    // The matched place (~vpr_pose) and the robot's estimate on the reference trajectory (~pose), where the map is 2-D.
+    if (const auto place = pipeline_.referencePose(s.reference)) vpr_pose_.publish(poseMessage(*place, frame.stamp));
+    if (s.estimate)
+      if (const auto pose = pipeline_.poseAlongTrack(*s.estimate)) pose_.publish(poseMessage(*pose, frame.stamp));
+  }
+
+  static geometry_msgs::PoseStamped poseMessage(const advpr::PositionRow& at, const ros::Time& stamp) {
+    geometry_msgs::PoseStamped p;
+    p.header.stamp = stamp;
+    p.header.frame_id = "map";
+    p.pose.position.x = at.x;
+    p.pose.position.y = at.y;
+    const double h = std::isfinite(at.heading) ? at.heading : 0.0;  // no heading recorded: along x
+    p.pose.orientation.z = std::sin(h / 2);
+    p.pose.orientation.w = std::cos(h / 2);
+    return p;
   }
 
   advpr::Registry registry_;
@@ -210,7 +216,7 @@ class AdvprNode {
   std::string odometry_topic_;
   double advance_ = 1.0, tolerance_ = 0.1;
   ros::Subscriber image_sub_, odometry_sub_;
-  ros::Publisher result_, estimate_, vpr_position_, flagged_, score_, decision_, pose_;
+  ros::Publisher result_, estimate_, vpr_position_, flagged_, score_, decision_, pose_, vpr_pose_;
   std::deque<Frame> pending_;
   std::deque<advpr::PoseSample> odometry_;
   advpr::PoseSample last_{};

@@ -70,6 +70,10 @@ class LivePipeline {
   // Where reference frame `reference` is in the plane, where the map has 2-D
   // positions (a positions CSV or a bag's pose topic); empty otherwise.
   std::optional<PositionRow> referencePose(int reference) const;
+  // The point of the reference trajectory `along_track` along it (between the
+  // two reference frames around it, heading the short way round), where the
+  // map has 2-D positions: the robot's estimate as a pose.
+  std::optional<PositionRow> poseAlongTrack(double along_track) const;
 
  private:
   struct State;

@@ -10,6 +10,7 @@
 #include "plugin/call_guard.hpp"
 #include "plugin/plugin_use.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -247,6 +248,20 @@ std::optional<PositionRow> LivePipeline::referencePose(int reference) const {
   const auto& plane = s_->in.data().reference_xy;
   if (reference < 0 || reference >= static_cast<int>(plane.size())) return std::nullopt;
   return plane[static_cast<std::size_t>(reference)];
+}
+std::optional<PositionRow> LivePipeline::poseAlongTrack(double along_track) const {
+  const auto& plane = s_->in.data().reference_xy;
+  const auto& at = s_->in.data().reference_position;
+  if (plane.empty() || plane.size() != at.size()) return std::nullopt;
+  const std::size_t next = static_cast<std::size_t>(std::lower_bound(at.begin(), at.end(), along_track) - at.begin());
+  if (next == 0) return plane.front();
+  if (next >= at.size()) return plane.back();
+  const PositionRow& a = plane[next - 1];
+  const PositionRow& b = plane[next];
+  const double span = at[next] - at[next - 1];
+  const double f = span > 0 ? (along_track - at[next - 1]) / span : 0.0;
+  const double turn = std::remainder(b.heading - a.heading, 2 * M_PI);
+  return PositionRow{a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), std::remainder(a.heading + f * turn, 2 * M_PI)};
 }
 int LivePipeline::batchQueryCount() const { return static_cast<int>(s_->desc->query.rows()); }
 
