@@ -217,3 +217,22 @@ TEST(Dataset, PositionsFromUtmFileNames) {
   }
   fs::remove_all(dir);
 }
+
+// Issue 43: a header names the columns -- `file` (a file name, frames known by stem) or `name`, and a heading in
+// radians; without a header the columns are name,x,y and the rest is left alone.
+TEST(Dataset, PositionCsvHeaderNamesFileAndHeadingColumns) {
+  auto rows = advpr::parsePositionCsv("file,x,y,heading,t\nimg.0001.png,1,2,0.5,10\n", "p.csv");
+  ASSERT_EQ(rows.count("img.0001"), 1u);
+  EXPECT_EQ(rows["img.0001"].heading, 0.5);
+  rows = advpr::parsePositionCsv("name,x,y\nimg.0001,1,2\n", "p.csv");
+  EXPECT_EQ(rows.count("img.0001"), 1u) << "a name keeps its dots";
+  EXPECT_TRUE(std::isnan(rows["img.0001"].heading));
+  rows = advpr::parsePositionCsv("a,1,2,99\n", "p.csv");
+  EXPECT_TRUE(std::isnan(rows["a"].heading)) << "no header: the fourth column is no heading";
+  try {
+    advpr::parsePositionCsv("name,x,y,heading\na,1,2,north\n", "p.csv");
+    FAIL() << "a heading that is no number";
+  } catch (const advpr::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("p.csv:2: the heading must be a finite number"), std::string::npos) << e.what();
+  }
+}

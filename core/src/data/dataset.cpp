@@ -75,6 +75,7 @@ std::map<std::string, PositionRow> parsePositionCsv(const std::string& text, con
   std::map<std::string, PositionRow> rows;
   std::map<std::string, int> first_line;
   std::ptrdiff_t heading_column = PTRDIFF_MAX;  // only a header names one
+  bool file_column = false;                     // a header's `file` (with extension) instead of `name`
   std::string line;
   for (int line_no = 1; std::getline(in, line); ++line_no) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -84,6 +85,7 @@ std::map<std::string, PositionRow> parsePositionCsv(const std::string& text, con
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
     if (line_no == 1 && cells.size() >= 1 && (cells[0] == "name" || cells[0] == "file")) {
       heading_column = std::find(cells.begin(), cells.end(), "heading") - cells.begin();
+      file_column = cells[0] == "file";
       continue;
     }
     if (cells.size() < 3)
@@ -100,7 +102,7 @@ std::map<std::string, PositionRow> parsePositionCsv(const std::string& text, con
       row.heading = *heading;
     }
     // A `file` column names the image with its extension (Image000.jpg); frames are known by stem.
-    const std::string name = fs::path(cells[0]).extension().empty() ? cells[0] : fs::path(cells[0]).stem().string();
+    const std::string name = file_column ? fs::path(cells[0]).stem().string() : cells[0];
     if (auto [it, fresh] = first_line.emplace(name, line_no); !fresh)
       fail("{}:{}: frame '{}' is listed twice (first on line {}); keep one row per frame", path.string(), line_no,
            name, it->second);
