@@ -76,12 +76,15 @@ grep -q "advpr_ros: ready" "$work/node.log" || fail "advpr_ros did not get ready
 rosbag record -O "$work/out.bag" /advpr/result /advpr/pose /advpr/vpr_pose /advpr/flagged /advpr/decision /advpr/estimate \
   __name:=advpr_test_record \
   > "$work/record.log" 2>&1 & pids+=($!)
-for _ in $(seq 100); do rostopic info /advpr/result 2>/dev/null | grep -q advpr_test_record && break; sleep 0.1; done
-rostopic info /advpr/result 2>/dev/null | grep -q advpr_test_record || fail "rosbag record did not subscribe"
+# Read whole, then matched: `rostopic info | grep -q` fails under pipefail when grep stops reading first.
+subscribed() { local info; info=$(rostopic info /advpr/result 2>/dev/null || true); [[ $info == *advpr_test_record* ]]; }
+for _ in $(seq 300); do subscribed && break; sleep 0.1; done
+subscribed || fail "rosbag record did not subscribe"
 rosbag play -q -r 4 "$work/query.bag" > "$work/play.log" 2>&1 || fail "rosbag play"
 sleep 2
 kill -INT "${pids[2]}"; wait "${pids[2]}" 2>/dev/null || true  # rosbag record closes its bag on SIGINT
-rosnode list 2>/dev/null | grep -qx /advpr || fail "advpr_ros ended during the play"
+nodes=$(rosnode list 2>/dev/null || true)
+grep -qx /advpr <<< "$nodes" || fail "advpr_ros ended during the play"
 
 # The same frames through advpr stream: the unpacked query images, the distance driven between them.
 unpacked=$(ls -d "$work"/cache/bags/query-*/ | head -1)
