@@ -77,11 +77,18 @@ rosbag record -O "$work/out.bag" /advpr/result /advpr/pose /advpr/vpr_pose /advp
   __name:=advpr_test_record \
   > "$work/record.log" 2>&1 & pids+=($!)
 # Read whole, then matched: `rostopic info | grep -q` fails under pipefail when grep stops reading first.
-subscribed() { local info; info=$(rostopic info /advpr/result 2>/dev/null || true); [[ $info == *advpr_test_record* ]]; }
+# `rostopic echo -n FRAMES` ends once the node has published every frame's result: then the record is complete.
+rostopic echo -n "$frames" /advpr/result __name:=advpr_test_echo > "$work/echo.txt" 2>&1 & echo_pid=$!; pids+=($echo_pid)
+subscribed() {
+  local info; info=$(rostopic info /advpr/result 2>/dev/null || true)
+  [[ $info == *advpr_test_record* && $info == *advpr_test_echo* ]]
+}
 for _ in $(seq 300); do subscribed && break; sleep 0.1; done
-subscribed || fail "rosbag record did not subscribe"
+subscribed || fail "rosbag record and rostopic echo did not subscribe"
 rosbag play -q -r 4 "$work/query.bag" > "$work/play.log" 2>&1 || fail "rosbag play"
-sleep 2
+for _ in $(seq 600); do kill -0 "$echo_pid" 2>/dev/null || break; sleep 0.1; done
+kill -0 "$echo_pid" 2>/dev/null && fail "the node published fewer than $frames results within 60 s of the play's end"
+sleep 0.5  # rosbag record has the last messages too
 kill -INT "${pids[2]}"; wait "${pids[2]}" 2>/dev/null || true  # rosbag record closes its bag on SIGINT
 nodes=$(rosnode list 2>/dev/null || true)
 grep -qx /advpr <<< "$nodes" || fail "advpr_ros ended during the play"
