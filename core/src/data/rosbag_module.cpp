@@ -3,12 +3,14 @@
 // first time a manifest names a bag (data/bag_traverse.cpp), so that no other
 // run pays for loading them and advpr builds without them.
 #include "data/bag_traverse.hpp"
+#include "base/progress.hpp"
 #include "data/ros_messages.hpp"
 
 #include <advpr/atomic_file.hpp>
 #include <advpr/error.hpp>
 #include <advpr/hash.hpp>
 #include <advpr/image_io.hpp>
+#include <advpr/interrupt.hpp>
 
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
@@ -82,7 +84,12 @@ Recorded readBag(const BagSpec& spec, const fs::path& dir, const std::string& wh
   std::vector<std::string> topics{spec.image_topic, spec.pose_topic};
   if (!spec.odometry_topic.empty()) topics.push_back(spec.odometry_topic);
   rosbag::View view(bag, rosbag::TopicQuery(topics));
+  // Once per bag, but a robot's bag may hold gigabytes: progress, and a safe point for SIGINT/SIGTERM.
+  ProgressBar progress(&std::cerr, fmt::format("unpacking {}", spec.bag.filename().string()));
+  const std::size_t total = view.size();
+  std::size_t done = 0;
   for (const rosbag::MessageInstance& m : view) {
+    progress(done++, total);
     PoseSample s{};
     if (m.getTopic() == spec.image_topic) {
       double stamp = 0;
@@ -95,6 +102,7 @@ Recorded readBag(const BagSpec& spec, const fs::path& dir, const std::string& wh
       (m.getTopic() == spec.pose_topic ? r.poses : r.odometry).push_back(s);
     }
   }
+  progress(total, total);
   for (const auto& [topic, count] : {std::pair{spec.image_topic, r.frames.size()}, {spec.pose_topic, r.poses.size()}})
     if (count == 0) fail("{}: ROS bag '{}' has no message on '{}'; `rosbag info` lists its topics", where,
                          spec.bag.string(), topic);
@@ -165,6 +173,8 @@ extern "C" __attribute__((visibility("default"))) int advpr_unpack_bag(const adv
   try {
     *out = advpr::unpackBagHere(*spec, *cache_dir, *where);
     return 0;
+  } catch (const advpr::Interrupted&) {
+    throw;  // a signal stops the run as anywhere else (the kernel and this module share one runtime)
   } catch (const std::exception& e) {
     *error = e.what();
     return 1;
