@@ -46,11 +46,6 @@ UnpackFn* unpacker(const std::string& where, const BagSpec& spec) {
 
 }  // namespace
 
-bool canReadBags() {
-  boost::dll::fs::error_code error;
-  return boost::dll::fs::exists(modulePath(), error);
-}
-
 UnpackedBag unpackBag(const BagSpec& spec, const std::filesystem::path& cache_dir, const std::string& where) {
   UnpackFn* unpack = unpacker(where, spec);
   UnpackedBag out;

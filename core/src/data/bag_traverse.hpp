@@ -33,7 +33,4 @@ struct UnpackedBag {
 // topics; concurrent runs share the result); `where` names the manifest key.
 UnpackedBag unpackBag(const BagSpec& spec, const std::filesystem::path& cache_dir, const std::string& where);
 
-// Whether this advpr can read bags (its rosbag module was built: librosbag found).
-bool canReadBags();
-
 }  // namespace advpr

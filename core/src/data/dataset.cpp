@@ -14,7 +14,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <optional>
@@ -118,9 +117,8 @@ void unpackBagTraverse(TraverseSpec& t, const DatasetSpec& spec) {
   if (t.bag.empty()) return;
   if (!t.images.empty() || !t.features.empty())
     fail("{}: give one of 'images', 'features' or 'bag', not two", t.where);
-  const char* home = std::getenv("HOME");
-  const fs::path cache = spec.unpack_dir.empty() ? fs::path(home ? home : ".") / ".cache/advpr" : spec.unpack_dir;
-  const UnpackedBag unpacked = unpackBag(t.bagSpec(), cache, t.where);
+  if (spec.unpack_dir.empty()) fail("internal: {}: a bag traverse without an unpack folder (cache_dir)", t.where);
+  const UnpackedBag unpacked = unpackBag(t.bagSpec(), spec.unpack_dir, t.where);
   t.images = unpacked.images;
   t.glob = unpacked.glob;
   t.positions = unpacked.positions;
@@ -286,11 +284,14 @@ void planePositions(Dataset& d, const DatasetSpec& spec) {
   }
 }
 
-Dataset loadDataset(const DatasetSpec& given) {
+DatasetSpec withBagsUnpacked(const DatasetSpec& given) {
   DatasetSpec spec = given;
-  unpackBagTraverse(spec.reference, spec);
-  unpackBagTraverse(spec.query, spec);
-  unpackBagTraverse(spec.calibration, spec);
+  for (TraverseSpec* t : {&spec.reference, &spec.query, &spec.calibration}) unpackBagTraverse(*t, spec);
+  return spec;
+}
+
+Dataset loadDataset(const DatasetSpec& given) {
+  const DatasetSpec spec = withBagsUnpacked(given);
   Dataset d;
   d.name = spec.name;
   d.unit = spec.unit;

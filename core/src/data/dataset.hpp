@@ -79,6 +79,10 @@ struct Dataset {
 };
 
 Dataset loadDataset(const DatasetSpec& spec);
+// `spec` with each bag traverse replaced by the folder traverse it unpacks to
+// (frames, positions.csv, odometry.csv in spec.unpack_dir; unpacked once):
+// what loadDataset reads, and what a run's inputs hash covers.
+DatasetSpec withBagsUnpacked(const DatasetSpec& spec);
 // The held-out calibration traverse (spec.calibration) as a dataset whose
 // query it is: the same map and the same positions rule.
 Dataset loadCalibrationDataset(const DatasetSpec& spec);

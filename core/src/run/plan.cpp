@@ -80,15 +80,12 @@ std::string inputsHash(const Registry& registry, const Manifest& m, const Traver
   if (m.dataset.hasCalibration()) {  // the held-out traverse detectors train on
     h.add("calibration").add(hashTraverses(loadCalibrationDataset(m.dataset), m.cache_dir).query);
   }
-  for (const fs::path& p : {m.dataset.reference.positions, m.dataset.query.positions}) {
+  // The position files the run reads: a bag traverse's are those it unpacked to (its frames are in the
+  // traverse hashes), with the query's recorded odometry -- not the whole bag read again at every start.
+  const DatasetSpec read = withBagsUnpacked(m.dataset);
+  for (const fs::path& p : {read.reference.positions, read.query.positions, read.query.odometry}) {
     std::error_code ec;
     if (!p.empty() && fs::is_regular_file(p, ec)) h.add(readFile(p));
-  }
-  for (const TraverseSpec* t : {&m.dataset.reference, &m.dataset.query, &m.dataset.calibration}) {
-    std::error_code ec;  // a bag traverse: its bytes and the topics its frames, poses and odometry come from
-    if (!t->bag.empty() && fs::is_regular_file(t->bag, ec))
-      h.add("bag").add(digest(t->bag)).add(t->image_topic).add(t->pose_topic).add(t->odometry_topic)
-          .add(fmt::format("{}", t->sync_tolerance));
   }
   auto addUse = [&](PluginKind kind, const PluginUse& use) {
     const LoadedPlugin* plugin = registry.find(kind, use.plugin);
@@ -125,7 +122,7 @@ std::string resultHash(const Registry& registry, const Manifest& m) {
     t->images.clear();
     t->features.clear();
     t->positions.clear();
-    t->bag.clear();  // its topics then go unwritten: they are in inputs_hash, beside the bag's bytes
+    t->bag.clear();  // its topics then go unwritten: what they give (frames, positions) is in inputs_hash
   }
   forEachPluginUse(r, [&](PluginKind kind, PluginUse& use) {
     if (const LoadedPlugin* plugin = registry.find(kind, use.plugin))
