@@ -89,6 +89,17 @@ void raiseFromPython(const PluginSource& source, const char* method, py::error_a
   fail("{} raised {} in {}() at {}:{}: {}\n{}", describe(source), type, method, file, line, message, text);
 }
 
+namespace {
+std::string typeName(const py::handle& value) { return py::str(value.get_type().attr("__name__")).cast<std::string>(); }
+
+// A return of the wrong kind: its value and type, and what it should have been (`rule`).
+[[noreturn]] void refuseReturn(const PluginSource& source, const char* method, const char* what, const py::handle& value,
+                               const char* rule) {
+  fail("{}: {}() returned {} {} of type {}; it is {} (at {})", describe(source), method, what, shortRepr(value),
+       typeName(value), rule, methodLocation(source, method));
+}
+}  // namespace
+
 double realNumber(const PluginSource& source, const char* method, const char* what, const py::handle& value) {
   const bool real = !py::isinstance<py::str>(value) && !py::isinstance<py::bytes>(value) && !PyComplex_Check(value.ptr()) &&
                     PyNumber_Check(value.ptr());
@@ -100,9 +111,7 @@ double realNumber(const PluginSource& source, const char* method, const char* wh
            py::str(e.value()).cast<std::string>(), methodLocation(source, method));
     }
   }
-  fail("{}: {}() returned {} {} of type {}; it is a real number (int, float or a NumPy scalar) (at {})",
-       describe(source), method, what, shortRepr(value), py::str(value.get_type().attr("__name__")).cast<std::string>(),
-       methodLocation(source, method));
+  refuseReturn(source, method, what, value, "a real number (int, float or a NumPy scalar)");
 }
 
 int wholeNumber(const PluginSource& source, const char* method, const char* what, const py::handle& value) {
@@ -115,24 +124,19 @@ int wholeNumber(const PluginSource& source, const char* method, const char* what
     fail("{}: {}() returned {} {}, which does not fit an int (at {})", describe(source), method, what,
          shortRepr(value), methodLocation(source, method));
   }
-  fail("{}: {}() returned {} {} of type {}; it is a whole number (an int or a NumPy integer) (at {})",
-       describe(source), method, what, shortRepr(value), py::str(value.get_type().attr("__name__")).cast<std::string>(),
-       methodLocation(source, method));
+  refuseReturn(source, method, what, value, "a whole number (an int or a NumPy integer)");
 }
 
 bool truthValue(const PluginSource& source, const char* method, const char* what, const py::handle& value) {
   if (PyBool_Check(value.ptr())) return value.ptr() == Py_True;
-  const auto type = value.get_type();
-  const bool numpy_bool = py::str(type.attr("__module__")).cast<std::string>() == "numpy" &&
-                          py::str(type.attr("__name__")).cast<std::string>().rfind("bool", 0) == 0;
+  const bool numpy_bool = py::str(value.get_type().attr("__module__")).cast<std::string>() == "numpy" &&
+                          typeName(value).rfind("bool", 0) == 0;
   if (numpy_bool) return py::bool_(py::reinterpret_borrow<py::object>(value)).cast<bool>();
   if (PyLong_Check(value.ptr())) {
     if (PyObject_RichCompareBool(value.ptr(), py::int_(0).ptr(), Py_EQ) == 1) return false;
     if (PyObject_RichCompareBool(value.ptr(), py::int_(1).ptr(), Py_EQ) == 1) return true;
   }
-  fail("{}: {}() returned {} {} of type {}; it is a bool (True or False; a NumPy bool or 0/1 also do) (at {})",
-       describe(source), method, what, shortRepr(value), py::str(type.attr("__name__")).cast<std::string>(),
-       methodLocation(source, method));
+  refuseReturn(source, method, what, value, "a bool (True or False; a NumPy bool or 0/1 also do)");
 }
 
 bool PythonInstance::has(const char* method) const { return py::hasattr(object(), method); }
