@@ -29,6 +29,7 @@
 #include <deque>
 #include <iostream>
 #include <limits>
+#include <vector>
 
 namespace {
 
@@ -149,13 +150,14 @@ class AdvprNode {
     }
     // Messages older than the next frame's bracket are no longer needed.
     const double oldest = pending_.empty() ? (odometry_.empty() ? 0 : odometry_.back().t) : pending_.front().stamp.toSec();
-    while (odometry_.size() > 2 && odometry_[1].t < oldest) odometry_.pop_front();
+    std::size_t stale = 0;
+    while (odometry_.size() - stale > 2 && odometry_[stale + 1].t < oldest) ++stale;
+    odometry_.erase(odometry_.begin(), odometry_.begin() + static_cast<std::ptrdiff_t>(stale));
   }
 
   double driven(const Frame& frame) {
     if (odometry_topic_.empty()) return step_ == 0 ? 0.0 : advance_;
-    const std::vector<advpr::PoseSample> samples(odometry_.begin(), odometry_.end());
-    const advpr::PoseSample at = advpr::poseAt(samples, frame.stamp.toSec(), tolerance_,
+    const advpr::PoseSample at = advpr::poseAt(odometry_, frame.stamp.toSec(), tolerance_,
                                                fmt::format("advpr_ros: frame {} ({})", frame.name, odometry_topic_));
     const double d = step_ == 0 ? 0.0 : std::hypot(at.x - last_.x, at.y - last_.y);
     last_ = at;
@@ -218,7 +220,7 @@ class AdvprNode {
   ros::Subscriber image_sub_, odometry_sub_;
   ros::Publisher result_, estimate_, vpr_position_, flagged_, score_, decision_, pose_, vpr_pose_;
   std::deque<Frame> pending_;
-  std::deque<advpr::PoseSample> odometry_;
+  std::vector<advpr::PoseSample> odometry_;  // by stamp; those older than the next frame's bracket dropped
   advpr::PoseSample last_{};
   int step_ = 0, frames_seen_ = 0;
 };
